@@ -1,0 +1,291 @@
+//! One FMU instance: the model plus the FMI 2.0 state machine around it.
+
+use crate::logger::Logger;
+use crate::model::{Model, StepError};
+use crate::types::*;
+use crate::variables::{Phase, Slot, VarType, Variable, format_real};
+use serde::{Deserialize, Serialize};
+
+/// The Co-Simulation states of FMI 2.0 (§4.2.4). `StepInProgress` never occurs: every
+/// step here runs to its end inside `fmi2DoStep`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum State {
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    Terminated,
+    Error,
+    Fatal,
+}
+
+/// How a call failed, which decides the status returned and the state afterwards.
+#[derive(Debug)]
+pub enum Failure {
+    /// The call was refused (bad argument, illegal sequence); nothing changed.
+    Refused(String),
+    /// The model cannot go on (answers `fmi2Error`, state `Error`).
+    ModelError(String),
+    /// The step was not completed (answers `fmi2Discard`, state `StepFailed`).
+    Discard(String),
+}
+
+pub type CallResult = Result<fmi2Status, Failure>;
+
+/// Everything an FMU state snapshot holds: the model and the instance's own bookkeeping.
+#[derive(Clone, Serialize, Deserialize)]
+#[serde(bound = "")]
+pub struct Saved<M: Model> {
+    pub model: M,
+    pub state: State,
+    pub time: f64,
+    pub start_time: f64,
+    pub stop_time: Option<f64>,
+    pub dirty: bool,
+}
+
+pub struct Instance<M: Model> {
+    pub logger: Logger,
+    pub saved: Saved<M>,
+    /// Kept for models that read files; none of ours does yet.
+    pub resource_dir: Option<std::path::PathBuf>,
+}
+
+/// Relative tolerance on communication points: masters accumulate time in floating point.
+const TIME_TOLERANCE: f64 = 1e-9;
+
+fn times_match(a: f64, b: f64) -> bool {
+    (a - b).abs() <= TIME_TOLERANCE * (1.0 + a.abs().max(b.abs()))
+}
+
+impl<M: Model> Saved<M> {
+    pub fn fresh() -> Self {
+        let mut model = M::default();
+        for variable in M::variables() {
+            variable.apply_start(&mut model);
+        }
+        Saved { model, state: State::Instantiated, time: 0.0, start_time: 0.0, stop_time: None, dirty: true }
+    }
+}
+
+impl<M: Model> Instance<M> {
+    pub fn new(logger: Logger, resource_dir: Option<std::path::PathBuf>) -> Self {
+        Instance { logger, saved: Saved::fresh(), resource_dir }
+    }
+
+    pub fn state(&self) -> State {
+        self.saved.state
+    }
+
+    pub fn time(&self) -> f64 {
+        self.saved.time
+    }
+
+    pub fn model(&self) -> &M {
+        &self.saved.model
+    }
+
+    fn phase(&self) -> Phase {
+        match self.saved.state {
+            State::Instantiated => Phase::BeforeInitialization,
+            State::InitializationMode => Phase::Initialization,
+            _ => Phase::Stepping,
+        }
+    }
+
+    pub fn setup_experiment(&mut self, start_time: f64, stop_time: Option<f64>) -> CallResult {
+        if !start_time.is_finite() {
+            return Err(Failure::Refused(format!("startTime must be finite, got {start_time}")));
+        }
+        if let Some(stop) = stop_time {
+            if !(stop.is_finite() && stop >= start_time) {
+                return Err(Failure::Refused(format!("stopTime {stop} must be finite and not before startTime {start_time}")));
+            }
+        }
+        self.saved.start_time = start_time;
+        self.saved.time = start_time;
+        self.saved.stop_time = stop_time;
+        Ok(FMI2_OK)
+    }
+
+    /// Validates the parameters and (re)computes the initial state and outputs.
+    fn initialize_model(&mut self) -> Result<(), Failure> {
+        self.saved.model.validate().map_err(Failure::Refused)?;
+        let start_time = self.saved.start_time;
+        self.saved.model.initialize(start_time, &self.logger);
+        self.saved.dirty = false;
+        Ok(())
+    }
+
+    pub fn enter_initialization_mode(&mut self) -> CallResult {
+        self.initialize_model()?;
+        self.saved.state = State::InitializationMode;
+        Ok(FMI2_OK)
+    }
+
+    pub fn exit_initialization_mode(&mut self) -> CallResult {
+        if self.saved.dirty {
+            self.initialize_model()?;
+        }
+        self.saved.state = State::StepComplete;
+        Ok(FMI2_OK)
+    }
+
+    pub fn do_step(&mut self, current: f64, step: f64) -> CallResult {
+        if !(step.is_finite() && step > 0.0) {
+            return Err(Failure::Refused(format!("communicationStepSize must be positive and finite, got {step}")));
+        }
+        if !times_match(current, self.saved.time) {
+            return Err(Failure::Refused(format!(
+                "currentCommunicationPoint {} does not match the FMU's time {}",
+                format_real(current),
+                format_real(self.saved.time)
+            )));
+        }
+        if let Some(stop) = self.saved.stop_time {
+            if current + step > stop && !times_match(current + step, stop) {
+                return Err(Failure::Refused(format!(
+                    "a step to {} goes past the stopTime {} given to fmi2SetupExperiment",
+                    format_real(current + step),
+                    format_real(stop)
+                )));
+            }
+        }
+        match self.saved.model.do_step(current, step, &self.logger) {
+            Ok(()) => {
+                self.saved.time = current + step;
+                Ok(FMI2_OK)
+            }
+            Err(StepError::Discard(message)) => Err(Failure::Discard(message)),
+            Err(StepError::Error(message)) => Err(Failure::ModelError(message)),
+        }
+    }
+
+    pub fn terminate(&mut self) -> CallResult {
+        self.saved.state = State::Terminated;
+        Ok(FMI2_OK)
+    }
+
+    pub fn reset(&mut self) -> CallResult {
+        self.saved = Saved::fresh();
+        Ok(FMI2_OK)
+    }
+
+    fn variable(&self, vr: fmi2ValueReference, wanted: VarType) -> Result<&'static Variable<M>, Failure> {
+        let variable = M::variables()
+            .get(vr as usize)
+            .ok_or_else(|| Failure::Refused(format!("value reference {vr} does not exist")))?;
+        if variable.var_type() != wanted {
+            return Err(Failure::Refused(format!(
+                "value reference {vr} is the {} variable \"{}\", not a {} variable",
+                variable.var_type().name(),
+                variable.name,
+                wanted.name()
+            )));
+        }
+        Ok(variable)
+    }
+
+    /// Outputs read in Initialization Mode reflect every value set so far.
+    fn refresh_before_get(&mut self) -> Result<(), Failure> {
+        if self.saved.state == State::InitializationMode && self.saved.dirty {
+            self.initialize_model()?;
+        }
+        Ok(())
+    }
+
+    pub fn get_reals(&mut self, vrs: &[fmi2ValueReference], values: &mut [f64]) -> CallResult {
+        self.refresh_before_get()?;
+        for (vr, value) in vrs.iter().zip(values) {
+            if let Slot::Real(field, _) = self.variable(*vr, VarType::Real)?.slot {
+                *value = *field(&mut self.saved.model);
+            }
+        }
+        Ok(FMI2_OK)
+    }
+
+    pub fn get_integers(&mut self, vrs: &[fmi2ValueReference], values: &mut [i32]) -> CallResult {
+        self.refresh_before_get()?;
+        for (vr, value) in vrs.iter().zip(values) {
+            if let Slot::Integer(field, _) = self.variable(*vr, VarType::Integer)?.slot {
+                *value = *field(&mut self.saved.model);
+            }
+        }
+        Ok(FMI2_OK)
+    }
+
+    pub fn get_booleans(&mut self, vrs: &[fmi2ValueReference], values: &mut [fmi2Boolean]) -> CallResult {
+        self.refresh_before_get()?;
+        for (vr, value) in vrs.iter().zip(values) {
+            if let Slot::Boolean(field, _) = self.variable(*vr, VarType::Boolean)?.slot {
+                *value = *field(&mut self.saved.model) as fmi2Boolean;
+            }
+        }
+        Ok(FMI2_OK)
+    }
+
+    /// Checks that `variable` may take `value` now; refuses before anything is written.
+    fn check_set(&self, variable: &Variable<M>, value: f64) -> Result<(), Failure> {
+        if !variable.settable_in(self.phase()) {
+            return Err(Failure::Refused(format!(
+                "variable \"{}\" ({:?}, {:?}) cannot be set in state {:?}",
+                variable.name, variable.causality, variable.variability, self.saved.state
+            )));
+        }
+        if !value.is_finite() {
+            return Err(Failure::Refused(format!("variable \"{}\" cannot be set to {value}: not a finite number", variable.name)));
+        }
+        let below = variable.min.is_some_and(|min| value < min);
+        let above = variable.max.is_some_and(|max| value > max);
+        if below || above {
+            let bound = |b: Option<f64>| b.map_or("-".to_string(), format_real);
+            return Err(Failure::Refused(format!(
+                "variable \"{}\" cannot be set to {}: allowed range is [{}, {}]",
+                variable.name,
+                format_real(value),
+                bound(variable.min),
+                bound(variable.max)
+            )));
+        }
+        Ok(())
+    }
+
+    pub fn set_reals(&mut self, vrs: &[fmi2ValueReference], values: &[f64]) -> CallResult {
+        for (vr, value) in vrs.iter().zip(values) {
+            self.check_set(self.variable(*vr, VarType::Real)?, *value)?;
+        }
+        for (vr, value) in vrs.iter().zip(values) {
+            if let Slot::Real(field, _) = M::variables()[*vr as usize].slot {
+                *field(&mut self.saved.model) = *value;
+            }
+        }
+        self.saved.dirty = true;
+        Ok(FMI2_OK)
+    }
+
+    pub fn set_integers(&mut self, vrs: &[fmi2ValueReference], values: &[i32]) -> CallResult {
+        for (vr, value) in vrs.iter().zip(values) {
+            self.check_set(self.variable(*vr, VarType::Integer)?, f64::from(*value))?;
+        }
+        for (vr, value) in vrs.iter().zip(values) {
+            if let Slot::Integer(field, _) = M::variables()[*vr as usize].slot {
+                *field(&mut self.saved.model) = *value;
+            }
+        }
+        self.saved.dirty = true;
+        Ok(FMI2_OK)
+    }
+
+    pub fn set_booleans(&mut self, vrs: &[fmi2ValueReference], values: &[fmi2Boolean]) -> CallResult {
+        for vr in vrs {
+            self.check_set(self.variable(*vr, VarType::Boolean)?, 0.0)?;
+        }
+        for (vr, value) in vrs.iter().zip(values) {
+            if let Slot::Boolean(field, _) = M::variables()[*vr as usize].slot {
+                *field(&mut self.saved.model) = *value != FMI2_FALSE;
+            }
+        }
+        self.saved.dirty = true;
+        Ok(FMI2_OK)
+    }
+}

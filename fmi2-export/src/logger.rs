@@ -1,0 +1,118 @@
+//! Messages from the FMU to the importing tool, through its `fmi2CallbackLogger`.
+
+use crate::types::*;
+use std::ffi::{CStr, CString};
+
+/// Log categories this layer offers (`<LogCategories>`), with their descriptions.
+pub const LOG_CATEGORIES: [(&str, &str); 4] = [
+    ("logEvents", "Model events, such as the robot falling over"),
+    ("logStatusWarning", "Messages sent with status fmi2Warning"),
+    ("logStatusError", "Messages sent with status fmi2Error, fmi2Discard or fmi2Fatal"),
+    ("logCalls", "Every FMI function call with its arguments"),
+];
+
+/// The copied callbacks and the logging settings of one instance.
+pub struct Logger {
+    callback: fmi2CallbackLogger,
+    environment: fmi2ComponentEnvironment,
+    instance_name: CString,
+    logging_on: bool,
+    /// One flag per entry of `LOG_CATEGORIES`.
+    enabled: [bool; LOG_CATEGORIES.len()],
+}
+
+// The environment pointer is owned by the tool, which promises it stays valid; we only
+// hand it back to the tool's own callback.
+unsafe impl Send for Logger {}
+
+impl Logger {
+    pub fn new(callbacks: &fmi2CallbackFunctions, instance_name: &str, logging_on: bool) -> Self {
+        Logger {
+            callback: callbacks.logger,
+            environment: callbacks.componentEnvironment,
+            instance_name: to_cstring(instance_name),
+            logging_on,
+            enabled: [true; LOG_CATEGORIES.len()],
+        }
+    }
+
+    pub fn instance_name(&self) -> &str {
+        self.instance_name.to_str().unwrap_or("")
+    }
+
+    pub fn logging_on(&self) -> bool {
+        self.logging_on
+    }
+
+    /// `fmi2SetDebugLogging`: an empty list means all categories.
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<(), String> {
+        let mut enabled = [categories.is_empty(); LOG_CATEGORIES.len()];
+        for category in categories {
+            match LOG_CATEGORIES.iter().position(|(name, _)| name == category) {
+                Some(i) => enabled[i] = true,
+                None => return Err(format!("unknown log category \"{category}\"")),
+            }
+        }
+        self.logging_on = on;
+        self.enabled = enabled;
+        Ok(())
+    }
+
+    fn category_on(&self, category: &str) -> bool {
+        self.logging_on
+            && LOG_CATEGORIES
+                .iter()
+                .zip(self.enabled)
+                .any(|((name, _), on)| on && *name == category)
+    }
+
+    /// Model events: sent only when logging is on for `logEvents`.
+    pub fn event(&self, message: &str) {
+        if self.category_on("logEvents") {
+            self.send(FMI2_OK, "logEvents", message);
+        }
+    }
+
+    /// A call trace line: sent only when logging is on for `logCalls`.
+    pub fn call(&self, message: impl FnOnce() -> String) {
+        if self.category_on("logCalls") {
+            self.send(FMI2_OK, "logCalls", &message());
+        }
+    }
+
+    /// Warnings and errors always reach the tool: they explain a status it receives.
+    pub fn status(&self, status: fmi2Status, message: &str) {
+        let category = if status == FMI2_WARNING { "logStatusWarning" } else { "logStatusError" };
+        self.send(status, category, message);
+    }
+
+    fn send(&self, status: fmi2Status, category: &str, message: &str) {
+        let Some(callback) = self.callback else { return };
+        let category = to_cstring(category);
+        let message = to_cstring(message);
+        // "%s" keeps a '%' in the message from being read as a format directive.
+        unsafe {
+            callback(
+                self.environment,
+                self.instance_name.as_ptr(),
+                status,
+                category.as_ptr(),
+                c"%s".as_ptr(),
+                message.as_ptr(),
+            )
+        }
+    }
+}
+
+/// A C string of `text`, with any interior NUL replaced so nothing is lost silently.
+pub fn to_cstring(text: &str) -> CString {
+    CString::new(text.replace('\0', "\u{FFFD}")).unwrap_or_default()
+}
+
+/// Reads a C string argument; `None` for NULL.
+///
+/// # Safety
+/// `ptr` must be NULL or point to a NUL-terminated string.
+pub unsafe fn read_cstr<'a>(ptr: fmi2String) -> Option<std::borrow::Cow<'a, str>> {
+    if ptr.is_null() { None } else { Some(unsafe { CStr::from_ptr(ptr) }.to_string_lossy()) }
+}

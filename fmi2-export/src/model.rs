@@ -1,0 +1,46 @@
+//! What a model provides to the export layer: its identity, its variable table and its
+//! equations. Nothing about the FMI calling conventions leaks in here.
+
+use crate::logger::Logger;
+use crate::variables::Variable;
+use serde::{Serialize, de::DeserializeOwned};
+
+/// The values a tool shows as the default experiment (`<DefaultExperiment>`).
+#[derive(Clone, Copy, Debug)]
+pub struct DefaultExperiment {
+    pub start_time: f64,
+    pub stop_time: f64,
+    pub step_size: f64,
+}
+
+/// Why a step did not complete.
+#[derive(Debug)]
+pub enum StepError {
+    /// The step could not be completed but the instance is sound; the master may retry
+    /// from a saved FMU state (answers `fmi2Discard`).
+    Discard(String),
+    /// The model is in an unusable state (answers `fmi2Error`).
+    Error(String),
+}
+
+/// A Co-Simulation model. `Clone` and serde give the FMU state functions for free:
+/// the whole model value *is* the FMU state.
+pub trait Model: Clone + Default + Send + Serialize + DeserializeOwned + 'static {
+    /// `modelIdentifier`: also the name of the shared library in `binaries/linux64/`.
+    const MODEL_IDENTIFIER: &'static str;
+    const DESCRIPTION: &'static str;
+    const DEFAULT_EXPERIMENT: DefaultExperiment;
+
+    /// The variable table; value references are the positions in it.
+    fn variables() -> &'static [Variable<Self>];
+
+    /// Checks the parameters; the message names the culprit and says what is allowed.
+    fn validate(&self) -> Result<(), String>;
+
+    /// Sets the initial state from the parameters and computes every output, so that
+    /// outputs are valid in Initialization Mode.
+    fn initialize(&mut self, start_time: f64, logger: &Logger);
+
+    /// Advances the model from `time` to `time + step` and updates the outputs.
+    fn do_step(&mut self, time: f64, step: f64, logger: &Logger) -> Result<(), StepError>;
+}

@@ -1,0 +1,218 @@
+//! The variable table: the one place where a model declares its variables.
+//!
+//! Each entry names a variable, says how tools may use it (causality, variability), gives
+//! its unit, range, start value and description, and points at the model field that holds
+//! its value. Value references are the entries' positions in the table, so they cannot
+//! collide. `modelDescription.xml`, the GUID, the start values of a fresh instance and
+//! every get/set go through this table.
+
+/// How a variable is connected to the outside world (FMI 2.0 `causality`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    Input,
+    Output,
+    Local,
+}
+
+/// When a variable may change (FMI 2.0 `variability`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Variability {
+    Fixed,
+    Tunable,
+    Discrete,
+    Continuous,
+}
+
+/// The FMI 2.0 type of a variable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VarType {
+    Real,
+    Integer,
+    Boolean,
+}
+
+impl VarType {
+    pub fn name(self) -> &'static str {
+        match self {
+            VarType::Real => "Real",
+            VarType::Integer => "Integer",
+            VarType::Boolean => "Boolean",
+        }
+    }
+}
+
+/// Where a variable's value lives in the model, and its start value.
+pub enum Slot<M> {
+    Real(fn(&mut M) -> &mut f64, f64),
+    Integer(fn(&mut M) -> &mut i32, i32),
+    Boolean(fn(&mut M) -> &mut bool, bool),
+}
+
+/// One row of the variable table.
+pub struct Variable<M> {
+    pub name: &'static str,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub slot: Slot<M>,
+    pub unit: Option<&'static str>,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+    pub description: &'static str,
+}
+
+impl<M> Variable<M> {
+    const fn new(name: &'static str, causality: Causality, variability: Variability, slot: Slot<M>) -> Self {
+        Variable { name, causality, variability, slot, unit: None, min: None, max: None, description: "" }
+    }
+
+    /// A Real input, continuous, with its start value.
+    pub const fn real_input(name: &'static str, field: fn(&mut M) -> &mut f64, start: f64) -> Self {
+        Self::new(name, Causality::Input, Variability::Continuous, Slot::Real(field, start))
+    }
+    /// A Real output, continuous, calculated by the model.
+    pub const fn real_output(name: &'static str, field: fn(&mut M) -> &mut f64) -> Self {
+        Self::new(name, Causality::Output, Variability::Continuous, Slot::Real(field, 0.0))
+    }
+    /// A Real parameter, fixed after initialization.
+    pub const fn real_parameter(name: &'static str, field: fn(&mut M) -> &mut f64, start: f64) -> Self {
+        Self::new(name, Causality::Parameter, Variability::Fixed, Slot::Real(field, start))
+    }
+    /// An Integer input (discrete).
+    pub const fn integer_input(name: &'static str, field: fn(&mut M) -> &mut i32, start: i32) -> Self {
+        Self::new(name, Causality::Input, Variability::Discrete, Slot::Integer(field, start))
+    }
+    /// An Integer output (discrete), calculated by the model.
+    pub const fn integer_output(name: &'static str, field: fn(&mut M) -> &mut i32) -> Self {
+        Self::new(name, Causality::Output, Variability::Discrete, Slot::Integer(field, 0))
+    }
+    /// An Integer parameter, fixed after initialization.
+    pub const fn integer_parameter(name: &'static str, field: fn(&mut M) -> &mut i32, start: i32) -> Self {
+        Self::new(name, Causality::Parameter, Variability::Fixed, Slot::Integer(field, start))
+    }
+    /// A Boolean output (discrete), calculated by the model.
+    pub const fn boolean_output(name: &'static str, field: fn(&mut M) -> &mut bool) -> Self {
+        Self::new(name, Causality::Output, Variability::Discrete, Slot::Boolean(field, false))
+    }
+    /// A Boolean parameter, fixed after initialization.
+    pub const fn boolean_parameter(name: &'static str, field: fn(&mut M) -> &mut bool, start: bool) -> Self {
+        Self::new(name, Causality::Parameter, Variability::Fixed, Slot::Boolean(field, start))
+    }
+
+    /// Makes a parameter tunable: it may be set between steps.
+    pub const fn tunable(mut self) -> Self {
+        self.variability = Variability::Tunable;
+        self
+    }
+    pub const fn unit(mut self, unit: &'static str) -> Self {
+        self.unit = Some(unit);
+        self
+    }
+    /// Inclusive range; a set outside it is refused with `fmi2Error`.
+    pub const fn range(mut self, min: f64, max: f64) -> Self {
+        self.min = Some(min);
+        self.max = Some(max);
+        self
+    }
+    pub const fn min(mut self, min: f64) -> Self {
+        self.min = Some(min);
+        self
+    }
+    pub const fn describe(mut self, description: &'static str) -> Self {
+        self.description = description;
+        self
+    }
+
+    pub fn var_type(&self) -> VarType {
+        match self.slot {
+            Slot::Real(..) => VarType::Real,
+            Slot::Integer(..) => VarType::Integer,
+            Slot::Boolean(..) => VarType::Boolean,
+        }
+    }
+
+    /// FMI 2.0 `initial`: parameters and inputs are `exact` (their start value is used),
+    /// outputs are `calculated` (they carry no start attribute).
+    pub fn has_start(&self) -> bool {
+        self.causality != Causality::Output
+    }
+
+    /// Whether a set is allowed in the given phase of the instance's life.
+    pub fn settable_in(&self, phase: Phase) -> bool {
+        match (self.causality, phase) {
+            (Causality::Output | Causality::Local, _) => false,
+            (_, Phase::BeforeInitialization | Phase::Initialization) => true,
+            (Causality::Input, Phase::Stepping) => true,
+            (Causality::Parameter, Phase::Stepping) => self.variability == Variability::Tunable,
+        }
+    }
+
+    /// The start value, as written in `modelDescription.xml`.
+    pub fn start_text(&self) -> String {
+        match self.slot {
+            Slot::Real(_, start) => format_real(start),
+            Slot::Integer(_, start) => start.to_string(),
+            Slot::Boolean(_, start) => start.to_string(),
+        }
+    }
+
+    /// Writes this variable's start value into a model.
+    pub fn apply_start(&self, model: &mut M) {
+        match self.slot {
+            Slot::Real(field, start) => *field(model) = start,
+            Slot::Integer(field, start) => *field(model) = start,
+            Slot::Boolean(field, start) => *field(model) = start,
+        }
+    }
+}
+
+/// The phases that decide which variables may be set.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phase {
+    BeforeInitialization,
+    Initialization,
+    Stepping,
+}
+
+/// Shortest text that reads back as the same `f64` (Rust's `Display` guarantees the round trip).
+pub fn format_real(value: f64) -> String {
+    if value.is_infinite() {
+        if value > 0.0 { "INF".into() } else { "-INF".into() }
+    } else {
+        format!("{value:?}")
+    }
+}
+
+/// Problems that make a table unusable; checked by each model's tests.
+pub fn table_problems<M>(table: &[Variable<M>]) -> Vec<String> {
+    let mut problems = Vec::new();
+    for (i, v) in table.iter().enumerate() {
+        if v.name.is_empty() || v.description.is_empty() {
+            problems.push(format!("variable {i} ({}) needs a name and a description", v.name));
+        }
+        if table[..i].iter().any(|w| w.name == v.name) {
+            problems.push(format!("variable name {} appears twice", v.name));
+        }
+        if v.var_type() == VarType::Real && v.unit.is_none() {
+            problems.push(format!("Real variable {} has no unit", v.name));
+        }
+        if v.var_type() != VarType::Real && v.unit.is_some() {
+            problems.push(format!("variable {}: only Real variables carry a unit in FMI 2.0", v.name));
+        }
+        if let Slot::Real(_, start) = v.slot {
+            if v.min.is_some_and(|min| start < min) || v.max.is_some_and(|max| start > max) {
+                problems.push(format!("start value of {} lies outside its range", v.name));
+            }
+        }
+        let legal = matches!(
+            (v.causality, v.variability),
+            (Causality::Parameter, Variability::Fixed | Variability::Tunable)
+                | (Causality::Input | Causality::Output | Causality::Local, Variability::Discrete)
+                | (Causality::Input | Causality::Output | Causality::Local, Variability::Continuous)
+        );
+        if !legal || (v.variability == Variability::Continuous && v.var_type() != VarType::Real) {
+            problems.push(format!("variable {}: {:?} with {:?} is not allowed", v.name, v.causality, v.variability));
+        }
+    }
+    problems
+}

@@ -1,0 +1,124 @@
+//! `cargo xtask <task>`: the project's build tasks, in Rust so they run wherever cargo does.
+//!
+//! - `package`: builds every FMU crate in release mode and writes `target/fmu/<id>.fmu`
+//!   (test FMUs to `target/fmu/test/`). The `modelDescription.xml` and
+//!   `documentation/index.html` inside are read out of the built library itself, so the
+//!   Rust variable table is their only source; the copy in `modelDescription/` is
+//!   rewritten too, and each FMU crate's tests fail if it drifts from the table.
+//! - `run`: `package`, then the default closed-loop simulation (`cosim run`).
+//! - `test`: `package`, the Python venv with fmpy (`scripts/setup-venv.sh`), then every test.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode};
+
+/// An FMU built from a crate of this workspace.
+struct FmuCrate {
+    package: &'static str,
+    model_identifier: &'static str,
+    /// Test FMUs go to `target/fmu/test/` and have no checked-in model description.
+    test_only: bool,
+}
+
+const FMUS: &[FmuCrate] = &[
+    FmuCrate { package: "balancing-robot", model_identifier: "BalancingRobot", test_only: false },
+];
+
+type Result<T> = std::result::Result<T, String>;
+
+fn workspace_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("xtask lives in the workspace").to_path_buf()
+}
+
+fn target_dir() -> PathBuf {
+    std::env::var_os("CARGO_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| workspace_root().join("target"))
+}
+
+fn run(command: &mut Command) -> Result<()> {
+    let status = command.status().map_err(|e| format!("cannot start {command:?}: {e}"))?;
+    if status.success() { Ok(()) } else { Err(format!("{command:?} failed with {status}")) }
+}
+
+fn cargo() -> Command {
+    let mut command = Command::new(std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into()));
+    command.current_dir(workspace_root());
+    command
+}
+
+/// Reads a text that the library writes with one of its `fmi2export*` functions.
+fn read_text(library: &libloading::Library, symbol: &[u8]) -> Result<String> {
+    type TextFn = unsafe extern "C" fn(*mut u8, usize) -> usize;
+    let name = String::from_utf8_lossy(symbol).into_owned();
+    let function: libloading::Symbol<TextFn> =
+        unsafe { library.get(symbol) }.map_err(|e| format!("the library has no {name}: {e}"))?;
+    let needed = unsafe { function(std::ptr::null_mut(), 0) };
+    let mut buffer = vec![0u8; needed];
+    unsafe { function(buffer.as_mut_ptr(), buffer.len()) };
+    buffer.pop();
+    String::from_utf8(buffer).map_err(|e| format!("{name} returned invalid UTF-8: {e}"))
+}
+
+fn write_fmu(path: &Path, library: &Path, fmu: &FmuCrate, model_description: &str, documentation: &str) -> Result<()> {
+    let io = |e: std::io::Error| format!("writing {}: {e}", path.display());
+    let binary = std::fs::read(library).map_err(|e| format!("reading {}: {e}", library.display()))?;
+    let mut zip = zip::ZipWriter::new(std::fs::File::create(path).map_err(io)?);
+    let options = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated)
+        .unix_permissions(0o644);
+    let entries: [(String, &[u8]); 3] = [
+        ("modelDescription.xml".into(), model_description.as_bytes()),
+        (format!("binaries/linux64/{}.so", fmu.model_identifier), &binary),
+        ("documentation/index.html".into(), documentation.as_bytes()),
+    ];
+    for (name, data) in entries {
+        zip.start_file(name, options).map_err(|e| e.to_string())?;
+        zip.write_all(data).map_err(io)?;
+    }
+    zip.finish().map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+fn package() -> Result<()> {
+    let mut build = cargo();
+    build.args(["build", "--release", "--quiet"]);
+    for fmu in FMUS {
+        build.args(["-p", fmu.package]);
+    }
+    run(&mut build)?;
+    let out = target_dir().join("fmu");
+    std::fs::create_dir_all(out.join("test")).map_err(|e| e.to_string())?;
+    for fmu in FMUS {
+        let library = target_dir().join("release").join(format!("lib{}.so", fmu.package.replace('-', "_")));
+        let loaded = unsafe { libloading::Library::new(&library) }.map_err(|e| format!("loading {}: {e}", library.display()))?;
+        let model_description = read_text(&loaded, b"fmi2exportModelDescription")?;
+        let documentation = read_text(&loaded, b"fmi2exportDocumentation")?;
+        let path = if fmu.test_only {
+            out.join("test").join(format!("{}.fmu", fmu.model_identifier))
+        } else {
+            let checked_in = workspace_root().join("modelDescription").join(format!("{}.xml", fmu.model_identifier));
+            std::fs::write(&checked_in, &model_description).map_err(|e| e.to_string())?;
+            out.join(format!("{}.fmu", fmu.model_identifier))
+        };
+        write_fmu(&path, &library, fmu, &model_description, &documentation)?;
+        println!("packed {}", path.display());
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let result = match args.first().map(String::as_str) {
+        Some("package") => package(),
+        _ => {
+            eprintln!("usage: cargo xtask package\n\n  package  build every FMU and write target/fmu/<model>.fmu");
+            return ExitCode::from(2);
+        }
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(message) => {
+            eprintln!("xtask: {message}");
+            ExitCode::FAILURE
+        }
+    }
+}
