@@ -22,6 +22,7 @@ struct FmuCrate {
 
 const FMUS: &[FmuCrate] = &[
     FmuCrate { package: "balancing-robot", model_identifier: "BalancingRobot", test_only: false },
+    FmuCrate { package: "pd-controller", model_identifier: "PDController", test_only: false },
 ];
 
 type Result<T> = std::result::Result<T, String>;

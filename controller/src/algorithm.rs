@@ -1,0 +1,435 @@
+//! The paper's controller (Fig. 5) in discrete time, free of any FMI code.
+//!
+//! Convention (the plant's, `balancing-robot`): θ = 0 upright, θ > 0 leans the body
+//! towards −p and lifts the *front* sensors (those ahead of the axle towards +p). So
+//! d = mean(front) − mean(back) ≈ 2a·tanθ grows with θ, and x, v grow when the robot
+//! drives towards +p.
+
+use serde::{Deserialize, Serialize};
+
+/// The measurements of one sample, raw as the plant delivers them.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Readings {
+    /// ADC counts: front left, front right, back left, back right.
+    pub ir: [i32; 4],
+    /// Encoder ticks: left, right.
+    pub encoders: [i32; 2],
+}
+
+/// What converts raw counts to metres; must agree with the plant (see docs/controller.md).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SensorModel {
+    /// Wheel radius r, m.
+    pub wheel_radius: f64,
+    /// Encoder ticks per wheel revolution.
+    pub encoder_counts_per_rev: i32,
+    /// GP2D120-class curve V = k/d + v0: k in V·m, v0 in V.
+    pub ir_curve_k: f64,
+    pub ir_curve_v0: f64,
+    pub adc_bits: i32,
+    pub adc_reference_voltage: f64,
+    /// The longest distance the inverse curve returns (for voltages at or below v0), m.
+    pub ir_max_distance: f64,
+}
+
+impl Default for SensorModel {
+    fn default() -> Self {
+        SensorModel {
+            wheel_radius: 0.0508,
+            encoder_counts_per_rev: 360,
+            ir_curve_k: 0.1038,
+            ir_curve_v0: 0.055,
+            adc_bits: 12,
+            adc_reference_voltage: 5.0,
+            ir_max_distance: 1.0,
+        }
+    }
+}
+
+impl SensorModel {
+    /// Inverse of the sensor characteristic: ADC counts → voltage → distance (m).
+    /// Voltages at or below v0 + k/d_max (no echo, or a very far floor) read d_max.
+    pub fn ir_distance(&self, counts: i32) -> f64 {
+        let full = ((1i64 << self.adc_bits) - 1) as f64;
+        let voltage = f64::from(counts) / full * self.adc_reference_voltage;
+        let above = (voltage - self.ir_curve_v0).max(self.ir_curve_k / self.ir_max_distance);
+        self.ir_curve_k / above
+    }
+
+    /// Eq. (1) before calibration: mean(front) − mean(back), m.
+    pub fn raw_tilt(&self, ir: [i32; 4]) -> f64 {
+        let [fl, fr, bl, br] = ir.map(|c| self.ir_distance(c));
+        0.5 * (fl + fr) - 0.5 * (bl + br)
+    }
+
+    /// Distance travelled from the start: mean of the two encoders × 2πr / counts, m.
+    pub fn position(&self, encoders: [i32; 2]) -> f64 {
+        let ticks = 0.5 * (f64::from(encoders[0]) + f64::from(encoders[1]));
+        ticks * std::f64::consts::TAU * self.wheel_radius / f64::from(self.encoder_counts_per_rev)
+    }
+}
+
+/// The filtered differentiator, eq. (2) of the paper in its usual sign:
+/// `y ← α·y + (1−α)·(x_i − x_{i−1})/t_d`. The paper prints a minus sign before (1−α),
+/// which would make y the *negated* derivative; this form gives y → dx/dt on a ramp.
+/// Its pole is α per sample: a first-order low-pass of time constant −t_d/ln α
+/// (≈ t_d·α/(1−α) = 99 ms for α = 0.99, t_d = 1 ms) on the backward difference.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Differentiator {
+    pub y: f64,
+    /// The previous input; `None` before the first sample (which then gives no kick).
+    pub previous: Option<f64>,
+}
+
+impl Differentiator {
+    pub fn update(&mut self, x: f64, alpha: f64, t_d: f64) -> f64 {
+        let previous = self.previous.replace(x).unwrap_or(x);
+        self.y = alpha * self.y + (1.0 - alpha) * (x - previous) / t_d;
+        self.y
+    }
+}
+
+/// The four gains of Fig. 5 and the command limit.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Gains {
+    /// On (reference − x), command per m.
+    pub k_position: f64,
+    /// On d, command per m.
+    pub k_tilt: f64,
+    /// On d', command per (m/s).
+    pub k_tilt_rate: f64,
+    /// On v, command per (m/s).
+    pub k_speed: f64,
+    /// |u| is saturated to this (the VEX range is ±127).
+    pub command_limit: f64,
+}
+
+impl Default for Gains {
+    fn default() -> Self {
+        DEFAULT_GAINS
+    }
+}
+
+/// The default gains, derived in docs/controller.md (and checked by `design` tests).
+pub const DEFAULT_GAINS: Gains = Gains {
+    k_position: -30.0,
+    k_tilt: -6000.0,
+    k_tilt_rate: -400.0,
+    k_speed: 60.0,
+    command_limit: 127.0,
+};
+
+/// The default differentiator coefficient (the paper's).
+pub const DEFAULT_ALPHA: f64 = 0.99;
+
+/// Fig. 5: u = k_position·(reference − x) + k_tilt·d + k_tilt_rate·d' + k_speed·v,
+/// saturated to ±command_limit.
+pub fn control_law(g: &Gains, reference: f64, x: f64, d: f64, d_rate: f64, v: f64) -> f64 {
+    let u = g.k_position * (reference - x) + g.k_tilt * d + g.k_tilt_rate * d_rate + g.k_speed * v;
+    if u.is_nan() {
+        0.0
+    } else {
+        u.clamp(-g.command_limit, g.command_limit)
+    }
+}
+
+/// How the tilt offset is found (the paper subtracts the offset read while upright).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Calibration {
+    /// Use this offset, m.
+    Fixed(f64),
+    /// Average the raw tilt over the first `samples` samples; the command is 0 meanwhile.
+    Automatic { samples: u32 },
+}
+
+/// Everything the controller remembers between samples.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Controller {
+    pub tilt_filter: Differentiator,
+    pub speed_filter: Differentiator,
+    /// Sum and count of raw tilts while calibrating.
+    pub calibration_sum: f64,
+    pub calibration_count: u32,
+    /// The offset in use; `None` while automatic calibration is still measuring.
+    pub offset: Option<f64>,
+    pub out: Outputs,
+}
+
+/// The signals one sample computes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Outputs {
+    pub command: f64,
+    /// d after calibration, m.
+    pub tilt: f64,
+    /// d', m/s.
+    pub tilt_rate: f64,
+    /// x, m.
+    pub position: f64,
+    /// v, m/s.
+    pub speed: f64,
+}
+
+impl Controller {
+    pub fn new(calibration: Calibration) -> Self {
+        let offset = match calibration {
+            Calibration::Fixed(offset) => Some(offset),
+            Calibration::Automatic { .. } => None,
+        };
+        Controller {
+            tilt_filter: Differentiator::default(),
+            speed_filter: Differentiator::default(),
+            calibration_sum: 0.0,
+            calibration_count: 0,
+            offset,
+            out: Outputs::default(),
+        }
+    }
+
+    pub fn calibrating(&self) -> bool {
+        self.offset.is_none()
+    }
+
+    /// The observation outputs for readings, without running a sample (used at
+    /// initialization: the command stays 0).
+    pub fn observe(&mut self, sensors: &SensorModel, readings: &Readings) {
+        self.out.tilt = sensors.raw_tilt(readings.ir) - self.offset.unwrap_or(0.0);
+        self.out.position = sensors.position(readings.encoders);
+    }
+
+    /// One sample of period `t_d`. Returns true when this sample finished the calibration.
+    #[allow(clippy::too_many_arguments)]
+    pub fn sample(
+        &mut self,
+        sensors: &SensorModel,
+        readings: &Readings,
+        calibration: Calibration,
+        gains: &Gains,
+        alpha: f64,
+        t_d: f64,
+        reference: f64,
+    ) -> bool {
+        let raw = sensors.raw_tilt(readings.ir);
+        let x = sensors.position(readings.encoders);
+        // The differentiators run on the raw tilt: a constant offset has no derivative,
+        // so they are already settled when the calibration ends.
+        let d_rate = self.tilt_filter.update(raw, alpha, t_d);
+        let v = self.speed_filter.update(x, alpha, t_d);
+        let mut finished = false;
+        if self.offset.is_none() {
+            let Calibration::Automatic { samples } = calibration else {
+                unreachable!("fixed offsets are set at start")
+            };
+            self.calibration_sum += raw;
+            self.calibration_count += 1;
+            if self.calibration_count >= samples.max(1) {
+                self.offset = Some(self.calibration_sum / f64::from(self.calibration_count));
+                finished = true;
+            }
+        }
+        let (d, command) = match self.offset {
+            Some(offset) => (raw - offset, control_law(gains, reference, x, raw - offset, d_rate, v)),
+            None => (raw - self.calibration_sum / f64::from(self.calibration_count), 0.0),
+        };
+        self.out = Outputs {
+            command,
+            tilt: d,
+            tilt_rate: d_rate,
+            position: x,
+            speed: v,
+        };
+        finished
+    }
+}
+
+/// Tolerance, in sample periods, for deciding that a time lies on the sample grid.
+pub const GRID_TOLERANCE: f64 = 1e-6;
+
+/// The index of the last grid point start + k·T at or before `time` (with a tolerance of
+/// `GRID_TOLERANCE`·T, so accumulated floating-point time does not lose a sample).
+pub fn grid_index(start: f64, period: f64, time: f64) -> u64 {
+    let k = ((time - start) / period + GRID_TOLERANCE).floor();
+    if k <= 0.0 { 0 } else { k as u64 }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Counts that the plant's sensor model gives for distance d (no noise).
+    fn counts_for(s: &SensorModel, d: f64) -> i32 {
+        let v = s.ir_curve_k / d + s.ir_curve_v0;
+        (v / s.adc_reference_voltage * 4095.0).round() as i32
+    }
+
+    #[test]
+    fn inverse_sensor_curve_recovers_the_distance_within_a_count() {
+        let s = SensorModel::default();
+        for d in [0.05, 0.08, 0.1, 0.12, 0.2] {
+            let back = s.ir_distance(counts_for(&s, d));
+            // One count near 0.1 m is about 0.12 mm.
+            assert!((back - d).abs() < 0.2e-3 * (d / 0.1) * (d / 0.1), "{d} -> {back}");
+        }
+        assert_eq!(s.ir_distance(0), s.ir_max_distance);
+    }
+
+    #[test]
+    fn tilt_is_front_mean_minus_back_mean() {
+        let s = SensorModel::default();
+        let (a, h, theta) = (0.05f64, 0.10f64, 0.05f64);
+        let front = h / theta.cos() + a * theta.tan();
+        let back = h / theta.cos() - a * theta.tan();
+        let ir = [
+            counts_for(&s, front),
+            counts_for(&s, front),
+            counts_for(&s, back),
+            counts_for(&s, back),
+        ];
+        let d = s.raw_tilt(ir);
+        assert!((d - 2.0 * a * theta.tan()).abs() < 0.3e-3, "d = {d}");
+        // Averaging: a reading swapped between left and right changes nothing.
+        let swapped = [ir[1], ir[0], ir[3], ir[2]];
+        assert_eq!(s.raw_tilt(swapped), d);
+        // Mean of two: moving one front sensor moves d by half its change.
+        let one = [ir[0] - 40, ir[1], ir[2], ir[3]];
+        let half = 0.5 * (s.ir_distance(ir[0] - 40) - s.ir_distance(ir[0]));
+        assert!((s.raw_tilt(one) - d - half).abs() < 1e-12);
+    }
+
+    #[test]
+    fn position_is_the_mean_wheel_arc() {
+        let s = SensorModel::default();
+        let x = s.position([360, 180]);
+        assert!((x - 0.75 * std::f64::consts::TAU * 0.0508).abs() < 1e-12);
+        assert_eq!(s.position([-5, 5]), 0.0);
+    }
+
+    #[test]
+    fn fixed_calibration_subtracts_the_offset() {
+        let s = SensorModel::default();
+        let ir = [900, 910, 880, 870];
+        let offset = s.raw_tilt(ir);
+        let mut c = Controller::new(Calibration::Fixed(offset));
+        c.sample(
+            &s,
+            &Readings { ir, encoders: [0, 0] },
+            Calibration::Fixed(offset),
+            &DEFAULT_GAINS,
+            0.99,
+            1e-3,
+            0.0,
+        );
+        assert!(c.out.tilt.abs() < 1e-15 && c.out.command.abs() < 1e-9);
+    }
+
+    #[test]
+    fn automatic_calibration_averages_the_first_samples_with_the_motor_off() {
+        let s = SensorModel::default();
+        let cal = Calibration::Automatic { samples: 4 };
+        let mut c = Controller::new(cal);
+        let readings = [
+            [900, 910, 880, 870],
+            [901, 911, 881, 871],
+            [899, 909, 879, 869],
+            [900, 910, 880, 870],
+        ];
+        let mut expected = 0.0;
+        for (i, ir) in readings.iter().enumerate() {
+            assert!(c.calibrating());
+            expected += s.raw_tilt(*ir) / 4.0;
+            let done = c.sample(
+                &s,
+                &Readings {
+                    ir: *ir,
+                    encoders: [0, 0],
+                },
+                cal,
+                &DEFAULT_GAINS,
+                0.99,
+                1e-3,
+                0.3,
+            );
+            assert_eq!(done, i == 3);
+            if i < 3 {
+                assert_eq!(c.out.command, 0.0, "motor off while calibrating");
+            }
+        }
+        assert!(!c.calibrating());
+        assert!((c.offset.unwrap() - expected).abs() < 1e-15);
+        // After the calibration, the upright reading gives d ≈ 0; the command only
+        // reacts to the position error (reference 0.3 m).
+        c.sample(
+            &s,
+            &Readings {
+                ir: readings[0],
+                encoders: [0, 0],
+            },
+            cal,
+            &DEFAULT_GAINS,
+            0.99,
+            1e-3,
+            0.3,
+        );
+        assert!(c.out.tilt.abs() < 2e-4);
+    }
+
+    #[test]
+    fn differentiator_on_a_ramp_settles_to_the_slope_with_a_time_constant_of_about_100_ms() {
+        let (alpha, t_d, slope) = (0.99, 1e-3, 0.25);
+        let mut f = Differentiator::default();
+        let tau = t_d * alpha / (1.0 - alpha);
+        let mut t63 = None;
+        for i in 0..3000 {
+            let y = f.update(slope * i as f64 * t_d, alpha, t_d);
+            if t63.is_none() && y >= (1.0 - (-1.0f64).exp()) * slope {
+                t63 = Some(i as f64 * t_d);
+            }
+        }
+        assert!((f.y - slope).abs() < 1e-9 * slope, "settles to +slope, got {}", f.y);
+        let t63 = t63.unwrap();
+        assert!((t63 - tau).abs() < 2.0 * t_d, "63 % after {t63} s, expected ≈ {tau} s");
+        // A falling ramp gives a negative derivative: the sign is the usual one.
+        let mut g = Differentiator::default();
+        for i in 0..3000 {
+            g.update(-slope * i as f64 * t_d, alpha, t_d);
+        }
+        assert!((g.y + slope).abs() < 1e-9);
+    }
+
+    #[test]
+    fn first_sample_gives_no_derivative_kick() {
+        let mut f = Differentiator::default();
+        assert_eq!(f.update(5.0, 0.99, 1e-3), 0.0);
+    }
+
+    #[test]
+    fn control_law_signs_and_saturation() {
+        let g = Gains {
+            k_position: -1.0,
+            k_tilt: -2.0,
+            k_tilt_rate: -3.0,
+            k_speed: 4.0,
+            command_limit: 127.0,
+        };
+        assert_eq!(control_law(&g, 1.0, 0.5, 0.1, 0.01, 0.2), -0.5 - 0.2 - 0.03 + 0.8);
+        let big = Gains { k_tilt: -1e6, ..g };
+        assert_eq!(control_law(&big, 0.0, 0.0, 0.1, 0.0, 0.0), -127.0);
+        assert_eq!(control_law(&big, 0.0, 0.0, -0.1, 0.0, 0.0), 127.0);
+        let limited = Gains {
+            command_limit: 50.0,
+            ..big
+        };
+        assert_eq!(control_law(&limited, 0.0, 0.0, -0.1, 0.0, 0.0), 50.0);
+    }
+
+    #[test]
+    fn grid_index_tolerates_accumulated_time() {
+        let mut t = 0.0;
+        for _ in 0..1000 {
+            t += 0.001;
+        }
+        assert_eq!(grid_index(0.0, 0.001, t), 1000);
+        assert_eq!(grid_index(0.0, 0.001, 0.0025), 2);
+        assert_eq!(grid_index(1.0, 0.001, 0.5), 0);
+        assert_eq!(grid_index(0.2, 0.001, 0.2 + 3.0 * 0.001), 3);
+    }
+}
