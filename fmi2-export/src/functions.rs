@@ -16,7 +16,14 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use State::*;
 
 // The states each function is allowed in (FMI 2.0, §4.2.4, table of allowed calls).
-const ANY: &[State] = &[Instantiated, InitializationMode, StepComplete, StepFailed, Terminated, Error];
+const ANY: &[State] = &[
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    Terminated,
+    Error,
+];
 const INSTANTIATED: &[State] = &[Instantiated];
 const INITIALIZATION: &[State] = &[InitializationMode];
 const STEP_COMPLETE: &[State] = &[StepComplete];
@@ -54,7 +61,10 @@ unsafe fn with_instance<M: Model>(
     if !allowed.contains(&instance.state()) {
         instance.logger.status(
             FMI2_ERROR,
-            &format!("{function}: illegal call sequence: not allowed in state {:?}", instance.state()),
+            &format!(
+                "{function}: illegal call sequence: not allowed in state {:?}",
+                instance.state()
+            ),
         );
         return FMI2_ERROR;
     }
@@ -76,9 +86,10 @@ unsafe fn with_instance<M: Model>(
         }
         Err(payload) => {
             instance.saved.state = Fatal;
-            instance
-                .logger
-                .status(FMI2_FATAL, &format!("{function}: internal error (panic): {}", panic_text(payload.as_ref())));
+            instance.logger.status(
+                FMI2_FATAL,
+                &format!("{function}: internal error (panic): {}", panic_text(payload.as_ref())),
+            );
             FMI2_FATAL
         }
     }
@@ -127,7 +138,11 @@ pub fn resource_dir(uri: &str) -> Option<std::path::PathBuf> {
         }
     }
     let text = String::from_utf8(decoded).ok()?;
-    Some(std::path::PathBuf::from(text.trim_end_matches('/')).components().collect())
+    Some(
+        std::path::PathBuf::from(text.trim_end_matches('/'))
+            .components()
+            .collect(),
+    )
 }
 
 /// # Safety
@@ -156,7 +171,10 @@ pub unsafe fn instantiate<M: Model>(
             return refuse("instanceName is NULL".into());
         }
         if fmu_type != FMI2_CO_SIMULATION {
-            return refuse(format!("{} implements Co-Simulation only (fmuType {fmu_type})", M::MODEL_IDENTIFIER));
+            return refuse(format!(
+                "{} implements Co-Simulation only (fmuType {fmu_type})",
+                M::MODEL_IDENTIFIER
+            ));
         }
         let expected = guid::<M>();
         match unsafe { read_cstr(fmu_guid) } {
@@ -170,7 +188,12 @@ pub unsafe fn instantiate<M: Model>(
         }
         let location = unsafe { read_cstr(resource_location) };
         let resource_dir = location.as_deref().and_then(resource_dir);
-        logger.call(|| format!("fmi2Instantiate(fmuResourceLocation=\"{}\")", location.as_deref().unwrap_or("NULL")));
+        logger.call(|| {
+            format!(
+                "fmi2Instantiate(fmuResourceLocation=\"{}\")",
+                location.as_deref().unwrap_or("NULL")
+            )
+        });
         Box::into_raw(Box::new(Instance::<M>::new(logger, resource_dir))) as fmi2Component
     }));
     result.unwrap_or(std::ptr::null_mut())
@@ -198,10 +221,16 @@ pub unsafe fn set_debug_logging<M: Model>(
         with_instance::<M>(c, "fmi2SetDebugLogging", ANY, |inst| {
             let names: Vec<String> = slice(categories, n)?
                 .iter()
-                .map(|&p| read_cstr(p).map(|s| s.into_owned()).ok_or(Failure::Refused("NULL category".into())))
+                .map(|&p| {
+                    read_cstr(p)
+                        .map(|s| s.into_owned())
+                        .ok_or(Failure::Refused("NULL category".into()))
+                })
                 .collect::<Result<_, _>>()?;
             let names: Vec<&str> = names.iter().map(String::as_str).collect();
-            inst.logger.set_debug_logging(logging_on != FMI2_FALSE, &names).map_err(Failure::Refused)?;
+            inst.logger
+                .set_debug_logging(logging_on != FMI2_FALSE, &names)
+                .map_err(Failure::Refused)?;
             Ok(FMI2_OK)
         })
     }
@@ -241,8 +270,18 @@ macro_rules! simple_call {
     };
 }
 
-simple_call!(enter_initialization_mode, "fmi2EnterInitializationMode", INSTANTIATED, enter_initialization_mode);
-simple_call!(exit_initialization_mode, "fmi2ExitInitializationMode", INITIALIZATION, exit_initialization_mode);
+simple_call!(
+    enter_initialization_mode,
+    "fmi2EnterInitializationMode",
+    INSTANTIATED,
+    enter_initialization_mode
+);
+simple_call!(
+    exit_initialization_mode,
+    "fmi2ExitInitializationMode",
+    INITIALIZATION,
+    exit_initialization_mode
+);
 simple_call!(terminate, "fmi2Terminate", TERMINATE, terminate);
 simple_call!(reset, "fmi2Reset", ANY, reset);
 
@@ -251,7 +290,8 @@ simple_call!(reset, "fmi2Reset", ANY, reset);
 pub unsafe fn do_step<M: Model>(c: fmi2Component, current: f64, step: f64, _no_set_prior: fmi2Boolean) -> fmi2Status {
     unsafe {
         with_instance::<M>(c, "fmi2DoStep", STEP_COMPLETE, |inst| {
-            inst.logger.call(|| format!("fmi2DoStep(currentCommunicationPoint={current}, communicationStepSize={step})"));
+            inst.logger
+                .call(|| format!("fmi2DoStep(currentCommunicationPoint={current}, communicationStepSize={step})"));
             inst.do_step(current, step)
         })
     }
@@ -261,12 +301,18 @@ macro_rules! getter {
     ($name:ident, $fmi:literal, $t:ty, $method:ident) => {
         /// # Safety
         /// `c` from `instantiate::<M>`; arrays of `n` elements.
-        pub unsafe fn $name<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, values: *mut $t) -> fmi2Status {
+        pub unsafe fn $name<M: Model>(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            n: usize,
+            values: *mut $t,
+        ) -> fmi2Status {
             unsafe {
                 with_instance::<M>(c, $fmi, GET_ANY, |inst| {
                     let (vr, values) = (slice(vr, n)?, slice_mut(values, n)?);
                     inst.$method(vr, values)?;
-                    inst.logger.call(|| format!(concat!($fmi, "(vr={:?}) -> {:?}"), vr, values));
+                    inst.logger
+                        .call(|| format!(concat!($fmi, "(vr={:?}) -> {:?}"), vr, values));
                     Ok(FMI2_OK)
                 })
             }
@@ -278,11 +324,17 @@ macro_rules! setter {
     ($name:ident, $fmi:literal, $t:ty, $method:ident) => {
         /// # Safety
         /// `c` from `instantiate::<M>`; arrays of `n` elements.
-        pub unsafe fn $name<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, values: *const $t) -> fmi2Status {
+        pub unsafe fn $name<M: Model>(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            n: usize,
+            values: *const $t,
+        ) -> fmi2Status {
             unsafe {
                 with_instance::<M>(c, $fmi, SET_ANY, |inst| {
                     let (vr, values) = (slice(vr, n)?, slice(values, n)?);
-                    inst.logger.call(|| format!(concat!($fmi, "(vr={:?}, values={:?})"), vr, values));
+                    inst.logger
+                        .call(|| format!(concat!($fmi, "(vr={:?}, values={:?})"), vr, values));
                     inst.$method(vr, values)
                 })
             }
@@ -304,7 +356,11 @@ setter!(set_boolean, "fmi2SetBoolean", fmi2Boolean, set_booleans);
 pub unsafe fn no_strings<M: Model>(c: fmi2Component, function: &str, allowed: &[State], n: usize) -> fmi2Status {
     unsafe {
         with_instance::<M>(c, function, allowed, |_| {
-            if n == 0 { Ok(FMI2_OK) } else { Err(Failure::Refused("this FMU has no String variables".into())) }
+            if n == 0 {
+                Ok(FMI2_OK)
+            } else {
+                Err(Failure::Refused("this FMU has no String variables".into()))
+            }
         })
     }
 }
@@ -321,7 +377,11 @@ pub fn set_string_states() -> &'static [State] {
 /// # Safety
 /// `c` from `instantiate::<M>`.
 pub unsafe fn unsupported<M: Model>(c: fmi2Component, function: &str, why: &str) -> fmi2Status {
-    unsafe { with_instance::<M>(c, function, ANY, |_| Err(Failure::Refused(format!("not supported: {why}")))) }
+    unsafe {
+        with_instance::<M>(c, function, ANY, |_| {
+            Err(Failure::Refused(format!("not supported: {why}")))
+        })
+    }
 }
 
 /// `fmi2CancelStep`: only legal while an asynchronous step runs, which never happens here.
@@ -334,7 +394,12 @@ pub unsafe fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
 
 /// # Safety
 /// `c` from `instantiate::<M>`; `value` writable.
-pub unsafe fn get_status<M: Model>(c: fmi2Component, function: &str, kind: fmi2StatusKind, value: *mut c_void) -> fmi2Status {
+pub unsafe fn get_status<M: Model>(
+    c: fmi2Component,
+    function: &str,
+    kind: fmi2StatusKind,
+    value: *mut c_void,
+) -> fmi2Status {
     unsafe {
         with_instance::<M>(c, function, AFTER_STEP, |inst| {
             if value.is_null() {
@@ -344,7 +409,10 @@ pub unsafe fn get_status<M: Model>(c: fmi2Component, function: &str, kind: fmi2S
                 ("fmi2GetRealStatus", FMI2_LAST_SUCCESSFUL_TIME) => *(value as *mut f64) = inst.time(),
                 ("fmi2GetBooleanStatus", FMI2_TERMINATED) => *(value as *mut fmi2Boolean) = FMI2_FALSE,
                 _ => {
-                    inst.logger.status(FMI2_DISCARD, &format!("{function}: status kind {kind} is not available: steps never run asynchronously"));
+                    inst.logger.status(
+                        FMI2_DISCARD,
+                        &format!("{function}: status kind {kind} is not available: steps never run asynchronously"),
+                    );
                     return Ok(FMI2_DISCARD);
                 }
             }
@@ -372,7 +440,10 @@ unsafe fn saved_state<'a, M: Model>(state: fmi2FMUstate) -> Result<&'a mut FmuSt
     // The tag is the first field of a repr(C) struct, so reading it is sound for any state
     // this layer made, whatever its model.
     if unsafe { *(state as *const u64) } != state_tag::<M>() {
-        return Err(Failure::Refused(format!("the FMU state was not made by {}", M::MODEL_IDENTIFIER)));
+        return Err(Failure::Refused(format!(
+            "the FMU state was not made by {}",
+            M::MODEL_IDENTIFIER
+        )));
     }
     Ok(unsafe { &mut *(state as *mut FmuState<M>) })
 }
@@ -386,7 +457,10 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate
                 return Err(Failure::Refused("NULL state pointer".into()));
             }
             if (*state).is_null() {
-                *state = Box::into_raw(Box::new(FmuState { tag: state_tag::<M>(), saved: inst.saved.clone() })) as fmi2FMUstate;
+                *state = Box::into_raw(Box::new(FmuState {
+                    tag: state_tag::<M>(),
+                    saved: inst.saved.clone(),
+                })) as fmi2FMUstate;
             } else {
                 saved_state::<M>(*state)?.saved = inst.saved.clone();
             }
@@ -431,13 +505,20 @@ struct Serialized<M: Model> {
 }
 
 fn serialize<M: Model>(saved: &Saved<M>) -> Result<Vec<u8>, Failure> {
-    serde_json::to_vec(&Serialized { guid: guid::<M>(), saved: saved.clone() })
-        .map_err(|e| Failure::Refused(format!("cannot serialize the FMU state: {e}")))
+    serde_json::to_vec(&Serialized {
+        guid: guid::<M>(),
+        saved: saved.clone(),
+    })
+    .map_err(|e| Failure::Refused(format!("cannot serialize the FMU state: {e}")))
 }
 
 /// # Safety
 /// `c` from `instantiate::<M>`; `state` a state of this model; `size` writable.
-pub unsafe fn serialized_fmu_state_size<M: Model>(c: fmi2Component, state: fmi2FMUstate, size: *mut usize) -> fmi2Status {
+pub unsafe fn serialized_fmu_state_size<M: Model>(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
     unsafe {
         with_instance::<M>(c, "fmi2SerializedFMUstateSize", ANY, |_| {
             if size.is_null() {
@@ -451,12 +532,20 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(c: fmi2Component, state: fmi2F
 
 /// # Safety
 /// `c` from `instantiate::<M>`; `state` a state of this model; `bytes` writable for `size`.
-pub unsafe fn serialize_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate, bytes: *mut fmi2Byte, size: usize) -> fmi2Status {
+pub unsafe fn serialize_fmu_state<M: Model>(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    bytes: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
     unsafe {
         with_instance::<M>(c, "fmi2SerializeFMUstate", ANY, |_| {
             let data = serialize(&saved_state::<M>(state)?.saved)?;
             if data.len() > size {
-                return Err(Failure::Refused(format!("buffer of {size} bytes is too small: {} needed", data.len())));
+                return Err(Failure::Refused(format!(
+                    "buffer of {size} bytes is too small: {} needed",
+                    data.len()
+                )));
             }
             slice_mut(bytes as *mut u8, data.len())?.copy_from_slice(&data);
             Ok(FMI2_OK)
@@ -466,7 +555,12 @@ pub unsafe fn serialize_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstat
 
 /// # Safety
 /// `c` from `instantiate::<M>`; `bytes` readable for `size`; `state` writable.
-pub unsafe fn deserialize_fmu_state<M: Model>(c: fmi2Component, bytes: *const fmi2Byte, size: usize, state: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe fn deserialize_fmu_state<M: Model>(
+    c: fmi2Component,
+    bytes: *const fmi2Byte,
+    size: usize,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
     unsafe {
         with_instance::<M>(c, "fmi2DeSerializeFMUstate", ANY, |_| {
             if state.is_null() {
@@ -476,13 +570,20 @@ pub unsafe fn deserialize_fmu_state<M: Model>(c: fmi2Component, bytes: *const fm
             let parsed: Serialized<M> = serde_json::from_slice(data)
                 .map_err(|e| Failure::Refused(format!("not a serialized state of {}: {e}", M::MODEL_IDENTIFIER)))?;
             if parsed.guid != guid::<M>() {
-                return Err(Failure::Refused(format!("serialized state has GUID {}, this FMU is {}", parsed.guid, guid::<M>())));
+                return Err(Failure::Refused(format!(
+                    "serialized state has GUID {}, this FMU is {}",
+                    parsed.guid,
+                    guid::<M>()
+                )));
             }
             if !(*state).is_null() {
                 saved_state::<M>(*state)?;
                 drop(Box::from_raw(*state as *mut FmuState<M>));
             }
-            *state = Box::into_raw(Box::new(FmuState { tag: state_tag::<M>(), saved: parsed.saved })) as fmi2FMUstate;
+            *state = Box::into_raw(Box::new(FmuState {
+                tag: state_tag::<M>(),
+                saved: parsed.saved,
+            })) as fmi2FMUstate;
             Ok(FMI2_OK)
         })
     }

@@ -64,13 +64,24 @@ impl<M: Model> Saved<M> {
         for variable in M::variables() {
             variable.apply_start(&mut model);
         }
-        Saved { model, state: State::Instantiated, time: 0.0, start_time: 0.0, stop_time: None, dirty: true }
+        Saved {
+            model,
+            state: State::Instantiated,
+            time: 0.0,
+            start_time: 0.0,
+            stop_time: None,
+            dirty: true,
+        }
     }
 }
 
 impl<M: Model> Instance<M> {
     pub fn new(logger: Logger, resource_dir: Option<std::path::PathBuf>) -> Self {
-        Instance { logger, saved: Saved::fresh(), resource_dir }
+        Instance {
+            logger,
+            saved: Saved::fresh(),
+            resource_dir,
+        }
     }
 
     pub fn state(&self) -> State {
@@ -99,7 +110,9 @@ impl<M: Model> Instance<M> {
         }
         if let Some(stop) = stop_time {
             if !(stop.is_finite() && stop >= start_time) {
-                return Err(Failure::Refused(format!("stopTime {stop} must be finite and not before startTime {start_time}")));
+                return Err(Failure::Refused(format!(
+                    "stopTime {stop} must be finite and not before startTime {start_time}"
+                )));
             }
         }
         self.saved.start_time = start_time;
@@ -133,7 +146,9 @@ impl<M: Model> Instance<M> {
 
     pub fn do_step(&mut self, current: f64, step: f64) -> CallResult {
         if !(step.is_finite() && step > 0.0) {
-            return Err(Failure::Refused(format!("communicationStepSize must be positive and finite, got {step}")));
+            return Err(Failure::Refused(format!(
+                "communicationStepSize must be positive and finite, got {step}"
+            )));
         }
         if !times_match(current, self.saved.time) {
             return Err(Failure::Refused(format!(
@@ -233,7 +248,10 @@ impl<M: Model> Instance<M> {
             )));
         }
         if !value.is_finite() {
-            return Err(Failure::Refused(format!("variable \"{}\" cannot be set to {value}: not a finite number", variable.name)));
+            return Err(Failure::Refused(format!(
+                "variable \"{}\" cannot be set to {value}: not a finite number",
+                variable.name
+            )));
         }
         let below = variable.min.is_some_and(|min| value < min);
         let above = variable.max.is_some_and(|max| value > max);

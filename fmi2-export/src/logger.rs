@@ -7,7 +7,10 @@ use std::ffi::{CStr, CString};
 pub const LOG_CATEGORIES: [(&str, &str); 4] = [
     ("logEvents", "Model events, such as the robot falling over"),
     ("logStatusWarning", "Messages sent with status fmi2Warning"),
-    ("logStatusError", "Messages sent with status fmi2Error, fmi2Discard or fmi2Fatal"),
+    (
+        "logStatusError",
+        "Messages sent with status fmi2Error, fmi2Discard or fmi2Fatal",
+    ),
     ("logCalls", "Every FMI function call with its arguments"),
 ];
 
@@ -82,7 +85,11 @@ impl Logger {
 
     /// Warnings and errors always reach the tool: they explain a status it receives.
     pub fn status(&self, status: fmi2Status, message: &str) {
-        let category = if status == FMI2_WARNING { "logStatusWarning" } else { "logStatusError" };
+        let category = if status == FMI2_WARNING {
+            "logStatusWarning"
+        } else {
+            "logStatusError"
+        };
         self.send(status, category, message);
     }
 
@@ -114,5 +121,9 @@ pub fn to_cstring(text: &str) -> CString {
 /// # Safety
 /// `ptr` must be NULL or point to a NUL-terminated string.
 pub unsafe fn read_cstr<'a>(ptr: fmi2String) -> Option<std::borrow::Cow<'a, str>> {
-    if ptr.is_null() { None } else { Some(unsafe { CStr::from_ptr(ptr) }.to_string_lossy()) }
+    if ptr.is_null() {
+        None
+    } else {
+        Some(unsafe { CStr::from_ptr(ptr) }.to_string_lossy())
+    }
 }

@@ -63,12 +63,26 @@ pub struct Variable<M> {
 
 impl<M> Variable<M> {
     const fn new(name: &'static str, causality: Causality, variability: Variability, slot: Slot<M>) -> Self {
-        Variable { name, causality, variability, slot, unit: None, min: None, max: None, description: "" }
+        Variable {
+            name,
+            causality,
+            variability,
+            slot,
+            unit: None,
+            min: None,
+            max: None,
+            description: "",
+        }
     }
 
     /// A Real input, continuous, with its start value.
     pub const fn real_input(name: &'static str, field: fn(&mut M) -> &mut f64, start: f64) -> Self {
-        Self::new(name, Causality::Input, Variability::Continuous, Slot::Real(field, start))
+        Self::new(
+            name,
+            Causality::Input,
+            Variability::Continuous,
+            Slot::Real(field, start),
+        )
     }
     /// A Real output, continuous, calculated by the model.
     pub const fn real_output(name: &'static str, field: fn(&mut M) -> &mut f64) -> Self {
@@ -80,7 +94,12 @@ impl<M> Variable<M> {
     }
     /// An Integer input (discrete).
     pub const fn integer_input(name: &'static str, field: fn(&mut M) -> &mut i32, start: i32) -> Self {
-        Self::new(name, Causality::Input, Variability::Discrete, Slot::Integer(field, start))
+        Self::new(
+            name,
+            Causality::Input,
+            Variability::Discrete,
+            Slot::Integer(field, start),
+        )
     }
     /// An Integer output (discrete), calculated by the model.
     pub const fn integer_output(name: &'static str, field: fn(&mut M) -> &mut i32) -> Self {
@@ -88,15 +107,30 @@ impl<M> Variable<M> {
     }
     /// An Integer parameter, fixed after initialization.
     pub const fn integer_parameter(name: &'static str, field: fn(&mut M) -> &mut i32, start: i32) -> Self {
-        Self::new(name, Causality::Parameter, Variability::Fixed, Slot::Integer(field, start))
+        Self::new(
+            name,
+            Causality::Parameter,
+            Variability::Fixed,
+            Slot::Integer(field, start),
+        )
     }
     /// A Boolean output (discrete), calculated by the model.
     pub const fn boolean_output(name: &'static str, field: fn(&mut M) -> &mut bool) -> Self {
-        Self::new(name, Causality::Output, Variability::Discrete, Slot::Boolean(field, false))
+        Self::new(
+            name,
+            Causality::Output,
+            Variability::Discrete,
+            Slot::Boolean(field, false),
+        )
     }
     /// A Boolean parameter, fixed after initialization.
     pub const fn boolean_parameter(name: &'static str, field: fn(&mut M) -> &mut bool, start: bool) -> Self {
-        Self::new(name, Causality::Parameter, Variability::Fixed, Slot::Boolean(field, start))
+        Self::new(
+            name,
+            Causality::Parameter,
+            Variability::Fixed,
+            Slot::Boolean(field, start),
+        )
     }
 
     /// Makes a parameter tunable: it may be set between steps.
@@ -197,7 +231,10 @@ pub fn table_problems<M>(table: &[Variable<M>]) -> Vec<String> {
             problems.push(format!("Real variable {} has no unit", v.name));
         }
         if v.var_type() != VarType::Real && v.unit.is_some() {
-            problems.push(format!("variable {}: only Real variables carry a unit in FMI 2.0", v.name));
+            problems.push(format!(
+                "variable {}: only Real variables carry a unit in FMI 2.0",
+                v.name
+            ));
         }
         if let Slot::Real(_, start) = v.slot {
             if v.min.is_some_and(|min| start < min) || v.max.is_some_and(|max| start > max) {
@@ -207,11 +244,20 @@ pub fn table_problems<M>(table: &[Variable<M>]) -> Vec<String> {
         let legal = matches!(
             (v.causality, v.variability),
             (Causality::Parameter, Variability::Fixed | Variability::Tunable)
-                | (Causality::Input | Causality::Output | Causality::Local, Variability::Discrete)
-                | (Causality::Input | Causality::Output | Causality::Local, Variability::Continuous)
+                | (
+                    Causality::Input | Causality::Output | Causality::Local,
+                    Variability::Discrete
+                )
+                | (
+                    Causality::Input | Causality::Output | Causality::Local,
+                    Variability::Continuous
+                )
         );
         if !legal || (v.variability == Variability::Continuous && v.var_type() != VarType::Real) {
-            problems.push(format!("variable {}: {:?} with {:?} is not allowed", v.name, v.causality, v.variability));
+            problems.push(format!(
+                "variable {}: {:?} with {:?} is not allowed",
+                v.name, v.causality, v.variability
+            ));
         }
     }
     problems

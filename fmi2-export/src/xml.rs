@@ -6,7 +6,9 @@ use crate::variables::{Causality, Variability, Variable, format_real};
 use std::fmt::Write;
 
 pub fn fnv1a(bytes: &[u8], seed: u64) -> u64 {
-    bytes.iter().fold(seed, |hash, &b| (hash ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3))
+    bytes.iter().fold(seed, |hash, &b| {
+        (hash ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+    })
 }
 
 /// The GUID is a hash of everything a tool relies on (identifier and variable table), so
@@ -14,15 +16,34 @@ pub fn fnv1a(bytes: &[u8], seed: u64) -> u64 {
 pub fn guid<M: Model>() -> String {
     let mut text = M::MODEL_IDENTIFIER.to_string();
     for (vr, v) in M::variables().iter().enumerate() {
-        write!(text, "|{vr}:{}:{}:{:?}:{:?}:{}", v.name, v.var_type().name(), v.causality, v.variability, v.start_text()).unwrap();
+        write!(
+            text,
+            "|{vr}:{}:{}:{:?}:{:?}:{}",
+            v.name,
+            v.var_type().name(),
+            v.causality,
+            v.variability,
+            v.start_text()
+        )
+        .unwrap();
     }
     let a = fnv1a(text.as_bytes(), 0xcbf2_9ce4_8422_2325);
     let b = fnv1a(text.as_bytes(), 0x6c62_272e_07bb_0142);
-    format!("{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}", a >> 32, (a >> 16) & 0xffff, a & 0xffff, b >> 48, b & 0xffff_ffff_ffff)
+    format!(
+        "{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}",
+        a >> 32,
+        (a >> 16) & 0xffff,
+        a & 0xffff,
+        b >> 48,
+        b & 0xffff_ffff_ffff
+    )
 }
 
 pub fn escape(text: &str) -> String {
-    text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
 }
 
 fn causality_name(c: Causality) -> &'static str {
@@ -51,7 +72,13 @@ fn type_element<M>(v: &Variable<M>) -> String {
     if let Some(unit) = v.unit {
         write!(attributes, " unit=\"{}\"", escape(unit)).unwrap();
     }
-    let bound = |b: f64| if v.var_type() == crate::VarType::Real { format_real(b) } else { format!("{}", b as i64) };
+    let bound = |b: f64| {
+        if v.var_type() == crate::VarType::Real {
+            format_real(b)
+        } else {
+            format!("{}", b as i64)
+        }
+    };
     if let Some(min) = v.min {
         write!(attributes, " min=\"{}\"", bound(min)).unwrap();
     }
@@ -94,7 +121,12 @@ pub fn model_description<M: Model>() -> String {
     }
     writeln!(x, "  <LogCategories>").unwrap();
     for (name, description) in LOG_CATEGORIES {
-        writeln!(x, r#"    <Category name="{name}" description="{}"/>"#, escape(description)).unwrap();
+        writeln!(
+            x,
+            r#"    <Category name="{name}" description="{}"/>"#,
+            escape(description)
+        )
+        .unwrap();
     }
     writeln!(x, "  </LogCategories>").unwrap();
     let e = M::DEFAULT_EXPERIMENT;
@@ -125,7 +157,9 @@ pub fn model_description<M: Model>() -> String {
     // Outputs depend on the state only, never directly on an input: `dependencies=""`
     // tells tools there is no algebraic loop through this FMU. Initial values depend on
     // the parameters, so InitialUnknowns omit `dependencies` (meaning: depends on all).
-    let outputs: Vec<usize> = (0..variables.len()).filter(|&i| variables[i].causality == Causality::Output).collect();
+    let outputs: Vec<usize> = (0..variables.len())
+        .filter(|&i| variables[i].causality == Causality::Output)
+        .collect();
     writeln!(x, "  <ModelStructure>").unwrap();
     if !outputs.is_empty() {
         writeln!(x, "    <Outputs>").unwrap();
@@ -148,7 +182,12 @@ pub fn model_description<M: Model>() -> String {
 pub fn documentation<M: Model>(prose_html: &str) -> String {
     let mut html = String::new();
     let h = &mut html;
-    writeln!(h, "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{id}</title>", id = M::MODEL_IDENTIFIER).unwrap();
+    writeln!(
+        h,
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{id}</title>",
+        id = M::MODEL_IDENTIFIER
+    )
+    .unwrap();
     writeln!(h, "<style>body{{font-family:sans-serif;max-width:60em;margin:2em auto}}table{{border-collapse:collapse}}td,th{{border:1px solid #bbb;padding:2px 6px;text-align:left}}</style></head><body>").unwrap();
     writeln!(h, "<h1>{}</h1>\n<p>{}</p>", M::MODEL_IDENTIFIER, escape(M::DESCRIPTION)).unwrap();
     writeln!(h, "{prose_html}").unwrap();
@@ -156,7 +195,11 @@ pub fn documentation<M: Model>(prose_html: &str) -> String {
     for (vr, v) in M::variables().iter().enumerate() {
         let range = match (v.min, v.max) {
             (None, None) => String::new(),
-            (min, max) => format!("[{}, {}]", min.map_or("-".into(), format_real), max.map_or("-".into(), format_real)),
+            (min, max) => format!(
+                "[{}, {}]",
+                min.map_or("-".into(), format_real),
+                max.map_or("-".into(), format_real)
+            ),
         };
         writeln!(
             h,
@@ -171,6 +214,11 @@ pub fn documentation<M: Model>(prose_html: &str) -> String {
         )
         .unwrap();
     }
-    writeln!(h, "</table>\n<p>Generated from the model's variable table, GUID <code>{}</code>.</p>\n</body></html>", guid::<M>()).unwrap();
+    writeln!(
+        h,
+        "</table>\n<p>Generated from the model's variable table, GUID <code>{}</code>.</p>\n</body></html>",
+        guid::<M>()
+    )
+    .unwrap();
     html
 }

@@ -1,0 +1,230 @@
+//! The cart-pendulum of the paper in its nonlinear form (Åström & Murray, *Feedback
+//! Systems* §2.1), with θ = 0 upright.
+//!
+//! Convention, used everywhere in this crate: the body's centre of mass is at
+//! (p − l·sinθ, l·cosθ) relative to the axle, so a positive θ leans the body towards −p.
+//! This is the convention whose linearisation gives exactly the paper's A and B.
+//!
+//! ```text
+//! (M+m) p̈ − m l cosθ θ̈ = −b ṗ − m l sinθ θ̇² + F + F_d
+//! (J+ml²) θ̈ − m l cosθ p̈ = m g l sinθ + τ − F_d l cosθ
+//! ```
+//! F is the horizontal force on the base, τ a torque on the body (the motors' reaction)
+//! and F_d a horizontal push at the centre of mass.
+
+use serde::{Deserialize, Serialize};
+
+/// The pendulum constants, with the paper's names.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
+pub struct Pendulum {
+    /// Mass of the base (cart, wheels, motors), kg.
+    pub base_mass: f64,
+    /// Mass of the balanced body, kg.
+    pub body_mass: f64,
+    /// Moment of inertia of the body about its centre of mass, kg·m².
+    pub inertia: f64,
+    /// Distance from the axle to the body's centre of mass, m.
+    pub length: f64,
+    /// Viscous friction between wheels and floor, N·s/m.
+    pub friction: f64,
+    pub gravity: f64,
+}
+
+/// The mechanical state (p, θ, ṗ, θ̇).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct State {
+    pub p: f64,
+    pub theta: f64,
+    pub p_dot: f64,
+    pub theta_dot: f64,
+}
+
+/// Generalised forces acting during one solver step.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Forces {
+    /// Horizontal force on the base, N.
+    pub base: f64,
+    /// Torque on the body about the axle, N·m (positive increases θ).
+    pub body_torque: f64,
+    /// Horizontal push at the body's centre of mass, N.
+    pub push: f64,
+}
+
+impl Pendulum {
+    /// The accelerations (p̈, θ̈) from the 2×2 mass matrix, solved in closed form.
+    pub fn accelerations(&self, s: &State, f: &Forces) -> (f64, f64) {
+        let Pendulum {
+            base_mass: big_m,
+            body_mass: m,
+            inertia: j,
+            length: l,
+            friction: b,
+            gravity: g,
+        } = *self;
+        let (sin, cos) = s.theta.sin_cos();
+        let a11 = big_m + m;
+        let a12 = -m * l * cos;
+        let a22 = j + m * l * l;
+        let r1 = -b * s.p_dot - m * l * sin * s.theta_dot * s.theta_dot + f.base + f.push;
+        let r2 = m * g * l * sin + f.body_torque - f.push * l * cos;
+        let det = a11 * a22 - a12 * a12;
+        ((a22 * r1 - a12 * r2) / det, (a11 * r2 - a12 * r1) / det)
+    }
+
+    pub fn derivative(&self, s: &State, f: &Forces) -> State {
+        let (p_ddot, theta_ddot) = self.accelerations(s, f);
+        State {
+            p: s.p_dot,
+            theta: s.theta_dot,
+            p_dot: p_ddot,
+            theta_dot: theta_ddot,
+        }
+    }
+
+    /// Kinetic plus potential energy (zero potential at the axle height), J.
+    pub fn energy(&self, s: &State) -> f64 {
+        let Pendulum {
+            base_mass: big_m,
+            body_mass: m,
+            inertia: j,
+            length: l,
+            gravity: g,
+            ..
+        } = *self;
+        0.5 * (big_m + m) * s.p_dot * s.p_dot - m * l * s.theta.cos() * s.p_dot * s.theta_dot
+            + 0.5 * (j + m * l * l) * s.theta_dot * s.theta_dot
+            + m * g * l * s.theta.cos()
+    }
+}
+
+impl State {
+    pub fn as_array(&self) -> [f64; 4] {
+        [self.p, self.theta, self.p_dot, self.theta_dot]
+    }
+
+    pub fn from_array(x: [f64; 4]) -> Self {
+        State {
+            p: x[0],
+            theta: x[1],
+            p_dot: x[2],
+            theta_dot: x[3],
+        }
+    }
+
+    /// `self + k·d`, the building block of the Runge–Kutta stages.
+    pub fn plus(&self, d: &State, k: f64) -> State {
+        State {
+            p: self.p + k * d.p,
+            theta: self.theta + k * d.theta,
+            p_dot: self.p_dot + k * d.p_dot,
+            theta_dot: self.theta_dot + k * d.theta_dot,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    pub fn tutorial() -> Pendulum {
+        Pendulum {
+            base_mass: 0.5,
+            body_mass: 0.2,
+            inertia: 0.006,
+            length: 0.3,
+            friction: 0.1,
+            gravity: 9.8,
+        }
+    }
+
+    /// Jacobian by central differences of (state, F) at the upright origin.
+    fn jacobian(pendulum: &Pendulum) -> (nalgebra::Matrix4<f64>, nalgebra::Vector4<f64>) {
+        let h = 1e-6;
+        let f = |x: [f64; 4], u: f64| {
+            pendulum
+                .derivative(
+                    &State::from_array(x),
+                    &Forces {
+                        base: u,
+                        ..Forces::default()
+                    },
+                )
+                .as_array()
+        };
+        let mut a = nalgebra::Matrix4::zeros();
+        for j in 0..4 {
+            let (mut up, mut down) = ([0.0; 4], [0.0; 4]);
+            up[j] = h;
+            down[j] = -h;
+            let (fu, fd) = (f(up, 0.0), f(down, 0.0));
+            for i in 0..4 {
+                a[(i, j)] = (fu[i] - fd[i]) / (2.0 * h);
+            }
+        }
+        let (fu, fd) = (f([0.0; 4], h), f([0.0; 4], -h));
+        let b = nalgebra::Vector4::from_fn(|i, _| (fu[i] - fd[i]) / (2.0 * h));
+        (a, b)
+    }
+
+    #[test]
+    fn jacobian_at_upright_is_the_papers_a_and_b() {
+        let (big_m, m, j, l, b, g) = (0.5, 0.2, 0.006, 0.3, 0.1, 9.8);
+        let den = j * (big_m + m) + big_m * m * l * l;
+        #[rustfmt::skip]
+        let paper_a = nalgebra::Matrix4::new(
+            0.0, 0.0, 1.0, 0.0,
+            0.0, 0.0, 0.0, 1.0,
+            0.0, m * m * g * l * l / den, -(j + m * l * l) * b / den, 0.0,
+            0.0, m * g * l * (big_m + m) / den, -m * l * b / den, 0.0,
+        );
+        let paper_b = nalgebra::Vector4::new(0.0, 0.0, (j + m * l * l) / den, m * l / den);
+        let (a, bv) = jacobian(&tutorial());
+        assert!((a - paper_a).abs().max() < 1e-6, "A = {a}, paper {paper_a}");
+        assert!((bv - paper_b).abs().max() < 1e-6, "B = {bv}, paper {paper_b}");
+        // The seed summary's worked numbers.
+        assert!((a[(2, 1)] - 2.6727).abs() < 1e-4 && (a[(3, 1)] - 31.1818).abs() < 1e-4);
+        assert!((a[(2, 2)] + 0.1818).abs() < 1e-4 && (a[(3, 2)] + 0.4545).abs() < 1e-4);
+    }
+
+    #[test]
+    fn open_loop_poles_are_the_papers() {
+        let (a, _) = jacobian(&tutorial());
+        let mut poles: Vec<f64> = a
+            .complex_eigenvalues()
+            .iter()
+            .map(|z| {
+                assert!(z.im.abs() < 1e-9, "pole {z} should be real");
+                z.re
+            })
+            .collect();
+        poles.sort_by(f64::total_cmp);
+        for (pole, expected) in poles.iter().zip([-5.6041, -0.1428, 0.0, 5.5651]) {
+            assert!((pole - expected).abs() < 1e-3, "poles {poles:?}");
+        }
+    }
+
+    #[test]
+    fn accelerations_solve_the_equations_of_motion() {
+        let pendulum = tutorial();
+        let s = State {
+            p: 0.3,
+            theta: 0.7,
+            p_dot: -0.4,
+            theta_dot: 1.3,
+        };
+        let f = Forces {
+            base: 2.0,
+            body_torque: -0.3,
+            push: 0.5,
+        };
+        let (pdd, tdd) = pendulum.accelerations(&s, &f);
+        let (m, l, big_m, j) = (0.2, 0.3, 0.5, 0.006);
+        let r1 = (big_m + m) * pdd - m * l * s.theta.cos() * tdd + 0.1 * s.p_dot + m * l * s.theta.sin() * 1.3 * 1.3
+            - 2.0
+            - 0.5;
+        let r2 = (j + m * l * l) * tdd - m * l * s.theta.cos() * pdd - m * 9.8 * l * s.theta.sin()
+            + 0.3
+            + 0.5 * l * s.theta.cos();
+        assert!(r1.abs() < 1e-12 && r2.abs() < 1e-12, "residuals {r1} {r2}");
+    }
+}

@@ -1,0 +1,506 @@
+//! The plant as a Co-Simulation model: parameters, inputs, outputs, the variable table and
+//! the solver loop inside a communication step. The equations live in `dynamics`,
+//! `drive` and `sensors`.
+
+use crate::drive::{MOTORS, Motor};
+use crate::dynamics::{Forces, Pendulum, State};
+use crate::sensors::{IrSensors, Noise, Side, encoder_ticks};
+use fmi2_export::{DefaultExperiment, Logger, Model, StepError, Variable};
+use serde::{Deserialize, Serialize};
+
+/// Everything a user may set before the run starts.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct Parameters {
+    pub pendulum: Pendulum,
+    pub motor: Motor,
+    pub ir: IrSensors,
+    pub wheel_radius: f64,
+    pub encoder_counts_per_rev: i32,
+    /// Per-sensor mounting offsets added to the measured distance (FL, FR, BL, BR), m.
+    pub ir_offsets: [f64; 4],
+    pub ir_update_period: f64,
+    pub noise_seed: i32,
+    pub motor_enabled: bool,
+    pub tip_over_angle: f64,
+    pub solver_step: f64,
+    pub initial: State,
+}
+
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct Inputs {
+    pub motor_command: f64,
+    pub external_force: f64,
+    pub disturbance_force: f64,
+}
+
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct Outputs {
+    /// ADC counts of the sensors, in the order FL, FR, BL, BR.
+    pub ir: [i32; 4],
+    pub encoder_left: i32,
+    pub encoder_right: i32,
+    pub state: State,
+    pub fallen: bool,
+    pub motor_voltage: f64,
+    pub drive_force: f64,
+}
+
+/// The solver's own bookkeeping; saved with the FMU state like everything else.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct Internal {
+    state: State,
+    /// Backlash gap position, motor side minus wheel side, rad.
+    gap: f64,
+    noise: Noise,
+    start_time: f64,
+    /// Index of the next sensor sample; sample k is taken at start_time + k·period.
+    next_sample: u64,
+    /// Wheel angle relative to the body at the start: encoders count from zero.
+    wheel_angle0: f64,
+}
+
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct Plant {
+    pub parameters: Parameters,
+    pub inputs: Inputs,
+    pub outputs: Outputs,
+    internal: Internal,
+}
+
+const SENSORS: [(Side, &str); 4] = [
+    (Side::Front, "front left"),
+    (Side::Front, "front right"),
+    (Side::Back, "back left"),
+    (Side::Back, "back right"),
+];
+
+/// The variable table: names, value references (positions), causality, units, starts.
+/// Sources of the defaults: pendulum, the inverted-pendulum tutorial values quoted in the
+/// seed summary; motors, the VEX 393 (7.2 V, 1.67 N·m stall, 4.8 A, 100 rpm free); wheels,
+/// the 4-inch VEX wheel; encoders, VEX 276-2156 on the Cortex (360 ticks/rev); IR, a Sharp
+/// GP2D120 (fit d[cm] = 10.38/(V − 0.055), a reading every 38 ms); ADC, the Cortex's 12 bits
+/// over 5 V.
+type Var = Variable<Plant>;
+
+static VARIABLES: &[Var] = &[
+    // Inputs.
+    Var::real_input("motor_command", |m| &mut m.inputs.motor_command, 0.0)
+        .unit("1")
+        .describe("Motor controller command for both wheels, -127..127 as on the VEX motor controller (clipped)"),
+    Var::real_input("external_force", |m| &mut m.inputs.external_force, 0.0)
+        .unit("N")
+        .describe("Horizontal force on the base, the paper's input u = F (adds to the motors' force)"),
+    Var::real_input("disturbance_force", |m| &mut m.inputs.disturbance_force, 0.0)
+        .unit("N")
+        .describe("Horizontal push at the body's centre of mass, positive towards +p"),
+    // Sensor outputs.
+    Var::integer_output("ir_front_left", |m| &mut m.outputs.ir[0]).describe("Front left IR rangefinder, ADC counts"),
+    Var::integer_output("ir_front_right", |m| &mut m.outputs.ir[1]).describe("Front right IR rangefinder, ADC counts"),
+    Var::integer_output("ir_back_left", |m| &mut m.outputs.ir[2]).describe("Back left IR rangefinder, ADC counts"),
+    Var::integer_output("ir_back_right", |m| &mut m.outputs.ir[3]).describe("Back right IR rangefinder, ADC counts"),
+    Var::integer_output("encoder_left", |m| &mut m.outputs.encoder_left)
+        .describe("Left wheel encoder ticks since the start, positive driving towards +p"),
+    Var::integer_output("encoder_right", |m| &mut m.outputs.encoder_right)
+        .describe("Right wheel encoder ticks since the start, positive driving towards +p"),
+    // True state, for plots and checks.
+    Var::real_output("p", |m| &mut m.outputs.state.p)
+        .unit("m")
+        .describe("Position of the axle"),
+    Var::real_output("theta", |m| &mut m.outputs.state.theta)
+        .unit("rad")
+        .describe("Tilt of the body from upright; positive leans the body towards -p"),
+    Var::real_output("p_dot", |m| &mut m.outputs.state.p_dot)
+        .unit("m/s")
+        .describe("Velocity of the axle"),
+    Var::real_output("theta_dot", |m| &mut m.outputs.state.theta_dot)
+        .unit("rad/s")
+        .describe("Tilt rate"),
+    Var::boolean_output("fallen", |m| &mut m.outputs.fallen)
+        .describe("True once |theta| reached tip_over_angle: the body lies on the floor and the state is frozen"),
+    Var::real_output("motor_voltage", |m| &mut m.outputs.motor_voltage)
+        .unit("V")
+        .describe("Voltage the motor controller applies to each motor"),
+    Var::real_output("drive_force", |m| &mut m.outputs.drive_force)
+        .unit("N")
+        .describe("Horizontal force of both motors on the base at the end of the step"),
+    // Pendulum (the paper's names).
+    Var::real_parameter("M", |m| &mut m.parameters.pendulum.base_mass, 0.5)
+        .unit("kg")
+        .min(0.0)
+        .describe("Mass of the base: cart, wheels, motors (tutorial value)"),
+    Var::real_parameter("m", |m| &mut m.parameters.pendulum.body_mass, 0.2)
+        .unit("kg")
+        .min(0.0)
+        .describe("Mass of the balanced body (tutorial value)"),
+    Var::real_parameter("J", |m| &mut m.parameters.pendulum.inertia, 0.006)
+        .unit("kg.m2")
+        .min(0.0)
+        .describe("Moment of inertia of the body about its centre of mass (tutorial value)"),
+    Var::real_parameter("l", |m| &mut m.parameters.pendulum.length, 0.3)
+        .unit("m")
+        .min(0.0)
+        .describe("Distance from the axle to the body's centre of mass (tutorial value)"),
+    Var::real_parameter("b", |m| &mut m.parameters.pendulum.friction, 0.1)
+        .unit("N.s/m")
+        .min(0.0)
+        .describe("Viscous friction of the base on the floor (tutorial value)"),
+    Var::real_parameter("g", |m| &mut m.parameters.pendulum.gravity, 9.8)
+        .unit("m/s2")
+        .min(0.0)
+        .describe("Gravitational acceleration (tutorial value)"),
+    // Initial state and simulation settings.
+    Var::real_parameter("theta0", |m| &mut m.parameters.initial.theta, 0.0)
+        .unit("rad")
+        .describe("Initial tilt"),
+    Var::real_parameter("p0", |m| &mut m.parameters.initial.p, 0.0)
+        .unit("m")
+        .describe("Initial position"),
+    Var::real_parameter("p_dot0", |m| &mut m.parameters.initial.p_dot, 0.0)
+        .unit("m/s")
+        .describe("Initial velocity"),
+    Var::real_parameter("theta_dot0", |m| &mut m.parameters.initial.theta_dot, 0.0)
+        .unit("rad/s")
+        .describe("Initial tilt rate"),
+    Var::real_parameter("tip_over_angle", |m| &mut m.parameters.tip_over_angle, 1.0)
+        .unit("rad")
+        .min(0.0)
+        .describe("|theta| at which the chassis touches the floor and the robot has fallen; above pi it never falls"),
+    Var::real_parameter("solver_step", |m| &mut m.parameters.solver_step, 0.001)
+        .unit("s")
+        .range(0.0, 0.01)
+        .describe("Largest internal RK4 step; steps lie on the grid start + k*solver_step"),
+    // Drive.
+    Var::boolean_parameter("motor_enabled", |m| &mut m.parameters.motor_enabled, true)
+        .describe("False: motors off, wheels free, only external_force drives the base"),
+    Var::real_parameter("wheel_radius", |m| &mut m.parameters.wheel_radius, 0.0508)
+        .unit("m")
+        .min(0.0)
+        .describe("Wheel radius (4-inch VEX wheel)"),
+    Var::real_parameter("battery_voltage", |m| &mut m.parameters.motor.battery_voltage, 7.2)
+        .unit("V")
+        .min(0.0)
+        .describe("Battery voltage (VEX 7.2 V pack)"),
+    Var::real_parameter(
+        "motor_command_full_scale",
+        |m| &mut m.parameters.motor.command_full_scale,
+        84.0,
+    )
+    .unit("1")
+    .range(1.0, 127.0)
+    .describe("Command at which the VEX motor controller reaches full voltage (its output flattens above about 84)"),
+    Var::real_parameter("motor_resistance", |m| &mut m.parameters.motor.resistance, 1.5)
+        .unit("Ohm")
+        .min(0.0)
+        .describe("Winding resistance (VEX 393)"),
+    Var::real_parameter(
+        "motor_torque_constant",
+        |m| &mut m.parameters.motor.torque_constant,
+        0.348,
+    )
+    .unit("N.m/A")
+    .min(0.0)
+    .describe("Torque per ampere at the gearbox output (VEX 393: 1.67 N.m / 4.8 A)"),
+    Var::real_parameter(
+        "motor_back_emf_constant",
+        |m| &mut m.parameters.motor.back_emf_constant,
+        0.6875,
+    )
+    .unit("V.s/rad")
+    .min(0.0)
+    .describe("Back-EMF per rad/s at the gearbox output (VEX 393: 7.2 V at 100 rpm free speed)"),
+    Var::real_parameter("backlash", |m| &mut m.parameters.motor.backlash, 0.05)
+        .unit("rad")
+        .range(0.0, 1.0)
+        .describe("Total gear play between motor and wheel (plastic VEX gears); 0 turns backlash off"),
+    // Encoders.
+    Var::integer_parameter(
+        "encoder_counts_per_rev",
+        |m| &mut m.parameters.encoder_counts_per_rev,
+        360,
+    )
+    .range(1.0, 100000.0)
+    .describe("Encoder ticks per wheel revolution (VEX 276-2156: 360 on the Cortex, 90 on the PIC)"),
+    // IR sensors.
+    Var::real_parameter("ir_sensor_distance", |m| &mut m.parameters.ir.distance_from_axle, 0.05)
+        .unit("m")
+        .min(0.0)
+        .describe("Horizontal distance a of each IR sensor ahead of (front) or behind (back) the axle"),
+    Var::real_parameter("ir_sensor_height", |m| &mut m.parameters.ir.height, 0.10)
+        .unit("m")
+        .min(0.0)
+        .describe("Height h of the IR sensors above the floor with the body upright"),
+    Var::real_parameter("ir_curve_k", |m| &mut m.parameters.ir.curve_k, 0.1038)
+        .unit("V.m")
+        .min(0.0)
+        .describe("IR characteristic V = ir_curve_k/d + ir_curve_v0 (GP2D120: 10.38 V.cm)"),
+    Var::real_parameter("ir_curve_v0", |m| &mut m.parameters.ir.curve_v0, 0.055)
+        .unit("V")
+        .describe("IR characteristic offset voltage (GP2D120: 0.055 V)"),
+    Var::real_parameter("ir_peak_distance", |m| &mut m.parameters.ir.peak_distance, 0.04)
+        .unit("m")
+        .min(0.0)
+        .describe("Distance of the IR output's maximum; closer objects read lower again (GP2D120: 4 cm)"),
+    Var::real_parameter("ir_noise_std", |m| &mut m.parameters.ir.noise_std, 0.005)
+        .unit("V")
+        .min(0.0)
+        .describe("Standard deviation of the Gaussian noise on each IR output voltage"),
+    Var::real_parameter("ir_update_period", |m| &mut m.parameters.ir_update_period, 0.038)
+        .unit("s")
+        .min(0.0)
+        .describe("Time between IR readings, held in between (GP2D120: 38 ms); 0 reads at every solver step"),
+    Var::integer_parameter("noise_seed", |m| &mut m.parameters.noise_seed, 1)
+        .describe("Seed of the sensor noise: the same seed gives the same run"),
+    Var::integer_parameter("adc_bits", |m| &mut m.parameters.ir.adc_bits, 12)
+        .range(1.0, 24.0)
+        .describe("ADC resolution (VEX Cortex: 12 bits, PIC: 10 bits)"),
+    Var::real_parameter(
+        "adc_reference_voltage",
+        |m| &mut m.parameters.ir.adc_reference_voltage,
+        5.0,
+    )
+    .unit("V")
+    .min(0.0)
+    .describe("ADC full-scale voltage"),
+    Var::real_parameter("ir_offset_front_left", |m| &mut m.parameters.ir_offsets[0], 0.0)
+        .unit("m")
+        .range(-0.05, 0.05)
+        .describe("Mounting offset added to the front left sensor's distance"),
+    Var::real_parameter("ir_offset_front_right", |m| &mut m.parameters.ir_offsets[1], 0.0)
+        .unit("m")
+        .range(-0.05, 0.05)
+        .describe("Mounting offset added to the front right sensor's distance"),
+    Var::real_parameter("ir_offset_back_left", |m| &mut m.parameters.ir_offsets[2], 0.0)
+        .unit("m")
+        .range(-0.05, 0.05)
+        .describe("Mounting offset added to the back left sensor's distance"),
+    Var::real_parameter("ir_offset_back_right", |m| &mut m.parameters.ir_offsets[3], 0.0)
+        .unit("m")
+        .range(-0.05, 0.05)
+        .describe("Mounting offset added to the back right sensor's distance"),
+];
+
+/// Steps shorter than this (relative to the time) are not integrated: tools add such
+/// slivers to the last step from floating-point accumulation.
+const TIME_EPSILON: f64 = 1e-12;
+
+impl Plant {
+    fn sample_period(&self) -> f64 {
+        if self.parameters.ir_update_period > 0.0 {
+            self.parameters.ir_update_period
+        } else {
+            self.parameters.solver_step
+        }
+    }
+
+    /// Time of the next solver grid point strictly after `now`.
+    fn next_grid_time(&self, now: f64) -> f64 {
+        let dt = self.parameters.solver_step;
+        let start = self.internal.start_time;
+        let k = ((now - start) / dt + 1e-6).floor();
+        start + (k + 1.0) * dt
+    }
+
+    fn wheel_angle(&self, s: &State) -> f64 {
+        s.p / self.parameters.wheel_radius + s.theta
+    }
+
+    fn relative_wheel_speed(&self, s: &State) -> f64 {
+        s.p_dot / self.parameters.wheel_radius + s.theta_dot
+    }
+
+    /// Derivatives of the state and the backlash gap, and the motors' force on the base.
+    fn derivative(&self, s: &State, voltage: f64, engaged: bool) -> (State, f64, f64) {
+        let (torque, gap_rate) = if self.parameters.motor_enabled {
+            self.parameters
+                .motor
+                .drive(engaged, voltage, self.relative_wheel_speed(s))
+        } else {
+            (0.0, 0.0)
+        };
+        let forces = Forces {
+            base: self.inputs.external_force + MOTORS * torque / self.parameters.wheel_radius,
+            body_torque: MOTORS * torque,
+            push: self.inputs.disturbance_force,
+        };
+        (
+            self.parameters.pendulum.derivative(s, &forces),
+            gap_rate,
+            forces.base - self.inputs.external_force,
+        )
+    }
+
+    /// One classical Runge–Kutta step of length `h` (the drive's contact held for the step).
+    fn integrate(&mut self, h: f64) {
+        let voltage = self.parameters.motor.voltage(self.inputs.motor_command);
+        let (s, gap) = (self.internal.state, self.internal.gap);
+        let engaged = self
+            .parameters
+            .motor
+            .engaged(gap, voltage, self.relative_wheel_speed(&s));
+        let (k1, g1, force) = self.derivative(&s, voltage, engaged);
+        let (k2, g2, _) = self.derivative(&s.plus(&k1, h / 2.0), voltage, engaged);
+        let (k3, g3, _) = self.derivative(&s.plus(&k2, h / 2.0), voltage, engaged);
+        let (k4, g4, _) = self.derivative(&s.plus(&k3, h), voltage, engaged);
+        let mut next = s;
+        for (k, w) in [(k1, 1.0), (k2, 2.0), (k3, 2.0), (k4, 1.0)] {
+            next = next.plus(&k, w * h / 6.0);
+        }
+        self.internal.state = next;
+        self.internal.gap = self
+            .parameters
+            .motor
+            .clamp_gap(gap + h / 6.0 * (g1 + 2.0 * g2 + 2.0 * g3 + g4));
+        self.outputs.motor_voltage = voltage;
+        self.outputs.drive_force = force;
+    }
+
+    /// Freezes the body on the floor once it has tipped over.
+    fn check_fallen(&mut self, time: f64, logger: &Logger) {
+        let s = &mut self.internal.state;
+        let limit = self.parameters.tip_over_angle;
+        if !self.outputs.fallen && s.theta.abs() >= limit {
+            s.theta = limit.copysign(s.theta);
+            s.theta_dot = 0.0;
+            s.p_dot = 0.0;
+            self.outputs.fallen = true;
+            logger.event(&format!(
+                "the robot fell over at t = {time:.6} s (theta = {:.4} rad)",
+                s.theta
+            ));
+        }
+    }
+
+    /// Takes one IR reading of all four sensors, from the current state.
+    fn sample_sensors(&mut self) {
+        let ir = self.parameters.ir;
+        for (i, (side, _)) in SENSORS.iter().enumerate() {
+            let distance = ir.ray_length(*side, self.internal.state.theta, self.parameters.wheel_radius)
+                + self.parameters.ir_offsets[i];
+            let voltage = ir.voltage(distance) + ir.noise_std * self.internal.noise.gaussian();
+            self.outputs.ir[i] = ir.counts(voltage);
+        }
+        self.internal.next_sample += 1;
+    }
+
+    fn update_outputs(&mut self) {
+        let s = self.internal.state;
+        let ticks = encoder_ticks(
+            self.wheel_angle(&s) - self.internal.wheel_angle0,
+            self.parameters.encoder_counts_per_rev,
+        );
+        self.outputs.encoder_left = ticks;
+        self.outputs.encoder_right = ticks;
+        self.outputs.state = s;
+    }
+
+    /// Energy of the mechanical state, for tests and diagnostics.
+    pub fn energy(&self) -> f64 {
+        self.parameters.pendulum.energy(&self.internal.state)
+    }
+}
+
+fn positive(name: &str, value: f64) -> Result<(), String> {
+    if value > 0.0 {
+        Ok(())
+    } else {
+        Err(format!("parameter {name} must be greater than 0, got {value}"))
+    }
+}
+
+impl Model for Plant {
+    const MODEL_IDENTIFIER: &'static str = "BalancingRobot";
+    const DESCRIPTION: &'static str = "Two-wheel self-balancing robot (inverted pendulum on a cart) with DC motors, \
+        gear backlash, four downward IR distance sensors and two wheel encoders";
+    const DEFAULT_EXPERIMENT: DefaultExperiment = DefaultExperiment {
+        start_time: 0.0,
+        stop_time: 10.0,
+        step_size: 0.001,
+    };
+
+    fn variables() -> &'static [Variable<Self>] {
+        VARIABLES
+    }
+
+    fn validate(&self) -> Result<(), String> {
+        let p = &self.parameters;
+        positive("M", p.pendulum.base_mass)?;
+        positive("m", p.pendulum.body_mass)?;
+        positive("l", p.pendulum.length)?;
+        positive("wheel_radius", p.wheel_radius)?;
+        positive("solver_step", p.solver_step)?;
+        positive("tip_over_angle", p.tip_over_angle)?;
+        if p.ir.height <= p.wheel_radius {
+            return Err(format!(
+                "ir_sensor_height = {} must be above the axle (wheel_radius = {})",
+                p.ir.height, p.wheel_radius
+            ));
+        }
+        positive("ir_peak_distance", p.ir.peak_distance)?;
+        positive("adc_reference_voltage", p.ir.adc_reference_voltage)?;
+        if p.motor_enabled {
+            positive("motor_resistance", p.motor.resistance)?;
+            positive("motor_back_emf_constant", p.motor.back_emf_constant)?;
+        }
+        if p.initial.theta.abs() >= p.tip_over_angle {
+            return Err(format!(
+                "theta0 = {} starts the robot beyond tip_over_angle = {}",
+                p.initial.theta, p.tip_over_angle
+            ));
+        }
+        Ok(())
+    }
+
+    fn initialize(&mut self, start_time: f64, _logger: &Logger) {
+        self.internal = Internal {
+            state: self.parameters.initial,
+            gap: 0.0,
+            noise: Noise::new(self.parameters.noise_seed),
+            start_time,
+            next_sample: 0,
+            wheel_angle0: 0.0,
+        };
+        self.internal.wheel_angle0 = self.wheel_angle(&self.parameters.initial);
+        self.outputs.fallen = false;
+        self.outputs.motor_voltage = self.parameters.motor.voltage(self.inputs.motor_command);
+        self.outputs.drive_force = 0.0;
+        self.sample_sensors();
+        self.update_outputs();
+    }
+
+    fn do_step(&mut self, time: f64, step: f64, logger: &Logger) -> Result<(), StepError> {
+        let epsilon = TIME_EPSILON * (1.0 + (time + step).abs());
+        // Times within epsilon of a solver grid point are taken as that point, so that every
+        // master's chopping of time (accumulated or not) gives the same solver steps.
+        let (dt, start) = (self.parameters.solver_step, self.internal.start_time);
+        let snap = |t: f64| {
+            let grid = start + ((t - start) / dt).round() * dt;
+            if (t - grid).abs() <= epsilon { grid } else { t }
+        };
+        let (mut now, end) = (snap(time), snap(time + step));
+        let period = self.sample_period();
+        loop {
+            let next_sample = snap(start + self.internal.next_sample as f64 * period);
+            if next_sample - now <= epsilon {
+                self.sample_sensors();
+                continue;
+            }
+            if end - now <= epsilon {
+                break;
+            }
+            let target = end.min(self.next_grid_time(now)).min(next_sample);
+            if !self.outputs.fallen {
+                self.integrate(target - now);
+                self.check_fallen(target, logger);
+            }
+            now = target;
+        }
+        if !self.internal.state.as_array().iter().all(|x| x.is_finite()) {
+            return Err(StepError::Error(format!(
+                "the state became non-finite at t = {end}: {:?}",
+                self.internal.state
+            )));
+        }
+        self.update_outputs();
+        Ok(())
+    }
+}

@@ -1,0 +1,209 @@
+//! The robot's sensors: four downward IR rangefinders and two optical wheel encoders.
+
+use serde::{Deserialize, Serialize};
+
+/// Which IR sensor: front ones sit at +a along the body, back ones at −a.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Side {
+    Front,
+    Back,
+}
+
+/// Geometry and electronics of the IR rangefinders (GP2D120-class by default).
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
+pub struct IrSensors {
+    /// Horizontal distance of each sensor from the axle, m.
+    pub distance_from_axle: f64,
+    /// Height of the sensors above the floor when the body is upright, m.
+    pub height: f64,
+    /// V = k/d + v0 for d ≥ peak distance; k in V·m.
+    pub curve_k: f64,
+    pub curve_v0: f64,
+    /// Below this distance the output falls again (the non-monotonic near zone), m.
+    pub peak_distance: f64,
+    pub adc_bits: i32,
+    pub adc_reference_voltage: f64,
+    pub noise_std: f64,
+}
+
+impl IrSensors {
+    /// Length of the ray from a sensor straight down (along the body) to the floor, for a
+    /// tilt θ in this crate's convention (θ > 0 lifts the front). The body pivots about the
+    /// axle at height r, the sensor sits z = h − r above it and ±a along the body, so the
+    /// ray meets the floor after (r + z·cosθ ± a·sinθ)/cosθ = r/cosθ + z ± a·tanθ.
+    /// A ray that does not reach the floor (|θ| ≥ 90°) reads infinitely far.
+    pub fn ray_length(&self, side: Side, theta: f64, axle_height: f64) -> f64 {
+        let (sin, cos) = theta.sin_cos();
+        let along = match side {
+            Side::Front => self.distance_from_axle,
+            Side::Back => -self.distance_from_axle,
+        };
+        let length = (axle_height + (self.height - axle_height) * cos + along * sin) / cos;
+        if cos <= 0.0 || length <= 0.0 {
+            f64::INFINITY
+        } else {
+            length
+        }
+    }
+
+    /// The rangefinder's output voltage at distance `d` (m): the k/d + v0 fit of the
+    /// GP2D120 from its peak outwards, a straight line from 0 V at 0 m up to the peak.
+    pub fn voltage(&self, d: f64) -> f64 {
+        let peak = self.curve_k / self.peak_distance + self.curve_v0;
+        if d >= self.peak_distance {
+            self.curve_k / d + self.curve_v0
+        } else {
+            peak * d.max(0.0) / self.peak_distance
+        }
+    }
+
+    /// ADC counts for a voltage: rounded to the nearest count, clipped to the ADC range.
+    pub fn counts(&self, voltage: f64) -> i32 {
+        let full = f64::from((1i64 << self.adc_bits) as i32 - 1);
+        (voltage / self.adc_reference_voltage * full).round().clamp(0.0, full) as i32
+    }
+}
+
+/// Optical shaft encoder ticks for a wheel that has turned `angle` rad relative to the
+/// body since the start (ticks change at each slot edge, so this is a floor).
+pub fn encoder_ticks(angle: f64, counts_per_rev: i32) -> i32 {
+    let ticks = (angle * f64::from(counts_per_rev) / std::f64::consts::TAU).floor();
+    ticks.clamp(f64::from(i32::MIN), f64::from(i32::MAX)) as i32
+}
+
+/// A small, fast, reproducible generator (xoshiro256++ seeded by SplitMix64) with
+/// Gaussian samples by Box–Muller. Its state is part of the FMU state.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Noise {
+    s: [u64; 4],
+    spare: Option<f64>,
+}
+
+impl Noise {
+    pub fn new(seed: i32) -> Self {
+        let mut x = seed as u32 as u64;
+        let mut split = || {
+            x = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
+            let mut z = x;
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            z ^ (z >> 31)
+        };
+        Noise {
+            s: [split(), split(), split(), split()],
+            spare: None,
+        }
+    }
+
+    fn next_u64(&mut self) -> u64 {
+        let s = &mut self.s;
+        let result = s[0].wrapping_add(s[3]).rotate_left(23).wrapping_add(s[0]);
+        let t = s[1] << 17;
+        s[2] ^= s[0];
+        s[3] ^= s[1];
+        s[1] ^= s[2];
+        s[0] ^= s[3];
+        s[2] ^= t;
+        s[3] = s[3].rotate_left(45);
+        result
+    }
+
+    /// Uniform in (0, 1].
+    fn uniform(&mut self) -> f64 {
+        ((self.next_u64() >> 11) as f64 + 1.0) / (1u64 << 53) as f64
+    }
+
+    /// A standard normal sample.
+    pub fn gaussian(&mut self) -> f64 {
+        if let Some(spare) = self.spare.take() {
+            return spare;
+        }
+        let radius = (-2.0 * self.uniform().ln()).sqrt();
+        let angle = std::f64::consts::TAU * self.uniform();
+        self.spare = Some(radius * angle.sin());
+        radius * angle.cos()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn gp2d120() -> IrSensors {
+        IrSensors {
+            distance_from_axle: 0.05,
+            height: 0.10,
+            curve_k: 0.1038,
+            curve_v0: 0.055,
+            peak_distance: 0.04,
+            adc_bits: 12,
+            adc_reference_voltage: 5.0,
+            noise_std: 0.0,
+        }
+    }
+
+    #[test]
+    fn ray_geometry_worked_by_hand() {
+        let s = gp2d120();
+        let r = 0.0508;
+        assert!((s.ray_length(Side::Front, 0.0, r) - 0.10).abs() < 1e-15);
+        // θ = 0.1 rad: cos = 0.995004165, sin = 0.0998334166, z = 0.0492 m.
+        // front: (0.0508 + 0.0492·0.995004165 + 0.05·0.0998334166)/0.995004165 = 0.1052718
+        // back:  (0.0508 + 0.0492·0.995004165 − 0.05·0.0998334166)/0.995004165 = 0.0952383
+        let front = s.ray_length(Side::Front, 0.1, r);
+        let back = s.ray_length(Side::Back, 0.1, r);
+        assert!((front - 0.1052718).abs() < 1e-7, "{front}");
+        assert!((back - 0.0952383).abs() < 1e-7, "{back}");
+        // The difference is exactly 2a·tanθ = 0.1·0.1003347 = 0.01003347.
+        assert!((front - back - 0.1 * 0.1f64.tan()).abs() < 1e-12);
+        assert_eq!(s.ray_length(Side::Front, 1.6, r), f64::INFINITY);
+    }
+
+    #[test]
+    fn voltage_curve_worked_by_hand() {
+        let s = gp2d120();
+        // 10 cm: 0.1038/0.1 + 0.055 = 1.093 V; 4 cm (peak): 2.65 V; 30 cm: 0.401 V.
+        assert!((s.voltage(0.10) - 1.093).abs() < 1e-12);
+        assert!((s.voltage(0.04) - 2.65).abs() < 1e-12);
+        assert!((s.voltage(0.30) - 0.401).abs() < 1e-12);
+        // Non-monotonic near zone: 2 cm reads like something much farther away.
+        assert!((s.voltage(0.02) - 1.325).abs() < 1e-12);
+        assert!(s.voltage(0.02) < s.voltage(0.04));
+    }
+
+    #[test]
+    fn adc_quantisation_worked_by_hand() {
+        let s = gp2d120();
+        // 1.093 V of 5 V on 12 bits: 1.093/5·4095 = 895.167 → 895.
+        assert_eq!(s.counts(1.093), 895);
+        assert_eq!(s.counts(-0.3), 0);
+        assert_eq!(s.counts(7.0), 4095);
+        let ten_bit = IrSensors { adc_bits: 10, ..s };
+        assert_eq!(ten_bit.counts(1.093), 224); // 1.093/5·1023 = 223.63
+    }
+
+    #[test]
+    fn encoder_ticks_worked_by_hand() {
+        // One tick is 1° at 360 counts/rev; 0.89 mm of travel on a 4-inch wheel.
+        assert_eq!(encoder_ticks(std::f64::consts::PI, 360), 180);
+        assert_eq!(encoder_ticks(0.5_f64.to_radians(), 360), 0);
+        assert_eq!(encoder_ticks(-0.5_f64.to_radians(), 360), -1);
+        assert_eq!(encoder_ticks(std::f64::consts::TAU * 2.5, 90), 225);
+    }
+
+    #[test]
+    fn noise_statistics_and_reproducibility() {
+        let mut noise = Noise::new(7);
+        let n = 200_000;
+        let samples: Vec<f64> = (0..n).map(|_| noise.gaussian()).collect();
+        let mean = samples.iter().sum::<f64>() / n as f64;
+        let var = samples.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
+        // Standard error of the mean is 1/√n = 0.0022; of σ about 0.0016.
+        assert!(mean.abs() < 0.01, "mean {mean}");
+        assert!((var.sqrt() - 1.0).abs() < 0.01, "std {}", var.sqrt());
+        let mut again = Noise::new(7);
+        assert!(samples.iter().take(100).all(|&x| x == again.gaussian()));
+        let mut other = Noise::new(8);
+        assert_ne!(samples[0], other.gaussian());
+    }
+}

@@ -1,0 +1,276 @@
+//! The plant's behaviour through its exported FMI functions, against values worked out by
+//! hand or from the linearised model.
+
+use balancing_robot::dynamics::{Pendulum, State};
+use fmi2_export::testing::Slave;
+
+fn plant() -> Slave {
+    balancing_robot::fmi2_api().instantiate("plant")
+}
+
+/// Parameters for a clean mechanical test: no motors, no sensor noise or hold.
+fn ideal_free(slave: &Slave) {
+    assert_eq!(slave.set_boolean("motor_enabled", false), 0);
+    assert_eq!(slave.set_real("ir_noise_std", 0.0), 0);
+    assert_eq!(slave.set_real("ir_update_period", 0.0), 0);
+}
+
+fn tutorial(friction: f64) -> Pendulum {
+    Pendulum {
+        base_mass: 0.5,
+        body_mass: 0.2,
+        inertia: 0.006,
+        length: 0.3,
+        friction,
+        gravity: 9.8,
+    }
+}
+
+fn state(slave: &Slave) -> State {
+    State {
+        p: slave.real("p"),
+        theta: slave.real("theta"),
+        p_dot: slave.real("p_dot"),
+        theta_dot: slave.real("theta_dot"),
+    }
+}
+
+/// Runs `steps` steps of `h` from t = 0, calling `each` after every step with the time.
+fn run(slave: &Slave, h: f64, steps: u32, each: impl FnMut(f64)) {
+    run_from(slave, 0.0, h, steps, each)
+}
+
+fn run_from(slave: &Slave, start: f64, h: f64, steps: u32, mut each: impl FnMut(f64)) {
+    for k in 0..steps {
+        let t = start + f64::from(k) * h;
+        assert_eq!(slave.step(t, h), 0, "step at {t}: {:?}", slave.take_log());
+        each(start + f64::from(k + 1) * h);
+    }
+}
+
+#[test]
+fn energy_is_conserved_without_friction_and_motors() {
+    let slave = plant();
+    ideal_free(&slave);
+    slave.set_real("b", 0.0);
+    slave.set_real("tip_over_angle", 10.0); // never falls: the body swings right round
+    slave.set_real("theta0", 0.5);
+    slave.initialize();
+    let pendulum = tutorial(0.0);
+    let e0 = pendulum.energy(&state(&slave));
+    let mut worst: f64 = 0.0;
+    run(&slave, 0.001, 10_000, |_| {
+        worst = worst.max((pendulum.energy(&state(&slave)) - e0).abs() / e0.abs())
+    });
+    assert!(
+        state(&slave).theta.abs() > 3.0,
+        "the body should have swung through the bottom"
+    );
+    assert!(worst < 1e-6, "relative energy drift {worst:e} over 10 s");
+}
+
+#[test]
+fn friction_dissipates_energy() {
+    let slave = plant();
+    ideal_free(&slave);
+    slave.set_real("tip_over_angle", 10.0);
+    slave.set_real("theta0", 0.5);
+    slave.initialize();
+    let pendulum = tutorial(0.1);
+    let mut previous = pendulum.energy(&state(&slave));
+    let e0 = previous;
+    run(&slave, 0.01, 1000, |t| {
+        let e = pendulum.energy(&state(&slave));
+        assert!(e <= previous + 1e-9, "energy rose at t = {t}: {previous} -> {e}");
+        previous = e;
+    });
+    assert!(previous < e0 - 0.01, "energy should decay: {e0} -> {previous}");
+}
+
+#[test]
+fn small_tilt_grows_at_the_unstable_pole() {
+    let slave = plant();
+    ideal_free(&slave);
+    slave.set_real("theta0", 1e-7);
+    slave.initialize();
+    let mut theta = Vec::new();
+    run(&slave, 0.001, 2000, |_| theta.push(slave.real("theta")));
+    // After 1 s the stable modes have died out: θ grows like e^{5.5651 t}.
+    let rate = (theta[1999] / theta[999]).ln() / 1.0;
+    assert!((rate - 5.5651).abs() < 0.01, "growth rate {rate}, unstable pole 5.5651");
+    assert!(theta[1999] < 0.01, "still linear: {}", theta[1999]);
+}
+
+#[test]
+fn ir_readings_match_the_geometry_and_adc_worked_by_hand() {
+    let slave = plant();
+    ideal_free(&slave);
+    slave.set_real("theta0", 0.1);
+    assert_eq!(slave.setup(0.0, None), 0);
+    assert_eq!(slave.enter_init(), 0);
+    // Rays 0.1052718 m (front) and 0.0952383 m (back); V = 0.1038/d + 0.055 = 1.04102 V and
+    // 1.14490 V; 12 bits over 5 V: 852.59 -> 853 and 937.67 -> 938 counts.
+    assert_eq!(slave.integer("ir_front_left"), 853);
+    assert_eq!(slave.integer("ir_front_right"), 853);
+    assert_eq!(slave.integer("ir_back_left"), 938);
+    assert_eq!(slave.integer("ir_back_right"), 938);
+    // A mounting offset of +5 mm on one sensor: 0.1102718 m -> 0.99631 V -> 816.0 counts.
+    assert_eq!(slave.set_real("ir_offset_front_left", 0.005), 0);
+    assert_eq!(slave.integer("ir_front_left"), 816);
+}
+
+#[test]
+fn ir_readings_are_held_between_updates() {
+    let slave = plant();
+    ideal_free(&slave);
+    slave.set_real("ir_update_period", 0.038);
+    slave.set_real("theta0", 0.05);
+    slave.initialize();
+    let mut last = slave.integer("ir_front_left");
+    let mut changes = Vec::new();
+    run(&slave, 0.001, 400, |t| {
+        let now = slave.integer("ir_front_left");
+        if now != last {
+            changes.push(t);
+        }
+        last = now;
+    });
+    assert!(
+        changes.len() >= 5,
+        "the falling body should change the reading: {changes:?}"
+    );
+    for t in changes {
+        let k = (t / 0.038).round();
+        assert!(
+            (t - k * 0.038).abs() < 1e-9,
+            "reading changed at t = {t}, not a multiple of 38 ms"
+        );
+    }
+}
+
+#[test]
+fn ir_noise_has_the_set_statistics() {
+    let slave = plant();
+    ideal_free(&slave);
+    slave.set_real("g", 0.0); // nothing moves: the readings differ by noise alone
+    slave.set_real("ir_noise_std", 0.01);
+    slave.initialize();
+    let mut samples = Vec::new();
+    run(&slave, 0.001, 20_000, |_| {
+        samples.push(f64::from(slave.integer("ir_back_right")))
+    });
+    let n = samples.len() as f64;
+    let mean = samples.iter().sum::<f64>() / n;
+    let std = (samples.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+    // 0.10 m -> 1.093 V -> 895.167 counts; σ = 0.01 V = 8.19 counts, plus rounding (1/12 count²).
+    let expected_std = (8.19f64.powi(2) + 1.0 / 12.0).sqrt();
+    assert!((mean - 895.167).abs() < 0.25, "mean {mean}");
+    assert!(
+        (std / expected_std - 1.0).abs() < 0.03,
+        "std {std}, expected {expected_std}"
+    );
+}
+
+#[test]
+fn same_seed_same_run_other_seed_other_run() {
+    let record = |seed: i32| {
+        let slave = plant();
+        slave.set_integer("noise_seed", seed);
+        slave.set_real("theta0", 0.01);
+        slave.initialize();
+        let mut out = Vec::new();
+        run(&slave, 0.001, 500, |_| {
+            out.push((
+                slave.integer("ir_front_left"),
+                slave.integer("ir_back_right"),
+                slave.real("theta"),
+            ))
+        });
+        out
+    };
+    assert_eq!(record(3), record(3));
+    assert_ne!(record(3), record(4));
+}
+
+#[test]
+fn encoder_ticks_follow_the_wheel_worked_by_hand() {
+    let slave = plant();
+    ideal_free(&slave);
+    slave.set_real("g", 0.0);
+    slave.set_real("b", 0.0);
+    slave.set_real("p_dot0", 0.1); // coasts at 0.1 m/s, body upright
+    slave.initialize();
+    run(&slave, 0.001, 1000, |_| {});
+    // 0.1 m on a 0.0508 m wheel: 1.9685 rad = 112.79 ticks at 360/rev -> 112.
+    assert!((slave.real("p") - 0.1).abs() < 1e-12);
+    assert_eq!(slave.integer("encoder_left"), 112);
+    assert_eq!(slave.integer("encoder_right"), 112);
+}
+
+#[test]
+fn backlash_delays_the_drive_until_the_gap_closes() {
+    let start = |backlash: f64| {
+        let slave = plant();
+        slave.set_real("g", 0.0);
+        slave.set_real("backlash", backlash);
+        slave.initialize();
+        slave.set_real("motor_command", 42.0); // 3.6 V
+        slave
+    };
+    // With 0.05 rad of play the motor side starts mid-gap and turns at 3.6/0.6875 = 5.236
+    // rad/s, so it needs 0.025/5.236 = 4.77 ms to reach the teeth: no force until then.
+    let slave = start(0.05);
+    run(&slave, 0.001, 4, |_| {});
+    assert_eq!(slave.real("drive_force"), 0.0);
+    assert_eq!(slave.real("p"), 0.0);
+    run_from(&slave, 0.004, 0.001, 2, |_| {});
+    assert!(
+        slave.real("drive_force") > 20.0,
+        "engaged by 6 ms: {}",
+        slave.real("drive_force")
+    );
+    // Without play the first step already pushes with 2·(0.348/1.5·3.6)/0.0508 = 32.88 N (at rest).
+    let rigid = start(0.0);
+    run(&rigid, 0.001, 1, |_| {});
+    assert!(
+        (rigid.real("drive_force") - 32.88).abs() < 1.0,
+        "{}",
+        rigid.real("drive_force")
+    );
+}
+
+#[test]
+fn the_robot_falls_and_stays_down() {
+    let slave = plant();
+    slave.set_real("theta0", 0.1);
+    assert_eq!(slave.set_debug_logging(true, &[]), 0);
+    slave.initialize();
+    run(&slave, 0.01, 300, |_| {});
+    assert!(slave.boolean("fallen"));
+    assert_eq!(slave.real("theta").abs(), 1.0);
+    let events: Vec<_> = slave
+        .take_log()
+        .into_iter()
+        .filter(|l| l.category == "logEvents")
+        .collect();
+    assert_eq!(events.len(), 1, "{events:?}");
+    assert!(events[0].message.contains("fell over"), "{}", events[0].message);
+}
+
+#[test]
+fn results_do_not_depend_on_the_communication_step() {
+    let record = |h: f64, steps: u32| {
+        let slave = plant();
+        slave.set_real("theta0", 0.02);
+        slave.initialize();
+        slave.set_real("motor_command", 10.0);
+        run(&slave, h, steps, |_| {});
+        (
+            state(&slave),
+            slave.integer("ir_front_left"),
+            slave.integer("encoder_left"),
+        )
+    };
+    assert_eq!(record(0.001, 500), record(0.01, 50));
+    assert_eq!(record(0.001, 500), record(0.1, 5));
+}
