@@ -1,0 +1,267 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="BalancingRobot" guid="{1cf5ea46-0e08-6900-546f-d991e4a29b43}" description="Two-wheel self-balancing robot (inverted pendulum on a cart) with DC motors, gear backlash, four downward IR distance sensors and two wheel encoders" generationTool="fmi2-export 0.1.0 (Rust)" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="BalancingRobot" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="1"/>
+    <Unit name="N"/>
+    <Unit name="N.m/A"/>
+    <Unit name="N.s/m"/>
+    <Unit name="Ohm"/>
+    <Unit name="V"/>
+    <Unit name="V.m"/>
+    <Unit name="V.s/rad"/>
+    <Unit name="kg"/>
+    <Unit name="kg.m2"/>
+    <Unit name="m"/>
+    <Unit name="m/s"/>
+    <Unit name="m/s2"/>
+    <Unit name="rad"/>
+    <Unit name="rad/s"/>
+    <Unit name="s"/>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Model events, such as the robot falling over"/>
+    <Category name="logStatusWarning" description="Messages sent with status fmi2Warning"/>
+    <Category name="logStatusError" description="Messages sent with status fmi2Error, fmi2Discard or fmi2Fatal"/>
+    <Category name="logCalls" description="Every FMI function call with its arguments"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0.0" stopTime="10.0" stepSize="0.001"/>
+  <ModelVariables>
+    <!-- index 1 -->
+    <ScalarVariable name="motor_command" valueReference="0" causality="input" variability="continuous" description="Motor controller command for both wheels, -127..127 as on the VEX motor controller (clipped)">
+      <Real start="0.0" unit="1"/>
+    </ScalarVariable>
+    <!-- index 2 -->
+    <ScalarVariable name="external_force" valueReference="1" causality="input" variability="continuous" description="Horizontal force on the base, the paper's input u = F (adds to the motors' force)">
+      <Real start="0.0" unit="N"/>
+    </ScalarVariable>
+    <!-- index 3 -->
+    <ScalarVariable name="disturbance_force" valueReference="2" causality="input" variability="continuous" description="Horizontal push at the body's centre of mass, positive towards +p">
+      <Real start="0.0" unit="N"/>
+    </ScalarVariable>
+    <!-- index 4 -->
+    <ScalarVariable name="ir_front_left" valueReference="3" causality="output" variability="discrete" description="Front left IR rangefinder, ADC counts">
+      <Integer/>
+    </ScalarVariable>
+    <!-- index 5 -->
+    <ScalarVariable name="ir_front_right" valueReference="4" causality="output" variability="discrete" description="Front right IR rangefinder, ADC counts">
+      <Integer/>
+    </ScalarVariable>
+    <!-- index 6 -->
+    <ScalarVariable name="ir_back_left" valueReference="5" causality="output" variability="discrete" description="Back left IR rangefinder, ADC counts">
+      <Integer/>
+    </ScalarVariable>
+    <!-- index 7 -->
+    <ScalarVariable name="ir_back_right" valueReference="6" causality="output" variability="discrete" description="Back right IR rangefinder, ADC counts">
+      <Integer/>
+    </ScalarVariable>
+    <!-- index 8 -->
+    <ScalarVariable name="encoder_left" valueReference="7" causality="output" variability="discrete" description="Left wheel encoder ticks since the start, positive driving towards +p">
+      <Integer/>
+    </ScalarVariable>
+    <!-- index 9 -->
+    <ScalarVariable name="encoder_right" valueReference="8" causality="output" variability="discrete" description="Right wheel encoder ticks since the start, positive driving towards +p">
+      <Integer/>
+    </ScalarVariable>
+    <!-- index 10 -->
+    <ScalarVariable name="p" valueReference="9" causality="output" variability="continuous" description="Position of the axle">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- index 11 -->
+    <ScalarVariable name="theta" valueReference="10" causality="output" variability="continuous" description="Tilt of the body from upright; positive leans the body towards -p">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <!-- index 12 -->
+    <ScalarVariable name="p_dot" valueReference="11" causality="output" variability="continuous" description="Velocity of the axle">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- index 13 -->
+    <ScalarVariable name="theta_dot" valueReference="12" causality="output" variability="continuous" description="Tilt rate">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <!-- index 14 -->
+    <ScalarVariable name="fallen" valueReference="13" causality="output" variability="discrete" description="True once |theta| reached tip_over_angle: the body lies on the floor and the state is frozen">
+      <Boolean/>
+    </ScalarVariable>
+    <!-- index 15 -->
+    <ScalarVariable name="motor_voltage" valueReference="14" causality="output" variability="continuous" description="Voltage the motor controller applies to each motor">
+      <Real unit="V"/>
+    </ScalarVariable>
+    <!-- index 16 -->
+    <ScalarVariable name="drive_force" valueReference="15" causality="output" variability="continuous" description="Horizontal force of both motors on the base at the end of the step">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- index 17 -->
+    <ScalarVariable name="M" valueReference="16" causality="parameter" variability="fixed" description="Mass of the base: cart, wheels, motors (tutorial value)">
+      <Real start="0.5" unit="kg" min="0.0"/>
+    </ScalarVariable>
+    <!-- index 18 -->
+    <ScalarVariable name="m" valueReference="17" causality="parameter" variability="fixed" description="Mass of the balanced body (tutorial value)">
+      <Real start="0.2" unit="kg" min="0.0"/>
+    </ScalarVariable>
+    <!-- index 19 -->
+    <ScalarVariable name="J" valueReference="18" causality="parameter" variability="fixed" description="Moment of inertia of the body about its centre of mass (tutorial value)">
+      <Real start="0.006" unit="kg.m2" min="0.0"/>
+    </ScalarVariable>
+    <!-- index 20 -->
+    <ScalarVariable name="l" valueReference="19" causality="parameter" variability="fixed" description="Distance from the axle to the body's centre of mass (tutorial value)">
+      <Real start="0.3" unit="m" min="0.0"/>
+    </ScalarVariable>
+    <!-- index 21 -->
+    <ScalarVariable name="b" valueReference="20" causality="parameter" variability="fixed" description="Viscous friction of the base on the floor (tutorial value)">
+      <Real start="0.1" unit="N.s/m" min="0.0"/>
+    </ScalarVariable>
+    <!-- index 22 -->
+    <ScalarVariable name="g" valueReference="21" causality="parameter" variability="fixed" description="Gravitational acceleration (tutorial value)">
+      <Real start="9.8" unit="m/s2" min="0.0"/>
+    </ScalarVariable>
+    <!-- index 23 -->
+    <ScalarVariable name="theta0" valueReference="22" causality="parameter" variability="fixed" description="Initial tilt">
+      <Real start="0.0" unit="rad"/>
+    </ScalarVariable>
+    <!-- index 24 -->
+    <ScalarVariable name="p0" valueReference="23" causality="parameter" variability="fixed" description="Initial position">
+      <Real start="0.0" unit="m"/>
+    </ScalarVariable>
+    <!-- index 25 -->
+    <ScalarVariable name="p_dot0" valueReference="24" causality="parameter" variability="fixed" description="Initial velocity">
+      <Real start="0.0" unit="m/s"/>
+    </ScalarVariable>
+    <!-- index 26 -->
+    <ScalarVariable name="theta_dot0" valueReference="25" causality="parameter" variability="fixed" description="Initial tilt rate">
+      <Real start="0.0" unit="rad/s"/>
+    </ScalarVariable>
+    <!-- index 27 -->
+    <ScalarVariable name="tip_over_angle" valueReference="26" causality="parameter" variability="fixed" description="|theta| at which the chassis touches the floor and the robot has fallen; above pi it never falls">
+      <Real start="1.0" unit="rad" min="0.0"/>
+    </ScalarVariable>
+    <!-- index 28 -->
+    <ScalarVariable name="solver_step" valueReference="27" causality="parameter" variability="fixed" description="Largest internal RK4 step; steps lie on the grid start + k*solver_step">
+      <Real start="0.001" unit="s" min="0.0" max="0.01"/>
+    </ScalarVariable>
+    <!-- index 29 -->
+    <ScalarVariable name="motor_enabled" valueReference="28" causality="parameter" variability="fixed" description="False: motors off, wheels free, only external_force drives the base">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <!-- index 30 -->
+    <ScalarVariable name="wheel_radius" valueReference="29" causality="parameter" variability="fixed" description="Wheel radius (4-inch VEX wheel)">
+      <Real start="0.0508" unit="m" min="0.0"/>
+    </ScalarVariable>
+    <!-- index 31 -->
+    <ScalarVariable name="battery_voltage" valueReference="30" causality="parameter" variability="fixed" description="Battery voltage (VEX 7.2 V pack)">
+      <Real start="7.2" unit="V" min="0.0"/>
+    </ScalarVariable>
+    <!-- index 32 -->
+    <ScalarVariable name="motor_command_full_scale" valueReference="31" causality="parameter" variability="fixed" description="Command at which the VEX motor controller reaches full voltage (its output flattens above about 84)">
+      <Real start="84.0" unit="1" min="1.0" max="127.0"/>
+    </ScalarVariable>
+    <!-- index 33 -->
+    <ScalarVariable name="motor_resistance" valueReference="32" causality="parameter" variability="fixed" description="Winding resistance (VEX 393)">
+      <Real start="1.5" unit="Ohm" min="0.0"/>
+    </ScalarVariable>
+    <!-- index 34 -->
+    <ScalarVariable name="motor_torque_constant" valueReference="33" causality="parameter" variability="fixed" description="Torque per ampere at the gearbox output (VEX 393: 1.67 N.m / 4.8 A)">
+      <Real start="0.348" unit="N.m/A" min="0.0"/>
+    </ScalarVariable>
+    <!-- index 35 -->
+    <ScalarVariable name="motor_back_emf_constant" valueReference="34" causality="parameter" variability="fixed" description="Back-EMF per rad/s at the gearbox output (VEX 393: 7.2 V at 100 rpm free speed)">
+      <Real start="0.6875" unit="V.s/rad" min="0.0"/>
+    </ScalarVariable>
+    <!-- index 36 -->
+    <ScalarVariable name="backlash" valueReference="35" causality="parameter" variability="fixed" description="Total gear play between motor and wheel (plastic VEX gears); 0 turns backlash off">
+      <Real start="0.05" unit="rad" min="0.0" max="1.0"/>
+    </ScalarVariable>
+    <!-- index 37 -->
+    <ScalarVariable name="encoder_counts_per_rev" valueReference="36" causality="parameter" variability="fixed" description="Encoder ticks per wheel revolution (VEX 276-2156: 360 on the Cortex, 90 on the PIC)">
+      <Integer start="360" min="1" max="100000"/>
+    </ScalarVariable>
+    <!-- index 38 -->
+    <ScalarVariable name="ir_sensor_distance" valueReference="37" causality="parameter" variability="fixed" description="Horizontal distance a of each IR sensor ahead of (front) or behind (back) the axle">
+      <Real start="0.05" unit="m" min="0.0"/>
+    </ScalarVariable>
+    <!-- index 39 -->
+    <ScalarVariable name="ir_sensor_height" valueReference="38" causality="parameter" variability="fixed" description="Height h of the IR sensors above the floor with the body upright">
+      <Real start="0.1" unit="m" min="0.0"/>
+    </ScalarVariable>
+    <!-- index 40 -->
+    <ScalarVariable name="ir_curve_k" valueReference="39" causality="parameter" variability="fixed" description="IR characteristic V = ir_curve_k/d + ir_curve_v0 (GP2D120: 10.38 V.cm)">
+      <Real start="0.1038" unit="V.m" min="0.0"/>
+    </ScalarVariable>
+    <!-- index 41 -->
+    <ScalarVariable name="ir_curve_v0" valueReference="40" causality="parameter" variability="fixed" description="IR characteristic offset voltage (GP2D120: 0.055 V)">
+      <Real start="0.055" unit="V"/>
+    </ScalarVariable>
+    <!-- index 42 -->
+    <ScalarVariable name="ir_peak_distance" valueReference="41" causality="parameter" variability="fixed" description="Distance of the IR output's maximum; closer objects read lower again (GP2D120: 4 cm)">
+      <Real start="0.04" unit="m" min="0.0"/>
+    </ScalarVariable>
+    <!-- index 43 -->
+    <ScalarVariable name="ir_noise_std" valueReference="42" causality="parameter" variability="fixed" description="Standard deviation of the Gaussian noise on each IR output voltage">
+      <Real start="0.005" unit="V" min="0.0"/>
+    </ScalarVariable>
+    <!-- index 44 -->
+    <ScalarVariable name="ir_update_period" valueReference="43" causality="parameter" variability="fixed" description="Time between IR readings, held in between (GP2D120: 38 ms); 0 reads at every solver step">
+      <Real start="0.038" unit="s" min="0.0"/>
+    </ScalarVariable>
+    <!-- index 45 -->
+    <ScalarVariable name="noise_seed" valueReference="44" causality="parameter" variability="fixed" description="Seed of the sensor noise: the same seed gives the same run">
+      <Integer start="1"/>
+    </ScalarVariable>
+    <!-- index 46 -->
+    <ScalarVariable name="adc_bits" valueReference="45" causality="parameter" variability="fixed" description="ADC resolution (VEX Cortex: 12 bits, PIC: 10 bits)">
+      <Integer start="12" min="1" max="24"/>
+    </ScalarVariable>
+    <!-- index 47 -->
+    <ScalarVariable name="adc_reference_voltage" valueReference="46" causality="parameter" variability="fixed" description="ADC full-scale voltage">
+      <Real start="5.0" unit="V" min="0.0"/>
+    </ScalarVariable>
+    <!-- index 48 -->
+    <ScalarVariable name="ir_offset_front_left" valueReference="47" causality="parameter" variability="fixed" description="Mounting offset added to the front left sensor's distance">
+      <Real start="0.0" unit="m" min="-0.05" max="0.05"/>
+    </ScalarVariable>
+    <!-- index 49 -->
+    <ScalarVariable name="ir_offset_front_right" valueReference="48" causality="parameter" variability="fixed" description="Mounting offset added to the front right sensor's distance">
+      <Real start="0.0" unit="m" min="-0.05" max="0.05"/>
+    </ScalarVariable>
+    <!-- index 50 -->
+    <ScalarVariable name="ir_offset_back_left" valueReference="49" causality="parameter" variability="fixed" description="Mounting offset added to the back left sensor's distance">
+      <Real start="0.0" unit="m" min="-0.05" max="0.05"/>
+    </ScalarVariable>
+    <!-- index 51 -->
+    <ScalarVariable name="ir_offset_back_right" valueReference="50" causality="parameter" variability="fixed" description="Mounting offset added to the back right sensor's distance">
+      <Real start="0.0" unit="m" min="-0.05" max="0.05"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="4" dependencies=""/>
+      <Unknown index="5" dependencies=""/>
+      <Unknown index="6" dependencies=""/>
+      <Unknown index="7" dependencies=""/>
+      <Unknown index="8" dependencies=""/>
+      <Unknown index="9" dependencies=""/>
+      <Unknown index="10" dependencies=""/>
+      <Unknown index="11" dependencies=""/>
+      <Unknown index="12" dependencies=""/>
+      <Unknown index="13" dependencies=""/>
+      <Unknown index="14" dependencies=""/>
+      <Unknown index="15" dependencies=""/>
+      <Unknown index="16" dependencies=""/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="4"/>
+      <Unknown index="5"/>
+      <Unknown index="6"/>
+      <Unknown index="7"/>
+      <Unknown index="8"/>
+      <Unknown index="9"/>
+      <Unknown index="10"/>
+      <Unknown index="11"/>
+      <Unknown index="12"/>
+      <Unknown index="13"/>
+      <Unknown index="14"/>
+      <Unknown index="15"/>
+      <Unknown index="16"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>
