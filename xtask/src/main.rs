@@ -21,23 +21,40 @@ struct FmuCrate {
 }
 
 const FMUS: &[FmuCrate] = &[
-    FmuCrate { package: "balancing-robot", model_identifier: "BalancingRobot", test_only: false },
-    FmuCrate { package: "pd-controller", model_identifier: "PDController", test_only: false },
+    FmuCrate {
+        package: "balancing-robot",
+        model_identifier: "BalancingRobot",
+        test_only: false,
+    },
+    FmuCrate {
+        package: "pd-controller",
+        model_identifier: "PDController",
+        test_only: false,
+    },
 ];
 
 type Result<T> = std::result::Result<T, String>;
 
 fn workspace_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("xtask lives in the workspace").to_path_buf()
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("xtask lives in the workspace")
+        .to_path_buf()
 }
 
 fn target_dir() -> PathBuf {
-    std::env::var_os("CARGO_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| workspace_root().join("target"))
+    std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| workspace_root().join("target"))
 }
 
 fn run(command: &mut Command) -> Result<()> {
     let status = command.status().map_err(|e| format!("cannot start {command:?}: {e}"))?;
-    if status.success() { Ok(()) } else { Err(format!("{command:?} failed with {status}")) }
+    if status.success() {
+        Ok(())
+    } else {
+        Err(format!("{command:?} failed with {status}"))
+    }
 }
 
 fn cargo() -> Command {
@@ -79,24 +96,40 @@ fn write_fmu(path: &Path, library: &Path, fmu: &FmuCrate, model_description: &st
     Ok(())
 }
 
-fn package() -> Result<()> {
+/// Packs the FMUs named in `only` (model identifiers), or all of them.
+fn package(only: &[String]) -> Result<()> {
+    let selected: Vec<&FmuCrate> = FMUS
+        .iter()
+        .filter(|f| only.is_empty() || only.iter().any(|o| o == f.model_identifier))
+        .collect();
+    if selected.is_empty() {
+        return Err(format!(
+            "no FMU named {only:?}; known: {:?}",
+            FMUS.iter().map(|f| f.model_identifier).collect::<Vec<_>>()
+        ));
+    }
     let mut build = cargo();
     build.args(["build", "--release", "--quiet"]);
-    for fmu in FMUS {
+    for fmu in &selected {
         build.args(["-p", fmu.package]);
     }
     run(&mut build)?;
     let out = target_dir().join("fmu");
     std::fs::create_dir_all(out.join("test")).map_err(|e| e.to_string())?;
-    for fmu in FMUS {
-        let library = target_dir().join("release").join(format!("lib{}.so", fmu.package.replace('-', "_")));
-        let loaded = unsafe { libloading::Library::new(&library) }.map_err(|e| format!("loading {}: {e}", library.display()))?;
+    for fmu in selected {
+        let library = target_dir()
+            .join("release")
+            .join(format!("lib{}.so", fmu.package.replace('-', "_")));
+        let loaded =
+            unsafe { libloading::Library::new(&library) }.map_err(|e| format!("loading {}: {e}", library.display()))?;
         let model_description = read_text(&loaded, b"fmi2exportModelDescription")?;
         let documentation = read_text(&loaded, b"fmi2exportDocumentation")?;
         let path = if fmu.test_only {
             out.join("test").join(format!("{}.fmu", fmu.model_identifier))
         } else {
-            let checked_in = workspace_root().join("modelDescription").join(format!("{}.xml", fmu.model_identifier));
+            let checked_in = workspace_root()
+                .join("modelDescription")
+                .join(format!("{}.xml", fmu.model_identifier));
             std::fs::write(&checked_in, &model_description).map_err(|e| e.to_string())?;
             out.join(format!("{}.fmu", fmu.model_identifier))
         };
@@ -109,9 +142,11 @@ fn package() -> Result<()> {
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let result = match args.first().map(String::as_str) {
-        Some("package") => package(),
+        Some("package") => package(&args[1..]),
         _ => {
-            eprintln!("usage: cargo xtask package\n\n  package  build every FMU and write target/fmu/<model>.fmu");
+            eprintln!(
+                "usage: cargo xtask package [MODEL...]\n\n  package  build the FMUs (default: all) and write target/fmu/<model>.fmu"
+            );
             return ExitCode::from(2);
         }
     };

@@ -1,0 +1,198 @@
+//! The export layer on a minimal model: panics become fmi2Fatal, discards become
+//! fmi2Discard, resource URIs are understood, and the signatures are the standard's.
+
+use fmi2_export::testing::Slave;
+use fmi2_export::types::*;
+use fmi2_export::{DefaultExperiment, Logger, Model, StepError, Variable};
+use serde::{Deserialize, Serialize};
+
+/// Counts steps; `fail_at` makes the step with that number panic (1), discard (2) or fail (3).
+#[derive(Clone, Default, Serialize, Deserialize)]
+struct Probe {
+    steps: i32,
+    fail_at: i32,
+    failure: i32,
+}
+
+type Var = Variable<Probe>;
+static VARIABLES: &[Var] = &[
+    Var::integer_output("steps", |m| &mut m.steps).describe("Steps taken"),
+    Var::integer_parameter("fail_at", |m| &mut m.fail_at, -1).describe("Step that fails"),
+    Var::integer_parameter("failure", |m| &mut m.failure, 1)
+        .describe("1 panic, 2 discard, 3 error")
+        .tunable(),
+];
+
+impl Model for Probe {
+    const MODEL_IDENTIFIER: &'static str = "Probe";
+    const DESCRIPTION: &'static str = "Test model";
+    const DEFAULT_EXPERIMENT: DefaultExperiment = DefaultExperiment {
+        start_time: 0.0,
+        stop_time: 1.0,
+        step_size: 0.1,
+    };
+    fn variables() -> &'static [Variable<Self>] {
+        VARIABLES
+    }
+    fn validate(&self) -> Result<(), String> {
+        Ok(())
+    }
+    fn initialize(&mut self, _start_time: f64, _logger: &Logger) {
+        self.steps = 0;
+    }
+    fn do_step(&mut self, _time: f64, _step: f64, _logger: &Logger) -> Result<(), StepError> {
+        if self.steps == self.fail_at {
+            match self.failure {
+                1 => panic!("probe panics at step {} with 100% certainty", self.steps),
+                2 => return Err(StepError::Discard("probe discards".into())),
+                _ => return Err(StepError::Error("probe fails".into())),
+            }
+        }
+        self.steps += 1;
+        Ok(())
+    }
+}
+
+fmi2_export::export_fmu!(Probe, "<p>probe</p>");
+
+fn probe(fail_at: i32, failure: i32) -> Slave {
+    let s = fmi2_api().instantiate("probe");
+    assert_eq!(s.set_integer("fail_at", fail_at), FMI2_OK);
+    assert_eq!(s.set_integer("failure", failure), FMI2_OK);
+    s.initialize();
+    s
+}
+
+#[test]
+fn a_panic_becomes_fatal_and_never_unwinds_into_c() {
+    let s = probe(2, 1);
+    assert_eq!(s.step(0.0, 0.1), FMI2_OK);
+    assert_eq!(s.step(0.1, 0.1), FMI2_OK);
+    assert_eq!(s.step(0.2, 0.1), FMI2_FATAL);
+    let log = s.take_log();
+    let last = log.last().unwrap();
+    assert_eq!(last.status, FMI2_FATAL);
+    assert!(
+        last.message.contains("panic") && last.message.contains("100% certainty"),
+        "{}",
+        last.message
+    );
+    // Fatal is final: every later call answers fmi2Fatal, and freeing still works.
+    assert_eq!(s.step(0.3, 0.1), FMI2_FATAL);
+    assert_eq!(s.reset(), FMI2_FATAL);
+}
+
+#[test]
+fn discard_and_error_move_the_state_machine() {
+    let s = probe(1, 2);
+    assert_eq!(s.step(0.0, 0.1), FMI2_OK);
+    assert_eq!(s.step(0.1, 0.1), FMI2_DISCARD);
+    assert!(s.last_message().contains("probe discards"));
+    assert_eq!(s.step(0.1, 0.1), FMI2_ERROR, "no step after a discarded one");
+    let mut last_time = 0.0;
+    let status = unsafe { fmi2GetRealStatus(s.component, FMI2_LAST_SUCCESSFUL_TIME, &mut last_time) };
+    assert_eq!((status, last_time), (FMI2_OK, 0.1));
+    assert_eq!(s.terminate(), FMI2_OK);
+
+    let s = probe(0, 3);
+    assert_eq!(s.step(0.0, 0.1), FMI2_ERROR);
+    assert_eq!(s.step(0.0, 0.1), FMI2_ERROR);
+    assert!(s.last_message().contains("illegal call sequence"));
+    assert_eq!(s.reset(), FMI2_OK, "reset leaves the Error state");
+}
+
+#[test]
+fn tunable_parameters_change_between_steps_fixed_ones_do_not() {
+    let s = probe(5, 2);
+    assert_eq!(s.set_integer("failure", 3), FMI2_OK, "tunable while stepping");
+    assert_eq!(s.set_integer("fail_at", 1), FMI2_ERROR, "fixed after initialization");
+    assert!(s.last_message().contains("fail_at"));
+}
+
+#[test]
+fn resource_locations_of_every_tool_are_understood() {
+    use fmi2_export::functions::resource_dir;
+    use std::path::PathBuf;
+    let expected = Some(PathBuf::from("/tmp/fmu x/resources"));
+    for uri in [
+        "file:///tmp/fmu%20x/resources",
+        "file:///tmp/fmu%20x/resources/",
+        "file:////tmp/fmu%20x/resources",
+        "file:/tmp/fmu%20x/resources",
+        "file:///tmp/fmu x/resources/",
+    ] {
+        assert_eq!(resource_dir(uri), expected, "{uri}");
+    }
+    assert_eq!(resource_dir("http://example.org/x"), None);
+}
+
+#[test]
+fn model_description_is_well_formed_and_consistent() {
+    let xml = fmi2_export::model_description::<Probe>();
+    assert!(xml.contains(&format!("guid=\"{}\"", fmi2_export::guid::<Probe>())));
+    assert!(
+        xml.contains(r#"<Unknown index="1" dependencies=""/>"#),
+        "the output, with no direct feedthrough"
+    );
+    assert!(xml.contains(r#"valueReference="1" causality="parameter" variability="fixed""#));
+    assert!(xml.contains(r#"variability="tunable""#));
+    assert!(
+        !xml.contains("<Outputs/>") && !xml.contains("<InitialUnknowns/>"),
+        "empty elements are invalid FMI 2.0"
+    );
+    assert_eq!(fmi2_export::table_problems(VARIABLES), Vec::<String>::new());
+}
+
+/// The hand-written types give the exported functions exactly the standard's signatures:
+/// each assignment compiles only if the function's type equals `fmi-sys`'s typedef.
+#[test]
+fn exported_signatures_match_fmi_sys() {
+    use fmi_sys::fmi2 as sys;
+    let _: sys::fmi2SetupExperimentTYPE = Some(fmi2SetupExperiment);
+    let _: sys::fmi2EnterInitializationModeTYPE = Some(fmi2EnterInitializationMode);
+    let _: sys::fmi2ExitInitializationModeTYPE = Some(fmi2ExitInitializationMode);
+    let _: sys::fmi2TerminateTYPE = Some(fmi2Terminate);
+    let _: sys::fmi2ResetTYPE = Some(fmi2Reset);
+    let _: sys::fmi2FreeInstanceTYPE = Some(fmi2FreeInstance);
+    let _: sys::fmi2SetDebugLoggingTYPE = Some(fmi2SetDebugLogging);
+    let _: sys::fmi2GetRealTYPE = Some(fmi2GetReal);
+    let _: sys::fmi2GetIntegerTYPE = Some(fmi2GetInteger);
+    let _: sys::fmi2GetBooleanTYPE = Some(fmi2GetBoolean);
+    let _: sys::fmi2GetStringTYPE = Some(fmi2GetString);
+    let _: sys::fmi2SetRealTYPE = Some(fmi2SetReal);
+    let _: sys::fmi2SetIntegerTYPE = Some(fmi2SetInteger);
+    let _: sys::fmi2SetBooleanTYPE = Some(fmi2SetBoolean);
+    let _: sys::fmi2SetStringTYPE = Some(fmi2SetString);
+    let _: sys::fmi2GetFMUstateTYPE = Some(fmi2GetFMUstate);
+    let _: sys::fmi2SetFMUstateTYPE = Some(fmi2SetFMUstate);
+    let _: sys::fmi2FreeFMUstateTYPE = Some(fmi2FreeFMUstate);
+    let _: sys::fmi2SerializedFMUstateSizeTYPE = Some(fmi2SerializedFMUstateSize);
+    let _: sys::fmi2SerializeFMUstateTYPE = Some(fmi2SerializeFMUstate);
+    let _: sys::fmi2DeSerializeFMUstateTYPE = Some(fmi2DeSerializeFMUstate);
+    let _: sys::fmi2GetDirectionalDerivativeTYPE = Some(fmi2GetDirectionalDerivative);
+    let _: sys::fmi2SetRealInputDerivativesTYPE = Some(fmi2SetRealInputDerivatives);
+    let _: sys::fmi2GetRealOutputDerivativesTYPE = Some(fmi2GetRealOutputDerivatives);
+    let _: sys::fmi2DoStepTYPE = Some(fmi2DoStep);
+    let _: sys::fmi2CancelStepTYPE = Some(fmi2CancelStep);
+    let _: sys::fmi2GetStatusTYPE = Some(fmi2GetStatus);
+    let _: sys::fmi2GetRealStatusTYPE = Some(fmi2GetRealStatus);
+    let _: sys::fmi2GetIntegerStatusTYPE = Some(fmi2GetIntegerStatus);
+    let _: sys::fmi2GetBooleanStatusTYPE = Some(fmi2GetBooleanStatus);
+    let _: sys::fmi2GetStringStatusTYPE = Some(fmi2GetStringStatus);
+    let _: sys::fmi2GetTypesPlatformTYPE = Some(fmi2GetTypesPlatform);
+    let _: sys::fmi2GetVersionTYPE = Some(fmi2GetVersion);
+    // fmi2Instantiate takes the callback struct, which is a distinct Rust type in each
+    // crate: compare its layout instead.
+    assert_eq!(
+        size_of::<sys::fmi2CallbackFunctions>(),
+        size_of::<fmi2CallbackFunctions>()
+    );
+    assert_eq!(
+        align_of::<sys::fmi2CallbackFunctions>(),
+        align_of::<fmi2CallbackFunctions>()
+    );
+    assert_eq!(
+        std::mem::offset_of!(sys::fmi2CallbackFunctions, componentEnvironment),
+        std::mem::offset_of!(fmi2CallbackFunctions, componentEnvironment)
+    );
+}

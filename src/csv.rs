@@ -1,0 +1,123 @@
+//! CSV in the format fmpy reads and writes: a header line, `time` first, numbers after.
+
+use crate::error::{Error, Result};
+use std::path::Path;
+
+/// A CSV file held column by column.
+#[derive(Clone, Debug)]
+pub struct Table {
+    pub names: Vec<String>,
+    pub columns: Vec<Vec<f64>>,
+}
+
+fn unquote(field: &str) -> String {
+    let field = field.trim();
+    if field.len() >= 2 && field.starts_with('"') && field.ends_with('"') {
+        field[1..field.len() - 1].replace("\"\"", "\"")
+    } else {
+        field.to_string()
+    }
+}
+
+/// Splits a line at commas outside double quotes.
+fn fields(line: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut current = String::new();
+    let mut quoted = false;
+    for c in line.chars() {
+        match c {
+            '"' => {
+                quoted = !quoted;
+                current.push(c);
+            }
+            ',' if !quoted => out.push(unquote(&std::mem::take(&mut current))),
+            _ => current.push(c),
+        }
+    }
+    out.push(unquote(&current));
+    out
+}
+
+fn parse_number(text: &str) -> Option<f64> {
+    match text.to_ascii_lowercase().as_str() {
+        "true" => Some(1.0),
+        "false" => Some(0.0),
+        t => t.parse().ok(),
+    }
+}
+
+impl Table {
+    pub fn read(path: &Path) -> Result<Table> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| Error::File {
+            file: file.clone(),
+            message: e.to_string(),
+        })?;
+        Table::parse(&file, &text)
+    }
+
+    pub fn parse(file: &str, text: &str) -> Result<Table> {
+        let bad = |line: usize, column: usize, message: String| Error::Parse {
+            file: file.into(),
+            line,
+            column,
+            message,
+        };
+        let mut lines = text
+            .lines()
+            .enumerate()
+            .filter(|(_, l)| !l.trim().is_empty() && !l.starts_with('#'));
+        let (_, header) = lines
+            .next()
+            .ok_or_else(|| bad(1, 1, "empty CSV file: expected a header line".into()))?;
+        let names = fields(header);
+        if names.first().map(String::as_str) != Some("time") {
+            return Err(bad(
+                1,
+                1,
+                format!("the first column must be \"time\", found \"{}\"", names[0]),
+            ));
+        }
+        let mut columns = vec![Vec::new(); names.len()];
+        for (i, line) in lines {
+            let values = fields(line);
+            if values.len() != names.len() {
+                return Err(bad(
+                    i + 1,
+                    1,
+                    format!("{} fields, the header has {}", values.len(), names.len()),
+                ));
+            }
+            for (c, value) in values.iter().enumerate() {
+                let number =
+                    parse_number(value).ok_or_else(|| bad(i + 1, c + 1, format!("\"{value}\" is not a number")))?;
+                columns[c].push(number);
+            }
+        }
+        if columns[0].windows(2).any(|w| w[1] < w[0]) {
+            return Err(bad(1, 1, "the time column must not decrease".into()));
+        }
+        Ok(Table { names, columns })
+    }
+
+    pub fn column(&self, name: &str) -> Option<&[f64]> {
+        self.names
+            .iter()
+            .position(|n| n == name)
+            .map(|i| self.columns[i].as_slice())
+    }
+}
+
+/// Writes a number so it reads back as the same `f64` (shortest round-trip text).
+pub fn write_real(out: &mut impl std::io::Write, value: f64) -> std::io::Result<()> {
+    write!(out, "{value:?}")
+}
+
+/// Quotes a header field when CSV needs it.
+pub fn header_field(name: &str) -> String {
+    if name.contains([',', '"', ' ']) {
+        format!("\"{}\"", name.replace('"', "\"\""))
+    } else {
+        name.to_string()
+    }
+}

@@ -1,0 +1,68 @@
+//! Every way a run can fail, each naming its culprit (file, instance, variable, time).
+
+use std::path::PathBuf;
+
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    #[error("{}: not found{}", .path.display(), hint_for(.path))]
+    FmuNotFound { path: PathBuf },
+    #[error("{name}: not a valid FMU: {reason}")]
+    CorruptFmu { name: String, reason: String },
+    #[error("{name}: FMI version {version} is not supported (only FMI 2.0)")]
+    WrongFmiVersion { name: String, version: String },
+    #[error("{name}: the FMU offers no Co-Simulation interface (Model Exchange only)")]
+    NotCoSimulation { name: String },
+    #[error("{name}: the FMU has no binary for this platform: {missing} is missing")]
+    NoBinary { name: String, missing: String },
+    #[error("{name}: {capability}")]
+    Capability { name: String, capability: String },
+    #[error("instance '{instance}': cannot instantiate {fmu}{}", last_message(.message))]
+    Instantiation {
+        instance: String,
+        fmu: String,
+        message: Option<String>,
+    },
+    #[error("{0}")]
+    System(String),
+    #[error("{file}: {message} (line {line}, column {column})")]
+    Parse {
+        file: String,
+        line: usize,
+        column: usize,
+        message: String,
+    },
+    #[error("{file}: {message}")]
+    File { file: String, message: String },
+    #[error("instance '{instance}': {call} failed with {status} at t = {time:?}{}", last_message(.message))]
+    Fmi {
+        instance: String,
+        call: &'static str,
+        status: &'static str,
+        time: f64,
+        message: Option<String>,
+    },
+    #[error("{0}")]
+    Io(#[from] std::io::Error),
+}
+
+fn hint_for(path: &std::path::Path) -> &'static str {
+    if path.components().any(|c| c.as_os_str() == "fmu") && path.extension().is_some_and(|e| e == "fmu") {
+        ": run `cargo xtask package`"
+    } else {
+        ""
+    }
+}
+
+fn last_message(message: &Option<String>) -> String {
+    match message {
+        Some(m) => format!("; the FMU's last log message: {m}"),
+        None => String::new(),
+    }
+}
+
+pub type Result<T> = std::result::Result<T, Error>;
+
+/// A system-description error; the message names the culprit.
+pub fn system(message: impl Into<String>) -> Error {
+    Error::System(message.into())
+}

@@ -1,0 +1,104 @@
+//! `cosim info FMU`: what `fmpy info` shows, from our own reading of the model description.
+
+use crate::fmu::Fmu;
+use std::fmt::Write;
+
+pub fn describe(fmu: &Fmu) -> String {
+    let d = &fmu.description;
+    let mut s = String::new();
+    let yes = |b: bool| if b { "yes" } else { "no" };
+    writeln!(s, "Model Info\n").unwrap();
+    writeln!(s, "  FMU             {}", fmu.name).unwrap();
+    writeln!(s, "  FMI Version     {}", d.fmi_version).unwrap();
+    writeln!(
+        s,
+        "  FMI Type        {}",
+        if d.model_exchange {
+            "Co-Simulation, Model Exchange"
+        } else {
+            "Co-Simulation"
+        }
+    )
+    .unwrap();
+    writeln!(s, "  Model Name      {}", d.model_name).unwrap();
+    writeln!(s, "  Description     {}", d.description).unwrap();
+    writeln!(s, "  GUID            {}", d.guid).unwrap();
+    writeln!(s, "  Generation Tool {}", d.generation_tool).unwrap();
+    writeln!(s, "  Platforms       linux64").unwrap();
+    if let Some((start, stop, step)) = d.default_experiment {
+        let f = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:?}"));
+        writeln!(
+            s,
+            "\nDefault Experiment\n\n  Start Time      {}\n  Stop Time       {}\n  Step Size       {}",
+            f(start),
+            f(stop),
+            f(step)
+        )
+        .unwrap();
+    }
+    if let Some(cs) = &d.co_simulation {
+        writeln!(s, "\nCapabilities\n").unwrap();
+        writeln!(s, "  Model Identifier                        {}", cs.model_identifier).unwrap();
+        writeln!(
+            s,
+            "  canHandleVariableCommunicationStepSize  {}",
+            yes(cs.can_handle_variable_step)
+        )
+        .unwrap();
+        writeln!(
+            s,
+            "  canGetAndSetFMUstate                    {}",
+            yes(cs.can_get_and_set_state)
+        )
+        .unwrap();
+        writeln!(
+            s,
+            "  canSerializeFMUstate                    {}",
+            yes(cs.can_serialize_state)
+        )
+        .unwrap();
+        writeln!(
+            s,
+            "  canInterpolateInputs                    {}",
+            yes(cs.can_interpolate_inputs)
+        )
+        .unwrap();
+        writeln!(
+            s,
+            "  canBeInstantiatedOnlyOncePerProcess    {}",
+            yes(cs.can_be_instantiated_only_once)
+        )
+        .unwrap();
+        writeln!(
+            s,
+            "  maxOutputDerivativeOrder                {}",
+            cs.max_output_derivative_order
+        )
+        .unwrap();
+    }
+    if !d.log_categories.is_empty() {
+        writeln!(s, "\nLog Categories\n\n  {}", d.log_categories.join(", ")).unwrap();
+    }
+    writeln!(s, "\nVariables (input, output, parameter)\n").unwrap();
+    writeln!(
+        s,
+        "  {:<24} {:<11} {:<11} {:>5} {:<12} {:<8} Description",
+        "Name", "Causality", "Type", "VR", "Start", "Unit"
+    )
+    .unwrap();
+    for v in &d.variables {
+        writeln!(
+            s,
+            "  {:<24} {:<11} {:<11} {:>5} {:<12} {:<8} {}",
+            v.name,
+            v.causality,
+            v.var_type.name(),
+            v.value_reference,
+            v.start.as_deref().unwrap_or(""),
+            v.unit.as_deref().unwrap_or(""),
+            v.description
+        )
+        .unwrap();
+    }
+    s
+}

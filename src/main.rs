@@ -1,0 +1,307 @@
+//! The `cosim` command line: run a system, inspect or simulate one FMU, plot results.
+
+use clap::{Parser, Subcommand};
+use cosim::description::{Algorithm, FmuSpec, SystemDescription, Value};
+use cosim::plot::{self, Panel};
+use cosim::recorder::{CsvRecorder, Observer, Progress};
+use cosim::{Error, FmuSet, Options, Result, System};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(name = "cosim", version, about = "FMI 2.0 Co-Simulation master")]
+struct Cli {
+    /// Print every FMI call with its arguments and status (to stderr).
+    #[arg(long, global = true)]
+    log_fmi_calls: bool,
+    /// Instantiate with loggingOn and every log category enabled (RUST_LOG=info shows them).
+    #[arg(long, global = true)]
+    fmu_logging: bool,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a system (.json, .ssp or .ssd); without a file, the robot closed loop.
+    Run {
+        system: Option<PathBuf>,
+        /// Results CSV.
+        #[arg(short, long, default_value = "results.csv")]
+        output: PathBuf,
+        /// Skip writing <output>.png and <output>.svg.
+        #[arg(long)]
+        no_plot: bool,
+        #[arg(long)]
+        start: Option<f64>,
+        #[arg(long)]
+        stop: Option<f64>,
+        #[arg(long)]
+        step: Option<f64>,
+        #[arg(long)]
+        output_interval: Option<f64>,
+        /// jacobi or gauss-seidel.
+        #[arg(long, value_parser = parse_algorithm)]
+        algorithm: Option<Algorithm>,
+    },
+    /// Show an FMU's model information, capabilities and variables (like `fmpy info`).
+    Info { fmu: PathBuf },
+    /// Simulate one FMU; writes an fmpy-compatible CSV (plain variable names).
+    Simulate {
+        fmu: PathBuf,
+        /// Input CSV in fmpy format: a `time` column, then one column per input name.
+        #[arg(short, long)]
+        input: Option<PathBuf>,
+        /// Results CSV (default: <model>_out.csv).
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+        #[arg(long)]
+        start: Option<f64>,
+        #[arg(long)]
+        stop: Option<f64>,
+        #[arg(long)]
+        step: Option<f64>,
+        #[arg(long)]
+        output_interval: Option<f64>,
+        /// A parameter or start value, name=value (repeatable).
+        #[arg(long = "param", value_name = "NAME=VALUE")]
+        params: Vec<String>,
+    },
+    /// Plot a results CSV as PNG and SVG.
+    Plot {
+        csv: PathBuf,
+        /// Columns to plot (comma separated; default: all).
+        #[arg(long, value_delimiter = ',')]
+        vars: Vec<String>,
+        /// A panel holding several columns, comma separated (repeatable).
+        #[arg(long)]
+        group: Vec<String>,
+        /// Output stem (default: the CSV's path without extension).
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+    },
+}
+
+fn parse_algorithm(text: &str) -> std::result::Result<Algorithm, String> {
+    match text {
+        "jacobi" => Ok(Algorithm::Jacobi),
+        "gauss-seidel" | "gs" => Ok(Algorithm::GaussSeidel),
+        _ => Err(format!("unknown algorithm '{text}': use jacobi or gauss-seidel")),
+    }
+}
+
+fn parse_value(text: &str) -> Option<Value> {
+    match text {
+        "true" => Some(Value::Bool(true)),
+        "false" => Some(Value::Bool(false)),
+        t => t.parse().ok().map(Value::Number),
+    }
+}
+
+fn stem(path: &Path) -> PathBuf {
+    path.with_extension("")
+}
+
+fn run_system(description: &SystemDescription, options: Options, output: &Path) -> Result<(System, cosim::RunStats)> {
+    let fmus = FmuSet::load(description)?;
+    let mut system = System::new(description, &fmus, options)?;
+    let mut csv = CsvRecorder::create(output, description.plain_input_instance.is_some())?;
+    let mut progress = Progress::new();
+    let stats = system.run(&mut [&mut csv as &mut dyn Observer, &mut progress])?;
+    Ok((system, stats))
+}
+
+fn report(stats: &cosim::RunStats, output: &Path) {
+    eprintln!(
+        "{} steps to t = {:?} in {:.3} s ({:.2} µs per step); wrote {}",
+        stats.steps,
+        stats.final_time,
+        stats.seconds,
+        stats.seconds * 1e6 / stats.steps.max(1) as f64,
+        output.display()
+    );
+}
+
+fn main_result(cli: Cli) -> Result<()> {
+    let options = Options {
+        log_calls: cli.log_fmi_calls,
+        fmu_logging: cli.fmu_logging,
+    };
+    cosim::logging::install();
+    match cli.command {
+        Command::Run {
+            system,
+            output,
+            no_plot,
+            start,
+            stop,
+            step,
+            output_interval,
+            algorithm,
+        } => {
+            let mut description = match &system {
+                Some(path) => SystemDescription::load(path)?,
+                None => SystemDescription::default_robot(),
+            };
+            if let Some(v) = start {
+                description.start_time = v;
+            }
+            if let Some(v) = stop {
+                description.stop_time = v;
+            }
+            if let Some(v) = step {
+                description.step_size = v;
+            }
+            if let Some(v) = output_interval {
+                description.output_interval = Some(v);
+            }
+            if let Some(a) = algorithm {
+                description.algorithm = a;
+            }
+            let (system, stats) = run_system(&description, options, &output)?;
+            report(&stats, &output);
+            if !no_plot {
+                let table = cosim::csv::Table::read(&output)?;
+                let units: Vec<(String, Option<String>)> = system
+                    .columns
+                    .iter()
+                    .map(|c| (c.name.clone(), c.unit.clone()))
+                    .collect();
+                let panels = plot::panels_per_unit(&table, &units);
+                let base = stem(&output);
+                plot::plot(
+                    &table,
+                    &panels,
+                    &base.with_extension("svg"),
+                    &base.with_extension("png"),
+                )?;
+                eprintln!(
+                    "plotted {} and {}",
+                    base.with_extension("png").display(),
+                    base.with_extension("svg").display()
+                );
+            }
+        }
+        Command::Info { fmu } => {
+            let fmu = cosim::fmu::Fmu::open(&fmu)?;
+            print!("{}", cosim::info::describe(&fmu));
+        }
+        Command::Simulate {
+            fmu,
+            input,
+            output,
+            start,
+            stop,
+            step,
+            output_interval,
+            params,
+        } => {
+            let loaded = cosim::fmu::Fmu::open(&fmu)?;
+            let name = loaded.model_identifier().to_string();
+            let experiment = loaded.description.default_experiment.unwrap_or((None, None, None));
+            let start_time = start.or(experiment.0).unwrap_or(0.0);
+            let stop_time = stop.or(experiment.1).unwrap_or(start_time + 1.0);
+            let step_size = step.or(experiment.2).unwrap_or((stop_time - start_time) / 500.0);
+            let (mut parameters, mut start_values) = (BTreeMap::new(), BTreeMap::new());
+            for param in &params {
+                let (key, value) = param
+                    .split_once('=')
+                    .ok_or_else(|| Error::System(format!("--param {param}: expected name=value")))?;
+                let variable = loaded.variable(key).ok_or_else(|| {
+                    Error::System(format!("--param {param}: {} has no variable '{key}'", loaded.name))
+                })?;
+                let value = parse_value(value).ok_or_else(|| {
+                    Error::System(format!("--param {param}: '{value}' is not a number or true/false"))
+                })?;
+                if variable.causality == "parameter" {
+                    parameters.insert(key.to_string(), value)
+                } else {
+                    start_values.insert(key.to_string(), value)
+                };
+            }
+            let path = fmu.display().to_string();
+            let description = SystemDescription {
+                fmus: vec![FmuSpec {
+                    path: path.clone(),
+                    name: name.clone(),
+                    parameters,
+                    start: start_values,
+                    step_multiple: 1,
+                    logging: false,
+                }],
+                connections: Vec::new(),
+                signals: Vec::new(),
+                input_csv: input.map(|p| p.display().to_string()),
+                record: Vec::new(),
+                start_time,
+                stop_time,
+                step_size,
+                output_interval,
+                algorithm: Algorithm::GaussSeidel,
+                order: Vec::new(),
+                base: Default::default(),
+                plain_input_instance: Some(name.clone()),
+            };
+            let output = output.unwrap_or_else(|| PathBuf::from(format!("{name}_out.csv")));
+            let mut fmus = FmuSet::default();
+            fmus.fmus.insert(path, std::sync::Arc::new(loaded));
+            let mut system = System::new(&description, &fmus, options)?;
+            let mut csv = CsvRecorder::create(&output, true)?;
+            let mut progress = Progress::new();
+            let stats = system.run(&mut [&mut csv as &mut dyn Observer, &mut progress])?;
+            report(&stats, &output);
+        }
+        Command::Plot {
+            csv,
+            vars,
+            group,
+            output,
+        } => {
+            let table = cosim::csv::Table::read(&csv)?;
+            for name in vars
+                .iter()
+                .map(String::as_str)
+                .chain(group.iter().flat_map(|g| g.split(',')))
+            {
+                if table.column(name.trim()).is_none() {
+                    return Err(Error::System(format!("{}: no column '{}'", csv.display(), name.trim())));
+                }
+            }
+            let panels: Vec<Panel> = if group.is_empty() {
+                plot::panels_per_column(&table, &vars, 16)
+            } else {
+                group
+                    .iter()
+                    .map(|g| Panel {
+                        title: g.clone(),
+                        columns: g.split(',').map(|c| c.trim().to_string()).collect(),
+                    })
+                    .collect()
+            };
+            let base = output.unwrap_or_else(|| stem(&csv));
+            plot::plot(
+                &table,
+                &panels,
+                &base.with_extension("svg"),
+                &base.with_extension("png"),
+            )?;
+            eprintln!(
+                "plotted {} and {}",
+                base.with_extension("png").display(),
+                base.with_extension("svg").display()
+            );
+        }
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    match main_result(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("cosim: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,154 @@
+//! Plots of a results CSV: one panel per group of columns, written as SVG and PNG.
+//! Text in the PNG uses DejaVu Sans embedded from the `dejavu` crate (no system fonts).
+
+use crate::csv::Table;
+use crate::error::{Error, Result};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::Path;
+
+/// A panel: a title and the columns drawn in it.
+pub struct Panel {
+    pub title: String,
+    pub columns: Vec<String>,
+}
+
+/// One panel per column (except `time`), at most `limit`.
+pub fn panels_per_column(table: &Table, wanted: &[String], limit: usize) -> Vec<Panel> {
+    table
+        .names
+        .iter()
+        .skip(1)
+        .filter(|n| wanted.is_empty() || wanted.contains(n))
+        .take(limit)
+        .map(|n| Panel {
+            title: n.clone(),
+            columns: vec![n.clone()],
+        })
+        .collect()
+}
+
+/// Panels grouped by unit (columns with the same unit share a panel); `units[i]` is the
+/// unit of `table.names[i]`.
+pub fn panels_per_unit(table: &Table, units: &[(String, Option<String>)]) -> Vec<Panel> {
+    let mut panels: Vec<Panel> = Vec::new();
+    for (name, unit) in units {
+        if table.column(name).is_none() {
+            continue;
+        }
+        let title = unit.clone().unwrap_or_else(|| "no unit".into());
+        match panels.iter_mut().find(|p| p.title == title) {
+            Some(p) => p.columns.push(name.clone()),
+            None => panels.push(Panel {
+                title,
+                columns: vec![name.clone()],
+            }),
+        }
+    }
+    panels
+}
+
+fn font_ready() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular());
+    });
+}
+
+fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    table: &Table,
+    panels: &[Panel],
+) -> std::result::Result<(), String> {
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    root.fill(&WHITE).map_err(err)?;
+    let areas = root.split_evenly((panels.len().max(1), 1));
+    let time = &table.columns[0];
+    let (t0, t1) = (
+        time.first().copied().unwrap_or(0.0),
+        time.last().copied().unwrap_or(1.0),
+    );
+    for (panel, area) in panels.iter().zip(areas) {
+        let series: Vec<(&String, &[f64])> = panel
+            .columns
+            .iter()
+            .filter_map(|c| table.column(c).map(|v| (c, v)))
+            .collect();
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for (_, values) in &series {
+            for v in values.iter().filter(|v| v.is_finite()) {
+                lo = lo.min(*v);
+                hi = hi.max(*v);
+            }
+        }
+        if !lo.is_finite() {
+            (lo, hi) = (-1.0, 1.0);
+        }
+        if hi - lo < 1e-12 {
+            (lo, hi) = (lo - 1.0, hi + 1.0);
+        }
+        let pad = (hi - lo) * 0.05;
+        let mut chart = ChartBuilder::on(&area)
+            .caption(&panel.title, ("sans-serif", 16))
+            .margin(8)
+            .x_label_area_size(28)
+            .y_label_area_size(60)
+            .build_cartesian_2d(t0..t1.max(t0 + 1e-12), (lo - pad)..(hi + pad))
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc("time")
+            .label_style(("sans-serif", 12))
+            .draw()
+            .map_err(err)?;
+        for (k, (name, values)) in series.iter().enumerate() {
+            let color = Palette99::pick(k).to_rgba();
+            chart
+                .draw_series(LineSeries::new(
+                    time.iter().copied().zip(values.iter().copied()),
+                    color.stroke_width(2),
+                ))
+                .map_err(err)?
+                .label(name.as_str())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2)));
+        }
+        if series.len() > 1 {
+            chart
+                .configure_series_labels()
+                .border_style(BLACK)
+                .background_style(WHITE.mix(0.8))
+                .draw()
+                .map_err(err)?;
+        }
+    }
+    root.present().map_err(err)?;
+    Ok(())
+}
+
+/// Writes `<stem>.svg` and `<stem>.png` beside each other.
+pub fn plot(table: &Table, panels: &[Panel], svg: &Path, png: &Path) -> Result<()> {
+    if panels.is_empty() {
+        return Err(Error::System("nothing to plot: no column matched".into()));
+    }
+    font_ready();
+    let (w, h) = (1000u32, (260 * panels.len() as u32).max(300));
+    let fail = |file: &Path, message: String| Error::File {
+        file: file.display().to_string(),
+        message,
+    };
+    draw(SVGBackend::new(svg, (w, h)).into_drawing_area(), table, panels).map_err(|m| fail(svg, m))?;
+    let mut pixels = vec![255u8; (w * h * 3) as usize];
+    draw(
+        BitMapBackend::with_buffer(&mut pixels, (w, h)).into_drawing_area(),
+        table,
+        panels,
+    )
+    .map_err(|m| fail(png, m))?;
+    let file = std::fs::File::create(png).map_err(|e| fail(png, e.to_string()))?;
+    let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), w, h);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    let mut writer = encoder.write_header().map_err(|e| fail(png, e.to_string()))?;
+    writer.write_image_data(&pixels).map_err(|e| fail(png, e.to_string()))?;
+    Ok(())
+}

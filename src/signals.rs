@@ -1,0 +1,53 @@
+//! Values that drive inputs from outside the system: simple signals or CSV columns.
+//! Built once; evaluation in the hot loop allocates nothing.
+
+use crate::description::Shape;
+use std::sync::Arc;
+
+/// One input source: a shape, or a column of a CSV table.
+pub enum Source {
+    Shape(Shape),
+    /// Linear interpolation between samples (Real inputs) or the last sample at or before
+    /// `t` (Integer and Boolean inputs), as fmpy does; held constant outside the table.
+    Table {
+        time: Arc<Vec<f64>>,
+        values: Arc<Vec<f64>>,
+        interpolate: bool,
+        cursor: usize,
+    },
+}
+
+impl Source {
+    /// The value at `t`; times must not decrease between calls (the cursor only moves on).
+    pub fn at(&mut self, t: f64) -> f64 {
+        match self {
+            Source::Shape(shape) => shape.at(t),
+            Source::Table {
+                time,
+                values,
+                interpolate,
+                cursor,
+            } => {
+                let n = time.len();
+                if n == 0 {
+                    return 0.0;
+                }
+                if t <= time[0] {
+                    return values[0];
+                }
+                while *cursor + 1 < n && time[*cursor + 1] <= t {
+                    *cursor += 1;
+                }
+                let i = *cursor;
+                if i + 1 >= n || !*interpolate {
+                    return values[i];
+                }
+                let (t0, t1) = (time[i], time[i + 1]);
+                if t1 == t0 {
+                    return values[i + 1];
+                }
+                values[i] + (values[i + 1] - values[i]) * (t - t0) / (t1 - t0)
+            }
+        }
+    }
+}

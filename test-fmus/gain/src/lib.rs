@@ -1,0 +1,123 @@
+//! `Gain`: a test FMU for the master, `y = k*u` with a one-step delay.
+//!
+//! Exact semantics (chosen so master tests can predict every value): `y` is computed in
+//! `fmi2DoStep` from the input held during the step, so `y(t+h) = k*u(t)`; at
+//! initialization `y(t0) = k*u(t0)`. The Integer and Boolean pairs are copied the same way
+//! (`no(t+h) = ni(t)`, `bo(t+h) = bi(t)`) so the master's type handling can be tested.
+//! `error_time`/`discard_time` (disabled when negative) make a step that would end after
+//! them fail with `fmi2Error`/`fmi2Discard`, to test the master's failure reporting.
+
+use fmi2_export::{Causality, DefaultExperiment, Logger, Model, Slot, StepError, Variability, Variable};
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Default, Serialize, Deserialize)]
+pub struct Gain {
+    u: f64,
+    k: f64,
+    y: f64,
+    ni: i32,
+    no: i32,
+    bi: bool,
+    bo: bool,
+    error_time: f64,
+    discard_time: f64,
+}
+
+const BOOLEAN_INPUT: Variable<Gain> = Variable {
+    name: "bi",
+    causality: Causality::Input,
+    variability: Variability::Discrete,
+    slot: Slot::Boolean(|m| &mut m.bi, false),
+    unit: None,
+    min: None,
+    max: None,
+    description: "Boolean input, copied to bo at the end of each step",
+};
+
+static VARIABLES: [Variable<Gain>; 9] = [
+    Variable::<Gain>::real_input("u", |m| &mut m.u, 0.0)
+        .unit("1")
+        .describe("Input"),
+    Variable::<Gain>::real_parameter("k", |m| &mut m.k, 1.0)
+        .tunable()
+        .unit("1")
+        .describe("Gain factor"),
+    Variable::<Gain>::real_output("y", |m| &mut m.y)
+        .unit("1")
+        .describe("k times the input held during the last step"),
+    Variable::<Gain>::integer_input("ni", |m| &mut m.ni, 0)
+        .describe("Integer input, copied to no at the end of each step"),
+    Variable::<Gain>::integer_output("no", |m| &mut m.no).describe("The Integer input held during the last step"),
+    BOOLEAN_INPUT,
+    Variable::<Gain>::boolean_output("bo", |m| &mut m.bo).describe("The Boolean input held during the last step"),
+    Variable::<Gain>::real_parameter("error_time", |m| &mut m.error_time, -1.0)
+        .unit("s")
+        .describe("A step ending after this time fails with fmi2Error (negative: never)"),
+    Variable::<Gain>::real_parameter("discard_time", |m| &mut m.discard_time, -1.0)
+        .unit("s")
+        .describe("A step ending after this time answers fmi2Discard (negative: never)"),
+];
+
+impl Model for Gain {
+    const MODEL_IDENTIFIER: &'static str = "Gain";
+    const DESCRIPTION: &'static str = "y = k*u with a one-step delay (test FMU)";
+    const DEFAULT_EXPERIMENT: DefaultExperiment = DefaultExperiment {
+        start_time: 0.0,
+        stop_time: 1.0,
+        step_size: 0.1,
+    };
+
+    fn variables() -> &'static [Variable<Self>] {
+        &VARIABLES
+    }
+
+    fn validate(&self) -> Result<(), String> {
+        if self.k.is_finite() {
+            Ok(())
+        } else {
+            Err(format!("k must be finite, got {}", self.k))
+        }
+    }
+
+    fn initialize(&mut self, _start_time: f64, _logger: &Logger) {
+        self.y = self.k * self.u;
+        self.no = self.ni;
+        self.bo = self.bi;
+    }
+
+    fn do_step(&mut self, time: f64, step: f64, logger: &Logger) -> Result<(), StepError> {
+        let end = time + step;
+        if self.error_time >= 0.0 && end > self.error_time {
+            logger.event(&format!("error_time {} reached", self.error_time));
+            return Err(StepError::Error(format!(
+                "gain failed on purpose at t = {end:?} (error_time)"
+            )));
+        }
+        if self.discard_time >= 0.0 && end > self.discard_time {
+            return Err(StepError::Discard(format!(
+                "gain discarded on purpose at t = {end:?} (discard_time)"
+            )));
+        }
+        self.y = self.k * self.u;
+        self.no = self.ni;
+        self.bo = self.bi;
+        Ok(())
+    }
+}
+
+fmi2_export::export_fmu!(
+    Gain,
+    "<p>Test FMU: <code>y(t+h) = k*u(t)</code>, Integer and Boolean copies.</p>"
+);
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn table_is_sound() {
+        assert!(
+            fmi2_export::table_problems(&super::VARIABLES).is_empty(),
+            "{:?}",
+            fmi2_export::table_problems(&super::VARIABLES)
+        );
+    }
+}

@@ -1,0 +1,74 @@
+//! `Integrator`: a test FMU for the master, forward Euler `x(t+h) = x(t) + h*u(t)`.
+//!
+//! Exact in the sense the tests need: each step adds `h*u` with `u` the input held during
+//! the step, so expected values can be computed in the test with the same operations.
+
+use fmi2_export::{DefaultExperiment, Logger, Model, StepError, Variable};
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Default, Serialize, Deserialize)]
+pub struct Integrator {
+    u: f64,
+    x0: f64,
+    x: f64,
+    steps: i32,
+}
+
+static VARIABLES: [Variable<Integrator>; 4] = [
+    Variable::<Integrator>::real_input("u", |m| &mut m.u, 0.0)
+        .unit("1/s")
+        .describe("Rate of change"),
+    Variable::<Integrator>::real_parameter("x0", |m| &mut m.x0, 0.0)
+        .unit("1")
+        .describe("Initial value of x"),
+    Variable::<Integrator>::real_output("x", |m| &mut m.x)
+        .unit("1")
+        .describe("Integral of u, forward Euler"),
+    Variable::<Integrator>::integer_output("steps", |m| &mut m.steps).describe("Number of completed steps"),
+];
+
+impl Model for Integrator {
+    const MODEL_IDENTIFIER: &'static str = "Integrator";
+    const DESCRIPTION: &'static str = "Forward Euler integrator (test FMU)";
+    const DEFAULT_EXPERIMENT: DefaultExperiment = DefaultExperiment {
+        start_time: 0.0,
+        stop_time: 1.0,
+        step_size: 0.1,
+    };
+
+    fn variables() -> &'static [Variable<Self>] {
+        &VARIABLES
+    }
+
+    fn validate(&self) -> Result<(), String> {
+        if self.x0.is_finite() {
+            Ok(())
+        } else {
+            Err(format!("x0 must be finite, got {}", self.x0))
+        }
+    }
+
+    fn initialize(&mut self, _start_time: f64, _logger: &Logger) {
+        self.x = self.x0;
+        self.steps = 0;
+    }
+
+    fn do_step(&mut self, _time: f64, step: f64, _logger: &Logger) -> Result<(), StepError> {
+        self.x += step * self.u;
+        self.steps += 1;
+        Ok(())
+    }
+}
+
+fmi2_export::export_fmu!(
+    Integrator,
+    "<p>Test FMU: forward Euler <code>x(t+h) = x(t) + h*u(t)</code>.</p>"
+);
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn table_is_sound() {
+        assert!(fmi2_export::table_problems(&super::VARIABLES).is_empty());
+    }
+}
