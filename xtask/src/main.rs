@@ -31,6 +31,16 @@ const FMUS: &[FmuCrate] = &[
         model_identifier: "PDController",
         test_only: false,
     },
+    FmuCrate {
+        package: "test-gain",
+        model_identifier: "Gain",
+        test_only: true,
+    },
+    FmuCrate {
+        package: "test-integrator",
+        model_identifier: "Integrator",
+        test_only: true,
+    },
 ];
 
 type Result<T> = std::result::Result<T, String>;
