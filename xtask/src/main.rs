@@ -6,7 +6,8 @@
 //!   Rust variable table is their only source; the copy in `modelDescription/` is
 //!   rewritten too, and each FMU crate's tests fail if it drifts from the table.
 //! - `run`: `package`, then the default closed-loop simulation (`cosim run`).
-//! - `test`: `package`, the Python venv with fmpy (`scripts/setup-venv.sh`), then every test.
+//! - `test`: `package`, the Python venv with fmpy (`scripts/setup-venv.sh`), then every test
+//!   (`cargo test --workspace --release`).
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -149,14 +150,37 @@ fn package(only: &[String]) -> Result<()> {
     Ok(())
 }
 
+/// The default closed-loop simulation: pack the FMUs, then `cosim run` with its embedded
+/// system, writing results.csv and results.png/.svg in the current directory.
+fn demo(extra: &[String]) -> Result<()> {
+    package(&[])?;
+    run(cargo()
+        .args(["run", "--release", "--quiet", "--bin", "cosim", "--", "run"])
+        .args(extra))
+}
+
+/// Every test: pack the FMUs (the tests load the packed files), make the fmpy venv, then
+/// the whole workspace's tests in release mode (the same build as the packed FMUs).
+fn test(extra: &[String]) -> Result<()> {
+    package(&[])?;
+    run(Command::new(workspace_root().join("scripts/setup-venv.sh")).current_dir(workspace_root()))?;
+    run(cargo().args(["test", "--workspace", "--release"]).args(extra))
+}
+
+const USAGE: &str = "usage: cargo xtask <task>
+
+  package [MODEL...]  build the FMUs (default: all) and write target/fmu/<model>.fmu
+  run [ARGS...]       package, then the default closed-loop simulation (cosim run ARGS)
+  test [ARGS...]      package, create the fmpy venv, run every test (cargo test ARGS)";
+
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let result = match args.first().map(String::as_str) {
         Some("package") => package(&args[1..]),
+        Some("run") => demo(&args[1..]),
+        Some("test") => test(&args[1..]),
         _ => {
-            eprintln!(
-                "usage: cargo xtask package [MODEL...]\n\n  package  build the FMUs (default: all) and write target/fmu/<model>.fmu"
-            );
+            eprintln!("{USAGE}");
             return ExitCode::from(2);
         }
     };
