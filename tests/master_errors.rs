@@ -1,0 +1,280 @@
+//! Every bad input gives an error that names the culprit; no panics.
+
+mod master_support;
+use cosim::description::{Base, SystemDescription};
+use cosim::{CsvRecorder, Observer, Options};
+use master_support::*;
+use std::io::Write;
+use std::path::Path;
+
+fn one_gain(extra_fmu: &str, extra: &str) -> String {
+    format!(
+        r#"{{ "fmus": [{{ "path": "{{gain}}", "name": "g" {extra_fmu} }}, {{ "path": "{{gain}}", "name": "h" }}],
+             "stop_time": 1.0, "step_size": 0.1 {extra} }}"#
+    )
+}
+
+fn write_zip(path: &Path, entries: &[(&str, &[u8])]) {
+    let mut zip = zip::ZipWriter::new(std::fs::File::create(path).unwrap());
+    for (name, data) in entries {
+        zip.start_file(*name, zip::write::SimpleFileOptions::default()).unwrap();
+        zip.write_all(data).unwrap();
+    }
+    zip.finish().unwrap();
+}
+
+fn gain_model_description() -> String {
+    let mut archive = zip::ZipArchive::new(std::fs::File::open(gain()).unwrap()).unwrap();
+    let mut text = String::new();
+    std::io::Read::read_to_string(&mut archive.by_name("modelDescription.xml").unwrap(), &mut text).unwrap();
+    text
+}
+
+fn open_error(path: &Path) -> String {
+    cosim::fmu::Fmu::open(path)
+        .err()
+        .expect("expected an error")
+        .to_string()
+}
+
+#[test]
+fn missing_fmu_says_how_to_make_it() {
+    let e = error_of(
+        r#"{ "fmus": [{ "path": "target/fmu/BalancingRobotX.fmu", "name": "p" }], "stop_time": 1, "step_size": 0.1 }"#,
+    );
+    assert!(
+        e.contains("target/fmu/BalancingRobotX.fmu: not found: run `cargo xtask package`"),
+        "{e}"
+    );
+}
+
+#[test]
+fn corrupt_fmu_is_named() {
+    let dir = temp_dir("corrupt");
+    let path = dir.join("broken.fmu");
+    std::fs::write(&path, b"this is no zip").unwrap();
+    let e = open_error(&path);
+    assert!(e.contains("broken.fmu: not a valid FMU"), "{e}");
+    write_zip(&path, &[("hello.txt", b"hi")]);
+    assert!(
+        open_error(&path).contains("no modelDescription.xml"),
+        "{}",
+        open_error(&path)
+    );
+    write_zip(
+        &path,
+        &[(
+            "modelDescription.xml",
+            b"<fmiModelDescription fmiVersion=\"2.0\"><oops></fmiModelDescription>",
+        )],
+    );
+    let e = open_error(&path);
+    assert!(
+        e.contains("broken.fmu!modelDescription.xml") && e.contains("line 1"),
+        "{e}"
+    );
+}
+
+#[test]
+fn wrong_fmi_version_model_exchange_and_missing_binary_are_refused() {
+    let dir = temp_dir("kinds");
+    let xml = gain_model_description();
+    let path = dir.join("v3.fmu");
+    write_zip(
+        &path,
+        &[(
+            "modelDescription.xml",
+            xml.replace("fmiVersion=\"2.0\"", "fmiVersion=\"3.0\"").as_bytes(),
+        )],
+    );
+    let e = open_error(&path);
+    assert!(e.contains("v3.fmu: FMI version 3.0 is not supported"), "{e}");
+
+    let path = dir.join("me.fmu");
+    let me = xml
+        .replace("<CoSimulation", "<ModelExchange")
+        .replace("</CoSimulation>", "</ModelExchange>");
+    write_zip(&path, &[("modelDescription.xml", me.as_bytes())]);
+    let e = open_error(&path);
+    assert!(
+        e.contains("me.fmu: the FMU offers no Co-Simulation interface (Model Exchange only)"),
+        "{e}"
+    );
+
+    let path = dir.join("nobinary.fmu");
+    write_zip(
+        &path,
+        &[
+            ("modelDescription.xml", xml.as_bytes()),
+            ("binaries/x86_64-linux/Gain.so", b""),
+        ],
+    );
+    let e = open_error(&path);
+    assert!(
+        e.contains("nobinary.fmu: the FMU has no binary for this platform: binaries/linux64/Gain.so is missing"),
+        "{e}"
+    );
+}
+
+#[test]
+fn connection_to_a_missing_variable_names_it() {
+    let e = error_of(&one_gain("", r#", "connections": ["g.y -> h.nope"]"#));
+    assert!(
+        e.contains("connection g.y -> h.nope: instance 'h'") && e.contains("has no variable 'nope'"),
+        "{e}"
+    );
+    let e = error_of(&one_gain("", r#", "connections": ["g.y -> x.u"]"#));
+    assert!(e.contains("no instance named 'x'"), "{e}");
+}
+
+#[test]
+fn connection_between_types_names_both_ends() {
+    let e = error_of(&one_gain("", r#", "connections": ["g.no -> h.u"]"#));
+    assert!(
+        e.contains("connection g.no -> h.u: type mismatch: 'g.no' is Integer, 'h.u' is Real"),
+        "{e}"
+    );
+    let e = error_of(&one_gain("", r#", "connections": ["g.u -> h.u"]"#));
+    assert!(e.contains("'g.u' is not an output"), "{e}");
+    let e = error_of(&one_gain("", r#", "connections": ["g.y -> h.k"]"#));
+    assert!(e.contains("'h.k' is not an input"), "{e}");
+}
+
+#[test]
+fn two_sources_into_one_input_are_refused() {
+    let e = error_of(&one_gain("", r#", "connections": ["g.y -> h.u", "h.y -> h.u"]"#));
+    assert!(e.contains("input 'h.u' has two sources: 'g.y' and 'h.y'"), "{e}");
+    let e = error_of(&one_gain(
+        "",
+        r#", "connections": ["g.y -> h.u"], "signals": [{ "to": "h.u", "kind": "constant", "value": 1 }]"#,
+    ));
+    assert!(e.contains("input 'h.u' has two sources: 'g.y' and 'signal'"), "{e}");
+}
+
+#[test]
+fn parameter_that_is_not_a_parameter_is_named() {
+    let e = error_of(&one_gain(r#", "parameters": { "y": 1.0 }"#, ""));
+    assert!(
+        e.contains("instance 'g': parameter 'y': 'y' is not a parameter (causality output)"),
+        "{e}"
+    );
+    let e = error_of(&one_gain(r#", "parameters": { "kk": 1.0 }"#, ""));
+    assert!(
+        e.contains("instance 'g': parameter 'kk'") && e.contains("has no variable 'kk'"),
+        "{e}"
+    );
+    let e = error_of(&one_gain(r#", "start": { "ni": 1.5 }"#, ""));
+    assert!(
+        e.contains("start value of 'ni': an Integer variable needs a whole number"),
+        "{e}"
+    );
+}
+
+#[test]
+fn bad_json_gives_line_and_column() {
+    let e = SystemDescription::from_json(
+        "sys.json",
+        "{\n  \"fmus\": [\n    { \"path\": 3 }\n  ]\n}",
+        Base::CurrentDir,
+    )
+    .err()
+    .unwrap()
+    .to_string();
+    assert!(e.starts_with("sys.json: ") && e.contains("line 3"), "{e}");
+    let e = SystemDescription::from_json(
+        "sys.json",
+        r#"{ "fmus": [], "stop_time": 1, "step_size": 1, "colour": 1 }"#,
+        Base::CurrentDir,
+    )
+    .err()
+    .unwrap()
+    .to_string();
+    assert!(e.contains("unknown field `colour`") && e.contains("column"), "{e}");
+}
+
+#[test]
+fn bad_ssd_gives_line_and_column() {
+    let dir = temp_dir("badssd");
+    let path = dir.join("SystemStructure.ssd");
+    std::fs::write(&path, "<?xml version=\"1.0\"?>\n<ssd:SystemStructureDescription xmlns:ssd=\"x\">\n  <ssd:System name=\"s\">\n  </ssd:Sys>\n").unwrap();
+    let e = SystemDescription::load(&path).err().unwrap().to_string();
+    assert!(e.contains("SystemStructure.ssd") && e.contains("line 4"), "{e}");
+}
+
+#[test]
+fn step_size_and_times_are_checked() {
+    let e = error_of(r#"{ "fmus": [{ "path": "{gain}", "name": "g" }], "stop_time": 1, "step_size": 0 }"#);
+    assert!(e.contains("step_size must be positive and finite, got 0"), "{e}");
+    let e = error_of(r#"{ "fmus": [{ "path": "{gain}", "name": "g" }], "stop_time": 1, "step_size": -0.1 }"#);
+    assert!(e.contains("step_size must be positive"), "{e}");
+    let e = error_of(r#"{ "fmus": [{ "path": "{gain}", "name": "g" }], "stop_time": 1, "step_size": 0.3 }"#);
+    assert!(e.contains("not a whole multiple of step_size 0.3"), "{e}");
+    let e = error_of(
+        r#"{ "fmus": [{ "path": "{gain}", "name": "g", "step_multiple": 3 }], "stop_time": 1, "step_size": 0.1 }"#,
+    );
+    assert!(e.contains("instance 'g': step_multiple 3"), "{e}");
+    let e = error_of(
+        r#"{ "fmus": [{ "path": "{gain}", "name": "g" }, { "path": "{gain}", "name": "g" }], "stop_time": 1, "step_size": 0.1 }"#,
+    );
+    assert!(e.contains("two instances are named 'g'"), "{e}");
+}
+
+/// A failing step stops the run cleanly, names instance and time, quotes the FMU's log,
+/// and every row computed before stays in the CSV.
+fn failing_run(parameter: &str) -> (String, String) {
+    let dir = temp_dir(parameter);
+    let csv = dir.join("out.csv");
+    let json = format!(
+        r#"{{ "fmus": [{{ "path": "{{gain}}", "name": "ok" }}, {{ "path": "{{gain}}", "name": "bad", "parameters": {{ "{parameter}": 0.25 }} }}],
+             "stop_time": 1.0, "step_size": 0.1 }}"#
+    );
+    let d = description(&json);
+    let mut system = cosim::build(&d, Options::default()).unwrap();
+    let mut recorder = CsvRecorder::create(&csv, false).unwrap();
+    let e = system
+        .run(&mut [&mut recorder as &mut dyn Observer])
+        .err()
+        .expect("the run fails")
+        .to_string();
+    (e, std::fs::read_to_string(&csv).unwrap())
+}
+
+#[test]
+fn fmi_error_names_instance_time_and_last_log_message() {
+    let (e, csv) = failing_run("error_time");
+    assert!(
+        e.starts_with("instance 'bad': fmi2DoStep failed with Error at t = 0.2"),
+        "{e}"
+    );
+    assert!(
+        e.contains("last log message: fmi2DoStep: gain failed on purpose at t = 0.30000000000000004"),
+        "{e}"
+    );
+    let times: Vec<&str> = csv.lines().skip(1).map(|l| l.split(',').next().unwrap()).collect();
+    assert_eq!(times, ["0.0", "0.1", "0.2"]);
+}
+
+#[test]
+fn fmi_discard_stops_the_run_too() {
+    let (e, csv) = failing_run("discard_time");
+    assert!(
+        e.starts_with("instance 'bad': fmi2DoStep failed with Discard at t = 0.2"),
+        "{e}"
+    );
+    assert!(e.contains("discarded on purpose"), "{e}");
+    assert_eq!(csv.lines().count(), 4);
+}
+
+#[test]
+fn unknown_record_and_csv_columns_are_named() {
+    let e = error_of(&one_gain("", r#", "record": ["g.zz"]"#));
+    assert!(
+        e.contains("record: instance 'g'") && e.contains("has no variable 'zz'"),
+        "{e}"
+    );
+    let dir = temp_dir("csvcols");
+    let csv = dir.join("in.csv");
+    std::fs::write(&csv, "time,g.u,g.y\n0,1,2\n1,2,3\n").unwrap();
+    let e = error_of(&one_gain("", &format!(r#", "input_csv": "{}""#, csv.display())));
+    assert!(e.contains("into g.y: 'g.y' is not an input"), "{e}");
+}
