@@ -110,12 +110,15 @@ impl Default for Gains {
     }
 }
 
-/// The default gains, derived in docs/controller.md (and checked by `design` tests).
+/// The default gains, derived in docs/controller.md: discrete LQR with Q = diag(20000, 100,
+/// 0, 0) on (p, θ, ṗ, θ̇) and R = 1 on the command, mapped through the sensor gains, rounded
+/// to 4–5 significant digits (`design::documented_design` reproduces them; its tests check
+/// the sampled closed loop with the α = 0.99 differentiators and the 38 ms IR hold).
 pub const DEFAULT_GAINS: Gains = Gains {
-    k_position: -30.0,
-    k_tilt: -6000.0,
-    k_tilt_rate: -400.0,
-    k_speed: 60.0,
+    k_position: -140.75,
+    k_tilt: -5487.7,
+    k_tilt_rate: -1271.5,
+    k_speed: 375.87,
     command_limit: 127.0,
 };
 

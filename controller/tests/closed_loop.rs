@@ -1,0 +1,155 @@
+//! Closed-loop tests: the packed BalancingRobot and PDController FMUs (target/fmu/,
+//! written by `cargo xtask package`), each dlopened from its unzipped archive and driven
+//! through the FMI C API in a plain fixed-step loop with a 1 ms communication step.
+
+mod common;
+
+use common::{Fmu, Scenario, ideal_plant, run, worst_after};
+
+fn fmus() -> (Fmu, Fmu) {
+    (Fmu::load("BalancingRobot"), Fmu::load("PDController"))
+}
+
+fn print_summary(name: &str, trace: &[common::Sample], reference: fn(f64) -> f64) {
+    let (theta_all, p_all) = worst_after(trace, 0.0, reference);
+    let (theta_late, p_late) = worst_after(trace, trace.last().unwrap().t - 10.0, reference);
+    let max_u = trace.iter().fold(0.0f64, |m, s| m.max(s.command.abs()));
+    println!(
+        "{name}: fell {} | max|theta| {theta_all:.4} rad, max|p-ref| {p_all:.4} m | last 10 s: |theta| {theta_late:.4}, |p-ref| {p_late:.4} | max|u| {max_u:.1}",
+        trace.iter().any(|s| s.fallen),
+    );
+}
+
+#[test]
+fn realistic_robot_started_at_0_1_rad_stays_up_for_60_s() {
+    let (plant, controller) = fmus();
+    let scenario = Scenario::default();
+    let trace = run(&plant, &controller, &scenario);
+    print_summary("realistic, theta0 = 0.1", &trace, scenario.reference);
+    assert!(trace.iter().all(|s| !s.fallen), "the robot fell");
+    let (theta, _) = worst_after(&trace, 10.0, scenario.reference);
+    assert!(theta < 0.1, "still balancing after 10 s, max |theta| {theta}");
+}
+
+#[test]
+fn ideal_sensors_settle_upright_at_the_reference() {
+    let (plant, controller) = fmus();
+    let scenario = Scenario {
+        plant: ideal_plant(0.1),
+        duration: 12.0,
+        ..Scenario::default()
+    };
+    let trace = run(&plant, &controller, &scenario);
+    print_summary("ideal, theta0 = 0.1", &trace, scenario.reference);
+    let (theta, p) = worst_after(&trace, 10.0, scenario.reference);
+    assert!(
+        theta < 0.005 && p < 0.01,
+        "after 10 s: |theta| {theta} rad, |p - ref| {p} m"
+    );
+}
+
+#[test]
+fn reference_step_of_half_a_metre_is_reached() {
+    let (plant, controller) = fmus();
+    let reference: fn(f64) -> f64 = |t| if t >= 5.0 { 0.5 } else { 0.0 };
+    let scenario = Scenario {
+        duration: 20.0,
+        reference,
+        ..Scenario::default()
+    };
+    let trace = run(&plant, &controller, &scenario);
+    print_summary("realistic, reference step 0.5 m at 5 s", &trace, reference);
+    assert!(trace.iter().all(|s| !s.fallen), "the robot fell");
+    let last = trace.last().unwrap();
+    assert!((last.p - 0.5).abs() < 0.05, "p = {} m at {} s", last.p, last.t);
+}
+
+#[test]
+fn a_push_of_0_05_newton_seconds_is_recovered() {
+    let (plant, controller) = fmus();
+    let disturbance: fn(f64) -> f64 = |t| if (10.0..10.1).contains(&t) { 0.5 } else { 0.0 };
+    let scenario = Scenario {
+        duration: 25.0,
+        disturbance,
+        ..Scenario::default()
+    };
+    let trace = run(&plant, &controller, &scenario);
+    print_summary("realistic, 0.5 N for 0.1 s at 10 s", &trace, scenario.reference);
+    assert!(trace.iter().all(|s| !s.fallen), "the robot fell");
+    let (theta, p) = worst_after(&trace, 20.0, scenario.reference);
+    assert!(theta < 0.1 && p < 0.3, "after the push: |theta| {theta}, |p| {p}");
+}
+
+/// Tuning aid (not a test): `cargo test --release -p pd-controller --test closed_loop tune -- --ignored --nocapture`
+/// with `PD_GAINS="k_position k_tilt k_tilt_rate k_speed [alpha]"`.
+#[test]
+#[ignore]
+fn tune() {
+    let (plant, controller) = fmus();
+    let values: Vec<f64> = std::env::var("PD_GAINS")
+        .unwrap_or_default()
+        .split_whitespace()
+        .map(|s| s.parse().unwrap())
+        .collect();
+    let mut gains = vec![];
+    for (name, value) in ["k_position", "k_tilt", "k_tilt_rate", "k_speed", "alpha"]
+        .iter()
+        .zip(&values)
+    {
+        gains.push((*name, *value));
+    }
+    let step: fn(f64) -> f64 = |t| if t >= 5.0 { 0.5 } else { 0.0 };
+    let push: fn(f64) -> f64 = |t| {
+        let v: Vec<f64> = std::env::var("PD_PUSH")
+            .unwrap_or("20 0.1".into())
+            .split_whitespace()
+            .map(|s| s.parse().unwrap())
+            .collect();
+        if (10.0..10.0 + v[1]).contains(&t) { v[0] } else { 0.0 }
+    };
+    let cases = [
+        (
+            "realistic",
+            Scenario {
+                controller: gains.clone(),
+                ..Scenario::default()
+            },
+        ),
+        (
+            "ideal",
+            Scenario {
+                controller: gains.clone(),
+                plant: ideal_plant(0.1),
+                duration: 15.0,
+                ..Scenario::default()
+            },
+        ),
+        (
+            "step",
+            Scenario {
+                controller: gains.clone(),
+                duration: 20.0,
+                reference: step,
+                ..Scenario::default()
+            },
+        ),
+        (
+            "push",
+            Scenario {
+                controller: gains.clone(),
+                duration: 25.0,
+                disturbance: push,
+                ..Scenario::default()
+            },
+        ),
+    ];
+    for (name, scenario) in &cases {
+        let trace = run(&plant, &controller, scenario);
+        print_summary(name, &trace, scenario.reference);
+        if std::env::var("PD_TRACE").is_ok_and(|n| n == *name) {
+            for s in trace.iter().filter(|s| s.t >= 9.9 && s.t < 12.0).step_by(5) {
+                println!("  t {:.2} p {:.4} theta {:.4} u {:.1}", s.t, s.p, s.theta, s.command);
+            }
+        }
+    }
+}
