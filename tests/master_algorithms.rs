@@ -1,4 +1,6 @@
 //! Exact values, step by step, for Jacobi and Gauss-Seidel on the test FMUs.
+// Step-indexed loops read like the tables they check.
+#![allow(clippy::needless_range_loop)]
 
 mod master_support;
 use master_support::*;
