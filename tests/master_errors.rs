@@ -233,8 +233,7 @@ fn failing_run(parameter: &str) -> (String, String) {
     let mut recorder = CsvRecorder::create(&csv, false).unwrap();
     let e = system
         .run(&mut [&mut recorder as &mut dyn Observer])
-        .err()
-        .expect("the run fails")
+        .expect_err("the run fails")
         .to_string();
     (e, std::fs::read_to_string(&csv).unwrap())
 }
