@@ -108,12 +108,12 @@ impl<M: Model> Instance<M> {
         if !start_time.is_finite() {
             return Err(Failure::Refused(format!("startTime must be finite, got {start_time}")));
         }
-        if let Some(stop) = stop_time {
-            if !(stop.is_finite() && stop >= start_time) {
-                return Err(Failure::Refused(format!(
-                    "stopTime {stop} must be finite and not before startTime {start_time}"
-                )));
-            }
+        if let Some(stop) = stop_time
+            && !(stop.is_finite() && stop >= start_time)
+        {
+            return Err(Failure::Refused(format!(
+                "stopTime {stop} must be finite and not before startTime {start_time}"
+            )));
         }
         self.saved.start_time = start_time;
         self.saved.time = start_time;
@@ -157,14 +157,15 @@ impl<M: Model> Instance<M> {
                 format_real(self.saved.time)
             )));
         }
-        if let Some(stop) = self.saved.stop_time {
-            if current + step > stop && !times_match(current + step, stop) {
-                return Err(Failure::Refused(format!(
-                    "a step to {} goes past the stopTime {} given to fmi2SetupExperiment",
-                    format_real(current + step),
-                    format_real(stop)
-                )));
-            }
+        if let Some(stop) = self.saved.stop_time
+            && current + step > stop
+            && !times_match(current + step, stop)
+        {
+            return Err(Failure::Refused(format!(
+                "a step to {} goes past the stopTime {} given to fmi2SetupExperiment",
+                format_real(current + step),
+                format_real(stop)
+            )));
         }
         match self.saved.model.do_step(current, step, &self.logger) {
             Ok(()) => {

@@ -62,6 +62,92 @@ api_table! {
     model_description: b"fmi2exportModelDescription" => unsafe extern "C" fn(*mut u8, usize) -> usize,
 }
 
+/// Every function of the FMI 2.0 Co-Simulation API: a packed FMU must export them all.
+pub const CO_SIMULATION_FUNCTIONS: [&str; 34] = [
+    "fmi2GetTypesPlatform",
+    "fmi2GetVersion",
+    "fmi2SetDebugLogging",
+    "fmi2Instantiate",
+    "fmi2FreeInstance",
+    "fmi2SetupExperiment",
+    "fmi2EnterInitializationMode",
+    "fmi2ExitInitializationMode",
+    "fmi2Terminate",
+    "fmi2Reset",
+    "fmi2GetReal",
+    "fmi2GetInteger",
+    "fmi2GetBoolean",
+    "fmi2GetString",
+    "fmi2SetReal",
+    "fmi2SetInteger",
+    "fmi2SetBoolean",
+    "fmi2SetString",
+    "fmi2GetFMUstate",
+    "fmi2SetFMUstate",
+    "fmi2FreeFMUstate",
+    "fmi2SerializedFMUstateSize",
+    "fmi2SerializeFMUstate",
+    "fmi2DeSerializeFMUstate",
+    "fmi2GetDirectionalDerivative",
+    "fmi2SetRealInputDerivatives",
+    "fmi2GetRealOutputDerivatives",
+    "fmi2DoStep",
+    "fmi2CancelStep",
+    "fmi2GetStatus",
+    "fmi2GetRealStatus",
+    "fmi2GetIntegerStatus",
+    "fmi2GetBooleanStatus",
+    "fmi2GetStringStatus",
+];
+
+/// A packed `.fmu`, unzipped into a temporary directory with its library loaded.
+pub struct PackedFmu {
+    pub api: Api,
+    pub library: libloading::Library,
+    /// The unzipped archive; removed on drop.
+    pub dir: std::path::PathBuf,
+}
+
+impl PackedFmu {
+    /// Opens `target/fmu/<model_identifier>.fmu` of this workspace.
+    pub fn open_packed(model_identifier: &str) -> Result<PackedFmu, String> {
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../target/fmu/{model_identifier}.fmu"));
+        if !path.exists() {
+            return Err(format!("{} not found: run `cargo xtask package` first", path.display()));
+        }
+        PackedFmu::open(&path, model_identifier)
+    }
+
+    pub fn open(path: &std::path::Path, model_identifier: &str) -> Result<PackedFmu, String> {
+        static UNPACKED: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+        let n = UNPACKED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let dir = std::env::temp_dir().join(format!("fmi2-export-test-{}-{n}", std::process::id()));
+        let file = std::fs::File::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        zip::ZipArchive::new(file)
+            .and_then(|mut archive| archive.extract(&dir))
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        let so = dir.join(format!("binaries/linux64/{model_identifier}.so"));
+        let library = unsafe { libloading::Library::new(&so) }.map_err(|e| format!("{}: {e}", so.display()))?;
+        let api = unsafe { Api::load(&library) }?;
+        Ok(PackedFmu { api, library, dir })
+    }
+
+    /// The standard functions the library does not export.
+    pub fn missing_functions(&self) -> Vec<&'static str> {
+        CO_SIMULATION_FUNCTIONS
+            .into_iter()
+            .filter(|name| unsafe { self.library.get::<*const ()>(name.as_bytes()) }.is_err())
+            .collect()
+    }
+}
+
+impl Drop for PackedFmu {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.dir);
+    }
+}
+
 /// One message the FMU sent to the logger.
 #[derive(Clone, Debug)]
 pub struct LogLine {
@@ -69,6 +155,9 @@ pub struct LogLine {
     pub category: String,
     pub message: String,
 }
+
+type SixArgumentLogger =
+    unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, *const c_char);
 
 /// The logger is C-variadic, which stable Rust cannot define. The layer always calls it as
 /// `(env, name, status, category, "%s", message)`; on x86-64 and AArch64 Linux a variadic
@@ -95,6 +184,10 @@ unsafe extern "C" fn collect_log(
         message: text(message),
     });
 }
+
+/// An FMU state pointer; the test frees it with `Slave::free_state`.
+#[derive(Debug, PartialEq)]
+pub struct FmuState(pub fmi2FMUstate);
 
 /// An instance under test.
 pub struct Slave {
@@ -152,7 +245,7 @@ impl Api {
             *const c_char,
         ) = collect_log;
         let callbacks = Box::new(fmi2CallbackFunctions {
-            logger: unsafe { std::mem::transmute::<_, fmi2CallbackLogger>(Some(logger)) },
+            logger: unsafe { std::mem::transmute::<Option<SixArgumentLogger>, fmi2CallbackLogger>(Some(logger)) },
             allocateMemory: None,
             freeMemory: None,
             stepFinished: None,
@@ -303,38 +396,39 @@ impl Slave {
         value != FMI2_FALSE
     }
 
-    pub fn get_state(&self) -> fmi2FMUstate {
+    pub fn get_state(&self) -> FmuState {
         let mut state = std::ptr::null_mut();
         assert_eq!(unsafe { (self.api.get_fmu_state)(self.component, &mut state) }, FMI2_OK);
-        state
+        FmuState(state)
     }
 
-    pub fn set_state(&self, state: fmi2FMUstate) -> fmi2Status {
-        unsafe { (self.api.set_fmu_state)(self.component, state) }
+    pub fn set_state(&self, state: &FmuState) -> fmi2Status {
+        unsafe { (self.api.set_fmu_state)(self.component, state.0) }
     }
 
-    pub fn free_state(&self, mut state: fmi2FMUstate) -> fmi2Status {
-        unsafe { (self.api.free_fmu_state)(self.component, &mut state) }
+    pub fn free_state(&self, mut state: FmuState) -> fmi2Status {
+        unsafe { (self.api.free_fmu_state)(self.component, &mut state.0) }
     }
 
-    pub fn serialize(&self, state: fmi2FMUstate) -> Vec<u8> {
+    pub fn serialize(&self, state: &FmuState) -> Vec<u8> {
         let mut size = 0;
         assert_eq!(
-            unsafe { (self.api.serialized_fmu_state_size)(self.component, state, &mut size) },
+            unsafe { (self.api.serialized_fmu_state_size)(self.component, state.0, &mut size) },
             FMI2_OK
         );
         let mut bytes = vec![0u8; size];
-        let status = unsafe { (self.api.serialize_fmu_state)(self.component, state, bytes.as_mut_ptr().cast(), size) };
+        let status =
+            unsafe { (self.api.serialize_fmu_state)(self.component, state.0, bytes.as_mut_ptr().cast(), size) };
         assert_eq!(status, FMI2_OK);
         bytes
     }
 
-    pub fn deserialize(&self, bytes: &[u8]) -> Result<fmi2FMUstate, fmi2Status> {
+    pub fn deserialize(&self, bytes: &[u8]) -> Result<FmuState, fmi2Status> {
         let mut state = std::ptr::null_mut();
         match unsafe {
             (self.api.deserialize_fmu_state)(self.component, bytes.as_ptr().cast(), bytes.len(), &mut state)
         } {
-            FMI2_OK => Ok(state),
+            FMI2_OK => Ok(FmuState(state)),
             status => Err(status),
         }
     }

@@ -236,10 +236,13 @@ pub fn table_problems<M>(table: &[Variable<M>]) -> Vec<String> {
                 v.name
             ));
         }
-        if let Slot::Real(_, start) = v.slot {
-            if v.min.is_some_and(|min| start < min) || v.max.is_some_and(|max| start > max) {
-                problems.push(format!("start value of {} lies outside its range", v.name));
-            }
+        let start = match v.slot {
+            Slot::Real(_, start) => start,
+            Slot::Integer(_, start) => f64::from(start),
+            Slot::Boolean(..) => 0.0,
+        };
+        if v.min.is_some_and(|min| start < min) || v.max.is_some_and(|max| start > max) {
+            problems.push(format!("start value of {} lies outside its range", v.name));
         }
         let legal = matches!(
             (v.causality, v.variability),

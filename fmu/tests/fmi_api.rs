@@ -266,15 +266,15 @@ fn fmu_state_round_trips_to_identical_outputs() {
     let saved = s.get_state();
     drive(&s, 300, 600);
     let first = outputs(&s);
-    assert_eq!(s.set_state(saved), FMI2_OK);
+    assert_eq!(s.set_state(&saved), FMI2_OK);
     drive(&s, 300, 600);
     assert_eq!(outputs(&s), first, "restored state continues identically");
     // Serialized into another instance.
-    let bytes = s.serialize(saved);
+    let bytes = s.serialize(&saved);
     let other = plant();
     other.initialize();
     let copy = other.deserialize(&bytes).expect("deserialize");
-    assert_eq!(other.set_state(copy), FMI2_OK);
+    assert_eq!(other.set_state(&copy), FMI2_OK);
     drive(&other, 300, 600);
     assert_eq!(outputs(&other), first, "deserialized state continues identically");
     assert_eq!(other.free_state(copy), FMI2_OK);

@@ -1,0 +1,42 @@
+//! The packed `target/fmu/BalancingRobot.fmu`, loaded with dlopen as a tool would.
+
+use fmi2_export::testing::PackedFmu;
+
+fn packed() -> PackedFmu {
+    PackedFmu::open_packed("BalancingRobot").unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn exports_every_co_simulation_function() {
+    assert_eq!(packed().missing_functions(), Vec::<&str>::new());
+}
+
+#[test]
+fn archive_holds_the_generated_model_description_and_documentation() {
+    let fmu = packed();
+    let in_archive = std::fs::read_to_string(fmu.dir.join("modelDescription.xml")).unwrap();
+    assert!(
+        in_archive == fmu.api.model_description_text(),
+        "modelDescription.xml in the archive is stale: repack"
+    );
+    assert!(
+        in_archive == balancing_robot::fmi2_api().model_description_text(),
+        "the packed FMU is older than this source: run `cargo xtask package`"
+    );
+    let doc = std::fs::read_to_string(fmu.dir.join("documentation/index.html")).unwrap();
+    assert!(doc.contains("θ &gt; 0 leans the body towards −p") && doc.contains("<code>ir_front_left</code>"));
+}
+
+#[test]
+fn loads_unloads_and_reloads_cleanly() {
+    for _ in 0..20 {
+        let fmu = packed();
+        let slave = fmu.api.instantiate("cycle");
+        slave.set_real("theta0", 0.1);
+        slave.initialize();
+        assert_eq!(slave.step(0.0, 0.01), 0);
+        assert!(slave.real("theta") > 0.1);
+        drop(slave);
+        drop(fmu); // dlclose: no thread-local destructors or global state may outlive it
+    }
+}
