@@ -1,0 +1,251 @@
+//! The exported FMI functions of the packed PDController.fmu, called through the C API
+//! in this process (the logger is the non-variadic function of `common`, see there).
+
+mod common;
+
+use common::{Fmu, take_log};
+use fmi2_export::types::*;
+
+fn fmu() -> Fmu {
+    Fmu::load("PDController")
+}
+
+/// Inputs of a robot leaning towards −p at rest: front sensors farther (fewer counts), d ≈ +17 mm.
+fn lean(c: &common::Instance) {
+    for (name, counts) in [
+        ("ir_front_left", 850),
+        ("ir_front_right", 850),
+        ("ir_back_left", 1000),
+        ("ir_back_right", 1000),
+    ] {
+        assert_eq!(c.set_integer(name, counts), FMI2_OK);
+    }
+}
+
+#[test]
+fn checked_in_model_description_matches_the_variable_table() {
+    let path = common::workspace_root().join("modelDescription/PDController.xml");
+    let checked_in =
+        std::fs::read_to_string(&path).expect("modelDescription/PDController.xml: run `cargo xtask package`");
+    assert_eq!(
+        checked_in,
+        fmi2_export::model_description::<pd_controller::PdController>(),
+        "run `cargo xtask package`"
+    );
+    assert_eq!(
+        fmu().model_description,
+        checked_in,
+        "the packed FMU is stale: run `cargo xtask package`"
+    );
+}
+
+#[test]
+fn life_cycle_with_terminate_and_reset() {
+    let f = fmu();
+    let c = f.instantiate("life");
+    c.init(0.0);
+    lean(&c);
+    for k in 0..10 {
+        assert_eq!(c.step(k as f64 * 1e-3, 1e-3), FMI2_OK);
+    }
+    let u = c.real("motor_command");
+    assert!(u < 0.0, "leaning towards -p: drive towards -p, u = {u}");
+    assert_eq!(unsafe { (c.f.terminate)(c.c) }, FMI2_OK);
+    assert_eq!(c.step(0.01, 1e-3), FMI2_ERROR, "no step after terminate");
+    assert_eq!(unsafe { (c.f.reset)(c.c) }, FMI2_OK);
+    c.init(0.0);
+    assert_eq!(c.real("motor_command"), 0.0, "reset forgets the run");
+    assert_eq!(c.step(0.0, 1e-3), FMI2_OK);
+}
+
+#[test]
+fn illegal_call_sequences_answer_fmi2_error() {
+    let f = fmu();
+    let c = f.instantiate("illegal");
+    take_log();
+    assert_eq!(c.step(0.0, 1e-3), FMI2_ERROR, "step before initialization");
+    assert_eq!(c.exit_init(), FMI2_ERROR, "exit without enter");
+    assert!(
+        take_log().iter().any(|l| l.contains("illegal call sequence")),
+        "the refusal is logged"
+    );
+    c.init(0.0);
+    assert_eq!(c.enter_init(), FMI2_ERROR, "enter twice");
+    assert_eq!(c.step(0.5, 1e-3), FMI2_ERROR, "wrong communication point");
+    assert_eq!(c.step(0.0, -1e-3), FMI2_ERROR, "negative step");
+    assert_eq!(
+        c.set_real("sample_period", 0.002),
+        FMI2_ERROR,
+        "fixed parameter after initialization"
+    );
+    assert_eq!(
+        c.set_real("alpha", 0.9),
+        FMI2_ERROR,
+        "fixed parameter after initialization"
+    );
+    assert_eq!(c.set_real("motor_command", 1.0), FMI2_ERROR, "outputs cannot be set");
+    assert_eq!(c.step(0.0, 1e-3), FMI2_OK, "refusals changed nothing");
+}
+
+#[test]
+fn nan_and_out_of_range_values_are_refused() {
+    let f = fmu();
+    let c = f.instantiate("nan");
+    assert_eq!(c.set_real("k_tilt", f64::NAN), FMI2_ERROR);
+    assert_eq!(c.set_real("sample_period", 0.0), FMI2_ERROR, "below the range");
+    c.init(0.0);
+    take_log();
+    assert_eq!(c.set_real("reference_position", f64::NAN), FMI2_ERROR);
+    assert_eq!(c.set_real("reference_position", f64::INFINITY), FMI2_ERROR);
+    assert!(take_log().iter().any(|l| l.contains("not a finite number")));
+    assert_eq!(c.set_real("command_limit", 200.0), FMI2_ERROR, "above the range");
+    assert_eq!(c.step(0.0, 1e-3), FMI2_OK);
+    assert!(c.real("motor_command").is_finite());
+}
+
+#[test]
+fn tunable_gains_changed_mid_run_take_effect_at_the_next_step() {
+    let f = fmu();
+    let c = f.instantiate("tunable");
+    assert_eq!(c.set_real("k_tilt_rate", 0.0), FMI2_OK);
+    assert_eq!(c.set_real("k_speed", 0.0), FMI2_OK);
+    assert_eq!(c.set_real("k_position", 0.0), FMI2_OK);
+    assert_eq!(c.set_real("k_tilt", -1000.0), FMI2_OK);
+    c.init(0.0);
+    lean(&c);
+    assert_eq!(c.step(0.0, 1e-3), FMI2_OK);
+    let (d, u) = (c.real("tilt"), c.real("motor_command"));
+    assert!(d > 0.01, "front farther than back here: d = {d}");
+    assert!((u - (-1000.0 * d)).abs() < 1e-9, "u = {u}");
+    assert_eq!(c.set_real("k_tilt", -3000.0), FMI2_OK, "tunable between steps");
+    assert_eq!(c.real("motor_command"), u, "no effect before the next step");
+    assert_eq!(c.step(1e-3, 1e-3), FMI2_OK);
+    assert!((c.real("motor_command") - (-3000.0 * d)).abs() < 1e-9);
+    assert_eq!(c.set_real("command_limit", 2.0), FMI2_OK);
+    assert_eq!(c.step(2e-3, 1e-3), FMI2_OK);
+    assert_eq!(c.real("motor_command").abs(), 2.0, "saturated to the new limit");
+}
+
+#[test]
+fn automatic_calibration_holds_the_motor_then_measures_the_offset() {
+    let f = fmu();
+    let c = f.instantiate("calibration");
+    assert_eq!(c.set_boolean("auto_calibrate", true), FMI2_OK);
+    assert_eq!(c.set_integer("calibration_samples", 20), FMI2_OK);
+    c.init(0.0);
+    lean(&c);
+    assert_eq!(c.step(0.0, 0.010), FMI2_OK);
+    assert!(c.boolean("calibrating") && c.real("motor_command") == 0.0);
+    assert_eq!(c.step(0.010, 0.010), FMI2_OK);
+    assert!(!c.boolean("calibrating"));
+    assert!(c.real("measured_tilt_offset") > 0.01);
+    assert!(
+        c.real("tilt").abs() < 1e-12,
+        "the held lean is now the upright reference"
+    );
+}
+
+/// Runs `steps` (sizes) from 0 with constant leaning inputs and a ramp of the encoders
+/// set before each step; returns the outputs at the end.
+fn run_chopped(f: &Fmu, steps: &[f64]) -> [f64; 4] {
+    let c = f.instantiate("chopped");
+    c.init(0.0);
+    lean(&c);
+    let mut t = 0.0;
+    for h in steps {
+        assert_eq!(c.step(t, *h), FMI2_OK);
+        t += h;
+    }
+    ["motor_command", "tilt_rate", "speed", "tilt"].map(|n| c.real(n))
+}
+
+#[test]
+fn sub_sampling_does_not_depend_on_how_the_master_chops_time() {
+    let f = fmu();
+    // 40 ms: one step, 40 steps of 1 ms, steps of 0.3 ms (not a divisor), mixed sizes.
+    let one = run_chopped(&f, &[0.040]);
+    let fine = run_chopped(&f, &[1e-3; 40]);
+    let odd: Vec<f64> = std::iter::repeat_n(0.3e-3, 133).chain([0.1e-3]).collect();
+    let odd = run_chopped(&f, &odd);
+    let mixed = run_chopped(&f, &[0.0025, 0.0175, 0.0005, 0.0195]);
+    for other in [fine, odd, mixed] {
+        for (a, b) in one.iter().zip(other) {
+            assert!((a - b).abs() <= 1e-12 * (1.0 + a.abs()), "{one:?} vs {other:?}");
+        }
+    }
+    // The first sample differentiates nothing, later ones see constant inputs: y stays 0.
+    assert_eq!(one[1], 0.0);
+    // A step shorter than the period may run no sample: outputs held.
+    let c = f.instantiate("short");
+    c.init(0.0);
+    lean(&c);
+    assert_eq!(c.step(0.0, 0.4e-3), FMI2_OK);
+    assert_eq!(c.real("motor_command"), 0.0, "no grid point in (0, 0.4 ms]");
+    assert_eq!(c.step(0.4e-3, 0.6e-3), FMI2_OK);
+    assert_ne!(c.real("motor_command"), 0.0, "the sample at 1 ms ran");
+}
+
+#[test]
+fn fmu_state_get_set_and_serialize_round_trip() {
+    let f = fmu();
+    let c = f.instantiate("state");
+    c.init(0.0);
+    lean(&c);
+    let mut t = 0.0;
+    for k in 0..50 {
+        assert_eq!(c.set_integer("encoder_left", k), FMI2_OK);
+        assert_eq!(c.step(t, 1e-3), FMI2_OK);
+        t += 1e-3;
+    }
+    let mut state: fmi2FMUstate = std::ptr::null_mut();
+    assert_eq!(unsafe { (c.f.get_state)(c.c, &mut state) }, FMI2_OK);
+    let run_on = |t0: f64| {
+        let mut t = t0;
+        for k in 50..80 {
+            assert_eq!(c.set_integer("encoder_left", k), FMI2_OK);
+            assert_eq!(c.step(t, 1e-3), FMI2_OK);
+            t += 1e-3;
+        }
+        ["motor_command", "speed", "tilt_rate"].map(|n| c.real(n))
+    };
+    let first = run_on(t);
+    assert_eq!(unsafe { (c.f.set_state)(c.c, state) }, FMI2_OK);
+    assert_eq!(run_on(t), first, "restored state repeats the run exactly");
+    let mut size = 0;
+    assert_eq!(unsafe { (c.f.serialized_size)(c.c, state, &mut size) }, FMI2_OK);
+    let mut bytes = vec![0 as fmi2Byte; size];
+    assert_eq!(
+        unsafe { (c.f.serialize)(c.c, state, bytes.as_mut_ptr(), size) },
+        FMI2_OK
+    );
+    let mut copy: fmi2FMUstate = std::ptr::null_mut();
+    assert_eq!(
+        unsafe { (c.f.deserialize)(c.c, bytes.as_ptr(), size, &mut copy) },
+        FMI2_OK
+    );
+    let other = f.instantiate("other");
+    assert_eq!(unsafe { (other.f.set_state)(other.c, copy) }, FMI2_OK);
+    let mut t2 = t;
+    let mut last = [0.0; 3];
+    for k in 50..80 {
+        assert_eq!(other.set_integer("encoder_left", k), FMI2_OK);
+        assert_eq!(other.step(t2, 1e-3), FMI2_OK);
+        t2 += 1e-3;
+        last = ["motor_command", "speed", "tilt_rate"].map(|n| other.real(n));
+    }
+    assert_eq!(last, first, "a deserialized state in another instance repeats the run");
+    bytes[size / 2] ^= 0x55;
+    let mut bad: fmi2FMUstate = std::ptr::null_mut();
+    let status = unsafe { (c.f.deserialize)(c.c, bytes.as_ptr(), size, &mut bad) };
+    assert!(
+        status == FMI2_ERROR || status == FMI2_OK,
+        "corrupt bytes are refused or still parse"
+    );
+    unsafe {
+        (c.f.free_state)(c.c, &mut state);
+        (c.f.free_state)(c.c, &mut copy);
+        if !bad.is_null() {
+            (c.f.free_state)(c.c, &mut bad);
+        }
+    }
+}

@@ -1,0 +1,174 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="PDController" guid="{07903c9c-4db0-14d0-3949-e6394c7cf3d7}" description="Four-gain PD balancing controller of the IR-sensor self-balancing robot (tilt from 4 IR sensors, position from 2 encoders)" generationTool="fmi2-export 0.1.0 (Rust)" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="PDController" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="1"/>
+    <Unit name="1/m"/>
+    <Unit name="V"/>
+    <Unit name="V.m"/>
+    <Unit name="m"/>
+    <Unit name="m/s"/>
+    <Unit name="rad"/>
+    <Unit name="s"/>
+    <Unit name="s/m"/>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Model events, such as the robot falling over"/>
+    <Category name="logStatusWarning" description="Messages sent with status fmi2Warning"/>
+    <Category name="logStatusError" description="Messages sent with status fmi2Error, fmi2Discard or fmi2Fatal"/>
+    <Category name="logCalls" description="Every FMI function call with its arguments"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0.0" stopTime="10.0" stepSize="0.001"/>
+  <ModelVariables>
+    <!-- index 1 -->
+    <ScalarVariable name="ir_front_left" valueReference="0" causality="input" variability="discrete" description="ADC counts of the front left IR rangefinder (front = ahead of the axle, towards +p)">
+      <Integer start="0"/>
+    </ScalarVariable>
+    <!-- index 2 -->
+    <ScalarVariable name="ir_front_right" valueReference="1" causality="input" variability="discrete" description="ADC counts of the front right IR rangefinder">
+      <Integer start="0"/>
+    </ScalarVariable>
+    <!-- index 3 -->
+    <ScalarVariable name="ir_back_left" valueReference="2" causality="input" variability="discrete" description="ADC counts of the back left IR rangefinder (behind the axle, towards -p)">
+      <Integer start="0"/>
+    </ScalarVariable>
+    <!-- index 4 -->
+    <ScalarVariable name="ir_back_right" valueReference="3" causality="input" variability="discrete" description="ADC counts of the back right IR rangefinder">
+      <Integer start="0"/>
+    </ScalarVariable>
+    <!-- index 5 -->
+    <ScalarVariable name="encoder_left" valueReference="4" causality="input" variability="discrete" description="Left wheel encoder ticks since the start (positive when driving towards +p)">
+      <Integer start="0"/>
+    </ScalarVariable>
+    <!-- index 6 -->
+    <ScalarVariable name="encoder_right" valueReference="5" causality="input" variability="discrete" description="Right wheel encoder ticks since the start (positive when driving towards +p)">
+      <Integer start="0"/>
+    </ScalarVariable>
+    <!-- index 7 -->
+    <ScalarVariable name="reference_position" valueReference="6" causality="input" variability="continuous" description="Set point of the wheel position x (the joystick), m">
+      <Real start="0.0" unit="m"/>
+    </ScalarVariable>
+    <!-- index 8 -->
+    <ScalarVariable name="motor_command" valueReference="7" causality="output" variability="continuous" description="Motor command for both wheels, VEX units -127..127 (positive drives towards +p), saturated">
+      <Real unit="1" min="-127.0" max="127.0"/>
+    </ScalarVariable>
+    <!-- index 9 -->
+    <ScalarVariable name="tilt" valueReference="8" causality="output" variability="continuous" description="d = mean(front) - mean(back) IR distance minus the calibration offset (eq. 1), m; about 2a*tan(theta)">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- index 10 -->
+    <ScalarVariable name="tilt_rate" valueReference="9" causality="output" variability="continuous" description="d', the filtered derivative (eq. 2) of the tilt signal d, m/s">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- index 11 -->
+    <ScalarVariable name="tilt_angle" valueReference="10" causality="output" variability="continuous" description="atan(d / (2 ir_sensor_distance)): the tilt angle the controller infers (for plots; not fed back)">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <!-- index 12 -->
+    <ScalarVariable name="position" valueReference="11" causality="output" variability="continuous" description="x, the wheel position from the mean of the two encoders, m (x = p + r*theta)">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- index 13 -->
+    <ScalarVariable name="speed" valueReference="12" causality="output" variability="continuous" description="v, the filtered derivative (eq. 2) of x: wheel speed relative to the body times r, m/s">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- index 14 -->
+    <ScalarVariable name="calibrating" valueReference="13" causality="output" variability="discrete" description="True while the automatic calibration measures the tilt offset (motor_command is 0 then)">
+      <Boolean/>
+    </ScalarVariable>
+    <!-- index 15 -->
+    <ScalarVariable name="measured_tilt_offset" valueReference="14" causality="output" variability="continuous" description="The tilt offset in use: tilt_offset, or the one measured by the automatic calibration, m">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- index 16 -->
+    <ScalarVariable name="sample_period" valueReference="15" causality="parameter" variability="fixed" description="Controller sample period T (also t_d of the differentiator); samples at start + k*T">
+      <Real start="0.001" unit="s" min="1e-5" max="1.0"/>
+    </ScalarVariable>
+    <!-- index 17 -->
+    <ScalarVariable name="alpha" valueReference="16" causality="parameter" variability="fixed" description="Differentiator coefficient of eq. 2 (the paper: 0.99, time constant about T*alpha/(1-alpha))">
+      <Real start="0.99" unit="1" min="0.0" max="0.999999"/>
+    </ScalarVariable>
+    <!-- index 18 -->
+    <ScalarVariable name="k_position" valueReference="17" causality="parameter" variability="tunable" description="Gain on (reference_position - x), command per m (negative: see docs/controller.md)">
+      <Real start="-140.75" unit="1/m"/>
+    </ScalarVariable>
+    <!-- index 19 -->
+    <ScalarVariable name="k_tilt" valueReference="18" causality="parameter" variability="tunable" description="Gain on the tilt d, command per m (negative: d &gt; 0 leans towards -p, so drive towards -p)">
+      <Real start="-5487.7" unit="1/m"/>
+    </ScalarVariable>
+    <!-- index 20 -->
+    <ScalarVariable name="k_tilt_rate" valueReference="19" causality="parameter" variability="tunable" description="Gain on the tilt rate d', command per m/s">
+      <Real start="-1271.5" unit="s/m"/>
+    </ScalarVariable>
+    <!-- index 21 -->
+    <ScalarVariable name="k_speed" valueReference="20" causality="parameter" variability="tunable" description="Gain on the wheel speed v, command per m/s">
+      <Real start="375.87" unit="s/m"/>
+    </ScalarVariable>
+    <!-- index 22 -->
+    <ScalarVariable name="command_limit" valueReference="21" causality="parameter" variability="tunable" description="Saturation of motor_command to +-command_limit">
+      <Real start="127.0" unit="1" min="0.0" max="127.0"/>
+    </ScalarVariable>
+    <!-- index 23 -->
+    <ScalarVariable name="tilt_offset" valueReference="22" causality="parameter" variability="tunable" description="Explicit calibration: the raw d read while the robot stands upright, subtracted from d, m">
+      <Real start="0.0" unit="m" min="-0.05" max="0.05"/>
+    </ScalarVariable>
+    <!-- index 24 -->
+    <ScalarVariable name="auto_calibrate" valueReference="23" causality="parameter" variability="fixed" description="Measure the tilt offset over the first calibration_samples samples (motor off); only right if the robot starts upright and still">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <!-- index 25 -->
+    <ScalarVariable name="calibration_samples" valueReference="24" causality="parameter" variability="fixed" description="Samples averaged by the automatic calibration (500 at 1 ms: 0.5 s, about 13 IR updates)">
+      <Integer start="500" min="1" max="1000000"/>
+    </ScalarVariable>
+    <!-- index 26 -->
+    <ScalarVariable name="wheel_radius" valueReference="25" causality="parameter" variability="fixed" description="Wheel radius r; must equal the plant's wheel_radius">
+      <Real start="0.0508" unit="m" min="0.001" max="1.0"/>
+    </ScalarVariable>
+    <!-- index 27 -->
+    <ScalarVariable name="encoder_counts_per_rev" valueReference="26" causality="parameter" variability="fixed" description="Encoder ticks per wheel revolution; must equal the plant's encoder_counts_per_rev">
+      <Integer start="360" min="1" max="1000000"/>
+    </ScalarVariable>
+    <!-- index 28 -->
+    <ScalarVariable name="ir_sensor_distance" valueReference="27" causality="parameter" variability="fixed" description="Horizontal distance a of the IR sensors from the axle (only for tilt_angle); the plant's ir_sensor_distance">
+      <Real start="0.05" unit="m" min="0.001" max="1.0"/>
+    </ScalarVariable>
+    <!-- index 29 -->
+    <ScalarVariable name="ir_curve_k" valueReference="28" causality="parameter" variability="fixed" description="IR characteristic V = k/d + v0: k; must equal the plant's ir_curve_k">
+      <Real start="0.1038" unit="V.m" min="1e-6"/>
+    </ScalarVariable>
+    <!-- index 30 -->
+    <ScalarVariable name="ir_curve_v0" valueReference="29" causality="parameter" variability="fixed" description="IR characteristic V = k/d + v0: v0; must equal the plant's ir_curve_v0">
+      <Real start="0.055" unit="V" min="-5.0" max="5.0"/>
+    </ScalarVariable>
+    <!-- index 31 -->
+    <ScalarVariable name="adc_bits" valueReference="30" causality="parameter" variability="fixed" description="ADC resolution (counts 0..2^bits-1); must equal the plant's adc_bits">
+      <Integer start="12" min="1" max="24"/>
+    </ScalarVariable>
+    <!-- index 32 -->
+    <ScalarVariable name="adc_reference_voltage" valueReference="31" causality="parameter" variability="fixed" description="ADC full-scale voltage; must equal the plant's adc_reference_voltage">
+      <Real start="5.0" unit="V" min="0.001"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="8" dependencies=""/>
+      <Unknown index="9" dependencies=""/>
+      <Unknown index="10" dependencies=""/>
+      <Unknown index="11" dependencies=""/>
+      <Unknown index="12" dependencies=""/>
+      <Unknown index="13" dependencies=""/>
+      <Unknown index="14" dependencies=""/>
+      <Unknown index="15" dependencies=""/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="8"/>
+      <Unknown index="9"/>
+      <Unknown index="10"/>
+      <Unknown index="11"/>
+      <Unknown index="12"/>
+      <Unknown index="13"/>
+      <Unknown index="14"/>
+      <Unknown index="15"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>
