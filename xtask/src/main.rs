@@ -8,6 +8,11 @@
 //! - `run`: `package`, then the default closed-loop simulation (`cosim run`).
 //! - `test`: `package`, the Python venv with fmpy (`scripts/setup-venv.sh`), then every test
 //!   (`cargo test --workspace --release`).
+//! - `package` also writes `target/fmu/BalancingRobotSystem.ssp` (SSP 1.0, `ssp.rs`).
+//! - `golden`: `package`, then regenerates the golden results `tests/golden/*.csv` with
+//!   `cosim run tests/golden/<name>.json` (docs/cross-tool.md).
+
+mod ssp;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -147,6 +152,44 @@ fn package(only: &[String]) -> Result<()> {
         write_fmu(&path, &library, fmu, &model_description, &documentation)?;
         println!("packed {}", path.display());
     }
+    if ssp::ROBOT
+        .iter()
+        .all(|c| out.join(format!("{}.fmu", c.model_identifier)).exists())
+    {
+        println!("packed {}", ssp::write_robot_system(&out)?.display());
+    }
+    Ok(())
+}
+
+/// The golden results of the cross-tool tests (tests/cross_tool.rs): one `cosim run` per
+/// system file `tests/golden/<name>.json`, written to `tests/golden/<name>.csv`.
+fn golden(_extra: &[String]) -> Result<()> {
+    package(&[])?;
+    let dir = workspace_root().join("tests").join("golden");
+    let mut systems: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .map_err(|e| format!("{}: {e}", dir.display()))?
+        .filter_map(|entry| entry.ok().map(|e| e.path()))
+        .filter(|path| path.extension().is_some_and(|x| x == "json"))
+        .collect();
+    systems.sort();
+    for system in systems {
+        let csv = system.with_extension("csv");
+        run(cargo()
+            .args([
+                "run",
+                "--release",
+                "--quiet",
+                "--bin",
+                "cosim",
+                "--",
+                "run",
+                "--no-plot",
+                "--output",
+            ])
+            .arg(&csv)
+            .arg(&system))?;
+        println!("wrote {}", csv.display());
+    }
     Ok(())
 }
 
@@ -171,7 +214,8 @@ const USAGE: &str = "usage: cargo xtask <task>
 
   package [MODEL...]  build the FMUs (default: all) and write target/fmu/<model>.fmu
   run [ARGS...]       package, then the default closed-loop simulation (cosim run ARGS)
-  test [ARGS...]      package, create the fmpy venv, run every test (cargo test ARGS)";
+  test [ARGS...]      package, create the fmpy venv, run every test (cargo test ARGS)
+  golden              package, then regenerate tests/golden/*.csv (cosim run tests/golden/*.json)";
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -179,6 +223,7 @@ fn main() -> ExitCode {
         Some("package") => package(&args[1..]),
         Some("run") => demo(&args[1..]),
         Some("test") => test(&args[1..]),
+        Some("golden") => golden(&args[1..]),
         _ => {
             eprintln!("{USAGE}");
             return ExitCode::from(2);
