@@ -106,7 +106,7 @@ fn draw<DB: DrawingBackend>(
             chart
                 .draw_series(LineSeries::new(
                     time.iter().copied().zip(values.iter().copied()),
-                    color.stroke_width(2),
+                    color.stroke_width(1),
                 ))
                 .map_err(err)?
                 .label(name.as_str())

@@ -1,0 +1,226 @@
+//! The `cosim` binary: info, simulate (checked against fmpy), run (JSON, SSP, SSD), plot.
+
+mod master_support;
+use master_support::*;
+use std::io::Write;
+use std::path::Path;
+use std::process::Command;
+
+fn cosim(args: &[&str], dir: &Path) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_cosim"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("cosim starts");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn python() -> std::path::PathBuf {
+    let python = root().join(".venv/bin/python");
+    assert!(
+        python.is_file(),
+        "{} not found: run `cargo xtask test` (or scripts/setup-venv.sh) first",
+        python.display()
+    );
+    python
+}
+
+#[test]
+fn info_lists_variables_with_causality_type_unit_start() {
+    let (ok, out, err) = cosim(&["info", &gain()], &root());
+    assert!(ok, "{err}");
+    assert!(out.contains("Model Name      Gain"), "{out}");
+    assert!(out.contains("canGetAndSetFMUstate                    yes"), "{out}");
+    let k = out
+        .lines()
+        .find(|l| l.trim_start().starts_with("k "))
+        .expect("a line for k");
+    for word in ["parameter", "Real", "1.0", "Gain factor"] {
+        assert!(k.contains(word), "{k}");
+    }
+    let (ok, _, err) = cosim(&["info", "target/fmu/test/Missing.fmu"], &root());
+    assert!(
+        !ok && err.contains("target/fmu/test/Missing.fmu: not found: run `cargo xtask package`"),
+        "{err}"
+    );
+}
+
+#[test]
+fn simulate_matches_fmpy_and_writes_a_csv_fmpy_reads() {
+    let dir = temp_dir("simulate");
+    std::fs::write(dir.join("in.csv"), "time,u\n0.0,0.5\n0.5,0.5\n0.5,-1.0\n1.0,-1.0\n").unwrap();
+    let (ok, _, err) = cosim(
+        &[
+            "simulate",
+            &integrator(),
+            "--input",
+            "in.csv",
+            "--stop",
+            "1",
+            "--step",
+            "0.1",
+            "--param",
+            "x0=1",
+            "-o",
+            "ours.csv",
+        ],
+        &dir,
+    );
+    assert!(ok, "{err}");
+    let ours = std::fs::read_to_string(dir.join("ours.csv")).unwrap();
+    assert!(ours.starts_with("time,x,steps\n0.0,1.0,0\n"), "{ours}");
+    let script = format!(
+        r#"
+import numpy as np
+from fmpy import simulate_fmu
+from fmpy.util import read_csv
+ours = read_csv('ours.csv')
+inp = read_csv('in.csv')
+ref = simulate_fmu(r'{}', start_values={{'x0': 1.0}}, input=inp, stop_time=1.0, step_size=0.1, output_interval=0.1, output=['x', 'steps'])
+assert list(ours.dtype.names) == ['time', 'x', 'steps'], ours.dtype.names
+assert len(ours) == len(ref), (len(ours), len(ref))
+assert np.array_equal(ours['time'], ref['time']), (ours['time'], ref['time'])
+assert np.allclose(ours['x'], ref['x'], rtol=0, atol=1e-12), (ours['x'], ref['x'])
+print('fmpy agrees')
+"#,
+        integrator()
+    );
+    let out = Command::new(python())
+        .arg("-c")
+        .arg(script)
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success() && stdout.contains("fmpy agrees"),
+        "{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn run_json_writes_csv_png_svg_and_reports() {
+    let dir = temp_dir("runjson");
+    let json = format!(
+        r#"{{ "fmus": [{{ "path": "{}", "name": "g", "parameters": {{ "k": 0.5 }} }}],
+             "signals": [{{ "to": "g.u", "kind": "constant", "value": 3 }}], "stop_time": 0.5, "step_size": 0.1 }}"#,
+        gain()
+    );
+    std::fs::write(dir.join("sys.json"), json).unwrap();
+    let (ok, _, err) = cosim(&["run", "sys.json", "-o", "r.csv"], &dir);
+    assert!(ok, "{err}");
+    assert!(err.contains("5 steps to t = 0.5"), "{err}");
+    let csv = std::fs::read_to_string(dir.join("r.csv")).unwrap();
+    assert_eq!(csv.lines().next(), Some("time,g.y,g.no,g.bo"));
+    assert_eq!(csv.lines().nth(1), Some("0.0,1.5,0,0"));
+    assert!(std::fs::read(dir.join("r.png")).unwrap().starts_with(b"\x89PNG"));
+    assert!(std::fs::read_to_string(dir.join("r.svg")).unwrap().contains("<svg"));
+    let (ok, _, err) = cosim(&["run", "sys.json", "--step", "0", "--no-plot"], &dir);
+    assert!(
+        !ok && err.contains("step_size must be positive and finite, got 0"),
+        "{err}"
+    );
+    let (ok, _, err) = cosim(
+        &["--log-fmi-calls", "run", "sys.json", "--no-plot", "-o", "r2.csv"],
+        &dir,
+    );
+    assert!(ok, "{err}");
+    assert!(err.contains("[g] fmi2SetReal(vr=[0], value=[3.0]) -> OK"), "{err}");
+    assert!(
+        err.contains("[g] fmi2DoStep(currentCommunicationPoint=0.4, communicationStepSize=0.1"),
+        "{err}"
+    );
+}
+
+const SSD: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription version="1.0" name="chain"
+    xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
+    xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues"
+    xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon">
+  <ssd:System name="chain">
+    <ssd:Elements>
+      <ssd:Component name="gain" type="application/x-fmu-sharedlibrary" source="resources/Gain.fmu">
+        <ssd:ParameterBindings>
+          <ssd:ParameterBinding>
+            <ssd:ParameterValues>
+              <ssv:ParameterSet version="1.0" name="p">
+                <ssv:Parameters>
+                  <ssv:Parameter name="k"><ssv:Real value="4"/></ssv:Parameter>
+                </ssv:Parameters>
+              </ssv:ParameterSet>
+            </ssd:ParameterValues>
+          </ssd:ParameterBinding>
+        </ssd:ParameterBindings>
+      </ssd:Component>
+      <ssd:Component name="integrator" type="application/x-fmu-sharedlibrary" source="resources/Integrator.fmu"/>
+    </ssd:Elements>
+    <ssd:Connections>
+      <ssd:Connection startElement="integrator" startConnector="x" endElement="gain" endConnector="u"/>
+    </ssd:Connections>
+  </ssd:System>
+  <ssd:DefaultExperiment startTime="0" stopTime="0.4"/>
+</ssd:SystemStructureDescription>
+"#;
+
+#[test]
+fn run_ssp_archive_and_bare_ssd() {
+    let dir = temp_dir("ssp");
+    let mut zip = zip::ZipWriter::new(std::fs::File::create(dir.join("chain.ssp")).unwrap());
+    let options = zip::write::SimpleFileOptions::default();
+    zip.start_file("SystemStructure.ssd", options).unwrap();
+    zip.write_all(SSD.as_bytes()).unwrap();
+    for (name, path) in [
+        ("resources/Gain.fmu", gain()),
+        ("resources/Integrator.fmu", integrator()),
+    ] {
+        zip.start_file(name, options).unwrap();
+        zip.write_all(&std::fs::read(path).unwrap()).unwrap();
+    }
+    zip.finish().unwrap();
+    let (ok, _, err) = cosim(
+        &["run", "chain.ssp", "--step", "0.1", "-o", "ssp.csv", "--no-plot"],
+        &dir,
+    );
+    assert!(ok, "{err}");
+    let csv = std::fs::read_to_string(dir.join("ssp.csv")).unwrap();
+    assert!(
+        csv.starts_with("time,gain.y,gain.no,gain.bo,integrator.x,integrator.steps\n"),
+        "{csv}"
+    );
+    assert_eq!(csv.lines().count(), 6);
+
+    std::fs::create_dir_all(dir.join("bare/resources")).unwrap();
+    std::fs::write(dir.join("bare/SystemStructure.ssd"), SSD).unwrap();
+    std::fs::copy(gain(), dir.join("bare/resources/Gain.fmu")).unwrap();
+    std::fs::copy(integrator(), dir.join("bare/resources/Integrator.fmu")).unwrap();
+    let (ok, _, err) = cosim(
+        &[
+            "run",
+            "bare/SystemStructure.ssd",
+            "--step",
+            "0.1",
+            "-o",
+            "ssd.csv",
+            "--no-plot",
+        ],
+        &dir,
+    );
+    assert!(ok, "{err}");
+    assert_eq!(std::fs::read_to_string(dir.join("ssd.csv")).unwrap(), csv);
+}
+
+#[test]
+fn plot_draws_chosen_columns_and_names_unknown_ones() {
+    let dir = temp_dir("plot");
+    std::fs::write(dir.join("r.csv"), "time,a.x,a.y\n0,0,1\n1,1,0\n2,4,1\n").unwrap();
+    let (ok, _, err) = cosim(&["plot", "r.csv", "--group", "a.x,a.y"], &dir);
+    assert!(ok, "{err}");
+    assert!(dir.join("r.png").is_file() && dir.join("r.svg").is_file());
+    let (ok, _, err) = cosim(&["plot", "r.csv", "--vars", "a.z"], &dir);
+    assert!(!ok && err.contains("r.csv: no column 'a.z'"), "{err}");
+}

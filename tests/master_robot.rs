@@ -1,0 +1,115 @@
+//! The robot closed loop with the real FMUs (BalancingRobot, PDController). These files
+//! come from `cargo xtask package`; a missing one fails the test and says so.
+
+mod master_support;
+use master_support::*;
+use std::process::Command;
+
+fn robot_fmus() -> (String, String) {
+    (fmu("BalancingRobot.fmu"), fmu("PDController.fmu"))
+}
+
+const SENSORS: [&str; 6] = [
+    "ir_front_left",
+    "ir_front_right",
+    "ir_back_left",
+    "ir_back_right",
+    "encoder_left",
+    "encoder_right",
+];
+
+#[test]
+fn info_shows_the_robot_interface() {
+    let (plant, controller) = robot_fmus();
+    let out = Command::new(env!("CARGO_BIN_EXE_cosim"))
+        .args(["info", &plant])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    for name in SENSORS {
+        let line = text
+            .lines()
+            .find(|l| l.trim_start().starts_with(&format!("{name} ")))
+            .unwrap_or_else(|| panic!("{name} in {text}"));
+        assert!(line.contains("output") && line.contains("Integer"), "{line}");
+    }
+    let out = Command::new(env!("CARGO_BIN_EXE_cosim"))
+        .args(["info", &controller])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    let line = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("motor_command "))
+        .expect("motor_command");
+    assert!(line.contains("output") && line.contains("Real"), "{line}");
+}
+
+#[test]
+fn default_system_connects_every_sensor_and_the_motor_command() {
+    robot_fmus();
+    let d = cosim::SystemDescription::default_robot();
+    let system = cosim::build(&d, cosim::Options::default()).unwrap_or_else(|e| panic!("{e}"));
+    let links: usize = system.links_into.iter().map(Vec::len).sum();
+    assert!(links >= 7, "{links} links");
+    assert_eq!(
+        system.links_into[1].len(),
+        links - 1,
+        "the controller gets every link but the motor command"
+    );
+    assert_eq!(system.steps, 10_000);
+}
+
+#[test]
+fn cosim_run_without_a_file_runs_the_closed_loop_for_ten_seconds() {
+    robot_fmus();
+    let dir = temp_dir("robot");
+    let csv = dir.join("results.csv");
+    let out = Command::new(env!("CARGO_BIN_EXE_cosim"))
+        .args(["run", "-o", csv.to_str().unwrap()])
+        .current_dir(root())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(stderr.contains("10000 steps to t = 10.0"), "{stderr}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    assert_eq!(header[0], "time");
+    for name in SENSORS {
+        assert!(header.contains(&format!("plant.{name}").as_str()), "{header:?}");
+    }
+    assert!(header.contains(&"controller.motor_command"), "{header:?}");
+    assert_eq!(text.lines().count(), 10_002);
+    assert!(text.lines().last().unwrap().starts_with("10.0,"));
+    assert!(dir.join("results.png").is_file() && dir.join("results.svg").is_file());
+}
+
+#[test]
+fn simulate_the_plant_alone() {
+    let (plant, _) = robot_fmus();
+    let dir = temp_dir("plant");
+    let out = Command::new(env!("CARGO_BIN_EXE_cosim"))
+        .args([
+            "simulate",
+            &plant,
+            "--stop",
+            "0.1",
+            "--step",
+            "0.001",
+            "-o",
+            "plant.csv",
+        ])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = std::fs::read_to_string(dir.join("plant.csv")).unwrap();
+    assert!(
+        text.starts_with("time,ir_front_left,"),
+        "{}",
+        &text[..80.min(text.len())]
+    );
+    assert_eq!(text.lines().count(), 102);
+}
