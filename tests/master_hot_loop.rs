@@ -1,0 +1,93 @@
+//! The stepping loop allocates nothing, and one System per worker thread works (the
+//! design a parallel gain sweep needs).
+
+mod master_support;
+use master_support::*;
+use std::alloc::{GlobalAlloc, Layout, System as Heap};
+use std::cell::Cell;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Counts allocations made on a thread while its `COUNTING` is on (other tests run on
+/// other threads; the FMUs are separate libraries with their own allocator, so only the
+/// master is counted).
+struct Counting;
+thread_local! {
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+}
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        if COUNTING.with(Cell::get) {
+            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        }
+        unsafe { Heap.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { Heap.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+const LOOP: &str = r#"{
+    "fmus": [
+        { "path": "{gain}", "name": "g", "parameters": { "k": -1.0 } },
+        { "path": "{integrator}", "name": "i", "parameters": { "x0": 1.0 }, "step_multiple": 2 },
+        { "path": "{gain}", "name": "c" }
+    ],
+    "connections": ["i.x -> g.u", "g.y -> i.u", "g.no -> c.ni", "g.bo -> c.bi"],
+    "signals": [{ "to": "g.ni", "kind": "ramp", "slope": 10.0 }],
+    "stop_time": 1.0, "step_size": 0.001, "algorithm": "ALGORITHM"
+}"#;
+
+#[test]
+fn stepping_does_not_allocate() {
+    for algorithm in ["jacobi", "gauss-seidel"] {
+        let d = description(&LOOP.replace("ALGORITHM", algorithm));
+        let mut system = cosim::build(&d, cosim::Options::default()).unwrap();
+        system.initialize().unwrap();
+        system.step().unwrap();
+        ALLOCATIONS.store(0, Ordering::Relaxed);
+        COUNTING.with(|c| c.set(true));
+        for _ in 0..998 {
+            system.step().unwrap();
+        }
+        COUNTING.with(|c| c.set(false));
+        assert_eq!(
+            ALLOCATIONS.load(Ordering::Relaxed),
+            0,
+            "{algorithm}: allocations in 998 steps"
+        );
+        assert_eq!(system.tick, 999);
+    }
+}
+
+#[test]
+fn one_system_per_worker_thread_shares_the_loaded_fmus() {
+    let d = description(&LOOP.replace("ALGORITHM", "gauss-seidel"));
+    let fmus = std::sync::Arc::new(cosim::FmuSet::load(&d).unwrap());
+    let workers: Vec<_> = [-1.0, -2.0, -4.0]
+        .into_iter()
+        .map(|k| {
+            let (mut d, fmus) = (d.clone(), fmus.clone());
+            std::thread::spawn(move || {
+                d.fmus[0]
+                    .parameters
+                    .insert("k".into(), cosim::description::Value::Number(k));
+                let mut system = cosim::System::new(&d, &fmus, cosim::Options::default()).unwrap();
+                system.run(&mut []).unwrap();
+                system.value("i.x").unwrap()
+            })
+        })
+        .collect();
+    let finals: Vec<f64> = workers.into_iter().map(|w| w.join().unwrap()).collect();
+    // x' = k x decays faster for larger |k|; each worker ran its own instances.
+    assert!(
+        finals[0] > finals[1] && finals[1] > finals[2] && finals[2] > 0.0,
+        "{finals:?}"
+    );
+    let (single, _) = run(&LOOP.replace("ALGORITHM", "gauss-seidel"));
+    assert_eq!(single.value("i.x"), Some(finals[0]));
+}
