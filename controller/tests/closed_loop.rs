@@ -4,10 +4,11 @@
 
 mod common;
 
-use common::{Fmu, Scenario, ideal_plant, run, worst_after};
+use common::{Scenario, ideal_plant, packed, run, worst_after};
+use fmi2_export::testing::PackedFmu;
 
-fn fmus() -> (Fmu, Fmu) {
-    (Fmu::load("BalancingRobot"), Fmu::load("PDController"))
+fn fmus() -> (PackedFmu, PackedFmu) {
+    (packed("BalancingRobot"), packed("PDController"))
 }
 
 fn print_summary(name: &str, trace: &[common::Sample], reference: fn(f64) -> f64) {
@@ -78,78 +79,4 @@ fn a_push_of_0_05_newton_seconds_is_recovered() {
     assert!(trace.iter().all(|s| !s.fallen), "the robot fell");
     let (theta, p) = worst_after(&trace, 20.0, scenario.reference);
     assert!(theta < 0.1 && p < 0.3, "after the push: |theta| {theta}, |p| {p}");
-}
-
-/// Tuning aid (not a test): `cargo test --release -p pd-controller --test closed_loop tune -- --ignored --nocapture`
-/// with `PD_GAINS="k_position k_tilt k_tilt_rate k_speed [alpha]"`.
-#[test]
-#[ignore]
-fn tune() {
-    let (plant, controller) = fmus();
-    let values: Vec<f64> = std::env::var("PD_GAINS")
-        .unwrap_or_default()
-        .split_whitespace()
-        .map(|s| s.parse().unwrap())
-        .collect();
-    let mut gains = vec![];
-    for (name, value) in ["k_position", "k_tilt", "k_tilt_rate", "k_speed", "alpha"]
-        .iter()
-        .zip(&values)
-    {
-        gains.push((*name, *value));
-    }
-    let step: fn(f64) -> f64 = |t| if t >= 5.0 { 0.5 } else { 0.0 };
-    let push: fn(f64) -> f64 = |t| {
-        let v: Vec<f64> = std::env::var("PD_PUSH")
-            .unwrap_or("20 0.1".into())
-            .split_whitespace()
-            .map(|s| s.parse().unwrap())
-            .collect();
-        if (10.0..10.0 + v[1]).contains(&t) { v[0] } else { 0.0 }
-    };
-    let cases = [
-        (
-            "realistic",
-            Scenario {
-                controller: gains.clone(),
-                ..Scenario::default()
-            },
-        ),
-        (
-            "ideal",
-            Scenario {
-                controller: gains.clone(),
-                plant: ideal_plant(0.1),
-                duration: 15.0,
-                ..Scenario::default()
-            },
-        ),
-        (
-            "step",
-            Scenario {
-                controller: gains.clone(),
-                duration: 20.0,
-                reference: step,
-                ..Scenario::default()
-            },
-        ),
-        (
-            "push",
-            Scenario {
-                controller: gains.clone(),
-                duration: 25.0,
-                disturbance: push,
-                ..Scenario::default()
-            },
-        ),
-    ];
-    for (name, scenario) in &cases {
-        let trace = run(&plant, &controller, scenario);
-        print_summary(name, &trace, scenario.reference);
-        if std::env::var("PD_TRACE").is_ok_and(|n| n == *name) {
-            for s in trace.iter().filter(|s| s.t >= 9.9 && s.t < 12.0).step_by(5) {
-                println!("  t {:.2} p {:.4} theta {:.4} u {:.1}", s.t, s.p, s.theta, s.command);
-            }
-        }
-    }
 }

@@ -1,17 +1,21 @@
 //! The exported FMI functions of the packed PDController.fmu, called through the C API
-//! in this process (the logger is the non-variadic function of `common`, see there).
+//! in this process (`fmi2_export::testing`).
 
 mod common;
 
-use common::{Fmu, take_log};
+use fmi2_export::testing::{PackedFmu, Slave};
 use fmi2_export::types::*;
 
-fn fmu() -> Fmu {
-    Fmu::load("PDController")
+fn fmu() -> PackedFmu {
+    common::packed("PDController")
+}
+
+fn logged(c: &Slave, text: &str) -> bool {
+    c.take_log().iter().any(|l| l.message.contains(text))
 }
 
 /// Inputs of a robot leaning towards −p at rest: front sensors farther (fewer counts), d ≈ +17 mm.
-fn lean(c: &common::Instance) {
+fn lean(c: &Slave) {
     for (name, counts) in [
         ("ir_front_left", 850),
         ("ir_front_right", 850),
@@ -24,16 +28,16 @@ fn lean(c: &common::Instance) {
 
 #[test]
 fn checked_in_model_description_matches_the_variable_table() {
-    let path = common::workspace_root().join("modelDescription/PDController.xml");
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../modelDescription/PDController.xml");
     let checked_in =
-        std::fs::read_to_string(&path).expect("modelDescription/PDController.xml: run `cargo xtask package`");
+        std::fs::read_to_string(path).expect("modelDescription/PDController.xml: run `cargo xtask package`");
     assert_eq!(
         checked_in,
         fmi2_export::model_description::<pd_controller::PdController>(),
         "run `cargo xtask package`"
     );
     assert_eq!(
-        fmu().model_description,
+        fmu().api.model_description_text(),
         checked_in,
         "the packed FMU is stale: run `cargo xtask package`"
     );
@@ -42,18 +46,18 @@ fn checked_in_model_description_matches_the_variable_table() {
 #[test]
 fn life_cycle_with_terminate_and_reset() {
     let f = fmu();
-    let c = f.instantiate("life");
-    c.init(0.0);
+    let c = f.api.instantiate("life");
+    c.initialize();
     lean(&c);
     for k in 0..10 {
         assert_eq!(c.step(k as f64 * 1e-3, 1e-3), FMI2_OK);
     }
     let u = c.real("motor_command");
     assert!(u < 0.0, "leaning towards -p: drive towards -p, u = {u}");
-    assert_eq!(unsafe { (c.f.terminate)(c.c) }, FMI2_OK);
+    assert_eq!(c.terminate(), FMI2_OK);
     assert_eq!(c.step(0.01, 1e-3), FMI2_ERROR, "no step after terminate");
-    assert_eq!(unsafe { (c.f.reset)(c.c) }, FMI2_OK);
-    c.init(0.0);
+    assert_eq!(c.reset(), FMI2_OK);
+    c.initialize();
     assert_eq!(c.real("motor_command"), 0.0, "reset forgets the run");
     assert_eq!(c.step(0.0, 1e-3), FMI2_OK);
 }
@@ -61,15 +65,11 @@ fn life_cycle_with_terminate_and_reset() {
 #[test]
 fn illegal_call_sequences_answer_fmi2_error() {
     let f = fmu();
-    let c = f.instantiate("illegal");
-    take_log();
+    let c = f.api.instantiate("illegal");
     assert_eq!(c.step(0.0, 1e-3), FMI2_ERROR, "step before initialization");
     assert_eq!(c.exit_init(), FMI2_ERROR, "exit without enter");
-    assert!(
-        take_log().iter().any(|l| l.contains("illegal call sequence")),
-        "the refusal is logged"
-    );
-    c.init(0.0);
+    assert!(logged(&c, "illegal call sequence"), "the refusal is logged");
+    c.initialize();
     assert_eq!(c.enter_init(), FMI2_ERROR, "enter twice");
     assert_eq!(c.step(0.5, 1e-3), FMI2_ERROR, "wrong communication point");
     assert_eq!(c.step(0.0, -1e-3), FMI2_ERROR, "negative step");
@@ -90,14 +90,14 @@ fn illegal_call_sequences_answer_fmi2_error() {
 #[test]
 fn nan_and_out_of_range_values_are_refused() {
     let f = fmu();
-    let c = f.instantiate("nan");
+    let c = f.api.instantiate("nan");
     assert_eq!(c.set_real("k_tilt", f64::NAN), FMI2_ERROR);
     assert_eq!(c.set_real("sample_period", 0.0), FMI2_ERROR, "below the range");
-    c.init(0.0);
-    take_log();
+    c.initialize();
+    c.take_log();
     assert_eq!(c.set_real("reference_position", f64::NAN), FMI2_ERROR);
     assert_eq!(c.set_real("reference_position", f64::INFINITY), FMI2_ERROR);
-    assert!(take_log().iter().any(|l| l.contains("not a finite number")));
+    assert!(logged(&c, "reference_position"));
     assert_eq!(c.set_real("command_limit", 200.0), FMI2_ERROR, "above the range");
     assert_eq!(c.step(0.0, 1e-3), FMI2_OK);
     assert!(c.real("motor_command").is_finite());
@@ -106,12 +106,12 @@ fn nan_and_out_of_range_values_are_refused() {
 #[test]
 fn tunable_gains_changed_mid_run_take_effect_at_the_next_step() {
     let f = fmu();
-    let c = f.instantiate("tunable");
+    let c = f.api.instantiate("tunable");
     assert_eq!(c.set_real("k_tilt_rate", 0.0), FMI2_OK);
     assert_eq!(c.set_real("k_speed", 0.0), FMI2_OK);
     assert_eq!(c.set_real("k_position", 0.0), FMI2_OK);
     assert_eq!(c.set_real("k_tilt", -1000.0), FMI2_OK);
-    c.init(0.0);
+    c.initialize();
     lean(&c);
     assert_eq!(c.step(0.0, 1e-3), FMI2_OK);
     let (d, u) = (c.real("tilt"), c.real("motor_command"));
@@ -129,10 +129,10 @@ fn tunable_gains_changed_mid_run_take_effect_at_the_next_step() {
 #[test]
 fn automatic_calibration_holds_the_motor_then_measures_the_offset() {
     let f = fmu();
-    let c = f.instantiate("calibration");
+    let c = f.api.instantiate("calibration");
     assert_eq!(c.set_boolean("auto_calibrate", true), FMI2_OK);
     assert_eq!(c.set_integer("calibration_samples", 20), FMI2_OK);
-    c.init(0.0);
+    c.initialize();
     lean(&c);
     assert_eq!(c.step(0.0, 0.010), FMI2_OK);
     assert!(c.boolean("calibrating") && c.real("motor_command") == 0.0);
@@ -147,9 +147,9 @@ fn automatic_calibration_holds_the_motor_then_measures_the_offset() {
 
 /// Runs `steps` (sizes) from 0 with constant leaning inputs and a ramp of the encoders
 /// set before each step; returns the outputs at the end.
-fn run_chopped(f: &Fmu, steps: &[f64]) -> [f64; 4] {
-    let c = f.instantiate("chopped");
-    c.init(0.0);
+fn run_chopped(f: &PackedFmu, steps: &[f64]) -> [f64; 4] {
+    let c = f.api.instantiate("chopped");
+    c.initialize();
     lean(&c);
     let mut t = 0.0;
     for h in steps {
@@ -176,8 +176,8 @@ fn sub_sampling_does_not_depend_on_how_the_master_chops_time() {
     // The first sample differentiates nothing, later ones see constant inputs: y stays 0.
     assert_eq!(one[1], 0.0);
     // A step shorter than the period may run no sample: outputs held.
-    let c = f.instantiate("short");
-    c.init(0.0);
+    let c = f.api.instantiate("short");
+    c.initialize();
     lean(&c);
     assert_eq!(c.step(0.0, 0.4e-3), FMI2_OK);
     assert_eq!(c.real("motor_command"), 0.0, "no grid point in (0, 0.4 ms]");
@@ -188,8 +188,8 @@ fn sub_sampling_does_not_depend_on_how_the_master_chops_time() {
 #[test]
 fn fmu_state_get_set_and_serialize_round_trip() {
     let f = fmu();
-    let c = f.instantiate("state");
-    c.init(0.0);
+    let c = f.api.instantiate("state");
+    c.initialize();
     lean(&c);
     let mut t = 0.0;
     for k in 0..50 {
@@ -197,8 +197,7 @@ fn fmu_state_get_set_and_serialize_round_trip() {
         assert_eq!(c.step(t, 1e-3), FMI2_OK);
         t += 1e-3;
     }
-    let mut state: fmi2FMUstate = std::ptr::null_mut();
-    assert_eq!(unsafe { (c.f.get_state)(c.c, &mut state) }, FMI2_OK);
+    let state = c.get_state();
     let run_on = |t0: f64| {
         let mut t = t0;
         for k in 50..80 {
@@ -209,22 +208,12 @@ fn fmu_state_get_set_and_serialize_round_trip() {
         ["motor_command", "speed", "tilt_rate"].map(|n| c.real(n))
     };
     let first = run_on(t);
-    assert_eq!(unsafe { (c.f.set_state)(c.c, state) }, FMI2_OK);
+    assert_eq!(c.set_state(&state), FMI2_OK);
     assert_eq!(run_on(t), first, "restored state repeats the run exactly");
-    let mut size = 0;
-    assert_eq!(unsafe { (c.f.serialized_size)(c.c, state, &mut size) }, FMI2_OK);
-    let mut bytes = vec![0 as fmi2Byte; size];
-    assert_eq!(
-        unsafe { (c.f.serialize)(c.c, state, bytes.as_mut_ptr(), size) },
-        FMI2_OK
-    );
-    let mut copy: fmi2FMUstate = std::ptr::null_mut();
-    assert_eq!(
-        unsafe { (c.f.deserialize)(c.c, bytes.as_ptr(), size, &mut copy) },
-        FMI2_OK
-    );
-    let other = f.instantiate("other");
-    assert_eq!(unsafe { (other.f.set_state)(other.c, copy) }, FMI2_OK);
+    let bytes = c.serialize(&state);
+    let other = f.api.instantiate("other");
+    let copy = other.deserialize(&bytes).expect("deserialize");
+    assert_eq!(other.set_state(&copy), FMI2_OK);
     let mut t2 = t;
     let mut last = [0.0; 3];
     for k in 50..80 {
@@ -234,18 +223,12 @@ fn fmu_state_get_set_and_serialize_round_trip() {
         last = ["motor_command", "speed", "tilt_rate"].map(|n| other.real(n));
     }
     assert_eq!(last, first, "a deserialized state in another instance repeats the run");
-    bytes[size / 2] ^= 0x55;
-    let mut bad: fmi2FMUstate = std::ptr::null_mut();
-    let status = unsafe { (c.f.deserialize)(c.c, bytes.as_ptr(), size, &mut bad) };
-    assert!(
-        status == FMI2_ERROR || status == FMI2_OK,
-        "corrupt bytes are refused or still parse"
+    assert_eq!(
+        other.deserialize(&bytes[..bytes.len() - 10]),
+        Err(FMI2_ERROR),
+        "truncated bytes are refused"
     );
-    unsafe {
-        (c.f.free_state)(c.c, &mut state);
-        (c.f.free_state)(c.c, &mut copy);
-        if !bad.is_null() {
-            (c.f.free_state)(c.c, &mut bad);
-        }
-    }
+    assert!(logged(&other, "not a serialized state"));
+    assert_eq!(c.free_state(state), FMI2_OK);
+    assert_eq!(other.free_state(copy), FMI2_OK);
 }
