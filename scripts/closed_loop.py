@@ -1,0 +1,302 @@
+#!/usr/bin/env python3
+"""Runs a system of FMUs with fmpy's FMU2Slave in the exact call order of `cosim run`.
+
+An independent re-implementation of the master's fixed-step algorithms (src/algorithm.rs,
+docs/master.md), so that `cosim run` and fmpy can be compared to the last bit:
+
+- each instance in declaration order: fmi2Instantiate, then its parameters (by name, in
+  sorted order) and start values;
+- fmi2SetupExperiment(start, stop) for all, fmi2EnterInitializationMode for all; one pass
+  in stepping order, each instance getting its connected inputs set (from the outputs
+  read so far, 0 before) and its outputs read; fmi2ExitInitializationMode for all; every
+  output read again; the row at the start time recorded;
+- base step k, t_k = start + k*h (from the integer k, never accumulated):
+  Jacobi: for every instance in order set inputs, fmi2DoStep(t_k, h); then read the
+  outputs of all. Gauss-Seidel: for every instance in order set inputs, fmi2DoStep, read
+  its outputs at once (later instances see them in the same step).
+- per instance and type one get/set call, value references sorted ascending.
+
+The system is a cosim system JSON (the subset: fmus with path, name, parameters, start;
+connections "a.x -> b.y", "a -> b" or {from, to}; start_time, stop_time, step_size,
+output_interval, algorithm, order, record) or an SSP 1.0 archive (components,
+connections, DefaultExperiment; step 1 ms as in cosim). The result has the columns of
+`cosim run`: `time`, then `instance.variable` of every output of every instance (or the
+`record` list), written with round-trip precision.
+
+    .venv/bin/python scripts/closed_loop.py target/fmu/BalancingRobotSystem.ssp \\
+        --algorithm jacobi --output loop_fmpy.csv [--param plant.m=0.21] [--stop 10]
+"""
+
+import argparse
+import json
+import os
+import shutil
+import sys
+import tempfile
+import xml.etree.ElementTree as ET
+import zipfile
+
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+
+import resultcsv
+
+SSD = "{http://ssp-standard.org/SSP1/SystemStructureDescription}"
+WIRE = {"Real": "Real", "Integer": "Integer", "Enumeration": "Integer", "Boolean": "Boolean"}
+
+
+class Instance:
+    def __init__(self, name, path, parameters, start):
+        self.name = name
+        self.md = read_model_description(path)
+        self.variables = {v.name: v for v in self.md.modelVariables}
+        self.unzipdir = extract(path)
+        self.fmu = FMU2Slave(
+            guid=self.md.guid,
+            unzipDirectory=self.unzipdir,
+            modelIdentifier=self.md.coSimulation.modelIdentifier,
+            instanceName=name,
+        )
+        self.fmu.instantiate(loggingOn=False)
+        for values in (parameters, start):
+            for key in sorted(values):
+                self.set_one(self.variable(key), values[key])
+        self.outputs = [v for v in self.md.modelVariables if v.causality == "output" and v.type in WIRE]
+        self.values = {}  # output name -> last value read
+        self.get_lists = {}  # wire type -> sorted [(vr, name)]
+        self.set_lists = {}  # wire type -> sorted [(vr, name, (source instance, output name))]
+
+    def variable(self, name):
+        if name not in self.variables:
+            raise SystemExit("instance '%s' has no variable '%s'" % (self.name, name))
+        return self.variables[name]
+
+    def set_one(self, variable, value):
+        vr = [variable.valueReference]
+        wire = WIRE[variable.type]
+        if wire == "Real":
+            self.fmu.setReal(vr, [float(value)])
+        elif wire == "Integer":
+            self.fmu.setInteger(vr, [int(value)])
+        else:
+            self.fmu.setBoolean(vr, [bool(value)])
+
+    def set_inputs(self):
+        for wire, entries in self.set_lists.items():
+            if not entries:
+                continue
+            vrs = [vr for vr, _, _ in entries]
+            values = [source.values.get(out, 0) for _, _, (source, out) in entries]
+            if wire == "Real":
+                self.fmu.setReal(vrs, [float(v) for v in values])
+            elif wire == "Integer":
+                self.fmu.setInteger(vrs, [int(v) for v in values])
+            else:
+                self.fmu.setBoolean(vrs, [bool(v) for v in values])
+
+    def get_outputs(self):
+        for wire, entries in self.get_lists.items():
+            if not entries:
+                continue
+            vrs = [vr for vr, _ in entries]
+            if wire == "Real":
+                got = self.fmu.getReal(vrs)
+            elif wire == "Integer":
+                got = self.fmu.getInteger(vrs)
+            else:
+                got = [1 if b else 0 for b in self.fmu.getBoolean(vrs)]
+            for (_, name), value in zip(entries, got):
+                self.values[name] = value
+
+    def free(self):
+        self.fmu.terminate()
+        self.fmu.freeInstance()
+        shutil.rmtree(self.unzipdir, ignore_errors=True)
+
+
+def load_json(path):
+    with open(path) as f:
+        d = json.load(f)
+    unsupported = [k for k in ("signals", "input_csv") if d.get(k)]
+    unsupported += ["step_multiple of %s" % f["name"] for f in d["fmus"] if f.get("step_multiple", 1) != 1]
+    if unsupported:
+        raise SystemExit("%s: not supported by this loop: %s" % (path, ", ".join(unsupported)))
+    base = os.path.dirname(os.path.abspath(path))
+    fmus = [
+        dict(name=f["name"], path=os.path.join(base, f["path"]), parameters=dict(f.get("parameters", {})), start=dict(f.get("start", {})))
+        for f in d["fmus"]
+    ]
+    connections = []
+    for c in d.get("connections", []):
+        if isinstance(c, dict):
+            connections.append((c["from"].strip(), c["to"].strip()))
+        else:
+            a, sep, b = c.partition("->")
+            if not sep:
+                raise SystemExit("connection %r: expected 'source -> destination'" % c)
+            connections.append((a.strip(), b.strip()))
+    return dict(
+        fmus=fmus,
+        connections=connections,
+        start=float(d.get("start_time", 0.0)),
+        stop=float(d["stop_time"]),
+        step=float(d["step_size"]),
+        output_interval=d.get("output_interval"),
+        algorithm=d.get("algorithm", "gauss-seidel"),
+        order=d.get("order", []),
+        record=d.get("record", []),
+        tmp=None,
+    )
+
+
+def load_ssp(path):
+    tmp = tempfile.mkdtemp(prefix="closed_loop_")
+    with zipfile.ZipFile(path) as z:
+        z.extractall(tmp)
+    root = ET.parse(os.path.join(tmp, "SystemStructure.ssd")).getroot()
+    system = root.find(SSD + "System")
+    fmus = []
+    for c in system.find(SSD + "Elements").findall(SSD + "Component"):
+        if c.find(SSD + "ParameterBindings") is not None:
+            raise SystemExit("%s: parameter bindings are not supported by this loop" % path)
+        fmus.append(dict(name=c.get("name"), path=os.path.join(tmp, c.get("source")), parameters={}, start={}))
+    connections = [
+        ("%s.%s" % (c.get("startElement"), c.get("startConnector")), "%s.%s" % (c.get("endElement"), c.get("endConnector")))
+        for c in system.find(SSD + "Connections").findall(SSD + "Connection")
+    ]
+    experiment = root.find(SSD + "DefaultExperiment")
+    start = float(experiment.get("startTime", 0.0)) if experiment is not None else 0.0
+    stop = float(experiment.get("stopTime", 1.0)) if experiment is not None else 1.0
+    return dict(
+        fmus=fmus, connections=connections, start=start, stop=stop, step=1e-3, output_interval=None,
+        algorithm="gauss-seidel", order=[], record=[], tmp=tmp,
+    )
+
+
+def gauss_seidel_order(names, declared, links):
+    """As cosim: the declared order, else sources before the instances they feed; in a
+    loop the instance declared first goes first."""
+    if declared:
+        return [names.index(n) for n in declared]
+    done, order = [False] * len(names), []
+    while len(order) < len(names):
+        ready = [c for c in range(len(names)) if not done[c] and all(to != c or done[a] or a == c for a, to in links)]
+        nxt = ready[0] if ready else next(c for c in range(len(names)) if not done[c])
+        done[nxt] = True
+        order.append(nxt)
+    return order
+
+
+def run(system, algorithm, output):
+    names = [f["name"] for f in system["fmus"]]
+    instances = [Instance(f["name"], f["path"], f["parameters"], f["start"]) for f in system["fmus"]]
+    by_name = dict(zip(names, instances))
+
+    def split(text):
+        inst, sep, var = text.partition(".")
+        if inst not in by_name:
+            raise SystemExit("no instance named '%s' (instances: %s)" % (inst, ", ".join(names)))
+        return by_name[inst], var if sep else None
+
+    # Connections, the shorthand "a -> b" expanded to same-named outputs and inputs.
+    pairs = []
+    for a, b in system["connections"]:
+        (src, out), (dst, inp) = split(a), split(b)
+        if out is None and inp is None:
+            for v in src.outputs:
+                if v.name in dst.variables and dst.variables[v.name].causality == "input":
+                    pairs.append((src, v.name, dst, v.name))
+        else:
+            pairs.append((src, out, dst, inp))
+    # Recorded columns: every output of every instance, or the record list.
+    recorded = []
+    for entry in system["record"] or names:
+        inst, var = split(entry)
+        recorded += [(inst, v.name) for v in inst.outputs] if var is None else [(inst, var)]
+    for inst in instances:
+        wanted = {name for i, name in recorded if i is inst} | {out for s, out, _, _ in pairs if s is inst}
+        for wire in ("Real", "Integer", "Boolean"):
+            inst.get_lists[wire] = sorted(
+                (inst.variables[n].valueReference, n) for n in wanted if WIRE[inst.variables[n].type] == wire
+            )
+            inst.set_lists[wire] = sorted(
+                (dst.variables[inp].valueReference, inp, (src, out))
+                for src, out, dst, inp in pairs
+                if dst is inst and WIRE[dst.variables[inp].type] == wire
+            )
+    links = [(instances.index(s), instances.index(d)) for s, _, d, _ in pairs]
+    if algorithm == "jacobi":
+        order = [instances[i] for i in range(len(instances))]
+    else:
+        order = [instances[i] for i in gauss_seidel_order(names, system["order"], links)]
+
+    start, stop, h = system["start"], system["stop"], system["step"]
+    steps = round((stop - start) / h)
+    decimation = round(system["output_interval"] / h) if system["output_interval"] else 1
+    columns = ["time"] + ["%s.%s" % (i.name, v) for i, v in recorded]
+
+    def row(k):
+        return [resultcsv.grid_time(start, h, k)] + [i.values[v] for i, v in recorded]
+
+    for inst in instances:
+        inst.fmu.setupExperiment(startTime=start, stopTime=stop)
+    for inst in instances:
+        inst.fmu.enterInitializationMode()
+    for inst in order:
+        inst.set_inputs()
+        inst.get_outputs()
+    for inst in instances:
+        inst.fmu.exitInitializationMode()
+    for inst in instances:
+        inst.get_outputs()
+    rows = [row(0)]
+    for k in range(steps):
+        t = resultcsv.grid_time(start, h, k)
+        if algorithm == "jacobi":
+            for inst in order:
+                inst.set_inputs()
+                inst.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+            for inst in order:
+                inst.get_outputs()
+        else:
+            for inst in order:
+                inst.set_inputs()
+                inst.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+                inst.get_outputs()
+        if (k + 1) % decimation == 0:
+            rows.append(row(k + 1))
+    for inst in instances:
+        inst.free()
+    resultcsv.write(output, columns, rows)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("system", help="a cosim system .json or an SSP 1.0 .ssp")
+    parser.add_argument("--algorithm", choices=["jacobi", "gauss-seidel"], help="default: the system's (SSP: gauss-seidel)")
+    parser.add_argument("--output", "-o", default="results_fmpy.csv")
+    parser.add_argument("--start", type=float)
+    parser.add_argument("--stop", type=float)
+    parser.add_argument("--step", type=float)
+    parser.add_argument("--param", action="append", default=[], metavar="INSTANCE.NAME=VALUE")
+    args = parser.parse_args()
+    system = load_ssp(args.system) if args.system.endswith(".ssp") else load_json(args.system)
+    try:
+        for key in ("start", "stop", "step"):
+            if getattr(args, key) is not None:
+                system[key] = getattr(args, key)
+        for p in args.param:
+            target, sep, value = p.partition("=")
+            inst, dot, name = target.partition(".")
+            spec = [f for f in system["fmus"] if f["name"] == inst]
+            if not (sep and dot and spec):
+                raise SystemExit("--param %s: expected INSTANCE.NAME=VALUE with an instance of the system" % p)
+            spec[0]["parameters"][name] = value.lower() == "true" if value.lower() in ("true", "false") else float(value)
+        run(system, args.algorithm or system["algorithm"], args.output)
+    finally:
+        if system["tmp"]:
+            shutil.rmtree(system["tmp"], ignore_errors=True)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
