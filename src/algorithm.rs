@@ -17,7 +17,7 @@
 //! The hot loop uses only the flat arrays built by `System::new`: no allocation, no names.
 
 use crate::description::Algorithm;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::model_description::VarType;
 use crate::recorder::{Observer, Row};
 use crate::system::System;
@@ -181,6 +181,9 @@ impl System {
             if self.tick.is_multiple_of(1024) {
                 for observer in observers.iter_mut() {
                     observer.progress(self.tick, self.steps);
+                }
+                if crate::interrupt::requested() {
+                    return Err(Error::Interrupted { time: self.time() });
                 }
             }
         }

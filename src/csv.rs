@@ -121,3 +121,33 @@ pub fn header_field(name: &str) -> String {
         name.to_string()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reads_fmpy_style_files() {
+        let t = Table::parse("x.csv", "\"time\",\"u\",b\n0,1.5,true\n1,-2e-3,false\n").unwrap();
+        assert_eq!(t.names, ["time", "u", "b"]);
+        assert_eq!(t.column("u"), Some(&[1.5, -2e-3][..]));
+        assert_eq!(t.column("b"), Some(&[1.0, 0.0][..]));
+    }
+
+    #[test]
+    fn errors_carry_the_position() {
+        let e = Table::parse("x.csv", "time,u\n0,1\n1,oops\n").unwrap_err().to_string();
+        assert_eq!(e, "x.csv: \"oops\" is not a number (line 3, column 2)");
+        let e = Table::parse("x.csv", "t,u\n").unwrap_err().to_string();
+        assert!(e.contains("the first column must be \"time\""), "{e}");
+    }
+
+    #[test]
+    fn reals_round_trip() {
+        for x in [0.1 + 0.2, 1e-300, -123456.789, 5e-324] {
+            let mut out = Vec::new();
+            write_real(&mut out, x).unwrap();
+            assert_eq!(String::from_utf8(out).unwrap().parse::<f64>().unwrap(), x);
+        }
+    }
+}

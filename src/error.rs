@@ -41,6 +41,8 @@ pub enum Error {
         time: f64,
         message: Option<String>,
     },
+    #[error("interrupted at t = {time:?}; the rows up to then are written")]
+    Interrupted { time: f64 },
     #[error("{0}")]
     Io(#[from] std::io::Error),
 }

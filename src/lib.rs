@@ -12,6 +12,7 @@ pub mod error;
 pub mod fmu;
 pub mod info;
 pub mod instance;
+pub mod interrupt;
 pub mod logging;
 pub mod model_description;
 pub mod plot;

@@ -129,6 +129,7 @@ fn main_result(cli: Cli) -> Result<()> {
         fmu_logging: cli.fmu_logging,
     };
     cosim::logging::install();
+    cosim::interrupt::install();
     match cli.command {
         Command::Run {
             system,

@@ -51,3 +51,43 @@ impl Source {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn table(interpolate: bool) -> Source {
+        Source::Table {
+            time: Arc::new(vec![0.0, 1.0, 1.0, 2.0]),
+            values: Arc::new(vec![0.0, 10.0, 20.0, 30.0]),
+            interpolate,
+            cursor: 0,
+        }
+    }
+
+    #[test]
+    fn tables_interpolate_reals_and_hold_discrete_values() {
+        let mut real = table(true);
+        let got: Vec<f64> = [-1.0, 0.5, 1.0, 1.5, 3.0].iter().map(|t| real.at(*t)).collect();
+        assert_eq!(got, [0.0, 5.0, 20.0, 25.0, 30.0]);
+        let mut discrete = table(false);
+        let got: Vec<f64> = [0.5, 1.0, 1.5, 3.0].iter().map(|t| discrete.at(*t)).collect();
+        assert_eq!(got, [0.0, 20.0, 20.0, 30.0]);
+    }
+
+    #[test]
+    fn shapes() {
+        let step = Shape::Step {
+            time: 1.0,
+            before: 2.0,
+            after: 3.0,
+        };
+        assert_eq!((step.at(0.999), step.at(1.0)), (2.0, 3.0));
+        let ramp = Shape::Ramp {
+            start: 1.0,
+            slope: 2.0,
+            offset: 1.0,
+        };
+        assert_eq!((ramp.at(0.0), ramp.at(2.0)), (1.0, 3.0));
+    }
+}

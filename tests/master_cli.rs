@@ -224,3 +224,35 @@ fn plot_draws_chosen_columns_and_names_unknown_ones() {
     let (ok, _, err) = cosim(&["plot", "r.csv", "--vars", "a.z"], &dir);
     assert!(!ok && err.contains("r.csv: no column 'a.z'"), "{err}");
 }
+
+#[test]
+fn ctrl_c_stops_cleanly_and_keeps_every_row() {
+    let dir = temp_dir("interrupt");
+    let json = format!(
+        r#"{{ "fmus": [{{ "path": "{}", "name": "i" }}],
+             "signals": [{{ "to": "i.u", "kind": "constant", "value": 1 }}],
+             "stop_time": 100000, "step_size": 0.001, "output_interval": 0.01 }}"#,
+        integrator()
+    );
+    std::fs::write(dir.join("long.json"), json).unwrap();
+    let child = Command::new(env!("CARGO_BIN_EXE_cosim"))
+        .args(["run", "long.json", "-o", "long.csv", "--no-plot"])
+        .current_dir(&dir)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(400));
+    unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) };
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("interrupted at t = "), "{err}");
+    let csv = std::fs::read_to_string(dir.join("long.csv")).unwrap();
+    assert!(csv.ends_with('\n'));
+    let rows: Vec<&str> = csv.lines().skip(1).collect();
+    assert!(rows.len() > 10, "{} rows", rows.len());
+    for (j, row) in rows.iter().enumerate() {
+        let fields: Vec<&str> = row.split(',').collect();
+        assert_eq!(fields.len(), 3, "row {j}: {row}");
+        assert_eq!(fields[2], (j * 10).to_string(), "row {j}: {row}");
+    }
+}

@@ -1,0 +1,28 @@
+//! Ctrl-C ends a run cleanly: the loop sees the flag (checked every 1024 steps), the FMUs
+//! are terminated and the CSV is flushed, so every row computed before is kept.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+
+static REQUESTED: AtomicBool = AtomicBool::new(false);
+
+extern "C" fn on_signal(_: libc::c_int) {
+    REQUESTED.store(true, Ordering::Relaxed);
+}
+
+/// Installs the SIGINT/SIGTERM handler (the CLI does; a library user may not want it).
+pub fn install() {
+    let handler = on_signal as extern "C" fn(libc::c_int) as libc::sighandler_t;
+    unsafe {
+        libc::signal(libc::SIGINT, handler);
+        libc::signal(libc::SIGTERM, handler);
+    }
+}
+
+pub fn requested() -> bool {
+    REQUESTED.load(Ordering::Relaxed)
+}
+
+/// Asks a running loop to stop, as Ctrl-C does (tests, embedding programs).
+pub fn request() {
+    REQUESTED.store(true, Ordering::Relaxed);
+}
