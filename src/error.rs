@@ -33,7 +33,7 @@ pub enum Error {
     },
     #[error("{file}: {message}")]
     File { file: String, message: String },
-    #[error("instance '{instance}': {call} failed with {status} at t = {time:?}{}", last_message(.message))]
+    #[error("instance '{instance}': {call} failed with {status} {}{}", at_time(*.time), last_message(.message))]
     Fmi {
         instance: String,
         call: &'static str,
@@ -52,6 +52,14 @@ fn hint_for(path: &std::path::Path) -> &'static str {
         ": run `cargo xtask package`"
     } else {
         ""
+    }
+}
+
+fn at_time(time: f64) -> String {
+    if time.is_nan() {
+        "before the experiment was set up".into()
+    } else {
+        format!("at t = {time:?}")
     }
 }
 

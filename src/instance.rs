@@ -49,6 +49,17 @@ impl FmuInstance {
                 "[{name}] fmi2Instantiate(instanceName=\"{name}\", fmuType=fmi2CoSimulation, loggingOn={logging_on}) -> OK"
             );
         }
+        // The fmi crate checks neither; a mismatch means the binary is not the FMU described.
+        let version = Common::get_version(&inner).to_string();
+        let platform = Common::get_types_platform(&inner).to_string();
+        if !version.starts_with("2.") || platform != "default" {
+            return Err(Error::Capability {
+                name: fmu.name.clone(),
+                capability: format!(
+                    "the binary reports fmi2GetVersion \"{version}\" and fmi2GetTypesPlatform \"{platform}\" (expected 2.x and default)"
+                ),
+            });
+        }
         Ok(FmuInstance {
             name: name.into(),
             inner,

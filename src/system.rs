@@ -253,10 +253,10 @@ impl System {
         let mut names: Vec<String> = Vec::new();
         let mut loaded = Vec::new();
         for spec in &d.fmus {
-            if spec.name.is_empty() || spec.name.contains('.') {
+            if spec.name.is_empty() || spec.name.contains('.') || spec.name.chars().any(char::is_control) {
                 return Err(system(format!(
-                    "instance name '{}' must be non-empty and contain no '.'",
-                    spec.name
+                    "instance name '{}' must be non-empty and contain no '.' or control characters",
+                    spec.name.escape_debug()
                 )));
             }
             if names.contains(&spec.name) {

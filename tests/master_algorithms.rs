@@ -179,3 +179,23 @@ fn time_does_not_drift_over_a_million_steps() {
     }
     assert_eq!(system.value("i.steps"), Some(n as f64));
 }
+
+#[test]
+fn derived_gauss_seidel_order_follows_the_data_flow() {
+    // g2 is declared first, but it is fed by g1: the derived order steps g1 first.
+    let declared_backwards = r#"{
+        "fmus": [
+            { "path": "{gain}", "name": "g2", "parameters": { "k": 3.0 } },
+            { "path": "{gain}", "name": "g1", "parameters": { "k": 2.0 } }
+        ],
+        "connections": ["g1.y -> g2.u"],
+        "signals": [{ "to": "g1.u", "kind": "ramp", "slope": 1.0, "offset": 1.0 }],
+        "record": ["g1.y", "g2.y"],
+        "stop_time": 0.8, "step_size": 0.1
+    }"#;
+    let (system, m) = run(declared_backwards);
+    assert_eq!(system.names(), ["g2", "g1"]);
+    assert_eq!(system.order, [1, 0]);
+    let (_, reference) = run(&chain("gauss-seidel", ""));
+    assert_eq!(m.series("g2.y"), reference.series("g2.y"));
+}

@@ -277,3 +277,11 @@ fn unknown_record_and_csv_columns_are_named() {
     let e = error_of(&one_gain("", &format!(r#", "input_csv": "{}""#, csv.display())));
     assert!(e.contains("into g.y: 'g.y' is not an input"), "{e}");
 }
+
+#[test]
+fn instance_names_that_break_the_c_api_are_refused() {
+    let e = error_of(r#"{ "fmus": [{ "path": "{gain}", "name": "a\u0000b" }], "stop_time": 1, "step_size": 0.1 }"#);
+    assert!(e.contains("instance name 'a\\0b' must be non-empty"), "{e}");
+    let e = error_of(r#"{ "fmus": [{ "path": "{gain}", "name": "a.b" }], "stop_time": 1, "step_size": 0.1 }"#);
+    assert!(e.contains("instance name 'a.b'"), "{e}");
+}
