@@ -1,0 +1,317 @@
+//! Cross-tool tests: the packed FMUs and `cosim` against fmpy 0.3.32 (docs/cross-tool.md).
+//!
+//! They need the packed FMUs and the SSP (`cargo xtask package`) and the fmpy venv
+//! (`scripts/setup-venv.sh`); without either they fail, saying so. The Python side is in
+//! `scripts/`; every comparison goes through `scripts/compare_results.py`, whose report
+//! (worst deviation per variable, where, and by how much it left its band) is the panic
+//! message.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::OnceLock;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn fmu_dir() -> PathBuf {
+    let target = std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root().join("target"));
+    let dir = target.join("fmu");
+    for file in ["BalancingRobot.fmu", "PDController.fmu", "BalancingRobotSystem.ssp"] {
+        assert!(
+            dir.join(file).exists(),
+            "{} is missing: run `cargo xtask package` before `cargo test`",
+            dir.join(file).display()
+        );
+    }
+    dir
+}
+
+/// `.venv/bin/python` with fmpy and numpy importable, checked once.
+fn python() -> PathBuf {
+    static CHECKED: OnceLock<Result<PathBuf, String>> = OnceLock::new();
+    CHECKED
+        .get_or_init(|| {
+            let python = root().join(".venv/bin/python");
+            if !python.exists() {
+                return Err(format!(
+                    "{} does not exist: run scripts/setup-venv.sh (creates the venv with the pinned fmpy)",
+                    python.display()
+                ));
+            }
+            let out = Command::new(&python)
+                .args(["-c", "import fmpy, numpy; print(fmpy.__version__)"])
+                .output()
+                .map_err(|e| format!("cannot run {}: {e}", python.display()))?;
+            if !out.status.success() {
+                return Err(format!(
+                    "fmpy is not importable in {}: run scripts/setup-venv.sh\n{}",
+                    python.display(),
+                    String::from_utf8_lossy(&out.stderr)
+                ));
+            }
+            Ok(python)
+        })
+        .clone()
+        .unwrap_or_else(|message| panic!("{message}"))
+}
+
+/// A fresh scratch directory for one test.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("cross_tool-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Runs a command; panics with its output unless it succeeds. Returns stdout.
+fn run(command: &mut Command) -> String {
+    let out = command
+        .output()
+        .unwrap_or_else(|e| panic!("cannot start {command:?}: {e}"));
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(out.status.success(), "{command:?} failed ({}):\n{text}", out.status);
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn script(name: &str) -> Command {
+    let mut command = Command::new(python());
+    command.arg(root().join("scripts").join(name));
+    command
+}
+
+fn cosim() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_cosim"))
+}
+
+/// `scripts/compare_results.py REFERENCE RESULT ARGS`; panics with its report when a
+/// variable leaves its band.
+fn assert_agree(what: &str, reference: &Path, result: &Path, args: &[&str]) {
+    let out = script("compare_results.py")
+        .arg(reference)
+        .arg(result)
+        .args(args)
+        .output()
+        .expect("cannot run compare_results.py");
+    let report = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(out.status.success(), "{what}: the results disagree\n{report}");
+}
+
+/// The default closed loop of `cosim run` as a system file with absolute FMU paths.
+fn robot_system(dir: &Path, extra_plant_parameters: &str) -> PathBuf {
+    let fmus = fmu_dir();
+    let path = |name: &str| serde_json::to_string(&fmus.join(name).display().to_string()).unwrap();
+    let text = format!(
+        r#"{{
+  "fmus": [
+    {{ "path": {}, "name": "plant", "parameters": {{ {extra_plant_parameters} }} }},
+    {{ "path": {}, "name": "controller" }}
+  ],
+  "connections": ["plant -> controller", "controller.motor_command -> plant.motor_command"],
+  "start_time": 0.0,
+  "stop_time": 10.0,
+  "step_size": 0.001,
+  "algorithm": "gauss-seidel",
+  "order": ["plant", "controller"]
+}}"#,
+        path("BalancingRobot.fmu"),
+        path("PDController.fmu")
+    );
+    let file = dir.join("system.json");
+    std::fs::write(&file, text).unwrap();
+    file
+}
+
+#[test]
+fn fmpy_validate_finds_no_problems_in_either_fmu() {
+    for fmu in ["BalancingRobot.fmu", "PDController.fmu"] {
+        let out = run(Command::new(python())
+            .args(["-m", "fmpy.cli", "validate"])
+            .arg(fmu_dir().join(fmu)));
+        assert!(out.contains("No problems found"), "fmpy validate {fmu}:\n{out}");
+    }
+}
+
+#[test]
+fn plant_alone_fmpy_and_cosim_simulate_agree() {
+    let dir = scratch("plant_alone");
+    let plant = fmu_dir().join("BalancingRobot.fmu");
+    let input = dir.join("plant_in.csv");
+    run(script("input_profile.py").args(["--stop", "5", "--output"]).arg(&input));
+    let fmpy = dir.join("fmpy.csv");
+    run(script("fmu_alone.py")
+        .arg(&plant)
+        .arg("--input")
+        .arg(&input)
+        .args(["--stop", "5", "--step", "0.001", "--output"])
+        .arg(&fmpy));
+    let ours = dir.join("cosim.csv");
+    run(cosim()
+        .arg("simulate")
+        .arg(&plant)
+        .arg("--input")
+        .arg(&input)
+        .args(["--stop", "5", "--step", "0.001", "--output"])
+        .arg(&ours));
+    assert_agree(
+        "plant alone, fmpy.simulate_fmu vs cosim simulate",
+        &fmpy,
+        &ours,
+        &["--atol", "1e-9"],
+    );
+}
+
+fn closed_loop_agrees(algorithm: &str) {
+    let dir = scratch(&format!("closed_loop_{algorithm}"));
+    let system = robot_system(&dir, "");
+    let fmpy = dir.join("fmpy.csv");
+    run(script("closed_loop.py")
+        .arg(&system)
+        .args(["--algorithm", algorithm, "--output"])
+        .arg(&fmpy));
+    let ours = dir.join("cosim.csv");
+    run(cosim()
+        .arg("run")
+        .arg(&system)
+        .args(["--no-plot", "--algorithm", algorithm, "--output"])
+        .arg(&ours));
+    assert_agree(
+        &format!("closed loop, {algorithm}: fmpy FMU2Slave loop vs cosim run"),
+        &fmpy,
+        &ours,
+        &["--atol", "1e-9"],
+    );
+}
+
+#[test]
+fn closed_loop_jacobi_fmpy_loop_and_cosim_agree() {
+    closed_loop_agrees("jacobi");
+}
+
+#[test]
+fn closed_loop_gauss_seidel_fmpy_loop_and_cosim_agree() {
+    closed_loop_agrees("gauss-seidel");
+}
+
+#[test]
+fn the_ssp_under_the_fmpy_loop_and_cosim_agree() {
+    let dir = scratch("ssp_loop");
+    let ssp = fmu_dir().join("BalancingRobotSystem.ssp");
+    let fmpy = dir.join("fmpy.csv");
+    run(script("closed_loop.py").arg(&ssp).arg("--output").arg(&fmpy));
+    let ours = dir.join("cosim.csv");
+    run(cosim().arg("run").arg(&ssp).args(["--no-plot", "--output"]).arg(&ours));
+    assert_agree(
+        "BalancingRobotSystem.ssp, gauss-seidel: fmpy FMU2Slave loop vs cosim run",
+        &fmpy,
+        &ours,
+        &["--atol", "1e-9"],
+    );
+}
+
+/// fmpy.ssp exchanges nothing during initialization (every input is 0.0 in the first
+/// step), labels each row with the step's start time and accumulates time; with the
+/// realistic sensors (noise, 38 ms IR updates, backlash) that first-step kick grows into
+/// a different trajectory of the same bounded wobble. The band is therefore the size of
+/// that wobble (measured differences in docs/cross-tool.md, bands about 1.5x them), with
+/// one step in time; `fallen` must match exactly: both runs balance for 10 s.
+#[test]
+fn fmpy_ssp_and_cosim_agree_on_the_ssp_within_the_stated_band() {
+    let dir = scratch("fmpy_ssp");
+    let ssp = fmu_dir().join("BalancingRobotSystem.ssp");
+    let fmpy = dir.join("fmpy_ssp.csv");
+    run(script("run_ssp.py")
+        .arg(&ssp)
+        .args(["--step", "0.001", "--output"])
+        .arg(&fmpy));
+    let ours = dir.join("cosim.csv");
+    run(cosim()
+        .arg("run")
+        .arg(&ssp)
+        .args(["--no-plot", "--algorithm", "jacobi", "--output"])
+        .arg(&ours));
+    let bands = [
+        ("plant.ir_front_left", "40"),
+        ("plant.ir_front_right", "40"),
+        ("plant.ir_back_left", "40"),
+        ("plant.ir_back_right", "40"),
+        ("plant.encoder_left", "8"),
+        ("plant.encoder_right", "8"),
+        ("plant.p", "0.006"),
+        ("plant.theta", "0.015"),
+        ("plant.p_dot", "0.2"),
+        ("plant.theta_dot", "0.75"),
+        ("plant.fallen", "0"),
+        ("plant.motor_voltage", "10"),
+        ("plant.drive_force", "80"),
+        ("controller.motor_command", "110"),
+        ("controller.tilt", "0.006"),
+        ("controller.tilt_rate", "0.06"),
+        ("controller.tilt_angle", "0.06"),
+        ("controller.position", "0.007"),
+        ("controller.speed", "0.05"),
+        ("controller.calibrating", "0"),
+        ("controller.measured_tilt_offset", "1e-9"),
+    ];
+    let mut args: Vec<String> = vec!["--time-tol".into(), "0.001".into()];
+    args.push("--variables".into());
+    args.push(bands.iter().map(|b| b.0).collect::<Vec<_>>().join(","));
+    for (name, band) in bands {
+        args.push("--band".into());
+        args.push(format!("{name}={band}"));
+    }
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    assert_agree(
+        "BalancingRobotSystem.ssp: fmpy.ssp vs cosim run --algorithm jacobi",
+        &ours,
+        &fmpy,
+        &args,
+    );
+}
+
+/// Runs `tests/golden/<name>.json` (FMU paths rewritten to the packed FMUs) and compares
+/// with `tests/golden/<name>.csv` in a band of 0.1 % of each variable's range and one
+/// recorded sample (10 ms) in time. A change of one physical default, such as the plant's
+/// `m` from 0.2 to 0.21, leaves this band by a factor 10 or more.
+fn golden(name: &str) {
+    let dir = scratch(&format!("golden_{name}"));
+    let golden = root().join("tests/golden");
+    let text = std::fs::read_to_string(golden.join(format!("{name}.json"))).unwrap();
+    let fmus = format!("{}/", fmu_dir().display());
+    let system = dir.join(format!("{name}.json"));
+    std::fs::write(&system, text.replace("../../target/fmu/", &fmus)).unwrap();
+    let ours = dir.join(format!("{name}.csv"));
+    run(cosim()
+        .arg("run")
+        .arg(&system)
+        .args(["--no-plot", "--output"])
+        .arg(&ours));
+    assert_agree(
+        &format!(
+            "golden result tests/golden/{name}.csv (if the change is intended, regenerate with `cargo xtask golden` and commit)"
+        ),
+        &golden.join(format!("{name}.csv")),
+        &ours,
+        &["--rtol", "1e-3", "--atol", "1e-12", "--time-tol", "0.01"],
+    );
+}
+
+#[test]
+fn golden_closed_loop_with_ideal_sensors() {
+    golden("ideal");
+}
+
+#[test]
+fn golden_closed_loop_realistic_with_fixed_seed() {
+    golden("realistic");
+}
