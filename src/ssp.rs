@@ -103,35 +103,20 @@ pub fn parse_ssd(file: &str, text: &str, base: Base) -> Result<SystemDescription
                 ));
             }
             let mut parameters = BTreeMap::new();
-            for parameter in component.descendants().filter(|n| n.tag_name().name() == "Parameter") {
-                let pname = parameter
-                    .attribute("name")
-                    .ok_or_else(|| at_node(file, text, parameter, "parameter without a name"))?;
-                let value_node = parameter
-                    .children()
-                    .find(|n| n.is_element())
-                    .ok_or_else(|| at_node(file, text, parameter, format!("parameter {pname} has no value")))?;
-                let raw = value_node.attribute("value").unwrap_or("");
-                let value = match value_node.tag_name().name() {
-                    "Boolean" => Value::Bool(raw == "true" || raw == "1"),
-                    "Real" | "Integer" | "Enumeration" => Value::Number(raw.parse().map_err(|_| {
-                        at_node(
-                            file,
-                            text,
-                            value_node,
-                            format!("parameter {pname}: \"{raw}\" is not a number"),
-                        )
-                    })?),
-                    other => {
-                        return Err(at_node(
-                            file,
-                            text,
-                            value_node,
-                            format!("parameter {pname}: type {other} is not supported"),
-                        ));
+            for binding in component
+                .descendants()
+                .filter(|n| n.tag_name().name() == "ParameterBinding")
+            {
+                let prefix = binding.attribute("prefix").unwrap_or("");
+                match binding.attribute("source") {
+                    Some(source) => {
+                        let (name, ssv) = read_resource(&base, source)
+                            .map_err(|message| at_node(file, text, binding, format!("component {name}: {message}")))?;
+                        let doc = parse_xml(&name, &ssv)?;
+                        read_parameters(&name, &ssv, doc.root_element(), prefix, &mut parameters)?;
                     }
-                };
-                parameters.insert(pname.to_string(), value);
+                    None => read_parameters(file, text, binding, prefix, &mut parameters)?,
+                }
             }
             fmus.push(FmuSpec {
                 path: source.to_string(),
@@ -194,4 +179,70 @@ pub fn parse_ssd(file: &str, text: &str, base: Base) -> Result<SystemDescription
         base,
         plain_input_instance: None,
     })
+}
+
+/// Reads `<ssv:Parameter>` values below `node`; `prefix` is stripped from the names.
+fn read_parameters(
+    file: &str,
+    text: &str,
+    node: roxmltree::Node,
+    prefix: &str,
+    into: &mut BTreeMap<String, Value>,
+) -> Result<()> {
+    for parameter in node.descendants().filter(|n| n.tag_name().name() == "Parameter") {
+        let pname = parameter
+            .attribute("name")
+            .ok_or_else(|| at_node(file, text, parameter, "parameter without a name"))?;
+        let value_node = parameter
+            .children()
+            .find(|n| n.is_element())
+            .ok_or_else(|| at_node(file, text, parameter, format!("parameter {pname} has no value")))?;
+        let raw = value_node.attribute("value").unwrap_or("");
+        let value = match value_node.tag_name().name() {
+            "Boolean" => Value::Bool(raw == "true" || raw == "1"),
+            "Real" | "Integer" | "Enumeration" => Value::Number(raw.parse().map_err(|_| {
+                at_node(
+                    file,
+                    text,
+                    value_node,
+                    format!("parameter {pname}: \"{raw}\" is not a number"),
+                )
+            })?),
+            other => {
+                return Err(at_node(
+                    file,
+                    text,
+                    value_node,
+                    format!("parameter {pname}: type {other} is not supported"),
+                ));
+            }
+        };
+        into.insert(pname.strip_prefix(prefix).unwrap_or(pname).to_string(), value);
+    }
+    Ok(())
+}
+
+/// A text file named by the SSD: an entry of the archive, or a file beside the `.ssd`.
+fn read_resource(base: &Base, source: &str) -> std::result::Result<(String, String), String> {
+    match base {
+        Base::Archive { name, bytes } => {
+            let mut archive =
+                zip::ZipArchive::new(std::io::Cursor::new(bytes.as_slice())).map_err(|e| e.to_string())?;
+            let mut text = String::new();
+            archive
+                .by_name(source)
+                .map_err(|_| format!("no {source} in {name}"))?
+                .read_to_string(&mut text)
+                .map_err(|e| format!("{name}!{source}: {e}"))?;
+            Ok((format!("{name}!{source}"), text))
+        }
+        Base::Dir(dir) => {
+            let path = dir.join(source);
+            let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+            Ok((path.display().to_string(), text))
+        }
+        Base::CurrentDir => std::fs::read_to_string(source)
+            .map(|t| (source.to_string(), t))
+            .map_err(|e| format!("{source}: {e}")),
+    }
 }

@@ -256,3 +256,38 @@ fn ctrl_c_stops_cleanly_and_keeps_every_row() {
         assert_eq!(fields[2], (j * 10).to_string(), "row {j}: {row}");
     }
 }
+
+#[test]
+fn ssd_parameter_values_from_an_ssv_file() {
+    let dir = temp_dir("ssv");
+    let ssd = SSD.replace(
+        r#"<ssd:Component name="integrator" type="application/x-fmu-sharedlibrary" source="resources/Integrator.fmu"/>"#,
+        r#"<ssd:Component name="integrator" type="application/x-fmu-sharedlibrary" source="resources/Integrator.fmu">
+        <ssd:ParameterBindings><ssd:ParameterBinding source="start.ssv" prefix="integrator."/></ssd:ParameterBindings>
+      </ssd:Component>"#,
+    );
+    std::fs::create_dir_all(dir.join("resources")).unwrap();
+    std::fs::write(dir.join("system.ssd"), ssd).unwrap();
+    std::fs::write(
+        dir.join("start.ssv"),
+        r#"<ssv:ParameterSet xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" version="1.0" name="s">
+  <ssv:Parameters><ssv:Parameter name="integrator.x0"><ssv:Real value="2"/></ssv:Parameter></ssv:Parameters>
+</ssv:ParameterSet>"#,
+    )
+    .unwrap();
+    std::fs::copy(gain(), dir.join("resources/Gain.fmu")).unwrap();
+    std::fs::copy(integrator(), dir.join("resources/Integrator.fmu")).unwrap();
+    let (ok, _, err) = cosim(
+        &["run", "system.ssd", "--step", "0.1", "-o", "out.csv", "--no-plot"],
+        &dir,
+    );
+    assert!(ok, "{err}");
+    let csv = std::fs::read_to_string(dir.join("out.csv")).unwrap();
+    assert_eq!(csv.lines().nth(1), Some("0.0,8.0,0,0,2.0,0"), "{csv}");
+    std::fs::remove_file(dir.join("start.ssv")).unwrap();
+    let (ok, _, err) = cosim(&["run", "system.ssd", "--no-plot"], &dir);
+    assert!(
+        !ok && err.contains("system.ssd: component integrator:") && err.contains("start.ssv"),
+        "{err}"
+    );
+}
