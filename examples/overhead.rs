@@ -1,8 +1,11 @@
-//! Per-step cost of the master on two trivial FMUs (Gain -> Integrator, 1 ms steps, no
-//! recording), the number to compare with a raw dlopen loop:
+//! Per-step cost of the master against a raw dlopen loop, on two trivial FMUs
+//! (Gain -> Integrator, 1 ms steps, no recording, the same 6 FMI calls per step):
 //! `cargo xtask package && cargo run --release --example overhead [steps]`.
 
 use cosim::description::{Base, SystemDescription};
+use fmi::traits::FmiImport;
+use fmi2_export::types::*;
+use std::ffi::CString;
 
 fn main() {
     let steps: u64 = std::env::args().nth(1).and_then(|a| a.parse().ok()).unwrap_or(10_000);
@@ -27,12 +30,43 @@ fn main() {
         let seconds = started.elapsed().as_secs_f64();
         assert_eq!(system.time(), 0.0 + steps as f64 * 0.001);
         println!(
-            "{algorithm:>12}: {steps} steps in {:.4} s, {:.3} µs per step (2 instances, {} FMI calls per step)",
-            seconds,
+            "cosim {algorithm:>12}: {:.3} µs per step ({steps} steps, {} FMI calls per step)",
             seconds * 1e6 / steps as f64,
             calls_per_step(&system)
         );
     }
+    let fmus = cosim::FmuSet::load(
+        &SystemDescription::from_json(
+            "raw",
+            r#"{ "fmus": [{ "path": "target/fmu/test/Gain.fmu", "name": "gain" },
+                      { "path": "target/fmu/test/Integrator.fmu", "name": "integrator" }],
+             "stop_time": 1, "step_size": 1 }"#,
+            Base::CurrentDir,
+        )
+        .unwrap(),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let gain = Raw::new(&fmus.fmus["target/fmu/test/Gain.fmu"], "gain");
+    let integrator = Raw::new(&fmus.fmus["target/fmu/test/Integrator.fmu"], "integrator");
+    let (mut y, mut x) = ([0.0], [0.0]);
+    let started = std::time::Instant::now();
+    for k in 0..steps {
+        let t = 0.0 + k as f64 * 0.001;
+        unsafe {
+            (gain.set_real)(gain.c, [0].as_ptr(), 1, [1.0].as_ptr());
+            (gain.do_step)(gain.c, t, 0.001, 1);
+            (gain.get_real)(gain.c, [2].as_ptr(), 1, y.as_mut_ptr());
+            (integrator.set_real)(integrator.c, [0].as_ptr(), 1, y.as_ptr());
+            (integrator.do_step)(integrator.c, t, 0.001, 1);
+            (integrator.get_real)(integrator.c, [2].as_ptr(), 1, x.as_mut_ptr());
+        }
+    }
+    let seconds = started.elapsed().as_secs_f64();
+    println!(
+        "raw dlopen loop    : {:.3} µs per step (x = {})",
+        seconds * 1e6 / steps as f64,
+        x[0]
+    );
 }
 
 /// One get or set call per non-empty batch, one fmi2DoStep per instance.
@@ -45,4 +79,75 @@ fn calls_per_step(system: &cosim::System) -> usize {
         + count(&system.set_real.ranges)
         + count(&system.set_int.ranges)
         + count(&system.set_bool.ranges)
+}
+
+type SetReal = unsafe extern "C" fn(fmi2Component, *const u32, usize, *const f64) -> fmi2Status;
+type GetReal = unsafe extern "C" fn(fmi2Component, *const u32, usize, *mut f64) -> fmi2Status;
+type DoStep = unsafe extern "C" fn(fmi2Component, f64, f64, fmi2Boolean) -> fmi2Status;
+type Instantiate = unsafe extern "C" fn(
+    fmi2String,
+    fmi2Type,
+    fmi2String,
+    fmi2String,
+    *const fmi2CallbackFunctions,
+    fmi2Boolean,
+    fmi2Boolean,
+) -> fmi2Component;
+type Setup = unsafe extern "C" fn(fmi2Component, fmi2Boolean, f64, f64, fmi2Boolean, f64) -> fmi2Status;
+type Mode = unsafe extern "C" fn(fmi2Component) -> fmi2Status;
+
+/// An instance driven through plain function pointers, as a minimal C master would.
+struct Raw {
+    c: fmi2Component,
+    set_real: SetReal,
+    get_real: GetReal,
+    do_step: DoStep,
+    _library: libloading::Library,
+}
+
+impl Raw {
+    fn new(fmu: &cosim::fmu::Fmu, name: &str) -> Raw {
+        let path = fmu
+            .import
+            .archive_path()
+            .join(format!("binaries/linux64/{}.so", fmu.model_identifier()));
+        unsafe {
+            let library = libloading::Library::new(path).unwrap();
+            let instantiate: Instantiate = *library.get(b"fmi2Instantiate").unwrap();
+            let setup: Setup = *library.get(b"fmi2SetupExperiment").unwrap();
+            let enter: Mode = *library.get(b"fmi2EnterInitializationMode").unwrap();
+            let exit: Mode = *library.get(b"fmi2ExitInitializationMode").unwrap();
+            let callbacks = Box::leak(Box::new(fmi2CallbackFunctions {
+                logger: None,
+                allocateMemory: None,
+                freeMemory: None,
+                stepFinished: None,
+                componentEnvironment: std::ptr::null_mut(),
+            }));
+            let (name, guid) = (
+                CString::new(name).unwrap(),
+                CString::new(fmu.description.guid.clone()).unwrap(),
+            );
+            let c = instantiate(
+                name.as_ptr(),
+                FMI2_CO_SIMULATION,
+                guid.as_ptr(),
+                c"file:///tmp".as_ptr(),
+                callbacks,
+                0,
+                0,
+            );
+            assert!(!c.is_null());
+            setup(c, 0, 0.0, 0.0, 0, 0.0);
+            enter(c);
+            exit(c);
+            Raw {
+                c,
+                set_real: *library.get(b"fmi2SetReal").unwrap(),
+                get_real: *library.get(b"fmi2GetReal").unwrap(),
+                do_step: *library.get(b"fmi2DoStep").unwrap(),
+                _library: library,
+            }
+        }
+    }
 }
