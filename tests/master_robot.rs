@@ -113,3 +113,36 @@ fn simulate_the_plant_alone() {
     );
     assert_eq!(text.lines().count(), 102);
 }
+
+#[test]
+fn simulate_the_controller_alone_with_recorded_sensor_inputs() {
+    let (_, controller) = robot_fmus();
+    let dir = temp_dir("controller");
+    std::fs::write(
+        dir.join("sensors.csv"),
+        "time,ir_front_left,ir_front_right,ir_back_left,ir_back_right,encoder_left,encoder_right\n\
+         0,895,893,895,886,0,0\n0.05,900,890,890,890,3,3\n",
+    )
+    .unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_cosim"))
+        .args([
+            "simulate",
+            &controller,
+            "--input",
+            "sensors.csv",
+            "--stop",
+            "0.1",
+            "--step",
+            "0.001",
+            "-o",
+            "c.csv",
+        ])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = std::fs::read_to_string(dir.join("c.csv")).unwrap();
+    let header = text.lines().next().unwrap();
+    assert!(header.split(',').any(|c| c == "motor_command"), "{header}");
+    assert_eq!(text.lines().count(), 102);
+}
