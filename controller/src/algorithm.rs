@@ -5,6 +5,8 @@
 //! d = mean(front) − mean(back) ≈ 2a·tanθ grows with θ, and x, v grow when the robot
 //! drives towards +p.
 
+use robot_physics::robot::{ENCODER_COUNTS_PER_REV, WHEEL_RADIUS};
+use robot_physics::sensors::IrSensors;
 use serde::{Deserialize, Serialize};
 
 /// The measurements of one sample, raw as the plant delivers them.
@@ -34,13 +36,15 @@ pub struct SensorModel {
 
 impl Default for SensorModel {
     fn default() -> Self {
+        // The plant's defaults, from the one place they are defined.
+        let ir = IrSensors::GP2D120;
         SensorModel {
-            wheel_radius: 0.0508,
-            encoder_counts_per_rev: 360,
-            ir_curve_k: 0.1038,
-            ir_curve_v0: 0.055,
-            adc_bits: 12,
-            adc_reference_voltage: 5.0,
+            wheel_radius: WHEEL_RADIUS,
+            encoder_counts_per_rev: ENCODER_COUNTS_PER_REV,
+            ir_curve_k: ir.curve_k,
+            ir_curve_v0: ir.curve_v0,
+            adc_bits: ir.adc_bits,
+            adc_reference_voltage: ir.adc_reference_voltage,
             ir_max_distance: 1.0,
         }
     }
@@ -258,10 +262,10 @@ pub fn grid_index(start: f64, period: f64, time: f64) -> u64 {
 mod tests {
     use super::*;
 
-    /// Counts that the plant's sensor model gives for distance d (no noise).
-    fn counts_for(s: &SensorModel, d: f64) -> i32 {
-        let v = s.ir_curve_k / d + s.ir_curve_v0;
-        (v / s.adc_reference_voltage * 4095.0).round() as i32
+    /// Counts that the plant's own sensor model gives for distance d (no noise).
+    fn counts_for(_: &SensorModel, d: f64) -> i32 {
+        let plant = IrSensors::GP2D120;
+        plant.counts(plant.voltage(d))
     }
 
     #[test]

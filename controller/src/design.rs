@@ -1,6 +1,6 @@
 //! The derivation of the default gains (docs/controller.md explains every step).
 //!
-//! 1. [`LinearPlant::continuous`]: the Åström–Murray cart-pendulum linearised at upright,
+//! 1. [`LinearPlant::continuous`]: the plant's own equations (`robot-physics`) linearised at upright,
 //!    driven by the two motors (voltage per command count, back-EMF included), state
 //!    (p, θ, ṗ, θ̇), input the motor command in VEX counts (linear range |u| < 84).
 //! 2. [`lqr`]: discrete LQR at the sample period (ZOH), u = −K·x.
@@ -15,23 +15,15 @@
 
 use crate::algorithm::Gains;
 use nalgebra::{DMatrix, DVector, Matrix4, Vector4};
+use robot_physics::Robot;
+use robot_physics::robot::Input;
+use robot_physics::sensors::IrSensors;
 
-/// The linearised robot; defaults are the plant's (`balancing-robot`).
+/// The linearised robot: the plant's own equations (`robot-physics`), with the plant's
+/// defaults, plus where the IR sensors sit.
 #[derive(Clone, Copy, Debug)]
 pub struct LinearPlant {
-    pub base_mass: f64,
-    pub body_mass: f64,
-    pub inertia: f64,
-    pub length: f64,
-    pub friction: f64,
-    pub gravity: f64,
-    pub torque_constant: f64,
-    pub back_emf_constant: f64,
-    pub resistance: f64,
-    pub wheel_radius: f64,
-    pub motors: f64,
-    /// Volts per command count in the linear range: 7.2 V / 84.
-    pub volts_per_count: f64,
+    pub robot: Robot,
     /// Horizontal distance a of the IR sensors from the axle, m.
     pub ir_sensor_distance: f64,
 }
@@ -39,64 +31,24 @@ pub struct LinearPlant {
 impl Default for LinearPlant {
     fn default() -> Self {
         LinearPlant {
-            base_mass: 0.5,
-            body_mass: 0.2,
-            inertia: 0.006,
-            length: 0.3,
-            friction: 0.1,
-            gravity: 9.8,
-            torque_constant: 0.348,
-            back_emf_constant: 0.6875,
-            resistance: 1.5,
-            wheel_radius: 0.0508,
-            motors: 2.0,
-            volts_per_count: 7.2 / 84.0,
-            ir_sensor_distance: 0.05,
+            robot: Robot::DEFAULT,
+            ir_sensor_distance: IrSensors::GP2D120.distance_from_axle,
         }
     }
 }
 
 impl LinearPlant {
-    /// (A, B) of ẋ = A x + B u, x = (p, θ, ṗ, θ̇), u in command counts.
-    ///
-    /// Motor torque (both motors) 2·k_t/R·(V − k_e·(ṗ/r + θ̇)) acts as a force 2τ/r on the
-    /// base and a reaction torque +2τ on the body.
+    /// (A, B) of ẋ = A x + B u, x = (p, θ, ṗ, θ̇), u in command counts (linear range
+    /// |u| < 84): the Jacobian of `Robot::derivative` at upright, gears engaged, so the
+    /// motor torque 2·k_t/R·(V − k_e·(ṗ/r + θ̇)) acts as a force 2τ/r on the base and a
+    /// reaction torque +2τ on the body.
     pub fn continuous(&self) -> (Matrix4<f64>, Vector4<f64>) {
-        let (mm, m, j, l, b, g) = (
-            self.base_mass,
-            self.body_mass,
-            self.inertia,
-            self.length,
-            self.friction,
-            self.gravity,
-        );
-        let r = self.wheel_radius;
-        let c = self.motors * self.torque_constant / self.resistance; // N·m per V
-        let ke = self.back_emf_constant;
-        // Mass matrix [[M+m, −ml], [−ml, J+ml²]] times (p̈, θ̈) = rhs.
-        let (a11, a12, a22) = (mm + m, -m * l, j + m * l * l);
-        let det = a11 * a22 - a12 * a12;
-        let inv = [[a22 / det, -a12 / det], [-a12 / det, a11 / det]];
-        // rhs as linear functions of (p, θ, ṗ, θ̇, u).
-        let rhs1 = [
-            0.0,
-            0.0,
-            -b - c * ke / (r * r),
-            -c * ke / r,
-            c / r * self.volts_per_count,
-        ];
-        let rhs2 = [0.0, m * g * l, -c * ke / r, -c * ke, c * self.volts_per_count];
-        let mut a = Matrix4::zeros();
-        let mut bu = Vector4::zeros();
-        a[(0, 2)] = 1.0;
-        a[(1, 3)] = 1.0;
-        for row in 0..2 {
-            for col in 0..4 {
-                a[(2 + row, col)] = inv[row][0] * rhs1[col] + inv[row][1] * rhs2[col];
-            }
-            bu[2 + row] = inv[row][0] * rhs1[4] + inv[row][1] * rhs2[4];
-        }
-        (a, bu)
+        let (a, b) = self.robot.linearize(Input::MotorCommand);
+        (Matrix4::from_fn(|i, j| a[i][j]), Vector4::from_fn(|i, _| b[i]))
+    }
+
+    pub fn wheel_radius(&self) -> f64 {
+        self.robot.wheel_radius
     }
 
     /// Zero-order-hold discretisation at period `t`.
@@ -135,7 +87,7 @@ pub fn lqr(ad: &Matrix4<f64>, bd: &Vector4<f64>, q: &Matrix4<f64>, r: f64) -> Ve
 /// d ≈ 2aθ, d' ≈ 2aθ̇, x ≈ p + rθ, v ≈ ṗ + rθ̇ (reference 0):
 /// −k_position·(p + rθ) + k_tilt·2aθ + k_tilt_rate·2aθ̇ + k_speed·(ṗ + rθ̇) = −K·x.
 pub fn fig5_gains(k: &Vector4<f64>, plant: &LinearPlant) -> Gains {
-    let (r, two_a) = (plant.wheel_radius, 2.0 * plant.ir_sensor_distance);
+    let (r, two_a) = (plant.wheel_radius(), 2.0 * plant.ir_sensor_distance);
     let k_position = k[0];
     let k_speed = -k[2];
     Gains {
@@ -172,7 +124,7 @@ impl ClosedLoop {
     /// next step. So the plant moves with the command computed one sample earlier.
     pub fn step_matrix(&self, refresh: bool) -> DMatrix<f64> {
         let (ad, bd) = self.plant.discrete(self.period);
-        let (two_a, r) = (2.0 * self.plant.ir_sensor_distance, self.plant.wheel_radius);
+        let (two_a, r) = (2.0 * self.plant.ir_sensor_distance, self.plant.wheel_radius());
         let (al, t) = (self.alpha, self.period);
         let g = &self.gains;
         let n = CLOSED_LOOP_STATES;

@@ -8,6 +8,8 @@ pub mod design;
 
 use algorithm::{Calibration, Controller, Gains, Readings, SensorModel, grid_index};
 use fmi2_export::{DefaultExperiment, Logger, Model, StepError, Variable};
+use robot_physics::robot::{ENCODER_COUNTS_PER_REV, WHEEL_RADIUS};
+use robot_physics::sensors::IrSensors;
 use serde::{Deserialize, Serialize};
 
 /// Integer inputs, named as the plant's outputs so that connecting by name works.
@@ -131,6 +133,9 @@ impl PdController {
 
 type V = Variable<PdController>;
 
+/// The plant's defaults for everything that must agree with it (one definition: `robot-physics`).
+const GP2D120: IrSensors = IrSensors::GP2D120;
+
 static VARIABLES: &[V] = &[
     V::integer_input("ir_front_left", |m| &mut m.inputs.ir_front_left, 0)
         .describe("ADC counts of the front left IR rangefinder (front = ahead of the axle, towards +p)"),
@@ -210,29 +215,29 @@ static VARIABLES: &[V] = &[
     V::integer_parameter("calibration_samples", |m| &mut m.parameters.calibration_samples, 500)
         .range(1.0, 1e6)
         .describe("Samples averaged by the automatic calibration (500 at 1 ms: 0.5 s, about 13 IR updates)"),
-    V::real_parameter("wheel_radius", |m| &mut m.parameters.wheel_radius, 0.0508)
+    V::real_parameter("wheel_radius", |m| &mut m.parameters.wheel_radius, WHEEL_RADIUS)
         .unit("m")
         .range(0.001, 1.0)
         .describe("Wheel radius r; must equal the plant's wheel_radius"),
-    V::integer_parameter("encoder_counts_per_rev", |m| &mut m.parameters.encoder_counts_per_rev, 360)
+    V::integer_parameter("encoder_counts_per_rev", |m| &mut m.parameters.encoder_counts_per_rev, ENCODER_COUNTS_PER_REV)
         .range(1.0, 1e6)
         .describe("Encoder ticks per wheel revolution; must equal the plant's encoder_counts_per_rev"),
-    V::real_parameter("ir_sensor_distance", |m| &mut m.parameters.ir_sensor_distance, 0.05)
+    V::real_parameter("ir_sensor_distance", |m| &mut m.parameters.ir_sensor_distance, GP2D120.distance_from_axle)
         .unit("m")
         .range(0.001, 1.0)
         .describe("Horizontal distance a of the IR sensors from the axle (only for tilt_angle); the plant's ir_sensor_distance"),
-    V::real_parameter("ir_curve_k", |m| &mut m.parameters.ir_curve_k, 0.1038)
+    V::real_parameter("ir_curve_k", |m| &mut m.parameters.ir_curve_k, GP2D120.curve_k)
         .unit("V.m")
         .min(1e-6)
         .describe("IR characteristic V = k/d + v0: k; must equal the plant's ir_curve_k"),
-    V::real_parameter("ir_curve_v0", |m| &mut m.parameters.ir_curve_v0, 0.055)
+    V::real_parameter("ir_curve_v0", |m| &mut m.parameters.ir_curve_v0, GP2D120.curve_v0)
         .unit("V")
         .range(-5.0, 5.0)
         .describe("IR characteristic V = k/d + v0: v0; must equal the plant's ir_curve_v0"),
-    V::integer_parameter("adc_bits", |m| &mut m.parameters.adc_bits, 12)
+    V::integer_parameter("adc_bits", |m| &mut m.parameters.adc_bits, GP2D120.adc_bits)
         .range(1.0, 24.0)
         .describe("ADC resolution (counts 0..2^bits-1); must equal the plant's adc_bits"),
-    V::real_parameter("adc_reference_voltage", |m| &mut m.parameters.adc_reference_voltage, 5.0)
+    V::real_parameter("adc_reference_voltage", |m| &mut m.parameters.adc_reference_voltage, GP2D120.adc_reference_voltage)
         .unit("V")
         .min(1e-3)
         .describe("ADC full-scale voltage; must equal the plant's adc_reference_voltage"),

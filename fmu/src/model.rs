@@ -2,25 +2,23 @@
 //! the solver loop inside a communication step. The equations live in `dynamics`,
 //! `drive` and `sensors`.
 
-use crate::drive::{MOTORS, Motor};
-use crate::dynamics::{Forces, Pendulum, State};
-use crate::sensors::{IrSensors, Noise, Side, encoder_ticks};
 use fmi2_export::{DefaultExperiment, Logger, Model, StepError, Variable};
+use robot_physics::drive::Motor;
+use robot_physics::dynamics::{Pendulum, State};
+use robot_physics::robot::{Drive, ENCODER_COUNTS_PER_REV, IR_UPDATE_PERIOD, Robot, WHEEL_RADIUS};
+use robot_physics::sensors::{IrSensors, Noise, Side, encoder_ticks};
 use serde::{Deserialize, Serialize};
 
 /// Everything a user may set before the run starts.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct Parameters {
-    pub pendulum: Pendulum,
-    pub motor: Motor,
+    pub robot: Robot,
     pub ir: IrSensors,
-    pub wheel_radius: f64,
     pub encoder_counts_per_rev: i32,
     /// Per-sensor mounting offsets added to the measured distance (FL, FR, BL, BR), m.
     pub ir_offsets: [f64; 4],
     pub ir_update_period: f64,
     pub noise_seed: i32,
-    pub motor_enabled: bool,
     pub tip_over_angle: f64,
     pub solver_step: f64,
     pub initial: State,
@@ -81,6 +79,9 @@ const SENSORS: [(Side, &str); 4] = [
 /// GP2D120 (fit d[cm] = 10.38/(V − 0.055), a reading every 38 ms); ADC, the Cortex's 12 bits
 /// over 5 V.
 type Var = Variable<Plant>;
+const TUTORIAL: Pendulum = Pendulum::TUTORIAL;
+const VEX: Motor = Motor::VEX_393;
+const GP2D120: IrSensors = IrSensors::GP2D120;
 
 static VARIABLES: &[Var] = &[
     // Inputs.
@@ -124,27 +125,27 @@ static VARIABLES: &[Var] = &[
         .unit("N")
         .describe("Horizontal force of both motors on the base at the end of the step"),
     // Pendulum (the paper's names).
-    Var::real_parameter("M", |m| &mut m.parameters.pendulum.base_mass, 0.5)
+    Var::real_parameter("M", |m| &mut m.parameters.robot.pendulum.base_mass, TUTORIAL.base_mass)
         .unit("kg")
         .min(0.0)
         .describe("Mass of the base: cart, wheels, motors (tutorial value)"),
-    Var::real_parameter("m", |m| &mut m.parameters.pendulum.body_mass, 0.2)
+    Var::real_parameter("m", |m| &mut m.parameters.robot.pendulum.body_mass, TUTORIAL.body_mass)
         .unit("kg")
         .min(0.0)
         .describe("Mass of the balanced body (tutorial value)"),
-    Var::real_parameter("J", |m| &mut m.parameters.pendulum.inertia, 0.006)
+    Var::real_parameter("J", |m| &mut m.parameters.robot.pendulum.inertia, TUTORIAL.inertia)
         .unit("kg.m2")
         .min(0.0)
         .describe("Moment of inertia of the body about its centre of mass (tutorial value)"),
-    Var::real_parameter("l", |m| &mut m.parameters.pendulum.length, 0.3)
+    Var::real_parameter("l", |m| &mut m.parameters.robot.pendulum.length, TUTORIAL.length)
         .unit("m")
         .min(0.0)
         .describe("Distance from the axle to the body's centre of mass (tutorial value)"),
-    Var::real_parameter("b", |m| &mut m.parameters.pendulum.friction, 0.1)
+    Var::real_parameter("b", |m| &mut m.parameters.robot.pendulum.friction, TUTORIAL.friction)
         .unit("N.s/m")
         .min(0.0)
         .describe("Viscous friction of the base on the floor (tutorial value)"),
-    Var::real_parameter("g", |m| &mut m.parameters.pendulum.gravity, 9.8)
+    Var::real_parameter("g", |m| &mut m.parameters.robot.pendulum.gravity, TUTORIAL.gravity)
         .unit("m/s2")
         .min(0.0)
         .describe("Gravitational acceleration (tutorial value)"),
@@ -170,45 +171,53 @@ static VARIABLES: &[Var] = &[
         .range(0.0, 0.01)
         .describe("Largest internal RK4 step; steps lie on the grid start + k*solver_step"),
     // Drive.
-    Var::boolean_parameter("motor_enabled", |m| &mut m.parameters.motor_enabled, true)
+    Var::boolean_parameter("motor_enabled", |m| &mut m.parameters.robot.motor_enabled, true)
         .describe("False: motors off, wheels free, only external_force drives the base"),
-    Var::real_parameter("wheel_radius", |m| &mut m.parameters.wheel_radius, 0.0508)
+    Var::real_parameter("wheel_radius", |m| &mut m.parameters.robot.wheel_radius, WHEEL_RADIUS)
         .unit("m")
         .min(0.0)
         .describe("Wheel radius (4-inch VEX wheel)"),
-    Var::real_parameter("battery_voltage", |m| &mut m.parameters.motor.battery_voltage, 7.2)
-        .unit("V")
-        .min(0.0)
-        .describe("Battery voltage (VEX 7.2 V pack)"),
+    Var::real_parameter(
+        "battery_voltage",
+        |m| &mut m.parameters.robot.motor.battery_voltage,
+        VEX.battery_voltage,
+    )
+    .unit("V")
+    .min(0.0)
+    .describe("Battery voltage (VEX 7.2 V pack)"),
     Var::real_parameter(
         "motor_command_full_scale",
-        |m| &mut m.parameters.motor.command_full_scale,
-        84.0,
+        |m| &mut m.parameters.robot.motor.command_full_scale,
+        VEX.command_full_scale,
     )
     .unit("1")
     .range(1.0, 127.0)
     .describe("Command at which the VEX motor controller reaches full voltage (its output flattens above about 84)"),
-    Var::real_parameter("motor_resistance", |m| &mut m.parameters.motor.resistance, 1.5)
-        .unit("Ohm")
-        .min(0.0)
-        .describe("Winding resistance (VEX 393)"),
+    Var::real_parameter(
+        "motor_resistance",
+        |m| &mut m.parameters.robot.motor.resistance,
+        VEX.resistance,
+    )
+    .unit("Ohm")
+    .min(0.0)
+    .describe("Winding resistance (VEX 393)"),
     Var::real_parameter(
         "motor_torque_constant",
-        |m| &mut m.parameters.motor.torque_constant,
-        0.348,
+        |m| &mut m.parameters.robot.motor.torque_constant,
+        VEX.torque_constant,
     )
     .unit("N.m/A")
     .min(0.0)
     .describe("Torque per ampere at the gearbox output (VEX 393: 1.67 N.m / 4.8 A)"),
     Var::real_parameter(
         "motor_back_emf_constant",
-        |m| &mut m.parameters.motor.back_emf_constant,
-        0.6875,
+        |m| &mut m.parameters.robot.motor.back_emf_constant,
+        VEX.back_emf_constant,
     )
     .unit("V.s/rad")
     .min(0.0)
     .describe("Back-EMF per rad/s at the gearbox output (VEX 393: 7.2 V at 100 rpm free speed)"),
-    Var::real_parameter("backlash", |m| &mut m.parameters.motor.backlash, 0.05)
+    Var::real_parameter("backlash", |m| &mut m.parameters.robot.motor.backlash, VEX.backlash)
         .unit("rad")
         .range(0.0, 1.0)
         .describe("Total gear play between motor and wheel (plastic VEX gears); 0 turns backlash off"),
@@ -216,47 +225,59 @@ static VARIABLES: &[Var] = &[
     Var::integer_parameter(
         "encoder_counts_per_rev",
         |m| &mut m.parameters.encoder_counts_per_rev,
-        360,
+        ENCODER_COUNTS_PER_REV,
     )
     .range(1.0, 100000.0)
     .describe("Encoder ticks per wheel revolution (VEX 276-2156: 360 on the Cortex, 90 on the PIC)"),
     // IR sensors.
-    Var::real_parameter("ir_sensor_distance", |m| &mut m.parameters.ir.distance_from_axle, 0.05)
-        .unit("m")
-        .min(0.0)
-        .describe("Horizontal distance a of each IR sensor ahead of (front) or behind (back) the axle"),
-    Var::real_parameter("ir_sensor_height", |m| &mut m.parameters.ir.height, 0.10)
+    Var::real_parameter(
+        "ir_sensor_distance",
+        |m| &mut m.parameters.ir.distance_from_axle,
+        GP2D120.distance_from_axle,
+    )
+    .unit("m")
+    .min(0.0)
+    .describe("Horizontal distance a of each IR sensor ahead of (front) or behind (back) the axle"),
+    Var::real_parameter("ir_sensor_height", |m| &mut m.parameters.ir.height, GP2D120.height)
         .unit("m")
         .min(0.0)
         .describe("Height h of the IR sensors above the floor with the body upright"),
-    Var::real_parameter("ir_curve_k", |m| &mut m.parameters.ir.curve_k, 0.1038)
+    Var::real_parameter("ir_curve_k", |m| &mut m.parameters.ir.curve_k, GP2D120.curve_k)
         .unit("V.m")
         .min(0.0)
         .describe("IR characteristic V = ir_curve_k/d + ir_curve_v0 (GP2D120: 10.38 V.cm)"),
-    Var::real_parameter("ir_curve_v0", |m| &mut m.parameters.ir.curve_v0, 0.055)
+    Var::real_parameter("ir_curve_v0", |m| &mut m.parameters.ir.curve_v0, GP2D120.curve_v0)
         .unit("V")
         .describe("IR characteristic offset voltage (GP2D120: 0.055 V)"),
-    Var::real_parameter("ir_peak_distance", |m| &mut m.parameters.ir.peak_distance, 0.04)
-        .unit("m")
-        .min(0.0)
-        .describe("Distance of the IR output's maximum; closer objects read lower again (GP2D120: 4 cm)"),
-    Var::real_parameter("ir_noise_std", |m| &mut m.parameters.ir.noise_std, 0.005)
+    Var::real_parameter(
+        "ir_peak_distance",
+        |m| &mut m.parameters.ir.peak_distance,
+        GP2D120.peak_distance,
+    )
+    .unit("m")
+    .min(0.0)
+    .describe("Distance of the IR output's maximum; closer objects read lower again (GP2D120: 4 cm)"),
+    Var::real_parameter("ir_noise_std", |m| &mut m.parameters.ir.noise_std, GP2D120.noise_std)
         .unit("V")
         .min(0.0)
         .describe("Standard deviation of the Gaussian noise on each IR output voltage"),
-    Var::real_parameter("ir_update_period", |m| &mut m.parameters.ir_update_period, 0.038)
-        .unit("s")
-        .min(0.0)
-        .describe("Time between IR readings, held in between (GP2D120: 38 ms); 0 reads at every solver step"),
+    Var::real_parameter(
+        "ir_update_period",
+        |m| &mut m.parameters.ir_update_period,
+        IR_UPDATE_PERIOD,
+    )
+    .unit("s")
+    .min(0.0)
+    .describe("Time between IR readings, held in between (GP2D120: 38 ms); 0 reads at every solver step"),
     Var::integer_parameter("noise_seed", |m| &mut m.parameters.noise_seed, 1)
         .describe("Seed of the sensor noise: the same seed gives the same run"),
-    Var::integer_parameter("adc_bits", |m| &mut m.parameters.ir.adc_bits, 12)
+    Var::integer_parameter("adc_bits", |m| &mut m.parameters.ir.adc_bits, GP2D120.adc_bits)
         .range(1.0, 24.0)
         .describe("ADC resolution (VEX Cortex: 12 bits, PIC: 10 bits)"),
     Var::real_parameter(
         "adc_reference_voltage",
         |m| &mut m.parameters.ir.adc_reference_voltage,
-        5.0,
+        GP2D120.adc_reference_voltage,
     )
     .unit("V")
     .min(0.0)
@@ -301,55 +322,30 @@ impl Plant {
     }
 
     fn wheel_angle(&self, s: &State) -> f64 {
-        s.p / self.parameters.wheel_radius + s.theta
-    }
-
-    fn relative_wheel_speed(&self, s: &State) -> f64 {
-        s.p_dot / self.parameters.wheel_radius + s.theta_dot
-    }
-
-    /// Derivatives of the state and the backlash gap, and the motors' force on the base.
-    fn derivative(&self, s: &State, voltage: f64, engaged: bool) -> (State, f64, f64) {
-        let (torque, gap_rate) = if self.parameters.motor_enabled {
-            self.parameters
-                .motor
-                .drive(engaged, voltage, self.relative_wheel_speed(s))
-        } else {
-            (0.0, 0.0)
-        };
-        let forces = Forces {
-            base: self.inputs.external_force + MOTORS * torque / self.parameters.wheel_radius,
-            body_torque: MOTORS * torque,
-            push: self.inputs.disturbance_force,
-        };
-        (
-            self.parameters.pendulum.derivative(s, &forces),
-            gap_rate,
-            forces.base - self.inputs.external_force,
-        )
+        self.parameters.robot.relative_wheel_angle(s)
     }
 
     /// One classical Runge–Kutta step of length `h` (the drive's contact held for the step).
     fn integrate(&mut self, h: f64) {
-        let voltage = self.parameters.motor.voltage(self.inputs.motor_command);
+        let robot = &self.parameters.robot;
         let (s, gap) = (self.internal.state, self.internal.gap);
-        let engaged = self
-            .parameters
-            .motor
-            .engaged(gap, voltage, self.relative_wheel_speed(&s));
-        let (k1, g1, force) = self.derivative(&s, voltage, engaged);
-        let (k2, g2, _) = self.derivative(&s.plus(&k1, h / 2.0), voltage, engaged);
-        let (k3, g3, _) = self.derivative(&s.plus(&k2, h / 2.0), voltage, engaged);
-        let (k4, g4, _) = self.derivative(&s.plus(&k3, h), voltage, engaged);
+        let voltage = robot.motor.voltage(self.inputs.motor_command);
+        let drive = Drive {
+            voltage,
+            engaged: robot.motor.engaged(gap, voltage, robot.relative_wheel_speed(&s)),
+            external_force: self.inputs.external_force,
+            push: self.inputs.disturbance_force,
+        };
+        let (k1, g1, force) = robot.derivative(&s, &drive);
+        let (k2, g2, _) = robot.derivative(&s.plus(&k1, h / 2.0), &drive);
+        let (k3, g3, _) = robot.derivative(&s.plus(&k2, h / 2.0), &drive);
+        let (k4, g4, _) = robot.derivative(&s.plus(&k3, h), &drive);
         let mut next = s;
         for (k, w) in [(k1, 1.0), (k2, 2.0), (k3, 2.0), (k4, 1.0)] {
             next = next.plus(&k, w * h / 6.0);
         }
         self.internal.state = next;
-        self.internal.gap = self
-            .parameters
-            .motor
-            .clamp_gap(gap + h / 6.0 * (g1 + 2.0 * g2 + 2.0 * g3 + g4));
+        self.internal.gap = robot.motor.clamp_gap(gap + h / 6.0 * (g1 + 2.0 * g2 + 2.0 * g3 + g4));
         self.outputs.motor_voltage = voltage;
         self.outputs.drive_force = force;
     }
@@ -374,7 +370,7 @@ impl Plant {
     fn sample_sensors(&mut self) {
         let ir = self.parameters.ir;
         for (i, (side, _)) in SENSORS.iter().enumerate() {
-            let distance = ir.ray_length(*side, self.internal.state.theta, self.parameters.wheel_radius)
+            let distance = ir.ray_length(*side, self.internal.state.theta, self.parameters.robot.wheel_radius)
                 + self.parameters.ir_offsets[i];
             let voltage = ir.voltage(distance) + ir.noise_std * self.internal.noise.gaussian();
             self.outputs.ir[i] = ir.counts(voltage);
@@ -395,7 +391,7 @@ impl Plant {
 
     /// Energy of the mechanical state, for tests and diagnostics.
     pub fn energy(&self) -> f64 {
-        self.parameters.pendulum.energy(&self.internal.state)
+        self.parameters.robot.pendulum.energy(&self.internal.state)
     }
 }
 
@@ -423,23 +419,23 @@ impl Model for Plant {
 
     fn validate(&self) -> Result<(), String> {
         let p = &self.parameters;
-        positive("M", p.pendulum.base_mass)?;
-        positive("m", p.pendulum.body_mass)?;
-        positive("l", p.pendulum.length)?;
-        positive("wheel_radius", p.wheel_radius)?;
+        positive("M", p.robot.pendulum.base_mass)?;
+        positive("m", p.robot.pendulum.body_mass)?;
+        positive("l", p.robot.pendulum.length)?;
+        positive("wheel_radius", p.robot.wheel_radius)?;
         positive("solver_step", p.solver_step)?;
         positive("tip_over_angle", p.tip_over_angle)?;
-        if p.ir.height <= p.wheel_radius {
+        if p.ir.height <= p.robot.wheel_radius {
             return Err(format!(
                 "ir_sensor_height = {} must be above the axle (wheel_radius = {})",
-                p.ir.height, p.wheel_radius
+                p.ir.height, p.robot.wheel_radius
             ));
         }
         positive("ir_peak_distance", p.ir.peak_distance)?;
         positive("adc_reference_voltage", p.ir.adc_reference_voltage)?;
-        if p.motor_enabled {
-            positive("motor_resistance", p.motor.resistance)?;
-            positive("motor_back_emf_constant", p.motor.back_emf_constant)?;
+        if p.robot.motor_enabled {
+            positive("motor_resistance", p.robot.motor.resistance)?;
+            positive("motor_back_emf_constant", p.robot.motor.back_emf_constant)?;
         }
         if p.initial.theta.abs() >= p.tip_over_angle {
             return Err(format!(
@@ -461,7 +457,7 @@ impl Model for Plant {
         };
         self.internal.wheel_angle0 = self.wheel_angle(&self.parameters.initial);
         self.outputs.fallen = false;
-        self.outputs.motor_voltage = self.parameters.motor.voltage(self.inputs.motor_command);
+        self.outputs.motor_voltage = self.parameters.robot.motor.voltage(self.inputs.motor_command);
         self.outputs.drive_force = 0.0;
         self.sample_sensors();
         self.update_outputs();

@@ -29,6 +29,17 @@ pub struct Motor {
 }
 
 impl Motor {
+    /// VEX 393 (torque gearing) on the 7.2 V pack: 1.67 N·m and 4.8 A stall, 100 rpm free,
+    /// 1.5 Ω; the VEX motor controller flattens above |84|; plastic gears with ≈ 3° of play.
+    pub const VEX_393: Motor = Motor {
+        battery_voltage: 7.2,
+        command_full_scale: 84.0,
+        resistance: 1.5,
+        torque_constant: 0.348,
+        back_emf_constant: 0.6875,
+        backlash: 0.05,
+    };
+
     /// Terminal voltage for a command, saturated as the VEX motor controller does.
     pub fn voltage(&self, command: f64) -> f64 {
         let command = command.clamp(-COMMAND_LIMIT, COMMAND_LIMIT);
@@ -75,12 +86,8 @@ mod tests {
 
     fn vex() -> Motor {
         Motor {
-            battery_voltage: 7.2,
-            command_full_scale: 84.0,
-            resistance: 1.5,
-            torque_constant: 0.348,
-            back_emf_constant: 0.6875,
             backlash: 0.04,
+            ..Motor::VEX_393
         }
     }
 

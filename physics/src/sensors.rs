@@ -27,6 +27,19 @@ pub struct IrSensors {
 }
 
 impl IrSensors {
+    /// A Sharp GP2D120-class rangefinder (d[cm] ≈ 10.38/(V − 0.055), peak at 4 cm) on the
+    /// VEX Cortex's 12-bit, 5 V ADC, mounted 5 cm from the axle and 10 cm above the floor.
+    pub const GP2D120: IrSensors = IrSensors {
+        distance_from_axle: 0.05,
+        height: 0.10,
+        curve_k: 0.1038,
+        curve_v0: 0.055,
+        peak_distance: 0.04,
+        adc_bits: 12,
+        adc_reference_voltage: 5.0,
+        noise_std: 0.005,
+    };
+
     /// Length of the ray from a sensor straight down (along the body) to the floor, for a
     /// tilt θ in this crate's convention (θ > 0 lifts the front). The body pivots about the
     /// axle at height r, the sensor sits z = h − r above it and ±a along the body, so the
@@ -131,14 +144,8 @@ mod tests {
 
     fn gp2d120() -> IrSensors {
         IrSensors {
-            distance_from_axle: 0.05,
-            height: 0.10,
-            curve_k: 0.1038,
-            curve_v0: 0.055,
-            peak_distance: 0.04,
-            adc_bits: 12,
-            adc_reference_voltage: 5.0,
             noise_std: 0.0,
+            ..IrSensors::GP2D120
         }
     }
 

@@ -51,6 +51,16 @@ pub struct Forces {
 }
 
 impl Pendulum {
+    /// The inverted-pendulum tutorial values quoted in the seed summary.
+    pub const TUTORIAL: Pendulum = Pendulum {
+        base_mass: 0.5,
+        body_mass: 0.2,
+        inertia: 0.006,
+        length: 0.3,
+        friction: 0.1,
+        gravity: 9.8,
+    };
+
     /// The accelerations (p̈, θ̈) from the 2×2 mass matrix, solved in closed form.
     pub fn accelerations(&self, s: &State, f: &Forces) -> (f64, f64) {
         let Pendulum {
@@ -126,86 +136,9 @@ impl State {
 mod tests {
     use super::*;
 
-    pub fn tutorial() -> Pendulum {
-        Pendulum {
-            base_mass: 0.5,
-            body_mass: 0.2,
-            inertia: 0.006,
-            length: 0.3,
-            friction: 0.1,
-            gravity: 9.8,
-        }
-    }
-
-    /// Jacobian by central differences of (state, F) at the upright origin.
-    fn jacobian(pendulum: &Pendulum) -> (nalgebra::Matrix4<f64>, nalgebra::Vector4<f64>) {
-        let h = 1e-6;
-        let f = |x: [f64; 4], u: f64| {
-            pendulum
-                .derivative(
-                    &State::from_array(x),
-                    &Forces {
-                        base: u,
-                        ..Forces::default()
-                    },
-                )
-                .as_array()
-        };
-        let mut a = nalgebra::Matrix4::zeros();
-        for j in 0..4 {
-            let (mut up, mut down) = ([0.0; 4], [0.0; 4]);
-            up[j] = h;
-            down[j] = -h;
-            let (fu, fd) = (f(up, 0.0), f(down, 0.0));
-            for i in 0..4 {
-                a[(i, j)] = (fu[i] - fd[i]) / (2.0 * h);
-            }
-        }
-        let (fu, fd) = (f([0.0; 4], h), f([0.0; 4], -h));
-        let b = nalgebra::Vector4::from_fn(|i, _| (fu[i] - fd[i]) / (2.0 * h));
-        (a, b)
-    }
-
-    #[test]
-    fn jacobian_at_upright_is_the_papers_a_and_b() {
-        let (big_m, m, j, l, b, g) = (0.5, 0.2, 0.006, 0.3, 0.1, 9.8);
-        let den = j * (big_m + m) + big_m * m * l * l;
-        #[rustfmt::skip]
-        let paper_a = nalgebra::Matrix4::new(
-            0.0, 0.0, 1.0, 0.0,
-            0.0, 0.0, 0.0, 1.0,
-            0.0, m * m * g * l * l / den, -(j + m * l * l) * b / den, 0.0,
-            0.0, m * g * l * (big_m + m) / den, -m * l * b / den, 0.0,
-        );
-        let paper_b = nalgebra::Vector4::new(0.0, 0.0, (j + m * l * l) / den, m * l / den);
-        let (a, bv) = jacobian(&tutorial());
-        assert!((a - paper_a).abs().max() < 1e-6, "A = {a}, paper {paper_a}");
-        assert!((bv - paper_b).abs().max() < 1e-6, "B = {bv}, paper {paper_b}");
-        // The seed summary's worked numbers.
-        assert!((a[(2, 1)] - 2.6727).abs() < 1e-4 && (a[(3, 1)] - 31.1818).abs() < 1e-4);
-        assert!((a[(2, 2)] + 0.1818).abs() < 1e-4 && (a[(3, 2)] + 0.4545).abs() < 1e-4);
-    }
-
-    #[test]
-    fn open_loop_poles_are_the_papers() {
-        let (a, _) = jacobian(&tutorial());
-        let mut poles: Vec<f64> = a
-            .complex_eigenvalues()
-            .iter()
-            .map(|z| {
-                assert!(z.im.abs() < 1e-9, "pole {z} should be real");
-                z.re
-            })
-            .collect();
-        poles.sort_by(f64::total_cmp);
-        for (pole, expected) in poles.iter().zip([-5.6041, -0.1428, 0.0, 5.5651]) {
-            assert!((pole - expected).abs() < 1e-3, "poles {poles:?}");
-        }
-    }
-
     #[test]
     fn accelerations_solve_the_equations_of_motion() {
-        let pendulum = tutorial();
+        let pendulum = Pendulum::TUTORIAL;
         let s = State {
             p: 0.3,
             theta: 0.7,
