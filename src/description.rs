@@ -125,6 +125,13 @@ pub enum Shape {
         before: f64,
         after: f64,
     },
+    /// `amplitude` from `time` for `duration` seconds, 0 otherwise: a push of
+    /// `amplitude * duration` newton-seconds on a force input.
+    Pulse {
+        time: f64,
+        duration: f64,
+        amplitude: f64,
+    },
     /// `offset` until `start`, then `offset + slope * (t - start)`.
     Ramp {
         #[serde(default)]
@@ -144,6 +151,17 @@ impl Shape {
                     after
                 } else {
                     before
+                }
+            }
+            Shape::Pulse {
+                time,
+                duration,
+                amplitude,
+            } => {
+                if t >= time && t < time + duration {
+                    amplitude
+                } else {
+                    0.0
                 }
             }
             Shape::Ramp { start, slope, offset } => {

@@ -36,7 +36,12 @@ pub fn panels_per_unit(table: &Table, units: &[(String, Option<String>)]) -> Vec
         if table.column(name).is_none() {
             continue;
         }
-        let title = unit.clone().unwrap_or_else(|| "no unit".into());
+        // Unitless columns (counts, ticks, flags) are grouped by the first word of their
+        // name, so that IR counts near 900 and encoder ticks near 0 do not share an axis.
+        let title = unit.clone().unwrap_or_else(|| match name.split_once('_') {
+            Some((stem, _)) => format!("{stem}_*"),
+            None => name.clone(),
+        });
         match panels.iter_mut().find(|p| p.title == title) {
             Some(p) => p.columns.push(name.clone()),
             None => panels.push(Panel {
@@ -88,8 +93,13 @@ fn draw<DB: DrawingBackend>(
             (lo, hi) = (lo - 1.0, hi + 1.0);
         }
         let pad = (hi - lo) * 0.05;
+        // A lone series has no legend: its name goes into the caption.
+        let caption = match series.as_slice() {
+            [(name, _)] if *name != &panel.title => format!("{name} [{}]", panel.title),
+            _ => panel.title.clone(),
+        };
         let mut chart = ChartBuilder::on(&area)
-            .caption(&panel.title, ("sans-serif", 16))
+            .caption(&caption, ("sans-serif", 16))
             .margin(8)
             .x_label_area_size(28)
             .y_label_area_size(60)

@@ -89,5 +89,11 @@ mod tests {
             offset: 1.0,
         };
         assert_eq!((ramp.at(0.0), ramp.at(2.0)), (1.0, 3.0));
+        let pulse = Shape::Pulse {
+            time: 1.0,
+            duration: 0.5,
+            amplitude: 4.0,
+        };
+        assert_eq!([0.9, 1.0, 1.49, 1.5].map(|t| pulse.at(t)), [0.0, 4.0, 4.0, 0.0]);
     }
 }

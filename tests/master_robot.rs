@@ -84,6 +84,40 @@ fn cosim_run_without_a_file_runs_the_closed_loop_for_ten_seconds() {
     assert_eq!(text.lines().count(), 10_002);
     assert!(text.lines().last().unwrap().starts_with("10.0,"));
     assert!(dir.join("results.png").is_file() && dir.join("results.svg").is_file());
+    // The robot stays up: never fallen, and it keeps close to upright.
+    let column = |name: &str| {
+        header
+            .iter()
+            .position(|h| *h == name)
+            .unwrap_or_else(|| panic!("no {name}"))
+    };
+    let (fallen, theta) = (column("plant.fallen"), column("plant.theta"));
+    for row in text.lines().skip(1) {
+        let cells: Vec<&str> = row.split(',').collect();
+        assert!(cells[fallen] == "0" || cells[fallen] == "false", "fell: {row}");
+        assert!(
+            cells[theta].parse::<f64>().unwrap().abs() < 0.1,
+            "|theta| >= 0.1: {row}"
+        );
+    }
+    // The same system, described as SSP, gives the very same CSV.
+    let ssp_csv = dir.join("ssp.csv");
+    let out = Command::new(env!("CARGO_BIN_EXE_cosim"))
+        .args([
+            "run",
+            "target/fmu/BalancingRobotSystem.ssp",
+            "--no-plot",
+            "-o",
+            ssp_csv.to_str().unwrap(),
+        ])
+        .current_dir(root())
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        std::fs::read_to_string(&ssp_csv).unwrap() == text,
+        "default system and BalancingRobotSystem.ssp differ"
+    );
 }
 
 #[test]
