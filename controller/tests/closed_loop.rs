@@ -66,17 +66,39 @@ fn reference_step_of_half_a_metre_is_reached() {
 }
 
 #[test]
-fn a_push_of_0_05_newton_seconds_is_recovered() {
+fn a_push_of_0_1_newton_seconds_is_recovered() {
     let (plant, controller) = fmus();
-    let disturbance: fn(f64) -> f64 = |t| if (10.0..10.1).contains(&t) { 0.5 } else { 0.0 };
+    let disturbance: fn(f64) -> f64 = |t| if (10.0..10.1).contains(&t) { 1.0 } else { 0.0 };
     let scenario = Scenario {
         duration: 25.0,
         disturbance,
         ..Scenario::default()
     };
     let trace = run(&plant, &controller, &scenario);
-    print_summary("realistic, 0.5 N for 0.1 s at 10 s", &trace, scenario.reference);
+    print_summary("realistic, 1 N for 0.1 s at 10 s", &trace, scenario.reference);
     assert!(trace.iter().all(|s| !s.fallen), "the robot fell");
     let (theta, p) = worst_after(&trace, 20.0, scenario.reference);
     assert!(theta < 0.1 && p < 0.3, "after the push: |theta| {theta}, |p| {p}");
+}
+
+/// The controller issue asks for a 2 N·s push (20 N for 0.1 s at the centre of mass) to
+/// be recovered. With the tutorial masses and VEX 393 motors that is beyond any controller
+/// (docs/controller.md: the push alone tips the body by about 1 rad, and the wheels cannot
+/// run faster than 0.53 m/s). This test records the limit: if it ever fails, the plant or
+/// the controller has become able to recover, and the docs must say so.
+#[test]
+fn a_push_of_2_newton_seconds_tips_the_robot_over() {
+    let (plant, controller) = fmus();
+    let disturbance: fn(f64) -> f64 = |t| if (10.0..10.1).contains(&t) { 20.0 } else { 0.0 };
+    let scenario = Scenario {
+        duration: 12.0,
+        disturbance,
+        ..Scenario::default()
+    };
+    let trace = run(&plant, &controller, &scenario);
+    let fell_at = trace.iter().find(|s| s.fallen).map(|s| s.t);
+    assert!(
+        fell_at.is_some_and(|t| (10.0..10.5).contains(&t)),
+        "fell at {fell_at:?}"
+    );
 }
