@@ -99,6 +99,14 @@ fn parse_value(text: &str) -> Option<Value> {
     }
 }
 
+/// Writes `<base>.png` and `<base>.svg` and says so.
+fn plot_next_to(table: &cosim::csv::Table, panels: &[Panel], base: &Path) -> Result<()> {
+    let (svg, png) = (base.with_extension("svg"), base.with_extension("png"));
+    plot::plot(table, panels, &svg, &png)?;
+    eprintln!("plotted {} and {}", png.display(), svg.display());
+    Ok(())
+}
+
 fn stem(path: &Path) -> PathBuf {
     path.with_extension("")
 }
@@ -170,18 +178,7 @@ fn main_result(cli: Cli) -> Result<()> {
                     .map(|c| (c.name.clone(), c.unit.clone()))
                     .collect();
                 let panels = plot::panels_per_unit(&table, &units);
-                let base = stem(&output);
-                plot::plot(
-                    &table,
-                    &panels,
-                    &base.with_extension("svg"),
-                    &base.with_extension("png"),
-                )?;
-                eprintln!(
-                    "plotted {} and {}",
-                    base.with_extension("png").display(),
-                    base.with_extension("svg").display()
-                );
+                plot_next_to(&table, &panels, &stem(&output))?;
             }
         }
         Command::Info { fmu } => {
@@ -280,18 +277,7 @@ fn main_result(cli: Cli) -> Result<()> {
                     })
                     .collect()
             };
-            let base = output.unwrap_or_else(|| stem(&csv));
-            plot::plot(
-                &table,
-                &panels,
-                &base.with_extension("svg"),
-                &base.with_extension("png"),
-            )?;
-            eprintln!(
-                "plotted {} and {}",
-                base.with_extension("png").display(),
-                base.with_extension("svg").display()
-            );
+            plot_next_to(&table, &panels, &output.unwrap_or_else(|| stem(&csv)))?;
         }
     }
     Ok(())
