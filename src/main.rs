@@ -44,6 +44,10 @@ enum Command {
         /// jacobi or gauss-seidel.
         #[arg(long, value_parser = parse_algorithm)]
         algorithm: Option<Algorithm>,
+        /// A parameter of one instance, instance.name=value (repeatable), e.g.
+        /// plant.theta0=0.1 or controller.k_tilt=-5000.
+        #[arg(long = "param", value_name = "INSTANCE.NAME=VALUE")]
+        params: Vec<String>,
     },
     /// Show an FMU's model information, capabilities and variables (like `fmpy info`).
     Info { fmu: PathBuf },
@@ -99,6 +103,26 @@ fn parse_value(text: &str) -> Option<Value> {
     }
 }
 
+/// Applies `--param instance.name=value` to the system description; the system checks
+/// later that the variable exists and is a parameter.
+fn set_instance_parameter(description: &mut SystemDescription, param: &str) -> Result<()> {
+    let bad = |why: &str| Error::System(format!("--param {param}: {why}"));
+    let (key, value) = param
+        .split_once('=')
+        .ok_or_else(|| bad("expected instance.name=value"))?;
+    let (instance, name) = key.split_once('.').ok_or_else(|| bad("expected instance.name=value"))?;
+    let value = parse_value(value).ok_or_else(|| bad(&format!("'{value}' is not a number or true/false")))?;
+    let names: Vec<&str> = description.fmus.iter().map(|f| f.name.as_str()).collect();
+    let known = names.join(", ");
+    let fmu = description
+        .fmus
+        .iter_mut()
+        .find(|f| f.name == instance)
+        .ok_or_else(|| bad(&format!("no instance '{instance}' (instances: {known})")))?;
+    fmu.parameters.insert(name.to_string(), value);
+    Ok(())
+}
+
 /// Writes `<base>.png` and `<base>.svg` and says so.
 fn plot_next_to(table: &cosim::csv::Table, panels: &[Panel], base: &Path) -> Result<()> {
     let (svg, png) = (base.with_extension("svg"), base.with_extension("png"));
@@ -148,11 +172,15 @@ fn main_result(cli: Cli) -> Result<()> {
             step,
             output_interval,
             algorithm,
+            params,
         } => {
             let mut description = match &system {
                 Some(path) => SystemDescription::load(path)?,
                 None => SystemDescription::default_robot(),
             };
+            for param in &params {
+                set_instance_parameter(&mut description, param)?;
+            }
             if let Some(v) = start {
                 description.start_time = v;
             }

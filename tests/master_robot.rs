@@ -180,3 +180,35 @@ fn simulate_the_controller_alone_with_recorded_sensor_inputs() {
     assert!(header.split(',').any(|c| c == "motor_command"), "{header}");
     assert_eq!(text.lines().count(), 102);
 }
+
+#[test]
+fn run_param_overrides_an_instance_parameter_and_names_bad_ones() {
+    robot_fmus();
+    let dir = temp_dir("robot_param");
+    let csv = dir.join("tilted.csv");
+    let run = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_cosim"))
+            .args(["run", "--no-plot", "--stop", "0.1", "-o", csv.to_str().unwrap()])
+            .args(args)
+            .current_dir(root())
+            .output()
+            .unwrap()
+    };
+    let out = run(&["--param", "plant.theta0=0.1", "--param", "controller.k_speed=300"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let theta = header.iter().position(|h| *h == "plant.theta").unwrap();
+    let first: Vec<&str> = text.lines().nth(1).unwrap().split(',').collect();
+    assert_eq!(first[theta].parse::<f64>().unwrap(), 0.1);
+    for (param, culprit) in [
+        ("robot.m=1", "no instance 'robot'"),
+        ("plant.theta=1", "'theta' is not a parameter"),
+        ("plant.m=-1", "\"m\" cannot be set to -1.0"),
+        ("plant.m", "expected instance.name=value"),
+    ] {
+        let out = run(&["--param", param]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success() && stderr.contains(culprit), "{param}: {stderr}");
+    }
+}
