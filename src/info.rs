@@ -38,43 +38,24 @@ pub fn describe(fmu: &Fmu) -> String {
     }
     if let Some(cs) = &d.co_simulation {
         writeln!(s, "\nCapabilities\n").unwrap();
-        writeln!(s, "  Model Identifier                        {}", cs.model_identifier).unwrap();
-        writeln!(
-            s,
-            "  canHandleVariableCommunicationStepSize  {}",
-            yes(cs.can_handle_variable_step)
-        )
-        .unwrap();
-        writeln!(
-            s,
-            "  canGetAndSetFMUstate                    {}",
-            yes(cs.can_get_and_set_state)
-        )
-        .unwrap();
-        writeln!(
-            s,
-            "  canSerializeFMUstate                    {}",
-            yes(cs.can_serialize_state)
-        )
-        .unwrap();
-        writeln!(
-            s,
-            "  canInterpolateInputs                    {}",
-            yes(cs.can_interpolate_inputs)
-        )
-        .unwrap();
-        writeln!(
-            s,
-            "  canBeInstantiatedOnlyOncePerProcess    {}",
-            yes(cs.can_be_instantiated_only_once)
-        )
-        .unwrap();
-        writeln!(
-            s,
-            "  maxOutputDerivativeOrder                {}",
-            cs.max_output_derivative_order
-        )
-        .unwrap();
+        let rows = [
+            ("Model Identifier", cs.model_identifier.clone()),
+            (
+                "canHandleVariableCommunicationStepSize",
+                yes(cs.can_handle_variable_step).to_string(),
+            ),
+            ("canGetAndSetFMUstate", yes(cs.can_get_and_set_state).to_string()),
+            ("canSerializeFMUstate", yes(cs.can_serialize_state).to_string()),
+            ("canInterpolateInputs", yes(cs.can_interpolate_inputs).to_string()),
+            (
+                "canBeInstantiatedOnlyOncePerProcess",
+                yes(cs.can_be_instantiated_only_once).to_string(),
+            ),
+            ("maxOutputDerivativeOrder", cs.max_output_derivative_order.to_string()),
+        ];
+        for (name, value) in rows {
+            writeln!(s, "  {name:<39} {value}").unwrap();
+        }
     }
     if !d.log_categories.is_empty() {
         writeln!(s, "\nLog Categories\n\n  {}", d.log_categories.join(", ")).unwrap();
