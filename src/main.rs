@@ -22,10 +22,28 @@ struct Cli {
     command: Command,
 }
 
+/// Start, stop and step overrides shared by `run` and `simulate`.
+#[derive(clap::Args)]
+struct Timing {
+    /// Start time, s.
+    #[arg(long)]
+    start: Option<f64>,
+    /// Stop time, s.
+    #[arg(long)]
+    stop: Option<f64>,
+    /// Base communication step, s.
+    #[arg(long)]
+    step: Option<f64>,
+    /// Time between recorded rows, s (a multiple of the step).
+    #[arg(long)]
+    output_interval: Option<f64>,
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Run a system (.json, .ssp or .ssd); without a file, the robot closed loop.
     Run {
+        /// A system file: .json (docs/master.md), .ssp or .ssd.
         system: Option<PathBuf>,
         /// Results CSV.
         #[arg(short, long, default_value = "results.csv")]
@@ -33,14 +51,8 @@ enum Command {
         /// Skip writing <output>.png and <output>.svg.
         #[arg(long)]
         no_plot: bool,
-        #[arg(long)]
-        start: Option<f64>,
-        #[arg(long)]
-        stop: Option<f64>,
-        #[arg(long)]
-        step: Option<f64>,
-        #[arg(long)]
-        output_interval: Option<f64>,
+        #[command(flatten)]
+        timing: Timing,
         /// jacobi or gauss-seidel.
         #[arg(long, value_parser = parse_algorithm)]
         algorithm: Option<Algorithm>,
@@ -60,14 +72,8 @@ enum Command {
         /// Results CSV (default: <model>_out.csv).
         #[arg(short, long)]
         output: Option<PathBuf>,
-        #[arg(long)]
-        start: Option<f64>,
-        #[arg(long)]
-        stop: Option<f64>,
-        #[arg(long)]
-        step: Option<f64>,
-        #[arg(long)]
-        output_interval: Option<f64>,
+        #[command(flatten)]
+        timing: Timing,
         /// A parameter or start value, name=value (repeatable).
         #[arg(long = "param", value_name = "NAME=VALUE")]
         params: Vec<String>,
@@ -167,10 +173,13 @@ fn main_result(cli: Cli) -> Result<()> {
             system,
             output,
             no_plot,
-            start,
-            stop,
-            step,
-            output_interval,
+            timing:
+                Timing {
+                    start,
+                    stop,
+                    step,
+                    output_interval,
+                },
             algorithm,
             params,
         } => {
@@ -217,10 +226,13 @@ fn main_result(cli: Cli) -> Result<()> {
             fmu,
             input,
             output,
-            start,
-            stop,
-            step,
-            output_interval,
+            timing:
+                Timing {
+                    start,
+                    stop,
+                    step,
+                    output_interval,
+                },
             params,
         } => {
             let loaded = cosim::fmu::Fmu::open(&fmu)?;
