@@ -232,3 +232,13 @@ fn fmu_state_get_set_and_serialize_round_trip() {
     assert_eq!(c.free_state(state), FMI2_OK);
     assert_eq!(other.free_state(copy), FMI2_OK);
 }
+
+#[test]
+fn random_call_sequences_never_crash_or_panic() {
+    let walk =
+        fmi2_export::testing::random_call_sequences(&fmu().api, 0xc0ffee, 200, 300).unwrap_or_else(|e| panic!("{e}"));
+    assert!(
+        walk.ok > 10_000 && walk.steps > 1_000,
+        "the random walk should make progress: {walk:?}"
+    );
+}

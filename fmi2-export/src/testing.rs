@@ -440,3 +440,170 @@ impl Drop for Slave {
         let _ = &self.callbacks;
     }
 }
+
+/// `(valueReference, type)` of every variable, the type as `'R'`, `'I'` or `'B'`.
+fn typed_value_references(model_description: &str) -> Vec<(fmi2ValueReference, char)> {
+    model_description
+        .split("<ScalarVariable ")
+        .skip(1)
+        .filter_map(|element| {
+            let start = element.find("valueReference=\"")? + 16;
+            let vr = element[start..start + element[start..].find('"')?].parse().ok()?;
+            let body = &element[..element.find("</ScalarVariable>")?];
+            let kind = ["<Real", "<Integer", "<Boolean"]
+                .iter()
+                .position(|t| body.contains(t))?;
+            Some((vr, ['R', 'I', 'B'][kind]))
+        })
+        .collect()
+}
+
+/// Random FMI call sequences against one FMU: `sequences` instances, `calls` calls each,
+/// drawn from every function with good and bad arguments (wrong states, wrong times, NaN,
+/// unknown value references, corrupt FMU states). Every answer must be a status a sound
+/// FMU may give; `fmi2Fatal` (a panic caught at the C ABI here) or anything else fails.
+/// Returns what the walk achieved, so a caller can check it got somewhere.
+pub fn random_call_sequences(api: &Api, seed: u64, sequences: usize, calls: usize) -> Result<WalkStats, String> {
+    let variables = typed_value_references(&api.model_description_text());
+    let mut state = seed | 1;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    let reals = [0.0, 1.0, -1.0, 0.1, 127.0, -1e9, 1e300, f64::NAN, f64::INFINITY];
+    let integers = [0, 1, -1, 12, 360, 5000, i32::MAX, i32::MIN];
+    let mut stats = WalkStats::default();
+    for sequence in 0..sequences {
+        let slave = api.instantiate(&format!("random {sequence}"));
+        let (mut time, mut saved): (f64, Vec<(FmuState, f64)>) = (0.0, Vec::new());
+        for call in 0..calls {
+            let pick = next();
+            let vr = if pick % 7 == 0 {
+                9999
+            } else {
+                variables[(pick >> 8) as usize % variables.len()].0
+            };
+            let real = reals[(pick >> 16) as usize % reals.len()];
+            let integer = integers[(pick >> 20) as usize % integers.len()];
+            let (mut r, mut i) = (0.0, 0);
+            let c = slave.component;
+            let status = unsafe {
+                // Weighted so that a walk often gets through initialization and steps.
+                match (pick >> 32) % 24 {
+                    0 => {
+                        let status = slave.setup(0.5, (pick % 3 == 0).then_some(2.0));
+                        if status == FMI2_OK {
+                            time = 0.5;
+                        }
+                        status
+                    }
+                    1 | 2 => slave.enter_init(),
+                    3 | 4 => slave.exit_init(),
+                    5..=11 => {
+                        let h = [0.001, 0.01, 0.002, 0.0, -0.001, 1e-13, f64::NAN][(pick >> 24) as usize % 7];
+                        let t = if pick % 7 == 0 { time + 0.5 } else { time };
+                        let status = slave.step(t, h);
+                        if status == FMI2_OK {
+                            time = t + h;
+                            stats.steps += 1;
+                        }
+                        status
+                    }
+                    12 => (api.set_real)(c, &vr, 1, &real),
+                    13 => (api.get_real)(c, &vr, 1, &mut r),
+                    14 => (api.set_integer)(c, &vr, 1, &integer),
+                    15 => (api.get_integer)(c, &vr, 1, &mut i),
+                    16 => {
+                        let value = (pick % 2) as fmi2Boolean;
+                        if pick % 3 == 0 {
+                            (api.set_boolean)(c, &vr, 1, &value)
+                        } else {
+                            (api.get_boolean)(c, &vr, 1, &mut i)
+                        }
+                    }
+                    17 => match pick % 4 {
+                        0 => slave.terminate(),
+                        1 => {
+                            let status = slave.reset();
+                            time = 0.0;
+                            status
+                        }
+                        _ => (api.cancel_step)(c),
+                    },
+                    18 | 19 => {
+                        if saved.is_empty() || pick % 2 == 0 {
+                            let mut s = std::ptr::null_mut();
+                            let status = (api.get_fmu_state)(c, &mut s);
+                            if status == FMI2_OK {
+                                saved.push((FmuState(s), time));
+                            }
+                            status
+                        } else {
+                            let (s, at) = &saved[pick as usize % saved.len()];
+                            let status = slave.set_state(s);
+                            if status == FMI2_OK {
+                                time = *at;
+                            }
+                            status
+                        }
+                    }
+                    20 => match saved.last() {
+                        Some((s, at)) => {
+                            let at = *at;
+                            let mut bytes = slave.serialize(s);
+                            let cut = bytes.len() * ((pick >> 40) as usize % 4) / 4;
+                            if pick % 2 == 0 {
+                                bytes.truncate(cut.max(1));
+                            }
+                            match slave.deserialize(&bytes) {
+                                Ok(s) => {
+                                    saved.push((s, at));
+                                    FMI2_OK
+                                }
+                                Err(status) => status,
+                            }
+                        }
+                        None => FMI2_OK,
+                    },
+                    _ => {
+                        let categories: &[&str] = match pick % 3 {
+                            0 => &[],
+                            1 => &["logEvents", "logCalls"],
+                            _ => &["noSuchCategory"],
+                        };
+                        slave.set_debug_logging(pick % 2 == 0, categories)
+                    }
+                }
+            };
+            match status {
+                FMI2_OK => stats.ok += 1,
+                FMI2_WARNING | FMI2_DISCARD | FMI2_ERROR => {}
+                other => {
+                    return Err(format!(
+                        "sequence {sequence}, call {call} (draw {pick:#x}) answered {}: {:?}",
+                        status_name(other),
+                        slave.take_log().last()
+                    ));
+                }
+            }
+            slave.take_log();
+        }
+        for (s, _) in saved {
+            if slave.free_state(s) != FMI2_OK {
+                return Err(format!("sequence {sequence}: fmi2FreeFMUstate failed"));
+            }
+        }
+    }
+    Ok(stats)
+}
+
+/// What a random walk of FMI calls achieved.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct WalkStats {
+    /// Calls that answered `fmi2OK`.
+    pub ok: usize,
+    /// Of them, completed `fmi2DoStep` calls.
+    pub steps: usize,
+}

@@ -196,3 +196,12 @@ fn exported_signatures_match_fmi_sys() {
         std::mem::offset_of!(fmi2CallbackFunctions, componentEnvironment)
     );
 }
+
+/// The random walk of `testing` finds a panic: Probe's `fail_at`/`failure` parameters get
+/// random values, and a step that panics answers fmi2Fatal, which the walk reports.
+#[test]
+fn random_call_sequences_report_a_panic_as_fatal() {
+    let error =
+        fmi2_export::testing::random_call_sequences(&fmi2_api(), 7, 200, 300).expect_err("Probe panics somewhere");
+    assert!(error.contains("fmi2Fatal"), "{error}");
+}

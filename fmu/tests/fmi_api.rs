@@ -376,3 +376,13 @@ fn checked_in_model_description_matches_the_variable_table() {
         Vec::<String>::new()
     );
 }
+
+#[test]
+fn random_call_sequences_never_crash_or_panic() {
+    let walk = fmi2_export::testing::random_call_sequences(&api(), 0x5eed, 200, 300).unwrap_or_else(|e| panic!("{e}"));
+    println!("{walk:?} of 60000 random calls");
+    assert!(
+        walk.ok > 10_000 && walk.steps > 1_000,
+        "the random walk should make progress: {walk:?}"
+    );
+}
