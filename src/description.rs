@@ -210,10 +210,27 @@ impl SystemDescription {
         SystemDescription::from_json(&path.display().to_string(), &text, Base::Dir(dir))
     }
 
-    /// The robot closed loop that `cosim run` runs without a file.
+    /// The robot closed loop that `cosim run` runs without a file. Its FMU paths
+    /// (`target/fmu/…`) are taken from the current directory when they exist there, else
+    /// from the workspace the `cosim` binary was built in (`<workspace>/target/<profile>/cosim`),
+    /// so the binary also works when started from elsewhere.
     pub fn default_robot() -> SystemDescription {
-        SystemDescription::from_json("default system", DEFAULT_SYSTEM, Base::CurrentDir)
-            .expect("the embedded system parses")
+        let mut description = SystemDescription::from_json("default system", DEFAULT_SYSTEM, Base::CurrentDir)
+            .expect("the embedded system parses");
+        let first = description
+            .fmus
+            .first()
+            .map(|f| PathBuf::from(&f.path))
+            .unwrap_or_default();
+        if !first.exists() {
+            let workspace = std::env::current_exe()
+                .ok()
+                .and_then(|exe| Some(exe.parent()?.parent()?.parent()?.to_path_buf()));
+            if let Some(workspace) = workspace.filter(|w| w.join(&first).exists()) {
+                description.base = Base::Dir(workspace);
+            }
+        }
+        description
     }
 
     /// Loads `.json`, `.ssp` or `.ssd` by extension.

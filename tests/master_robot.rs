@@ -212,3 +212,16 @@ fn run_param_overrides_an_instance_parameter_and_names_bad_ones() {
         assert!(!out.status.success() && stderr.contains(culprit), "{param}: {stderr}");
     }
 }
+
+#[test]
+fn the_default_system_also_runs_from_another_directory() {
+    robot_fmus();
+    let dir = temp_dir("robot_elsewhere");
+    let out = Command::new(env!("CARGO_BIN_EXE_cosim"))
+        .args(["run", "--no-plot", "--stop", "0.01"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(dir.join("results.csv").is_file());
+}
