@@ -88,7 +88,7 @@
       <Real unit="V"/>
     </ScalarVariable>
     <!-- index 16 -->
-    <ScalarVariable name="drive_force" valueReference="15" causality="output" variability="continuous" description="Horizontal force of both motors on the base at the end of the step">
+    <ScalarVariable name="drive_force" valueReference="15" causality="output" variability="continuous" description="Horizontal force of both motors on the base, at the start of the last solver step">
       <Real unit="N"/>
     </ScalarVariable>
     <!-- index 17 -->

@@ -123,7 +123,7 @@ static VARIABLES: &[Var] = &[
         .describe("Voltage the motor controller applies to each motor"),
     Var::real_output("drive_force", |m| &mut m.outputs.drive_force)
         .unit("N")
-        .describe("Horizontal force of both motors on the base at the end of the step"),
+        .describe("Horizontal force of both motors on the base, at the start of the last solver step"),
     // Pendulum (the paper's names).
     Var::real_parameter("M", |m| &mut m.parameters.robot.pendulum.base_mass, TUTORIAL.base_mass)
         .unit("kg")
