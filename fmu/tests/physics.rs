@@ -66,6 +66,7 @@ fn energy_is_conserved_without_friction_and_motors() {
         state(&slave).theta.abs() > 3.0,
         "the body should have swung through the bottom"
     );
+    println!("relative energy drift over 10 s: {worst:e}");
     assert!(worst < 1e-6, "relative energy drift {worst:e} over 10 s");
 }
 
@@ -97,6 +98,7 @@ fn small_tilt_grows_at_the_unstable_pole() {
     run(&slave, 0.001, 2000, |_| theta.push(slave.real("theta")));
     // After 1 s the stable modes have died out: θ grows like e^{5.5651 t}.
     let rate = (theta[1999] / theta[999]).ln() / 1.0;
+    println!("growth rate of a 1e-7 rad tilt between 1 s and 2 s: {rate}");
     assert!((rate - 5.5651).abs() < 0.01, "growth rate {rate}, unstable pole 5.5651");
     assert!(theta[1999] < 0.01, "still linear: {}", theta[1999]);
 }
