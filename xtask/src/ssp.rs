@@ -42,54 +42,30 @@ struct Connector {
     ssc_type: &'static str,
 }
 
-fn attribute<'t>(tag: &'t str, name: &str) -> Option<&'t str> {
-    let mut rest = tag;
-    let key = format!(" {name}=\"");
-    let at = rest.find(&key)?;
-    rest = &rest[at + key.len()..];
-    Some(&rest[..rest.find('"')?])
-}
-
-/// The inputs and outputs of a model description in declaration order. The XML is the
-/// one our export layer writes, one `<ScalarVariable>` element per variable with its type
-/// element right after it, so a scan of the tags suffices (no XML dependency).
+/// The inputs and outputs of a model description in declaration order, read with the
+/// master's own model-description reader (one parser of that format in the project).
 fn connectors(model_description: &str) -> Result<Vec<Connector>, String> {
-    let mut out = Vec::new();
-    let mut rest = model_description;
-    while let Some(at) = rest.find("<ScalarVariable ") {
-        rest = &rest[at..];
-        let end = rest.find('>').ok_or("unterminated <ScalarVariable>")?;
-        let tag = &rest[..end];
-        let name = attribute(tag, "name").ok_or("a <ScalarVariable> without a name")?;
-        let kind = match attribute(tag, "causality") {
-            Some("input") => "input",
-            Some("output") => "output",
-            _ => {
-                rest = &rest[end..];
-                continue;
-            }
+    use cosim::model_description::{ModelDescription, VarType};
+    let parsed = ModelDescription::parse("modelDescription.xml", model_description).map_err(|e| e.to_string())?;
+    let connector = |v: &cosim::model_description::ScalarVariable| {
+        let kind = match v.causality.as_str() {
+            "input" => "input",
+            "output" => "output",
+            _ => return None,
         };
-        rest = &rest[end..];
-        let type_start = rest.find('<').ok_or("a <ScalarVariable> without a type")? + 1;
-        let type_name: String = rest[type_start..]
-            .chars()
-            .take_while(|c| c.is_ascii_alphabetic())
-            .collect();
-        let ssc_type = match type_name.as_str() {
-            "Real" => "Real",
-            "Integer" => "Integer",
-            "Boolean" => "Boolean",
-            "String" => "String",
-            "Enumeration" => "Integer",
-            other => return Err(format!("variable {name}: unknown type <{other}>")),
+        let ssc_type = match v.var_type {
+            VarType::Real => "Real",
+            VarType::Integer | VarType::Enumeration => "Integer",
+            VarType::Boolean => "Boolean",
+            VarType::String => "String",
         };
-        out.push(Connector {
-            name: name.to_string(),
+        Some(Connector {
+            name: v.name.clone(),
             kind,
             ssc_type,
-        });
-    }
-    Ok(out)
+        })
+    };
+    Ok(parsed.variables.iter().filter_map(connector).collect())
 }
 
 fn escape(text: &str) -> String {
@@ -222,7 +198,7 @@ pub fn write_robot_system(fmu_dir: &Path) -> Result<std::path::PathBuf, String> 
 mod tests {
     use super::*;
 
-    const PLANT: &str = r#"<ModelVariables>
+    const PLANT: &str = r#"<fmiModelDescription fmiVersion="2.0" modelName="P" guid="{p}"><ModelVariables>
     <ScalarVariable name="motor_command" valueReference="0" causality="input" variability="continuous" description="a &lt; b">
       <Real start="0.0" unit="1"/>
     </ScalarVariable>
@@ -235,12 +211,12 @@ mod tests {
     <ScalarVariable name="m" valueReference="17" causality="parameter" variability="fixed">
       <Real start="0.2"/>
     </ScalarVariable>
-    </ModelVariables>"#;
+    </ModelVariables></fmiModelDescription>"#;
 
-    const CONTROLLER: &str = r#"
+    const CONTROLLER: &str = r#"<fmiModelDescription fmiVersion="2.0" modelName="C" guid="{c}"><ModelVariables>
     <ScalarVariable name="ir" valueReference="0" causality="input" variability="discrete"><Integer start="0"/></ScalarVariable>
     <ScalarVariable name="motor_command" valueReference="7" causality="output" variability="continuous"><Real/></ScalarVariable>
-    "#;
+    </ModelVariables></fmiModelDescription>"#;
 
     #[test]
     fn connectors_are_the_inputs_and_outputs_in_order() {
@@ -272,7 +248,7 @@ mod tests {
         // The plant's unconnected input has no connector (fmpy.ssp would miswire it).
         let plant_extra = PLANT.replace(
             "</ModelVariables>",
-            "<ScalarVariable name=\"push\" causality=\"input\"><Real/></ScalarVariable>",
+            "<ScalarVariable name=\"push\" valueReference=\"99\" causality=\"input\"><Real start=\"0\"/></ScalarVariable></ModelVariables>",
         );
         let ssd = system_structure(&[
             (&ROBOT[0], connectors(&plant_extra).unwrap()),
