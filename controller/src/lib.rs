@@ -266,9 +266,7 @@ impl Model for PdController {
             ("adc_reference_voltage", p.adc_reference_voltage),
         ];
         for (name, value) in positive {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(format!("{name} must be positive, got {value}"));
-            }
+            fmi2_export::require_positive(name, value)?;
         }
         if !(0.0..1.0).contains(&p.alpha) {
             return Err(format!("alpha must lie in [0, 1), got {}", p.alpha));

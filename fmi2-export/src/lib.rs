@@ -23,7 +23,7 @@ pub mod xml;
 
 pub use instance::{Instance, State};
 pub use logger::Logger;
-pub use model::{DefaultExperiment, Model, StepError};
+pub use model::{DefaultExperiment, Model, StepError, require_positive};
 pub use variables::{Causality, Phase, Slot, VarType, Variability, Variable, table_problems};
 pub use xml::{documentation, guid, model_description};
 

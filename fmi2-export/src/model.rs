@@ -44,3 +44,13 @@ pub trait Model: Clone + Default + Send + Serialize + DeserializeOwned + 'static
     /// Advances the model from `time` to `time + step` and updates the outputs.
     fn do_step(&mut self, time: f64, step: f64, logger: &Logger) -> Result<(), StepError>;
 }
+
+/// The check models make in `validate` for quantities that must be strictly positive
+/// (a declared `min` is inclusive, so it cannot say "greater than 0").
+pub fn require_positive(name: &str, value: f64) -> Result<(), String> {
+    if value > 0.0 {
+        Ok(())
+    } else {
+        Err(format!("parameter {name} must be greater than 0, got {value}"))
+    }
+}

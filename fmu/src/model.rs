@@ -2,7 +2,7 @@
 //! the solver loop inside a communication step. The equations live in `dynamics`,
 //! `drive` and `sensors`.
 
-use fmi2_export::{DefaultExperiment, Logger, Model, StepError, Variable};
+use fmi2_export::{DefaultExperiment, Logger, Model, StepError, Variable, require_positive};
 use robot_physics::drive::Motor;
 use robot_physics::dynamics::{Pendulum, State};
 use robot_physics::robot::{Drive, ENCODER_COUNTS_PER_REV, IR_UPDATE_PERIOD, Robot, WHEEL_RADIUS};
@@ -395,14 +395,6 @@ impl Plant {
     }
 }
 
-fn positive(name: &str, value: f64) -> Result<(), String> {
-    if value > 0.0 {
-        Ok(())
-    } else {
-        Err(format!("parameter {name} must be greater than 0, got {value}"))
-    }
-}
-
 impl Model for Plant {
     const MODEL_IDENTIFIER: &'static str = "BalancingRobot";
     const DESCRIPTION: &'static str = "Two-wheel self-balancing robot (inverted pendulum on a cart) with DC motors, \
@@ -419,23 +411,23 @@ impl Model for Plant {
 
     fn validate(&self) -> Result<(), String> {
         let p = &self.parameters;
-        positive("M", p.robot.pendulum.base_mass)?;
-        positive("m", p.robot.pendulum.body_mass)?;
-        positive("l", p.robot.pendulum.length)?;
-        positive("wheel_radius", p.robot.wheel_radius)?;
-        positive("solver_step", p.solver_step)?;
-        positive("tip_over_angle", p.tip_over_angle)?;
+        require_positive("M", p.robot.pendulum.base_mass)?;
+        require_positive("m", p.robot.pendulum.body_mass)?;
+        require_positive("l", p.robot.pendulum.length)?;
+        require_positive("wheel_radius", p.robot.wheel_radius)?;
+        require_positive("solver_step", p.solver_step)?;
+        require_positive("tip_over_angle", p.tip_over_angle)?;
         if p.ir.height <= p.robot.wheel_radius {
             return Err(format!(
                 "ir_sensor_height = {} must be above the axle (wheel_radius = {})",
                 p.ir.height, p.robot.wheel_radius
             ));
         }
-        positive("ir_peak_distance", p.ir.peak_distance)?;
-        positive("adc_reference_voltage", p.ir.adc_reference_voltage)?;
+        require_positive("ir_peak_distance", p.ir.peak_distance)?;
+        require_positive("adc_reference_voltage", p.ir.adc_reference_voltage)?;
         if p.robot.motor_enabled {
-            positive("motor_resistance", p.robot.motor.resistance)?;
-            positive("motor_back_emf_constant", p.robot.motor.back_emf_constant)?;
+            require_positive("motor_resistance", p.robot.motor.resistance)?;
+            require_positive("motor_back_emf_constant", p.robot.motor.back_emf_constant)?;
         }
         if p.initial.theta.abs() >= p.tip_over_angle {
             return Err(format!(
