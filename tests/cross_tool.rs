@@ -6,13 +6,10 @@
 //! (worst deviation per variable, where, and by how much it left its band) is the panic
 //! message.
 
+use packed_fmu_tests::root;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::OnceLock;
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
 
 fn fmu_dir() -> PathBuf {
     let target = std::env::var_os("CARGO_TARGET_DIR")
@@ -87,7 +84,7 @@ fn script(name: &str) -> Command {
 }
 
 fn cosim() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_cosim"))
+    packed_fmu_tests::cosim_command()
 }
 
 /// `scripts/compare_results.py REFERENCE RESULT ARGS`; panics with its report when a
@@ -279,17 +276,14 @@ fn fmpy_ssp_and_cosim_agree_on_the_ssp_within_the_stated_band() {
     );
 }
 
-/// Runs `tests/golden/<name>.json` (FMU paths rewritten to the packed FMUs) and compares
-/// with `tests/golden/<name>.csv` in a band of 0.1 % of each variable's range and one
+/// Runs `systems/golden/<name>.json` and compares with `tests/golden/<name>.csv` in a band of 0.1 % of each variable's range and one
 /// recorded sample (10 ms) in time. A change of one physical default, such as the plant's
 /// `m` from 0.2 to 0.21, leaves this band by a factor 10 or more.
 fn golden(name: &str) {
     let dir = scratch(&format!("golden_{name}"));
+    fmu_dir();
     let golden = root().join("tests/golden");
-    let text = std::fs::read_to_string(golden.join(format!("{name}.json"))).unwrap();
-    let fmus = format!("{}/", fmu_dir().display());
-    let system = dir.join(format!("{name}.json"));
-    std::fs::write(&system, text.replace("../../target/fmu/", &fmus)).unwrap();
+    let system = root().join(format!("systems/golden/{name}.json"));
     let ours = dir.join(format!("{name}.csv"));
     run(cosim()
         .arg("run")

@@ -2,8 +2,7 @@
 // Step-indexed loops read like the tables they check.
 #![allow(clippy::needless_range_loop)]
 
-mod master_support;
-use master_support::*;
+use packed_fmu_tests::master::*;
 
 /// u(t) = 1 + t drives g1 (k = 2), g1.y drives g2 (k = 3); h = 0.1, 8 steps.
 fn chain(algorithm: &str, extra: &str) -> String {

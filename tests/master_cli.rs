@@ -1,13 +1,12 @@
 //! The `cosim` binary: info, simulate (checked against fmpy), run (JSON, SSP, SSD), plot.
 
-mod master_support;
-use master_support::*;
+use packed_fmu_tests::master::*;
 use std::io::Write;
 use std::path::Path;
 use std::process::Command;
 
 fn cosim(args: &[&str], dir: &Path) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_cosim"))
+    let out = packed_fmu_tests::cosim_command()
         .args(args)
         .current_dir(dir)
         .output()
@@ -235,7 +234,7 @@ fn ctrl_c_stops_cleanly_and_keeps_every_row() {
         integrator()
     );
     std::fs::write(dir.join("long.json"), json).unwrap();
-    let child = Command::new(env!("CARGO_BIN_EXE_cosim"))
+    let child = packed_fmu_tests::cosim_command()
         .args(["run", "long.json", "-o", "long.csv", "--no-plot"])
         .current_dir(&dir)
         .stderr(std::process::Stdio::piped())

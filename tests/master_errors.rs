@@ -1,9 +1,8 @@
 //! Every bad input gives an error that names the culprit; no panics.
 
-mod master_support;
 use cosim::description::{Base, SystemDescription};
 use cosim::{CsvRecorder, Observer, Options};
-use master_support::*;
+use packed_fmu_tests::master::*;
 use std::io::Write;
 use std::path::Path;
 

@@ -1,8 +1,7 @@
 //! The stepping loop allocates nothing, and one System per worker thread works (the
 //! design a parallel gain sweep needs).
 
-mod master_support;
-use master_support::*;
+use packed_fmu_tests::master::*;
 use std::alloc::{GlobalAlloc, Layout, System as Heap};
 use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};

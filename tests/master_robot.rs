@@ -1,9 +1,7 @@
 //! The robot closed loop with the real FMUs (BalancingRobot, PDController). These files
 //! come from `cargo xtask package`; a missing one fails the test and says so.
 
-mod master_support;
-use master_support::*;
-use std::process::Command;
+use packed_fmu_tests::master::*;
 
 fn robot_fmus() -> (String, String) {
     (fmu("BalancingRobot.fmu"), fmu("PDController.fmu"))
@@ -21,7 +19,7 @@ const SENSORS: [&str; 6] = [
 #[test]
 fn info_shows_the_robot_interface() {
     let (plant, controller) = robot_fmus();
-    let out = Command::new(env!("CARGO_BIN_EXE_cosim"))
+    let out = packed_fmu_tests::cosim_command()
         .args(["info", &plant])
         .output()
         .unwrap();
@@ -34,7 +32,7 @@ fn info_shows_the_robot_interface() {
             .unwrap_or_else(|| panic!("{name} in {text}"));
         assert!(line.contains("output") && line.contains("Integer"), "{line}");
     }
-    let out = Command::new(env!("CARGO_BIN_EXE_cosim"))
+    let out = packed_fmu_tests::cosim_command()
         .args(["info", &controller])
         .output()
         .unwrap();
@@ -49,7 +47,7 @@ fn info_shows_the_robot_interface() {
 #[test]
 fn default_system_connects_every_sensor_and_the_motor_command() {
     robot_fmus();
-    let d = cosim::SystemDescription::default_robot();
+    let d = cosim::SystemDescription::load(&root().join("systems/robot.json")).unwrap();
     let system = cosim::build(&d, cosim::Options::default()).unwrap_or_else(|e| panic!("{e}"));
     let links: usize = system.links_into.iter().map(Vec::len).sum();
     assert!(links >= 7, "{links} links");
@@ -66,7 +64,7 @@ fn cosim_run_without_a_file_runs_the_closed_loop_for_ten_seconds() {
     robot_fmus();
     let dir = temp_dir("robot");
     let csv = dir.join("results.csv");
-    let out = Command::new(env!("CARGO_BIN_EXE_cosim"))
+    let out = packed_fmu_tests::cosim_command()
         .args(["run", "-o", csv.to_str().unwrap()])
         .current_dir(root())
         .output()
@@ -102,7 +100,7 @@ fn cosim_run_without_a_file_runs_the_closed_loop_for_ten_seconds() {
     }
     // The same system, described as SSP, gives the very same CSV.
     let ssp_csv = dir.join("ssp.csv");
-    let out = Command::new(env!("CARGO_BIN_EXE_cosim"))
+    let out = packed_fmu_tests::cosim_command()
         .args([
             "run",
             "target/fmu/BalancingRobotSystem.ssp",
@@ -124,7 +122,7 @@ fn cosim_run_without_a_file_runs_the_closed_loop_for_ten_seconds() {
 fn simulate_the_plant_alone() {
     let (plant, _) = robot_fmus();
     let dir = temp_dir("plant");
-    let out = Command::new(env!("CARGO_BIN_EXE_cosim"))
+    let out = packed_fmu_tests::cosim_command()
         .args([
             "simulate",
             &plant,
@@ -158,7 +156,7 @@ fn simulate_the_controller_alone_with_recorded_sensor_inputs() {
          0,895,893,895,886,0,0\n0.05,900,890,890,890,3,3\n",
     )
     .unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_cosim"))
+    let out = packed_fmu_tests::cosim_command()
         .args([
             "simulate",
             &controller,
@@ -187,7 +185,7 @@ fn run_param_overrides_an_instance_parameter_and_names_bad_ones() {
     let dir = temp_dir("robot_param");
     let csv = dir.join("tilted.csv");
     let run = |args: &[&str]| {
-        Command::new(env!("CARGO_BIN_EXE_cosim"))
+        packed_fmu_tests::cosim_command()
             .args(["run", "--no-plot", "--stop", "0.1", "-o", csv.to_str().unwrap()])
             .args(args)
             .current_dir(root())
@@ -217,7 +215,7 @@ fn run_param_overrides_an_instance_parameter_and_names_bad_ones() {
 fn the_default_system_also_runs_from_another_directory() {
     robot_fmus();
     let dir = temp_dir("robot_elsewhere");
-    let out = Command::new(env!("CARGO_BIN_EXE_cosim"))
+    let out = packed_fmu_tests::cosim_command()
         .args(["run", "--no-plot", "--stop", "0.01"])
         .current_dir(&dir)
         .output()

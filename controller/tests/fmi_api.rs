@@ -1,13 +1,11 @@
-//! The exported FMI functions of the packed PDController.fmu, called through the C API
-//! in this process (`fmi2_export::testing`).
+//! The exported FMI functions of PDController, called through the C API in this process
+//! (`fmi2_export::testing`); the packed file is checked in `tests/controller_packed.rs`.
 
-mod common;
-
-use fmi2_export::testing::{PackedFmu, Slave};
+use fmi2_export::testing::{Api, Slave};
 use fmi2_export::types::*;
 
-fn fmu() -> PackedFmu {
-    common::packed("PDController")
+fn api() -> Api {
+    pd_controller::fmi2_api()
 }
 
 fn logged(c: &Slave, text: &str) -> bool {
@@ -36,17 +34,11 @@ fn checked_in_model_description_matches_the_variable_table() {
         fmi2_export::model_description::<pd_controller::PdController>(),
         "run `cargo xtask package`"
     );
-    assert_eq!(
-        fmu().api.model_description_text(),
-        checked_in,
-        "the packed FMU is stale: run `cargo xtask package`"
-    );
 }
 
 #[test]
 fn life_cycle_with_terminate_and_reset() {
-    let f = fmu();
-    let c = f.api.instantiate("life");
+    let c = api().instantiate("life");
     c.initialize();
     lean(&c);
     for k in 0..10 {
@@ -64,8 +56,7 @@ fn life_cycle_with_terminate_and_reset() {
 
 #[test]
 fn illegal_call_sequences_answer_fmi2_error() {
-    let f = fmu();
-    let c = f.api.instantiate("illegal");
+    let c = api().instantiate("illegal");
     assert_eq!(c.step(0.0, 1e-3), FMI2_ERROR, "step before initialization");
     assert_eq!(c.exit_init(), FMI2_ERROR, "exit without enter");
     assert!(logged(&c, "illegal call sequence"), "the refusal is logged");
@@ -89,8 +80,7 @@ fn illegal_call_sequences_answer_fmi2_error() {
 
 #[test]
 fn nan_and_out_of_range_values_are_refused() {
-    let f = fmu();
-    let c = f.api.instantiate("nan");
+    let c = api().instantiate("nan");
     assert_eq!(c.set_real("k_tilt", f64::NAN), FMI2_ERROR);
     assert_eq!(c.set_real("sample_period", 0.0), FMI2_ERROR, "below the range");
     c.initialize();
@@ -105,8 +95,7 @@ fn nan_and_out_of_range_values_are_refused() {
 
 #[test]
 fn tunable_gains_changed_mid_run_take_effect_at_the_next_step() {
-    let f = fmu();
-    let c = f.api.instantiate("tunable");
+    let c = api().instantiate("tunable");
     assert_eq!(c.set_real("k_tilt_rate", 0.0), FMI2_OK);
     assert_eq!(c.set_real("k_speed", 0.0), FMI2_OK);
     assert_eq!(c.set_real("k_position", 0.0), FMI2_OK);
@@ -128,8 +117,7 @@ fn tunable_gains_changed_mid_run_take_effect_at_the_next_step() {
 
 #[test]
 fn automatic_calibration_holds_the_motor_then_measures_the_offset() {
-    let f = fmu();
-    let c = f.api.instantiate("calibration");
+    let c = api().instantiate("calibration");
     assert_eq!(c.set_boolean("auto_calibrate", true), FMI2_OK);
     assert_eq!(c.set_integer("calibration_samples", 20), FMI2_OK);
     c.initialize();
@@ -147,8 +135,8 @@ fn automatic_calibration_holds_the_motor_then_measures_the_offset() {
 
 /// Runs `steps` (sizes) from 0 with constant leaning inputs and a ramp of the encoders
 /// set before each step; returns the outputs at the end.
-fn run_chopped(f: &PackedFmu, steps: &[f64]) -> [f64; 4] {
-    let c = f.api.instantiate("chopped");
+fn run_chopped(steps: &[f64]) -> [f64; 4] {
+    let c = api().instantiate("chopped");
     c.initialize();
     lean(&c);
     let mut t = 0.0;
@@ -161,13 +149,12 @@ fn run_chopped(f: &PackedFmu, steps: &[f64]) -> [f64; 4] {
 
 #[test]
 fn sub_sampling_does_not_depend_on_how_the_master_chops_time() {
-    let f = fmu();
     // 40 ms: one step, 40 steps of 1 ms, steps of 0.3 ms (not a divisor), mixed sizes.
-    let one = run_chopped(&f, &[0.040]);
-    let fine = run_chopped(&f, &[1e-3; 40]);
+    let one = run_chopped(&[0.040]);
+    let fine = run_chopped(&[1e-3; 40]);
     let odd: Vec<f64> = std::iter::repeat_n(0.3e-3, 133).chain([0.1e-3]).collect();
-    let odd = run_chopped(&f, &odd);
-    let mixed = run_chopped(&f, &[0.0025, 0.0175, 0.0005, 0.0195]);
+    let odd = run_chopped(&odd);
+    let mixed = run_chopped(&[0.0025, 0.0175, 0.0005, 0.0195]);
     for other in [fine, odd, mixed] {
         for (a, b) in one.iter().zip(other) {
             assert!((a - b).abs() <= 1e-12 * (1.0 + a.abs()), "{one:?} vs {other:?}");
@@ -176,7 +163,7 @@ fn sub_sampling_does_not_depend_on_how_the_master_chops_time() {
     // The first sample differentiates nothing, later ones see constant inputs: y stays 0.
     assert_eq!(one[1], 0.0);
     // A step shorter than the period may run no sample: outputs held.
-    let c = f.api.instantiate("short");
+    let c = api().instantiate("short");
     c.initialize();
     lean(&c);
     assert_eq!(c.step(0.0, 0.4e-3), FMI2_OK);
@@ -187,8 +174,7 @@ fn sub_sampling_does_not_depend_on_how_the_master_chops_time() {
 
 #[test]
 fn fmu_state_get_set_and_serialize_round_trip() {
-    let f = fmu();
-    let c = f.api.instantiate("state");
+    let c = api().instantiate("state");
     c.initialize();
     lean(&c);
     let mut t = 0.0;
@@ -211,7 +197,7 @@ fn fmu_state_get_set_and_serialize_round_trip() {
     assert_eq!(c.set_state(&state), FMI2_OK);
     assert_eq!(run_on(t), first, "restored state repeats the run exactly");
     let bytes = c.serialize(&state);
-    let other = f.api.instantiate("other");
+    let other = api().instantiate("other");
     let copy = other.deserialize(&bytes).expect("deserialize");
     assert_eq!(other.set_state(&copy), FMI2_OK);
     let mut t2 = t;
@@ -236,7 +222,7 @@ fn fmu_state_get_set_and_serialize_round_trip() {
 #[test]
 fn random_call_sequences_never_crash_or_panic() {
     let walk =
-        fmi2_export::testing::random_call_sequences(&fmu().api, 0xc0ffee, 200, 300).unwrap_or_else(|e| panic!("{e}"));
+        fmi2_export::testing::random_call_sequences(&api(), 0xc0ffee, 200, 300).unwrap_or_else(|e| panic!("{e}"));
     assert!(
         walk.ok > 10_000 && walk.steps > 1_000,
         "the random walk should make progress: {walk:?}"

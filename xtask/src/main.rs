@@ -10,7 +10,7 @@
 //!   (`cargo test --workspace --release`).
 //! - `package` also writes `target/fmu/BalancingRobotSystem.ssp` (SSP 1.0, `ssp.rs`).
 //! - `golden`: `package`, then regenerates the golden results `tests/golden/*.csv` with
-//!   `cosim run tests/golden/<name>.json` (docs/cross-tool.md).
+//!   `cosim run systems/golden/<name>.json` (docs/cross-tool.md).
 
 mod ssp;
 
@@ -162,10 +162,11 @@ fn package(only: &[String]) -> Result<()> {
 }
 
 /// The golden results of the cross-tool tests (tests/cross_tool.rs): one `cosim run` per
-/// system file `tests/golden/<name>.json`, written to `tests/golden/<name>.csv`.
+/// system file `systems/golden/<name>.json`, written to `tests/golden/<name>.csv`.
 fn golden(_extra: &[String]) -> Result<()> {
     package(&[])?;
-    let dir = workspace_root().join("tests").join("golden");
+    let dir = workspace_root().join("systems").join("golden");
+    let results = workspace_root().join("tests").join("golden");
     let mut systems: Vec<PathBuf> = std::fs::read_dir(&dir)
         .map_err(|e| format!("{}: {e}", dir.display()))?
         .filter_map(|entry| entry.ok().map(|e| e.path()))
@@ -173,7 +174,7 @@ fn golden(_extra: &[String]) -> Result<()> {
         .collect();
     systems.sort();
     for system in systems {
-        let csv = system.with_extension("csv");
+        let csv = results.join(system.with_extension("csv").file_name().expect("a file name"));
         run(cargo()
             .args([
                 "run",
@@ -207,7 +208,17 @@ fn demo(extra: &[String]) -> Result<()> {
 fn test(extra: &[String]) -> Result<()> {
     package(&[])?;
     run(Command::new(workspace_root().join("scripts/setup-venv.sh")).current_dir(workspace_root()))?;
-    run(cargo().args(["test", "--workspace", "--release"]).args(extra))
+    // The tests in tests/ run the `cosim` binary of this build.
+    run(cargo().args(["build", "--release", "--quiet", "-p", "cosim"]))?;
+    run(cargo()
+        .args([
+            "test",
+            "--workspace",
+            "--release",
+            "--features",
+            "packed-fmu-tests/packed",
+        ])
+        .args(extra))
 }
 
 const USAGE: &str = "usage: cargo xtask <task>
@@ -215,7 +226,7 @@ const USAGE: &str = "usage: cargo xtask <task>
   package [MODEL...]  build the FMUs (default: all) and write target/fmu/<model>.fmu
   run [ARGS...]       package, then the default closed-loop simulation (cosim run ARGS)
   test [ARGS...]      package, create the fmpy venv, run every test (cargo test ARGS)
-  golden              package, then regenerate tests/golden/*.csv (cosim run tests/golden/*.json)";
+  golden              package, then regenerate tests/golden/*.csv (cosim run systems/golden/*.json)";
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();

@@ -201,36 +201,32 @@ impl SystemDescription {
         Ok(description)
     }
 
+    /// Reads a JSON system file, with the file it `extends` (if any) merged in.
     pub fn from_json_file(path: &Path) -> Result<SystemDescription> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::File {
-            file: path.display().to_string(),
-            message: e.to_string(),
-        })?;
+        let file = path.display().to_string();
+        let text = read_text(path)?;
         let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        SystemDescription::from_json(&path.display().to_string(), &text, Base::Dir(dir))
+        let value = parse_json(&file, &text)?;
+        if value.get("extends").is_none() {
+            return SystemDescription::from_json(&file, &text, Base::Dir(dir));
+        }
+        let merged = extended(path, value, 0)?;
+        let mut description: SystemDescription = serde_json::from_value(merged).map_err(|e| Error::File {
+            file: file.clone(),
+            message: format!("{e} (in the system merged with the files it extends)"),
+        })?;
+        description.base = Base::Dir(dir);
+        Ok(description)
     }
 
-    /// The robot closed loop that `cosim run` runs without a file. Its FMU paths
-    /// (`target/fmu/…`) are taken from the current directory when they exist there, else
-    /// from the workspace the `cosim` binary was built in (`<workspace>/target/<profile>/cosim`),
-    /// so the binary also works when started from elsewhere.
-    pub fn default_robot() -> SystemDescription {
-        let mut description = SystemDescription::from_json("default system", DEFAULT_SYSTEM, Base::CurrentDir)
-            .expect("the embedded system parses");
-        let first = description
-            .fmus
-            .first()
-            .map(|f| PathBuf::from(&f.path))
-            .unwrap_or_default();
-        if !first.exists() {
-            let workspace = std::env::current_exe()
-                .ok()
-                .and_then(|exe| Some(exe.parent()?.parent()?.parent()?.to_path_buf()));
-            if let Some(workspace) = workspace.filter(|w| w.join(&first).exists()) {
-                description.base = Base::Dir(workspace);
-            }
+    /// Rewrites every relative file path (FMUs, input CSV) as seen from `dir`.
+    pub fn rebase_paths(&mut self, dir: &Path) {
+        for fmu in &mut self.fmus {
+            fmu.path = rebase(dir, &fmu.path);
         }
-        description
+        if let Some(csv) = &mut self.input_csv {
+            *csv = rebase(dir, csv);
+        }
     }
 
     /// Loads `.json`, `.ssp` or `.ssd` by extension.
@@ -251,5 +247,133 @@ impl SystemDescription {
     }
 }
 
-/// The default system, embedded so `cosim run` works from the workspace root.
-pub const DEFAULT_SYSTEM: &str = include_str!("default_system.json");
+fn read_text(path: &Path) -> Result<String> {
+    std::fs::read_to_string(path).map_err(|e| Error::File {
+        file: path.display().to_string(),
+        message: e.to_string(),
+    })
+}
+
+fn parse_json(file: &str, text: &str) -> Result<serde_json::Value> {
+    serde_json::from_str(text).map_err(|e| Error::Parse {
+        file: file.into(),
+        line: e.line(),
+        column: e.column(),
+        message: e.to_string(),
+    })
+}
+
+/// How deep `extends` may chain before it is taken for a cycle.
+const MAX_EXTENDS: usize = 8;
+
+/// `value` (read from `path`) merged onto the system it extends, recursively, with the
+/// base's relative paths rewritten to be relative to `path`'s folder.
+fn extended(path: &Path, mut value: serde_json::Value, depth: usize) -> Result<serde_json::Value> {
+    let Some(extends) = value.as_object_mut().and_then(|o| o.remove("extends")) else {
+        return Ok(value);
+    };
+    let bad = |message: String| Error::File {
+        file: path.display().to_string(),
+        message,
+    };
+    let relative = extends
+        .as_str()
+        .ok_or_else(|| bad("\"extends\" must be the path of a system file".into()))?;
+    if depth >= MAX_EXTENDS {
+        return Err(bad(format!(
+            "\"extends\" chains more than {MAX_EXTENDS} files (a cycle?)"
+        )));
+    }
+    let base_path = path.parent().unwrap_or(Path::new("")).join(relative);
+    let text = read_text(&base_path)?;
+    let base = extended(
+        &base_path,
+        parse_json(&base_path.display().to_string(), &text)?,
+        depth + 1,
+    )?;
+    let base_dir = Path::new(relative).parent().unwrap_or(Path::new(""));
+    Ok(merge(rebase_value(base, base_dir), value))
+}
+
+/// Rewrites the relative paths of a system's JSON value as seen from `dir`.
+fn rebase_value(mut value: serde_json::Value, dir: &Path) -> serde_json::Value {
+    if let Some(fmus) = value.get_mut("fmus").and_then(|f| f.as_array_mut()) {
+        for path in fmus.iter_mut().filter_map(|f| f.get_mut("path")) {
+            if let Some(text) = path.as_str() {
+                *path = rebase(dir, text).into();
+            }
+        }
+    }
+    if let Some(csv) = value.get_mut("input_csv")
+        && let Some(text) = csv.as_str()
+    {
+        *csv = rebase(dir, text).into();
+    }
+    value
+}
+
+/// `dir/path` with `..` resolved lexically, so the result need not exist on the way;
+/// absolute paths stay as they are.
+pub fn rebase(dir: &Path, path: &str) -> String {
+    use std::path::Component;
+    if Path::new(path).is_absolute() {
+        return path.to_string();
+    }
+    let joined = dir.join(path);
+    let mut parts: Vec<Component> = Vec::new();
+    for part in joined.components() {
+        match (part, parts.last()) {
+            (Component::CurDir, _) => {}
+            (Component::ParentDir, Some(Component::Normal(_))) => {
+                parts.pop();
+            }
+            _ => parts.push(part),
+        }
+    }
+    parts.iter().collect::<PathBuf>().display().to_string()
+}
+
+/// A system extended by `child`: instances of the same name merge (their `parameters` and
+/// `start` maps key by key, other fields replaced), new instances, connections and signals
+/// are added, any other field of the child replaces the base's.
+fn merge(mut base: serde_json::Value, child: serde_json::Value) -> serde_json::Value {
+    use serde_json::Value;
+    let (Value::Object(target), Value::Object(child)) = (&mut base, child) else {
+        return base;
+    };
+    for (key, value) in child {
+        match (key.as_str(), target.get_mut(&key), value) {
+            ("fmus", Some(Value::Array(fmus)), Value::Array(more)) => {
+                for fmu in more {
+                    merge_instance(fmus, fmu);
+                }
+            }
+            ("connections" | "signals", Some(Value::Array(list)), Value::Array(more)) => list.extend(more),
+            (_, _, value) => {
+                target.insert(key, value);
+            }
+        }
+    }
+    base
+}
+
+fn merge_instance(fmus: &mut Vec<serde_json::Value>, fmu: serde_json::Value) {
+    use serde_json::Value;
+    let same = fmus
+        .iter_mut()
+        .find(|f| f.get("name").is_some() && f.get("name") == fmu.get("name"));
+    let (Some(Value::Object(existing)), Value::Object(changes)) = (same, &fmu) else {
+        fmus.push(fmu);
+        return;
+    };
+    for (key, value) in changes {
+        match (key.as_str(), existing.get_mut(key), value) {
+            ("parameters" | "start", Some(Value::Object(map)), Value::Object(more)) => {
+                map.extend(more.clone());
+            }
+            _ => {
+                existing.insert(key.clone(), value.clone());
+            }
+        }
+    }
+}

@@ -1,24 +1,13 @@
-//! Shared helpers for the master's tests: the packed test FMUs and small systems.
-#![allow(dead_code)]
+//! The master's test systems: the packed test FMUs and small systems built from JSON.
 
+pub use crate::{cosim_command, root};
 use cosim::description::{Base, SystemDescription};
 use cosim::{MemoryRecorder, Options, Result, System};
 use std::path::PathBuf;
 
-pub fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-/// A packed FMU under target/fmu/ (test FMUs under target/fmu/test/); a missing one fails
-/// the test with the command that makes it.
+/// A packed FMU under target/fmu/ as a path string for system files.
 pub fn fmu(relative: &str) -> String {
-    let path = root().join("target/fmu").join(relative);
-    assert!(
-        path.is_file(),
-        "{} not found: run `cargo xtask package` first",
-        path.display()
-    );
-    path.display().to_string()
+    crate::packed_path(relative).display().to_string()
 }
 
 pub fn gain() -> String {

@@ -2,7 +2,7 @@
 //! written by `cargo xtask package`), each dlopened from its unzipped archive and driven
 //! through the FMI C API in a plain fixed-step loop with a 1 ms communication step.
 
-mod common;
+use packed_fmu_tests::closed_loop as common;
 
 use common::{Scenario, ideal_plant, packed, run, worst_after};
 use fmi2_export::testing::PackedFmu;

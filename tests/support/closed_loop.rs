@@ -1,7 +1,6 @@
 //! Closed-loop runs for the tests: the packed BalancingRobot and PDController FMUs
 //! (`target/fmu/`, written by `cargo xtask package`), each unzipped and dlopened by
 //! `fmi2_export::testing::PackedFmu` and driven only through the FMI C API.
-#![allow(dead_code)]
 
 use fmi2_export::testing::PackedFmu;
 use fmi2_export::types::*;

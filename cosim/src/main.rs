@@ -1,5 +1,7 @@
 //! The `cosim` command line: run a system, inspect or simulate one FMU, plot results.
 
+mod robot;
+
 use clap::{Parser, Subcommand};
 use cosim::description::{Algorithm, FmuSpec, SystemDescription, Value};
 use cosim::plot::{self, Panel};
@@ -185,7 +187,7 @@ fn main_result(cli: Cli) -> Result<()> {
         } => {
             let mut description = match &system {
                 Some(path) => SystemDescription::load(path)?,
-                None => SystemDescription::default_robot(),
+                None => robot::default_system(),
             };
             for param in &params {
                 set_instance_parameter(&mut description, param)?;

@@ -1,0 +1,20 @@
+//! The packed `target/fmu/PDController.fmu`, loaded with dlopen as a tool would.
+
+use fmi2_export::testing::PackedFmu;
+
+fn packed() -> PackedFmu {
+    PackedFmu::open_packed("PDController").unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn exports_every_co_simulation_function() {
+    assert_eq!(packed().missing_functions(), Vec::<&str>::new());
+}
+
+#[test]
+fn archive_holds_the_model_description_of_this_source() {
+    assert!(
+        packed().api.model_description_text() == pd_controller::fmi2_api().model_description_text(),
+        "the packed FMU is older than this source: run `cargo xtask package`"
+    );
+}
