@@ -170,7 +170,7 @@ fn time_does_not_drift_over_a_million_steps() {
         "signals": [{ "to": "i.u", "kind": "constant", "value": 1.0 }],
         "start_time": 0.3, "stop_time": 1000.3, "step_size": 0.001, "output_interval": 1.0
     }"#);
-    assert_eq!(system.tick, n);
+    assert_eq!(system.tick(), n);
     assert_eq!(system.time(), 0.3 + n as f64 * 0.001);
     assert_eq!(*m.time.last().unwrap(), 0.3 + n as f64 * 0.001);
     for (j, time) in m.time.iter().enumerate() {
@@ -193,8 +193,7 @@ fn derived_gauss_seidel_order_follows_the_data_flow() {
         "stop_time": 0.8, "step_size": 0.1
     }"#;
     let (system, m) = run(declared_backwards);
-    assert_eq!(system.names(), ["g2", "g1"]);
-    assert_eq!(system.order, [1, 0]);
+    assert_eq!(system.stepping_order(), ["g1", "g2"]);
     let (_, reference) = run(&chain("gauss-seidel", ""));
     assert_eq!(m.series("g2.y"), reference.series("g2.y"));
 }

@@ -1,6 +1,6 @@
 //! Every bad input gives an error that names the culprit; no panics.
 
-use cosim::description::{Base, SystemDescription};
+use cosim::system_description::{Base, SystemDescription};
 use cosim::{CsvRecorder, Observer, Options};
 use packed_fmu_tests::master::*;
 use std::io::Write;
@@ -37,13 +37,22 @@ fn open_error(path: &Path) -> String {
 }
 
 #[test]
-fn missing_fmu_says_how_to_make_it() {
-    let e = error_of(
-        r#"{ "fmus": [{ "path": "target/fmu/BalancingRobotX.fmu", "name": "p" }], "stop_time": 1, "step_size": 0.1 }"#,
-    );
+fn missing_fmu_is_named_and_the_command_line_says_how_to_make_it() {
+    let system =
+        r#"{ "fmus": [{ "path": "target/fmu/BalancingRobotX.fmu", "name": "p" }], "stop_time": 1, "step_size": 0.1 }"#;
+    assert_eq!(error_of(system), "target/fmu/BalancingRobotX.fmu: not found");
+    let dir = temp_dir("missing_fmu");
+    std::fs::write(dir.join("system.json"), system).unwrap();
+    let out = cosim_command()
+        .args(["run", "system.json", "--no-plot"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
-        e.contains("target/fmu/BalancingRobotX.fmu: not found: run `cargo xtask package`"),
-        "{e}"
+        !out.status.success()
+            && stderr.contains("target/fmu/BalancingRobotX.fmu: not found: run `cargo xtask package`"),
+        "{stderr}"
     );
 }
 

@@ -59,7 +59,7 @@ fn stepping_does_not_allocate() {
             0,
             "{algorithm}: allocations in 998 steps"
         );
-        assert_eq!(system.tick, 999);
+        assert_eq!(system.tick(), 999);
     }
 }
 
@@ -74,7 +74,7 @@ fn one_system_per_worker_thread_shares_the_loaded_fmus() {
             std::thread::spawn(move || {
                 d.fmus[0]
                     .parameters
-                    .insert("k".into(), cosim::description::Value::Number(k));
+                    .insert("k".into(), cosim::system_description::Value::Number(k));
                 let mut system = cosim::System::new(&d, &fmus, cosim::Options::default()).unwrap();
                 system.run(&mut []).unwrap();
                 system.value("i.x").unwrap()

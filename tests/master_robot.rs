@@ -49,14 +49,16 @@ fn default_system_connects_every_sensor_and_the_motor_command() {
     robot_fmus();
     let d = cosim::SystemDescription::load(&root().join("systems/robot.json")).unwrap();
     let system = cosim::build(&d, cosim::Options::default()).unwrap_or_else(|e| panic!("{e}"));
-    let links: usize = system.links_into.iter().map(Vec::len).sum();
-    assert!(links >= 7, "{links} links");
-    assert_eq!(
-        system.links_into[1].len(),
-        links - 1,
-        "the controller gets every link but the motor command"
-    );
-    assert_eq!(system.steps, 10_000);
+    let mut expected: Vec<(String, String)> = SENSORS
+        .iter()
+        .map(|sensor| (format!("plant.{sensor}"), format!("controller.{sensor}")))
+        .collect();
+    expected.push(("controller.motor_command".into(), "plant.motor_command".into()));
+    let mut connected = system.connections();
+    connected.sort();
+    expected.sort();
+    assert_eq!(connected, expected);
+    assert_eq!(system.steps(), 10_000);
 }
 
 #[test]

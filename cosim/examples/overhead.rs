@@ -2,7 +2,7 @@
 //! (Gain -> Integrator, 1 ms steps, no recording, the same 6 FMI calls per step):
 //! `cargo xtask package && cargo run --release --example overhead [steps]`.
 
-use cosim::description::{Base, SystemDescription};
+use cosim::system_description::{Base, SystemDescription};
 use fmi::traits::FmiImport;
 use fmi2_export::types::*;
 use std::ffi::CString;
@@ -24,7 +24,7 @@ fn main() {
         let mut system = cosim::build(&d, cosim::Options::default()).unwrap_or_else(|e| panic!("{e}"));
         system.initialize().unwrap_or_else(|e| panic!("{e}"));
         let started = std::time::Instant::now();
-        while system.tick < system.steps {
+        while system.tick() < system.steps() {
             system.step().unwrap_or_else(|e| panic!("{e}"));
         }
         let seconds = started.elapsed().as_secs_f64();
@@ -32,7 +32,7 @@ fn main() {
         println!(
             "cosim {algorithm:>12}: {:.3} µs per step ({steps} steps, {} FMI calls per step)",
             seconds * 1e6 / steps as f64,
-            calls_per_step(&system)
+            system.fmi_calls_per_step()
         );
     }
     let fmus = cosim::FmuSet::load(
@@ -46,19 +46,22 @@ fn main() {
         .unwrap(),
     )
     .unwrap_or_else(|e| panic!("{e}"));
-    let gain = Raw::new(&fmus.fmus["target/fmu/test/Gain.fmu"], "gain");
-    let integrator = Raw::new(&fmus.fmus["target/fmu/test/Integrator.fmu"], "integrator");
+    let loaded = |path: &str| fmus.get(path).unwrap_or_else(|| panic!("{path} is loaded"));
+    let gain = Raw::new(loaded("target/fmu/test/Gain.fmu"), "gain");
+    let integrator = Raw::new(loaded("target/fmu/test/Integrator.fmu"), "integrator");
     let (mut y, mut x) = ([0.0], [0.0]);
     let started = std::time::Instant::now();
     for k in 0..steps {
-        let t = 0.0 + k as f64 * 0.001;
+        let time = 0.0 + k as f64 * 0.001;
+        // SAFETY: both components are live instances of their libraries, which `Raw`
+        // keeps loaded; each pointer is to one value, as the length 1 says.
         unsafe {
-            (gain.set_real)(gain.c, [0].as_ptr(), 1, [1.0].as_ptr());
-            (gain.do_step)(gain.c, t, 0.001, 1);
-            (gain.get_real)(gain.c, [2].as_ptr(), 1, y.as_mut_ptr());
-            (integrator.set_real)(integrator.c, [0].as_ptr(), 1, y.as_ptr());
-            (integrator.do_step)(integrator.c, t, 0.001, 1);
-            (integrator.get_real)(integrator.c, [2].as_ptr(), 1, x.as_mut_ptr());
+            (gain.set_real)(gain.component, [0].as_ptr(), 1, [1.0].as_ptr());
+            (gain.do_step)(gain.component, time, 0.001, 1);
+            (gain.get_real)(gain.component, [2].as_ptr(), 1, y.as_mut_ptr());
+            (integrator.set_real)(integrator.component, [0].as_ptr(), 1, y.as_ptr());
+            (integrator.do_step)(integrator.component, time, 0.001, 1);
+            (integrator.get_real)(integrator.component, [2].as_ptr(), 1, x.as_mut_ptr());
         }
     }
     let seconds = started.elapsed().as_secs_f64();
@@ -67,18 +70,6 @@ fn main() {
         seconds * 1e6 / steps as f64,
         x[0]
     );
-}
-
-/// One get or set call per non-empty batch, one fmi2DoStep per instance.
-fn calls_per_step(system: &cosim::System) -> usize {
-    let count = |ranges: &[std::ops::Range<usize>]| ranges.iter().filter(|r| !r.is_empty()).count();
-    system.instances.len()
-        + count(&system.get_real.ranges)
-        + count(&system.get_int.ranges)
-        + count(&system.get_bool.ranges)
-        + count(&system.set_real.ranges)
-        + count(&system.set_int.ranges)
-        + count(&system.set_bool.ranges)
 }
 
 type SetReal = unsafe extern "C" fn(fmi2Component, *const u32, usize, *const f64) -> fmi2Status;
@@ -98,7 +89,7 @@ type Mode = unsafe extern "C" fn(fmi2Component) -> fmi2Status;
 
 /// An instance driven through plain function pointers, as a minimal C master would.
 struct Raw {
-    c: fmi2Component,
+    component: fmi2Component,
     set_real: SetReal,
     get_real: GetReal,
     do_step: DoStep,
@@ -111,6 +102,8 @@ impl Raw {
             .import
             .archive_path()
             .join(format!("binaries/linux64/{}.so", fmu.model_identifier()));
+        // SAFETY: the library is the FMU's own binary, whose exports have the FMI 2.0
+        // signatures given by the types above; the callbacks and strings outlive the calls.
         unsafe {
             let library = libloading::Library::new(path).unwrap();
             let instantiate: Instantiate = *library.get(b"fmi2Instantiate").unwrap();
@@ -128,7 +121,7 @@ impl Raw {
                 CString::new(name).unwrap(),
                 CString::new(fmu.description.guid.clone()).unwrap(),
             );
-            let c = instantiate(
+            let component = instantiate(
                 name.as_ptr(),
                 FMI2_CO_SIMULATION,
                 guid.as_ptr(),
@@ -137,12 +130,12 @@ impl Raw {
                 0,
                 0,
             );
-            assert!(!c.is_null());
-            setup(c, 0, 0.0, 0.0, 0, 0.0);
-            enter(c);
-            exit(c);
+            assert!(!component.is_null());
+            setup(component, 0, 0.0, 0.0, 0, 0.0);
+            enter(component);
+            exit(component);
             Raw {
-                c,
+                component,
                 set_real: *library.get(b"fmi2SetReal").unwrap(),
                 get_real: *library.get(b"fmi2GetReal").unwrap(),
                 do_step: *library.get(b"fmi2DoStep").unwrap(),

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
-    #[error("{}: not found{}", .path.display(), hint_for(.path))]
+    #[error("{}: not found", .path.display())]
     FmuNotFound { path: PathBuf },
     #[error("{name}: not a valid FMU: {reason}")]
     CorruptFmu { name: String, reason: String },
@@ -45,14 +45,6 @@ pub enum Error {
     Interrupted { time: f64 },
     #[error("{0}")]
     Io(#[from] std::io::Error),
-}
-
-fn hint_for(path: &std::path::Path) -> &'static str {
-    if path.components().any(|c| c.as_os_str() == "fmu") && path.extension().is_some_and(|e| e == "fmu") {
-        ": run `cargo xtask package`"
-    } else {
-        ""
-    }
 }
 
 fn at_time(time: f64) -> String {

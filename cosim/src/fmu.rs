@@ -4,11 +4,14 @@
 //! holds an `Arc<Fmu>`: the import outlives its instances by construction. `Fmu` is `Send +
 //! Sync`, so a parallel sweep loads each FMU once and every worker instantiates its own.
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, system};
 use crate::model_description::{ModelDescription, ScalarVariable};
+use crate::system_description::{Base, FmuSpec, SystemDescription};
 use fmi::fmi2::import::Fmi2Import;
+use std::collections::HashMap;
 use std::io::{Cursor, Read};
 use std::path::Path;
+use std::sync::Arc;
 
 pub struct Fmu {
     /// The name used in messages: the path, or `ssp!resources/x.fmu`.
@@ -88,5 +91,63 @@ impl Fmu {
 
     pub fn variable(&self, name: &str) -> Option<&ScalarVariable> {
         self.description.variable(name)
+    }
+}
+
+/// The FMUs of a description by path, each loaded once (from disk or out of the SSP
+/// archive); `Send + Sync`, so one set serves many workers.
+#[derive(Clone, Default)]
+pub struct FmuSet {
+    fmus: HashMap<String, Arc<Fmu>>,
+}
+
+impl FmuSet {
+    pub fn load(description: &SystemDescription) -> Result<FmuSet> {
+        let mut set = FmuSet::default();
+        for spec in &description.fmus {
+            if set.fmus.contains_key(&spec.path) {
+                continue;
+            }
+            let fmu = match &description.base {
+                Base::Archive(archive) => archive.fmu(&spec.path)?,
+                _ => Fmu::open(&description.resolve(&spec.path))?,
+            };
+            set.insert(&spec.path, fmu);
+        }
+        Ok(set)
+    }
+
+    /// Adds an FMU loaded already (`cosim simulate` reads its model description first).
+    pub fn insert(&mut self, path: &str, fmu: Fmu) {
+        self.fmus.insert(path.to_string(), Arc::new(fmu));
+    }
+
+    /// The FMU loaded for a path of the description.
+    pub fn get(&self, path: &str) -> Option<&Arc<Fmu>> {
+        self.fmus.get(path)
+    }
+
+    /// The FMU of each instance, refusing a second instance of an FMU that allows one.
+    pub fn for_instances(&self, specs: &[FmuSpec]) -> Result<Vec<Arc<Fmu>>> {
+        let mut fmus: Vec<Arc<Fmu>> = Vec::with_capacity(specs.len());
+        for spec in specs {
+            let fmu = self
+                .get(&spec.path)
+                .cloned()
+                .ok_or_else(|| system(format!("FMU {} was not loaded", spec.path)))?;
+            let once_only = fmu
+                .description
+                .co_simulation
+                .as_ref()
+                .is_some_and(|cs| cs.can_be_instantiated_only_once);
+            if once_only && fmus.iter().any(|loaded| Arc::ptr_eq(loaded, &fmu)) {
+                return Err(system(format!(
+                    "instance '{}': {} can be instantiated only once per process (canBeInstantiatedOnlyOncePerProcess)",
+                    spec.name, fmu.name
+                )));
+            }
+            fmus.push(fmu);
+        }
+        Ok(fmus)
     }
 }

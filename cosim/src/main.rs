@@ -3,9 +3,10 @@
 mod robot;
 
 use clap::{Parser, Subcommand};
-use cosim::description::{Algorithm, FmuSpec, SystemDescription, Value};
+use cosim::fmu::Fmu;
 use cosim::plot::{self, Panel};
 use cosim::recorder::{CsvRecorder, Observer, Progress};
+use cosim::system_description::{Algorithm, FmuSpec, SystemDescription, Value};
 use cosim::{Error, FmuSet, Options, Result, System};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -143,16 +144,11 @@ fn stem(path: &Path) -> PathBuf {
     path.with_extension("")
 }
 
-fn run_system(description: &SystemDescription, options: Options, output: &Path) -> Result<(System, cosim::RunStats)> {
-    let fmus = FmuSet::load(description)?;
-    let mut system = System::new(description, &fmus, options)?;
-    let mut csv = CsvRecorder::create(output, description.plain_input_instance.is_some())?;
+/// Runs a system into a CSV file and reports the run.
+fn run_system(system: &mut System, output: &Path, plain_names: bool) -> Result<()> {
+    let mut csv = CsvRecorder::create(output, plain_names)?;
     let mut progress = Progress::new();
     let stats = system.run(&mut [&mut csv as &mut dyn Observer, &mut progress])?;
-    Ok((system, stats))
-}
-
-fn report(stats: &cosim::RunStats, output: &Path) {
     eprintln!(
         "{} steps to t = {:?} in {:.3} s ({:.2} µs per step); wrote {}",
         stats.steps,
@@ -161,6 +157,155 @@ fn report(stats: &cosim::RunStats, output: &Path) {
         stats.seconds * 1e6 / stats.steps.max(1) as f64,
         output.display()
     );
+    Ok(())
+}
+
+impl Timing {
+    /// Overrides the description's times with the options given.
+    fn apply(&self, description: &mut SystemDescription) {
+        if let Some(start) = self.start {
+            description.start_time = start;
+        }
+        if let Some(stop) = self.stop {
+            description.stop_time = stop;
+        }
+        if let Some(step) = self.step {
+            description.step_size = step;
+        }
+        if let Some(interval) = self.output_interval {
+            description.output_interval = Some(interval);
+        }
+    }
+}
+
+/// `cosim run`: a system file, or the embedded robot system, with the options applied.
+fn run(
+    system: Option<PathBuf>,
+    output: PathBuf,
+    no_plot: bool,
+    timing: Timing,
+    algorithm: Option<Algorithm>,
+    params: Vec<String>,
+    options: Options,
+) -> Result<()> {
+    let mut description = match &system {
+        Some(path) => SystemDescription::load(path)?,
+        None => robot::default_system(),
+    };
+    for param in &params {
+        set_instance_parameter(&mut description, param)?;
+    }
+    timing.apply(&mut description);
+    if let Some(algorithm) = algorithm {
+        description.algorithm = algorithm;
+    }
+    let mut system = cosim::build(&description, options)?;
+    run_system(&mut system, &output, false)?;
+    if !no_plot {
+        let table = cosim::csv::Table::read(&output)?;
+        let units: Vec<(String, Option<String>)> = system
+            .columns()
+            .iter()
+            .map(|c| (c.name.clone(), c.unit.clone()))
+            .collect();
+        let panels = plot::panels_per_unit(&table, &units);
+        plot_next_to(&table, &panels, &stem(&output))?;
+    }
+    Ok(())
+}
+
+/// `--param name=value` of `cosim simulate` into the parameters or the start values.
+fn sort_simulate_params(fmu: &Fmu, params: &[String]) -> Result<(BTreeMap<String, Value>, BTreeMap<String, Value>)> {
+    let (mut parameters, mut start_values) = (BTreeMap::new(), BTreeMap::new());
+    for param in params {
+        let (key, value) = param
+            .split_once('=')
+            .ok_or_else(|| Error::System(format!("--param {param}: expected name=value")))?;
+        let variable = fmu
+            .variable(key)
+            .ok_or_else(|| Error::System(format!("--param {param}: {} has no variable '{key}'", fmu.name)))?;
+        let value = parse_value(value)
+            .ok_or_else(|| Error::System(format!("--param {param}: '{value}' is not a number or true/false")))?;
+        if variable.causality == "parameter" {
+            parameters.insert(key.to_string(), value)
+        } else {
+            start_values.insert(key.to_string(), value)
+        };
+    }
+    Ok((parameters, start_values))
+}
+
+/// `cosim simulate`: one FMU alone, times from its default experiment, inputs from a CSV
+/// of plain names, results with plain names.
+fn simulate(
+    path: PathBuf,
+    input: Option<PathBuf>,
+    output: Option<PathBuf>,
+    timing: Timing,
+    params: Vec<String>,
+    options: Options,
+) -> Result<()> {
+    let fmu = Fmu::open(&path)?;
+    let name = fmu.model_identifier().to_string();
+    let experiment = fmu.description.default_experiment.unwrap_or((None, None, None));
+    let start_time = timing.start.or(experiment.0).unwrap_or(0.0);
+    let stop_time = timing.stop.or(experiment.1).unwrap_or(start_time + 1.0);
+    let step_size = timing.step.or(experiment.2).unwrap_or((stop_time - start_time) / 500.0);
+    let (parameters, start) = sort_simulate_params(&fmu, &params)?;
+    let path = path.display().to_string();
+    let description = SystemDescription {
+        fmus: vec![FmuSpec {
+            path: path.clone(),
+            name: name.clone(),
+            parameters,
+            start,
+            step_multiple: 1,
+            logging: false,
+        }],
+        connections: Vec::new(),
+        signals: Vec::new(),
+        input_csv: input.map(|p| p.display().to_string()),
+        record: Vec::new(),
+        start_time,
+        stop_time,
+        step_size,
+        output_interval: timing.output_interval,
+        algorithm: Algorithm::GaussSeidel,
+        order: Vec::new(),
+        base: Default::default(),
+        plain_input_instance: Some(name.clone()),
+    };
+    let output = output.unwrap_or_else(|| PathBuf::from(format!("{name}_out.csv")));
+    let mut fmus = FmuSet::default();
+    fmus.insert(&path, fmu);
+    let mut system = System::new(&description, &fmus, options)?;
+    run_system(&mut system, &output, true)
+}
+
+/// `cosim plot`: chosen columns one per panel, or groups of columns per panel.
+fn plot_csv(csv: PathBuf, vars: Vec<String>, group: Vec<String>, output: Option<PathBuf>) -> Result<()> {
+    let table = cosim::csv::Table::read(&csv)?;
+    for name in vars
+        .iter()
+        .map(String::as_str)
+        .chain(group.iter().flat_map(|g| g.split(',')))
+    {
+        if table.column(name.trim()).is_none() {
+            return Err(Error::System(format!("{}: no column '{}'", csv.display(), name.trim())));
+        }
+    }
+    let panels: Vec<Panel> = if group.is_empty() {
+        plot::panels_per_column(&table, &vars, 16)
+    } else {
+        group
+            .iter()
+            .map(|g| Panel {
+                title: g.clone(),
+                columns: g.split(',').map(|c| c.trim().to_string()).collect(),
+            })
+            .collect()
+    };
+    plot_next_to(&table, &panels, &output.unwrap_or_else(|| stem(&csv)))
 }
 
 fn main_result(cli: Cli) -> Result<()> {
@@ -175,161 +320,48 @@ fn main_result(cli: Cli) -> Result<()> {
             system,
             output,
             no_plot,
-            timing:
-                Timing {
-                    start,
-                    stop,
-                    step,
-                    output_interval,
-                },
+            timing,
             algorithm,
             params,
-        } => {
-            let mut description = match &system {
-                Some(path) => SystemDescription::load(path)?,
-                None => robot::default_system(),
-            };
-            for param in &params {
-                set_instance_parameter(&mut description, param)?;
-            }
-            if let Some(v) = start {
-                description.start_time = v;
-            }
-            if let Some(v) = stop {
-                description.stop_time = v;
-            }
-            if let Some(v) = step {
-                description.step_size = v;
-            }
-            if let Some(v) = output_interval {
-                description.output_interval = Some(v);
-            }
-            if let Some(a) = algorithm {
-                description.algorithm = a;
-            }
-            let (system, stats) = run_system(&description, options, &output)?;
-            report(&stats, &output);
-            if !no_plot {
-                let table = cosim::csv::Table::read(&output)?;
-                let units: Vec<(String, Option<String>)> = system
-                    .columns
-                    .iter()
-                    .map(|c| (c.name.clone(), c.unit.clone()))
-                    .collect();
-                let panels = plot::panels_per_unit(&table, &units);
-                plot_next_to(&table, &panels, &stem(&output))?;
-            }
-        }
+        } => run(system, output, no_plot, timing, algorithm, params, options),
         Command::Info { fmu } => {
-            let fmu = cosim::fmu::Fmu::open(&fmu)?;
-            print!("{}", cosim::info::describe(&fmu));
+            print!("{}", cosim::info::describe(&Fmu::open(&fmu)?));
+            Ok(())
         }
         Command::Simulate {
             fmu,
             input,
             output,
-            timing:
-                Timing {
-                    start,
-                    stop,
-                    step,
-                    output_interval,
-                },
+            timing,
             params,
-        } => {
-            let loaded = cosim::fmu::Fmu::open(&fmu)?;
-            let name = loaded.model_identifier().to_string();
-            let experiment = loaded.description.default_experiment.unwrap_or((None, None, None));
-            let start_time = start.or(experiment.0).unwrap_or(0.0);
-            let stop_time = stop.or(experiment.1).unwrap_or(start_time + 1.0);
-            let step_size = step.or(experiment.2).unwrap_or((stop_time - start_time) / 500.0);
-            let (mut parameters, mut start_values) = (BTreeMap::new(), BTreeMap::new());
-            for param in &params {
-                let (key, value) = param
-                    .split_once('=')
-                    .ok_or_else(|| Error::System(format!("--param {param}: expected name=value")))?;
-                let variable = loaded.variable(key).ok_or_else(|| {
-                    Error::System(format!("--param {param}: {} has no variable '{key}'", loaded.name))
-                })?;
-                let value = parse_value(value).ok_or_else(|| {
-                    Error::System(format!("--param {param}: '{value}' is not a number or true/false"))
-                })?;
-                if variable.causality == "parameter" {
-                    parameters.insert(key.to_string(), value)
-                } else {
-                    start_values.insert(key.to_string(), value)
-                };
-            }
-            let path = fmu.display().to_string();
-            let description = SystemDescription {
-                fmus: vec![FmuSpec {
-                    path: path.clone(),
-                    name: name.clone(),
-                    parameters,
-                    start: start_values,
-                    step_multiple: 1,
-                    logging: false,
-                }],
-                connections: Vec::new(),
-                signals: Vec::new(),
-                input_csv: input.map(|p| p.display().to_string()),
-                record: Vec::new(),
-                start_time,
-                stop_time,
-                step_size,
-                output_interval,
-                algorithm: Algorithm::GaussSeidel,
-                order: Vec::new(),
-                base: Default::default(),
-                plain_input_instance: Some(name.clone()),
-            };
-            let output = output.unwrap_or_else(|| PathBuf::from(format!("{name}_out.csv")));
-            let mut fmus = FmuSet::default();
-            fmus.fmus.insert(path, std::sync::Arc::new(loaded));
-            let mut system = System::new(&description, &fmus, options)?;
-            let mut csv = CsvRecorder::create(&output, true)?;
-            let mut progress = Progress::new();
-            let stats = system.run(&mut [&mut csv as &mut dyn Observer, &mut progress])?;
-            report(&stats, &output);
-        }
+        } => simulate(fmu, input, output, timing, params, options),
         Command::Plot {
             csv,
             vars,
             group,
             output,
-        } => {
-            let table = cosim::csv::Table::read(&csv)?;
-            for name in vars
-                .iter()
-                .map(String::as_str)
-                .chain(group.iter().flat_map(|g| g.split(',')))
-            {
-                if table.column(name.trim()).is_none() {
-                    return Err(Error::System(format!("{}: no column '{}'", csv.display(), name.trim())));
-                }
-            }
-            let panels: Vec<Panel> = if group.is_empty() {
-                plot::panels_per_column(&table, &vars, 16)
-            } else {
-                group
-                    .iter()
-                    .map(|g| Panel {
-                        title: g.clone(),
-                        columns: g.split(',').map(|c| c.trim().to_string()).collect(),
-                    })
-                    .collect()
-            };
-            plot_next_to(&table, &panels, &output.unwrap_or_else(|| stem(&csv)))?;
-        }
+        } => plot_csv(csv, vars, group, output),
     }
-    Ok(())
+}
+
+/// What to do about an error in this workspace: a missing FMU under an `fmu` folder is
+/// one `cargo xtask package` makes (the generic library does not know that).
+fn hint_for(error: &Error) -> &'static str {
+    match error {
+        Error::FmuNotFound { path }
+            if path.components().any(|c| c.as_os_str() == "fmu") && path.extension().is_some_and(|e| e == "fmu") =>
+        {
+            ": run `cargo xtask package`"
+        }
+        _ => "",
+    }
 }
 
 fn main() -> ExitCode {
     match main_result(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("cosim: error: {e}");
+            eprintln!("cosim: error: {e}{}", hint_for(&e));
             ExitCode::FAILURE
         }
     }

@@ -1,26 +1,29 @@
 //! Observers: what happens to recorded rows (CSV file, memory, progress bar).
 
 use crate::error::{Error, Result};
-use crate::model_description::VarType;
-use crate::system::Column;
+use crate::system::{Column, PortSet};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-/// The current values, by flat array; a [`Column`]'s slot says where to look.
+/// The current values; a [`Column`]'s port says where to look.
+#[derive(Clone, Copy)]
 pub struct Row<'a> {
-    pub real: &'a [f64],
-    pub int: &'a [i32],
-    pub boolean: &'a [i32],
+    outputs: &'a PortSet,
 }
 
-impl Row<'_> {
+impl<'a> Row<'a> {
+    pub(crate) fn new(outputs: &'a PortSet) -> Row<'a> {
+        Row { outputs }
+    }
+
     #[inline]
     pub fn value(&self, column: &Column) -> f64 {
-        match column.slot.wire {
-            VarType::Real => self.real[column.slot.index],
-            VarType::Integer => f64::from(self.int[column.slot.index]),
-            _ => f64::from(self.boolean[column.slot.index]),
-        }
+        self.outputs.value(column.port)
+    }
+
+    /// The value as CSV text: reals read back bit for bit, Integer and Boolean as integers.
+    pub fn write_text(&self, column: &Column, out: &mut impl Write) -> std::io::Result<()> {
+        self.outputs.write_text(column.port, out)
     }
 }
 
@@ -89,14 +92,8 @@ impl Observer for CsvRecorder {
         let mut write = || -> std::io::Result<()> {
             crate::csv::write_real(&mut self.out, time)?;
             for column in columns {
-                match column.slot.wire {
-                    VarType::Real => {
-                        self.out.write_all(b",")?;
-                        crate::csv::write_real(&mut self.out, row.real[column.slot.index])?;
-                    }
-                    VarType::Integer => write!(self.out, ",{}", row.int[column.slot.index])?,
-                    _ => write!(self.out, ",{}", row.boolean[column.slot.index])?,
-                }
+                self.out.write_all(b",")?;
+                row.write_text(column, &mut self.out)?;
             }
             self.out.write_all(b"\n")?;
             self.rows += 1;

@@ -2,7 +2,7 @@
 //! embedded in the binary. Robot knowledge stays here, in the command line tool, out of
 //! the generic master library.
 
-use cosim::description::{Base, SystemDescription};
+use cosim::system_description::{Base, SystemDescription};
 use std::path::{Path, PathBuf};
 
 /// `systems/robot.json`, the one definition of the robot's wiring.

@@ -4,42 +4,91 @@
 //! `<ssv:ParameterSet>` values, and `<ssd:DefaultExperiment>`. SSP has no step size: the
 //! default is 1 ms (`cosim run --step` overrides it).
 
-use crate::description::{Algorithm, Base, ConnectionSpec, FmuSpec, SystemDescription, Value};
 use crate::error::{Error, Result};
+use crate::fmu::Fmu;
 use crate::model_description::{at_node, parse_xml};
+use crate::system_description::{Algorithm, Base, ConnectionSpec, FmuSpec, SystemDescription, Value};
 use std::collections::BTreeMap;
-use std::io::Read;
+use std::io::{Cursor, Read};
 use std::path::Path;
 use std::sync::Arc;
 
 pub const DEFAULT_STEP: f64 = 1e-3;
 
-pub fn load_ssp(path: &Path) -> Result<SystemDescription> {
-    let name = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|e| Error::File {
-        file: name.clone(),
-        message: e.to_string(),
-    })?;
-    let mut archive = zip::ZipArchive::new(std::io::Cursor::new(&bytes)).map_err(|e| Error::File {
-        file: name.clone(),
-        message: format!("not an SSP (zip) archive: {e}"),
-    })?;
-    let mut text = String::new();
-    archive
-        .by_name("SystemStructure.ssd")
-        .map_err(|_| Error::File {
+/// An SSP archive, read from disk and its zip directory parsed once; the SSD, the
+/// parameter files and the FMUs are read out of it. Cloning shares the bytes.
+#[derive(Clone, Debug)]
+pub struct SspArchive {
+    /// The archive's path, for messages.
+    name: String,
+    zip: zip::ZipArchive<Cursor<Arc<[u8]>>>,
+}
+
+impl SspArchive {
+    pub fn open(path: &Path) -> Result<SspArchive> {
+        let name = path.display().to_string();
+        let bytes = std::fs::read(path).map_err(|e| Error::File {
             file: name.clone(),
-            message: "no SystemStructure.ssd inside".into(),
-        })?
-        .read_to_string(&mut text)?;
-    drop(archive);
+            message: e.to_string(),
+        })?;
+        let zip = zip::ZipArchive::new(Cursor::new(Arc::from(bytes))).map_err(|e| Error::File {
+            file: name.clone(),
+            message: format!("not an SSP (zip) archive: {e}"),
+        })?;
+        Ok(SspArchive { name, zip })
+    }
+
+    /// Reads one entry with `read`; `None` when there is no such entry.
+    fn read<T>(
+        &self,
+        entry: &str,
+        read: impl FnOnce(&mut dyn Read) -> std::io::Result<T>,
+    ) -> Option<std::io::Result<T>> {
+        // A clone shares the parsed directory and the bytes; it only has its own cursor.
+        let mut zip = self.zip.clone();
+        let mut file = zip.by_name(entry).ok()?;
+        Some(read(&mut file))
+    }
+
+    fn read_text(&self, entry: &str) -> Option<std::io::Result<String>> {
+        self.read(entry, |file| {
+            let mut text = String::new();
+            file.read_to_string(&mut text).map(|_| text)
+        })
+    }
+
+    /// The text of a file the SSD names (a parameter file); errors say which is missing.
+    fn resource(&self, entry: &str) -> std::result::Result<String, String> {
+        self.read_text(entry)
+            .ok_or_else(|| format!("no {entry} in {}", self.name))?
+            .map_err(|e| format!("{}!{entry}: {e}", self.name))
+    }
+
+    /// An FMU inside the archive, named `archive!entry` in messages.
+    pub fn fmu(&self, entry: &str) -> Result<Fmu> {
+        let data = self
+            .read(entry, |file| {
+                let mut data = Vec::new();
+                file.read_to_end(&mut data).map(|_| data)
+            })
+            .ok_or_else(|| Error::File {
+                file: self.name.clone(),
+                message: format!("no {entry} inside"),
+            })??;
+        Fmu::from_bytes(&format!("{}!{entry}", self.name), data)
+    }
+}
+
+pub fn load_ssp(path: &Path) -> Result<SystemDescription> {
+    let archive = SspArchive::open(path)?;
+    let text = archive.read_text("SystemStructure.ssd").ok_or_else(|| Error::File {
+        file: archive.name.clone(),
+        message: "no SystemStructure.ssd inside".into(),
+    })??;
     parse_ssd(
-        &format!("{name}!SystemStructure.ssd"),
+        &format!("{}!SystemStructure.ssd", archive.name),
         &text,
-        Base::Archive {
-            name,
-            bytes: Arc::new(bytes),
-        },
+        Base::Archive(archive),
     )
 }
 
@@ -225,17 +274,7 @@ fn read_parameters(
 /// A text file named by the SSD: an entry of the archive, or a file beside the `.ssd`.
 fn read_resource(base: &Base, source: &str) -> std::result::Result<(String, String), String> {
     match base {
-        Base::Archive { name, bytes } => {
-            let mut archive =
-                zip::ZipArchive::new(std::io::Cursor::new(bytes.as_slice())).map_err(|e| e.to_string())?;
-            let mut text = String::new();
-            archive
-                .by_name(source)
-                .map_err(|_| format!("no {source} in {name}"))?
-                .read_to_string(&mut text)
-                .map_err(|e| format!("{name}!{source}: {e}"))?;
-            Ok((format!("{name}!{source}"), text))
-        }
+        Base::Archive(archive) => Ok((format!("{}!{source}", archive.name), archive.resource(source)?)),
         Base::Dir(dir) => {
             let path = dir.join(source);
             let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;

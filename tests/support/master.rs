@@ -1,7 +1,7 @@
 //! The master's test systems: the packed test FMUs and small systems built from JSON.
 
 pub use crate::{cosim_command, root};
-use cosim::description::{Base, SystemDescription};
+use cosim::system_description::{Base, SystemDescription};
 use cosim::{MemoryRecorder, Options, Result, System};
 use std::path::PathBuf;
 

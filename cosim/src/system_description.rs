@@ -1,13 +1,14 @@
-//! The system description: what `examples/robot.json` holds (see docs/master.md).
+//! The system description: what a system file (`systems/robot.json`, an SSP's
+//! `SystemStructure.ssd`) says to simulate, with `extends` merged in (see docs/master.md).
 //!
 //! Plain data, `Clone + Send`: a parallel sweep builds one [`crate::system::System`] per worker
 //! from one description, changing parameters in each copy.
 
 use crate::error::{Error, Result, system};
+use crate::ssp::SspArchive;
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -182,11 +183,8 @@ pub enum Base {
     #[default]
     CurrentDir,
     Dir(PathBuf),
-    /// Inside an SSP archive (the archive's bytes; its name for messages).
-    Archive {
-        name: String,
-        bytes: Arc<Vec<u8>>,
-    },
+    /// Inside an SSP archive, opened once.
+    Archive(SspArchive),
 }
 
 impl SystemDescription {

@@ -16,54 +16,32 @@
 //!
 //! The hot loop uses only the flat arrays built by `System::new`: no allocation, no names.
 
-use crate::description::Algorithm;
-use crate::error::{Error, Result};
-use crate::model_description::VarType;
+use super::System;
+use super::connections::Connection;
+use super::names::Names;
+use crate::error::{Error, Result, system};
 use crate::recorder::{Observer, Row};
-use crate::system::System;
+use crate::system_description::Algorithm;
 
 impl System {
-    /// Copies links and outside inputs into instance `i`'s set arrays and sets them.
+    /// Copies links and outside inputs into instance `i`'s input ports and sets them.
     #[inline]
     fn set_inputs(&mut self, i: usize, time: f64) -> Result<()> {
-        for link in &self.links_into[i] {
-            match link.wire {
-                VarType::Real => self.set_real.values[link.to] = self.get_real.values[link.from],
-                VarType::Integer => self.set_int.values[link.to] = self.get_int.values[link.from],
-                _ => self.set_bool.values[link.to] = self.get_bool.values[link.from],
-            }
-        }
+        self.links_into[i].copy(&self.outputs, &mut self.inputs);
         for external in &mut self.externals_into[i] {
-            let value = external.source.at(time);
-            match external.slot.wire {
-                VarType::Real => self.set_real.values[external.slot.index] = value,
-                VarType::Integer => self.set_int.values[external.slot.index] = value.round() as i32,
-                _ => self.set_bool.values[external.slot.index] = i32::from(value != 0.0),
-            }
+            self.inputs.set(external.port, external.source.at(time));
         }
-        let instance = &mut self.instances[i];
-        let r = self.set_real.ranges[i].clone();
-        instance.set_real(&self.set_real.vrs[r.clone()], &self.set_real.values[r], time)?;
-        let r = self.set_int.ranges[i].clone();
-        instance.set_integer(&self.set_int.vrs[r.clone()], &self.set_int.values[r], time)?;
-        let r = self.set_bool.ranges[i].clone();
-        instance.set_boolean(&self.set_bool.vrs[r.clone()], &self.set_bool.values[r], time)
+        self.inputs.set_into(&mut self.instances[i], i, time)
     }
 
     #[inline]
     fn get_outputs(&mut self, i: usize, time: f64) -> Result<()> {
-        let instance = &mut self.instances[i];
-        let r = self.get_real.ranges[i].clone();
-        instance.get_real(&self.get_real.vrs[r.clone()], &mut self.get_real.values[r], time)?;
-        let r = self.get_int.ranges[i].clone();
-        instance.get_integer(&self.get_int.vrs[r.clone()], &mut self.get_int.values[r], time)?;
-        let r = self.get_bool.ranges[i].clone();
-        instance.get_boolean(&self.get_bool.vrs[r.clone()], &mut self.get_bool.values[r], time)
+        self.outputs.get_from(&mut self.instances[i], i, time)
     }
 
     /// Runs the initialization sequence; afterwards the outputs at the start time are known.
     pub fn initialize(&mut self) -> Result<()> {
-        let (start, stop) = (self.start_time, self.stop_time);
+        let (start, stop) = (self.timing.start_time, self.timing.stop_time);
         for instance in &mut self.instances {
             instance.setup_experiment(start, Some(stop))?;
         }
@@ -96,7 +74,7 @@ impl System {
                     let m = self.multiples[i];
                     if k.is_multiple_of(m) {
                         self.set_inputs(i, t)?;
-                        self.instances[i].do_step(t, m as f64 * self.step_size)?;
+                        self.instances[i].do_step(t, m as f64 * self.timing.step_size)?;
                     }
                 }
                 let end = self.time_at(k + 1);
@@ -113,7 +91,7 @@ impl System {
                     let m = self.multiples[i];
                     if k.is_multiple_of(m) {
                         self.set_inputs(i, t)?;
-                        self.instances[i].do_step(t, m as f64 * self.step_size)?;
+                        self.instances[i].do_step(t, m as f64 * self.timing.step_size)?;
                         let end = self.time_at(k + m);
                         self.get_outputs(i, end)?;
                     }
@@ -125,11 +103,7 @@ impl System {
     }
 
     fn row(&self) -> Row<'_> {
-        Row {
-            real: &self.get_real.values,
-            int: &self.get_int.values,
-            boolean: &self.get_bool.values,
-        }
+        Row::new(&self.outputs)
     }
 
     /// Initializes (if not yet), steps to the stop time, records every `decimation` steps,
@@ -170,9 +144,9 @@ impl System {
         for observer in observers.iter_mut() {
             observer.record(time, &self.columns, self.row())?;
         }
-        while self.tick < self.steps {
+        while self.tick < self.timing.steps {
             self.step()?;
-            if self.tick.is_multiple_of(self.decimation) {
+            if self.tick.is_multiple_of(self.timing.decimation) {
                 let time = self.time();
                 for observer in observers.iter_mut() {
                     observer.record(time, &self.columns, self.row())?;
@@ -180,7 +154,7 @@ impl System {
             }
             if self.tick.is_multiple_of(1024) {
                 for observer in observers.iter_mut() {
-                    observer.progress(self.tick, self.steps);
+                    observer.progress(self.tick, self.timing.steps);
                 }
                 if crate::interrupt::requested() {
                     return Err(Error::Interrupted { time: self.time() });
@@ -197,4 +171,89 @@ pub struct RunStats {
     pub steps: u64,
     pub final_time: f64,
     pub seconds: f64,
+}
+
+/// The declared order if given (checked), else sources before the instances they feed;
+/// in a loop the instance declared first goes first.
+pub(super) fn gauss_seidel_order(names: &Names, declared: &[String], connections: &[Connection]) -> Result<Vec<usize>> {
+    let count = names.len();
+    if !declared.is_empty() {
+        let mut order = Vec::new();
+        for name in declared {
+            let instance = (0..count)
+                .find(|&i| names.instance_name(i) == name)
+                .ok_or_else(|| system(format!("order: no instance named '{name}'")))?;
+            if order.contains(&instance) {
+                return Err(system(format!("order: '{name}' appears twice")));
+            }
+            order.push(instance);
+        }
+        if let Some(missing) = (0..count).find(|i| !order.contains(i)) {
+            return Err(system(format!(
+                "order: instance '{}' is missing",
+                names.instance_name(missing)
+            )));
+        }
+        return Ok(order);
+    }
+    let mut done = vec![false; count];
+    let mut order = Vec::new();
+    let fed_by_done = |done: &[bool], instance: usize| {
+        connections.iter().all(|c| {
+            let (from, to) = (c.from.instance, c.to.instance);
+            to != instance || done[from] || from == instance
+        })
+    };
+    while order.len() < count {
+        let ready = (0..count).find(|&i| !done[i] && fed_by_done(&done, i));
+        let next = ready.unwrap_or_else(|| (0..count).find(|&i| !done[i]).expect("one is left"));
+        done[next] = true;
+        order.push(next);
+    }
+    Ok(order)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::connections::{InputSources, connect};
+    use super::super::names::tests::{gain, names};
+    use super::*;
+    use crate::system_description::ConnectionSpec;
+
+    fn order(declared: &[&str], connections: &[&str]) -> Result<Vec<&'static str>> {
+        let model = gain();
+        let instances = ["a", "b", "c"];
+        let names = names(&instances, &model)?;
+        let specs: Vec<ConnectionSpec> = connections
+            .iter()
+            .map(|c| ConnectionSpec::Text(c.to_string()))
+            .collect();
+        let connections = connect(&specs, &names, &mut InputSources::default())?;
+        let declared: Vec<String> = declared.iter().map(|d| d.to_string()).collect();
+        let order = gauss_seidel_order(&names, &declared, &connections)?;
+        Ok(order.iter().map(|&i| instances[i]).collect())
+    }
+
+    #[test]
+    fn sources_step_before_the_instances_they_feed() {
+        assert_eq!(order(&[], &["c.y -> b.u", "b.y -> a.u"]).unwrap(), ["c", "b", "a"]);
+        assert_eq!(order(&[], &[]).unwrap(), ["a", "b", "c"]);
+    }
+
+    #[test]
+    fn in_a_loop_the_instance_declared_first_goes_first() {
+        assert_eq!(
+            order(&[], &["a.y -> b.u", "b.y -> a.u", "c.no -> b.ni"]).unwrap(),
+            ["c", "a", "b"]
+        );
+    }
+
+    #[test]
+    fn a_declared_order_names_every_instance_once() {
+        assert_eq!(order(&["b", "c", "a"], &["a.y -> b.u"]).unwrap(), ["b", "c", "a"]);
+        let error = |declared: &[&str]| order(declared, &[]).unwrap_err().to_string();
+        assert_eq!(error(&["a", "b", "x"]), "order: no instance named 'x'");
+        assert_eq!(error(&["a", "b", "a"]), "order: 'a' appears twice");
+        assert_eq!(error(&["a", "b"]), "order: instance 'c' is missing");
+    }
 }

@@ -1,0 +1,223 @@
+//! Connections: the shorthand `a -> b` expanded to every same-named output/input pair,
+//! then each connection checked (an output into an input of the same wire type) and each
+//! input given at most one source, whether a connection, a signal or a CSV column.
+
+use super::names::{Names, VariableId, split_name};
+use crate::error::{Result, system};
+use crate::model_description::VarType;
+use crate::system_description::ConnectionSpec;
+use std::collections::HashMap;
+
+/// An output of one instance copied into an input of another before each step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Connection {
+    pub from: VariableId,
+    pub to: VariableId,
+}
+
+/// The one source of each input, by instance and value reference (two names of one value
+/// reference are one input).
+#[derive(Default)]
+pub struct InputSources {
+    sources: HashMap<(usize, u32), String>,
+}
+
+impl InputSources {
+    /// Records `source` as the source of `input`; a second source is an error.
+    pub fn claim(&mut self, names: &Names, input: VariableId, source: &str) -> Result<()> {
+        let key = (input.instance, names.get(input).value_reference);
+        match self.sources.insert(key, source.to_string()) {
+            Some(first) => Err(system(format!(
+                "input '{}' has two sources: '{first}' and '{source}'",
+                names.qualified(input)
+            ))),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Whether a value of `source` may be copied into `destination`.
+fn wire_compatible(source: VarType, destination: VarType) -> bool {
+    source != VarType::String && source.wire() == destination.wire()
+}
+
+/// Every connection of the description, expanded and checked, in the order written.
+pub fn connect(specs: &[ConnectionSpec], names: &Names, sources: &mut InputSources) -> Result<Vec<Connection>> {
+    let mut connections = Vec::new();
+    for spec in specs {
+        connections.extend(expand(spec, names)?);
+    }
+    for connection in &connections {
+        check(*connection, names, sources)?;
+    }
+    Ok(connections)
+}
+
+/// One written connection as the variable pairs it stands for.
+fn expand(spec: &ConnectionSpec, names: &Names) -> Result<Vec<Connection>> {
+    let (from, to) = spec.ends()?;
+    let context = format!("connection {from} -> {to}");
+    match (split_name(&from), split_name(&to)) {
+        (None, None) => {
+            let (source, destination) = (names.instance(&from, &context)?, names.instance(&to, &context)?);
+            let same_named: Vec<Connection> = names
+                .outputs_of(source)
+                .filter_map(|output| {
+                    let input = names.find(destination, &names.get(output).name)?;
+                    (names.get(input).causality == "input").then_some(Connection {
+                        from: output,
+                        to: input,
+                    })
+                })
+                .collect();
+            if same_named.is_empty() {
+                return Err(system(format!(
+                    "{context}: no output of '{from}' has the name of an input of '{to}'"
+                )));
+            }
+            Ok(same_named)
+        }
+        (Some(_), Some(_)) => Ok(vec![Connection {
+            from: names.variable(&from, &context)?,
+            to: names.variable(&to, &context)?,
+        }]),
+        _ => Err(system(format!(
+            "{context}: connect instance.variable to instance.variable, or instance to instance"
+        ))),
+    }
+}
+
+fn check(connection: Connection, names: &Names, sources: &mut InputSources) -> Result<()> {
+    let (output, input) = (names.get(connection.from), names.get(connection.to));
+    let (from, to) = (names.qualified(connection.from), names.qualified(connection.to));
+    let context = format!("connection {from} -> {to}");
+    if output.causality != "output" {
+        return Err(system(format!(
+            "{context}: '{from}' is not an output (causality {})",
+            output.causality
+        )));
+    }
+    if input.causality != "input" {
+        return Err(system(format!(
+            "{context}: '{to}' is not an input (causality {})",
+            input.causality
+        )));
+    }
+    if !wire_compatible(output.var_type, input.var_type) {
+        return Err(system(format!(
+            "{context}: type mismatch: '{from}' is {}, '{to}' is {}",
+            output.var_type.name(),
+            input.var_type.name()
+        )));
+    }
+    sources.claim(names, connection.to, &from)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::names::tests::{gain, model, names};
+    use super::*;
+
+    fn connections(written: &[&str]) -> Result<Vec<String>> {
+        let model = gain();
+        let names = names(&["a", "b"], &model)?;
+        let specs: Vec<ConnectionSpec> = written.iter().map(|w| ConnectionSpec::Text(w.to_string())).collect();
+        let connections = connect(&specs, &names, &mut InputSources::default())?;
+        Ok(connections
+            .iter()
+            .map(|c| format!("{} -> {}", names.qualified(c.from), names.qualified(c.to)))
+            .collect())
+    }
+
+    fn error(written: &[&str]) -> String {
+        connections(written).expect_err("refused").to_string()
+    }
+
+    #[test]
+    fn the_shorthand_connects_every_same_named_output_to_an_input() {
+        let plant = model(&[
+            ("x", "output", "Real"),
+            ("n", "output", "Integer"),
+            ("u", "input", "Real"),
+        ]);
+        let controller = model(&[
+            ("n", "input", "Integer"),
+            ("x", "input", "Real"),
+            ("u", "output", "Real"),
+        ]);
+        let names = Names::new(vec![
+            super::super::names::NamedInstance {
+                name: "plant",
+                fmu: "plant.fmu",
+                model: &plant,
+            },
+            super::super::names::NamedInstance {
+                name: "controller",
+                fmu: "controller.fmu",
+                model: &controller,
+            },
+        ])
+        .unwrap();
+        let specs = [
+            ConnectionSpec::Text("plant -> controller".into()),
+            ConnectionSpec::Text("controller -> plant".into()),
+        ];
+        let wired: Vec<String> = connect(&specs, &names, &mut InputSources::default())
+            .unwrap()
+            .iter()
+            .map(|c| format!("{} -> {}", names.qualified(c.from), names.qualified(c.to)))
+            .collect();
+        assert_eq!(
+            wired,
+            [
+                "plant.x -> controller.x",
+                "plant.n -> controller.n",
+                "controller.u -> plant.u"
+            ]
+        );
+    }
+
+    #[test]
+    fn explicit_connections_keep_their_order() {
+        assert_eq!(
+            connections(&["a.y -> b.u", "b.no -> a.ni"]).unwrap(),
+            ["a.y -> b.u", "b.no -> a.ni"]
+        );
+    }
+
+    #[test]
+    fn causality_type_and_sources_are_checked() {
+        assert_eq!(
+            error(&["a.u -> b.u"]),
+            "connection a.u -> b.u: 'a.u' is not an output (causality input)"
+        );
+        assert_eq!(
+            error(&["a.y -> b.k"]),
+            "connection a.y -> b.k: 'b.k' is not an input (causality parameter)"
+        );
+        assert_eq!(
+            error(&["a.no -> b.u"]),
+            "connection a.no -> b.u: type mismatch: 'a.no' is Integer, 'b.u' is Real"
+        );
+        assert_eq!(
+            error(&["a.label -> b.u"]),
+            "connection a.label -> b.u: type mismatch: 'a.label' is String, 'b.u' is Real"
+        );
+        assert_eq!(
+            error(&["a.y -> b.u", "b.y -> b.u"]),
+            "input 'b.u' has two sources: 'a.y' and 'b.y'"
+        );
+        assert_eq!(
+            error(&["a -> b.u"]),
+            "connection a -> b.u: connect instance.variable to instance.variable, or instance to instance"
+        );
+        assert_eq!(
+            error(&["a -> b"]),
+            "connection a -> b: no output of 'a' has the name of an input of 'b'"
+        );
+        assert_eq!(
+            error(&["a.y b.u"]),
+            "connection \"a.y b.u\": expected \"source -> destination\""
+        );
+    }
+}

@@ -1,0 +1,163 @@
+//! A system built from a description in stages, each doing one thing and each testable
+//! on hand-written model descriptions:
+//!
+//! 1. [`timing`]: start, stop, step and output interval as whole numbers of base steps;
+//! 2. [`names`]: instance names checked, `plant.theta` resolved to a variable id;
+//! 3. [`connections`]: shorthand expanded, causality and types checked, one source per input;
+//! 4. [`inputs`]: signals and CSV columns into inputs, and the recorded variables;
+//! 5. [`layout`]: every value read or set gets a port in a flat array of its type;
+//! 6. [`start_values`]: instantiation, parameters and start values.
+//!
+//! Every name is looked up here, once; the stepping loop ([`algorithm`]) uses only ports.
+
+mod algorithm;
+mod connections;
+mod inputs;
+mod layout;
+mod names;
+mod start_values;
+mod timing;
+
+pub use algorithm::RunStats;
+pub use layout::{Column, Port, PortSet};
+
+use crate::error::Result;
+use crate::fmu::FmuSet;
+use crate::instance::FmuInstance;
+use crate::system_description::{Algorithm, SystemDescription};
+use connections::{Connection, InputSources};
+use layout::{External, Layout, Links};
+use names::{NamedInstance, Names};
+use timing::Timing;
+
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Options {
+    /// `--log-fmi-calls`: print every FMI call with arguments and status.
+    pub log_calls: bool,
+    /// loggingOn for every instance (also per instance with `"logging": true`).
+    pub fmu_logging: bool,
+}
+
+pub struct System {
+    instances: Vec<FmuInstance>,
+    algorithm: Algorithm,
+    /// Stepping order: declared order for Jacobi, the Gauss-Seidel order otherwise.
+    order: Vec<usize>,
+    /// Each instance's step as a multiple of the base step.
+    multiples: Vec<u64>,
+    timing: Timing,
+    /// Base steps done so far: the time is `timing.time_at(tick)`.
+    tick: u64,
+    /// Every value read from the instances (connected outputs, recorded variables).
+    outputs: PortSet,
+    /// Every value set into the instances (connected and driven inputs).
+    inputs: PortSet,
+    links_into: Vec<Links>,
+    externals_into: Vec<Vec<External>>,
+    columns: Vec<Column>,
+    /// The connections as written, expanded: for [`System::connections`].
+    connections: Vec<Connection>,
+    initialized: bool,
+}
+
+impl System {
+    /// Checks the description against the FMUs, instantiates, and sets parameters and
+    /// start values.
+    pub fn new(description: &SystemDescription, fmus: &FmuSet, options: Options) -> Result<System> {
+        let timing = Timing::check(description)?;
+        let loaded = fmus.for_instances(&description.fmus)?;
+        let names = Names::new(
+            description
+                .fmus
+                .iter()
+                .zip(&loaded)
+                .map(|(spec, fmu)| NamedInstance {
+                    name: &spec.name,
+                    fmu: &fmu.name,
+                    model: &fmu.description,
+                })
+                .collect(),
+        )?;
+        let mut sources = InputSources::default();
+        let connections = connections::connect(&description.connections, &names, &mut sources)?;
+        let externals = inputs::external_inputs(description, &names, &mut sources)?;
+        let recorded = inputs::recorded(&description.record, &names)?;
+        let layout = Layout::new(&names, &connections, externals, &recorded);
+        let order = match description.algorithm {
+            Algorithm::Jacobi => (0..names.len()).collect(),
+            Algorithm::GaussSeidel => algorithm::gauss_seidel_order(&names, &description.order, &connections)?,
+        };
+        let instances = start_values::instantiate(&description.fmus, &loaded, options, timing.start_time)?;
+        Ok(System {
+            instances,
+            algorithm: description.algorithm,
+            order,
+            multiples: description.fmus.iter().map(|f| f.step_multiple).collect(),
+            timing,
+            tick: 0,
+            outputs: layout.outputs,
+            inputs: layout.inputs,
+            links_into: layout.links_into,
+            externals_into: layout.externals_into,
+            columns: layout.columns,
+            connections,
+            initialized: false,
+        })
+    }
+
+    /// Time of tick `k`, computed from the count so it never drifts.
+    #[inline]
+    pub fn time_at(&self, k: u64) -> f64 {
+        self.timing.time_at(k)
+    }
+
+    pub fn time(&self) -> f64 {
+        self.time_at(self.tick)
+    }
+
+    /// Base steps done so far.
+    pub fn tick(&self) -> u64 {
+        self.tick
+    }
+
+    /// Base steps from start to stop.
+    pub fn steps(&self) -> u64 {
+        self.timing.steps
+    }
+
+    /// The recorded variables, in column order.
+    pub fn columns(&self) -> &[Column] {
+        &self.columns
+    }
+
+    /// The current value of a recorded column, as f64.
+    pub fn value(&self, column: &str) -> Option<f64> {
+        self.columns
+            .iter()
+            .find(|c| c.name == column)
+            .map(|c| self.outputs.value(c.port))
+    }
+
+    /// Every connection, shorthand expanded, as `(instance.output, instance.input)`.
+    pub fn connections(&self) -> Vec<(String, String)> {
+        let name = |id: names::VariableId| {
+            let instance = &self.instances[id.instance];
+            format!(
+                "{}.{}",
+                instance.name, instance.fmu.description.variables[id.index].name
+            )
+        };
+        self.connections.iter().map(|c| (name(c.from), name(c.to))).collect()
+    }
+
+    /// The instance names in the order they step.
+    pub fn stepping_order(&self) -> Vec<&str> {
+        self.order.iter().map(|&i| self.instances[i].name.as_str()).collect()
+    }
+
+    /// FMI calls of a base step in which every instance is due: one fmi2DoStep each, and
+    /// one get or set call per instance and type that has values (for benchmarks).
+    pub fn fmi_calls_per_step(&self) -> usize {
+        self.instances.len() + self.outputs.calls() + self.inputs.calls()
+    }
+}

@@ -1,0 +1,206 @@
+//! Name resolution: the instance names are checked once, and `plant.theta` becomes a
+//! [`VariableId`] (which instance, which of its model's variables). Later stages work on
+//! ids only and turn them back into names for their messages.
+
+use crate::error::{Result, system};
+use crate::model_description::{ModelDescription, ScalarVariable};
+
+/// A variable of one instance: the instance's position in the system and the variable's
+/// position in that instance's model description.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct VariableId {
+    pub instance: usize,
+    pub index: usize,
+}
+
+/// One instance as names see it: its name, its FMU (for messages) and its model description.
+pub struct NamedInstance<'a> {
+    pub name: &'a str,
+    pub fmu: &'a str,
+    pub model: &'a ModelDescription,
+}
+
+/// The instances of a system, in declared order.
+pub struct Names<'a> {
+    instances: Vec<NamedInstance<'a>>,
+}
+
+/// Splits `instance.variable` at the first dot (instance names have none).
+pub fn split_name(text: &str) -> Option<(&str, &str)> {
+    text.split_once('.')
+}
+
+impl<'a> Names<'a> {
+    /// Checks that the names are usable in the C API and in `instance.variable` and unique.
+    pub fn new(instances: Vec<NamedInstance<'a>>) -> Result<Names<'a>> {
+        if instances.is_empty() {
+            return Err(system("the system has no FMUs"));
+        }
+        for (position, instance) in instances.iter().enumerate() {
+            let name = instance.name;
+            if name.is_empty() || name.contains('.') || name.chars().any(char::is_control) {
+                return Err(system(format!(
+                    "instance name '{}' must be non-empty and contain no '.' or control characters",
+                    name.escape_debug()
+                )));
+            }
+            if instances[..position].iter().any(|earlier| earlier.name == name) {
+                return Err(system(format!("two instances are named '{name}'")));
+            }
+        }
+        Ok(Names { instances })
+    }
+
+    pub fn len(&self) -> usize {
+        self.instances.len()
+    }
+
+    pub fn instance_name(&self, instance: usize) -> &'a str {
+        self.instances[instance].name
+    }
+
+    /// The instance of this name.
+    pub fn instance(&self, name: &str, context: &str) -> Result<usize> {
+        self.instances.iter().position(|i| i.name == name).ok_or_else(|| {
+            let known: Vec<&str> = self.instances.iter().map(|i| i.name).collect();
+            system(format!(
+                "{context}: no instance named '{name}' (instances: {})",
+                known.join(", ")
+            ))
+        })
+    }
+
+    /// The variable `instance.variable`; `context` starts the error message.
+    pub fn variable(&self, qualified: &str, context: &str) -> Result<VariableId> {
+        let (instance_name, variable) = split_name(qualified).ok_or_else(|| {
+            system(format!(
+                "{context}: \"{qualified}\" is not of the form instance.variable"
+            ))
+        })?;
+        let instance = self.instance(instance_name, context)?;
+        self.find(instance, variable).ok_or_else(|| {
+            system(format!(
+                "{context}: instance '{instance_name}' ({}) has no variable '{variable}'",
+                self.instances[instance].fmu
+            ))
+        })
+    }
+
+    /// A variable of an instance by its plain name.
+    pub fn find(&self, instance: usize, variable: &str) -> Option<VariableId> {
+        let index = self.instances[instance]
+            .model
+            .variables
+            .iter()
+            .position(|v| v.name == variable)?;
+        Some(VariableId { instance, index })
+    }
+
+    pub fn get(&self, id: VariableId) -> &'a ScalarVariable {
+        &self.instances[id.instance].model.variables[id.index]
+    }
+
+    /// `instance.variable`.
+    pub fn qualified(&self, id: VariableId) -> String {
+        format!("{}.{}", self.instance_name(id.instance), self.get(id).name)
+    }
+
+    /// Every output of an instance, in model-description order.
+    pub fn outputs_of(&self, instance: usize) -> impl Iterator<Item = VariableId> + '_ {
+        let variables = &self.instances[instance].model.variables;
+        (0..variables.len())
+            .filter(move |&index| variables[index].causality == "output")
+            .map(move |index| VariableId { instance, index })
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+
+    /// A model description with these `(name, causality, type)` variables, value
+    /// references counting from 0; a hand-written stand-in for a packed FMU.
+    pub fn model(variables: &[(&str, &str, &str)]) -> ModelDescription {
+        let rows: String = variables
+            .iter()
+            .enumerate()
+            .map(|(vr, (name, causality, kind))| {
+                let start = if *causality == "input" || *causality == "parameter" {
+                    r#" start="0""#
+                } else {
+                    ""
+                };
+                format!(
+                    r#"<ScalarVariable name="{name}" valueReference="{vr}" causality="{causality}"><{kind}{start}/></ScalarVariable>"#
+                )
+            })
+            .collect();
+        let xml = format!(
+            r#"<fmiModelDescription fmiVersion="2.0" modelName="M" guid="g">
+                 <CoSimulation modelIdentifier="M"/><ModelVariables>{rows}</ModelVariables>
+               </fmiModelDescription>"#
+        );
+        ModelDescription::parse("m.xml", &xml).expect("the test model parses")
+    }
+
+    /// A gain like the test FMU's: Real u -> y, Integer ni -> no, Boolean bi -> bo.
+    pub fn gain() -> ModelDescription {
+        model(&[
+            ("u", "input", "Real"),
+            ("k", "parameter", "Real"),
+            ("y", "output", "Real"),
+            ("ni", "input", "Integer"),
+            ("no", "output", "Integer"),
+            ("bi", "input", "Boolean"),
+            ("bo", "output", "Boolean"),
+            ("label", "output", "String"),
+        ])
+    }
+
+    pub fn names<'a>(instances: &[&'a str], model: &'a ModelDescription) -> Result<Names<'a>> {
+        Names::new(
+            instances
+                .iter()
+                .map(|name| NamedInstance {
+                    name,
+                    fmu: "gain.fmu",
+                    model,
+                })
+                .collect(),
+        )
+    }
+
+    #[test]
+    fn qualified_names_resolve_to_instance_and_variable() {
+        let model = gain();
+        let names = names(&["a", "b"], &model).unwrap();
+        let id = names.variable("b.no", "here").unwrap();
+        assert_eq!(id, VariableId { instance: 1, index: 4 });
+        assert_eq!(names.qualified(id), "b.no");
+        let outputs: Vec<String> = names.outputs_of(0).map(|id| names.qualified(id)).collect();
+        assert_eq!(outputs, ["a.y", "a.no", "a.bo", "a.label"]);
+    }
+
+    #[test]
+    fn unknown_names_are_named_with_what_exists() {
+        let model = gain();
+        let names = names(&["a", "b"], &model).unwrap();
+        let error = |qualified: &str| names.variable(qualified, "record").unwrap_err().to_string();
+        assert_eq!(error("c.y"), "record: no instance named 'c' (instances: a, b)");
+        assert_eq!(error("a.z"), "record: instance 'a' (gain.fmu) has no variable 'z'");
+        assert_eq!(error("a"), "record: \"a\" is not of the form instance.variable");
+    }
+
+    #[test]
+    fn instance_names_must_be_unique_and_fit_the_c_api() {
+        let model = gain();
+        let error = |instances: &[&str]| names(instances, &model).err().expect("refused").to_string();
+        assert_eq!(error(&["a", "a"]), "two instances are named 'a'");
+        assert_eq!(
+            error(&["a.b"]),
+            "instance name 'a.b' must be non-empty and contain no '.' or control characters"
+        );
+        assert!(error(&["a\u{0}"]).starts_with("instance name 'a\\0'"));
+        assert_eq!(error(&[]), "the system has no FMUs");
+    }
+}

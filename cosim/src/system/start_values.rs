@@ -1,0 +1,160 @@
+//! The last stage: instantiate each FMU, then set the description's parameters and start
+//! values (right after instantiation, as libcosim does).
+
+use super::Options;
+use crate::error::{Result, system};
+use crate::fmu::Fmu;
+use crate::instance::FmuInstance;
+use crate::model_description::{ModelDescription, ScalarVariable, VarType};
+use crate::system_description::{FmuSpec, Value};
+use std::sync::Arc;
+
+/// One instance per spec, with its parameters and start values set.
+pub fn instantiate(specs: &[FmuSpec], fmus: &[Arc<Fmu>], options: Options, time: f64) -> Result<Vec<FmuInstance>> {
+    let mut instances = Vec::with_capacity(specs.len());
+    for (spec, fmu) in specs.iter().zip(fmus) {
+        let logging = options.fmu_logging || spec.logging;
+        let mut instance = FmuInstance::new(fmu.clone(), &spec.name, logging, options.log_calls)?;
+        if logging {
+            instance.set_debug_logging(true, &[])?;
+        }
+        for (name, value) in &spec.parameters {
+            let context = format!("instance '{}': parameter '{name}'", spec.name);
+            let variable = parameter(&fmu.description, &fmu.name, name, &context)?;
+            set_number(&mut instance, variable, number_for(variable, value, &context)?, time)?;
+        }
+        for (name, value) in &spec.start {
+            let context = format!("instance '{}': start value of '{name}'", spec.name);
+            let variable = start_variable(&fmu.description, &fmu.name, name, &context)?;
+            set_number(&mut instance, variable, number_for(variable, value, &context)?, time)?;
+        }
+        instances.push(instance);
+    }
+    Ok(instances)
+}
+
+fn lookup<'a>(model: &'a ModelDescription, fmu: &str, name: &str, context: &str) -> Result<&'a ScalarVariable> {
+    model
+        .variable(name)
+        .ok_or_else(|| system(format!("{context}: {fmu} has no variable '{name}'")))
+}
+
+/// The variable `name` if it is a parameter.
+fn parameter<'a>(model: &'a ModelDescription, fmu: &str, name: &str, context: &str) -> Result<&'a ScalarVariable> {
+    let variable = lookup(model, fmu, name, context)?;
+    if variable.causality != "parameter" {
+        return Err(system(format!(
+            "{context}: '{name}' is not a parameter (causality {})",
+            variable.causality
+        )));
+    }
+    Ok(variable)
+}
+
+/// The variable `name` if the standard lets a start value be set on it.
+fn start_variable<'a>(model: &'a ModelDescription, fmu: &str, name: &str, context: &str) -> Result<&'a ScalarVariable> {
+    let variable = lookup(model, fmu, name, context)?;
+    if !matches!(variable.causality.as_str(), "input" | "local" | "parameter")
+        || variable.initial.as_deref() == Some("calculated")
+    {
+        return Err(system(format!(
+            "{context}: '{name}' has no settable start value (causality {})",
+            variable.causality
+        )));
+    }
+    Ok(variable)
+}
+
+/// A description's value as the number the variable's type takes.
+fn number_for(variable: &ScalarVariable, value: &Value, context: &str) -> Result<f64> {
+    let bad = |why: &str| system(format!("{context}: {why}"));
+    match (variable.var_type, value) {
+        (VarType::Real, Value::Number(x)) => Ok(*x),
+        (VarType::Integer | VarType::Enumeration, Value::Number(x)) if x.fract() == 0.0 && x.abs() < 2.2e9 => Ok(*x),
+        (VarType::Integer | VarType::Enumeration, _) => Err(bad("an Integer variable needs a whole number")),
+        (VarType::Boolean, Value::Bool(b)) => Ok(f64::from(u8::from(*b))),
+        (VarType::Boolean, Value::Number(x)) if *x == 0.0 || *x == 1.0 => Ok(*x),
+        (VarType::Boolean, _) => Err(bad("a Boolean variable needs true or false")),
+        (VarType::Real, Value::Bool(_)) => Err(bad("a Real variable needs a number, not true/false")),
+        (VarType::String, _) => Err(bad("String variables are not supported")),
+    }
+}
+
+/// One value set by the variable's FMI type (outside the stepping loop's ports).
+fn set_number(instance: &mut FmuInstance, variable: &ScalarVariable, value: f64, time: f64) -> Result<()> {
+    let vr = [variable.value_reference];
+    match variable.var_type.wire() {
+        VarType::Real => instance.set_real(&vr, &[value], time),
+        VarType::Integer => instance.set_integer(&vr, &[value as i32], time),
+        _ => instance.set_boolean(&vr, &[value as i32], time),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::names::tests::{gain, model};
+    use super::*;
+
+    fn number(name: &str, value: Value) -> Result<f64> {
+        let model = gain();
+        number_for(model.variable(name).unwrap(), &value, "start value")
+    }
+
+    #[test]
+    fn values_must_fit_the_variable_type() {
+        assert_eq!(number("u", Value::Number(0.25)).unwrap(), 0.25);
+        assert_eq!(number("ni", Value::Number(-3.0)).unwrap(), -3.0);
+        assert_eq!(number("bi", Value::Bool(true)).unwrap(), 1.0);
+        assert_eq!(number("bi", Value::Number(0.0)).unwrap(), 0.0);
+        let error = |name: &str, value| number(name, value).unwrap_err().to_string();
+        assert_eq!(
+            error("ni", Value::Number(1.5)),
+            "start value: an Integer variable needs a whole number"
+        );
+        assert_eq!(
+            error("ni", Value::Number(3e9)),
+            "start value: an Integer variable needs a whole number"
+        );
+        assert_eq!(
+            error("bi", Value::Number(2.0)),
+            "start value: a Boolean variable needs true or false"
+        );
+        assert_eq!(
+            error("u", Value::Bool(true)),
+            "start value: a Real variable needs a number, not true/false"
+        );
+        assert_eq!(
+            error("label", Value::Number(1.0)),
+            "start value: String variables are not supported"
+        );
+    }
+
+    #[test]
+    fn parameters_and_start_values_go_where_the_standard_allows() {
+        let gain = gain();
+        assert_eq!(parameter(&gain, "gain.fmu", "k", "p").unwrap().name, "k");
+        assert_eq!(
+            parameter(&gain, "gain.fmu", "y", "p").unwrap_err().to_string(),
+            "p: 'y' is not a parameter (causality output)"
+        );
+        assert_eq!(
+            parameter(&gain, "gain.fmu", "kk", "p").unwrap_err().to_string(),
+            "p: gain.fmu has no variable 'kk'"
+        );
+        assert_eq!(start_variable(&gain, "gain.fmu", "u", "s").unwrap().name, "u");
+        assert_eq!(
+            start_variable(&gain, "gain.fmu", "y", "s").unwrap_err().to_string(),
+            "s: 'y' has no settable start value (causality output)"
+        );
+        let locals = model(&[("x", "local", "Real")]);
+        assert_eq!(start_variable(&locals, "m.fmu", "x", "s").unwrap().name, "x");
+        let xml = r#"<fmiModelDescription fmiVersion="2.0"><ModelVariables>
+            <ScalarVariable name="x" valueReference="0" causality="local" initial="calculated"><Real/></ScalarVariable>
+            </ModelVariables></fmiModelDescription>"#;
+        let calculated = ModelDescription::parse("m.xml", xml).unwrap();
+        assert_eq!(
+            start_variable(&calculated, "m.fmu", "x", "s").unwrap_err().to_string(),
+            "s: 'x' has no settable start value (causality local)"
+        );
+    }
+}

@@ -1,0 +1,125 @@
+//! The first stage: start, stop, step, output interval and step multiples, all checked to
+//! be whole numbers of base steps, so that time is a tick count and never drifts.
+
+use crate::error::{Result, system};
+use crate::system_description::SystemDescription;
+
+/// The clock of a run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Timing {
+    pub start_time: f64,
+    pub step_size: f64,
+    pub stop_time: f64,
+    /// Number of base steps from start to stop.
+    pub steps: u64,
+    /// Record every `decimation` base steps.
+    pub decimation: u64,
+}
+
+impl Timing {
+    pub fn check(description: &SystemDescription) -> Result<Timing> {
+        let (start_time, step_size, stop_time) = (description.start_time, description.step_size, description.stop_time);
+        if !(step_size.is_finite() && step_size > 0.0) {
+            return Err(system(format!(
+                "step_size must be positive and finite, got {step_size}"
+            )));
+        }
+        if !(start_time.is_finite() && stop_time.is_finite() && stop_time > start_time) {
+            return Err(system(format!(
+                "stop_time {stop_time} must be finite and after start_time {start_time}"
+            )));
+        }
+        let ratio = (stop_time - start_time) / step_size;
+        let steps = ratio.round();
+        if (ratio - steps).abs() > 1e-6 || steps < 1.0 {
+            return Err(system(format!(
+                "stop_time - start_time = {} is not a whole multiple of step_size {step_size}",
+                stop_time - start_time
+            )));
+        }
+        let timing = Timing {
+            start_time,
+            step_size,
+            stop_time,
+            steps: steps as u64,
+            decimation: decimation(description.output_interval, step_size)?,
+        };
+        for spec in &description.fmus {
+            if spec.step_multiple == 0 || !timing.steps.is_multiple_of(spec.step_multiple) {
+                return Err(system(format!(
+                    "instance '{}': step_multiple {} must be at least 1 and divide the {} base steps",
+                    spec.name, spec.step_multiple, timing.steps
+                )));
+            }
+        }
+        Ok(timing)
+    }
+
+    /// Time of tick `k`, computed from the count so it never drifts.
+    #[inline]
+    pub fn time_at(&self, tick: u64) -> f64 {
+        self.start_time + tick as f64 * self.step_size
+    }
+}
+
+/// Base steps between recorded rows.
+fn decimation(output_interval: Option<f64>, step_size: f64) -> Result<u64> {
+    let Some(interval) = output_interval else {
+        return Ok(1);
+    };
+    let ratio = interval / step_size;
+    if interval.is_nan() || interval <= 0.0 || (ratio - ratio.round()).abs() > 1e-6 || ratio.round() < 1.0 {
+        return Err(system(format!(
+            "output_interval {interval} is not a positive multiple of step_size {step_size}"
+        )));
+    }
+    Ok(ratio.round() as u64)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::system_description::Base;
+
+    /// The timing of a one-instance system with these top-level fields.
+    fn timing(fields: &str) -> Result<Timing> {
+        let json = format!(r#"{{ "fmus": [{{ "path": "g.fmu", "name": "g", "step_multiple": 2 }}], {fields} }}"#);
+        Timing::check(&SystemDescription::from_json("t.json", &json, Base::CurrentDir)?)
+    }
+
+    fn error(fields: &str) -> String {
+        timing(fields).expect_err("refused").to_string()
+    }
+
+    #[test]
+    fn counts_base_steps_and_steps_between_rows() {
+        let t = timing(r#""start_time": 0.3, "stop_time": 1.3, "step_size": 0.01, "output_interval": 0.1"#).unwrap();
+        assert_eq!((t.steps, t.decimation), (100, 10));
+        assert_eq!(t.time_at(100), 0.3 + 100.0 * 0.01);
+        assert_eq!(timing(r#""stop_time": 1, "step_size": 0.5"#).unwrap().decimation, 1);
+    }
+
+    #[test]
+    fn refuses_what_is_no_whole_number_of_steps() {
+        assert_eq!(
+            error(r#""stop_time": 1, "step_size": 0"#),
+            "step_size must be positive and finite, got 0"
+        );
+        assert_eq!(
+            error(r#""start_time": 2, "stop_time": 1, "step_size": 0.1"#),
+            "stop_time 1 must be finite and after start_time 2"
+        );
+        assert_eq!(
+            error(r#""stop_time": 1, "step_size": 0.3"#),
+            "stop_time - start_time = 1 is not a whole multiple of step_size 0.3"
+        );
+        assert_eq!(
+            error(r#""stop_time": 1, "step_size": 0.1, "output_interval": 0.15"#),
+            "output_interval 0.15 is not a positive multiple of step_size 0.1"
+        );
+        assert_eq!(
+            error(r#""stop_time": 0.5, "step_size": 0.1"#),
+            "instance 'g': step_multiple 2 must be at least 1 and divide the 5 base steps"
+        );
+    }
+}
