@@ -20,37 +20,41 @@ fn chain(algorithm: &str, extra: &str) -> String {
     )
 }
 
-fn t(k: usize) -> f64 {
-    0.0 + k as f64 * 0.1
+fn time_at(step: usize) -> f64 {
+    0.0 + step as f64 * 0.1
 }
 
 /// The ramp exactly as the master computes it.
-fn u(k: usize) -> f64 {
-    1.0 + 1.0 * (t(k) - 0.0)
+fn ramp_at(step: usize) -> f64 {
+    1.0 + 1.0 * (time_at(step) - 0.0)
 }
 
 #[test]
 fn gauss_seidel_chain_sees_new_outputs_in_the_same_step() {
-    let (_, m) = run(&chain("gauss-seidel", ""));
-    let (g1, g2) = (m.series("g1.y").unwrap(), m.series("g2.y").unwrap());
-    assert_eq!(m.time.len(), 9);
-    for k in 0..9 {
-        assert_eq!(m.time[k], t(k));
-        let held = if k == 0 { u(0) } else { u(k - 1) };
-        assert_eq!(g1[k], 2.0 * held, "g1.y at step {k}");
-        assert_eq!(g2[k], 3.0 * (2.0 * held), "g2.y at step {k}");
+    let (_, memory) = run(&chain("gauss-seidel", ""));
+    let (g1, g2) = (memory.series("g1.y").unwrap(), memory.series("g2.y").unwrap());
+    assert_eq!(memory.time.len(), 9);
+    for step in 0..9 {
+        assert_eq!(memory.time[step], time_at(step));
+        let held = if step == 0 { ramp_at(0) } else { ramp_at(step - 1) };
+        assert_eq!(g1[step], 2.0 * held, "g1.y at step {step}");
+        assert_eq!(g2[step], 3.0 * (2.0 * held), "g2.y at step {step}");
     }
 }
 
 #[test]
 fn jacobi_chain_delays_one_step_per_instance() {
-    let (_, m) = run(&chain("jacobi", ""));
-    let (g1, g2) = (m.series("g1.y").unwrap(), m.series("g2.y").unwrap());
-    for k in 0..9 {
-        let held = if k == 0 { u(0) } else { u(k - 1) };
-        assert_eq!(g1[k], 2.0 * held, "g1.y at step {k}");
-        let expected = if k == 0 { 3.0 * (2.0 * u(0)) } else { 3.0 * g1[k - 1] };
-        assert_eq!(g2[k], expected, "g2.y at step {k}");
+    let (_, memory) = run(&chain("jacobi", ""));
+    let (g1, g2) = (memory.series("g1.y").unwrap(), memory.series("g2.y").unwrap());
+    for step in 0..9 {
+        let held = if step == 0 { ramp_at(0) } else { ramp_at(step - 1) };
+        assert_eq!(g1[step], 2.0 * held, "g1.y at step {step}");
+        let expected = if step == 0 {
+            3.0 * (2.0 * ramp_at(0))
+        } else {
+            3.0 * g1[step - 1]
+        };
+        assert_eq!(g2[step], expected, "g2.y at step {step}");
     }
     // The change of g1.y at t1 reaches g2.y one macro step later than under Gauss-Seidel.
     let (_, gs) = run(&chain("gauss-seidel", ""));
@@ -61,16 +65,16 @@ fn jacobi_chain_delays_one_step_per_instance() {
 #[test]
 fn declared_gauss_seidel_order_against_the_flow_acts_like_jacobi_on_that_link() {
     let json = chain("gauss-seidel", "").replace(r#""algorithm""#, r#""order": ["g2", "g1"], "algorithm""#);
-    let (_, m) = run(&json);
-    let (_, j) = run(&chain("jacobi", ""));
+    let (_, memory) = run(&json);
+    let (_, jacobi) = run(&chain("jacobi", ""));
     // Initialization also runs in that order: g2 reads g1.y before g1 has seen its input.
-    assert_eq!(m.series("g2.y").unwrap()[0], 0.0);
-    assert_eq!(m.series("g2.y").unwrap()[1..], j.series("g2.y").unwrap()[1..]);
+    assert_eq!(memory.series("g2.y").unwrap()[0], 0.0);
+    assert_eq!(memory.series("g2.y").unwrap()[1..], jacobi.series("g2.y").unwrap()[1..]);
 }
 
 #[test]
 fn integer_and_boolean_values_travel_through_connections() {
-    let (_, m) = run(r#"{
+    let (_, memory) = run(r#"{
         "fmus": [
             { "path": "{gain}", "name": "a", "start": { "ni": 7, "bi": true } },
             { "path": "{gain}", "name": "b" }
@@ -79,23 +83,23 @@ fn integer_and_boolean_values_travel_through_connections() {
         "record": ["a.no", "a.bo", "b.no", "b.bo"],
         "stop_time": 0.3, "step_size": 0.1
     }"#);
-    assert_eq!(m.series("a.no").unwrap(), vec![7.0; 4]);
-    assert_eq!(m.series("b.no").unwrap(), vec![7.0; 4]);
-    assert_eq!(m.series("b.bo").unwrap(), vec![1.0; 4]);
+    assert_eq!(memory.series("a.no").unwrap(), vec![7.0; 4]);
+    assert_eq!(memory.series("b.no").unwrap(), vec![7.0; 4]);
+    assert_eq!(memory.series("b.bo").unwrap(), vec![1.0; 4]);
 }
 
 #[test]
 fn integrator_is_forward_euler_exactly() {
-    let (system, m) = run(r#"{
+    let (system, memory) = run(r#"{
         "fmus": [{ "path": "{integrator}", "name": "i", "parameters": { "x0": 1.0 } }],
         "signals": [{ "to": "i.u", "kind": "step", "time": 0.35, "before": 0.5, "after": -2.0 }],
         "stop_time": 1.0, "step_size": 0.1
     }"#);
-    let x = m.series("i.x").unwrap();
+    let states = memory.series("i.x").unwrap();
     let mut expected = 1.0;
-    for k in 0..=10 {
-        assert_eq!(x[k], expected, "x at step {k}");
-        let input = if t(k) >= 0.35 { -2.0 } else { 0.5 };
+    for step in 0..=10 {
+        assert_eq!(states[step], expected, "x at step {step}");
+        let input = if time_at(step) >= 0.35 { -2.0 } else { 0.5 };
         expected += 0.1 * input;
     }
     assert_eq!(system.value("i.steps"), Some(10.0));
@@ -103,55 +107,58 @@ fn integrator_is_forward_euler_exactly() {
 
 #[test]
 fn multi_rate_gauss_seidel_steps_the_slow_instance_every_second_step() {
-    let (_, m) = run(&chain("gauss-seidel", r#", "step_multiple": 2"#));
-    let (g1, g2) = (m.series("g1.y").unwrap(), m.series("g2.y").unwrap());
-    for k in 0..9 {
+    let (_, memory) = run(&chain("gauss-seidel", r#", "step_multiple": 2"#));
+    let (g1, g2) = (memory.series("g1.y").unwrap(), memory.series("g2.y").unwrap());
+    for step in 0..9 {
         // g2 steps at even ticks 2j with g1.y(t_{2j+1}) = 2*u(t_2j), published at once.
-        let expected = if k == 0 {
-            3.0 * (2.0 * u(0))
+        let expected = if step == 0 {
+            3.0 * (2.0 * ramp_at(0))
         } else {
-            3.0 * (2.0 * u(2 * ((k - 1) / 2)))
+            3.0 * (2.0 * ramp_at(2 * ((step - 1) / 2)))
         };
-        assert_eq!(g2[k], expected, "g2.y at step {k}");
+        assert_eq!(g2[step], expected, "g2.y at step {step}");
     }
-    assert_eq!(g1[3], 2.0 * u(2));
+    assert_eq!(g1[3], 2.0 * ramp_at(2));
 }
 
 #[test]
 fn multi_rate_jacobi_publishes_outputs_when_the_slow_step_ends() {
-    let (_, m) = run(&chain("jacobi", r#", "step_multiple": 2"#));
-    let (g1, g2) = (m.series("g1.y").unwrap(), m.series("g2.y").unwrap());
-    for k in 0..9 {
-        let expected = if k < 2 {
-            3.0 * (2.0 * u(0))
+    let (_, memory) = run(&chain("jacobi", r#", "step_multiple": 2"#));
+    let (g1, g2) = (memory.series("g1.y").unwrap(), memory.series("g2.y").unwrap());
+    for step in 0..9 {
+        let expected = if step < 2 {
+            3.0 * (2.0 * ramp_at(0))
         } else {
-            3.0 * g1[2 * (k / 2 - 1)]
+            3.0 * g1[2 * (step / 2 - 1)]
         };
-        assert_eq!(g2[k], expected, "g2.y at step {k}");
+        assert_eq!(g2[step], expected, "g2.y at step {step}");
     }
 }
 
 #[test]
 fn slow_integrator_gets_the_long_step() {
-    let (system, m) = run(r#"{
+    let (system, memory) = run(r#"{
         "fmus": [{ "path": "{integrator}", "name": "i", "step_multiple": 4 }],
         "signals": [{ "to": "i.u", "kind": "constant", "value": 1.0 }],
         "stop_time": 1.6, "step_size": 0.1
     }"#);
     assert_eq!(system.value("i.steps"), Some(4.0));
-    let x = m.series("i.x").unwrap();
-    assert_eq!(x[16], 0.0 + 4.0 * 0.1 * 1.0 + 4.0 * 0.1 + 4.0 * 0.1 + 4.0 * 0.1);
-    assert_eq!(x[3], 0.4, "published when the first long step was taken (Gauss-Seidel)");
+    let states = memory.series("i.x").unwrap();
+    assert_eq!(states[16], 0.0 + 4.0 * 0.1 * 1.0 + 4.0 * 0.1 + 4.0 * 0.1 + 4.0 * 0.1);
+    assert_eq!(
+        states[3], 0.4,
+        "published when the first long step was taken (Gauss-Seidel)"
+    );
 }
 
 #[test]
 fn output_interval_decimates_rows() {
-    let (_, m) = run(r#"{
+    let (_, memory) = run(r#"{
         "fmus": [{ "path": "{integrator}", "name": "i" }],
         "stop_time": 1.0, "step_size": 0.01, "output_interval": 0.25
     }"#);
     assert_eq!(
-        m.time,
+        memory.time,
         vec![
             0.0,
             0.0 + 25.0 * 0.01,
@@ -164,19 +171,19 @@ fn output_interval_decimates_rows() {
 
 #[test]
 fn time_does_not_drift_over_a_million_steps() {
-    let n: u64 = 1_000_000;
-    let (system, m) = run(r#"{
+    let steps: u64 = 1_000_000;
+    let (system, memory) = run(r#"{
         "fmus": [{ "path": "{integrator}", "name": "i" }],
         "signals": [{ "to": "i.u", "kind": "constant", "value": 1.0 }],
         "start_time": 0.3, "stop_time": 1000.3, "step_size": 0.001, "output_interval": 1.0
     }"#);
-    assert_eq!(system.tick(), n);
-    assert_eq!(system.time(), 0.3 + n as f64 * 0.001);
-    assert_eq!(*m.time.last().unwrap(), 0.3 + n as f64 * 0.001);
-    for (j, time) in m.time.iter().enumerate() {
+    assert_eq!(system.tick(), steps);
+    assert_eq!(system.time(), 0.3 + steps as f64 * 0.001);
+    assert_eq!(*memory.time.last().unwrap(), 0.3 + steps as f64 * 0.001);
+    for (j, time) in memory.time.iter().enumerate() {
         assert_eq!(*time, 0.3 + (j as u64 * 1000) as f64 * 0.001);
     }
-    assert_eq!(system.value("i.steps"), Some(n as f64));
+    assert_eq!(system.value("i.steps"), Some(steps as f64));
 }
 
 #[test]
@@ -192,8 +199,8 @@ fn derived_gauss_seidel_order_follows_the_data_flow() {
         "record": ["g1.y", "g2.y"],
         "stop_time": 0.8, "step_size": 0.1
     }"#;
-    let (system, m) = run(declared_backwards);
+    let (system, memory) = run(declared_backwards);
     assert_eq!(system.stepping_order(), ["g1", "g2"]);
     let (_, reference) = run(&chain("gauss-seidel", ""));
-    assert_eq!(m.series("g2.y"), reference.series("g2.y"));
+    assert_eq!(memory.series("g2.y"), reference.series("g2.y"));
 }

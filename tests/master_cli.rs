@@ -34,12 +34,12 @@ fn info_lists_variables_with_causality_type_unit_start() {
     assert!(ok, "{err}");
     assert!(out.contains("Model Name      Gain"), "{out}");
     assert!(out.contains("canGetAndSetFMUstate                    yes"), "{out}");
-    let k = out
+    let gain_line = out
         .lines()
         .find(|l| l.trim_start().starts_with("k "))
         .expect("a line for k");
     for word in ["parameter", "Real", "1.0", "Gain factor"] {
-        assert!(k.contains(word), "{k}");
+        assert!(gain_line.contains(word), "{gain_line}");
     }
     let (ok, _, err) = cosim(&["info", "target/fmu/test/Missing.fmu"], &root());
     assert!(

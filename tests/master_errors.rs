@@ -61,8 +61,8 @@ fn corrupt_fmu_is_named() {
     let dir = temp_dir("corrupt");
     let path = dir.join("broken.fmu");
     std::fs::write(&path, b"this is no zip").unwrap();
-    let e = open_error(&path);
-    assert!(e.contains("broken.fmu: not a valid FMU"), "{e}");
+    let error = open_error(&path);
+    assert!(error.contains("broken.fmu: not a valid FMU"), "{error}");
     write_zip(&path, &[("hello.txt", b"hi")]);
     assert!(
         open_error(&path).contains("no modelDescription.xml"),
@@ -76,10 +76,10 @@ fn corrupt_fmu_is_named() {
             b"<fmiModelDescription fmiVersion=\"2.0\"><oops></fmiModelDescription>",
         )],
     );
-    let e = open_error(&path);
+    let error = open_error(&path);
     assert!(
-        e.contains("broken.fmu!modelDescription.xml") && e.contains("line 1"),
-        "{e}"
+        error.contains("broken.fmu!modelDescription.xml") && error.contains("line 1"),
+        "{error}"
     );
 }
 
@@ -95,18 +95,18 @@ fn wrong_fmi_version_model_exchange_and_missing_binary_are_refused() {
             xml.replace("fmiVersion=\"2.0\"", "fmiVersion=\"3.0\"").as_bytes(),
         )],
     );
-    let e = open_error(&path);
-    assert!(e.contains("v3.fmu: FMI version 3.0 is not supported"), "{e}");
+    let error = open_error(&path);
+    assert!(error.contains("v3.fmu: FMI version 3.0 is not supported"), "{error}");
 
     let path = dir.join("me.fmu");
     let me = xml
         .replace("<CoSimulation", "<ModelExchange")
         .replace("</CoSimulation>", "</ModelExchange>");
     write_zip(&path, &[("modelDescription.xml", me.as_bytes())]);
-    let e = open_error(&path);
+    let error = open_error(&path);
     assert!(
-        e.contains("me.fmu: the FMU offers no Co-Simulation interface (Model Exchange only)"),
-        "{e}"
+        error.contains("me.fmu: the FMU offers no Co-Simulation interface (Model Exchange only)"),
+        "{error}"
     );
 
     let path = dir.join("nobinary.fmu");
@@ -117,70 +117,76 @@ fn wrong_fmi_version_model_exchange_and_missing_binary_are_refused() {
             ("binaries/x86_64-linux/Gain.so", b""),
         ],
     );
-    let e = open_error(&path);
+    let error = open_error(&path);
     assert!(
-        e.contains("nobinary.fmu: the FMU has no binary for this platform: binaries/linux64/Gain.so is missing"),
-        "{e}"
+        error.contains("nobinary.fmu: the FMU has no binary for this platform: binaries/linux64/Gain.so is missing"),
+        "{error}"
     );
 }
 
 #[test]
 fn connection_to_a_missing_variable_names_it() {
-    let e = error_of(&one_gain("", r#", "connections": ["g.y -> h.nope"]"#));
+    let error = error_of(&one_gain("", r#", "connections": ["g.y -> h.nope"]"#));
     assert!(
-        e.contains("connection g.y -> h.nope: instance 'h'") && e.contains("has no variable 'nope'"),
-        "{e}"
+        error.contains("connection g.y -> h.nope: instance 'h'") && error.contains("has no variable 'nope'"),
+        "{error}"
     );
-    let e = error_of(&one_gain("", r#", "connections": ["g.y -> x.u"]"#));
-    assert!(e.contains("no instance named 'x'"), "{e}");
+    let error = error_of(&one_gain("", r#", "connections": ["g.y -> x.u"]"#));
+    assert!(error.contains("no instance named 'x'"), "{error}");
 }
 
 #[test]
 fn connection_between_types_names_both_ends() {
-    let e = error_of(&one_gain("", r#", "connections": ["g.no -> h.u"]"#));
+    let error = error_of(&one_gain("", r#", "connections": ["g.no -> h.u"]"#));
     assert!(
-        e.contains("connection g.no -> h.u: type mismatch: 'g.no' is Integer, 'h.u' is Real"),
-        "{e}"
+        error.contains("connection g.no -> h.u: type mismatch: 'g.no' is Integer, 'h.u' is Real"),
+        "{error}"
     );
-    let e = error_of(&one_gain("", r#", "connections": ["g.u -> h.u"]"#));
-    assert!(e.contains("'g.u' is not an output"), "{e}");
-    let e = error_of(&one_gain("", r#", "connections": ["g.y -> h.k"]"#));
-    assert!(e.contains("'h.k' is not an input"), "{e}");
+    let error = error_of(&one_gain("", r#", "connections": ["g.u -> h.u"]"#));
+    assert!(error.contains("'g.u' is not an output"), "{error}");
+    let error = error_of(&one_gain("", r#", "connections": ["g.y -> h.k"]"#));
+    assert!(error.contains("'h.k' is not an input"), "{error}");
 }
 
 #[test]
 fn two_sources_into_one_input_are_refused() {
-    let e = error_of(&one_gain("", r#", "connections": ["g.y -> h.u", "h.y -> h.u"]"#));
-    assert!(e.contains("input 'h.u' has two sources: 'g.y' and 'h.y'"), "{e}");
-    let e = error_of(&one_gain(
+    let error = error_of(&one_gain("", r#", "connections": ["g.y -> h.u", "h.y -> h.u"]"#));
+    assert!(
+        error.contains("input 'h.u' has two sources: 'g.y' and 'h.y'"),
+        "{error}"
+    );
+    let error = error_of(&one_gain(
         "",
         r#", "connections": ["g.y -> h.u"], "signals": [{ "to": "h.u", "kind": "constant", "value": 1 }]"#,
     ));
-    assert!(e.contains("input 'h.u' has two sources: 'g.y' and 'signal'"), "{e}");
+    assert!(
+        error.contains("input 'h.u' has two sources: 'g.y' and 'signal'"),
+        "{error}"
+    );
 }
 
 #[test]
 fn parameter_that_is_not_a_parameter_is_named() {
-    let e = error_of(&one_gain(r#", "parameters": { "y": 1.0 }"#, ""));
+    let error = error_of(&one_gain(r#", "parameters": { "y": 1.0 }"#, ""));
     assert!(
-        e.contains("instance 'g': parameter 'y': 'y' is not a parameter (causality output)"),
-        "{e}"
+        error.contains("instance 'g': parameter 'y': 'y' is not a parameter (causality output)"),
+        "{error}"
     );
-    let e = error_of(&one_gain(r#", "parameters": { "kk": 1.0 }"#, ""));
+    let error = error_of(&one_gain(r#", "parameters": { "kk": 1.0 }"#, ""));
     assert!(
-        e.contains("instance 'g': parameter 'kk'") && e.contains("has no variable 'kk'"),
-        "{e}"
+        error.contains("instance 'g': parameter 'kk'") && error.contains("has no variable 'kk'"),
+        "{error}"
     );
-    let e = error_of(&one_gain(r#", "start": { "ni": 1.5 }"#, ""));
+    let error = error_of(&one_gain(r#", "start": { "ni": 1.5 }"#, ""));
     assert!(
-        e.contains("start value of 'ni': an Integer variable needs a whole number"),
-        "{e}"
+        error.contains("start value of 'ni': an Integer variable needs a whole number"),
+        "{error}"
     );
 }
 
 #[test]
 fn bad_json_gives_line_and_column() {
-    let e = SystemDescription::from_json(
+    let error = SystemDescription::from_json(
         "sys.json",
         "{\n  \"fmus\": [\n    { \"path\": 3 }\n  ]\n}",
         Base::CurrentDir,
@@ -188,8 +194,8 @@ fn bad_json_gives_line_and_column() {
     .err()
     .unwrap()
     .to_string();
-    assert!(e.starts_with("sys.json: ") && e.contains("line 3"), "{e}");
-    let e = SystemDescription::from_json(
+    assert!(error.starts_with("sys.json: ") && error.contains("line 3"), "{error}");
+    let error = SystemDescription::from_json(
         "sys.json",
         r#"{ "fmus": [], "stop_time": 1, "step_size": 1, "colour": 1 }"#,
         Base::CurrentDir,
@@ -197,7 +203,10 @@ fn bad_json_gives_line_and_column() {
     .err()
     .unwrap()
     .to_string();
-    assert!(e.contains("unknown field `colour`") && e.contains("column"), "{e}");
+    assert!(
+        error.contains("unknown field `colour`") && error.contains("column"),
+        "{error}"
+    );
 }
 
 #[test]
@@ -205,26 +214,32 @@ fn bad_ssd_gives_line_and_column() {
     let dir = temp_dir("badssd");
     let path = dir.join("SystemStructure.ssd");
     std::fs::write(&path, "<?xml version=\"1.0\"?>\n<ssd:SystemStructureDescription xmlns:ssd=\"x\">\n  <ssd:System name=\"s\">\n  </ssd:Sys>\n").unwrap();
-    let e = SystemDescription::load(&path).err().unwrap().to_string();
-    assert!(e.contains("SystemStructure.ssd") && e.contains("line 4"), "{e}");
+    let error = SystemDescription::load(&path).err().unwrap().to_string();
+    assert!(
+        error.contains("SystemStructure.ssd") && error.contains("line 4"),
+        "{error}"
+    );
 }
 
 #[test]
 fn step_size_and_times_are_checked() {
-    let e = error_of(r#"{ "fmus": [{ "path": "{gain}", "name": "g" }], "stop_time": 1, "step_size": 0 }"#);
-    assert!(e.contains("step_size must be positive and finite, got 0"), "{e}");
-    let e = error_of(r#"{ "fmus": [{ "path": "{gain}", "name": "g" }], "stop_time": 1, "step_size": -0.1 }"#);
-    assert!(e.contains("step_size must be positive"), "{e}");
-    let e = error_of(r#"{ "fmus": [{ "path": "{gain}", "name": "g" }], "stop_time": 1, "step_size": 0.3 }"#);
-    assert!(e.contains("not a whole multiple of step_size 0.3"), "{e}");
-    let e = error_of(
+    let error = error_of(r#"{ "fmus": [{ "path": "{gain}", "name": "g" }], "stop_time": 1, "step_size": 0 }"#);
+    assert!(
+        error.contains("step_size must be positive and finite, got 0"),
+        "{error}"
+    );
+    let error = error_of(r#"{ "fmus": [{ "path": "{gain}", "name": "g" }], "stop_time": 1, "step_size": -0.1 }"#);
+    assert!(error.contains("step_size must be positive"), "{error}");
+    let error = error_of(r#"{ "fmus": [{ "path": "{gain}", "name": "g" }], "stop_time": 1, "step_size": 0.3 }"#);
+    assert!(error.contains("not a whole multiple of step_size 0.3"), "{error}");
+    let error = error_of(
         r#"{ "fmus": [{ "path": "{gain}", "name": "g", "step_multiple": 3 }], "stop_time": 1, "step_size": 0.1 }"#,
     );
-    assert!(e.contains("instance 'g': step_multiple 3"), "{e}");
-    let e = error_of(
+    assert!(error.contains("instance 'g': step_multiple 3"), "{error}");
+    let error = error_of(
         r#"{ "fmus": [{ "path": "{gain}", "name": "g" }, { "path": "{gain}", "name": "g" }], "stop_time": 1, "step_size": 0.1 }"#,
     );
-    assert!(e.contains("two instances are named 'g'"), "{e}");
+    assert!(error.contains("two instances are named 'g'"), "{error}");
 }
 
 /// A failing step stops the run cleanly, names instance and time, quotes the FMU's log,
@@ -236,26 +251,26 @@ fn failing_run(parameter: &str) -> (String, String) {
         r#"{{ "fmus": [{{ "path": "{{gain}}", "name": "ok" }}, {{ "path": "{{gain}}", "name": "bad", "parameters": {{ "{parameter}": 0.25 }} }}],
              "stop_time": 1.0, "step_size": 0.1 }}"#
     );
-    let d = description(&json);
-    let mut system = cosim::build(&d, Options::default()).unwrap();
+    let system_description = description(&json);
+    let mut system = cosim::build(&system_description, Options::default()).unwrap();
     let mut recorder = CsvRecorder::create(&csv, false).unwrap();
-    let e = system
+    let error = system
         .run(&mut [&mut recorder as &mut dyn Observer])
         .expect_err("the run fails")
         .to_string();
-    (e, std::fs::read_to_string(&csv).unwrap())
+    (error, std::fs::read_to_string(&csv).unwrap())
 }
 
 #[test]
 fn fmi_error_names_instance_time_and_last_log_message() {
-    let (e, csv) = failing_run("error_time");
+    let (error, csv) = failing_run("error_time");
     assert!(
-        e.starts_with("instance 'bad': fmi2DoStep failed with Error at t = 0.2"),
-        "{e}"
+        error.starts_with("instance 'bad': fmi2DoStep failed with Error at t = 0.2"),
+        "{error}"
     );
     assert!(
-        e.contains("last log message: fmi2DoStep: gain failed on purpose at t = 0.30000000000000004"),
-        "{e}"
+        error.contains("last log message: fmi2DoStep: gain failed on purpose at t = 0.30000000000000004"),
+        "{error}"
     );
     let times: Vec<&str> = csv.lines().skip(1).map(|l| l.split(',').next().unwrap()).collect();
     assert_eq!(times, ["0.0", "0.1", "0.2"]);
@@ -263,33 +278,33 @@ fn fmi_error_names_instance_time_and_last_log_message() {
 
 #[test]
 fn fmi_discard_stops_the_run_too() {
-    let (e, csv) = failing_run("discard_time");
+    let (error, csv) = failing_run("discard_time");
     assert!(
-        e.starts_with("instance 'bad': fmi2DoStep failed with Discard at t = 0.2"),
-        "{e}"
+        error.starts_with("instance 'bad': fmi2DoStep failed with Discard at t = 0.2"),
+        "{error}"
     );
-    assert!(e.contains("discarded on purpose"), "{e}");
+    assert!(error.contains("discarded on purpose"), "{error}");
     assert_eq!(csv.lines().count(), 4);
 }
 
 #[test]
 fn unknown_record_and_csv_columns_are_named() {
-    let e = error_of(&one_gain("", r#", "record": ["g.zz"]"#));
+    let error = error_of(&one_gain("", r#", "record": ["g.zz"]"#));
     assert!(
-        e.contains("record: instance 'g'") && e.contains("has no variable 'zz'"),
-        "{e}"
+        error.contains("record: instance 'g'") && error.contains("has no variable 'zz'"),
+        "{error}"
     );
     let dir = temp_dir("csvcols");
     let csv = dir.join("in.csv");
     std::fs::write(&csv, "time,g.u,g.y\n0,1,2\n1,2,3\n").unwrap();
-    let e = error_of(&one_gain("", &format!(r#", "input_csv": "{}""#, csv.display())));
-    assert!(e.contains("into g.y: 'g.y' is not an input"), "{e}");
+    let error = error_of(&one_gain("", &format!(r#", "input_csv": "{}""#, csv.display())));
+    assert!(error.contains("into g.y: 'g.y' is not an input"), "{error}");
 }
 
 #[test]
 fn instance_names_that_break_the_c_api_are_refused() {
-    let e = error_of(r#"{ "fmus": [{ "path": "{gain}", "name": "a\u0000b" }], "stop_time": 1, "step_size": 0.1 }"#);
-    assert!(e.contains("instance name 'a\\0b' must be non-empty"), "{e}");
-    let e = error_of(r#"{ "fmus": [{ "path": "{gain}", "name": "a.b" }], "stop_time": 1, "step_size": 0.1 }"#);
-    assert!(e.contains("instance name 'a.b'"), "{e}");
+    let error = error_of(r#"{ "fmus": [{ "path": "{gain}", "name": "a\u0000b" }], "stop_time": 1, "step_size": 0.1 }"#);
+    assert!(error.contains("instance name 'a\\0b' must be non-empty"), "{error}");
+    let error = error_of(r#"{ "fmus": [{ "path": "{gain}", "name": "a.b" }], "stop_time": 1, "step_size": 0.1 }"#);
+    assert!(error.contains("instance name 'a.b'"), "{error}");
 }

@@ -44,8 +44,8 @@ const LOOP: &str = r#"{
 #[test]
 fn stepping_does_not_allocate() {
     for algorithm in ["jacobi", "gauss-seidel"] {
-        let d = description(&LOOP.replace("ALGORITHM", algorithm));
-        let mut system = cosim::build(&d, cosim::Options::default()).unwrap();
+        let looped = description(&LOOP.replace("ALGORITHM", algorithm));
+        let mut system = cosim::build(&looped, cosim::Options::default()).unwrap();
         system.initialize().unwrap();
         system.step().unwrap();
         ALLOCATIONS.store(0, Ordering::Relaxed);
@@ -65,17 +65,17 @@ fn stepping_does_not_allocate() {
 
 #[test]
 fn one_system_per_worker_thread_shares_the_loaded_fmus() {
-    let d = description(&LOOP.replace("ALGORITHM", "gauss-seidel"));
-    let fmus = std::sync::Arc::new(cosim::FmuSet::load(&d).unwrap());
+    let looped = description(&LOOP.replace("ALGORITHM", "gauss-seidel"));
+    let fmus = std::sync::Arc::new(cosim::FmuSet::load(&looped).unwrap());
     let workers: Vec<_> = [-1.0, -2.0, -4.0]
         .into_iter()
         .map(|k| {
-            let (mut d, fmus) = (d.clone(), fmus.clone());
+            let (mut looped, fmus) = (looped.clone(), fmus.clone());
             std::thread::spawn(move || {
-                d.fmus[0]
+                looped.fmus[0]
                     .parameters
                     .insert("k".into(), cosim::system_description::Value::Number(k));
-                let mut system = cosim::System::new(&d, &fmus, cosim::Options::default()).unwrap();
+                let mut system = cosim::System::new(&looped, &fmus, cosim::Options::default()).unwrap();
                 system.run(&mut []).unwrap();
                 system.value("i.x").unwrap()
             })

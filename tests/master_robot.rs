@@ -47,8 +47,8 @@ fn info_shows_the_robot_interface() {
 #[test]
 fn default_system_connects_every_sensor_and_the_motor_command() {
     robot_fmus();
-    let d = cosim::SystemDescription::load(&root().join("systems/robot.json")).unwrap();
-    let system = cosim::build(&d, cosim::Options::default()).unwrap_or_else(|e| panic!("{e}"));
+    let robot = cosim::SystemDescription::load(&root().join("systems/robot.json")).unwrap();
+    let system = cosim::build(&robot, cosim::Options::default()).unwrap_or_else(|e| panic!("{e}"));
     let mut expected: Vec<(String, String)> = SENSORS
         .iter()
         .map(|sensor| (format!("plant.{sensor}"), format!("controller.{sensor}")))

@@ -20,8 +20,8 @@ fn main() {
               "stop_time": {}, "step_size": 0.001, "algorithm": "{algorithm}" }}"#,
             steps as f64 * 0.001
         );
-        let d = SystemDescription::from_json("overhead", &json, Base::CurrentDir).expect("valid JSON");
-        let mut system = cosim::build(&d, cosim::Options::default()).unwrap_or_else(|e| panic!("{e}"));
+        let description = SystemDescription::from_json("overhead", &json, Base::CurrentDir).expect("valid JSON");
+        let mut system = cosim::build(&description, cosim::Options::default()).unwrap_or_else(|e| panic!("{e}"));
         system.initialize().unwrap_or_else(|e| panic!("{e}"));
         let started = std::time::Instant::now();
         while system.tick() < system.steps() {
@@ -51,8 +51,8 @@ fn main() {
     let integrator = Raw::new(loaded("target/fmu/test/Integrator.fmu"), "integrator");
     let (mut y, mut x) = ([0.0], [0.0]);
     let started = std::time::Instant::now();
-    for k in 0..steps {
-        let time = 0.0 + k as f64 * 0.001;
+    for tick in 0..steps {
+        let time = 0.0 + tick as f64 * 0.001;
         // SAFETY: both components are live instances of their libraries, which `Raw`
         // keeps loaded; each pointer is to one value, as the length 1 says.
         unsafe {

@@ -24,14 +24,14 @@ fn fields(line: &str) -> Vec<String> {
     let mut out = Vec::new();
     let mut current = String::new();
     let mut quoted = false;
-    for c in line.chars() {
-        match c {
+    for character in line.chars() {
+        match character {
             '"' => {
                 quoted = !quoted;
-                current.push(c);
+                current.push(character);
             }
             ',' if !quoted => out.push(unquote(&std::mem::take(&mut current))),
-            _ => current.push(c),
+            _ => current.push(character),
         }
     }
     out.push(unquote(&current));
@@ -128,26 +128,26 @@ mod tests {
 
     #[test]
     fn reads_fmpy_style_files() {
-        let t = Table::parse("x.csv", "\"time\",\"u\",b\n0,1.5,true\n1,-2e-3,false\n").unwrap();
-        assert_eq!(t.names, ["time", "u", "b"]);
-        assert_eq!(t.column("u"), Some(&[1.5, -2e-3][..]));
-        assert_eq!(t.column("b"), Some(&[1.0, 0.0][..]));
+        let table = Table::parse("x.csv", "\"time\",\"u\",b\n0,1.5,true\n1,-2e-3,false\n").unwrap();
+        assert_eq!(table.names, ["time", "u", "b"]);
+        assert_eq!(table.column("u"), Some(&[1.5, -2e-3][..]));
+        assert_eq!(table.column("b"), Some(&[1.0, 0.0][..]));
     }
 
     #[test]
     fn errors_carry_the_position() {
-        let e = Table::parse("x.csv", "time,u\n0,1\n1,oops\n").unwrap_err().to_string();
-        assert_eq!(e, "x.csv: \"oops\" is not a number (line 3, column 2)");
-        let e = Table::parse("x.csv", "t,u\n").unwrap_err().to_string();
-        assert!(e.contains("the first column must be \"time\""), "{e}");
+        let error = Table::parse("x.csv", "time,u\n0,1\n1,oops\n").unwrap_err().to_string();
+        assert_eq!(error, "x.csv: \"oops\" is not a number (line 3, column 2)");
+        let error = Table::parse("x.csv", "t,u\n").unwrap_err().to_string();
+        assert!(error.contains("the first column must be \"time\""), "{error}");
     }
 
     #[test]
     fn reals_round_trip() {
-        for x in [0.1 + 0.2, 1e-300, -123456.789, 5e-324] {
+        for value in [0.1 + 0.2, 1e-300, -123456.789, 5e-324] {
             let mut out = Vec::new();
-            write_real(&mut out, x).unwrap();
-            assert_eq!(String::from_utf8(out).unwrap().parse::<f64>().unwrap(), x);
+            write_real(&mut out, value).unwrap();
+            assert_eq!(String::from_utf8(out).unwrap().parse::<f64>().unwrap(), value);
         }
     }
 }

@@ -81,9 +81,9 @@ fn draw<DB: DrawingBackend>(
             .collect();
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
         for (_, values) in &series {
-            for v in values.iter().filter(|v| v.is_finite()) {
-                lo = lo.min(*v);
-                hi = hi.max(*v);
+            for value in values.iter().filter(|v| v.is_finite()) {
+                lo = lo.min(*value);
+                hi = hi.max(*value);
             }
         }
         if !lo.is_finite() {
@@ -141,21 +141,21 @@ pub fn plot(table: &Table, panels: &[Panel], svg: &Path, png: &Path) -> Result<(
         return Err(Error::System("nothing to plot: no column matched".into()));
     }
     font_ready();
-    let (w, h) = (1000u32, (260 * panels.len() as u32).max(300));
+    let (width, height) = (1000u32, (260 * panels.len() as u32).max(300));
     let fail = |file: &Path, message: String| Error::File {
         file: file.display().to_string(),
         message,
     };
-    draw(SVGBackend::new(svg, (w, h)).into_drawing_area(), table, panels).map_err(|m| fail(svg, m))?;
-    let mut pixels = vec![255u8; (w * h * 3) as usize];
+    draw(SVGBackend::new(svg, (width, height)).into_drawing_area(), table, panels).map_err(|m| fail(svg, m))?;
+    let mut pixels = vec![255u8; (width * height * 3) as usize];
     draw(
-        BitMapBackend::with_buffer(&mut pixels, (w, h)).into_drawing_area(),
+        BitMapBackend::with_buffer(&mut pixels, (width, height)).into_drawing_area(),
         table,
         panels,
     )
     .map_err(|m| fail(png, m))?;
     let file = std::fs::File::create(png).map_err(|e| fail(png, e.to_string()))?;
-    let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), w, h);
+    let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), width, height);
     encoder.set_color(png::ColorType::Rgb);
     encoder.set_depth(png::BitDepth::Eight);
     let mut writer = encoder.write_header().map_err(|e| fail(png, e.to_string()))?;

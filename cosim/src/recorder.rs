@@ -65,10 +65,10 @@ impl CsvRecorder {
         })
     }
 
-    fn io(&self, e: std::io::Error) -> Error {
+    fn io(&self, error: std::io::Error) -> Error {
         Error::File {
             file: self.path.display().to_string(),
-            message: e.to_string(),
+            message: error.to_string(),
         }
     }
 }
@@ -121,8 +121,8 @@ pub struct MemoryRecorder {
 impl MemoryRecorder {
     /// The series of one column, by `instance.variable`.
     pub fn series(&self, name: &str) -> Option<Vec<f64>> {
-        let c = self.names.iter().position(|n| n == name)?;
-        Some(self.rows.iter().map(|r| r[c]).collect())
+        let column = self.names.iter().position(|n| n == name)?;
+        Some(self.rows.iter().map(|row| row[column]).collect())
     }
 }
 

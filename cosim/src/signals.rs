@@ -18,35 +18,35 @@ pub enum Source {
 }
 
 impl Source {
-    /// The value at `t`; times must not decrease between calls (the cursor only moves on).
-    pub fn at(&mut self, t: f64) -> f64 {
+    /// The value at `now`; times must not decrease between calls (the cursor only moves on).
+    pub fn at(&mut self, now: f64) -> f64 {
         match self {
-            Source::Shape(shape) => shape.at(t),
+            Source::Shape(shape) => shape.at(now),
             Source::Table {
                 time,
                 values,
                 interpolate,
                 cursor,
             } => {
-                let n = time.len();
-                if n == 0 {
+                let samples = time.len();
+                if samples == 0 {
                     return 0.0;
                 }
-                if t <= time[0] {
+                if now <= time[0] {
                     return values[0];
                 }
-                while *cursor + 1 < n && time[*cursor + 1] <= t {
+                while *cursor + 1 < samples && time[*cursor + 1] <= now {
                     *cursor += 1;
                 }
-                let i = *cursor;
-                if i + 1 >= n || !*interpolate {
-                    return values[i];
+                let last = *cursor;
+                if last + 1 >= samples || !*interpolate {
+                    return values[last];
                 }
-                let (t0, t1) = (time[i], time[i + 1]);
+                let (t0, t1) = (time[last], time[last + 1]);
                 if t1 == t0 {
-                    return values[i + 1];
+                    return values[last + 1];
                 }
-                values[i] + (values[i + 1] - values[i]) * (t - t0) / (t1 - t0)
+                values[last] + (values[last + 1] - values[last]) * (now - t0) / (t1 - t0)
             }
         }
     }

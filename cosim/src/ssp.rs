@@ -179,23 +179,23 @@ pub fn parse_ssd(file: &str, text: &str, base: Base) -> Result<SystemDescription
     }
     let mut connections = Vec::new();
     if let Some(list) = system.children().find(|n| n.tag_name().name() == "Connections") {
-        for c in list.children().filter(|n| n.tag_name().name() == "Connection") {
-            let (Some(se), Some(sc), Some(ee), Some(ec)) = (
-                c.attribute("startElement"),
-                c.attribute("startConnector"),
-                c.attribute("endElement"),
-                c.attribute("endConnector"),
+        for connection in list.children().filter(|n| n.tag_name().name() == "Connection") {
+            let (Some(start_element), Some(start_connector), Some(end_element), Some(end_connector)) = (
+                connection.attribute("startElement"),
+                connection.attribute("startConnector"),
+                connection.attribute("endElement"),
+                connection.attribute("endConnector"),
             ) else {
                 return Err(at_node(
                     file,
                     text,
-                    c,
+                    connection,
                     "only connections between two components are supported (startElement and endElement)",
                 ));
             };
             connections.push(ConnectionSpec::Pair {
-                from: format!("{se}.{sc}"),
-                to: format!("{ee}.{ec}"),
+                from: format!("{start_element}.{start_connector}"),
+                to: format!("{end_element}.{end_connector}"),
             });
         }
     }

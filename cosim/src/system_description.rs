@@ -1,4 +1,4 @@
-//! The system description: what a system file (`systems/robot.json`, an SSP's
+//! The system description: what a JSON system file (or an SSP's
 //! `SystemStructure.ssd`) says to simulate, with `extends` merged in (see docs/master.md).
 //!
 //! Plain data, `Clone + Send`: a parallel sweep builds one [`crate::system::System`] per worker
@@ -144,11 +144,11 @@ pub enum Shape {
 }
 
 impl Shape {
-    pub fn at(&self, t: f64) -> f64 {
+    pub fn at(&self, now: f64) -> f64 {
         match *self {
             Shape::Constant { value } => value,
             Shape::Step { time, before, after } => {
-                if t >= time {
+                if now >= time {
                     after
                 } else {
                     before
@@ -159,17 +159,17 @@ impl Shape {
                 duration,
                 amplitude,
             } => {
-                if t >= time && t < time + duration {
+                if now >= time && now < time + duration {
                     amplitude
                 } else {
                     0.0
                 }
             }
             Shape::Ramp { start, slope, offset } => {
-                if t <= start {
+                if now <= start {
                     offset
                 } else {
-                    offset + slope * (t - start)
+                    offset + slope * (now - start)
                 }
             }
         }

@@ -25,8 +25,7 @@ pub fn description(json: &str) -> SystemDescription {
 }
 
 pub fn try_run(json: &str) -> Result<(System, MemoryRecorder)> {
-    let d = description(json);
-    let mut system = cosim::build(&d, Options::default())?;
+    let mut system = cosim::build(&description(json), Options::default())?;
     let mut memory = MemoryRecorder::default();
     system.run(&mut [&mut memory])?;
     Ok((system, memory))
@@ -39,7 +38,7 @@ pub fn run(json: &str) -> (System, MemoryRecorder) {
 pub fn error_of(json: &str) -> String {
     match try_run(json) {
         Ok(_) => panic!("expected an error"),
-        Err(e) => e.to_string(),
+        Err(error) => error.to_string(),
     }
 }
 

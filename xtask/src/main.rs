@@ -163,7 +163,7 @@ fn package(only: &[String]) -> Result<()> {
 
 /// The golden results of the cross-tool tests (tests/cross_tool.rs): one `cosim run` per
 /// system file `systems/golden/<name>.json`, written to `tests/golden/<name>.csv`.
-fn golden(_extra: &[String]) -> Result<()> {
+fn golden() -> Result<()> {
     package(&[])?;
     let dir = workspace_root().join("systems").join("golden");
     let results = workspace_root().join("tests").join("golden");
@@ -234,7 +234,7 @@ fn main() -> ExitCode {
         Some("package") => package(&args[1..]),
         Some("run") => demo(&args[1..]),
         Some("test") => test(&args[1..]),
-        Some("golden") => golden(&args[1..]),
+        Some("golden") => golden(),
         _ => {
             eprintln!("{USAGE}");
             return ExitCode::from(2);

@@ -24,19 +24,19 @@ use crate::recorder::{Observer, Row};
 use crate::system_description::Algorithm;
 
 impl System {
-    /// Copies links and outside inputs into instance `i`'s input ports and sets them.
+    /// Copies links and outside inputs into an instance's input ports and sets them.
     #[inline]
-    fn set_inputs(&mut self, i: usize, time: f64) -> Result<()> {
-        self.links_into[i].copy(&self.outputs, &mut self.inputs);
-        for external in &mut self.externals_into[i] {
+    fn set_inputs(&mut self, instance: usize, time: f64) -> Result<()> {
+        self.links_into[instance].copy(&self.outputs, &mut self.inputs);
+        for external in &mut self.externals_into[instance] {
             self.inputs.set(external.port, external.source.at(time));
         }
-        self.inputs.set_into(&mut self.instances[i], i, time)
+        self.inputs.set_into(&mut self.instances[instance], instance, time)
     }
 
     #[inline]
-    fn get_outputs(&mut self, i: usize, time: f64) -> Result<()> {
-        self.outputs.get_from(&mut self.instances[i], i, time)
+    fn get_outputs(&mut self, instance: usize, time: f64) -> Result<()> {
+        self.outputs.get_from(&mut self.instances[instance], instance, time)
     }
 
     /// Runs the initialization sequence; afterwards the outputs at the start time are known.
@@ -48,16 +48,16 @@ impl System {
         for instance in &mut self.instances {
             instance.enter_initialization_mode(start)?;
         }
-        for p in 0..self.order.len() {
-            let i = self.order[p];
-            self.set_inputs(i, start)?;
-            self.get_outputs(i, start)?;
+        for position in 0..self.order.len() {
+            let instance = self.order[position];
+            self.set_inputs(instance, start)?;
+            self.get_outputs(instance, start)?;
         }
         for instance in &mut self.instances {
             instance.exit_initialization_mode(start)?;
         }
-        for i in 0..self.instances.len() {
-            self.get_outputs(i, start)?;
+        for instance in 0..self.instances.len() {
+            self.get_outputs(instance, start)?;
         }
         self.initialized = true;
         Ok(())
@@ -65,40 +65,40 @@ impl System {
 
     /// One base step, from `tick` to `tick + 1`.
     pub fn step(&mut self) -> Result<()> {
-        let k = self.tick;
-        let t = self.time_at(k);
+        let tick = self.tick;
+        let time = self.time_at(tick);
         match self.algorithm {
             Algorithm::Jacobi => {
-                for p in 0..self.order.len() {
-                    let i = self.order[p];
-                    let m = self.multiples[i];
-                    if k.is_multiple_of(m) {
-                        self.set_inputs(i, t)?;
-                        self.instances[i].do_step(t, m as f64 * self.timing.step_size)?;
+                for position in 0..self.order.len() {
+                    let instance = self.order[position];
+                    let multiple = self.multiples[instance];
+                    if tick.is_multiple_of(multiple) {
+                        self.set_inputs(instance, time)?;
+                        self.instances[instance].do_step(time, multiple as f64 * self.timing.step_size)?;
                     }
                 }
-                let end = self.time_at(k + 1);
-                for p in 0..self.order.len() {
-                    let i = self.order[p];
-                    if (k + 1).is_multiple_of(self.multiples[i]) {
-                        self.get_outputs(i, end)?;
+                let end = self.time_at(tick + 1);
+                for position in 0..self.order.len() {
+                    let instance = self.order[position];
+                    if (tick + 1).is_multiple_of(self.multiples[instance]) {
+                        self.get_outputs(instance, end)?;
                     }
                 }
             }
             Algorithm::GaussSeidel => {
-                for p in 0..self.order.len() {
-                    let i = self.order[p];
-                    let m = self.multiples[i];
-                    if k.is_multiple_of(m) {
-                        self.set_inputs(i, t)?;
-                        self.instances[i].do_step(t, m as f64 * self.timing.step_size)?;
-                        let end = self.time_at(k + m);
-                        self.get_outputs(i, end)?;
+                for position in 0..self.order.len() {
+                    let instance = self.order[position];
+                    let multiple = self.multiples[instance];
+                    if tick.is_multiple_of(multiple) {
+                        self.set_inputs(instance, time)?;
+                        self.instances[instance].do_step(time, multiple as f64 * self.timing.step_size)?;
+                        let end = self.time_at(tick + multiple);
+                        self.get_outputs(instance, end)?;
                     }
                 }
             }
         }
-        self.tick = k + 1;
+        self.tick = tick + 1;
         Ok(())
     }
 

@@ -135,46 +135,39 @@ mod tests {
 
     #[test]
     fn the_shorthand_connects_every_same_named_output_to_an_input() {
-        let plant = model(&[
+        let tank = model(&[
             ("x", "output", "Real"),
             ("n", "output", "Integer"),
             ("u", "input", "Real"),
         ]);
-        let controller = model(&[
+        let valve = model(&[
             ("n", "input", "Integer"),
             ("x", "input", "Real"),
             ("u", "output", "Real"),
         ]);
         let names = Names::new(vec![
             super::super::names::NamedInstance {
-                name: "plant",
-                fmu: "plant.fmu",
-                model: &plant,
+                name: "tank",
+                fmu: "tank.fmu",
+                model: &tank,
             },
             super::super::names::NamedInstance {
-                name: "controller",
-                fmu: "controller.fmu",
-                model: &controller,
+                name: "valve",
+                fmu: "valve.fmu",
+                model: &valve,
             },
         ])
         .unwrap();
         let specs = [
-            ConnectionSpec::Text("plant -> controller".into()),
-            ConnectionSpec::Text("controller -> plant".into()),
+            ConnectionSpec::Text("tank -> valve".into()),
+            ConnectionSpec::Text("valve -> tank".into()),
         ];
         let wired: Vec<String> = connect(&specs, &names, &mut InputSources::default())
             .unwrap()
             .iter()
             .map(|c| format!("{} -> {}", names.qualified(c.from), names.qualified(c.to)))
             .collect();
-        assert_eq!(
-            wired,
-            [
-                "plant.x -> controller.x",
-                "plant.n -> controller.n",
-                "controller.u -> plant.u"
-            ]
-        );
+        assert_eq!(wired, ["tank.x -> valve.x", "tank.n -> valve.n", "valve.u -> tank.u"]);
     }
 
     #[test]

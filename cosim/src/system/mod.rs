@@ -2,7 +2,7 @@
 //! on hand-written model descriptions:
 //!
 //! 1. [`timing`]: start, stop, step and output interval as whole numbers of base steps;
-//! 2. [`names`]: instance names checked, `plant.theta` resolved to a variable id;
+//! 2. [`names`]: instance names checked, `instance.variable` resolved to a variable id;
 //! 3. [`connections`]: shorthand expanded, causality and types checked, one source per input;
 //! 4. [`inputs`]: signals and CSV columns into inputs, and the recorded variables;
 //! 5. [`layout`]: every value read or set gets a port in a flat array of its type;
@@ -105,10 +105,10 @@ impl System {
         })
     }
 
-    /// Time of tick `k`, computed from the count so it never drifts.
+    /// Time of a tick, computed from the count so it never drifts.
     #[inline]
-    pub fn time_at(&self, k: u64) -> f64 {
-        self.timing.time_at(k)
+    pub fn time_at(&self, tick: u64) -> f64 {
+        self.timing.time_at(tick)
     }
 
     pub fn time(&self) -> f64 {

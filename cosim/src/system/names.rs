@@ -1,4 +1,4 @@
-//! Name resolution: the instance names are checked once, and `plant.theta` becomes a
+//! Name resolution: the instance names are checked once, and `instance.variable` becomes a
 //! [`VariableId`] (which instance, which of its model's variables). Later stages work on
 //! ids only and turn them back into names for their messages.
 

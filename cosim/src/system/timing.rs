@@ -55,7 +55,7 @@ impl Timing {
         Ok(timing)
     }
 
-    /// Time of tick `k`, computed from the count so it never drifts.
+    /// Time of a tick, computed from the count so it never drifts.
     #[inline]
     pub fn time_at(&self, tick: u64) -> f64 {
         self.start_time + tick as f64 * self.step_size
@@ -93,9 +93,10 @@ mod tests {
 
     #[test]
     fn counts_base_steps_and_steps_between_rows() {
-        let t = timing(r#""start_time": 0.3, "stop_time": 1.3, "step_size": 0.01, "output_interval": 0.1"#).unwrap();
-        assert_eq!((t.steps, t.decimation), (100, 10));
-        assert_eq!(t.time_at(100), 0.3 + 100.0 * 0.01);
+        let clock =
+            timing(r#""start_time": 0.3, "stop_time": 1.3, "step_size": 0.01, "output_interval": 0.1"#).unwrap();
+        assert_eq!((clock.steps, clock.decimation), (100, 10));
+        assert_eq!(clock.time_at(100), 0.3 + 100.0 * 0.01);
         assert_eq!(timing(r#""stop_time": 1, "step_size": 0.5"#).unwrap().decimation, 1);
     }
 
