@@ -60,6 +60,24 @@ fn font_ready() {
     });
 }
 
+/// The finite values' range, widened when it is empty or a single value.
+fn value_range(series: &[(&String, &[f64])]) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for (_, values) in series {
+        for value in values.iter().filter(|v| v.is_finite()) {
+            lo = lo.min(*value);
+            hi = hi.max(*value);
+        }
+    }
+    if !lo.is_finite() {
+        (lo, hi) = (-1.0, 1.0);
+    }
+    if hi - lo < 1e-12 {
+        (lo, hi) = (lo - 1.0, hi + 1.0);
+    }
+    (lo, hi)
+}
+
 fn draw<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     table: &Table,
@@ -79,19 +97,7 @@ fn draw<DB: DrawingBackend>(
             .iter()
             .filter_map(|c| table.column(c).map(|v| (c, v)))
             .collect();
-        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for (_, values) in &series {
-            for value in values.iter().filter(|v| v.is_finite()) {
-                lo = lo.min(*value);
-                hi = hi.max(*value);
-            }
-        }
-        if !lo.is_finite() {
-            (lo, hi) = (-1.0, 1.0);
-        }
-        if hi - lo < 1e-12 {
-            (lo, hi) = (lo - 1.0, hi + 1.0);
-        }
+        let (lo, hi) = value_range(&series);
         let pad = (hi - lo) * 0.05;
         // A lone series has no legend: its name goes into the caption.
         let caption = match series.as_slice() {
@@ -111,8 +117,8 @@ fn draw<DB: DrawingBackend>(
             .label_style(("sans-serif", 12))
             .draw()
             .map_err(err)?;
-        for (k, (name, values)) in series.iter().enumerate() {
-            let color = Palette99::pick(k).to_rgba();
+        for (position, (name, values)) in series.iter().enumerate() {
+            let color = Palette99::pick(position).to_rgba();
             chart
                 .draw_series(LineSeries::new(
                     time.iter().copied().zip(values.iter().copied()),

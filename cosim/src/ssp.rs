@@ -105,13 +105,9 @@ pub fn load_ssd(path: &Path) -> Result<SystemDescription> {
 pub fn parse_ssd(file: &str, text: &str, base: Base) -> Result<SystemDescription> {
     let doc = parse_xml(file, text)?;
     let root = doc.root_element();
+    let ssd = Ssd { file, text };
     if root.tag_name().name() != "SystemStructureDescription" {
-        return Err(at_node(
-            file,
-            text,
-            root,
-            "the root element is not <ssd:SystemStructureDescription>",
-        ));
+        return Err(ssd.error(root, "the root element is not <ssd:SystemStructureDescription>"));
     }
     let system = root
         .children()
@@ -119,108 +115,33 @@ pub fn parse_ssd(file: &str, text: &str, base: Base) -> Result<SystemDescription
             n.has_tag_name(("http://ssp-standard.org/SSP1/SystemStructureDescription", "System"))
                 || n.tag_name().name() == "System"
         })
-        .ok_or_else(|| at_node(file, text, root, "no <ssd:System> element"))?;
-    let mut fmus = Vec::new();
-    if let Some(elements) = system.children().find(|n| n.tag_name().name() == "Elements") {
-        for component in elements.children().filter(|n| n.is_element()) {
-            if component.tag_name().name() != "Component" {
-                return Err(at_node(
-                    file,
-                    text,
-                    component,
-                    format!(
-                        "<{}> is not supported (only FMU components)",
-                        component.tag_name().name()
-                    ),
-                ));
-            }
-            let name = component
-                .attribute("name")
-                .ok_or_else(|| at_node(file, text, component, "component without a name"))?;
-            let source = component
-                .attribute("source")
-                .ok_or_else(|| at_node(file, text, component, format!("component {name} has no source")))?;
-            if let Some(kind) = component
-                .attribute("type")
-                .filter(|k| *k != "application/x-fmu-sharedlibrary")
-            {
-                return Err(at_node(
-                    file,
-                    text,
-                    component,
-                    format!("component {name}: type {kind} is not an FMU"),
-                ));
-            }
-            let mut parameters = BTreeMap::new();
-            for binding in component
-                .descendants()
-                .filter(|n| n.tag_name().name() == "ParameterBinding")
-            {
-                let prefix = binding.attribute("prefix").unwrap_or("");
-                match binding.attribute("source") {
-                    Some(source) => {
-                        let (name, ssv) = read_resource(&base, source)
-                            .map_err(|message| at_node(file, text, binding, format!("component {name}: {message}")))?;
-                        let doc = parse_xml(&name, &ssv)?;
-                        read_parameters(&name, &ssv, doc.root_element(), prefix, &mut parameters)?;
-                    }
-                    None => read_parameters(file, text, binding, prefix, &mut parameters)?,
-                }
-            }
-            fmus.push(FmuSpec {
-                path: source.to_string(),
-                name: name.to_string(),
-                parameters,
-                start: BTreeMap::new(),
-                step_multiple: 1,
-                logging: false,
-            });
-        }
-    }
-    let mut connections = Vec::new();
-    if let Some(list) = system.children().find(|n| n.tag_name().name() == "Connections") {
-        for connection in list.children().filter(|n| n.tag_name().name() == "Connection") {
-            let (Some(start_element), Some(start_connector), Some(end_element), Some(end_connector)) = (
-                connection.attribute("startElement"),
-                connection.attribute("startConnector"),
-                connection.attribute("endElement"),
-                connection.attribute("endConnector"),
-            ) else {
-                return Err(at_node(
-                    file,
-                    text,
-                    connection,
-                    "only connections between two components are supported (startElement and endElement)",
-                ));
-            };
-            connections.push(ConnectionSpec::Pair {
-                from: format!("{start_element}.{start_connector}"),
-                to: format!("{end_element}.{end_connector}"),
-            });
-        }
-    }
-    let experiment = root.children().find(|n| n.tag_name().name() == "DefaultExperiment");
-    let time = |name: &str, default: f64| -> Result<f64> {
-        match experiment.and_then(|e| e.attribute(name)) {
-            None => Ok(default),
-            Some(v) => v.parse().map_err(|_| {
-                at_node(
-                    file,
-                    text,
-                    experiment.unwrap(),
-                    format!("{name} \"{v}\" is not a number"),
-                )
-            }),
-        }
+        .ok_or_else(|| ssd.error(root, "no <ssd:System> element"))?;
+    let child = |name: &str| system.children().find(|n| n.tag_name().name() == name);
+    let fmus = match child("Elements") {
+        Some(elements) => elements
+            .children()
+            .filter(|n| n.is_element())
+            .map(|component| ssd.component(component, &base))
+            .collect::<Result<_>>()?,
+        None => Vec::new(),
     };
+    let connections = match child("Connections") {
+        Some(list) => list
+            .children()
+            .filter(|n| n.tag_name().name() == "Connection")
+            .map(|connection| ssd.connection(connection))
+            .collect::<Result<_>>()?,
+        None => Vec::new(),
+    };
+    let experiment = root.children().find(|n| n.tag_name().name() == "DefaultExperiment");
     Ok(SystemDescription {
         fmus,
         connections,
         signals: Vec::new(),
         input_csv: None,
         record: Vec::new(),
-        start_time: time("startTime", 0.0)?,
-        stop_time: time("stopTime", 1.0)?,
+        start_time: ssd.time(experiment, "startTime", 0.0)?,
+        stop_time: ssd.time(experiment, "stopTime", 1.0)?,
         step_size: DEFAULT_STEP,
         output_interval: None,
         algorithm: Algorithm::GaussSeidel,
@@ -228,6 +149,91 @@ pub fn parse_ssd(file: &str, text: &str, base: Base) -> Result<SystemDescription
         base,
         plain_input_instance: None,
     })
+}
+
+/// The SSD being read, for errors that point into it.
+struct Ssd<'a> {
+    file: &'a str,
+    text: &'a str,
+}
+
+impl Ssd<'_> {
+    fn error(&self, node: roxmltree::Node, message: impl Into<String>) -> Error {
+        at_node(self.file, self.text, node, message)
+    }
+
+    /// One `<ssd:Component>` as an instance, with its parameter bindings.
+    fn component(&self, component: roxmltree::Node, base: &Base) -> Result<FmuSpec> {
+        let tag = component.tag_name().name();
+        if tag != "Component" {
+            return Err(self.error(component, format!("<{tag}> is not supported (only FMU components)")));
+        }
+        let name = component
+            .attribute("name")
+            .ok_or_else(|| self.error(component, "component without a name"))?;
+        let source = component
+            .attribute("source")
+            .ok_or_else(|| self.error(component, format!("component {name} has no source")))?;
+        if let Some(kind) = component
+            .attribute("type")
+            .filter(|k| *k != "application/x-fmu-sharedlibrary")
+        {
+            return Err(self.error(component, format!("component {name}: type {kind} is not an FMU")));
+        }
+        let mut parameters = BTreeMap::new();
+        for binding in component
+            .descendants()
+            .filter(|n| n.tag_name().name() == "ParameterBinding")
+        {
+            let prefix = binding.attribute("prefix").unwrap_or("");
+            match binding.attribute("source") {
+                Some(source) => {
+                    let (file, ssv) = read_resource(base, source)
+                        .map_err(|message| self.error(binding, format!("component {name}: {message}")))?;
+                    let doc = parse_xml(&file, &ssv)?;
+                    read_parameters(&file, &ssv, doc.root_element(), prefix, &mut parameters)?;
+                }
+                None => read_parameters(self.file, self.text, binding, prefix, &mut parameters)?,
+            }
+        }
+        Ok(FmuSpec {
+            path: source.to_string(),
+            name: name.to_string(),
+            parameters,
+            start: BTreeMap::new(),
+            step_multiple: 1,
+            logging: false,
+        })
+    }
+
+    /// One `<ssd:Connection>` between two components.
+    fn connection(&self, connection: roxmltree::Node) -> Result<ConnectionSpec> {
+        let (Some(start_element), Some(start_connector), Some(end_element), Some(end_connector)) = (
+            connection.attribute("startElement"),
+            connection.attribute("startConnector"),
+            connection.attribute("endElement"),
+            connection.attribute("endConnector"),
+        ) else {
+            return Err(self.error(
+                connection,
+                "only connections between two components are supported (startElement and endElement)",
+            ));
+        };
+        Ok(ConnectionSpec::Pair {
+            from: format!("{start_element}.{start_connector}"),
+            to: format!("{end_element}.{end_connector}"),
+        })
+    }
+
+    /// A time attribute of `<ssd:DefaultExperiment>`, or `default` without one.
+    fn time(&self, experiment: Option<roxmltree::Node>, name: &str, default: f64) -> Result<f64> {
+        let Some((node, value)) = experiment.and_then(|e| Some((e, e.attribute(name)?))) else {
+            return Ok(default);
+        };
+        value
+            .parse()
+            .map_err(|_| self.error(node, format!("{name} \"{value}\" is not a number")))
+    }
 }
 
 /// Reads `<ssv:Parameter>` values below `node`; `prefix` is stripped from the names.
