@@ -6,41 +6,7 @@
 //! collide. `modelDescription.xml`, the GUID, the start values of a fresh instance and
 //! every get/set go through this table.
 
-/// How a variable is connected to the outside world (FMI 2.0 `causality`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Causality {
-    Parameter,
-    Input,
-    Output,
-    Local,
-}
-
-/// When a variable may change (FMI 2.0 `variability`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Variability {
-    Fixed,
-    Tunable,
-    Discrete,
-    Continuous,
-}
-
-/// The FMI 2.0 type of a variable.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum VarType {
-    Real,
-    Integer,
-    Boolean,
-}
-
-impl VarType {
-    pub fn name(self) -> &'static str {
-        match self {
-            VarType::Real => "Real",
-            VarType::Integer => "Integer",
-            VarType::Boolean => "Boolean",
-        }
-    }
-}
+pub use fmi2_model_description::{Causality, VarType, Variability, format_real};
 
 /// Where a variable's value lives in the model, and its start value.
 pub enum Slot<M> {
@@ -174,7 +140,9 @@ impl<M> Variable<M> {
     /// Whether a set is allowed in the given phase of the instance's life.
     pub fn settable_in(&self, phase: Phase) -> bool {
         match (self.causality, phase) {
-            (Causality::Output | Causality::Local, _) => false,
+            (Causality::Output | Causality::Local | Causality::CalculatedParameter | Causality::Independent, _) => {
+                false
+            }
             (_, Phase::BeforeInitialization | Phase::Initialization) => true,
             (Causality::Input, Phase::Stepping) => true,
             (Causality::Parameter, Phase::Stepping) => self.variability == Variability::Tunable,
@@ -206,15 +174,6 @@ pub enum Phase {
     BeforeInitialization,
     Initialization,
     Stepping,
-}
-
-/// Shortest text that reads back as the same `f64` (Rust's `Display` guarantees the round trip).
-pub fn format_real(value: f64) -> String {
-    if value.is_infinite() {
-        if value > 0.0 { "INF".into() } else { "-INF".into() }
-    } else {
-        format!("{value:?}")
-    }
 }
 
 /// Problems that make a table unusable; checked by each model's tests.
@@ -256,7 +215,14 @@ pub fn table_problems<M>(table: &[Variable<M>]) -> Vec<String> {
                     Variability::Continuous
                 )
         );
-        if !legal || (v.variability == Variability::Continuous && v.var_type() != VarType::Real) {
+        let unsupported = matches!(v.causality, Causality::CalculatedParameter | Causality::Independent)
+            || v.variability == Variability::Constant;
+        if unsupported {
+            problems.push(format!(
+                "variable {}: {} with {} is beyond this layer (parameter, input, output, local; fixed, tunable, discrete, continuous)",
+                v.name, v.causality, v.variability
+            ));
+        } else if !legal || (v.variability == Variability::Continuous && v.var_type() != VarType::Real) {
             problems.push(format!(
                 "variable {}: {:?} with {:?} is not allowed",
                 v.name, v.causality, v.variability

@@ -2,7 +2,11 @@
 
 use crate::logger::LOG_CATEGORIES;
 use crate::model::Model;
-use crate::variables::{Causality, Variability, Variable, format_real};
+use crate::variables::{Causality, VarType, Variable, format_real};
+use fmi2_model_description::{
+    CoSimulationCaps, DefaultExperiment, LogCategory, ModelDescription, ModelStructure, ScalarVariable, Unit, Unknown,
+    escape,
+};
 use std::fmt::Write;
 
 pub fn fnv1a(bytes: &[u8], seed: u64) -> u64 {
@@ -39,143 +43,106 @@ pub fn guid<M: Model>() -> String {
     )
 }
 
-pub fn escape(text: &str) -> String {
-    text.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-}
-
-fn causality_name(c: Causality) -> &'static str {
-    match c {
-        Causality::Parameter => "parameter",
-        Causality::Input => "input",
-        Causality::Output => "output",
-        Causality::Local => "local",
-    }
-}
-
-fn variability_name(v: Variability) -> &'static str {
-    match v {
-        Variability::Fixed => "fixed",
-        Variability::Tunable => "tunable",
-        Variability::Discrete => "discrete",
-        Variability::Continuous => "continuous",
-    }
-}
-
-fn type_element<M>(v: &Variable<M>) -> String {
-    let mut attributes = String::new();
-    if v.has_start() {
-        write!(attributes, " start=\"{}\"", v.start_text()).unwrap();
-    }
-    if let Some(unit) = v.unit {
-        write!(attributes, " unit=\"{}\"", escape(unit)).unwrap();
-    }
+/// A row of the variable table as a `<ScalarVariable>`.
+fn scalar_variable<M>(value_reference: u32, v: &Variable<M>) -> ScalarVariable {
     let bound = |b: f64| {
-        if v.var_type() == crate::VarType::Real {
+        if v.var_type() == VarType::Real {
             format_real(b)
         } else {
             format!("{}", b as i64)
         }
     };
-    if let Some(min) = v.min {
-        write!(attributes, " min=\"{}\"", bound(min)).unwrap();
+    ScalarVariable {
+        causality: v.causality,
+        variability: v.variability,
+        description: Some(v.description.into()),
+        start: v.has_start().then(|| v.start_text()),
+        unit: v.unit.map(Into::into),
+        min: v.min.map(bound),
+        max: v.max.map(bound),
+        ..ScalarVariable::new(v.name, value_reference, v.var_type())
     }
-    if let Some(max) = v.max {
-        write!(attributes, " max=\"{}\"", bound(max)).unwrap();
+}
+
+/// What this layer offers every model: variable step sizes, FMU state get/set and
+/// serialization, no memory callbacks, no derivatives, no asynchronous steps.
+fn co_simulation<M: Model>() -> CoSimulationCaps {
+    CoSimulationCaps {
+        model_identifier: M::MODEL_IDENTIFIER.into(),
+        can_handle_variable_step: true,
+        can_not_use_memory_management_functions: true,
+        can_get_and_set_state: true,
+        can_serialize_state: true,
+        ..CoSimulationCaps::default()
     }
-    format!("<{}{attributes}/>", v.var_type().name())
+}
+
+/// Outputs depend on the state only, never directly on an input: `dependencies=""`
+/// tells tools there is no algebraic loop through this FMU. Initial values depend on
+/// the parameters, so InitialUnknowns omit `dependencies` (meaning: depends on all).
+fn model_structure<M>(variables: &[Variable<M>]) -> ModelStructure {
+    let outputs = (1..)
+        .zip(variables)
+        .filter(|(_, v)| v.causality == Causality::Output)
+        .map(|(index, _)| index);
+    ModelStructure {
+        outputs: outputs
+            .clone()
+            .map(|index| Unknown {
+                index,
+                dependencies: Some(Vec::new()),
+            })
+            .collect(),
+        derivatives: Vec::new(),
+        initial_unknowns: outputs
+            .map(|index| Unknown {
+                index,
+                dependencies: None,
+            })
+            .collect(),
+    }
+}
+
+/// The model description of model `M`, built from its variable table.
+pub fn description<M: Model>() -> ModelDescription {
+    let variables = M::variables();
+    let mut units: Vec<&str> = variables.iter().filter_map(|v| v.unit).collect();
+    units.sort_unstable();
+    units.dedup();
+    let e = M::DEFAULT_EXPERIMENT;
+    ModelDescription {
+        fmi_version: "2.0".into(),
+        model_name: M::MODEL_IDENTIFIER.into(),
+        guid: guid::<M>(),
+        description: Some(M::DESCRIPTION.into()),
+        generation_tool: Some(format!("fmi2-export {} (Rust)", env!("CARGO_PKG_VERSION"))),
+        variable_naming_convention: Some("flat".into()),
+        number_of_event_indicators: Some(0),
+        model_exchange: None,
+        co_simulation: Some(co_simulation::<M>()),
+        unit_definitions: units.into_iter().map(|name| Unit { name: name.into() }).collect(),
+        type_definitions: Vec::new(),
+        log_categories: LOG_CATEGORIES
+            .iter()
+            .map(|(name, description)| LogCategory {
+                name: (*name).into(),
+                description: Some((*description).into()),
+            })
+            .collect(),
+        default_experiment: Some(DefaultExperiment {
+            start_time: Some(e.start_time),
+            stop_time: Some(e.stop_time),
+            tolerance: None,
+            step_size: Some(e.step_size),
+        }),
+        variables: (0..).zip(variables).map(|(vr, v)| scalar_variable(vr, v)).collect(),
+        model_structure: model_structure(variables),
+    }
 }
 
 /// The complete `modelDescription.xml` of model `M`.
 pub fn model_description<M: Model>() -> String {
-    let variables = M::variables();
-    let mut xml = String::new();
-    let x = &mut xml;
-    writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#).unwrap();
-    writeln!(
-        x,
-        r#"<fmiModelDescription fmiVersion="2.0" modelName="{id}" guid="{guid}" description="{desc}" generationTool="fmi2-export {version} (Rust)" variableNamingConvention="flat" numberOfEventIndicators="0">"#,
-        id = M::MODEL_IDENTIFIER,
-        guid = guid::<M>(),
-        desc = escape(M::DESCRIPTION),
-        version = env!("CARGO_PKG_VERSION"),
-    )
-    .unwrap();
-    writeln!(
-        x,
-        r#"  <CoSimulation modelIdentifier="{}" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>"#,
-        M::MODEL_IDENTIFIER
-    )
-    .unwrap();
-    let mut units: Vec<&str> = variables.iter().filter_map(|v| v.unit).collect();
-    units.sort_unstable();
-    units.dedup();
-    if !units.is_empty() {
-        writeln!(x, "  <UnitDefinitions>").unwrap();
-        for unit in units {
-            writeln!(x, r#"    <Unit name="{}"/>"#, escape(unit)).unwrap();
-        }
-        writeln!(x, "  </UnitDefinitions>").unwrap();
-    }
-    writeln!(x, "  <LogCategories>").unwrap();
-    for (name, description) in LOG_CATEGORIES {
-        writeln!(
-            x,
-            r#"    <Category name="{name}" description="{}"/>"#,
-            escape(description)
-        )
-        .unwrap();
-    }
-    writeln!(x, "  </LogCategories>").unwrap();
-    let e = M::DEFAULT_EXPERIMENT;
-    writeln!(
-        x,
-        r#"  <DefaultExperiment startTime="{}" stopTime="{}" stepSize="{}"/>"#,
-        format_real(e.start_time),
-        format_real(e.stop_time),
-        format_real(e.step_size)
-    )
-    .unwrap();
-    writeln!(x, "  <ModelVariables>").unwrap();
-    for (vr, v) in variables.iter().enumerate() {
-        writeln!(x, "    <!-- index {} -->", vr + 1).unwrap();
-        writeln!(
-            x,
-            r#"    <ScalarVariable name="{}" valueReference="{vr}" causality="{}" variability="{}" description="{}">"#,
-            escape(v.name),
-            causality_name(v.causality),
-            variability_name(v.variability),
-            escape(v.description)
-        )
-        .unwrap();
-        writeln!(x, "      {}", type_element(v)).unwrap();
-        writeln!(x, "    </ScalarVariable>").unwrap();
-    }
-    writeln!(x, "  </ModelVariables>").unwrap();
-    // Outputs depend on the state only, never directly on an input: `dependencies=""`
-    // tells tools there is no algebraic loop through this FMU. Initial values depend on
-    // the parameters, so InitialUnknowns omit `dependencies` (meaning: depends on all).
-    let outputs: Vec<usize> = (0..variables.len())
-        .filter(|&i| variables[i].causality == Causality::Output)
-        .collect();
-    writeln!(x, "  <ModelStructure>").unwrap();
-    if !outputs.is_empty() {
-        writeln!(x, "    <Outputs>").unwrap();
-        for i in &outputs {
-            writeln!(x, r#"      <Unknown index="{}" dependencies=""/>"#, i + 1).unwrap();
-        }
-        writeln!(x, "    </Outputs>").unwrap();
-        writeln!(x, "    <InitialUnknowns>").unwrap();
-        for i in &outputs {
-            writeln!(x, r#"      <Unknown index="{}"/>"#, i + 1).unwrap();
-        }
-        writeln!(x, "    </InitialUnknowns>").unwrap();
-    }
-    writeln!(x, "  </ModelStructure>").unwrap();
-    writeln!(x, "</fmiModelDescription>").unwrap();
-    xml
+    description::<M>().to_xml()
 }
 
 /// `documentation/index.html`: the model's own prose (HTML) followed by its variable table.
@@ -205,8 +172,8 @@ pub fn documentation<M: Model>(prose_html: &str) -> String {
             h,
             "<tr><td><code>{}</code></td><td>{vr}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{range}</td><td>{}</td></tr>",
             escape(v.name),
-            causality_name(v.causality),
-            variability_name(v.variability),
+            v.causality.name(),
+            v.variability.name(),
             v.var_type().name(),
             if v.has_start() { v.start_text() } else { String::new() },
             v.unit.map(escape).unwrap_or_default(),

@@ -141,6 +141,30 @@ fn model_description_is_well_formed_and_consistent() {
         "empty elements are invalid FMI 2.0"
     );
     assert_eq!(fmi2_export::table_problems(VARIABLES), Vec::<String>::new());
+    let read = fmi2_model_description::ModelDescription::parse("Probe", &xml).unwrap();
+    assert_eq!(
+        read,
+        fmi2_export::xml::description::<Probe>(),
+        "the XML reads back as the value written"
+    );
+    assert_eq!(read.variables[2].variability, fmi2_export::Variability::Tunable);
+}
+
+#[test]
+fn table_problems_reports_a_row_beyond_the_layer() {
+    let mut calculated = Var::real_parameter("c", |_| unreachable!(), 0.0)
+        .unit("1")
+        .describe("c");
+    calculated.causality = fmi2_export::Causality::CalculatedParameter;
+    let mut constant = Var::integer_output("k", |_| unreachable!()).describe("k");
+    constant.variability = fmi2_export::Variability::Constant;
+    assert_eq!(
+        fmi2_export::table_problems(&[calculated, constant]),
+        [
+            "variable c: calculatedParameter with fixed is beyond this layer (parameter, input, output, local; fixed, tunable, discrete, continuous)",
+            "variable k: output with constant is beyond this layer (parameter, input, output, local; fixed, tunable, discrete, continuous)"
+        ]
+    );
 }
 
 /// The hand-written types give the exported functions exactly the standard's signatures:

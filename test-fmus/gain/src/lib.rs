@@ -120,4 +120,11 @@ mod tests {
             fmi2_export::table_problems(&super::VARIABLES)
         );
     }
+
+    #[test]
+    fn generated_description_reads_back_as_written() {
+        let xml = fmi2_export::model_description::<super::Gain>();
+        let read = fmi2_model_description::ModelDescription::parse("Gain", &xml).unwrap();
+        assert_eq!(read, fmi2_export::xml::description::<super::Gain>());
+    }
 }

@@ -71,4 +71,11 @@ mod tests {
     fn table_is_sound() {
         assert!(fmi2_export::table_problems(&super::VARIABLES).is_empty());
     }
+
+    #[test]
+    fn generated_description_reads_back_as_written() {
+        let xml = fmi2_export::model_description::<super::Integrator>();
+        let read = fmi2_model_description::ModelDescription::parse("Integrator", &xml).unwrap();
+        assert_eq!(read, fmi2_export::xml::description::<super::Integrator>());
+    }
 }
