@@ -18,9 +18,9 @@
 
 use crate::description::Algorithm;
 use crate::error::{Error, Result};
-use crate::model_description::VarType;
 use crate::recorder::{Observer, Row};
 use crate::system::System;
+use fmi2_model_description::VarType;
 
 impl System {
     /// Copies links and outside inputs into instance `i`'s set arrays and sets them.

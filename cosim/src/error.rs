@@ -72,6 +72,18 @@ fn last_message(message: &Option<String>) -> String {
 
 pub type Result<T> = std::result::Result<T, Error>;
 
+/// A model-description or SSP file that does not read, with its position.
+impl From<fmi2_model_description::ParseError> for Error {
+    fn from(e: fmi2_model_description::ParseError) -> Error {
+        Error::Parse {
+            file: e.file,
+            line: e.line,
+            column: e.column,
+            message: e.message,
+        }
+    }
+}
+
 /// A system-description error; the message names the culprit.
 pub fn system(message: impl Into<String>) -> Error {
     Error::System(message.into())

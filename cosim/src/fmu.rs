@@ -5,8 +5,8 @@
 //! Sync`, so a parallel sweep loads each FMU once and every worker instantiates its own.
 
 use crate::error::{Error, Result};
-use crate::model_description::{ModelDescription, ScalarVariable};
 use fmi::fmi2::import::Fmi2Import;
+use fmi2_model_description::{ModelDescription, ScalarVariable};
 use std::io::{Cursor, Read};
 use std::path::Path;
 

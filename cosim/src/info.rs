@@ -13,7 +13,7 @@ pub fn describe(fmu: &Fmu) -> String {
     writeln!(
         s,
         "  FMI Type        {}",
-        if d.model_exchange {
+        if d.model_exchange.is_some() {
             "Co-Simulation, Model Exchange"
         } else {
             "Co-Simulation"
@@ -21,18 +21,18 @@ pub fn describe(fmu: &Fmu) -> String {
     )
     .unwrap();
     writeln!(s, "  Model Name      {}", d.model_name).unwrap();
-    writeln!(s, "  Description     {}", d.description).unwrap();
+    writeln!(s, "  Description     {}", d.description.as_deref().unwrap_or("")).unwrap();
     writeln!(s, "  GUID            {}", d.guid).unwrap();
-    writeln!(s, "  Generation Tool {}", d.generation_tool).unwrap();
+    writeln!(s, "  Generation Tool {}", d.generation_tool.as_deref().unwrap_or("")).unwrap();
     writeln!(s, "  Platforms       linux64").unwrap();
-    if let Some((start, stop, step)) = d.default_experiment {
+    if let Some(experiment) = d.default_experiment {
         let f = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:?}"));
         writeln!(
             s,
             "\nDefault Experiment\n\n  Start Time      {}\n  Stop Time       {}\n  Step Size       {}",
-            f(start),
-            f(stop),
-            f(step)
+            f(experiment.start_time),
+            f(experiment.stop_time),
+            f(experiment.step_size)
         )
         .unwrap();
     }
@@ -58,7 +58,8 @@ pub fn describe(fmu: &Fmu) -> String {
         }
     }
     if !d.log_categories.is_empty() {
-        writeln!(s, "\nLog Categories\n\n  {}", d.log_categories.join(", ")).unwrap();
+        let names: Vec<&str> = d.log_categories.iter().map(|c| c.name.as_str()).collect();
+        writeln!(s, "\nLog Categories\n\n  {}", names.join(", ")).unwrap();
     }
     writeln!(s, "\nVariables (input, output, parameter)\n").unwrap();
     writeln!(
@@ -76,8 +77,8 @@ pub fn describe(fmu: &Fmu) -> String {
             v.var_type.name(),
             v.value_reference,
             v.start.as_deref().unwrap_or(""),
-            v.unit.as_deref().unwrap_or(""),
-            v.description
+            d.unit_of(v).unwrap_or(""),
+            v.description.as_deref().unwrap_or("")
         )
         .unwrap();
     }

@@ -14,7 +14,6 @@ pub mod info;
 pub mod instance;
 pub mod interrupt;
 pub mod logging;
-pub mod model_description;
 pub mod plot;
 pub mod recorder;
 pub mod signals;

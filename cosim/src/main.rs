@@ -239,10 +239,12 @@ fn main_result(cli: Cli) -> Result<()> {
         } => {
             let loaded = cosim::fmu::Fmu::open(&fmu)?;
             let name = loaded.model_identifier().to_string();
-            let experiment = loaded.description.default_experiment.unwrap_or((None, None, None));
-            let start_time = start.or(experiment.0).unwrap_or(0.0);
-            let stop_time = stop.or(experiment.1).unwrap_or(start_time + 1.0);
-            let step_size = step.or(experiment.2).unwrap_or((stop_time - start_time) / 500.0);
+            let experiment = loaded.description.default_experiment.unwrap_or_default();
+            let start_time = start.or(experiment.start_time).unwrap_or(0.0);
+            let stop_time = stop.or(experiment.stop_time).unwrap_or(start_time + 1.0);
+            let step_size = step
+                .or(experiment.step_size)
+                .unwrap_or((stop_time - start_time) / 500.0);
             let (mut parameters, mut start_values) = (BTreeMap::new(), BTreeMap::new());
             for param in &params {
                 let (key, value) = param
@@ -254,7 +256,7 @@ fn main_result(cli: Cli) -> Result<()> {
                 let value = parse_value(value).ok_or_else(|| {
                     Error::System(format!("--param {param}: '{value}' is not a number or true/false"))
                 })?;
-                if variable.causality == "parameter" {
+                if variable.causality == fmi2_model_description::Causality::Parameter {
                     parameters.insert(key.to_string(), value)
                 } else {
                     start_values.insert(key.to_string(), value)

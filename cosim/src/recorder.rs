@@ -1,8 +1,8 @@
 //! Observers: what happens to recorded rows (CSV file, memory, progress bar).
 
 use crate::error::{Error, Result};
-use crate::model_description::VarType;
 use crate::system::Column;
+use fmi2_model_description::VarType;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 

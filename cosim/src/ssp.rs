@@ -6,7 +6,7 @@
 
 use crate::description::{Algorithm, Base, ConnectionSpec, FmuSpec, SystemDescription, Value};
 use crate::error::{Error, Result};
-use crate::model_description::{at_node, parse_xml};
+use fmi2_model_description::{at_node, parse_xml};
 use std::collections::BTreeMap;
 use std::io::Read;
 use std::path::Path;
@@ -62,7 +62,8 @@ pub fn parse_ssd(file: &str, text: &str, base: Base) -> Result<SystemDescription
             text,
             root,
             "the root element is not <ssd:SystemStructureDescription>",
-        ));
+        )
+        .into());
     }
     let system = root
         .children()
@@ -83,7 +84,8 @@ pub fn parse_ssd(file: &str, text: &str, base: Base) -> Result<SystemDescription
                         "<{}> is not supported (only FMU components)",
                         component.tag_name().name()
                     ),
-                ));
+                )
+                .into());
             }
             let name = component
                 .attribute("name")
@@ -100,7 +102,8 @@ pub fn parse_ssd(file: &str, text: &str, base: Base) -> Result<SystemDescription
                     text,
                     component,
                     format!("component {name}: type {kind} is not an FMU"),
-                ));
+                )
+                .into());
             }
             let mut parameters = BTreeMap::new();
             for binding in component
@@ -142,7 +145,8 @@ pub fn parse_ssd(file: &str, text: &str, base: Base) -> Result<SystemDescription
                     text,
                     c,
                     "only connections between two components are supported (startElement and endElement)",
-                ));
+                )
+                .into());
             };
             connections.push(ConnectionSpec::Pair {
                 from: format!("{se}.{sc}"),
@@ -161,6 +165,7 @@ pub fn parse_ssd(file: &str, text: &str, base: Base) -> Result<SystemDescription
                     experiment.unwrap(),
                     format!("{name} \"{v}\" is not a number"),
                 )
+                .into()
             }),
         }
     };
@@ -214,7 +219,8 @@ fn read_parameters(
                     text,
                     value_node,
                     format!("parameter {pname}: type {other} is not supported"),
-                ));
+                )
+                .into());
             }
         };
         into.insert(pname.strip_prefix(prefix).unwrap_or(pname).to_string(), value);

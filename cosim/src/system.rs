@@ -8,8 +8,8 @@ use crate::description::{Algorithm, Base, SystemDescription, Value};
 use crate::error::{Error, Result, system};
 use crate::fmu::Fmu;
 use crate::instance::FmuInstance;
-use crate::model_description::{ScalarVariable, VarType};
 use crate::signals::Source;
+use fmi2_model_description::{Causality, Initial, ScalarVariable, VarType};
 use std::collections::{BTreeMap, HashMap};
 use std::io::Read;
 use std::ops::Range;
@@ -307,9 +307,12 @@ impl System {
                         .description
                         .variables
                         .iter()
-                        .filter(|v| v.causality == "output")
+                        .filter(|v| v.causality == Causality::Output)
                     {
-                        if let Some(input) = b.fmus[c].variable(&out.name).filter(|v| v.causality == "input") {
+                        if let Some(input) = b.fmus[c]
+                            .variable(&out.name)
+                            .filter(|v| v.causality == Causality::Input)
+                        {
                             pairs.push((a, out.clone(), c, input.clone()));
                             found += 1;
                         }
@@ -339,13 +342,13 @@ impl System {
             let from = format!("{}.{}", b.names[*a], out.name);
             let to = format!("{}.{}", b.names[*c], input.name);
             let context = format!("connection {from} -> {to}");
-            if out.causality != "output" {
+            if out.causality != Causality::Output {
                 return Err(system(format!(
                     "{context}: '{from}' is not an output (causality {})",
                     out.causality
                 )));
             }
-            if input.causality != "input" {
+            if input.causality != Causality::Input {
                 return Err(system(format!(
                     "{context}: '{to}' is not an input (causality {})",
                     input.causality
@@ -368,7 +371,7 @@ impl System {
         let mut add_external = |b: &Builder, name: &str, source: Source, what: &str| -> Result<()> {
             let context = format!("{what} into {name}");
             let (i, v) = b.variable(name, &context)?;
-            if v.causality != "input" {
+            if v.causality != Causality::Input {
                 return Err(system(format!(
                     "{context}: '{name}' is not an input (causality {})",
                     v.causality
@@ -417,7 +420,7 @@ impl System {
                     .description
                     .variables
                     .iter()
-                    .filter(|v| v.causality == "output")
+                    .filter(|v| v.causality == Causality::Output)
                 {
                     recorded.push((i, v.clone()));
                 }
@@ -431,7 +434,7 @@ impl System {
                         .description
                         .variables
                         .iter()
-                        .filter(|v| v.causality == "output")
+                        .filter(|v| v.causality == Causality::Output)
                         .map(|v| (i, v.clone())),
                 );
             } else {
@@ -523,7 +526,7 @@ impl System {
             .filter(|(i, v)| seen.insert((*i, v.value_reference, v.var_type.wire())))
             .map(|(i, v)| Column {
                 name: format!("{}.{}", b.names[*i], v.name),
-                unit: v.unit.clone(),
+                unit: b.fmus[*i].description.unit_of(v).map(str::to_string),
                 slot: slot_get(&b, *i, v),
             })
             .collect();
@@ -546,7 +549,7 @@ impl System {
                 let v = b.fmus[i]
                     .variable(name)
                     .ok_or_else(|| system(format!("{context}: {} has no variable '{name}'", b.fmus[i].name)))?;
-                if v.causality != "parameter" {
+                if v.causality != Causality::Parameter {
                     return Err(system(format!(
                         "{context}: '{name}' is not a parameter (causality {})",
                         v.causality
@@ -559,8 +562,8 @@ impl System {
                 let v = b.fmus[i]
                     .variable(name)
                     .ok_or_else(|| system(format!("{context}: {} has no variable '{name}'", b.fmus[i].name)))?;
-                if !matches!(v.causality.as_str(), "input" | "local" | "parameter")
-                    || v.initial.as_deref() == Some("calculated")
+                if !matches!(v.causality, Causality::Input | Causality::Local | Causality::Parameter)
+                    || v.initial == Some(Initial::Calculated)
                 {
                     return Err(system(format!(
                         "{context}: '{name}' has no settable start value (causality {})",

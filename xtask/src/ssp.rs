@@ -10,6 +10,7 @@
 //! connector to the source of the input before it (a loop variable left over), which
 //! feeds `motor_command` into the plant's `external_force` (docs/cross-tool.md).
 
+use fmi2_model_description::{Causality, ModelDescription, ScalarVariable, escape};
 use std::io::{Read, Write};
 use std::path::Path;
 
@@ -43,36 +44,23 @@ struct Connector {
 }
 
 /// The inputs and outputs of a model description in declaration order, read with the
-/// master's own model-description reader (one parser of that format in the project).
+/// project's one model-description reader.
 fn connectors(model_description: &str) -> Result<Vec<Connector>, String> {
-    use cosim::model_description::{ModelDescription, VarType};
     let parsed = ModelDescription::parse("modelDescription.xml", model_description).map_err(|e| e.to_string())?;
-    let connector = |v: &cosim::model_description::ScalarVariable| {
-        let kind = match v.causality.as_str() {
-            "input" => "input",
-            "output" => "output",
+    let connector = |v: &ScalarVariable| {
+        let kind = match v.causality {
+            Causality::Input => "input",
+            Causality::Output => "output",
             _ => return None,
-        };
-        let ssc_type = match v.var_type {
-            VarType::Real => "Real",
-            VarType::Integer | VarType::Enumeration => "Integer",
-            VarType::Boolean => "Boolean",
-            VarType::String => "String",
         };
         Some(Connector {
             name: v.name.clone(),
             kind,
-            ssc_type,
+            // SSP has no enumeration connectors of FMI's kind: they travel as Integer.
+            ssc_type: v.var_type.wire().name(),
         })
     };
     Ok(parsed.variables.iter().filter_map(connector).collect())
-}
-
-fn escape(text: &str) -> String {
-    text.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
 }
 
 fn read_model_description(fmu: &Path) -> Result<String, String> {
