@@ -64,6 +64,7 @@ struct Reader<'a> {
     text: &'a str,
 }
 
+/// An attribute as an owned string.
 fn owned(node: Node, name: &str) -> Option<String> {
     node.attribute(name).map(str::to_string)
 }
@@ -76,10 +77,12 @@ fn number<T: std::str::FromStr>(node: Node, name: &str) -> Option<T> {
     node.attribute(name).and_then(|v| v.parse().ok())
 }
 
+/// The first child element called `name`.
 fn child<'a, 'input>(node: Node<'a, 'input>, name: &str) -> Option<Node<'a, 'input>> {
     node.children().find(|n| n.has_tag_name(name))
 }
 
+/// The child elements called `name` of `node`, none if there is no `node`.
 fn elements<'a, 'input>(node: Option<Node<'a, 'input>>, name: &'a str) -> impl Iterator<Item = Node<'a, 'input>> {
     node.into_iter()
         .flat_map(move |n| n.children().filter(move |c| c.has_tag_name(name)))
@@ -90,10 +93,12 @@ impl Reader<'_> {
         at_node(self.file, self.text, node, message)
     }
 
-    /// An attribute that is one word of a fixed list, or `default` when missing.
-    fn word<T>(&self, node: Node, name: &str, parse: fn(&str) -> Option<T>) -> Result<Option<T>> {
+    /// Attribute `name` of variable `variable`, one word of a fixed list; `None` when missing.
+    fn word<T>(&self, node: Node, variable: &str, name: &str, parse: fn(&str) -> Option<T>) -> Result<Option<T>> {
         node.attribute(name)
-            .map(|value| parse(value).ok_or_else(|| self.error(node, format!("unknown {name} \"{value}\""))))
+            .map(|value| {
+                parse(value).ok_or_else(|| self.error(node, format!("variable {variable}: unknown {name} \"{value}\"")))
+            })
             .transpose()
     }
 
@@ -110,20 +115,12 @@ impl Reader<'_> {
         let tag = element.tag_name().name();
         let var_type =
             VarType::parse(tag).ok_or_else(|| self.error(element, format!("variable {name}: unknown type <{tag}>")))?;
-        let in_variable = |e: ParseError| ParseError {
-            message: format!("variable {name}: {}", e.message),
-            ..e
-        };
         Ok(ScalarVariable {
-            causality: self
-                .word(sv, "causality", Causality::parse)
-                .map_err(in_variable)?
-                .unwrap_or_default(),
+            causality: self.word(sv, name, "causality", Causality::parse)?.unwrap_or_default(),
             variability: self
-                .word(sv, "variability", Variability::parse)
-                .map_err(in_variable)?
+                .word(sv, name, "variability", Variability::parse)?
                 .unwrap_or_default(),
-            initial: self.word(sv, "initial", Initial::parse).map_err(in_variable)?,
+            initial: self.word(sv, name, "initial", Initial::parse)?,
             description: owned(sv, "description"),
             declared_type: owned(element, "declaredType"),
             start: owned(element, "start"),
@@ -140,7 +137,7 @@ impl Reader<'_> {
                 let bad = || {
                     self.error(
                         unknown,
-                        format!("{list}: an <Unknown> needs a positive whole index and dependencies"),
+                        format!("{list}: the index and dependencies of an <Unknown> are whole numbers"),
                     )
                 };
                 let index = number(unknown, "index").ok_or_else(bad)?;
@@ -189,6 +186,19 @@ fn co_simulation(cs: Node) -> CoSimulationCaps {
     }
 }
 
+/// The named `<Category>`s, wherever they are (as the reader before this crate did).
+fn log_categories(root: Node) -> Vec<LogCategory> {
+    root.descendants()
+        .filter(|n| n.has_tag_name("Category"))
+        .filter_map(|n| {
+            Some(LogCategory {
+                name: owned(n, "name")?,
+                description: owned(n, "description"),
+            })
+        })
+        .collect()
+}
+
 fn default_experiment(node: Node) -> DefaultExperiment {
     DefaultExperiment {
         start_time: number(node, "startTime"),
@@ -232,16 +242,7 @@ impl ModelDescription {
                 .filter(|n| n.has_tag_name("SimpleType"))
                 .filter_map(|t| reader.simple_type(t).transpose())
                 .collect::<Result<_>>()?,
-            log_categories: root
-                .descendants()
-                .filter(|n| n.has_tag_name("Category"))
-                .filter_map(|n| {
-                    Some(LogCategory {
-                        name: owned(n, "name")?,
-                        description: owned(n, "description"),
-                    })
-                })
-                .collect(),
+            log_categories: log_categories(root),
             default_experiment: child(root, "DefaultExperiment").map(default_experiment),
             variables: elements(child(root, "ModelVariables"), "ScalarVariable")
                 .map(|sv| reader.variable(sv))

@@ -293,7 +293,7 @@ fn errors_name_the_file_the_culprit_and_the_position() {
     let structure = "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"M\" guid=\"g\"><ModelStructure><Outputs>\n<Unknown index=\"1\" dependencies=\"2 x\"/></Outputs></ModelStructure></fmiModelDescription>";
     assert_eq!(
         error(structure),
-        "bad.xml: Outputs: an <Unknown> needs a positive whole index and dependencies (line 2, column 1)"
+        "bad.xml: Outputs: the index and dependencies of an <Unknown> are whole numbers (line 2, column 1)"
     );
     assert_eq!(
         error("<fmiModelDescription>"),
