@@ -25,6 +25,14 @@ fn the_writer_reproduces_the_checked_in_descriptions_exactly() {
         let written = read.to_xml();
         assert!(written == text, "{model_identifier}: the writer changed the text");
         assert_eq!(ModelDescription::parse(model_identifier, &written).unwrap(), read);
+        for v in &read.variables {
+            let calculated = v.effective_initial() == Some(Initial::Calculated);
+            assert!(
+                v.start.is_some() != calculated,
+                "{model_identifier}.{}: FMI 2.0 wants a start value exactly when initial is not calculated",
+                v.name
+            );
+        }
     }
 }
 
