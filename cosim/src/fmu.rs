@@ -5,9 +5,9 @@
 //! Sync`, so a parallel sweep loads each FMU once and every worker instantiates its own.
 
 use crate::error::{Error, Result, system};
-use crate::model_description::{ModelDescription, ScalarVariable};
 use crate::system_description::{Base, FmuSpec, SystemDescription};
 use fmi::fmi2::import::Fmi2Import;
+use fmi2_model_description::{ModelDescription, ScalarVariable};
 use std::collections::HashMap;
 use std::io::{Cursor, Read};
 use std::path::Path;

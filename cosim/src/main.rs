@@ -8,6 +8,7 @@ use cosim::plot::{self, Panel};
 use cosim::recorder::{CsvRecorder, Observer, Progress};
 use cosim::system_description::{Algorithm, FmuSpec, SystemDescription, Value};
 use cosim::{Error, FmuSet, Options, Result, System};
+use fmi2_model_description::Causality;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -226,7 +227,7 @@ fn sort_simulate_params(fmu: &Fmu, params: &[String]) -> Result<(BTreeMap<String
             .ok_or_else(|| Error::System(format!("--param {param}: {} has no variable '{key}'", fmu.name)))?;
         let value = parse_value(value)
             .ok_or_else(|| Error::System(format!("--param {param}: '{value}' is not a number or true/false")))?;
-        if variable.causality == "parameter" {
+        if variable.causality == Causality::Parameter {
             parameters.insert(key.to_string(), value)
         } else {
             start_values.insert(key.to_string(), value)
@@ -247,10 +248,13 @@ fn simulate(
 ) -> Result<()> {
     let fmu = Fmu::open(&path)?;
     let name = fmu.model_identifier().to_string();
-    let experiment = fmu.description.default_experiment.unwrap_or((None, None, None));
-    let start_time = timing.start.or(experiment.0).unwrap_or(0.0);
-    let stop_time = timing.stop.or(experiment.1).unwrap_or(start_time + 1.0);
-    let step_size = timing.step.or(experiment.2).unwrap_or((stop_time - start_time) / 500.0);
+    let experiment = fmu.description.default_experiment.unwrap_or_default();
+    let start_time = timing.start.or(experiment.start_time).unwrap_or(0.0);
+    let stop_time = timing.stop.or(experiment.stop_time).unwrap_or(start_time + 1.0);
+    let step_size = timing
+        .step
+        .or(experiment.step_size)
+        .unwrap_or((stop_time - start_time) / 500.0);
     let (parameters, start) = sort_simulate_params(&fmu, &params)?;
     let path = path.display().to_string();
     let description = SystemDescription {

@@ -6,8 +6,8 @@
 
 use crate::error::{Error, Result};
 use crate::fmu::Fmu;
-use crate::model_description::{at_node, parse_xml};
 use crate::system_description::{Algorithm, Base, ConnectionSpec, FmuSpec, SystemDescription, Value};
+use fmi2_model_description::{at_node, parse_xml};
 use std::collections::BTreeMap;
 use std::io::{Cursor, Read};
 use std::path::Path;
@@ -105,7 +105,7 @@ pub fn load_ssd(path: &Path) -> Result<SystemDescription> {
 pub fn parse_ssd(file: &str, text: &str, base: Base) -> Result<SystemDescription> {
     let doc = parse_xml(file, text)?;
     let root = doc.root_element();
-    let ssd = Ssd { file, text };
+    let ssd = XmlText { file, text };
     if root.tag_name().name() != "SystemStructureDescription" {
         return Err(ssd.error(root, "the root element is not <ssd:SystemStructureDescription>"));
     }
@@ -151,15 +151,15 @@ pub fn parse_ssd(file: &str, text: &str, base: Base) -> Result<SystemDescription
     })
 }
 
-/// The SSD being read, for errors that point into it.
-struct Ssd<'a> {
+/// An SSD or SSV file being read, for errors that point into it.
+struct XmlText<'a> {
     file: &'a str,
     text: &'a str,
 }
 
-impl Ssd<'_> {
+impl XmlText<'_> {
     fn error(&self, node: roxmltree::Node, message: impl Into<String>) -> Error {
-        at_node(self.file, self.text, node, message)
+        at_node(self.file, self.text, node, message).into()
     }
 
     /// One `<ssd:Component>` as an instance, with its parameter bindings.
@@ -191,9 +191,13 @@ impl Ssd<'_> {
                     let (file, ssv) = read_resource(base, source)
                         .map_err(|message| self.error(binding, format!("component {name}: {message}")))?;
                     let doc = parse_xml(&file, &ssv)?;
-                    read_parameters(&file, &ssv, doc.root_element(), prefix, &mut parameters)?;
+                    let ssv = XmlText {
+                        file: &file,
+                        text: &ssv,
+                    };
+                    ssv.parameters(doc.root_element(), prefix, &mut parameters)?;
                 }
-                None => read_parameters(self.file, self.text, binding, prefix, &mut parameters)?,
+                None => self.parameters(binding, prefix, &mut parameters)?,
             }
         }
         Ok(FmuSpec {
@@ -204,6 +208,32 @@ impl Ssd<'_> {
             step_multiple: 1,
             logging: false,
         })
+    }
+
+    /// Reads `<ssv:Parameter>` values below `node`; `prefix` is stripped from the names.
+    fn parameters(&self, node: roxmltree::Node, prefix: &str, into: &mut BTreeMap<String, Value>) -> Result<()> {
+        for parameter in node.descendants().filter(|n| n.tag_name().name() == "Parameter") {
+            let name = parameter
+                .attribute("name")
+                .ok_or_else(|| self.error(parameter, "parameter without a name"))?;
+            let value_node = parameter
+                .children()
+                .find(|n| n.is_element())
+                .ok_or_else(|| self.error(parameter, format!("parameter {name} has no value")))?;
+            let raw = value_node.attribute("value").unwrap_or("");
+            let value = match value_node.tag_name().name() {
+                "Boolean" => Value::Bool(raw == "true" || raw == "1"),
+                "Real" | "Integer" | "Enumeration" => Value::Number(
+                    raw.parse()
+                        .map_err(|_| self.error(value_node, format!("parameter {name}: \"{raw}\" is not a number")))?,
+                ),
+                other => {
+                    return Err(self.error(value_node, format!("parameter {name}: type {other} is not supported")));
+                }
+            };
+            into.insert(name.strip_prefix(prefix).unwrap_or(name).to_string(), value);
+        }
+        Ok(())
     }
 
     /// One `<ssd:Connection>` between two components.
@@ -234,47 +264,6 @@ impl Ssd<'_> {
             .parse()
             .map_err(|_| self.error(node, format!("{name} \"{value}\" is not a number")))
     }
-}
-
-/// Reads `<ssv:Parameter>` values below `node`; `prefix` is stripped from the names.
-fn read_parameters(
-    file: &str,
-    text: &str,
-    node: roxmltree::Node,
-    prefix: &str,
-    into: &mut BTreeMap<String, Value>,
-) -> Result<()> {
-    for parameter in node.descendants().filter(|n| n.tag_name().name() == "Parameter") {
-        let pname = parameter
-            .attribute("name")
-            .ok_or_else(|| at_node(file, text, parameter, "parameter without a name"))?;
-        let value_node = parameter
-            .children()
-            .find(|n| n.is_element())
-            .ok_or_else(|| at_node(file, text, parameter, format!("parameter {pname} has no value")))?;
-        let raw = value_node.attribute("value").unwrap_or("");
-        let value = match value_node.tag_name().name() {
-            "Boolean" => Value::Bool(raw == "true" || raw == "1"),
-            "Real" | "Integer" | "Enumeration" => Value::Number(raw.parse().map_err(|_| {
-                at_node(
-                    file,
-                    text,
-                    value_node,
-                    format!("parameter {pname}: \"{raw}\" is not a number"),
-                )
-            })?),
-            other => {
-                return Err(at_node(
-                    file,
-                    text,
-                    value_node,
-                    format!("parameter {pname}: type {other} is not supported"),
-                ));
-            }
-        };
-        into.insert(pname.strip_prefix(prefix).unwrap_or(pname).to_string(), value);
-    }
-    Ok(())
 }
 
 /// A text file named by the SSD: an entry of the archive, or a file beside the `.ssd`.

@@ -4,8 +4,8 @@
 
 use super::names::{Names, VariableId, split_name};
 use crate::error::{Result, system};
-use crate::model_description::VarType;
 use crate::system_description::ConnectionSpec;
+use fmi2_model_description::{Causality, VarType};
 use std::collections::HashMap;
 
 /// An output of one instance copied into an input of another before each step.
@@ -64,7 +64,7 @@ fn expand(spec: &ConnectionSpec, names: &Names) -> Result<Vec<Connection>> {
                 .outputs_of(source)
                 .filter_map(|output| {
                     let input = names.find(destination, &names.get(output).name)?;
-                    (names.get(input).causality == "input").then_some(Connection {
+                    (names.get(input).causality == Causality::Input).then_some(Connection {
                         from: output,
                         to: input,
                     })
@@ -91,13 +91,13 @@ fn check(connection: Connection, names: &Names, sources: &mut InputSources) -> R
     let (output, input) = (names.get(connection.from), names.get(connection.to));
     let (from, to) = (names.qualified(connection.from), names.qualified(connection.to));
     let context = format!("connection {from} -> {to}");
-    if output.causality != "output" {
+    if output.causality != Causality::Output {
         return Err(system(format!(
             "{context}: '{from}' is not an output (causality {})",
             output.causality
         )));
     }
-    if input.causality != "input" {
+    if input.causality != Causality::Input {
         return Err(system(format!(
             "{context}: '{to}' is not an input (causality {})",
             input.causality

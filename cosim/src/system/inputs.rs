@@ -3,9 +3,9 @@
 use super::connections::InputSources;
 use super::names::{Names, VariableId, split_name};
 use crate::error::{Result, system};
-use crate::model_description::VarType;
 use crate::signals::Source;
 use crate::system_description::SystemDescription;
+use fmi2_model_description::{Causality, VarType};
 use std::sync::Arc;
 
 /// An input driven by a signal or a CSV column.
@@ -60,7 +60,7 @@ fn external(
     let context = format!("{what} into {name}");
     let to = names.variable(name, &context)?;
     let variable = names.get(to);
-    if variable.causality != "input" {
+    if variable.causality != Causality::Input {
         return Err(system(format!(
             "{context}: '{name}' is not an input (causality {})",
             variable.causality

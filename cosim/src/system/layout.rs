@@ -9,8 +9,8 @@ use super::inputs::ExternalInput;
 use super::names::{Names, VariableId};
 use crate::error::Result;
 use crate::instance::FmuInstance;
-use crate::model_description::VarType;
 use crate::signals::Source;
+use fmi2_model_description::VarType;
 use std::collections::{BTreeSet, HashMap};
 use std::ops::Range;
 
@@ -264,7 +264,7 @@ impl Layout {
             .filter(|&(id, port)| seen.insert((id.instance, port)))
             .map(|(id, port)| Column {
                 name: names.qualified(id),
-                unit: names.get(id).unit.clone(),
+                unit: names.unit(id).map(str::to_string),
                 port,
             })
             .collect();

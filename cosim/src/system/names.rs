@@ -3,7 +3,7 @@
 //! ids only and turn them back into names for their messages.
 
 use crate::error::{Result, system};
-use crate::model_description::{ModelDescription, ScalarVariable};
+use fmi2_model_description::{Causality, ModelDescription, ScalarVariable};
 
 /// A variable of one instance: the instance's position in the system and the variable's
 /// position in that instance's model description.
@@ -100,6 +100,11 @@ impl<'a> Names<'a> {
         &self.instances[id.instance].model.variables[id.index]
     }
 
+    /// A variable's unit, from the variable or its declared type.
+    pub fn unit(&self, id: VariableId) -> Option<&'a str> {
+        self.instances[id.instance].model.unit_of(self.get(id))
+    }
+
     /// `instance.variable`.
     pub fn qualified(&self, id: VariableId) -> String {
         format!("{}.{}", self.instance_name(id.instance), self.get(id).name)
@@ -109,7 +114,7 @@ impl<'a> Names<'a> {
     pub fn outputs_of(&self, instance: usize) -> impl Iterator<Item = VariableId> + '_ {
         let variables = &self.instances[instance].model.variables;
         (0..variables.len())
-            .filter(move |&index| variables[index].causality == "output")
+            .filter(move |&index| variables[index].causality == Causality::Output)
             .map(move |index| VariableId { instance, index })
     }
 }

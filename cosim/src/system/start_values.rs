@@ -5,8 +5,8 @@ use super::Options;
 use crate::error::{Result, system};
 use crate::fmu::Fmu;
 use crate::instance::FmuInstance;
-use crate::model_description::{ModelDescription, ScalarVariable, VarType};
 use crate::system_description::{FmuSpec, Value};
+use fmi2_model_description::{Causality, Initial, ModelDescription, ScalarVariable, VarType};
 use std::sync::Arc;
 
 /// One instance per spec, with its parameters and start values set.
@@ -42,7 +42,7 @@ fn lookup<'a>(model: &'a ModelDescription, fmu: &str, name: &str, context: &str)
 /// The variable `name` if it is a parameter.
 fn parameter<'a>(model: &'a ModelDescription, fmu: &str, name: &str, context: &str) -> Result<&'a ScalarVariable> {
     let variable = lookup(model, fmu, name, context)?;
-    if variable.causality != "parameter" {
+    if variable.causality != Causality::Parameter {
         return Err(system(format!(
             "{context}: '{name}' is not a parameter (causality {})",
             variable.causality
@@ -54,8 +54,10 @@ fn parameter<'a>(model: &'a ModelDescription, fmu: &str, name: &str, context: &s
 /// The variable `name` if the standard lets a start value be set on it.
 fn start_variable<'a>(model: &'a ModelDescription, fmu: &str, name: &str, context: &str) -> Result<&'a ScalarVariable> {
     let variable = lookup(model, fmu, name, context)?;
-    if !matches!(variable.causality.as_str(), "input" | "local" | "parameter")
-        || variable.initial.as_deref() == Some("calculated")
+    if !matches!(
+        variable.causality,
+        Causality::Input | Causality::Local | Causality::Parameter
+    ) || variable.initial == Some(Initial::Calculated)
     {
         return Err(system(format!(
             "{context}: '{name}' has no settable start value (causality {})",
