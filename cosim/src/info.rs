@@ -1,86 +1,102 @@
 //! `cosim info FMU`: what `fmpy info` shows, from our own reading of the model description.
 
 use crate::fmu::Fmu;
+use fmi2_model_description::{CoSimulationCaps, ModelDescription};
 use std::fmt::Write;
 
 pub fn describe(fmu: &Fmu) -> String {
-    let d = &fmu.description;
-    let mut s = String::new();
-    let yes = |b: bool| if b { "yes" } else { "no" };
-    writeln!(s, "Model Info\n").unwrap();
-    writeln!(s, "  FMU             {}", fmu.name).unwrap();
-    writeln!(s, "  FMI Version     {}", d.fmi_version).unwrap();
+    let mut text = String::new();
+    model_info(&mut text, fmu).expect("writing to a String does not fail");
+    text
+}
+
+/// Every section, in the order `fmpy info` prints them.
+fn model_info(text: &mut String, fmu: &Fmu) -> std::fmt::Result {
+    let model = &fmu.description;
+    let kind = if model.model_exchange.is_some() {
+        "Co-Simulation, Model Exchange"
+    } else {
+        "Co-Simulation"
+    };
+    writeln!(text, "Model Info\n")?;
+    writeln!(text, "  FMU             {}", fmu.name)?;
+    writeln!(text, "  FMI Version     {}", model.fmi_version)?;
+    writeln!(text, "  FMI Type        {kind}")?;
+    writeln!(text, "  Model Name      {}", model.model_name)?;
+    writeln!(text, "  Description     {}", model.description.as_deref().unwrap_or(""))?;
+    writeln!(text, "  GUID            {}", model.guid)?;
     writeln!(
-        s,
-        "  FMI Type        {}",
-        if d.model_exchange.is_some() {
-            "Co-Simulation, Model Exchange"
-        } else {
-            "Co-Simulation"
-        }
-    )
-    .unwrap();
-    writeln!(s, "  Model Name      {}", d.model_name).unwrap();
-    writeln!(s, "  Description     {}", d.description.as_deref().unwrap_or("")).unwrap();
-    writeln!(s, "  GUID            {}", d.guid).unwrap();
-    writeln!(s, "  Generation Tool {}", d.generation_tool.as_deref().unwrap_or("")).unwrap();
-    writeln!(s, "  Platforms       linux64").unwrap();
-    if let Some(experiment) = d.default_experiment {
-        let f = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:?}"));
+        text,
+        "  Generation Tool {}",
+        model.generation_tool.as_deref().unwrap_or("")
+    )?;
+    writeln!(text, "  Platforms       linux64")?;
+    if let Some(experiment) = model.default_experiment {
+        let time = |value: Option<f64>| value.map_or("-".to_string(), |x| format!("{x:?}"));
         writeln!(
-            s,
+            text,
             "\nDefault Experiment\n\n  Start Time      {}\n  Stop Time       {}\n  Step Size       {}",
-            f(experiment.start_time),
-            f(experiment.stop_time),
-            f(experiment.step_size)
-        )
-        .unwrap();
+            time(experiment.start_time),
+            time(experiment.stop_time),
+            time(experiment.step_size)
+        )?;
     }
-    if let Some(cs) = &d.co_simulation {
-        writeln!(s, "\nCapabilities\n").unwrap();
-        let rows = [
-            ("Model Identifier", cs.model_identifier.clone()),
-            (
-                "canHandleVariableCommunicationStepSize",
-                yes(cs.can_handle_variable_step).to_string(),
-            ),
-            ("canGetAndSetFMUstate", yes(cs.can_get_and_set_state).to_string()),
-            ("canSerializeFMUstate", yes(cs.can_serialize_state).to_string()),
-            ("canInterpolateInputs", yes(cs.can_interpolate_inputs).to_string()),
-            (
-                "canBeInstantiatedOnlyOncePerProcess",
-                yes(cs.can_be_instantiated_only_once).to_string(),
-            ),
-            ("maxOutputDerivativeOrder", cs.max_output_derivative_order.to_string()),
-        ];
-        for (name, value) in rows {
-            writeln!(s, "  {name:<39} {value}").unwrap();
-        }
+    if let Some(capabilities) = &model.co_simulation {
+        write_capabilities(text, capabilities)?;
     }
-    if !d.log_categories.is_empty() {
-        let names: Vec<&str> = d.log_categories.iter().map(|c| c.name.as_str()).collect();
-        writeln!(s, "\nLog Categories\n\n  {}", names.join(", ")).unwrap();
+    if !model.log_categories.is_empty() {
+        let names: Vec<&str> = model.log_categories.iter().map(|c| c.name.as_str()).collect();
+        writeln!(text, "\nLog Categories\n\n  {}", names.join(", "))?;
     }
-    writeln!(s, "\nVariables (input, output, parameter)\n").unwrap();
+    write_variables(text, model)
+}
+
+fn write_capabilities(text: &mut String, capabilities: &CoSimulationCaps) -> std::fmt::Result {
+    let yes = |flag: bool| if flag { "yes" } else { "no" }.to_string();
+    writeln!(text, "\nCapabilities\n")?;
+    let rows = [
+        ("Model Identifier", capabilities.model_identifier.clone()),
+        (
+            "canHandleVariableCommunicationStepSize",
+            yes(capabilities.can_handle_variable_step),
+        ),
+        ("canGetAndSetFMUstate", yes(capabilities.can_get_and_set_state)),
+        ("canSerializeFMUstate", yes(capabilities.can_serialize_state)),
+        ("canInterpolateInputs", yes(capabilities.can_interpolate_inputs)),
+        (
+            "canBeInstantiatedOnlyOncePerProcess",
+            yes(capabilities.can_be_instantiated_only_once),
+        ),
+        (
+            "maxOutputDerivativeOrder",
+            capabilities.max_output_derivative_order.to_string(),
+        ),
+    ];
+    for (name, value) in rows {
+        writeln!(text, "  {name:<39} {value}")?;
+    }
+    Ok(())
+}
+
+fn write_variables(text: &mut String, model: &ModelDescription) -> std::fmt::Result {
+    writeln!(text, "\nVariables (input, output, parameter)\n")?;
     writeln!(
-        s,
+        text,
         "  {:<24} {:<11} {:<11} {:>5} {:<12} {:<8} Description",
         "Name", "Causality", "Type", "VR", "Start", "Unit"
-    )
-    .unwrap();
-    for v in &d.variables {
+    )?;
+    for variable in &model.variables {
         writeln!(
-            s,
+            text,
             "  {:<24} {:<11} {:<11} {:>5} {:<12} {:<8} {}",
-            v.name,
-            v.causality,
-            v.var_type.name(),
-            v.value_reference,
-            v.start.as_deref().unwrap_or(""),
-            d.unit_of(v).unwrap_or(""),
-            v.description.as_deref().unwrap_or("")
-        )
-        .unwrap();
+            variable.name,
+            variable.causality,
+            variable.var_type.name(),
+            variable.value_reference,
+            variable.start.as_deref().unwrap_or(""),
+            model.unit_of(variable).unwrap_or(""),
+            variable.description.as_deref().unwrap_or("")
+        )?;
     }
-    s
+    Ok(())
 }
