@@ -64,7 +64,29 @@ fn last_message(message: &Option<String>) -> String {
 
 pub type Result<T> = std::result::Result<T, Error>;
 
-/// A model-description or SSP file that does not read, with its position.
+/// A system description that does not read or fit together: the same message.
+impl From<system_description::Error> for Error {
+    fn from(error: system_description::Error) -> Error {
+        match error {
+            system_description::Error::System(message) => Error::System(message),
+            system_description::Error::Parse {
+                file,
+                line,
+                column,
+                message,
+            } => Error::Parse {
+                file,
+                line,
+                column,
+                message,
+            },
+            system_description::Error::File { file, message } => Error::File { file, message },
+            system_description::Error::Io(error) => Error::Io(error),
+        }
+    }
+}
+
+/// A model description that does not read, with its position.
 impl From<fmi2_model_description::ParseError> for Error {
     fn from(e: fmi2_model_description::ParseError) -> Error {
         Error::Parse {

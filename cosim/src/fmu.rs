@@ -109,7 +109,10 @@ impl FmuSet {
                 continue;
             }
             let fmu = match &description.base {
-                Base::Archive(archive) => archive.fmu(&spec.path)?,
+                Base::Archive(archive) => {
+                    let (name, bytes) = archive.file(&spec.path)?;
+                    Fmu::from_bytes(&name, bytes)?
+                }
                 _ => Fmu::open(&description.resolve(&spec.path))?,
             };
             set.insert(&spec.path, fmu);

@@ -1,12 +1,12 @@
 //! `cosim`: an FMI 2.0 Co-Simulation master.
 //!
 //! Parts, from the bottom: [`fmu`] (one checked FMU file, and the set of a system's FMUs),
-//! [`instance`] (one instance, FMI calls by value reference), [`system_description`] /
-//! [`ssp`] (what to simulate), [`system`] (built in stages: names, connections, inputs,
-//! memory layout, instances; and the Jacobi and Gauss-Seidel stepping), [`recorder`] (CSV,
-//! memory, progress), [`plot`], [`info`].
+//! [`instance`] (one instance, FMI calls by value reference), [`system_description`] (what
+//! to simulate, and the stages that check it against model descriptions: timing, names,
+//! connections, inputs), [`system`] (the memory layout and the instances built on those
+//! stages; the Jacobi and Gauss-Seidel stepping), [`recorder`] (CSV, memory, progress),
+//! [`plot`], [`info`].
 
-pub mod csv;
 pub mod error;
 pub mod fmu;
 pub mod info;
@@ -15,10 +15,10 @@ pub mod interrupt;
 pub mod logging;
 pub mod plot;
 pub mod recorder;
-pub mod signals;
-pub mod ssp;
 pub mod system;
-pub mod system_description;
+
+/// What to simulate, read and checked without FMI calls: its own crate.
+pub use system_description::{self, csv, signals, ssp};
 
 pub use error::{Error, Result};
 pub use fmu::FmuSet;

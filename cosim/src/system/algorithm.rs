@@ -17,11 +17,11 @@
 //! The hot loop uses only the flat arrays built by `System::new`: no allocation, no names.
 
 use super::System;
-use super::connections::Connection;
-use super::names::Names;
 use crate::error::{Error, Result, system};
 use crate::recorder::{Observer, Row};
-use crate::system_description::Algorithm;
+use system_description::Algorithm;
+use system_description::connections::Connection;
+use system_description::names::Names;
 
 impl System {
     /// Copies links and outside inputs into an instance's input ports and sets them.
@@ -176,7 +176,7 @@ pub struct RunStats {
 /// The declared order if given (checked), else sources before the instances they feed;
 /// in a loop the instance declared first goes first.
 pub(super) fn gauss_seidel_order(names: &Names, declared: &[String], connections: &[Connection]) -> Result<Vec<usize>> {
-    let count = names.len();
+    let count = names.count();
     if !declared.is_empty() {
         let mut order = Vec::new();
         for name in declared {
@@ -215,10 +215,10 @@ pub(super) fn gauss_seidel_order(names: &Names, declared: &[String], connections
 
 #[cfg(test)]
 mod tests {
-    use super::super::connections::{InputSources, connect};
-    use super::super::names::tests::{gain, names};
     use super::*;
-    use crate::system_description::ConnectionSpec;
+    use system_description::ConnectionSpec;
+    use system_description::connections::{InputSources, connect};
+    use system_description::test_models::{gain, names};
 
     fn order(declared: &[&str], connections: &[&str]) -> Result<Vec<&'static str>> {
         let model = gain();

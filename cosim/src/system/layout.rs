@@ -4,15 +4,15 @@
 //! so the stepping loop makes one get or set call per instance and type, and a connection
 //! is a copy between two array positions.
 
-use super::connections::Connection;
-use super::inputs::ExternalInput;
-use super::names::{Names, VariableId};
 use crate::error::Result;
 use crate::instance::FmuInstance;
 use crate::signals::Source;
 use fmi2_model_description::VarType;
 use std::collections::{BTreeSet, HashMap};
 use std::ops::Range;
+use system_description::connections::Connection;
+use system_description::inputs::ExternalInput;
+use system_description::names::{Names, VariableId};
 
 /// Where a value lives: the array of its FMI type (Enumeration travels as Integer) and
 /// the position in it.
@@ -95,7 +95,7 @@ pub struct PortSet {
 impl PortSet {
     /// Ports for these variables (duplicates share one), sorted per instance and type.
     fn new(names: &Names, variables: impl IntoIterator<Item = VariableId>) -> PortSet {
-        let mut per_instance = vec![BTreeSet::new(); names.len()];
+        let mut per_instance = vec![BTreeSet::new(); names.count()];
         for id in variables {
             let variable = names.get(id);
             per_instance[id.instance].insert((variable.var_type.wire(), variable.value_reference));
@@ -244,12 +244,12 @@ impl Layout {
         let outputs = PortSet::new(names, read);
         let set = connections.iter().map(|c| c.to).chain(externals.iter().map(|e| e.to));
         let inputs = PortSet::new(names, set);
-        let mut links_into: Vec<Links> = (0..names.len()).map(|_| Links::default()).collect();
+        let mut links_into: Vec<Links> = (0..names.count()).map(|_| Links::default()).collect();
         for connection in connections {
             let (from, to) = (outputs.port(names, connection.from), inputs.port(names, connection.to));
             links_into[connection.to.instance].push(from, to);
         }
-        let mut externals_into: Vec<Vec<External>> = (0..names.len()).map(|_| Vec::new()).collect();
+        let mut externals_into: Vec<Vec<External>> = (0..names.count()).map(|_| Vec::new()).collect();
         for external in externals {
             let port = inputs.port(names, external.to);
             externals_into[external.to.instance].push(External {
@@ -280,10 +280,10 @@ impl Layout {
 
 #[cfg(test)]
 mod tests {
-    use super::super::connections::{InputSources, connect};
-    use super::super::names::tests::{gain, names};
     use super::*;
-    use crate::system_description::{ConnectionSpec, Shape};
+    use system_description::connections::{InputSources, connect};
+    use system_description::test_models::{gain, names};
+    use system_description::{ConnectionSpec, Shape};
 
     fn layout(connections: &[&str], recorded: &[&str], driven: &[&str]) -> Layout {
         let model = gain();

@@ -1,22 +1,22 @@
 //! A system built from a description in stages, each doing one thing and each testable
-//! on hand-written model descriptions:
+//! on hand-written model descriptions. The first four need only model descriptions and
+//! live in the `system-description` crate:
 //!
 //! 1. [`timing`]: start, stop, step and output interval as whole numbers of base steps;
 //! 2. [`names`]: instance names checked, `instance.variable` resolved to a variable id;
 //! 3. [`connections`]: shorthand expanded, causality and types checked, one source per input;
 //! 4. [`inputs`]: signals and CSV columns into inputs, and the recorded variables;
+//!
+//! and here:
+//!
 //! 5. [`layout`]: every value read or set gets a port in a flat array of its type;
 //! 6. [`start_values`]: instantiation, parameters and start values.
 //!
 //! Every name is looked up here, once; the stepping loop ([`algorithm`]) uses only ports.
 
 mod algorithm;
-mod connections;
-mod inputs;
 mod layout;
-mod names;
 mod start_values;
-mod timing;
 
 pub use algorithm::RunStats;
 pub use layout::{Column, Port, PortSet};
@@ -24,11 +24,11 @@ pub use layout::{Column, Port, PortSet};
 use crate::error::Result;
 use crate::fmu::FmuSet;
 use crate::instance::FmuInstance;
-use crate::system_description::{Algorithm, SystemDescription};
-use connections::{Connection, InputSources};
 use layout::{External, Layout, Links};
-use names::{NamedInstance, Names};
-use timing::Timing;
+use system_description::connections::{self, Connection, InputSources};
+use system_description::names::{self, NamedInstance, Names};
+use system_description::timing::Timing;
+use system_description::{Algorithm, SystemDescription, inputs};
 
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Options {
@@ -84,7 +84,7 @@ impl System {
         let recorded = inputs::recorded(&description.record, &names)?;
         let layout = Layout::new(&names, &connections, externals, &recorded);
         let order = match description.algorithm {
-            Algorithm::Jacobi => (0..names.len()).collect(),
+            Algorithm::Jacobi => (0..names.count()).collect(),
             Algorithm::GaussSeidel => algorithm::gauss_seidel_order(&names, &description.order, &connections)?,
         };
         let instances = start_values::instantiate(&description.fmus, &loaded, options, timing.start_time)?;

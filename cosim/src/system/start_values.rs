@@ -5,9 +5,9 @@ use super::Options;
 use crate::error::{Result, system};
 use crate::fmu::Fmu;
 use crate::instance::FmuInstance;
-use crate::system_description::{FmuSpec, Value};
 use fmi2_model_description::{Causality, Initial, ModelDescription, ScalarVariable, VarType};
 use std::sync::Arc;
+use system_description::{FmuSpec, Value};
 
 /// One instance per spec, with its parameters and start values set.
 pub fn instantiate(specs: &[FmuSpec], fmus: &[Arc<Fmu>], options: Options, time: f64) -> Result<Vec<FmuInstance>> {
@@ -94,8 +94,8 @@ fn set_number(instance: &mut FmuInstance, variable: &ScalarVariable, value: f64,
 
 #[cfg(test)]
 mod tests {
-    use super::super::names::tests::{gain, model};
     use super::*;
+    use system_description::test_models::{gain, model};
 
     fn number(name: &str, value: Value) -> Result<f64> {
         let model = gain();

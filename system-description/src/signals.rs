@@ -1,7 +1,7 @@
 //! Values that drive inputs from outside the system: simple signals or CSV columns.
 //! Built once; evaluation in the hot loop allocates nothing.
 
-use crate::system_description::Shape;
+use crate::Shape;
 use std::sync::Arc;
 
 /// One input source: a shape, or a column of a CSV table.

@@ -1,7 +1,7 @@
 //! The system description: what a JSON system file (or an SSP's
 //! `SystemStructure.ssd`) says to simulate, with `extends` merged in (see docs/master.md).
 //!
-//! Plain data, `Clone + Send`: a parallel sweep builds one [`crate::system::System`] per worker
+//! Plain data, `Clone + Send`: a parallel sweep builds one system per worker
 //! from one description, changing parameters in each copy.
 
 use crate::error::{Error, Result, system};

@@ -1,10 +1,10 @@
 //! Inputs from outside the system (signals, CSV columns) and the recorded variables.
 
-use super::connections::InputSources;
-use super::names::{Names, VariableId, split_name};
+use crate::SystemDescription;
+use crate::connections::InputSources;
 use crate::error::{Result, system};
+use crate::names::{Names, VariableId, split_name};
 use crate::signals::Source;
-use crate::system_description::SystemDescription;
 use fmi2_model_description::{Causality, VarType};
 use std::sync::Arc;
 
@@ -78,7 +78,7 @@ fn external(
 pub fn recorded(record: &[String], names: &Names) -> Result<Vec<VariableId>> {
     let mut recorded: Vec<VariableId> = Vec::new();
     if record.is_empty() {
-        recorded.extend((0..names.len()).flat_map(|instance| names.outputs_of(instance)));
+        recorded.extend((0..names.count()).flat_map(|instance| names.outputs_of(instance)));
     }
     for name in record {
         if split_name(name).is_none() {
@@ -93,9 +93,9 @@ pub fn recorded(record: &[String], names: &Names) -> Result<Vec<VariableId>> {
 
 #[cfg(test)]
 mod tests {
-    use super::super::names::tests::{gain, names};
     use super::*;
-    use crate::system_description::Base;
+    use crate::Base;
+    use crate::test_models::{gain, names};
 
     fn description(fields: &str) -> SystemDescription {
         let json = format!(

@@ -2,9 +2,9 @@
 //! then each connection checked (an output into an input of the same wire type) and each
 //! input given at most one source, whether a connection, a signal or a CSV column.
 
-use super::names::{Names, VariableId, split_name};
+use crate::ConnectionSpec;
 use crate::error::{Result, system};
-use crate::system_description::ConnectionSpec;
+use crate::names::{Names, VariableId, split_name};
 use fmi2_model_description::{Causality, VarType};
 use std::collections::HashMap;
 
@@ -115,8 +115,8 @@ fn check(connection: Connection, names: &Names, sources: &mut InputSources) -> R
 
 #[cfg(test)]
 mod tests {
-    use super::super::names::tests::{gain, model, names};
     use super::*;
+    use crate::test_models::{gain, model, names};
 
     fn connections(written: &[&str]) -> Result<Vec<String>> {
         let model = gain();
@@ -146,12 +146,12 @@ mod tests {
             ("u", "output", "Real"),
         ]);
         let names = Names::new(vec![
-            super::super::names::NamedInstance {
+            crate::names::NamedInstance {
                 name: "tank",
                 fmu: "tank.fmu",
                 model: &tank,
             },
-            super::super::names::NamedInstance {
+            crate::names::NamedInstance {
                 name: "valve",
                 fmu: "valve.fmu",
                 model: &valve,

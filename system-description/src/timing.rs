@@ -1,8 +1,8 @@
 //! The first stage: start, stop, step, output interval and step multiples, all checked to
 //! be whole numbers of base steps, so that time is a tick count and never drifts.
 
+use crate::SystemDescription;
 use crate::error::{Result, system};
-use crate::system_description::SystemDescription;
 
 /// The clock of a run.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -79,7 +79,7 @@ fn decimation(output_interval: Option<f64>, step_size: f64) -> Result<u64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::system_description::Base;
+    use crate::Base;
 
     /// The timing of a one-instance system with these top-level fields.
     fn timing(fields: &str) -> Result<Timing> {

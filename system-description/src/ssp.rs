@@ -5,8 +5,7 @@
 //! default is 1 ms (`cosim run --step` overrides it).
 
 use crate::error::{Error, Result};
-use crate::fmu::Fmu;
-use crate::system_description::{Algorithm, Base, ConnectionSpec, FmuSpec, SystemDescription, Value};
+use crate::{Algorithm, Base, ConnectionSpec, FmuSpec, SystemDescription, Value};
 use fmi2_model_description::{at_node, parse_xml};
 use std::collections::BTreeMap;
 use std::io::{Cursor, Read};
@@ -64,8 +63,8 @@ impl SspArchive {
             .map_err(|e| format!("{}!{entry}: {e}", self.name))
     }
 
-    /// An FMU inside the archive, named `archive!entry` in messages.
-    pub fn fmu(&self, entry: &str) -> Result<Fmu> {
+    /// The bytes of an entry (an FMU), and its name `archive!entry` for messages.
+    pub fn file(&self, entry: &str) -> Result<(String, Vec<u8>)> {
         let data = self
             .read(entry, |file| {
                 let mut data = Vec::new();
@@ -75,7 +74,7 @@ impl SspArchive {
                 file: self.name.clone(),
                 message: format!("no {entry} inside"),
             })??;
-        Fmu::from_bytes(&format!("{}!{entry}", self.name), data)
+        Ok((format!("{}!{entry}", self.name), data))
     }
 }
 

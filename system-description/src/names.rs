@@ -51,7 +51,8 @@ impl<'a> Names<'a> {
         Ok(Names { instances })
     }
 
-    pub fn len(&self) -> usize {
+    /// How many instances there are (at least one: `new` refuses none).
+    pub fn count(&self) -> usize {
         self.instances.len()
     }
 
@@ -120,60 +121,9 @@ impl<'a> Names<'a> {
 }
 
 #[cfg(test)]
-pub(crate) mod tests {
+mod tests {
     use super::*;
-
-    /// A model description with these `(name, causality, type)` variables, value
-    /// references counting from 0; a hand-written stand-in for a packed FMU.
-    pub fn model(variables: &[(&str, &str, &str)]) -> ModelDescription {
-        let rows: String = variables
-            .iter()
-            .enumerate()
-            .map(|(vr, (name, causality, kind))| {
-                let start = if *causality == "input" || *causality == "parameter" {
-                    r#" start="0""#
-                } else {
-                    ""
-                };
-                format!(
-                    r#"<ScalarVariable name="{name}" valueReference="{vr}" causality="{causality}"><{kind}{start}/></ScalarVariable>"#
-                )
-            })
-            .collect();
-        let xml = format!(
-            r#"<fmiModelDescription fmiVersion="2.0" modelName="M" guid="g">
-                 <CoSimulation modelIdentifier="M"/><ModelVariables>{rows}</ModelVariables>
-               </fmiModelDescription>"#
-        );
-        ModelDescription::parse("m.xml", &xml).expect("the test model parses")
-    }
-
-    /// A gain like the test FMU's: Real u -> y, Integer ni -> no, Boolean bi -> bo.
-    pub fn gain() -> ModelDescription {
-        model(&[
-            ("u", "input", "Real"),
-            ("k", "parameter", "Real"),
-            ("y", "output", "Real"),
-            ("ni", "input", "Integer"),
-            ("no", "output", "Integer"),
-            ("bi", "input", "Boolean"),
-            ("bo", "output", "Boolean"),
-            ("label", "output", "String"),
-        ])
-    }
-
-    pub fn names<'a>(instances: &[&'a str], model: &'a ModelDescription) -> Result<Names<'a>> {
-        Names::new(
-            instances
-                .iter()
-                .map(|name| NamedInstance {
-                    name,
-                    fmu: "gain.fmu",
-                    model,
-                })
-                .collect(),
-        )
-    }
+    use crate::test_models::{gain, names};
 
     #[test]
     fn qualified_names_resolve_to_instance_and_variable() {

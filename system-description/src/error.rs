@@ -1,0 +1,38 @@
+//! How reading or checking a system description fails, each message naming its culprit.
+
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A system that does not fit together (names, connections, times).
+    #[error("{0}")]
+    System(String),
+    #[error("{file}: {message} (line {line}, column {column})")]
+    Parse {
+        file: String,
+        line: usize,
+        column: usize,
+        message: String,
+    },
+    #[error("{file}: {message}")]
+    File { file: String, message: String },
+    #[error("{0}")]
+    Io(#[from] std::io::Error),
+}
+
+pub type Result<T> = std::result::Result<T, Error>;
+
+/// An SSD or SSV file that does not read, with its position.
+impl From<fmi2_model_description::ParseError> for Error {
+    fn from(error: fmi2_model_description::ParseError) -> Error {
+        Error::Parse {
+            file: error.file,
+            line: error.line,
+            column: error.column,
+            message: error.message,
+        }
+    }
+}
+
+/// A system-description error; the message names the culprit.
+pub fn system(message: impl Into<String>) -> Error {
+    Error::System(message.into())
+}
