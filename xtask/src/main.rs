@@ -8,7 +8,8 @@
 //! - `run`: `package`, then the default closed-loop simulation (`cosim run`).
 //! - `test`: `package`, the Python venv with fmpy (`scripts/setup-venv.sh`), then every test
 //!   (`cargo test --workspace --release`).
-//! - `package` also writes `target/fmu/BalancingRobotSystem.ssp` (SSP 1.0, `ssp.rs`).
+//! - `package` also writes `target/fmu/BalancingRobotSystem.ssp` (SSP 1.0, `ssp.rs`), the
+//!   system of `systems/robot.json`.
 //! - `golden`: `package`, then regenerates the golden results `tests/golden/*.csv` with
 //!   `cosim run systems/golden/<name>.json` (docs/cross-tool.md).
 
@@ -152,11 +153,9 @@ fn package(only: &[String]) -> Result<()> {
         write_fmu(&path, &library, fmu, &model_description, &documentation)?;
         println!("packed {}", path.display());
     }
-    if ssp::ROBOT
-        .iter()
-        .all(|c| out.join(format!("{}.fmu", c.model_identifier)).exists())
-    {
-        println!("packed {}", ssp::write_robot_system(&out)?.display());
+    let robot = workspace_root().join("systems").join("robot.json");
+    if let Some(ssp) = ssp::write_robot_system(&robot, &out)? {
+        println!("packed {}", ssp.display());
     }
     Ok(())
 }
