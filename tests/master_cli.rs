@@ -290,3 +290,23 @@ fn ssd_parameter_values_from_an_ssv_file() {
         "{err}"
     );
 }
+
+#[test]
+fn the_example_chain_runs_from_the_workspace_root() {
+    let dir = temp_dir("chain");
+    let csv = dir.join("chain.csv");
+    let (ok, _, err) = cosim(
+        &[
+            "run",
+            "cosim/examples/chain.json",
+            "--no-plot",
+            "-o",
+            csv.to_str().unwrap(),
+        ],
+        &root(),
+    );
+    assert!(ok, "{err}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert!(text.starts_with("time,"), "{text}");
+    assert!(err.contains("steps to t = 2.0"), "{err}");
+}

@@ -88,12 +88,12 @@ impl From<system_description::Error> for Error {
 
 /// A model description that does not read, with its position.
 impl From<fmi2_model_description::ParseError> for Error {
-    fn from(e: fmi2_model_description::ParseError) -> Error {
+    fn from(error: fmi2_model_description::ParseError) -> Error {
         Error::Parse {
-            file: e.file,
-            line: e.line,
-            column: e.column,
-            message: e.message,
+            file: error.file,
+            line: error.line,
+            column: error.column,
+            message: error.message,
         }
     }
 }

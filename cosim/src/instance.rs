@@ -98,12 +98,24 @@ impl FmuInstance {
         }
     }
 
-    fn trace(&self, call: &str, vrs: &[u32], values: &dyn Debug, result: &std::result::Result<Fmi2Res, Fmi2Error>) {
-        eprintln!(
-            "[{}] {call}(vr={vrs:?}, value={values:?}) -> {}",
-            self.name,
-            status_name(result)
-        );
+    /// A get or set call's result: traced with its values under `--log-fmi-calls`, checked.
+    #[inline]
+    fn traced(
+        &mut self,
+        call: &'static str,
+        vrs: &[u32],
+        values: &dyn Debug,
+        time: f64,
+        result: std::result::Result<Fmi2Res, Fmi2Error>,
+    ) -> Result<()> {
+        if self.log_calls {
+            eprintln!(
+                "[{}] {call}(vr={vrs:?}, value={values:?}) -> {}",
+                self.name,
+                status_name(&result)
+            );
+        }
+        self.check(call, time, result)
     }
 
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<()> {
@@ -188,10 +200,7 @@ impl FmuInstance {
             return Ok(());
         }
         let result = Common::get_real(&mut self.inner, vrs, values);
-        if self.log_calls {
-            self.trace("fmi2GetReal", vrs, &values, &result);
-        }
-        self.check("fmi2GetReal", time, result)
+        self.traced("fmi2GetReal", vrs, &values, time, result)
     }
 
     #[inline]
@@ -200,10 +209,7 @@ impl FmuInstance {
             return Ok(());
         }
         let result = Common::get_integer(&mut self.inner, vrs, values);
-        if self.log_calls {
-            self.trace("fmi2GetInteger", vrs, &values, &result);
-        }
-        self.check("fmi2GetInteger", time, result)
+        self.traced("fmi2GetInteger", vrs, &values, time, result)
     }
 
     #[inline]
@@ -212,10 +218,7 @@ impl FmuInstance {
             return Ok(());
         }
         let result = Common::get_boolean(&mut self.inner, vrs, values);
-        if self.log_calls {
-            self.trace("fmi2GetBoolean", vrs, &values, &result);
-        }
-        self.check("fmi2GetBoolean", time, result)
+        self.traced("fmi2GetBoolean", vrs, &values, time, result)
     }
 
     #[inline]
@@ -224,10 +227,7 @@ impl FmuInstance {
             return Ok(());
         }
         let result = Common::set_real(&mut self.inner, vrs, values);
-        if self.log_calls {
-            self.trace("fmi2SetReal", vrs, &values, &result);
-        }
-        self.check("fmi2SetReal", time, result)
+        self.traced("fmi2SetReal", vrs, &values, time, result)
     }
 
     #[inline]
@@ -236,10 +236,7 @@ impl FmuInstance {
             return Ok(());
         }
         let result = Common::set_integer(&mut self.inner, vrs, values);
-        if self.log_calls {
-            self.trace("fmi2SetInteger", vrs, &values, &result);
-        }
-        self.check("fmi2SetInteger", time, result)
+        self.traced("fmi2SetInteger", vrs, &values, time, result)
     }
 
     #[inline]
@@ -248,10 +245,7 @@ impl FmuInstance {
             return Ok(());
         }
         let result = Common::set_boolean(&mut self.inner, vrs, values);
-        if self.log_calls {
-            self.trace("fmi2SetBoolean", vrs, &values, &result);
-        }
-        self.check("fmi2SetBoolean", time, result)
+        self.traced("fmi2SetBoolean", vrs, &values, time, result)
     }
 }
 

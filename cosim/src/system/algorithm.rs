@@ -34,6 +34,14 @@ impl System {
         self.inputs.set_into(&mut self.instances[instance], instance, time)
     }
 
+    /// Sets an instance's inputs and steps it from `time` over its multiple of the base step.
+    #[inline]
+    fn step_instance(&mut self, instance: usize, time: f64) -> Result<()> {
+        self.set_inputs(instance, time)?;
+        let step = self.multiples[instance] as f64 * self.timing.step_size;
+        self.instances[instance].do_step(time, step)
+    }
+
     #[inline]
     fn get_outputs(&mut self, instance: usize, time: f64) -> Result<()> {
         self.outputs.get_from(&mut self.instances[instance], instance, time)
@@ -71,10 +79,8 @@ impl System {
             Algorithm::Jacobi => {
                 for position in 0..self.order.len() {
                     let instance = self.order[position];
-                    let multiple = self.multiples[instance];
-                    if tick.is_multiple_of(multiple) {
-                        self.set_inputs(instance, time)?;
-                        self.instances[instance].do_step(time, multiple as f64 * self.timing.step_size)?;
+                    if tick.is_multiple_of(self.multiples[instance]) {
+                        self.step_instance(instance, time)?;
                     }
                 }
                 let end = self.time_at(tick + 1);
@@ -90,8 +96,7 @@ impl System {
                     let instance = self.order[position];
                     let multiple = self.multiples[instance];
                     if tick.is_multiple_of(multiple) {
-                        self.set_inputs(instance, time)?;
-                        self.instances[instance].do_step(time, multiple as f64 * self.timing.step_size)?;
+                        self.step_instance(instance, time)?;
                         let end = self.time_at(tick + multiple);
                         self.get_outputs(instance, end)?;
                     }
