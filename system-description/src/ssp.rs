@@ -279,3 +279,102 @@ fn read_resource(base: &Base, source: &str) -> std::result::Result<(String, Stri
             .map_err(|e| format!("{source}: {e}")),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::Write;
+
+    const SSD: &str = r#"<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" version="1.0" name="s">
+  <ssd:System name="s">
+    <ssd:Elements>
+      <ssd:Component name="a" source="resources/a.fmu">
+        <ssd:ParameterBindings><ssd:ParameterBinding source="resources/a.ssv" prefix="a."/></ssd:ParameterBindings>
+      </ssd:Component>
+      <ssd:Component name="b" source="resources/b.fmu"/>
+    </ssd:Elements>
+    <ssd:Connections>
+      <ssd:Connection startElement="a" startConnector="y" endElement="b" endConnector="u"/>
+    </ssd:Connections>
+  </ssd:System>
+  <ssd:DefaultExperiment startTime="0.5" stopTime="2"/>
+</ssd:SystemStructureDescription>"#;
+
+    const SSV: &str = r#"<ssv:ParameterSet xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" version="1.0" name="p">
+  <ssv:Parameters>
+    <ssv:Parameter name="a.k"><ssv:Real value="2.5"/></ssv:Parameter>
+    <ssv:Parameter name="a.on"><ssv:Boolean value="true"/></ssv:Parameter>
+  </ssv:Parameters>
+</ssv:ParameterSet>"#;
+
+    fn write_ssp(path: &Path, entries: &[(&str, &[u8])]) {
+        let mut zip = zip::ZipWriter::new(std::fs::File::create(path).unwrap());
+        for (name, data) in entries {
+            zip.start_file(*name, zip::write::SimpleFileOptions::default()).unwrap();
+            zip.write_all(data).unwrap();
+        }
+        zip.finish().unwrap();
+    }
+
+    #[test]
+    fn an_archive_is_read_once_and_everything_comes_out_of_it() {
+        let dir = std::env::temp_dir().join(format!("system-description-ssp-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("s.ssp");
+        write_ssp(
+            &path,
+            &[
+                ("SystemStructure.ssd", SSD.as_bytes()),
+                ("resources/a.ssv", SSV.as_bytes()),
+                ("resources/a.fmu", b"not really an FMU"),
+            ],
+        );
+        let description = load_ssp(&path).unwrap();
+        // The archive's bytes were read at load: the file is no longer needed.
+        std::fs::remove_dir_all(&dir).unwrap();
+        let names: Vec<&str> = description.fmus.iter().map(|f| f.name.as_str()).collect();
+        assert_eq!(names, ["a", "b"]);
+        assert_eq!(description.fmus[0].parameters["k"], Value::Number(2.5));
+        assert_eq!(description.fmus[0].parameters["on"], Value::Bool(true));
+        assert_eq!(
+            description.connections[0].ends().unwrap(),
+            ("a.y".to_string(), "b.u".to_string())
+        );
+        assert_eq!((description.start_time, description.stop_time), (0.5, 2.0));
+        let Base::Archive(archive) = &description.base else {
+            panic!("an SSP's files live in its archive");
+        };
+        let (name, bytes) = archive.file("resources/a.fmu").unwrap();
+        assert_eq!(
+            (name.as_str(), bytes.as_slice()),
+            (
+                format!("{}!resources/a.fmu", path.display()).as_str(),
+                &b"not really an FMU"[..]
+            )
+        );
+        let missing = archive.file("resources/b.fmu").unwrap_err().to_string();
+        assert_eq!(missing, format!("{}: no resources/b.fmu inside", path.display()));
+    }
+
+    #[test]
+    fn ssd_errors_point_at_the_element() {
+        let error = |ssd: &str| {
+            parse_ssd("s.ssd", ssd, Base::Dir("/nonexistent".into()))
+                .unwrap_err()
+                .to_string()
+        };
+        assert_eq!(
+            error(SSD),
+            "s.ssd: component a: /nonexistent/resources/a.ssv: No such file or directory (os error 2) (line 5, column 32)"
+        );
+        let unbound = SSD.replace(r#"<ssd:ParameterBinding source="resources/a.ssv" prefix="a."/>"#, "");
+        assert_eq!(
+            error(&unbound.replace(r#"<ssd:Component name="b""#, "<ssd:Component")),
+            "s.ssd: component without a name (line 7, column 7)"
+        );
+        assert_eq!(
+            error(&unbound.replace(r#"stopTime="2""#, r#"stopTime="soon""#)),
+            "s.ssd: stopTime \"soon\" is not a number (line 13, column 3)"
+        );
+    }
+}

@@ -30,6 +30,7 @@ use system_description::names::{self, NamedInstance, Names};
 use system_description::timing::Timing;
 use system_description::{Algorithm, SystemDescription, inputs};
 
+/// How a system talks to its FMUs, from the command line's global options.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Options {
     /// `--log-fmi-calls`: print every FMI call with arguments and status.
@@ -38,6 +39,7 @@ pub struct Options {
     pub fmu_logging: bool,
 }
 
+/// A system ready to run: its instances, and every name resolved to array positions.
 pub struct System {
     instances: Vec<FmuInstance>,
     algorithm: Algorithm,
