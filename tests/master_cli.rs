@@ -241,6 +241,7 @@ fn ctrl_c_stops_cleanly_and_keeps_every_row() {
         .spawn()
         .unwrap();
     std::thread::sleep(std::time::Duration::from_millis(400));
+    // SAFETY: kill takes plain integers; the pid is our own child, still running.
     unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) };
     let out = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);

@@ -12,6 +12,8 @@ extern "C" fn on_signal(_: libc::c_int) {
 /// Installs the SIGINT/SIGTERM handler (the CLI does; a library user may not want it).
 pub fn install() {
     let handler = on_signal as extern "C" fn(libc::c_int) as libc::sighandler_t;
+    // SAFETY: the handler is an `extern "C" fn(c_int)` that only stores to an atomic,
+    // which is async-signal-safe.
     unsafe {
         libc::signal(libc::SIGINT, handler);
         libc::signal(libc::SIGTERM, handler);
