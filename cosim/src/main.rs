@@ -46,55 +46,64 @@ struct Timing {
 #[derive(Subcommand)]
 enum Command {
     /// Run a system (.json, .ssp or .ssd); without a file, the robot closed loop.
-    Run {
-        /// A system file: .json (docs/master.md), .ssp or .ssd.
-        system: Option<PathBuf>,
-        /// Results CSV.
-        #[arg(short, long, default_value = "results.csv")]
-        output: PathBuf,
-        /// Skip writing <output>.png and <output>.svg.
-        #[arg(long)]
-        no_plot: bool,
-        #[command(flatten)]
-        timing: Timing,
-        /// jacobi or gauss-seidel.
-        #[arg(long, value_parser = parse_algorithm)]
-        algorithm: Option<Algorithm>,
-        /// A parameter of one instance, instance.name=value (repeatable), e.g.
-        /// plant.theta0=0.1 or controller.k_tilt=-5000.
-        #[arg(long = "param", value_name = "INSTANCE.NAME=VALUE")]
-        params: Vec<String>,
-    },
+    Run(RunArgs),
     /// Show an FMU's model information, capabilities and variables (like `fmpy info`).
     Info { fmu: PathBuf },
     /// Simulate one FMU; writes an fmpy-compatible CSV (plain variable names).
-    Simulate {
-        fmu: PathBuf,
-        /// Input CSV in fmpy format: a `time` column, then one column per input name.
-        #[arg(short, long)]
-        input: Option<PathBuf>,
-        /// Results CSV (default: <model>_out.csv).
-        #[arg(short, long)]
-        output: Option<PathBuf>,
-        #[command(flatten)]
-        timing: Timing,
-        /// A parameter or start value, name=value (repeatable).
-        #[arg(long = "param", value_name = "NAME=VALUE")]
-        params: Vec<String>,
-    },
+    Simulate(SimulateArgs),
     /// Plot a results CSV as PNG and SVG.
-    Plot {
-        csv: PathBuf,
-        /// Columns to plot (comma separated; default: all).
-        #[arg(long, value_delimiter = ',')]
-        vars: Vec<String>,
-        /// A panel holding several columns, comma separated (repeatable).
-        #[arg(long)]
-        group: Vec<String>,
-        /// Output stem (default: the CSV's path without extension).
-        #[arg(short, long)]
-        output: Option<PathBuf>,
-    },
+    Plot(PlotArgs),
+}
+
+#[derive(clap::Args)]
+struct RunArgs {
+    /// A system file: .json (docs/master.md), .ssp or .ssd.
+    system: Option<PathBuf>,
+    /// Results CSV.
+    #[arg(short, long, default_value = "results.csv")]
+    output: PathBuf,
+    /// Skip writing <output>.png and <output>.svg.
+    #[arg(long)]
+    no_plot: bool,
+    #[command(flatten)]
+    timing: Timing,
+    /// jacobi or gauss-seidel.
+    #[arg(long, value_parser = parse_algorithm)]
+    algorithm: Option<Algorithm>,
+    /// A parameter of one instance, instance.name=value (repeatable), e.g.
+    /// plant.theta0=0.1 or controller.k_tilt=-5000.
+    #[arg(long = "param", value_name = "INSTANCE.NAME=VALUE")]
+    params: Vec<String>,
+}
+
+#[derive(clap::Args)]
+struct SimulateArgs {
+    fmu: PathBuf,
+    /// Input CSV in fmpy format: a `time` column, then one column per input name.
+    #[arg(short, long)]
+    input: Option<PathBuf>,
+    /// Results CSV (default: <model>_out.csv).
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    #[command(flatten)]
+    timing: Timing,
+    /// A parameter or start value, name=value (repeatable).
+    #[arg(long = "param", value_name = "NAME=VALUE")]
+    params: Vec<String>,
+}
+
+#[derive(clap::Args)]
+struct PlotArgs {
+    csv: PathBuf,
+    /// Columns to plot (comma separated; default: all).
+    #[arg(long, value_delimiter = ',')]
+    vars: Vec<String>,
+    /// A panel holding several columns, comma separated (repeatable).
+    #[arg(long)]
+    group: Vec<String>,
+    /// Output stem (default: the CSV's path without extension).
+    #[arg(short, long)]
+    output: Option<PathBuf>,
 }
 
 fn parse_algorithm(text: &str) -> std::result::Result<Algorithm, String> {
@@ -180,15 +189,15 @@ impl Timing {
 }
 
 /// `cosim run`: a system file, or the embedded robot system, with the options applied.
-fn run(
-    system: Option<PathBuf>,
-    output: PathBuf,
-    no_plot: bool,
-    timing: Timing,
-    algorithm: Option<Algorithm>,
-    params: Vec<String>,
-    options: Options,
-) -> Result<()> {
+fn run(args: RunArgs, options: Options) -> Result<()> {
+    let RunArgs {
+        system,
+        output,
+        no_plot,
+        timing,
+        algorithm,
+        params,
+    } = args;
     let mut description = match &system {
         Some(path) => SystemDescription::load(path)?,
         None => robot::default_system(),
@@ -238,14 +247,14 @@ fn sort_simulate_params(fmu: &Fmu, params: &[String]) -> Result<(BTreeMap<String
 
 /// `cosim simulate`: one FMU alone, times from its default experiment, inputs from a CSV
 /// of plain names, results with plain names.
-fn simulate(
-    path: PathBuf,
-    input: Option<PathBuf>,
-    output: Option<PathBuf>,
-    timing: Timing,
-    params: Vec<String>,
-    options: Options,
-) -> Result<()> {
+fn simulate(args: SimulateArgs, options: Options) -> Result<()> {
+    let SimulateArgs {
+        fmu: path,
+        input,
+        output,
+        timing,
+        params,
+    } = args;
     let fmu = Fmu::open(&path)?;
     let name = fmu.model_identifier().to_string();
     let experiment = fmu.description.default_experiment.unwrap_or_default();
@@ -287,7 +296,13 @@ fn simulate(
 }
 
 /// `cosim plot`: chosen columns one per panel, or groups of columns per panel.
-fn plot_csv(csv: PathBuf, vars: Vec<String>, group: Vec<String>, output: Option<PathBuf>) -> Result<()> {
+fn plot_csv(args: PlotArgs) -> Result<()> {
+    let PlotArgs {
+        csv,
+        vars,
+        group,
+        output,
+    } = args;
     let table = cosim::csv::Table::read(&csv)?;
     for name in vars
         .iter()
@@ -320,31 +335,13 @@ fn main_result(cli: Cli) -> Result<()> {
     cosim::logging::install();
     cosim::interrupt::install();
     match cli.command {
-        Command::Run {
-            system,
-            output,
-            no_plot,
-            timing,
-            algorithm,
-            params,
-        } => run(system, output, no_plot, timing, algorithm, params, options),
+        Command::Run(args) => run(args, options),
         Command::Info { fmu } => {
             print!("{}", cosim::info::describe(&Fmu::open(&fmu)?));
             Ok(())
         }
-        Command::Simulate {
-            fmu,
-            input,
-            output,
-            timing,
-            params,
-        } => simulate(fmu, input, output, timing, params, options),
-        Command::Plot {
-            csv,
-            vars,
-            group,
-            output,
-        } => plot_csv(csv, vars, group, output),
+        Command::Simulate(args) => simulate(args, options),
+        Command::Plot(args) => plot_csv(args),
     }
 }
 
