@@ -99,7 +99,8 @@ impl FmuInstance {
     }
 
     /// A get or set call's result: traced with its values under `--log-fmi-calls`, checked.
-    #[inline]
+    /// Always inlined: it is on the stepping loop's path, six times per instance and step.
+    #[inline(always)]
     fn traced(
         &mut self,
         call: &'static str,
@@ -109,13 +110,18 @@ impl FmuInstance {
         result: std::result::Result<Fmi2Res, Fmi2Error>,
     ) -> Result<()> {
         if self.log_calls {
-            eprintln!(
-                "[{}] {call}(vr={vrs:?}, value={values:?}) -> {}",
-                self.name,
-                status_name(&result)
-            );
+            self.trace(call, vrs, values, &result);
         }
         self.check(call, time, result)
+    }
+
+    #[cold]
+    fn trace(&self, call: &str, vrs: &[u32], values: &dyn Debug, result: &std::result::Result<Fmi2Res, Fmi2Error>) {
+        eprintln!(
+            "[{}] {call}(vr={vrs:?}, value={values:?}) -> {}",
+            self.name,
+            status_name(result)
+        );
     }
 
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<()> {
