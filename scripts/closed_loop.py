@@ -33,13 +33,16 @@ import os
 import shutil
 import sys
 import tempfile
+import time
 import xml.etree.ElementTree as ET
 import zipfile
 
+import fmpy
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
 import resultcsv
+import toolrun
 
 SSD = "{http://ssp-standard.org/SSP1/SystemStructureDescription}"
 WIRE = {"Real": "Real", "Integer": "Integer", "Enumeration": "Integer", "Boolean": "Boolean"}
@@ -250,6 +253,7 @@ def run(system, algorithm, output):
     for inst in instances:
         inst.get_outputs()
     rows = [row(0)]
+    loop_start = time.perf_counter()
     for k in range(steps):
         t = resultcsv.grid_time(start, h, k)
         if algorithm == "jacobi":
@@ -265,9 +269,11 @@ def run(system, algorithm, output):
                 inst.get_outputs()
         if (k + 1) % decimation == 0:
             rows.append(row(k + 1))
+    seconds = time.perf_counter() - loop_start
     for inst in instances:
         inst.free()
     resultcsv.write(output, columns, rows)
+    return steps, seconds
 
 
 def main():
@@ -279,6 +285,7 @@ def main():
     parser.add_argument("--stop", type=float)
     parser.add_argument("--step", type=float)
     parser.add_argument("--param", action="append", default=[], metavar="INSTANCE.NAME=VALUE")
+    parser.add_argument("--facts", help="write the run's facts (tool, version, steps, seconds) to this JSON file")
     args = parser.parse_args()
     system = load_ssp(args.system) if args.system.endswith(".ssp") else load_json(args.system)
     try:
@@ -292,7 +299,8 @@ def main():
             if not (sep and dot and spec):
                 raise SystemExit("--param %s: expected INSTANCE.NAME=VALUE with an instance of the system" % p)
             spec[0]["parameters"][name] = value.lower() == "true" if value.lower() in ("true", "false") else float(value)
-        run(system, args.algorithm or system["algorithm"], args.output)
+        steps, seconds = run(system, args.algorithm or system["algorithm"], args.output)
+        toolrun.write_facts(args, "fmpy FMU2Slave loop", "fmpy " + fmpy.__version__, steps, seconds, None)
     finally:
         if system["tmp"]:
             shutil.rmtree(system["tmp"], ignore_errors=True)

@@ -14,6 +14,7 @@ import fmpy
 from fmpy.util import read_csv
 
 import resultcsv
+import toolrun
 
 
 def parse_param(text, variables):
@@ -37,6 +38,7 @@ def main():
     parser.add_argument("--stop", type=float)
     parser.add_argument("--step", type=float, help="communication step (default: the FMU's DefaultExperiment)")
     parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE")
+    parser.add_argument("--facts", help="write the run's facts (tool, version, steps, seconds) to this JSON file")
     args = parser.parse_args()
 
     md = fmpy.read_model_description(args.fmu)
@@ -47,15 +49,17 @@ def main():
     step = args.step if args.step is not None else (experiment.stepSize if experiment and experiment.stepSize is not None else (stop - start) / 500)
     outputs = [v.name for v in md.modelVariables if v.causality == "output"]
     signals = read_csv(args.input) if args.input else None
-    result = fmpy.simulate_fmu(
-        args.fmu,
-        start_time=float(start),
-        stop_time=float(stop),
-        output_interval=float(step),
-        input=signals,
-        output=outputs,
-        start_values=dict(parse_param(p, variables) for p in args.param),
-    )
+    with toolrun.Stopwatch() as watch:
+        result = fmpy.simulate_fmu(
+            args.fmu,
+            start_time=float(start),
+            stop_time=float(stop),
+            output_interval=float(step),
+            input=signals,
+            output=outputs,
+            start_values=dict(parse_param(p, variables) for p in args.param),
+        )
+    toolrun.write_facts(args, "fmpy", "fmpy " + fmpy.__version__, len(result) - 1, watch.seconds, None)
     # fmpy's recorder groups the columns by type; write them in model-description order.
     names = ["time"] + outputs
     resultcsv.write(args.output, names, ([row[n] for n in names] for row in result))

@@ -24,7 +24,10 @@ import zipfile
 
 from fmpy.ssp.simulation import simulate_ssp
 
+import fmpy
+
 import resultcsv
+import toolrun
 
 SSD = "{http://ssp-standard.org/SSP1/SystemStructureDescription}"
 
@@ -46,11 +49,14 @@ def main():
     parser.add_argument("--stop", type=float, help="default: the SSD's DefaultExperiment")
     parser.add_argument("--step", type=float, default=1e-3)
     parser.add_argument("--label", choices=["start", "end"], default="start", help="time label of a row (see above)")
+    parser.add_argument("--facts", help="write the run's facts (tool, version, steps, seconds) to this JSON file")
     args = parser.parse_args()
     start, stop = default_experiment(args.ssp)
     start = args.start if args.start is not None else start
     stop = args.stop if args.stop is not None else stop
-    result = simulate_ssp(args.ssp, start_time=start, stop_time=stop, step_size=args.step)
+    with toolrun.Stopwatch() as watch:
+        result = simulate_ssp(args.ssp, start_time=start, stop_time=stop, step_size=args.step)
+    toolrun.write_facts(args, "fmpy.ssp", "fmpy " + fmpy.__version__, len(result), watch.seconds, None)
     names = list(result.dtype.names)
     rows = [[row[n] for n in names] for row in result]
     if args.label == "end":
