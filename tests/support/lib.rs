@@ -1,8 +1,9 @@
 //! What the tests in this folder share: where the workspace, the packed FMUs and the
-//! `cosim` binary are, the master's test systems ([`master`]) and a closed loop driven
-//! through the plain FMI C API ([`closed_loop`]).
+//! `cosim` binary are, the master's test systems ([`master`]), a closed loop driven
+//! through the plain FMI C API ([`closed_loop`]) and the venv's tools ([`cross_tool`]).
 
 pub mod closed_loop;
+pub mod cross_tool;
 pub mod master;
 
 use std::path::PathBuf;

@@ -11,7 +11,10 @@
 //! - `package` also writes `target/fmu/BalancingRobotSystem.ssp` (SSP 1.0, `ssp.rs`).
 //! - `golden`: `package`, then regenerates the golden results `tests/golden/*.csv` with
 //!   `cosim run systems/golden/<name>.json` (docs/cross-tool.md).
+//! - `agreement`: every installed FMI tool against `cosim`, written to `docs/agreement.md`
+//!   (`agreement.rs`).
 
+mod agreement;
 mod ssp;
 
 use std::io::Write;
@@ -226,7 +229,8 @@ const USAGE: &str = "usage: cargo xtask <task>
   package [MODEL...]  build the FMUs (default: all) and write target/fmu/<model>.fmu
   run [ARGS...]       package, then the default closed-loop simulation (cosim run ARGS)
   test [ARGS...]      package, create the fmpy venv, run every test (cargo test ARGS)
-  golden              package, then regenerate tests/golden/*.csv (cosim run systems/golden/*.json)";
+  golden              package, then regenerate tests/golden/*.csv (cosim run systems/golden/*.json)
+  agreement           package, run every installed FMI tool against cosim, write docs/agreement.md";
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -235,6 +239,7 @@ fn main() -> ExitCode {
         Some("run") => demo(&args[1..]),
         Some("test") => test(&args[1..]),
         Some("golden") => golden(&args[1..]),
+        Some("agreement") => agreement::agreement(&args[1..]),
         _ => {
             eprintln!("{USAGE}");
             return ExitCode::from(2);

@@ -1,0 +1,333 @@
+#!/usr/bin/env python3
+"""Runs every installed FMI tool on the same cases, compares each run with the `cosim` run
+that has the same exchange semantics, and writes the agreement table (docs/agreement.md).
+
+The cases: the plant alone (the motor-command profile of input_profile.py) and the
+closed loop (target/fmu/BalancingRobotSystem.ssp, or systems/robot.json for the FMU
+container), 10 s at 1 ms, every realistic sensor effect on. Each tool runs through its
+script in this folder (fmu_alone.py, closed_loop.py, run_ssp.py, run_libcosim.py,
+run_ecos.py, run_container.py), `cosim` with the matching command and `--algorithm`;
+compare_results.py's comparison decides: exact (every output of every common row equal,
+band 0) or within the case's stated band. A closed loop also fails when the robot falls
+in the tool's run (`plant.fallen` ever 1). Semantics and bands: docs/cross-tool.md.
+
+    .venv/bin/python scripts/agreement.py --cosim target/release/cosim --fmu-dir target/fmu \\
+        [--case ecos-loop ...] [--markdown docs/agreement.md] [--work DIR]
+
+Without --case every case of every installed tool runs, and a tool that is not installed
+is listed as not run, with why; a case named with --case must run. Exit status: 0 when
+every case that ran agrees, 1 when one does not (or fails to run), 2 on bad usage.
+"""
+
+import argparse
+import importlib
+import json
+import os
+import platform
+import re
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+
+import compare_results
+import resultcsv
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+
+# What each tool needs importable, and what installs it.
+TOOLS = {
+    "fmpy": "fmpy",
+    "fmpy.ssp": "fmpy.ssp.simulation",
+    "libcosim": "libcosimpy.CosimExecution",
+    "ecos": "ecospy",
+    "FMU container": "fmu_manipulation_toolbox",
+}
+
+# fmpy.ssp against cosim Jacobi: the same numbers as tests/cross_tool.rs's
+# fmpy_ssp_and_cosim_agree_on_the_ssp_within_the_stated_band (keep them equal), about 1.5
+# times the measured differences, one step in time.
+FMPY_SSP_BAND = {
+    "plant.ir_front_left": 40,
+    "plant.ir_front_right": 40,
+    "plant.ir_back_left": 40,
+    "plant.ir_back_right": 40,
+    "plant.encoder_left": 8,
+    "plant.encoder_right": 8,
+    "plant.p": 0.006,
+    "plant.theta": 0.015,
+    "plant.p_dot": 0.2,
+    "plant.theta_dot": 0.75,
+    "plant.fallen": 0,
+    "plant.motor_voltage": 10,
+    "plant.drive_force": 80,
+    "controller.motor_command": 110,
+    "controller.tilt": 0.006,
+    "controller.tilt_rate": 0.06,
+    "controller.tilt_angle": 0.06,
+    "controller.position": 0.007,
+    "controller.speed": 0.05,
+    "controller.calibrating": 0,
+    "controller.measured_tilt_offset": 1e-9,
+}
+
+PLANT_TOOL_ARGS = ["plant", "{plant}", "--input", "{input}", "--stop", "{stop}", "--step", "{step}"]
+PLANT_COSIM = ["simulate", "{plant}", "--input", "{input}", "--stop", "{stop}", "--step", "{step}"]
+
+
+def loop_cosim(system, algorithm):
+    return ["run", system, "--no-plot", "--algorithm", algorithm, "--stop", "{stop}", "--step", "{step}"]
+
+
+@dataclass
+class Case:
+    name: str
+    tool: str
+    kind: str  # "plant" or "loop"
+    script: list  # the tool's script and its arguments ({placeholders} filled in by run_case)
+    cosim: list  # the cosim command that has the same semantics
+    semantics: str
+    band: dict = field(default_factory=dict)  # variable -> absolute band; empty: exact
+    time_tol: float = 0.0
+    band_reason: str = ""
+
+
+CASES = [
+    Case("fmpy-plant", "fmpy", "plant", ["fmu_alone.py", "{plant}", "--input", "{input}", "--stop", "{stop}", "--step", "{step}"],
+         PLANT_COSIM, "`fmpy.simulate_fmu`: the input of row k set before the step from t_k, outputs read after it, t_k = k·h"),
+    Case("fmpy-loop-jacobi", "fmpy", "loop", ["closed_loop.py", "{ssp}", "--algorithm", "jacobi", "--stop", "{stop}", "--step", "{step}"],
+         loop_cosim("{ssp}", "jacobi"), "FMU2Slave in cosim's own Jacobi order (docs/master.md): one exchange at initialization, t_k = k·h"),
+    Case("fmpy-loop-gauss-seidel", "fmpy", "loop",
+         ["closed_loop.py", "{ssp}", "--algorithm", "gauss-seidel", "--stop", "{stop}", "--step", "{step}"],
+         loop_cosim("{ssp}", "gauss-seidel"), "FMU2Slave in cosim's own Gauss-Seidel order, plant then controller"),
+    Case("fmpy-ssp-loop", "fmpy.ssp", "loop", ["run_ssp.py", "{ssp}", "--stop", "{stop}", "--step", "{step}"],
+         loop_cosim("{ssp}", "jacobi"),
+         "Jacobi; no exchange at initialization (every input 0.0 in the first step); rows labelled with the step's start; "
+         "time accumulated (`t += h`, 10,001 steps)",
+         band=FMPY_SSP_BAND, time_tol=1e-3,
+         band_reason="the first-step kick (IR = 0 counts) grows into another wobble of the same size"),
+    Case("libcosim-plant", "libcosim", "plant", ["run_libcosim.py"] + PLANT_TOOL_ARGS, PLANT_COSIM,
+         "override manipulator sets the input before each step; time in integer nanoseconds"),
+    Case("libcosim-loop", "libcosim", "loop", ["run_libcosim.py", "loop", "{ssp}", "--stop", "{stop}", "--step", "{step}"],
+         loop_cosim("{ssp}", "jacobi"),
+         "Jacobi (every slave steps on a worker thread, then the connections carry outputs to inputs); one exchange at "
+         "initialization; time in integer nanoseconds; first row t = h"),
+    Case("ecos-plant", "ecos", "plant", ["run_ecos.py"] + PLANT_TOOL_ARGS, PLANT_COSIM,
+         "pre-step listener sets the input before each step; time accumulated (≤ 1.0e-12 s off k·h)"),
+    Case("ecos-loop", "ecos", "loop", ["run_ecos.py", "loop", "{ssp}", "--stop", "{stop}", "--step", "{step}"],
+         loop_cosim("{ssp}", "jacobi"),
+         "Jacobi (models step on worker threads, then the connections copy outputs to inputs); one exchange at "
+         "initialization; time accumulated (≤ 1.0e-12 s off k·h)"),
+    Case("container-plant", "FMU container", "plant", ["run_container.py"] + PLANT_TOOL_ARGS, PLANT_COSIM,
+         "the plant alone in a container, inputs exposed, run by `fmpy.simulate_fmu`"),
+    Case("container-loop-jacobi", "FMU container", "loop",
+         ["run_container.py", "loop", "{system}", "--algorithm", "jacobi", "--stop", "{stop}", "--step", "{step}"],
+         loop_cosim("{system}", "jacobi"),
+         "default (parallel) schedule: every FMU steps from the previous step's values (Jacobi); links not exchanged "
+         "at initialization; run by `fmpy.simulate_fmu`"),
+    Case("container-loop-gauss-seidel", "FMU container", "loop",
+         ["run_container.py", "loop", "{system}", "--algorithm", "gauss-seidel", "--stop", "{stop}", "--step", "{step}"],
+         loop_cosim("{system}", "gauss-seidel"),
+         "`sequential` schedule in the system's order, plant then controller (Gauss-Seidel); run by `fmpy.simulate_fmu`"),
+]
+
+
+def installed(tool):
+    """None when the tool can run here, else why not."""
+    try:
+        importlib.import_module(TOOLS[tool])
+    except Exception as error:  # noqa: BLE001 - any import failure means "not run"
+        return "%s cannot be imported: %s (run scripts/setup-venv.sh)" % (TOOLS[tool], error)
+    return None
+
+
+def run(command, what):
+    """Runs a command; returns what it printed (stdout and stderr)."""
+    done = subprocess.run(command, capture_output=True, text=True, cwd=ROOT)
+    printed = done.stdout + done.stderr
+    if done.returncode != 0:
+        raise RuntimeError("%s failed (exit %d): %s\n%s" % (what, done.returncode, " ".join(command), printed))
+    return printed
+
+
+def prepare(work, fmu_dir, stop, step):
+    """The files every case shares: the input CSV and the robot system with absolute paths."""
+    places = dict(
+        plant=os.path.join(fmu_dir, "BalancingRobot.fmu"),
+        ssp=os.path.join(fmu_dir, "BalancingRobotSystem.ssp"),
+        input=os.path.join(work, "plant_in.csv"),
+        system=os.path.join(work, "robot.json"),
+        stop=repr(stop),
+        step=repr(step),
+    )
+    for key in ("plant", "ssp"):
+        if not os.path.exists(places[key]):
+            raise SystemExit("%s is missing: run `cargo xtask package` first" % places[key])
+    run([sys.executable, os.path.join(HERE, "input_profile.py"), "--stop", repr(stop), "--step", repr(step), "--output", places["input"]],
+        "input_profile.py")
+    with open(os.path.join(ROOT, "systems", "robot.json")) as f:
+        system = json.load(f)
+    for fmu in system["fmus"]:
+        fmu["path"] = os.path.join(fmu_dir, os.path.basename(fmu["path"]))
+    with open(places["system"], "w") as out:
+        json.dump(system, out, indent=1)
+    return places
+
+
+def fill(arguments, places):
+    return [argument.format(**places) for argument in arguments]
+
+
+def column(names_columns, name):
+    names, columns = names_columns
+    return columns[names.index(name)]
+
+
+def compare(case, cosim_csv, tool_csv):
+    """The comparison's per-variable reports and the list of what is wrong."""
+    reference, result = resultcsv.read(cosim_csv), resultcsv.read(tool_csv)
+    names = list(case.band) if case.band else reference[0][1:]
+    bands = {name: (float(atol), None) for name, atol in case.band.items()}
+    reports, _ = compare_results.compare(reference, result, names, 0.0, 0.0, case.time_tol, bands)
+    wrong = [
+        "%s out of band at %d points (worst by %.3g at t=%.6g)" % (r["name"], r["out"], r["excess"], r["excess_at"])
+        for r in reports
+        if r["out"]
+    ]
+    if case.kind == "loop" and any(column(result, "plant.fallen")):
+        wrong.append("the robot fell in the %s run" % case.tool)
+    return reports, wrong
+
+
+def run_case(case, places, work, cosim):
+    """Runs the tool and cosim; returns the row of the table as a dict."""
+    out = dict(case=case.name, tool=case.tool, kind=case.kind, semantics=case.semantics)
+    tool_csv, facts = os.path.join(work, case.name + ".csv"), os.path.join(work, case.name + ".json")
+    cosim_csv = os.path.join(work, case.name + "-cosim.csv")
+    script = [sys.executable, os.path.join(HERE, case.script[0])] + fill(case.script[1:], places)
+    run(script + ["--output", tool_csv, "--facts", facts], case.script[0])
+    cosim_command = [cosim] + fill(case.cosim, places) + ["--output", cosim_csv]
+    cosim_out = run(cosim_command, "cosim")
+    with open(facts) as f:
+        out["facts"] = json.load(f)
+    per_step = re.search(r"\(([0-9.]+) µs per step\)", cosim_out)
+    out["cosim_us_per_step"] = float(per_step.group(1)) if per_step else None
+    out["compared_with"] = cosim_label(case)
+    reports, wrong = compare(case, cosim_csv, tool_csv)
+    by_name = {r["name"]: r for r in reports}
+    theta, p = ("theta", "p") if case.kind == "plant" else ("plant.theta", "plant.p")
+    out["max_dtheta"] = by_name[theta]["max_diff"]
+    out["max_dp"] = by_name[p]["max_diff"]
+    out["exact"] = all(r["max_diff"] == 0.0 for r in reports)
+    out["wrong"] = wrong
+    return out
+
+
+def cosim_label(case):
+    """`cosim simulate` or `cosim run --algorithm NAME`: what the case is compared with."""
+    if "--algorithm" in case.cosim:
+        return "`cosim %s --algorithm %s`" % (case.cosim[0], case.cosim[case.cosim.index("--algorithm") + 1])
+    return "`cosim %s`" % case.cosim[0]
+
+
+def verdict(row):
+    if "error" in row:
+        return "FAILED: " + row["error"].splitlines()[0]
+    if row["wrong"]:
+        return "OUT OF BAND: " + "; ".join(row["wrong"])
+    if row["exact"]:
+        return "exact"
+    return "inside the band"
+
+
+def print_report(row):
+    print("%-28s %s" % (row["case"], verdict(row)))
+    if "error" in row:
+        print(row["error"])
+    elif row["wrong"]:
+        for line in row["wrong"]:
+            print("    " + line)
+    else:
+        print("    max |dtheta| %.3g rad, max |dp| %.3g m" % (row["max_dtheta"], row["max_dp"]))
+
+
+def micro(seconds, steps):
+    return "%.1f" % (seconds / steps * 1e6)
+
+
+def markdown(rows, not_run, stop, step):
+    lines = [
+        "# Agreement of other FMI tools with `cosim`",
+        "",
+        "Generated by `cargo xtask agreement` (`scripts/agreement.py`) on %s, %s %s, %d cores; do not edit by hand."
+        % (time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), platform.system(), platform.machine(), os.cpu_count()),
+        "",
+        "Every case runs %g s at %g s: the plant alone (the motor-command profile of `scripts/input_profile.py`, "
+        "13 outputs) and the closed loop (`BalancingRobotSystem.ssp`, or `systems/robot.json` for the FMU container; "
+        "21 outputs), every realistic sensor effect on. Δ = tool − `cosim` at the same time, over every row both have. "
+        "*exact*: every output of every row identical; *band*: each variable within the band stated in "
+        "[cross-tool.md](cross-tool.md), which also says how each tool exchanges values and why. "
+        "µs per step: the wall-clock time of the stepping loop divided by the steps (the tool's loop with recording "
+        "every output through its Python API; `cosim`'s as it prints it)." % (stop, step),
+        "",
+        "| tool | version | case | exchange semantics | compared with | max \\|Δθ\\| (rad) | max \\|Δp\\| (m) | agreement | µs/step | µs/step cosim |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for row in rows:
+        if "error" in row:
+            lines.append("| %s | | %s | %s | | | | %s | | |" % (row["tool"], row["case"], row["semantics"], verdict(row)))
+            continue
+        facts = row["facts"]
+        agreement = verdict(row) if row["wrong"] or row["exact"] else "band (%s)" % row["band_reason"]
+        lines.append(
+            "| %s | %s | %s | %s | %s | %.3g | %.3g | %s | %s | %s |"
+            % (row["tool"], facts["version"], row["case"], row["semantics"], row["compared_with"], row["max_dtheta"],
+               row["max_dp"], agreement, micro(facts["seconds"], facts["steps"]),
+               "%.2f" % row["cosim_us_per_step"] if row["cosim_us_per_step"] is not None else "")
+        )
+    lines += ["", "## Not run", ""]
+    lines += ["- %s: %s" % (tool, why) for tool, why in not_run] if not_run else ["Every tool ran."]
+    return "\n".join(lines) + "\n"
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--cosim", required=True, help="the cosim binary")
+    parser.add_argument("--fmu-dir", required=True, help="the packed FMUs and BalancingRobotSystem.ssp")
+    parser.add_argument("--case", action="append", choices=[c.name for c in CASES], help="run only these (repeatable)")
+    parser.add_argument("--markdown", help="write the table here (docs/agreement.md)")
+    parser.add_argument("--work", help="folder for the result files (default: a temporary one)")
+    parser.add_argument("--stop", type=float, default=10.0)
+    parser.add_argument("--step", type=float, default=1e-3)
+    args = parser.parse_args()
+    work = args.work or tempfile.mkdtemp(prefix="agreement_")
+    os.makedirs(work, exist_ok=True)
+    places = prepare(work, os.path.abspath(args.fmu_dir), args.stop, args.step)
+    rows, not_run = [], []
+    for tool in dict.fromkeys(c.tool for c in CASES):
+        cases = [c for c in CASES if c.tool == tool and (not args.case or c.name in args.case)]
+        why = installed(tool) if cases else None
+        if why:
+            not_run.append((tool, why))
+            rows += [dict(case=c.name, tool=tool, semantics=c.semantics, error="not installed: " + why) for c in cases if args.case]
+            continue
+        for case in cases:
+            try:
+                row = run_case(case, places, work, os.path.abspath(args.cosim))
+                row["band_reason"] = case.band_reason
+            except RuntimeError as error:
+                row = dict(case=case.name, tool=tool, semantics=case.semantics, error=str(error))
+            print_report(row)
+            rows.append(row)
+    if args.markdown:
+        with open(args.markdown, "w") as out:
+            out.write(markdown(rows, not_run, args.stop, args.step))
+    failed = [r["case"] for r in rows if "error" in r or r["wrong"]]
+    print("%d cases, %d agree%s" % (len(rows), len(rows) - len(failed), "; failed: " + ", ".join(failed) if failed else ""))
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
