@@ -4,7 +4,7 @@ that has the same exchange semantics, and writes the agreement table (docs/agree
 
 The cases: the plant alone (the motor-command profile of input_profile.py) and the
 closed loop (target/fmu/BalancingRobotSystem.ssp, or systems/robot.json for the FMU
-container), 10 s at 1 ms, every realistic sensor effect on. Each tool runs through its
+container and libcosim's API), 10 s at 1 ms, every realistic sensor effect on. Each tool runs through its
 script in this folder (fmu_alone.py, closed_loop.py, run_ssp.py, run_libcosim.py,
 run_ecos.py, run_container.py), `cosim` with the matching command and `--algorithm`;
 compare_results.py's comparison decides: exact (every output of every common row equal,
@@ -38,12 +38,13 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 
 # What each tool needs importable, and what installs it.
+SETUP = "run scripts/setup-venv.sh"
 TOOLS = {
-    "fmpy": "fmpy",
-    "fmpy.ssp": "fmpy.ssp.simulation",
-    "libcosim": "libcosimpy.CosimExecution",
-    "ecos": "ecospy",
-    "FMU container": "fmu_manipulation_toolbox",
+    "fmpy": ("fmpy", SETUP),
+    "fmpy.ssp": ("fmpy.ssp.simulation", SETUP),
+    "libcosim": ("libcosimpy.CosimExecution", SETUP),
+    "ecos": ("ecospy", SETUP + "; ecos also needs the Debian package libtbb12"),
+    "FMU container": ("fmu_manipulation_toolbox", SETUP),
 }
 
 # fmpy.ssp against cosim Jacobi: the same numbers as tests/cross_tool.rs's
@@ -114,6 +115,9 @@ CASES = [
          loop_cosim("{ssp}", "jacobi"),
          "Jacobi (every slave steps on a worker thread, then the connections carry outputs to inputs); one exchange at "
          "initialization; time in integer nanoseconds; first row t = h"),
+    Case("libcosim-loop-json", "libcosim", "loop", ["run_libcosim.py", "loop", "{system}", "--stop", "{stop}", "--step", "{step}"],
+         loop_cosim("{system}", "jacobi"),
+         "the same, wired through libcosimpy's API from `systems/robot.json` (with the workaround for Integer connections)"),
     Case("ecos-plant", "ecos", "plant", ["run_ecos.py"] + PLANT_TOOL_ARGS, PLANT_COSIM,
          "pre-step listener sets the input before each step; time accumulated (≤ 1.0e-12 s off k·h)"),
     Case("ecos-loop", "ecos", "loop", ["run_ecos.py", "loop", "{ssp}", "--stop", "{stop}", "--step", "{step}"],
@@ -136,10 +140,11 @@ CASES = [
 
 def installed(tool):
     """None when the tool can run here, else why not."""
+    module, setup = TOOLS[tool]
     try:
-        importlib.import_module(TOOLS[tool])
+        importlib.import_module(module)
     except Exception as error:  # noqa: BLE001 - any import failure means "not run"
-        return "%s cannot be imported: %s (run scripts/setup-venv.sh)" % (TOOLS[tool], error)
+        return "%s cannot be imported: %s (%s)" % (module, error, setup)
     return None
 
 
@@ -265,7 +270,7 @@ def markdown(rows, not_run, stop, step):
         % (time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), platform.system(), platform.machine(), os.cpu_count()),
         "",
         "Every case runs %g s at %g s: the plant alone (the motor-command profile of `scripts/input_profile.py`, "
-        "13 outputs) and the closed loop (`BalancingRobotSystem.ssp`, or `systems/robot.json` for the FMU container; "
+        "13 outputs) and the closed loop (`BalancingRobotSystem.ssp`, or `systems/robot.json` where the case says so; "
         "21 outputs), every realistic sensor effect on. Δ = tool − `cosim` at the same time, over every row both have. "
         "*exact*: every output of every row identical; *band*: each variable within the band stated in "
         "[cross-tool.md](cross-tool.md), which also says how each tool exchanges values and why. "
@@ -311,7 +316,9 @@ def main():
         why = installed(tool) if cases else None
         if why:
             not_run.append((tool, why))
-            rows += [dict(case=c.name, tool=tool, semantics=c.semantics, error="not installed: " + why) for c in cases if args.case]
+            for case in cases if args.case else []:
+                rows.append(dict(case=case.name, tool=tool, semantics=case.semantics, error="not installed: " + why))
+                print_report(rows[-1])
             continue
         for case in cases:
             try:

@@ -42,30 +42,6 @@ import toolrun
 TOOL = "fmu-manipulation-toolbox"
 
 
-def load_system(path):
-    """(instances as [(name, FMU path)], connections as (from, output, to, input), order)."""
-    with open(path) as f:
-        system = json.load(f)
-    unsupported = [k for k in ("signals", "input_csv") if system.get(k)]
-    unsupported += ["%s of %s" % (k, f["name"]) for f in system["fmus"] for k in ("parameters", "start", "step_multiple") if f.get(k)]
-    if unsupported:
-        raise SystemExit("%s: not supported by the container run: %s" % (path, ", ".join(unsupported)))
-    base = os.path.dirname(os.path.abspath(path))
-    instances = [(f["name"], os.path.join(base, f["path"])) for f in system["fmus"]]
-    variables = {name: fmpy.read_model_description(fmu).modelVariables for name, fmu in instances}
-    connections = []
-    for text in system.get("connections", []):
-        source, target = (text["from"], text["to"]) if isinstance(text, dict) else text.split("->")
-        (a, _, output), (b, _, input_) = source.strip().partition("."), target.strip().partition(".")
-        if output:
-            connections.append((a, output, b, input_))
-            continue
-        inputs = {v.name for v in variables[b] if v.causality == "input"}
-        connections += [(a, v.name, b, v.name) for v in variables[a] if v.causality == "output" and v.name in inputs]
-    order = system.get("order") or [name for name, _ in instances]
-    return instances, connections, order, system.get("algorithm", "gauss-seidel")
-
-
 def build(folder, description):
     """Writes the container description and runs fmucontainer on it; returns the FMU path."""
     with open(os.path.join(folder, "container.json"), "w") as out:
@@ -97,7 +73,7 @@ def embedded_name(instance, fmu):
 
 
 def loop_container(folder, system, step, algorithm):
-    instances, connections, order, declared = load_system(system)
+    instances, connections, order, declared = toolrun.load_system(system)
     algorithm = algorithm or declared
     files = {name: embedded_name(name, fmu) for name, fmu in instances}
     for name, fmu in instances:

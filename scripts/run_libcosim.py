@@ -5,11 +5,14 @@ master) through libcosimpy, and writes the result CSV.
 - plant: the FMU as the only slave of a fixed-step execution; its inputs are set from
   the input CSV through an override manipulator before each step (the value of row k
   during the step from t_k).
-- loop: the SSP archive as libcosim reads it (`cosim_ssp_fixed_step_execution_create`),
-  connections, Integer ones included, made by libcosim's own SSP loader. (libcosimpy
-  0.0.6's `connect_integer_variables` raises AttributeError: it calls
-  `__connect_integer_variables`, but the wrapper is stored as `__connect_int_variables`;
-  the SSP path does not go through it.)
+- loop, an `.ssp`: the archive as libcosim reads it (`cosim_ssp_fixed_step_execution_create`),
+  connections, Integer ones included, made by libcosim's own SSP loader.
+- loop, a `.json`: a cosim system file without parameters or signals (as
+  systems/robot.json), wired through libcosimpy's API: one local slave per instance, one
+  `connect_*_variables` per connection. libcosimpy 0.0.6's `connect_integer_variables`
+  raises AttributeError (it calls `__connect_integer_variables`, but the wrapper is
+  stored as `__connect_int_variables`); the workaround gives the execution the name it
+  looks for.
 
 libcosim counts time in integer nanoseconds (1 ms = 1,000,000 ns); the first call to
 `step` initializes the execution (start values, then fmi2SetupExperiment, initialization
@@ -22,6 +25,7 @@ libcosim's worker threads), then the connections carry the outputs to the inputs
         --input plant_in.csv --output libcosim_plant.csv
     .venv/bin/python scripts/run_libcosim.py loop target/fmu/BalancingRobotSystem.ssp \\
         --output libcosim_loop.csv
+    .venv/bin/python scripts/run_libcosim.py loop systems/robot.json --output libcosim_json.csv
 """
 
 from ctypes import Structure, c_int
@@ -100,24 +104,58 @@ def input_setter(execution, index, table):
     return set_inputs, manipulator
 
 
-def main():
-    args = toolrun.parse_args(__doc__, "the SSP archive")
-    log_output_level(CosimLogLevel.WARNING)
-    step_ns = round(args.step * NANOSECONDS)
-    steps = toolrun.steps_of(args)
-    keep_alive = []
+def with_integer_connections(execution):
+    """The workaround for libcosimpy 0.0.6's connect_integer_variables (see above)."""
+    execution._CosimExecution__connect_integer_variables = execution._CosimExecution__connect_int_variables
+    return execution
+
+
+def execution_from_system(path, step_ns):
+    """A system JSON wired through the API; returns the execution and its slaves (which
+    must outlive it)."""
+    instances, connections, _, _ = toolrun.load_system(path)
+    execution = with_integer_connections(CosimExecution.from_step_size(step_ns))
+    slaves = [CosimLocalSlave(fmu_path=fmu, instance_name=name) for name, fmu in instances]
+    index = {name: execution.add_local_slave(slave) for (name, _), slave in zip(instances, slaves)}
+    variables = {name: {v.name.decode(): v for v in execution.slave_variables(i)} for name, i in index.items()}
+    connect = {
+        CosimVariableType.REAL.value: execution.connect_real_variables,
+        CosimVariableType.INTEGER.value: execution.connect_integer_variables,
+        CosimVariableType.BOOLEAN.value: execution.connect_boolean_variables,
+    }
+    for source, output, target, input_ in connections:
+        variable = variables[source][output]
+        status = connect[variable.type](index[source], variable.reference, index[target], variables[target][input_].reference)
+        if status != 0:
+            raise SystemExit("libcosim: cannot connect %s.%s -> %s.%s" % (source, output, target, input_))
+    return execution, slaves
+
+
+def no_inputs(_k):
+    """The closed loop has no inputs from outside."""
+
+
+def build(args, step_ns, steps):
+    """The execution, the function that sets the inputs of step k, and what must outlive
+    the execution."""
     if args.case == "plant":
         execution = CosimExecution.from_step_size(step_ns)
         slave = CosimLocalSlave(fmu_path=args.model, instance_name="plant")
         index = execution.add_local_slave(slave)
         set_inputs, manipulator = input_setter(execution, index, toolrun.input_table(args.input, args.step, steps))
-        keep_alive += [slave, manipulator]
-    else:
-        execution = CosimExecution.from_ssp_file(args.model, step_size=step_ns)
+        return execution, set_inputs, [slave, manipulator]
+    if args.model.endswith(".json"):
+        execution, slaves = execution_from_system(args.model, step_ns)
+        return execution, no_inputs, slaves
+    return CosimExecution.from_ssp_file(args.model, step_size=step_ns), no_inputs, []
 
-        def set_inputs(_k):
-            pass
 
+def main():
+    args = toolrun.parse_args(__doc__, "the SSP archive or a system JSON")
+    log_output_level(CosimLogLevel.WARNING)
+    step_ns = round(args.step * NANOSECONDS)
+    steps = toolrun.steps_of(args)
+    execution, set_inputs, _keep_alive = build(args, step_ns, steps)
     observer = CosimObserver.create_last_value()
     execution.add_observer(observer)
     recorder = Recorder(execution, observer, qualified=args.case == "loop")

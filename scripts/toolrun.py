@@ -17,6 +17,7 @@ up to 1.0e-12 s in 10,000 steps of 1 ms).
 
 import argparse
 import json
+import os
 import time
 
 from fmpy import read_model_description
@@ -105,3 +106,30 @@ def write_facts(args, tool, version, steps, seconds, time_error):
     facts = dict(tool=tool, version=version, steps=steps, seconds=seconds, max_time_error=time_error)
     with open(args.facts, "w") as out:
         json.dump(facts, out, indent=1)
+
+
+def load_system(path):
+    """A cosim system JSON without parameters, start values or signals (as systems/robot.json):
+    (instances as [(name, FMU path)], connections as (from, output, to, input) with the
+    shorthand "a -> b" expanded to every output of a named as an input of b, the
+    Gauss-Seidel order, the algorithm)."""
+    with open(path) as f:
+        system = json.load(f)
+    unsupported = [k for k in ("signals", "input_csv") if system.get(k)]
+    unsupported += ["%s of %s" % (k, f["name"]) for f in system["fmus"] for k in ("parameters", "start", "step_multiple") if f.get(k)]
+    if unsupported:
+        raise SystemExit("%s: not supported here: %s" % (path, ", ".join(unsupported)))
+    base = os.path.dirname(os.path.abspath(path))
+    instances = [(f["name"], os.path.join(base, f["path"])) for f in system["fmus"]]
+    variables = {name: read_model_description(fmu).modelVariables for name, fmu in instances}
+    connections = []
+    for text in system.get("connections", []):
+        source, target = (text["from"], text["to"]) if isinstance(text, dict) else text.split("->")
+        (a, _, output), (b, _, input_) = source.strip().partition("."), target.strip().partition(".")
+        if output:
+            connections.append((a, output, b, input_))
+            continue
+        inputs = {v.name for v in variables[b] if v.causality == "input"}
+        connections += [(a, v.name, b, v.name) for v in variables[a] if v.causality == "output" and v.name in inputs]
+    order = system.get("order") or [name for name, _ in instances]
+    return instances, connections, order, system.get("algorithm", "gauss-seidel")

@@ -46,6 +46,11 @@ fn libcosim_runs_the_ssp_exactly_as_cosim_jacobi() {
 }
 
 #[test]
+fn libcosim_runs_the_robot_system_wired_through_its_api_exactly_as_cosim_jacobi() {
+    agrees("libcosim-loop-json");
+}
+
+#[test]
 fn ecos_runs_the_plant_alone_exactly_as_cosim_simulate() {
     agrees("ecos-plant");
 }
