@@ -285,7 +285,7 @@ def markdown(rows, not_run, stop, step):
             lines.append("| %s | | %s | %s | | | | %s | | |" % (row["tool"], row["case"], row["semantics"], verdict(row)))
             continue
         facts = row["facts"]
-        agreement = verdict(row) if row["wrong"] or row["exact"] else "band (%s)" % row["band_reason"]
+        agreement = verdict(row) if row["wrong"] or row["exact"] else "band: %s" % row["band_reason"]
         lines.append(
             "| %s | %s | %s | %s | %s | %.3g | %.3g | %s | %s | %s |"
             % (row["tool"], facts["version"], row["case"], row["semantics"], row["compared_with"], row["max_dtheta"],

@@ -59,12 +59,6 @@ def build(folder, description):
     return container
 
 
-def plant_container(folder, fmu, step):
-    shutil.copy(fmu, os.path.join(folder, "plant.fmu"))
-    exposed = [["plant.fmu", name, name] for name, _, _ in toolrun.outputs(fmu)]
-    return dict(name="PlantContainer.fmu", step_size=step, auto_input=True, auto_output=False, fmu=["plant.fmu"], output=exposed)
-
-
 def embedded_name(instance, fmu):
     """The file name of an instance's FMU inside the container. Not the bare instance name:
     the container names a link's local variable `<lower-case file stem>.<port>`, which
@@ -72,7 +66,17 @@ def embedded_name(instance, fmu):
     return "%s_%s" % (instance, os.path.basename(fmu))
 
 
+def plant_container(folder, fmu, step):
+    """The description of a container holding the plant alone: its inputs exposed, its
+    outputs under their own names."""
+    embedded = embedded_name("plant", fmu)
+    shutil.copy(fmu, os.path.join(folder, embedded))
+    exposed = [[embedded, name, name] for name, _, _ in toolrun.outputs(fmu)]
+    return dict(name="PlantContainer.fmu", step_size=step, auto_input=True, auto_output=False, fmu=[embedded], output=exposed)
+
+
 def loop_container(folder, system, step, algorithm):
+    """The description of a container holding a system's instances and connections."""
     instances, connections, order, declared = toolrun.load_system(system)
     algorithm = algorithm or declared
     files = {name: embedded_name(name, fmu) for name, fmu in instances}
