@@ -150,6 +150,7 @@ fn the_ssp_under_the_fmpy_loop_and_cosim_agree() {
 /// a different trajectory of the same bounded wobble. The band is therefore the size of
 /// that wobble (measured differences in docs/cross-tool.md, bands about 1.5x them), with
 /// one step in time; `fallen` must match exactly: both runs balance for 10 s.
+/// `scripts/agreement.py` (FMPY_SSP_BAND) holds the same bands for its table: keep them equal.
 #[test]
 fn fmpy_ssp_and_cosim_agree_on_the_ssp_within_the_stated_band() {
     let dir = scratch("fmpy_ssp");
