@@ -2,17 +2,21 @@
 //! on hand-written model descriptions. The first four need only model descriptions and
 //! live in the `system-description` crate:
 //!
-//! 1. [`timing`]: start, stop, step and output interval as whole numbers of base steps;
-//! 2. [`names`]: instance names checked, `instance.variable` resolved to a variable id;
-//! 3. [`connections`]: shorthand expanded, causality and types checked, one source per input;
-//! 4. [`inputs`]: signals and CSV columns into inputs, and the recorded variables;
+//! 1. [`system_description::timing`]: start, stop, step and output interval as whole
+//!    numbers of base steps;
+//! 2. [`system_description::names`]: instance names checked, `instance.variable` resolved
+//!    to a variable id;
+//! 3. [`system_description::connections`]: shorthand expanded, causality and types
+//!    checked, one source per input;
+//! 4. [`system_description::inputs`]: signals and CSV columns into inputs, and the
+//!    recorded variables;
 //!
 //! and here:
 //!
-//! 5. [`layout`]: every value read or set gets a port in a flat array of its type;
-//! 6. [`start_values`]: instantiation, parameters and start values.
+//! 5. `layout`: every value read or set gets a [`Port`] in a flat array of its type;
+//! 6. `start_values`: instantiation, parameters and start values.
 //!
-//! Every name is looked up here, once; the stepping loop ([`algorithm`]) uses only ports.
+//! Every name is looked up here, once; the stepping loop (`algorithm`) uses only ports.
 
 mod algorithm;
 mod layout;
