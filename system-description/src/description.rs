@@ -312,7 +312,7 @@ fn rebase_value(mut value: serde_json::Value, dir: &Path) -> serde_json::Value {
 
 /// `dir/path` with `..` resolved lexically, so the result need not exist on the way;
 /// absolute paths stay as they are.
-pub fn rebase(dir: &Path, path: &str) -> String {
+fn rebase(dir: &Path, path: &str) -> String {
     use std::path::Component;
     if Path::new(path).is_absolute() {
         return path.to_string();

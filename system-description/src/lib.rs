@@ -20,5 +20,5 @@ pub mod ssp;
 pub mod test_models;
 pub mod timing;
 
-pub use description::{Algorithm, Base, ConnectionSpec, FmuSpec, Shape, SignalSpec, SystemDescription, Value, rebase};
+pub use description::{Algorithm, Base, ConnectionSpec, FmuSpec, Shape, SignalSpec, SystemDescription, Value};
 pub use error::{Error, Result};
