@@ -375,3 +375,60 @@ fn merge_instance(fmus: &mut Vec<serde_json::Value>, fmu: serde_json::Value) {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn write(path: &Path, text: &str) {
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        std::fs::write(path, text).unwrap();
+    }
+
+    #[test]
+    fn extends_merges_instances_key_by_key_and_rebases_paths() {
+        let dir = std::env::temp_dir().join(format!("system-description-extends-{}", std::process::id()));
+        write(
+            &dir.join("base/base.json"),
+            r#"{ "fmus": [{ "path": "../fmu/a.fmu", "name": "a", "parameters": { "k": 1, "m": 2 } }],
+                 "connections": ["a.y -> a.u"], "stop_time": 1, "step_size": 0.1 }"#,
+        );
+        write(
+            &dir.join("child.json"),
+            r#"{ "extends": "base/base.json",
+                 "fmus": [{ "name": "a", "parameters": { "k": 5 } }, { "path": "b.fmu", "name": "b" }],
+                 "connections": ["a.y -> b.u"], "stop_time": 3 }"#,
+        );
+        let description = SystemDescription::from_json_file(&dir.join("child.json")).unwrap();
+        let paths: Vec<&str> = description.fmus.iter().map(|f| f.path.as_str()).collect();
+        assert_eq!(paths, ["fmu/a.fmu", "b.fmu"]);
+        let parameters = &description.fmus[0].parameters;
+        assert_eq!(
+            (parameters["k"].clone(), parameters["m"].clone()),
+            (Value::Number(5.0), Value::Number(2.0))
+        );
+        assert_eq!(description.connections.len(), 2);
+        assert_eq!((description.stop_time, description.step_size), (3.0, 0.1));
+        assert_eq!(description.resolve("fmu/a.fmu"), dir.join("fmu/a.fmu"));
+        write(&dir.join("loop.json"), r#"{ "extends": "loop.json" }"#);
+        let error = SystemDescription::from_json_file(&dir.join("loop.json"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            error.ends_with("\"extends\" chains more than 8 files (a cycle?)"),
+            "{error}"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn connections_are_written_two_ways() {
+        let text = ConnectionSpec::Text(" a.y ->b.u ".into());
+        assert_eq!(text.ends().unwrap(), ("a.y".to_string(), "b.u".to_string()));
+        let pair = ConnectionSpec::Pair {
+            from: "a".into(),
+            to: "b".into(),
+        };
+        assert_eq!(pair.ends().unwrap(), ("a".to_string(), "b".to_string()));
+    }
+}
