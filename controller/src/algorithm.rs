@@ -159,12 +159,12 @@ pub struct Controller {
     pub calibration_count: u32,
     /// The offset in use; `None` while automatic calibration is still measuring.
     pub offset: Option<f64>,
-    pub out: Outputs,
+    pub out: Signals,
 }
 
 /// The signals one sample computes.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct Outputs {
+pub struct Signals {
     pub command: f64,
     /// d after calibration, m.
     pub tilt: f64,
@@ -188,7 +188,7 @@ impl Controller {
             calibration_sum: 0.0,
             calibration_count: 0,
             offset,
-            out: Outputs::default(),
+            out: Signals::default(),
         }
     }
 
@@ -237,7 +237,7 @@ impl Controller {
             Some(offset) => (raw - offset, control_law(gains, reference, x, raw - offset, d_rate, v)),
             None => (raw - self.calibration_sum / f64::from(self.calibration_count), 0.0),
         };
-        self.out = Outputs {
+        self.out = Signals {
             command,
             tilt: d,
             tilt_rate: d_rate,
@@ -263,7 +263,7 @@ mod tests {
     use super::*;
 
     /// Counts that the plant's own sensor model gives for distance d (no noise).
-    fn counts_for(_: &SensorModel, d: f64) -> i32 {
+    fn counts_for(d: f64) -> i32 {
         let plant = IrSensors::GP2D120;
         plant.counts(plant.voltage(d))
     }
@@ -272,7 +272,7 @@ mod tests {
     fn inverse_sensor_curve_recovers_the_distance_within_a_count() {
         let s = SensorModel::default();
         for d in [0.05, 0.08, 0.1, 0.12, 0.2] {
-            let back = s.ir_distance(counts_for(&s, d));
+            let back = s.ir_distance(counts_for(d));
             // One count near 0.1 m is about 0.12 mm.
             assert!((back - d).abs() < 0.2e-3 * (d / 0.1) * (d / 0.1), "{d} -> {back}");
         }
@@ -285,12 +285,7 @@ mod tests {
         let (a, h, theta) = (0.05f64, 0.10f64, 0.05f64);
         let front = h / theta.cos() + a * theta.tan();
         let back = h / theta.cos() - a * theta.tan();
-        let ir = [
-            counts_for(&s, front),
-            counts_for(&s, front),
-            counts_for(&s, back),
-            counts_for(&s, back),
-        ];
+        let ir = [counts_for(front), counts_for(front), counts_for(back), counts_for(back)];
         let d = s.raw_tilt(ir);
         assert!((d - 2.0 * a * theta.tan()).abs() < 0.3e-3, "d = {d}");
         // Averaging: a reading swapped between left and right changes nothing.

@@ -46,7 +46,7 @@ pub struct Parameters {
 }
 
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
-pub struct Outputs {
+pub struct ControllerOutputs {
     pub motor_command: f64,
     pub tilt: f64,
     pub tilt_rate: f64,
@@ -62,7 +62,7 @@ pub struct Outputs {
 pub struct PdController {
     pub inputs: Inputs,
     pub parameters: Parameters,
-    pub outputs: Outputs,
+    pub outputs: ControllerOutputs,
     pub controller: Option<Controller>,
     /// The start time: samples fall on start_time + k·sample_period, k = 1, 2, …
     pub start_time: f64,
@@ -118,7 +118,7 @@ impl PdController {
         let a = self.parameters.ir_sensor_distance;
         let Some(c) = &self.controller else { return };
         let o = c.out;
-        self.outputs = Outputs {
+        self.outputs = ControllerOutputs {
             motor_command: o.command,
             tilt: o.tilt,
             tilt_rate: o.tilt_rate,

@@ -116,35 +116,6 @@ unsafe fn slice_mut<'a, T>(ptr: *mut T, len: usize) -> Result<&'a mut [T], Failu
     }
 }
 
-/// The directory a `fmuResourceLocation` URI points at. Tools send `file:///dir`,
-/// `file:////dir` (four slashes), `file:/dir`, with or without a trailing slash.
-pub fn resource_dir(uri: &str) -> Option<std::path::PathBuf> {
-    let rest = uri.strip_prefix("file:")?;
-    let path = format!("/{}", rest.trim_start_matches('/'));
-    let mut decoded = Vec::with_capacity(path.len());
-    let bytes = path.as_bytes();
-    let mut i = 0;
-    while i < bytes.len() {
-        let hex = bytes.get(i + 1..i + 3).and_then(|h| std::str::from_utf8(h).ok());
-        match (bytes[i], hex.and_then(|h| u8::from_str_radix(h, 16).ok())) {
-            (b'%', Some(byte)) => {
-                decoded.push(byte);
-                i += 3;
-            }
-            (byte, _) => {
-                decoded.push(byte);
-                i += 1;
-            }
-        }
-    }
-    let text = String::from_utf8(decoded).ok()?;
-    Some(
-        std::path::PathBuf::from(text.trim_end_matches('/'))
-            .components()
-            .collect(),
-    )
-}
-
 /// # Safety
 /// Pointer arguments as in the FMI 2.0 standard.
 pub unsafe fn instantiate<M: Model>(
@@ -187,14 +158,13 @@ pub unsafe fn instantiate<M: Model>(
             }
         }
         let location = unsafe { read_cstr(resource_location) };
-        let resource_dir = location.as_deref().and_then(resource_dir);
         logger.call(|| {
             format!(
                 "fmi2Instantiate(fmuResourceLocation=\"{}\")",
                 location.as_deref().unwrap_or("NULL")
             )
         });
-        Box::into_raw(Box::new(Instance::<M>::new(logger, resource_dir))) as fmi2Component
+        Box::into_raw(Box::new(Instance::<M>::new(logger))) as fmi2Component
     }));
     result.unwrap_or(std::ptr::null_mut())
 }
@@ -423,7 +393,7 @@ pub unsafe fn get_status<M: Model>(
 
 /// An FMU state: a tag that identifies the model, then the saved instance.
 #[repr(C)]
-struct FmuState<M: Model> {
+struct TaggedState<M: Model> {
     tag: u64,
     saved: Saved<M>,
 }
@@ -433,7 +403,7 @@ fn state_tag<M: Model>() -> u64 {
 }
 
 /// The saved instance behind a state pointer, if it belongs to this model.
-unsafe fn saved_state<'a, M: Model>(state: fmi2FMUstate) -> Result<&'a mut FmuState<M>, Failure> {
+unsafe fn saved_state<'a, M: Model>(state: fmi2FMUstate) -> Result<&'a mut TaggedState<M>, Failure> {
     if state.is_null() {
         return Err(Failure::Refused("NULL FMU state".into()));
     }
@@ -445,7 +415,7 @@ unsafe fn saved_state<'a, M: Model>(state: fmi2FMUstate) -> Result<&'a mut FmuSt
             M::MODEL_IDENTIFIER
         )));
     }
-    Ok(unsafe { &mut *(state as *mut FmuState<M>) })
+    Ok(unsafe { &mut *(state as *mut TaggedState<M>) })
 }
 
 /// # Safety
@@ -457,7 +427,7 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate
                 return Err(Failure::Refused("NULL state pointer".into()));
             }
             if (*state).is_null() {
-                *state = Box::into_raw(Box::new(FmuState {
+                *state = Box::into_raw(Box::new(TaggedState {
                     tag: state_tag::<M>(),
                     saved: inst.saved.clone(),
                 })) as fmi2FMUstate;
@@ -489,7 +459,7 @@ pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstat
                 return Ok(FMI2_OK);
             }
             saved_state::<M>(*state)?;
-            drop(Box::from_raw(*state as *mut FmuState<M>));
+            drop(Box::from_raw(*state as *mut TaggedState<M>));
             *state = std::ptr::null_mut();
             Ok(FMI2_OK)
         })
@@ -578,9 +548,9 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
             }
             if !(*state).is_null() {
                 saved_state::<M>(*state)?;
-                drop(Box::from_raw(*state as *mut FmuState<M>));
+                drop(Box::from_raw(*state as *mut TaggedState<M>));
             }
-            *state = Box::into_raw(Box::new(FmuState {
+            *state = Box::into_raw(Box::new(TaggedState {
                 tag: state_tag::<M>(),
                 saved: parsed.saved,
             })) as fmi2FMUstate;

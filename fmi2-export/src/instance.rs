@@ -3,7 +3,7 @@
 use crate::logger::Logger;
 use crate::model::{Model, StepError};
 use crate::types::*;
-use crate::variables::{Phase, Slot, VarType, Variable, format_real};
+use crate::variables::{Field, Phase, VarType, Variable, format_real};
 use serde::{Deserialize, Serialize};
 
 /// The Co-Simulation states of FMI 2.0 (§4.2.4). `StepInProgress` never occurs: every
@@ -47,8 +47,6 @@ pub struct Saved<M: Model> {
 pub struct Instance<M: Model> {
     pub logger: Logger,
     pub saved: Saved<M>,
-    /// Kept for models that read files; none of ours does yet.
-    pub resource_dir: Option<std::path::PathBuf>,
 }
 
 /// Relative tolerance on communication points: masters accumulate time in floating point.
@@ -76,11 +74,10 @@ impl<M: Model> Saved<M> {
 }
 
 impl<M: Model> Instance<M> {
-    pub fn new(logger: Logger, resource_dir: Option<std::path::PathBuf>) -> Self {
+    pub fn new(logger: Logger) -> Self {
         Instance {
             logger,
             saved: Saved::fresh(),
-            resource_dir,
         }
     }
 
@@ -90,10 +87,6 @@ impl<M: Model> Instance<M> {
 
     pub fn time(&self) -> f64 {
         self.saved.time
-    }
-
-    pub fn model(&self) -> &M {
-        &self.saved.model
     }
 
     fn phase(&self) -> Phase {
@@ -213,8 +206,8 @@ impl<M: Model> Instance<M> {
     pub fn get_reals(&mut self, vrs: &[fmi2ValueReference], values: &mut [f64]) -> CallResult {
         self.refresh_before_get()?;
         for (vr, value) in vrs.iter().zip(values) {
-            if let Slot::Real(field, _) = self.variable(*vr, VarType::Real)?.slot {
-                *value = *field(&mut self.saved.model);
+            if let Field::Real(access, _) = self.variable(*vr, VarType::Real)?.field {
+                *value = *access(&mut self.saved.model);
             }
         }
         Ok(FMI2_OK)
@@ -223,8 +216,8 @@ impl<M: Model> Instance<M> {
     pub fn get_integers(&mut self, vrs: &[fmi2ValueReference], values: &mut [i32]) -> CallResult {
         self.refresh_before_get()?;
         for (vr, value) in vrs.iter().zip(values) {
-            if let Slot::Integer(field, _) = self.variable(*vr, VarType::Integer)?.slot {
-                *value = *field(&mut self.saved.model);
+            if let Field::Integer(access, _) = self.variable(*vr, VarType::Integer)?.field {
+                *value = *access(&mut self.saved.model);
             }
         }
         Ok(FMI2_OK)
@@ -233,8 +226,8 @@ impl<M: Model> Instance<M> {
     pub fn get_booleans(&mut self, vrs: &[fmi2ValueReference], values: &mut [fmi2Boolean]) -> CallResult {
         self.refresh_before_get()?;
         for (vr, value) in vrs.iter().zip(values) {
-            if let Slot::Boolean(field, _) = self.variable(*vr, VarType::Boolean)?.slot {
-                *value = *field(&mut self.saved.model) as fmi2Boolean;
+            if let Field::Boolean(access, _) = self.variable(*vr, VarType::Boolean)?.field {
+                *value = *access(&mut self.saved.model) as fmi2Boolean;
             }
         }
         Ok(FMI2_OK)
@@ -274,8 +267,8 @@ impl<M: Model> Instance<M> {
             self.check_set(self.variable(*vr, VarType::Real)?, *value)?;
         }
         for (vr, value) in vrs.iter().zip(values) {
-            if let Slot::Real(field, _) = M::variables()[*vr as usize].slot {
-                *field(&mut self.saved.model) = *value;
+            if let Field::Real(access, _) = M::variables()[*vr as usize].field {
+                *access(&mut self.saved.model) = *value;
             }
         }
         self.saved.dirty = true;
@@ -287,8 +280,8 @@ impl<M: Model> Instance<M> {
             self.check_set(self.variable(*vr, VarType::Integer)?, f64::from(*value))?;
         }
         for (vr, value) in vrs.iter().zip(values) {
-            if let Slot::Integer(field, _) = M::variables()[*vr as usize].slot {
-                *field(&mut self.saved.model) = *value;
+            if let Field::Integer(access, _) = M::variables()[*vr as usize].field {
+                *access(&mut self.saved.model) = *value;
             }
         }
         self.saved.dirty = true;
@@ -300,8 +293,8 @@ impl<M: Model> Instance<M> {
             self.check_set(self.variable(*vr, VarType::Boolean)?, 0.0)?;
         }
         for (vr, value) in vrs.iter().zip(values) {
-            if let Slot::Boolean(field, _) = M::variables()[*vr as usize].slot {
-                *field(&mut self.saved.model) = *value != FMI2_FALSE;
+            if let Field::Boolean(access, _) = M::variables()[*vr as usize].field {
+                *access(&mut self.saved.model) = *value != FMI2_FALSE;
             }
         }
         self.saved.dirty = true;

@@ -39,14 +39,6 @@ impl Logger {
         }
     }
 
-    pub fn instance_name(&self) -> &str {
-        self.instance_name.to_str().unwrap_or("")
-    }
-
-    pub fn logging_on(&self) -> bool {
-        self.logging_on
-    }
-
     /// `fmi2SetDebugLogging`: an empty list means all categories.
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<(), String> {
         let mut enabled = [categories.is_empty(); LOG_CATEGORIES.len()];

@@ -43,7 +43,7 @@ impl VarType {
 }
 
 /// Where a variable's value lives in the model, and its start value.
-pub enum Slot<M> {
+pub enum Field<M> {
     Real(fn(&mut M) -> &mut f64, f64),
     Integer(fn(&mut M) -> &mut i32, i32),
     Boolean(fn(&mut M) -> &mut bool, bool),
@@ -54,7 +54,7 @@ pub struct Variable<M> {
     pub name: &'static str,
     pub causality: Causality,
     pub variability: Variability,
-    pub slot: Slot<M>,
+    pub field: Field<M>,
     pub unit: Option<&'static str>,
     pub min: Option<f64>,
     pub max: Option<f64>,
@@ -62,12 +62,12 @@ pub struct Variable<M> {
 }
 
 impl<M> Variable<M> {
-    const fn new(name: &'static str, causality: Causality, variability: Variability, slot: Slot<M>) -> Self {
+    const fn new(name: &'static str, causality: Causality, variability: Variability, field: Field<M>) -> Self {
         Variable {
             name,
             causality,
             variability,
-            slot,
+            field,
             unit: None,
             min: None,
             max: None,
@@ -81,16 +81,26 @@ impl<M> Variable<M> {
             name,
             Causality::Input,
             Variability::Continuous,
-            Slot::Real(field, start),
+            Field::Real(field, start),
         )
     }
     /// A Real output, continuous, calculated by the model.
     pub const fn real_output(name: &'static str, field: fn(&mut M) -> &mut f64) -> Self {
-        Self::new(name, Causality::Output, Variability::Continuous, Slot::Real(field, 0.0))
+        Self::new(
+            name,
+            Causality::Output,
+            Variability::Continuous,
+            Field::Real(field, 0.0),
+        )
     }
     /// A Real parameter, fixed after initialization.
     pub const fn real_parameter(name: &'static str, field: fn(&mut M) -> &mut f64, start: f64) -> Self {
-        Self::new(name, Causality::Parameter, Variability::Fixed, Slot::Real(field, start))
+        Self::new(
+            name,
+            Causality::Parameter,
+            Variability::Fixed,
+            Field::Real(field, start),
+        )
     }
     /// An Integer input (discrete).
     pub const fn integer_input(name: &'static str, field: fn(&mut M) -> &mut i32, start: i32) -> Self {
@@ -98,12 +108,12 @@ impl<M> Variable<M> {
             name,
             Causality::Input,
             Variability::Discrete,
-            Slot::Integer(field, start),
+            Field::Integer(field, start),
         )
     }
     /// An Integer output (discrete), calculated by the model.
     pub const fn integer_output(name: &'static str, field: fn(&mut M) -> &mut i32) -> Self {
-        Self::new(name, Causality::Output, Variability::Discrete, Slot::Integer(field, 0))
+        Self::new(name, Causality::Output, Variability::Discrete, Field::Integer(field, 0))
     }
     /// An Integer parameter, fixed after initialization.
     pub const fn integer_parameter(name: &'static str, field: fn(&mut M) -> &mut i32, start: i32) -> Self {
@@ -111,7 +121,16 @@ impl<M> Variable<M> {
             name,
             Causality::Parameter,
             Variability::Fixed,
-            Slot::Integer(field, start),
+            Field::Integer(field, start),
+        )
+    }
+    /// A Boolean input (discrete).
+    pub const fn boolean_input(name: &'static str, field: fn(&mut M) -> &mut bool, start: bool) -> Self {
+        Self::new(
+            name,
+            Causality::Input,
+            Variability::Discrete,
+            Field::Boolean(field, start),
         )
     }
     /// A Boolean output (discrete), calculated by the model.
@@ -120,7 +139,7 @@ impl<M> Variable<M> {
             name,
             Causality::Output,
             Variability::Discrete,
-            Slot::Boolean(field, false),
+            Field::Boolean(field, false),
         )
     }
     /// A Boolean parameter, fixed after initialization.
@@ -129,7 +148,7 @@ impl<M> Variable<M> {
             name,
             Causality::Parameter,
             Variability::Fixed,
-            Slot::Boolean(field, start),
+            Field::Boolean(field, start),
         )
     }
 
@@ -158,10 +177,10 @@ impl<M> Variable<M> {
     }
 
     pub fn var_type(&self) -> VarType {
-        match self.slot {
-            Slot::Real(..) => VarType::Real,
-            Slot::Integer(..) => VarType::Integer,
-            Slot::Boolean(..) => VarType::Boolean,
+        match self.field {
+            Field::Real(..) => VarType::Real,
+            Field::Integer(..) => VarType::Integer,
+            Field::Boolean(..) => VarType::Boolean,
         }
     }
 
@@ -183,19 +202,19 @@ impl<M> Variable<M> {
 
     /// The start value, as written in `modelDescription.xml`.
     pub fn start_text(&self) -> String {
-        match self.slot {
-            Slot::Real(_, start) => format_real(start),
-            Slot::Integer(_, start) => start.to_string(),
-            Slot::Boolean(_, start) => start.to_string(),
+        match self.field {
+            Field::Real(_, start) => format_real(start),
+            Field::Integer(_, start) => start.to_string(),
+            Field::Boolean(_, start) => start.to_string(),
         }
     }
 
     /// Writes this variable's start value into a model.
     pub fn apply_start(&self, model: &mut M) {
-        match self.slot {
-            Slot::Real(field, start) => *field(model) = start,
-            Slot::Integer(field, start) => *field(model) = start,
-            Slot::Boolean(field, start) => *field(model) = start,
+        match self.field {
+            Field::Real(field, start) => *field(model) = start,
+            Field::Integer(field, start) => *field(model) = start,
+            Field::Boolean(field, start) => *field(model) = start,
         }
     }
 }
@@ -236,10 +255,10 @@ pub fn table_problems<M>(table: &[Variable<M>]) -> Vec<String> {
                 v.name
             ));
         }
-        let start = match v.slot {
-            Slot::Real(_, start) => start,
-            Slot::Integer(_, start) => f64::from(start),
-            Slot::Boolean(..) => 0.0,
+        let start = match v.field {
+            Field::Real(_, start) => start,
+            Field::Integer(_, start) => f64::from(start),
+            Field::Boolean(..) => 0.0,
         };
         if v.min.is_some_and(|min| start < min) || v.max.is_some_and(|max| start > max) {
             problems.push(format!("start value of {} lies outside its range", v.name));

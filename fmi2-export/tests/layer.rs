@@ -1,5 +1,5 @@
 //! The export layer on a minimal model: panics become fmi2Fatal, discards become
-//! fmi2Discard, resource URIs are understood, and the signatures are the standard's.
+//! fmi2Discard, and the signatures are the standard's.
 
 use fmi2_export::testing::Slave;
 use fmi2_export::types::*;
@@ -107,23 +107,6 @@ fn tunable_parameters_change_between_steps_fixed_ones_do_not() {
     assert_eq!(s.set_integer("failure", 3), FMI2_OK, "tunable while stepping");
     assert_eq!(s.set_integer("fail_at", 1), FMI2_ERROR, "fixed after initialization");
     assert!(s.last_message().contains("fail_at"));
-}
-
-#[test]
-fn resource_locations_of_every_tool_are_understood() {
-    use fmi2_export::functions::resource_dir;
-    use std::path::PathBuf;
-    let expected = Some(PathBuf::from("/tmp/fmu x/resources"));
-    for uri in [
-        "file:///tmp/fmu%20x/resources",
-        "file:///tmp/fmu%20x/resources/",
-        "file:////tmp/fmu%20x/resources",
-        "file:/tmp/fmu%20x/resources",
-        "file:///tmp/fmu x/resources/",
-    ] {
-        assert_eq!(resource_dir(uri), expected, "{uri}");
-    }
-    assert_eq!(resource_dir("http://example.org/x"), None);
 }
 
 #[test]

@@ -10,6 +10,6 @@ pub mod model;
 
 pub use robot_physics::{drive, dynamics, robot, sensors};
 
-pub use model::Plant;
+pub use model::BalancingRobot;
 
-fmi2_export::export_fmu!(Plant, include_str!("documentation.html"));
+fmi2_export::export_fmu!(BalancingRobot, include_str!("documentation.html"));

@@ -32,7 +32,7 @@ pub struct Inputs {
 }
 
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
-pub struct Outputs {
+pub struct RobotOutputs {
     /// ADC counts of the sensors, in the order FL, FR, BL, BR.
     pub ir: [i32; 4],
     pub encoder_left: i32,
@@ -58,19 +58,15 @@ pub struct Internal {
 }
 
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
-pub struct Plant {
+pub struct BalancingRobot {
     pub parameters: Parameters,
     pub inputs: Inputs,
-    pub outputs: Outputs,
+    pub outputs: RobotOutputs,
     internal: Internal,
 }
 
-const SENSORS: [(Side, &str); 4] = [
-    (Side::Front, "front left"),
-    (Side::Front, "front right"),
-    (Side::Back, "back left"),
-    (Side::Back, "back right"),
-];
+/// Where each IR sensor looks from, in the order FL, FR, BL, BR of the outputs.
+const SENSOR_SIDES: [Side; 4] = [Side::Front, Side::Front, Side::Back, Side::Back];
 
 /// The variable table: names, value references (positions), causality, units, starts.
 /// Sources of the defaults: pendulum, the inverted-pendulum tutorial values quoted in the
@@ -78,7 +74,7 @@ const SENSORS: [(Side, &str); 4] = [
 /// the 4-inch VEX wheel; encoders, VEX 276-2156 on the Cortex (360 ticks/rev); IR, a Sharp
 /// GP2D120 (fit d[cm] = 10.38/(V − 0.055), a reading every 38 ms); ADC, the Cortex's 12 bits
 /// over 5 V.
-type Var = Variable<Plant>;
+type Var = Variable<BalancingRobot>;
 const TUTORIAL: Pendulum = Pendulum::TUTORIAL;
 const VEX: Motor = Motor::VEX_393;
 const GP2D120: IrSensors = IrSensors::GP2D120;
@@ -304,7 +300,7 @@ static VARIABLES: &[Var] = &[
 /// slivers to the last step from floating-point accumulation.
 const TIME_EPSILON: f64 = 1e-12;
 
-impl Plant {
+impl BalancingRobot {
     fn sample_period(&self) -> f64 {
         if self.parameters.ir_update_period > 0.0 {
             self.parameters.ir_update_period
@@ -321,28 +317,28 @@ impl Plant {
         start + (k + 1.0) * dt
     }
 
-    fn wheel_angle(&self, s: &State) -> f64 {
-        self.parameters.robot.relative_wheel_angle(s)
+    fn wheel_angle(&self, state: &State) -> f64 {
+        self.parameters.robot.relative_wheel_angle(state)
     }
 
     /// One classical Runge–Kutta step of length `h` (the drive's contact held for the step).
     fn integrate(&mut self, h: f64) {
         let robot = &self.parameters.robot;
-        let (s, gap) = (self.internal.state, self.internal.gap);
+        let (state, gap) = (self.internal.state, self.internal.gap);
         let voltage = robot.motor.voltage(self.inputs.motor_command);
         let drive = Drive {
             voltage,
-            engaged: robot.motor.engaged(gap, voltage, robot.relative_wheel_speed(&s)),
+            engaged: robot.motor.engaged(gap, voltage, robot.relative_wheel_speed(&state)),
             external_force: self.inputs.external_force,
             push: self.inputs.disturbance_force,
         };
-        let (k1, g1, force) = robot.derivative(&s, &drive);
-        let (k2, g2, _) = robot.derivative(&s.plus(&k1, h / 2.0), &drive);
-        let (k3, g3, _) = robot.derivative(&s.plus(&k2, h / 2.0), &drive);
-        let (k4, g4, _) = robot.derivative(&s.plus(&k3, h), &drive);
-        let mut next = s;
-        for (k, w) in [(k1, 1.0), (k2, 2.0), (k3, 2.0), (k4, 1.0)] {
-            next = next.plus(&k, w * h / 6.0);
+        let (k1, g1, force) = robot.derivative(&state, &drive);
+        let (k2, g2, _) = robot.derivative(&state.plus(&k1, h / 2.0), &drive);
+        let (k3, g3, _) = robot.derivative(&state.plus(&k2, h / 2.0), &drive);
+        let (k4, g4, _) = robot.derivative(&state.plus(&k3, h), &drive);
+        let mut next = state;
+        for (slope, weight) in [(k1, 1.0), (k2, 2.0), (k3, 2.0), (k4, 1.0)] {
+            next = next.plus(&slope, weight * h / 6.0);
         }
         self.internal.state = next;
         self.internal.gap = robot.motor.clamp_gap(gap + h / 6.0 * (g1 + 2.0 * g2 + 2.0 * g3 + g4));
@@ -352,16 +348,16 @@ impl Plant {
 
     /// Freezes the body on the floor once it has tipped over.
     fn check_fallen(&mut self, time: f64, logger: &Logger) {
-        let s = &mut self.internal.state;
+        let state = &mut self.internal.state;
         let limit = self.parameters.tip_over_angle;
-        if !self.outputs.fallen && s.theta.abs() >= limit {
-            s.theta = limit.copysign(s.theta);
-            s.theta_dot = 0.0;
-            s.p_dot = 0.0;
+        if !self.outputs.fallen && state.theta.abs() >= limit {
+            state.theta = limit.copysign(state.theta);
+            state.theta_dot = 0.0;
+            state.p_dot = 0.0;
             self.outputs.fallen = true;
             logger.event(&format!(
                 "the robot fell over at t = {time:.6} s (theta = {:.4} rad)",
-                s.theta
+                state.theta
             ));
         }
     }
@@ -369,24 +365,24 @@ impl Plant {
     /// Takes one IR reading of all four sensors, from the current state.
     fn sample_sensors(&mut self) {
         let ir = self.parameters.ir;
-        for (i, (side, _)) in SENSORS.iter().enumerate() {
-            let distance = ir.ray_length(*side, self.internal.state.theta, self.parameters.robot.wheel_radius)
-                + self.parameters.ir_offsets[i];
+        for (sensor, side) in SENSOR_SIDES.into_iter().enumerate() {
+            let distance = ir.ray_length(side, self.internal.state.theta, self.parameters.robot.wheel_radius)
+                + self.parameters.ir_offsets[sensor];
             let voltage = ir.voltage(distance) + ir.noise_std * self.internal.noise.gaussian();
-            self.outputs.ir[i] = ir.counts(voltage);
+            self.outputs.ir[sensor] = ir.counts(voltage);
         }
         self.internal.next_sample += 1;
     }
 
     fn update_outputs(&mut self) {
-        let s = self.internal.state;
+        let state = self.internal.state;
         let ticks = encoder_ticks(
-            self.wheel_angle(&s) - self.internal.wheel_angle0,
+            self.wheel_angle(&state) - self.internal.wheel_angle0,
             self.parameters.encoder_counts_per_rev,
         );
         self.outputs.encoder_left = ticks;
         self.outputs.encoder_right = ticks;
-        self.outputs.state = s;
+        self.outputs.state = state;
     }
 
     /// Energy of the mechanical state, for tests and diagnostics.
@@ -395,7 +391,7 @@ impl Plant {
     }
 }
 
-impl Model for Plant {
+impl Model for BalancingRobot {
     const MODEL_IDENTIFIER: &'static str = "BalancingRobot";
     const DESCRIPTION: &'static str = "Two-wheel self-balancing robot (inverted pendulum on a cart) with DC motors, \
         gear backlash, four downward IR distance sensors and two wheel encoders";

@@ -372,7 +372,7 @@ fn checked_in_model_description_matches_the_variable_table() {
         "modelDescription/BalancingRobot.xml is out of date with the variable table: run `cargo xtask package` and commit it"
     );
     assert_eq!(
-        fmi2_export::table_problems(<balancing_robot::Plant as fmi2_export::Model>::variables()),
+        fmi2_export::table_problems(<balancing_robot::BalancingRobot as fmi2_export::Model>::variables()),
         Vec::<String>::new()
     );
 }

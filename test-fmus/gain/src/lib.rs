@@ -7,7 +7,7 @@
 //! `error_time`/`discard_time` (disabled when negative) make a step that would end after
 //! them fail with `fmi2Error`/`fmi2Discard`, to test the master's failure reporting.
 
-use fmi2_export::{Causality, DefaultExperiment, Logger, Model, Slot, StepError, Variability, Variable};
+use fmi2_export::{DefaultExperiment, Logger, Model, StepError, Variable};
 use serde::{Deserialize, Serialize};
 
 #[derive(Clone, Default, Serialize, Deserialize)]
@@ -23,17 +23,6 @@ pub struct Gain {
     discard_time: f64,
 }
 
-const BOOLEAN_INPUT: Variable<Gain> = Variable {
-    name: "bi",
-    causality: Causality::Input,
-    variability: Variability::Discrete,
-    slot: Slot::Boolean(|m| &mut m.bi, false),
-    unit: None,
-    min: None,
-    max: None,
-    description: "Boolean input, copied to bo at the end of each step",
-};
-
 static VARIABLES: [Variable<Gain>; 9] = [
     Variable::<Gain>::real_input("u", |m| &mut m.u, 0.0)
         .unit("1")
@@ -48,7 +37,8 @@ static VARIABLES: [Variable<Gain>; 9] = [
     Variable::<Gain>::integer_input("ni", |m| &mut m.ni, 0)
         .describe("Integer input, copied to no at the end of each step"),
     Variable::<Gain>::integer_output("no", |m| &mut m.no).describe("The Integer input held during the last step"),
-    BOOLEAN_INPUT,
+    Variable::<Gain>::boolean_input("bi", |m| &mut m.bi, false)
+        .describe("Boolean input, copied to bo at the end of each step"),
     Variable::<Gain>::boolean_output("bo", |m| &mut m.bo).describe("The Boolean input held during the last step"),
     Variable::<Gain>::real_parameter("error_time", |m| &mut m.error_time, -1.0)
         .unit("s")
