@@ -32,6 +32,8 @@ pub struct SensorModel {
     pub adc_reference_voltage: f64,
     /// The longest distance the inverse curve returns (for voltages at or below v0), m.
     pub ir_max_distance: f64,
+    /// Horizontal distance a of the IR sensors from the axle (only for the tilt angle), m.
+    pub ir_sensor_distance: f64,
 }
 
 impl Default for SensorModel {
@@ -46,6 +48,7 @@ impl Default for SensorModel {
             adc_bits: ir.adc_bits,
             adc_reference_voltage: ir.adc_reference_voltage,
             ir_max_distance: 1.0,
+            ir_sensor_distance: ir.distance_from_axle,
         }
     }
 }
@@ -64,6 +67,11 @@ impl SensorModel {
     pub fn raw_tilt(&self, ir: [i32; 4]) -> f64 {
         let [fl, fr, bl, br] = ir.map(|c| self.ir_distance(c));
         0.5 * (fl + fr) - 0.5 * (bl + br)
+    }
+
+    /// The tilt angle that a tilt signal d means: atan(d / 2a), rad.
+    pub fn tilt_angle(&self, tilt: f64) -> f64 {
+        (tilt / (2.0 * self.ir_sensor_distance)).atan()
     }
 
     /// Distance travelled from the start: mean of the two encoders × 2πr / counts, m.
@@ -131,38 +139,50 @@ pub const DEFAULT_ALPHA: f64 = 0.99;
 
 /// Fig. 5: u = k_position·(reference − x) + k_tilt·d + k_tilt_rate·d' + k_speed·v,
 /// saturated to ±command_limit.
-pub fn control_law(g: &Gains, reference: f64, x: f64, d: f64, d_rate: f64, v: f64) -> f64 {
-    let u = g.k_position * (reference - x) + g.k_tilt * d + g.k_tilt_rate * d_rate + g.k_speed * v;
+pub fn control_law(gains: &Gains, reference: f64, x: f64, d: f64, d_rate: f64, v: f64) -> f64 {
+    let u = gains.k_position * (reference - x) + gains.k_tilt * d + gains.k_tilt_rate * d_rate + gains.k_speed * v;
     if u.is_nan() {
         0.0
     } else {
-        u.clamp(-g.command_limit, g.command_limit)
+        u.clamp(-gains.command_limit, gains.command_limit)
     }
 }
 
 /// How the tilt offset is found (the paper subtracts the offset read while upright).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub enum Calibration {
-    /// Use this offset, m.
-    Fixed(f64),
-    /// Average the raw tilt over the first `samples` samples; the command is 0 meanwhile.
-    Automatic { samples: u32 },
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct CalibrationSettings {
+    /// Measure the offset: average the raw tilt over the first `samples` samples, with
+    /// the command held at 0 meanwhile. Otherwise use `tilt_offset`.
+    pub automatic: bool,
+    pub samples: i32,
+    /// The explicit offset, m.
+    pub tilt_offset: f64,
+}
+
+/// Everything the controller is told: sensor model, gains, calibration, filter, period.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Settings {
+    pub sensors: SensorModel,
+    pub gains: Gains,
+    pub calibration: CalibrationSettings,
+    /// Coefficient α of the differentiators (eq. 2).
+    pub alpha: f64,
+    /// Sample period T, also t_d of the differentiators, s.
+    pub sample_period: f64,
 }
 
 /// Everything the controller remembers between samples.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Controller {
     pub tilt_filter: Differentiator,
     pub speed_filter: Differentiator,
     /// Sum and count of raw tilts while calibrating.
     pub calibration_sum: f64,
     pub calibration_count: u32,
-    /// The offset in use; `None` while automatic calibration is still measuring.
-    pub offset: Option<f64>,
     pub out: Signals,
 }
 
-/// The signals one sample computes.
+/// The signals the controller computes, and the state of its calibration.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Signals {
     pub command: f64,
@@ -170,79 +190,74 @@ pub struct Signals {
     pub tilt: f64,
     /// d', m/s.
     pub tilt_rate: f64,
+    /// atan(d / 2a), rad.
+    pub tilt_angle: f64,
     /// x, m.
     pub position: f64,
     /// v, m/s.
     pub speed: f64,
+    /// True while the automatic calibration is still measuring.
+    pub calibrating: bool,
+    /// The offset in use, m (0 while calibrating).
+    pub tilt_offset: f64,
 }
 
 impl Controller {
-    pub fn new(calibration: Calibration) -> Self {
-        let offset = match calibration {
-            Calibration::Fixed(offset) => Some(offset),
-            Calibration::Automatic { .. } => None,
-        };
-        Controller {
-            tilt_filter: Differentiator::default(),
-            speed_filter: Differentiator::default(),
-            calibration_sum: 0.0,
-            calibration_count: 0,
-            offset,
-            out: Signals::default(),
-        }
+    pub fn new(calibration: &CalibrationSettings) -> Self {
+        let mut controller = Controller::default();
+        controller.out.calibrating = calibration.automatic;
+        controller.follow_fixed_offset(calibration);
+        controller
     }
 
-    pub fn calibrating(&self) -> bool {
-        self.offset.is_none()
+    /// An explicit offset is used as it is now (it is tunable).
+    pub fn follow_fixed_offset(&mut self, calibration: &CalibrationSettings) {
+        if !calibration.automatic {
+            self.out.tilt_offset = calibration.tilt_offset;
+        }
     }
 
     /// The observation outputs for readings, without running a sample (used at
     /// initialization: the command stays 0).
     pub fn observe(&mut self, sensors: &SensorModel, readings: &Readings) {
-        self.out.tilt = sensors.raw_tilt(readings.ir) - self.offset.unwrap_or(0.0);
+        self.out.tilt = sensors.raw_tilt(readings.ir) - self.out.tilt_offset;
+        self.out.tilt_angle = sensors.tilt_angle(self.out.tilt);
         self.out.position = sensors.position(readings.encoders);
     }
 
-    /// One sample of period `t_d`. Returns true when this sample finished the calibration.
-    #[allow(clippy::too_many_arguments)]
-    pub fn sample(
-        &mut self,
-        sensors: &SensorModel,
-        readings: &Readings,
-        calibration: Calibration,
-        gains: &Gains,
-        alpha: f64,
-        t_d: f64,
-        reference: f64,
-    ) -> bool {
-        let raw = sensors.raw_tilt(readings.ir);
-        let x = sensors.position(readings.encoders);
+    /// One sample. Returns true when this sample finished the calibration.
+    pub fn sample(&mut self, settings: &Settings, readings: &Readings, reference: f64) -> bool {
+        let (alpha, t_d) = (settings.alpha, settings.sample_period);
+        let raw = settings.sensors.raw_tilt(readings.ir);
+        let x = settings.sensors.position(readings.encoders);
         // The differentiators run on the raw tilt: a constant offset has no derivative,
         // so they are already settled when the calibration ends.
         let d_rate = self.tilt_filter.update(raw, alpha, t_d);
         let v = self.speed_filter.update(x, alpha, t_d);
         let mut finished = false;
-        if self.offset.is_none() {
-            let Calibration::Automatic { samples } = calibration else {
-                unreachable!("fixed offsets are set at start")
-            };
+        if self.out.calibrating {
             self.calibration_sum += raw;
             self.calibration_count += 1;
-            if self.calibration_count >= samples.max(1) {
-                self.offset = Some(self.calibration_sum / f64::from(self.calibration_count));
+            if self.calibration_count >= settings.calibration.samples.max(1) as u32 {
+                self.out.tilt_offset = self.calibration_sum / f64::from(self.calibration_count);
+                self.out.calibrating = false;
                 finished = true;
             }
         }
-        let (d, command) = match self.offset {
-            Some(offset) => (raw - offset, control_law(gains, reference, x, raw - offset, d_rate, v)),
-            None => (raw - self.calibration_sum / f64::from(self.calibration_count), 0.0),
+        let (d, command) = if self.out.calibrating {
+            (raw - self.calibration_sum / f64::from(self.calibration_count), 0.0)
+        } else {
+            let d = raw - self.out.tilt_offset;
+            (d, control_law(&settings.gains, reference, x, d, d_rate, v))
         };
         self.out = Signals {
             command,
             tilt: d,
             tilt_rate: d_rate,
+            tilt_angle: settings.sensors.tilt_angle(d),
             position: x,
             speed: v,
+            ..self.out
         };
         finished
     }
@@ -305,29 +320,41 @@ mod tests {
         assert_eq!(s.position([-5, 5]), 0.0);
     }
 
+    /// The defaults of the FMU's table, with this calibration.
+    fn settings(calibration: CalibrationSettings) -> Settings {
+        Settings {
+            sensors: SensorModel::default(),
+            gains: DEFAULT_GAINS,
+            calibration,
+            alpha: 0.99,
+            sample_period: 1e-3,
+        }
+    }
+
     #[test]
     fn fixed_calibration_subtracts_the_offset() {
-        let s = SensorModel::default();
+        let sensors = SensorModel::default();
         let ir = [900, 910, 880, 870];
-        let offset = s.raw_tilt(ir);
-        let mut c = Controller::new(Calibration::Fixed(offset));
-        c.sample(
-            &s,
-            &Readings { ir, encoders: [0, 0] },
-            Calibration::Fixed(offset),
-            &DEFAULT_GAINS,
-            0.99,
-            1e-3,
-            0.0,
-        );
-        assert!(c.out.tilt.abs() < 1e-15 && c.out.command.abs() < 1e-9);
+        let calibration = CalibrationSettings {
+            automatic: false,
+            samples: 1,
+            tilt_offset: sensors.raw_tilt(ir),
+        };
+        let mut controller = Controller::new(&calibration);
+        controller.sample(&settings(calibration), &Readings { ir, encoders: [0, 0] }, 0.0);
+        assert!(controller.out.tilt.abs() < 1e-15 && controller.out.command.abs() < 1e-9);
+        assert!(!controller.out.calibrating);
     }
 
     #[test]
     fn automatic_calibration_averages_the_first_samples_with_the_motor_off() {
-        let s = SensorModel::default();
-        let cal = Calibration::Automatic { samples: 4 };
-        let mut c = Controller::new(cal);
+        let calibration = CalibrationSettings {
+            automatic: true,
+            samples: 4,
+            tilt_offset: 0.01,
+        };
+        let settings = settings(calibration);
+        let mut controller = Controller::new(&calibration);
         let readings = [
             [900, 910, 880, 870],
             [901, 911, 881, 871],
@@ -335,43 +362,33 @@ mod tests {
             [900, 910, 880, 870],
         ];
         let mut expected = 0.0;
-        for (i, ir) in readings.iter().enumerate() {
-            assert!(c.calibrating());
-            expected += s.raw_tilt(*ir) / 4.0;
-            let done = c.sample(
-                &s,
+        for (index, ir) in readings.iter().enumerate() {
+            assert!(controller.out.calibrating);
+            assert_eq!(controller.out.tilt_offset, 0.0, "the explicit offset is not used");
+            expected += settings.sensors.raw_tilt(*ir) / 4.0;
+            let done = controller.sample(
+                &settings,
                 &Readings {
                     ir: *ir,
                     encoders: [0, 0],
                 },
-                cal,
-                &DEFAULT_GAINS,
-                0.99,
-                1e-3,
                 0.3,
             );
-            assert_eq!(done, i == 3);
-            if i < 3 {
-                assert_eq!(c.out.command, 0.0, "motor off while calibrating");
+            assert_eq!(done, index == 3);
+            if index < 3 {
+                assert_eq!(controller.out.command, 0.0, "motor off while calibrating");
             }
         }
-        assert!(!c.calibrating());
-        assert!((c.offset.unwrap() - expected).abs() < 1e-15);
+        assert!(!controller.out.calibrating);
+        assert!((controller.out.tilt_offset - expected).abs() < 1e-15);
         // After the calibration, the upright reading gives d ≈ 0; the command only
         // reacts to the position error (reference 0.3 m).
-        c.sample(
-            &s,
-            &Readings {
-                ir: readings[0],
-                encoders: [0, 0],
-            },
-            cal,
-            &DEFAULT_GAINS,
-            0.99,
-            1e-3,
-            0.3,
-        );
-        assert!(c.out.tilt.abs() < 2e-4);
+        let upright = Readings {
+            ir: readings[0],
+            encoders: [0, 0],
+        };
+        controller.sample(&settings, &upright, 0.3);
+        assert!(controller.out.tilt.abs() < 2e-4);
     }
 
     #[test]

@@ -6,238 +6,135 @@
 pub mod algorithm;
 pub mod design;
 
-use algorithm::{Calibration, Controller, Gains, Readings, SensorModel, grid_index};
+use algorithm::{Controller, Readings, Settings, grid_index};
 use fmi2_export::{DefaultExperiment, Logger, Model, StepError, Variable};
 use robot_physics::robot::{ENCODER_COUNTS_PER_REV, WHEEL_RADIUS};
 use robot_physics::sensors::IrSensors;
 use serde::{Deserialize, Serialize};
 
-/// Integer inputs, named as the plant's outputs so that connecting by name works.
-#[derive(Clone, Debug, Default, Serialize, Deserialize)]
-pub struct Inputs {
-    pub ir_front_left: i32,
-    pub ir_front_right: i32,
-    pub ir_back_left: i32,
-    pub ir_back_right: i32,
-    pub encoder_left: i32,
-    pub encoder_right: i32,
-    pub reference_position: f64,
-}
-
-#[derive(Clone, Debug, Default, Serialize, Deserialize)]
-pub struct Parameters {
-    pub sample_period: f64,
-    pub alpha: f64,
-    pub k_position: f64,
-    pub k_tilt: f64,
-    pub k_tilt_rate: f64,
-    pub k_speed: f64,
-    pub command_limit: f64,
-    pub tilt_offset: f64,
-    pub auto_calibrate: bool,
-    pub calibration_samples: i32,
-    pub wheel_radius: f64,
-    pub encoder_counts_per_rev: i32,
-    pub ir_sensor_distance: f64,
-    pub ir_curve_k: f64,
-    pub ir_curve_v0: f64,
-    pub adc_bits: i32,
-    pub adc_reference_voltage: f64,
-}
-
-#[derive(Clone, Debug, Default, Serialize, Deserialize)]
-pub struct ControllerOutputs {
-    pub motor_command: f64,
-    pub tilt: f64,
-    pub tilt_rate: f64,
-    pub tilt_angle: f64,
-    pub position: f64,
-    pub speed: f64,
-    pub calibrating: bool,
-    pub measured_tilt_offset: f64,
-}
-
-/// The whole FMU: its value is the FMU state.
+/// The whole FMU: its value is the FMU state. The variable table points into these
+/// fields directly.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct PdController {
-    pub inputs: Inputs,
-    pub parameters: Parameters,
-    pub outputs: ControllerOutputs,
-    pub controller: Option<Controller>,
+    /// The raw inputs, named as the plant's outputs so that connecting by name works.
+    pub readings: Readings,
+    pub reference_position: f64,
+    pub settings: Settings,
+    /// The controller's memory; its signals are the outputs.
+    pub controller: Controller,
     /// The start time: samples fall on start_time + k·sample_period, k = 1, 2, …
     pub start_time: f64,
     /// Samples run so far (the index k of the last one).
     pub samples_done: u64,
 }
 
-impl PdController {
-    fn sensors(&self) -> SensorModel {
-        let p = &self.parameters;
-        SensorModel {
-            wheel_radius: p.wheel_radius,
-            encoder_counts_per_rev: p.encoder_counts_per_rev,
-            ir_curve_k: p.ir_curve_k,
-            ir_curve_v0: p.ir_curve_v0,
-            adc_bits: p.adc_bits,
-            adc_reference_voltage: p.adc_reference_voltage,
-            ..SensorModel::default()
-        }
-    }
-
-    fn gains(&self) -> Gains {
-        let p = &self.parameters;
-        Gains {
-            k_position: p.k_position,
-            k_tilt: p.k_tilt,
-            k_tilt_rate: p.k_tilt_rate,
-            k_speed: p.k_speed,
-            command_limit: p.command_limit,
-        }
-    }
-
-    fn calibration(&self) -> Calibration {
-        let p = &self.parameters;
-        if p.auto_calibrate {
-            Calibration::Automatic {
-                samples: p.calibration_samples.max(1) as u32,
-            }
-        } else {
-            Calibration::Fixed(p.tilt_offset)
-        }
-    }
-
-    fn readings(&self) -> Readings {
-        let i = &self.inputs;
-        Readings {
-            ir: [i.ir_front_left, i.ir_front_right, i.ir_back_left, i.ir_back_right],
-            encoders: [i.encoder_left, i.encoder_right],
-        }
-    }
-
-    fn publish(&mut self) {
-        let a = self.parameters.ir_sensor_distance;
-        let Some(c) = &self.controller else { return };
-        let o = c.out;
-        self.outputs = ControllerOutputs {
-            motor_command: o.command,
-            tilt: o.tilt,
-            tilt_rate: o.tilt_rate,
-            tilt_angle: (o.tilt / (2.0 * a)).atan(),
-            position: o.position,
-            speed: o.speed,
-            calibrating: c.calibrating(),
-            measured_tilt_offset: c.offset.unwrap_or(0.0),
-        };
-    }
-}
-
-type V = Variable<PdController>;
+type Var = Variable<PdController>;
 
 /// The plant's defaults for everything that must agree with it (one definition: `robot-physics`).
 const GP2D120: IrSensors = IrSensors::GP2D120;
 
-static VARIABLES: &[V] = &[
-    V::integer_input("ir_front_left", |m| &mut m.inputs.ir_front_left, 0)
+static VARIABLES: &[Var] = &[
+    Var::integer_input("ir_front_left", |m| &mut m.readings.ir[0], 0)
         .describe("ADC counts of the front left IR rangefinder (front = ahead of the axle, towards +p)"),
-    V::integer_input("ir_front_right", |m| &mut m.inputs.ir_front_right, 0)
+    Var::integer_input("ir_front_right", |m| &mut m.readings.ir[1], 0)
         .describe("ADC counts of the front right IR rangefinder"),
-    V::integer_input("ir_back_left", |m| &mut m.inputs.ir_back_left, 0)
+    Var::integer_input("ir_back_left", |m| &mut m.readings.ir[2], 0)
         .describe("ADC counts of the back left IR rangefinder (behind the axle, towards -p)"),
-    V::integer_input("ir_back_right", |m| &mut m.inputs.ir_back_right, 0)
+    Var::integer_input("ir_back_right", |m| &mut m.readings.ir[3], 0)
         .describe("ADC counts of the back right IR rangefinder"),
-    V::integer_input("encoder_left", |m| &mut m.inputs.encoder_left, 0)
+    Var::integer_input("encoder_left", |m| &mut m.readings.encoders[0], 0)
         .describe("Left wheel encoder ticks since the start (positive when driving towards +p)"),
-    V::integer_input("encoder_right", |m| &mut m.inputs.encoder_right, 0)
+    Var::integer_input("encoder_right", |m| &mut m.readings.encoders[1], 0)
         .describe("Right wheel encoder ticks since the start (positive when driving towards +p)"),
-    V::real_input("reference_position", |m| &mut m.inputs.reference_position, 0.0)
+    Var::real_input("reference_position", |m| &mut m.reference_position, 0.0)
         .unit("m")
         .describe("Set point of the wheel position x (the joystick), m"),
-    V::real_output("motor_command", |m| &mut m.outputs.motor_command)
+    Var::real_output("motor_command", |m| &mut m.controller.out.command)
         .unit("1")
         .range(-127.0, 127.0)
         .describe("Motor command for both wheels, VEX units -127..127 (positive drives towards +p), saturated"),
-    V::real_output("tilt", |m| &mut m.outputs.tilt)
+    Var::real_output("tilt", |m| &mut m.controller.out.tilt)
         .unit("m")
         .describe("d = mean(front) - mean(back) IR distance minus the calibration offset (eq. 1), m; about 2a*tan(theta)"),
-    V::real_output("tilt_rate", |m| &mut m.outputs.tilt_rate)
+    Var::real_output("tilt_rate", |m| &mut m.controller.out.tilt_rate)
         .unit("m/s")
         .describe("d', the filtered derivative (eq. 2) of the tilt signal d, m/s"),
-    V::real_output("tilt_angle", |m| &mut m.outputs.tilt_angle)
+    Var::real_output("tilt_angle", |m| &mut m.controller.out.tilt_angle)
         .unit("rad")
         .describe("atan(d / (2 ir_sensor_distance)): the tilt angle the controller infers (for plots; not fed back)"),
-    V::real_output("position", |m| &mut m.outputs.position)
+    Var::real_output("position", |m| &mut m.controller.out.position)
         .unit("m")
         .describe("x, the wheel position from the mean of the two encoders, m (x = p + r*theta)"),
-    V::real_output("speed", |m| &mut m.outputs.speed)
+    Var::real_output("speed", |m| &mut m.controller.out.speed)
         .unit("m/s")
         .describe("v, the filtered derivative (eq. 2) of x: wheel speed relative to the body times r, m/s"),
-    V::boolean_output("calibrating", |m| &mut m.outputs.calibrating)
+    Var::boolean_output("calibrating", |m| &mut m.controller.out.calibrating)
         .describe("True while the automatic calibration measures the tilt offset (motor_command is 0 then)"),
-    V::real_output("measured_tilt_offset", |m| &mut m.outputs.measured_tilt_offset)
+    Var::real_output("measured_tilt_offset", |m| &mut m.controller.out.tilt_offset)
         .unit("m")
         .describe("The tilt offset in use: tilt_offset, or the one measured by the automatic calibration, m"),
-    V::real_parameter("sample_period", |m| &mut m.parameters.sample_period, 0.001)
+    Var::real_parameter("sample_period", |m| &mut m.settings.sample_period, 0.001)
         .unit("s")
         .range(1e-5, 1.0)
         .describe("Controller sample period T (also t_d of the differentiator); samples at start + k*T"),
-    V::real_parameter("alpha", |m| &mut m.parameters.alpha, algorithm::DEFAULT_ALPHA)
+    Var::real_parameter("alpha", |m| &mut m.settings.alpha, algorithm::DEFAULT_ALPHA)
         .unit("1")
         .range(0.0, 0.999999)
         .describe("Differentiator coefficient of eq. 2 (the paper: 0.99, time constant about T*alpha/(1-alpha))"),
-    V::real_parameter("k_position", |m| &mut m.parameters.k_position, algorithm::DEFAULT_GAINS.k_position)
+    Var::real_parameter("k_position", |m| &mut m.settings.gains.k_position, algorithm::DEFAULT_GAINS.k_position)
         .tunable()
         .unit("1/m")
         .describe("Gain on (reference_position - x), command per m (negative: see docs/controller.md)"),
-    V::real_parameter("k_tilt", |m| &mut m.parameters.k_tilt, algorithm::DEFAULT_GAINS.k_tilt)
+    Var::real_parameter("k_tilt", |m| &mut m.settings.gains.k_tilt, algorithm::DEFAULT_GAINS.k_tilt)
         .tunable()
         .unit("1/m")
         .describe("Gain on the tilt d, command per m (negative: d > 0 leans towards -p, so drive towards -p)"),
-    V::real_parameter("k_tilt_rate", |m| &mut m.parameters.k_tilt_rate, algorithm::DEFAULT_GAINS.k_tilt_rate)
+    Var::real_parameter("k_tilt_rate", |m| &mut m.settings.gains.k_tilt_rate, algorithm::DEFAULT_GAINS.k_tilt_rate)
         .tunable()
         .unit("s/m")
         .describe("Gain on the tilt rate d', command per m/s"),
-    V::real_parameter("k_speed", |m| &mut m.parameters.k_speed, algorithm::DEFAULT_GAINS.k_speed)
+    Var::real_parameter("k_speed", |m| &mut m.settings.gains.k_speed, algorithm::DEFAULT_GAINS.k_speed)
         .tunable()
         .unit("s/m")
         .describe("Gain on the wheel speed v, command per m/s"),
-    V::real_parameter("command_limit", |m| &mut m.parameters.command_limit, 127.0)
+    Var::real_parameter("command_limit", |m| &mut m.settings.gains.command_limit, 127.0)
         .tunable()
         .unit("1")
         .range(0.0, 127.0)
         .describe("Saturation of motor_command to +-command_limit"),
-    V::real_parameter("tilt_offset", |m| &mut m.parameters.tilt_offset, 0.0)
+    Var::real_parameter("tilt_offset", |m| &mut m.settings.calibration.tilt_offset, 0.0)
         .tunable()
         .unit("m")
         .range(-0.05, 0.05)
         .describe("Explicit calibration: the raw d read while the robot stands upright, subtracted from d, m"),
-    V::boolean_parameter("auto_calibrate", |m| &mut m.parameters.auto_calibrate, false)
+    Var::boolean_parameter("auto_calibrate", |m| &mut m.settings.calibration.automatic, false)
         .describe("Measure the tilt offset over the first calibration_samples samples (motor off); only right if the robot starts upright and still"),
-    V::integer_parameter("calibration_samples", |m| &mut m.parameters.calibration_samples, 500)
+    Var::integer_parameter("calibration_samples", |m| &mut m.settings.calibration.samples, 500)
         .range(1.0, 1e6)
         .describe("Samples averaged by the automatic calibration (500 at 1 ms: 0.5 s, about 13 IR updates)"),
-    V::real_parameter("wheel_radius", |m| &mut m.parameters.wheel_radius, WHEEL_RADIUS)
+    Var::real_parameter("wheel_radius", |m| &mut m.settings.sensors.wheel_radius, WHEEL_RADIUS)
         .unit("m")
         .range(0.001, 1.0)
         .describe("Wheel radius r; must equal the plant's wheel_radius"),
-    V::integer_parameter("encoder_counts_per_rev", |m| &mut m.parameters.encoder_counts_per_rev, ENCODER_COUNTS_PER_REV)
+    Var::integer_parameter("encoder_counts_per_rev", |m| &mut m.settings.sensors.encoder_counts_per_rev, ENCODER_COUNTS_PER_REV)
         .range(1.0, 1e6)
         .describe("Encoder ticks per wheel revolution; must equal the plant's encoder_counts_per_rev"),
-    V::real_parameter("ir_sensor_distance", |m| &mut m.parameters.ir_sensor_distance, GP2D120.distance_from_axle)
+    Var::real_parameter("ir_sensor_distance", |m| &mut m.settings.sensors.ir_sensor_distance, GP2D120.distance_from_axle)
         .unit("m")
         .range(0.001, 1.0)
         .describe("Horizontal distance a of the IR sensors from the axle (only for tilt_angle); the plant's ir_sensor_distance"),
-    V::real_parameter("ir_curve_k", |m| &mut m.parameters.ir_curve_k, GP2D120.curve_k)
+    Var::real_parameter("ir_curve_k", |m| &mut m.settings.sensors.ir_curve_k, GP2D120.curve_k)
         .unit("V.m")
         .min(1e-6)
         .describe("IR characteristic V = k/d + v0: k; must equal the plant's ir_curve_k"),
-    V::real_parameter("ir_curve_v0", |m| &mut m.parameters.ir_curve_v0, GP2D120.curve_v0)
+    Var::real_parameter("ir_curve_v0", |m| &mut m.settings.sensors.ir_curve_v0, GP2D120.curve_v0)
         .unit("V")
         .range(-5.0, 5.0)
         .describe("IR characteristic V = k/d + v0: v0; must equal the plant's ir_curve_v0"),
-    V::integer_parameter("adc_bits", |m| &mut m.parameters.adc_bits, GP2D120.adc_bits)
+    Var::integer_parameter("adc_bits", |m| &mut m.settings.sensors.adc_bits, GP2D120.adc_bits)
         .range(1.0, 24.0)
         .describe("ADC resolution (counts 0..2^bits-1); must equal the plant's adc_bits"),
-    V::real_parameter("adc_reference_voltage", |m| &mut m.parameters.adc_reference_voltage, GP2D120.adc_reference_voltage)
+    Var::real_parameter("adc_reference_voltage", |m| &mut m.settings.sensors.adc_reference_voltage, GP2D120.adc_reference_voltage)
         .unit("V")
         .min(1e-3)
         .describe("ADC full-scale voltage; must equal the plant's adc_reference_voltage"),
@@ -256,60 +153,26 @@ impl Model for PdController {
         VARIABLES
     }
 
-    fn validate(&self) -> Result<(), String> {
-        let p = &self.parameters;
-        let positive = [
-            ("sample_period", p.sample_period),
-            ("wheel_radius", p.wheel_radius),
-            ("ir_sensor_distance", p.ir_sensor_distance),
-            ("ir_curve_k", p.ir_curve_k),
-            ("adc_reference_voltage", p.adc_reference_voltage),
-        ];
-        for (name, value) in positive {
-            fmi2_export::require_positive(name, value)?;
-        }
-        if !(0.0..1.0).contains(&p.alpha) {
-            return Err(format!("alpha must lie in [0, 1), got {}", p.alpha));
-        }
-        if p.encoder_counts_per_rev < 1 || !(1..=24).contains(&p.adc_bits) || p.calibration_samples < 1 {
-            return Err("encoder_counts_per_rev and calibration_samples must be >= 1, adc_bits in 1..=24".into());
-        }
-        Ok(())
-    }
-
     fn initialize(&mut self, start_time: f64, _logger: &Logger) {
         self.start_time = start_time;
         self.samples_done = 0;
-        let mut controller = Controller::new(self.calibration());
-        controller.observe(&self.sensors(), &self.readings());
-        self.controller = Some(controller);
-        self.publish();
+        self.controller = Controller::new(&self.settings.calibration);
+        self.controller.observe(&self.settings.sensors, &self.readings);
     }
 
     fn do_step(&mut self, time: f64, step: f64, logger: &Logger) -> Result<(), StepError> {
-        let last = grid_index(self.start_time, self.parameters.sample_period, time + step);
-        let (sensors, readings, calibration, gains) =
-            (self.sensors(), self.readings(), self.calibration(), self.gains());
-        let (alpha, t_d, reference) = (
-            self.parameters.alpha,
-            self.parameters.sample_period,
-            self.inputs.reference_position,
-        );
-        let Some(controller) = self.controller.as_mut() else {
-            return Err(StepError::Error("do_step before initialization".into()));
-        };
-        // A fixed offset follows the (tunable) tilt_offset parameter.
-        if let Calibration::Fixed(offset) = calibration {
-            controller.offset = Some(offset);
-        }
+        let last = grid_index(self.start_time, self.settings.sample_period, time + step);
+        self.controller.follow_fixed_offset(&self.settings.calibration);
         while self.samples_done < last {
-            if controller.sample(&sensors, &readings, calibration, &gains, alpha, t_d, reference) {
-                let offset = controller.offset.unwrap_or(0.0);
+            if self
+                .controller
+                .sample(&self.settings, &self.readings, self.reference_position)
+            {
+                let offset = self.controller.out.tilt_offset;
                 logger.event(&format!("automatic calibration done: tilt offset {offset:.6} m"));
             }
             self.samples_done += 1;
         }
-        self.publish();
         Ok(())
     }
 }
@@ -349,14 +212,3 @@ during which the command is 0. The automatic mode is right only when the robot s
 <code>tilt_angle</code> output only) <code>ir_sensor_distance</code> must equal the BalancingRobot
 parameters of the same names; change them together. The gains are derived in docs/controller.md.</p>"#
 );
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn variable_table_is_sound() {
-        let problems = fmi2_export::table_problems(VARIABLES);
-        assert!(problems.is_empty(), "{problems:#?}");
-    }
-}

@@ -25,18 +25,6 @@ fn lean(c: &Slave) {
 }
 
 #[test]
-fn checked_in_model_description_matches_the_variable_table() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../modelDescription/PDController.xml");
-    let checked_in =
-        std::fs::read_to_string(path).expect("modelDescription/PDController.xml: run `cargo xtask package`");
-    assert_eq!(
-        checked_in,
-        fmi2_export::model_description::<pd_controller::PdController>(),
-        "run `cargo xtask package`"
-    );
-}
-
-#[test]
 fn life_cycle_with_terminate_and_reset() {
     let c = api().instantiate("life");
     c.initialize();

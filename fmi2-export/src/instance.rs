@@ -3,7 +3,7 @@
 use crate::logger::Logger;
 use crate::model::{Model, StepError};
 use crate::types::*;
-use crate::variables::{Field, Phase, VarType, Variable, format_real};
+use crate::variables::{Field, Phase, ValueProblem, VarType, Variable, format_real};
 use serde::{Deserialize, Serialize};
 
 /// The Co-Simulation states of FMI 2.0 (§4.2.4). `StepInProgress` never occurs: every
@@ -114,8 +114,29 @@ impl<M: Model> Instance<M> {
         Ok(FMI2_OK)
     }
 
+    /// Checks every start-valued variable against its row once more: a restored FMU
+    /// state was never checked value by value.
+    fn check_rows(&mut self) -> Result<(), Failure> {
+        for variable in M::variables().iter().filter(|variable| variable.has_start()) {
+            let Some(value) = variable.numeric_value(&mut self.saved.model) else {
+                continue;
+            };
+            let name = variable.name;
+            let message = match variable.value_problem(value) {
+                None => continue,
+                Some(ValueProblem::NotPositive) => format!("parameter {name} must be greater than 0, got {value}"),
+                Some(ValueProblem::NotFinite | ValueProblem::OutOfRange) => {
+                    format!("variable {name} = {value}: {}", variable.range_text())
+                }
+            };
+            return Err(Failure::Refused(message));
+        }
+        Ok(())
+    }
+
     /// Validates the parameters and (re)computes the initial state and outputs.
     fn initialize_model(&mut self) -> Result<(), Failure> {
+        self.check_rows()?;
         self.saved.model.validate().map_err(Failure::Refused)?;
         let start_time = self.saved.start_time;
         self.saved.model.initialize(start_time, &self.logger);
@@ -241,25 +262,23 @@ impl<M: Model> Instance<M> {
                 variable.name, variable.causality, variable.variability, self.saved.state
             )));
         }
-        if !value.is_finite() {
-            return Err(Failure::Refused(format!(
-                "variable \"{}\" cannot be set to {value}: not a finite number",
-                variable.name
-            )));
-        }
-        let below = variable.min.is_some_and(|min| value < min);
-        let above = variable.max.is_some_and(|max| value > max);
-        if below || above {
-            let bound = |b: Option<f64>| b.map_or("-".to_string(), format_real);
-            return Err(Failure::Refused(format!(
-                "variable \"{}\" cannot be set to {}: allowed range is [{}, {}]",
-                variable.name,
+        let name = variable.name;
+        let message = match variable.value_problem(value) {
+            None => return Ok(()),
+            Some(ValueProblem::NotFinite) => {
+                format!("variable \"{name}\" cannot be set to {value}: not a finite number")
+            }
+            Some(ValueProblem::OutOfRange) => format!(
+                "variable \"{name}\" cannot be set to {}: {}",
                 format_real(value),
-                bound(variable.min),
-                bound(variable.max)
-            )));
-        }
-        Ok(())
+                variable.range_text()
+            ),
+            Some(ValueProblem::NotPositive) => format!(
+                "variable \"{name}\" cannot be set to {}: it must be greater than 0",
+                format_real(value)
+            ),
+        };
+        Err(Failure::Refused(message))
     }
 
     pub fn set_reals(&mut self, vrs: &[fmi2ValueReference], values: &[f64]) -> CallResult {

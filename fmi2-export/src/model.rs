@@ -34,8 +34,11 @@ pub trait Model: Clone + Default + Send + Serialize + DeserializeOwned + 'static
     /// The variable table; value references are the positions in it.
     fn variables() -> &'static [Variable<Self>];
 
-    /// Checks the parameters; the message names the culprit and says what is allowed.
-    fn validate(&self) -> Result<(), String>;
+    /// Checks the rules between parameters (each row's own range is checked by the
+    /// layer); the message names the culprits and says what is allowed.
+    fn validate(&self) -> Result<(), String> {
+        Ok(())
+    }
 
     /// Sets the initial state from the parameters and computes every output, so that
     /// outputs are valid in Initialization Mode.
@@ -43,14 +46,4 @@ pub trait Model: Clone + Default + Send + Serialize + DeserializeOwned + 'static
 
     /// Advances the model from `time` to `time + step` and updates the outputs.
     fn do_step(&mut self, time: f64, step: f64, logger: &Logger) -> Result<(), StepError>;
-}
-
-/// The check models make in `validate` for quantities that must be strictly positive
-/// (a declared `min` is inclusive, so it cannot say "greater than 0").
-pub fn require_positive(name: &str, value: f64) -> Result<(), String> {
-    if value > 0.0 {
-        Ok(())
-    } else {
-        Err(format!("parameter {name} must be greater than 0, got {value}"))
-    }
 }

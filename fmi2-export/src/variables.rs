@@ -58,7 +58,17 @@ pub struct Variable<M> {
     pub unit: Option<&'static str>,
     pub min: Option<f64>,
     pub max: Option<f64>,
+    /// Strictly above `min` = 0, which an FMI `min` (always inclusive) cannot say.
+    pub positive: bool,
     pub description: &'static str,
+}
+
+/// Why a value does not fit a variable's row.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ValueProblem {
+    NotFinite,
+    OutOfRange,
+    NotPositive,
 }
 
 impl<M> Variable<M> {
@@ -71,6 +81,7 @@ impl<M> Variable<M> {
             unit: None,
             min: None,
             max: None,
+            positive: false,
             description: "",
         }
     }
@@ -171,6 +182,15 @@ impl<M> Variable<M> {
         self.min = Some(min);
         self
     }
+    /// Strictly positive: a set to 0 or below is refused. Declares `min = 0` unless a
+    /// range is given, since that is what the model description can say.
+    pub const fn positive(mut self) -> Self {
+        if self.min.is_none() {
+            self.min = Some(0.0);
+        }
+        self.positive = true;
+        self
+    }
     pub const fn describe(mut self, description: &'static str) -> Self {
         self.description = description;
         self
@@ -206,6 +226,34 @@ impl<M> Variable<M> {
             Field::Real(_, start) => format_real(start),
             Field::Integer(_, start) => start.to_string(),
             Field::Boolean(_, start) => start.to_string(),
+        }
+    }
+
+    /// What is wrong with `value` for this row, if anything (Booleans pass as 0).
+    pub fn value_problem(&self, value: f64) -> Option<ValueProblem> {
+        if !value.is_finite() {
+            Some(ValueProblem::NotFinite)
+        } else if self.min.is_some_and(|min| value < min) || self.max.is_some_and(|max| value > max) {
+            Some(ValueProblem::OutOfRange)
+        } else if self.positive && value <= 0.0 {
+            Some(ValueProblem::NotPositive)
+        } else {
+            None
+        }
+    }
+
+    /// The declared range, as the refusal messages quote it.
+    pub fn range_text(&self) -> String {
+        let bound = |bound: Option<f64>| bound.map_or("-".to_string(), format_real);
+        format!("allowed range is [{}, {}]", bound(self.min), bound(self.max))
+    }
+
+    /// The numeric value this variable holds in `model`; `None` for a Boolean.
+    pub fn numeric_value(&self, model: &mut M) -> Option<f64> {
+        match self.field {
+            Field::Real(access, _) => Some(*access(model)),
+            Field::Integer(access, _) => Some(f64::from(*access(model))),
+            Field::Boolean(..) => None,
         }
     }
 
@@ -260,7 +308,7 @@ pub fn table_problems<M>(table: &[Variable<M>]) -> Vec<String> {
             Field::Integer(_, start) => f64::from(start),
             Field::Boolean(..) => 0.0,
         };
-        if v.min.is_some_and(|min| start < min) || v.max.is_some_and(|max| start > max) {
+        if v.var_type() != VarType::Boolean && v.value_problem(start).is_some() {
             problems.push(format!("start value of {} lies outside its range", v.name));
         }
         let legal = matches!(

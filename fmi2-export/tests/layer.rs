@@ -12,6 +12,7 @@ struct Probe {
     steps: i32,
     fail_at: i32,
     failure: i32,
+    period: f64,
 }
 
 type Var = Variable<Probe>;
@@ -21,6 +22,10 @@ static VARIABLES: &[Var] = &[
     Var::integer_parameter("failure", |m| &mut m.failure, 1)
         .describe("1 panic, 2 discard, 3 error")
         .tunable(),
+    Var::real_parameter("period", |m| &mut m.period, 1.0)
+        .unit("s")
+        .positive()
+        .describe("A strictly positive parameter"),
 ];
 
 impl Model for Probe {
@@ -33,9 +38,6 @@ impl Model for Probe {
     };
     fn variables() -> &'static [Variable<Self>] {
         VARIABLES
-    }
-    fn validate(&self) -> Result<(), String> {
-        Ok(())
     }
     fn initialize(&mut self, _start_time: f64, _logger: &Logger) {
         self.steps = 0;
@@ -110,6 +112,38 @@ fn tunable_parameters_change_between_steps_fixed_ones_do_not() {
 }
 
 #[test]
+fn row_rules_are_checked_at_set_time_and_again_before_initialization() {
+    let s = fmi2_api().instantiate("rules");
+    assert_eq!(s.set_real("period", 0.0), FMI2_ERROR);
+    assert_eq!(
+        s.last_message(),
+        "fmi2SetReal: variable \"period\" cannot be set to 0.0: it must be greater than 0"
+    );
+    // A restored FMU state was never checked value by value.
+    let state = s.get_state();
+    let text = String::from_utf8(s.serialize(&state)).unwrap();
+    assert!(text.contains("\"period\":1.0"), "{text}");
+    for (period, message) in [
+        ("0.0", "parameter period must be greater than 0, got 0"),
+        ("-2.0", "variable period = -2: allowed range is [0.0, -]"),
+    ] {
+        let tampered = s
+            .deserialize(
+                text.replace("\"period\":1.0", &format!("\"period\":{period}"))
+                    .as_bytes(),
+            )
+            .expect("a well-formed state");
+        assert_eq!(s.set_state(&tampered), FMI2_OK);
+        assert_eq!(s.enter_init(), FMI2_ERROR);
+        assert_eq!(s.last_message(), format!("fmi2EnterInitializationMode: {message}"));
+        assert_eq!(s.free_state(tampered), FMI2_OK);
+    }
+    assert_eq!(s.set_state(&state), FMI2_OK);
+    assert_eq!(s.enter_init(), FMI2_OK);
+    assert_eq!(s.free_state(state), FMI2_OK);
+}
+
+#[test]
 fn model_description_is_well_formed_and_consistent() {
     let xml = fmi2_export::model_description::<Probe>();
     assert!(xml.contains(&format!("guid=\"{}\"", fmi2_export::guid::<Probe>())));
@@ -124,6 +158,25 @@ fn model_description_is_well_formed_and_consistent() {
         "empty elements are invalid FMI 2.0"
     );
     assert_eq!(fmi2_export::table_problems(VARIABLES), Vec::<String>::new());
+}
+
+#[test]
+fn table_problems_names_the_rows_that_break_a_rule() {
+    static BAD: &[Var] = &[
+        Var::real_parameter("zero", |m| &mut m.period, 0.0)
+            .unit("s")
+            .positive()
+            .describe("Starts at 0 but must be positive"),
+        Var::real_parameter("zero", |m| &mut m.period, 1.0).describe("Twice, and no unit"),
+    ];
+    assert_eq!(
+        fmi2_export::table_problems(BAD),
+        [
+            "start value of zero lies outside its range",
+            "variable name zero appears twice",
+            "Real variable zero has no unit",
+        ]
+    );
 }
 
 /// The hand-written types give the exported functions exactly the standard's signatures:

@@ -2,7 +2,7 @@
 //! the solver loop inside a communication step. The equations live in `dynamics`,
 //! `drive` and `sensors`.
 
-use fmi2_export::{DefaultExperiment, Logger, Model, StepError, Variable, require_positive};
+use fmi2_export::{DefaultExperiment, Logger, Model, StepError, Variable};
 use robot_physics::drive::Motor;
 use robot_physics::dynamics::{Pendulum, State};
 use robot_physics::robot::{Drive, ENCODER_COUNTS_PER_REV, IR_UPDATE_PERIOD, Robot, WHEEL_RADIUS};
@@ -123,11 +123,11 @@ static VARIABLES: &[Var] = &[
     // Pendulum (the paper's names).
     Var::real_parameter("M", |m| &mut m.parameters.robot.pendulum.base_mass, TUTORIAL.base_mass)
         .unit("kg")
-        .min(0.0)
+        .positive()
         .describe("Mass of the base: cart, wheels, motors (tutorial value)"),
     Var::real_parameter("m", |m| &mut m.parameters.robot.pendulum.body_mass, TUTORIAL.body_mass)
         .unit("kg")
-        .min(0.0)
+        .positive()
         .describe("Mass of the balanced body (tutorial value)"),
     Var::real_parameter("J", |m| &mut m.parameters.robot.pendulum.inertia, TUTORIAL.inertia)
         .unit("kg.m2")
@@ -135,7 +135,7 @@ static VARIABLES: &[Var] = &[
         .describe("Moment of inertia of the body about its centre of mass (tutorial value)"),
     Var::real_parameter("l", |m| &mut m.parameters.robot.pendulum.length, TUTORIAL.length)
         .unit("m")
-        .min(0.0)
+        .positive()
         .describe("Distance from the axle to the body's centre of mass (tutorial value)"),
     Var::real_parameter("b", |m| &mut m.parameters.robot.pendulum.friction, TUTORIAL.friction)
         .unit("N.s/m")
@@ -160,18 +160,19 @@ static VARIABLES: &[Var] = &[
         .describe("Initial tilt rate"),
     Var::real_parameter("tip_over_angle", |m| &mut m.parameters.tip_over_angle, 1.0)
         .unit("rad")
-        .min(0.0)
+        .positive()
         .describe("|theta| at which the chassis touches the floor and the robot has fallen; above pi it never falls"),
     Var::real_parameter("solver_step", |m| &mut m.parameters.solver_step, 0.001)
         .unit("s")
         .range(0.0, 0.01)
+        .positive()
         .describe("Largest internal RK4 step; steps lie on the grid start + k*solver_step"),
     // Drive.
     Var::boolean_parameter("motor_enabled", |m| &mut m.parameters.robot.motor_enabled, true)
         .describe("False: motors off, wheels free, only external_force drives the base"),
     Var::real_parameter("wheel_radius", |m| &mut m.parameters.robot.wheel_radius, WHEEL_RADIUS)
         .unit("m")
-        .min(0.0)
+        .positive()
         .describe("Wheel radius (4-inch VEX wheel)"),
     Var::real_parameter(
         "battery_voltage",
@@ -251,7 +252,7 @@ static VARIABLES: &[Var] = &[
         GP2D120.peak_distance,
     )
     .unit("m")
-    .min(0.0)
+    .positive()
     .describe("Distance of the IR output's maximum; closer objects read lower again (GP2D120: 4 cm)"),
     Var::real_parameter("ir_noise_std", |m| &mut m.parameters.ir.noise_std, GP2D120.noise_std)
         .unit("V")
@@ -276,7 +277,7 @@ static VARIABLES: &[Var] = &[
         GP2D120.adc_reference_voltage,
     )
     .unit("V")
-    .min(0.0)
+    .positive()
     .describe("ADC full-scale voltage"),
     Var::real_parameter("ir_offset_front_left", |m| &mut m.parameters.ir_offsets[0], 0.0)
         .unit("m")
@@ -406,29 +407,28 @@ impl Model for BalancingRobot {
     }
 
     fn validate(&self) -> Result<(), String> {
-        let p = &self.parameters;
-        require_positive("M", p.robot.pendulum.base_mass)?;
-        require_positive("m", p.robot.pendulum.body_mass)?;
-        require_positive("l", p.robot.pendulum.length)?;
-        require_positive("wheel_radius", p.robot.wheel_radius)?;
-        require_positive("solver_step", p.solver_step)?;
-        require_positive("tip_over_angle", p.tip_over_angle)?;
-        if p.ir.height <= p.robot.wheel_radius {
+        let parameters = &self.parameters;
+        if parameters.ir.height <= parameters.robot.wheel_radius {
             return Err(format!(
                 "ir_sensor_height = {} must be above the axle (wheel_radius = {})",
-                p.ir.height, p.robot.wheel_radius
+                parameters.ir.height, parameters.robot.wheel_radius
             ));
         }
-        require_positive("ir_peak_distance", p.ir.peak_distance)?;
-        require_positive("adc_reference_voltage", p.ir.adc_reference_voltage)?;
-        if p.robot.motor_enabled {
-            require_positive("motor_resistance", p.robot.motor.resistance)?;
-            require_positive("motor_back_emf_constant", p.robot.motor.back_emf_constant)?;
+        if parameters.robot.motor_enabled {
+            let motor = &parameters.robot.motor;
+            for (name, value) in [
+                ("motor_resistance", motor.resistance),
+                ("motor_back_emf_constant", motor.back_emf_constant),
+            ] {
+                if value <= 0.0 {
+                    return Err(format!("parameter {name} must be greater than 0, got {value}"));
+                }
+            }
         }
-        if p.initial.theta.abs() >= p.tip_over_angle {
+        if parameters.initial.theta.abs() >= parameters.tip_over_angle {
             return Err(format!(
                 "theta0 = {} starts the robot beyond tip_over_angle = {}",
-                p.initial.theta, p.tip_over_angle
+                parameters.initial.theta, parameters.tip_over_angle
             ));
         }
         Ok(())

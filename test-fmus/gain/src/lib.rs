@@ -61,14 +61,6 @@ impl Model for Gain {
         &VARIABLES
     }
 
-    fn validate(&self) -> Result<(), String> {
-        if self.k.is_finite() {
-            Ok(())
-        } else {
-            Err(format!("k must be finite, got {}", self.k))
-        }
-    }
-
     fn initialize(&mut self, _start_time: f64, _logger: &Logger) {
         self.y = self.k * self.u;
         self.no = self.ni;
@@ -99,15 +91,3 @@ fmi2_export::export_fmu!(
     Gain,
     "<p>Test FMU: <code>y(t+h) = k*u(t)</code>, Integer and Boolean copies.</p>"
 );
-
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn table_is_sound() {
-        assert!(
-            fmi2_export::table_problems(&super::VARIABLES).is_empty(),
-            "{:?}",
-            fmi2_export::table_problems(&super::VARIABLES)
-        );
-    }
-}

@@ -40,14 +40,6 @@ impl Model for Integrator {
         &VARIABLES
     }
 
-    fn validate(&self) -> Result<(), String> {
-        if self.x0.is_finite() {
-            Ok(())
-        } else {
-            Err(format!("x0 must be finite, got {}", self.x0))
-        }
-    }
-
     fn initialize(&mut self, _start_time: f64, _logger: &Logger) {
         self.x = self.x0;
         self.steps = 0;
@@ -64,11 +56,3 @@ fmi2_export::export_fmu!(
     Integrator,
     "<p>Test FMU: forward Euler <code>x(t+h) = x(t) + h*u(t)</code>.</p>"
 );
-
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn table_is_sound() {
-        assert!(fmi2_export::table_problems(&super::VARIABLES).is_empty());
-    }
-}

@@ -1,0 +1,1 @@
+//! Test tools for the FMUs of this workspace, kept out of the shipped FMU libraries.
