@@ -5,7 +5,7 @@
 use packed_fmu_tests::closed_loop as common;
 
 use common::{Scenario, ideal_plant, packed, run, worst_after};
-use fmi2_export::testing::PackedFmu;
+use fmi2_testing::PackedFmu;
 
 fn fmus() -> (PackedFmu, PackedFmu) {
     (packed("BalancingRobot"), packed("PDController"))

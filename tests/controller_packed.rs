@@ -1,6 +1,6 @@
 //! The packed `target/fmu/PDController.fmu`, loaded with dlopen as a tool would.
 
-use fmi2_export::testing::PackedFmu;
+use fmi2_testing::{Api, PackedFmu};
 
 fn packed() -> PackedFmu {
     PackedFmu::open_packed("PDController").unwrap_or_else(|e| panic!("{e}"))
@@ -14,7 +14,8 @@ fn exports_every_co_simulation_function() {
 #[test]
 fn archive_holds_the_model_description_of_this_source() {
     assert!(
-        packed().api.model_description_text() == pd_controller::fmi2_api().model_description_text(),
+        packed().api.model_description_text()
+            == Api::in_process::<pd_controller::PdController>().model_description_text(),
         "the packed FMU is older than this source: run `cargo xtask package`"
     );
 }

@@ -1,6 +1,6 @@
 //! The packed `target/fmu/BalancingRobot.fmu`, loaded with dlopen as a tool would.
 
-use fmi2_export::testing::PackedFmu;
+use fmi2_testing::{Api, PackedFmu};
 
 fn packed() -> PackedFmu {
     PackedFmu::open_packed("BalancingRobot").unwrap_or_else(|e| panic!("{e}"))
@@ -20,7 +20,7 @@ fn archive_holds_the_generated_model_description_and_documentation() {
         "modelDescription.xml in the archive is stale: repack"
     );
     assert!(
-        in_archive == balancing_robot::fmi2_api().model_description_text(),
+        in_archive == Api::in_process::<balancing_robot::BalancingRobot>().model_description_text(),
         "the packed FMU is older than this source: run `cargo xtask package`"
     );
     let doc = std::fs::read_to_string(fmu.dir.join("documentation/index.html")).unwrap();

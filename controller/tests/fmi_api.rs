@@ -1,11 +1,11 @@
 //! The exported FMI functions of PDController, called through the C API in this process
-//! (`fmi2_export::testing`); the packed file is checked in `tests/controller_packed.rs`.
+//! (`fmi2_testing`); the packed file is checked in `tests/controller_packed.rs`.
 
-use fmi2_export::testing::{Api, Slave};
 use fmi2_export::types::*;
+use fmi2_testing::{Api, Slave};
 
 fn api() -> Api {
-    pd_controller::fmi2_api()
+    Api::in_process::<pd_controller::PdController>()
 }
 
 fn logged(c: &Slave, text: &str) -> bool {
@@ -209,8 +209,7 @@ fn fmu_state_get_set_and_serialize_round_trip() {
 
 #[test]
 fn random_call_sequences_never_crash_or_panic() {
-    let walk =
-        fmi2_export::testing::random_call_sequences(&api(), 0xc0ffee, 200, 300).unwrap_or_else(|e| panic!("{e}"));
+    let walk = fmi2_testing::random_call_sequences(&api(), 0xc0ffee, 200, 300).unwrap_or_else(|e| panic!("{e}"));
     assert!(
         walk.ok > 10_000 && walk.steps > 1_000,
         "the random walk should make progress: {walk:?}"

@@ -1,64 +1,50 @@
-//! The FMI 2.0 Co-Simulation functions, generic over the model. `export_fmu!` wraps each
-//! in a `#[no_mangle] extern "C"` function of the standard's name and signature.
+//! The handlers of the FMI 2.0 Co-Simulation functions: `extern "C"`, generic over the
+//! model, with the standard's signatures, one per row of
+//! [`fmi2_functions!`](crate::fmi2_functions). `export_fmu!` exports each under its C
+//! name; the test caller takes them as function pointers for in-process tests.
 //!
-//! Every function checks its pointer arguments and the state machine, runs its body under
+//! Every handler checks its pointer arguments and the state machine, runs its body under
 //! `catch_unwind` (a panic answers `fmi2Fatal` with a log message and never unwinds into
 //! C), and logs why it refused a call.
 
-use crate::instance::{CallResult, Failure, Instance, Saved, State};
+use crate::instance::{CallResult, Failure, Instance};
 use crate::logger::{Logger, read_cstr};
 use crate::model::Model;
+use crate::surface::{CALLS, Call};
 use crate::types::*;
-use crate::xml::guid;
-use std::ffi::c_void;
+use crate::xml::{documentation, guid, model_description};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
-use State::*;
-
-// The states each function is allowed in (FMI 2.0, §4.2.4, table of allowed calls).
-const ANY: &[State] = &[
-    Instantiated,
-    InitializationMode,
-    StepComplete,
-    StepFailed,
-    Terminated,
-    Error,
-];
-const INSTANTIATED: &[State] = &[Instantiated];
-const INITIALIZATION: &[State] = &[InitializationMode];
-const STEP_COMPLETE: &[State] = &[StepComplete];
-const AFTER_STEP: &[State] = &[StepComplete, StepFailed];
-const SET_ANY: &[State] = &[Instantiated, InitializationMode, StepComplete];
-const GET_ANY: &[State] = &[InitializationMode, StepComplete, StepFailed, Terminated, Error];
-const TERMINATE: &[State] = &[StepComplete, StepFailed];
-const NOWHERE: &[State] = &[];
+pub use crate::fmu_state::{
+    deserialize_fmu_state, free_fmu_state, get_fmu_state, serialize_fmu_state, serialized_fmu_state_size, set_fmu_state,
+};
 
 fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
     payload
         .downcast_ref::<&str>()
-        .map(|s| s.to_string())
+        .map(|text| text.to_string())
         .or_else(|| payload.downcast_ref::<String>().cloned())
         .unwrap_or_else(|| "unknown panic".into())
 }
 
-/// Runs `body` on the instance behind `c` if `function` is allowed in its state.
+/// Runs `body` on the instance behind `component` if `call` is allowed in its state.
 ///
 /// # Safety
-/// `c` must be NULL or a pointer returned by `instantiate::<M>` and not yet freed.
-unsafe fn with_instance<M: Model>(
-    c: fmi2Component,
-    function: &str,
-    allowed: &[State],
+/// `component` must be NULL or a pointer returned by `instantiate::<M>` and not yet freed.
+pub(crate) unsafe fn with_instance<M: Model>(
+    component: fmi2Component,
+    call: &Call,
     body: impl FnOnce(&mut Instance<M>) -> CallResult,
 ) -> fmi2Status {
-    if c.is_null() {
+    // SAFETY: a non-NULL component is a live `Instance<M>` (this function's contract).
+    let Some(instance) = (unsafe { component.cast::<Instance<M>>().as_mut() }) else {
         return FMI2_ERROR;
-    }
-    let instance = unsafe { &mut *(c as *mut Instance<M>) };
-    if instance.state() == Fatal {
+    };
+    let function = call.name;
+    if instance.state() == crate::State::Fatal {
         return FMI2_FATAL;
     }
-    if !allowed.contains(&instance.state()) {
+    if !call.allowed.contains(instance.state()) {
         instance.logger.status(
             FMI2_ERROR,
             &format!(
@@ -76,16 +62,16 @@ unsafe fn with_instance<M: Model>(
         }
         Ok(Err(Failure::ModelError(message))) => {
             instance.logger.status(FMI2_ERROR, &format!("{function}: {message}"));
-            instance.saved.state = Error;
+            instance.saved.state = crate::State::Error;
             FMI2_ERROR
         }
         Ok(Err(Failure::Discard(message))) => {
             instance.logger.status(FMI2_DISCARD, &format!("{function}: {message}"));
-            instance.saved.state = StepFailed;
+            instance.saved.state = crate::State::StepFailed;
             FMI2_DISCARD
         }
         Err(payload) => {
-            instance.saved.state = Fatal;
+            instance.saved.state = crate::State::Fatal;
             instance.logger.status(
                 FMI2_FATAL,
                 &format!("{function}: internal error (panic): {}", panic_text(payload.as_ref())),
@@ -96,29 +82,48 @@ unsafe fn with_instance<M: Model>(
 }
 
 /// A slice from a C array; a NULL array is refused unless it is empty.
-unsafe fn slice<'a, T>(ptr: *const T, len: usize) -> Result<&'a [T], Failure> {
-    if len == 0 {
+///
+/// # Safety
+/// A non-NULL `pointer` must point to `length` readable elements.
+pub(crate) unsafe fn slice<'a, T>(pointer: *const T, length: usize) -> Result<&'a [T], Failure> {
+    if length == 0 {
         Ok(&[])
-    } else if ptr.is_null() {
+    } else if pointer.is_null() {
         Err(Failure::Refused("NULL array with a non-zero length".into()))
     } else {
-        Ok(unsafe { std::slice::from_raw_parts(ptr, len) })
-    }
-}
-
-unsafe fn slice_mut<'a, T>(ptr: *mut T, len: usize) -> Result<&'a mut [T], Failure> {
-    if len == 0 {
-        Ok(&mut [])
-    } else if ptr.is_null() {
-        Err(Failure::Refused("NULL array with a non-zero length".into()))
-    } else {
-        Ok(unsafe { std::slice::from_raw_parts_mut(ptr, len) })
+        // SAFETY: non-NULL, and `length` elements are readable (this function's contract).
+        Ok(unsafe { std::slice::from_raw_parts(pointer, length) })
     }
 }
 
 /// # Safety
+/// A non-NULL `pointer` must point to `length` writable elements.
+pub(crate) unsafe fn slice_mut<'a, T>(pointer: *mut T, length: usize) -> Result<&'a mut [T], Failure> {
+    if length == 0 {
+        Ok(&mut [])
+    } else if pointer.is_null() {
+        Err(Failure::Refused("NULL array with a non-zero length".into()))
+    } else {
+        // SAFETY: non-NULL, and `length` elements are writable (this function's contract).
+        Ok(unsafe { std::slice::from_raw_parts_mut(pointer, length) })
+    }
+}
+
+/// # Safety
+/// None; `unsafe` only to share the signature of the table's other functions.
+pub unsafe extern "C" fn get_types_platform<M: Model>() -> fmi2String {
+    c"default".as_ptr()
+}
+
+/// # Safety
+/// None; `unsafe` only to share the signature of the table's other functions.
+pub unsafe extern "C" fn get_version<M: Model>() -> fmi2String {
+    c"2.0".as_ptr()
+}
+
+/// # Safety
 /// Pointer arguments as in the FMI 2.0 standard.
-pub unsafe fn instantiate<M: Model>(
+pub unsafe extern "C" fn instantiate<M: Model>(
     instance_name: fmi2String,
     fmu_type: fmi2Type,
     fmu_guid: fmi2String,
@@ -127,15 +132,22 @@ pub unsafe fn instantiate<M: Model>(
     _visible: fmi2Boolean,
     logging_on: fmi2Boolean,
 ) -> fmi2Component {
-    if functions.is_null() {
+    // SAFETY: a non-NULL `functions` points to the tool's callback struct (FMI contract).
+    let Some(callbacks) = (unsafe { functions.as_ref() }).copied() else {
         return std::ptr::null_mut();
-    }
-    let callbacks = unsafe { *functions };
+    };
     let result = catch_unwind(AssertUnwindSafe(|| {
-        let name = unsafe { read_cstr(instance_name) };
+        // SAFETY: the string arguments are NULL or NUL-terminated (FMI contract).
+        let (name, given_guid, location) = unsafe {
+            (
+                read_cstr(instance_name),
+                read_cstr(fmu_guid),
+                read_cstr(resource_location),
+            )
+        };
         let logger = Logger::new(&callbacks, name.as_deref().unwrap_or(""), logging_on != FMI2_FALSE);
         let refuse = |message: String| {
-            logger.status(FMI2_ERROR, &format!("fmi2Instantiate: {message}"));
+            logger.status(FMI2_ERROR, &format!("{}: {message}", CALLS.instantiate.name));
             std::ptr::null_mut()
         };
         if name.is_none() {
@@ -148,415 +160,376 @@ pub unsafe fn instantiate<M: Model>(
             ));
         }
         let expected = guid::<M>();
-        match unsafe { read_cstr(fmu_guid) } {
-            Some(given) if given == expected => {}
-            given => {
-                return refuse(format!(
-                    "GUID {} does not match this FMU's {expected}: the modelDescription.xml belongs to another build",
-                    given.as_deref().unwrap_or("NULL")
-                ));
-            }
+        if given_guid.as_deref() != Some(expected.as_str()) {
+            return refuse(format!(
+                "GUID {} does not match this FMU's {expected}: the modelDescription.xml belongs to another build",
+                given_guid.as_deref().unwrap_or("NULL")
+            ));
         }
-        let location = unsafe { read_cstr(resource_location) };
         logger.call(|| {
             format!(
                 "fmi2Instantiate(fmuResourceLocation=\"{}\")",
                 location.as_deref().unwrap_or("NULL")
             )
         });
-        Box::into_raw(Box::new(Instance::<M>::new(logger))) as fmi2Component
+        Box::into_raw(Box::new(Instance::<M>::new(logger))).cast()
     }));
     result.unwrap_or(std::ptr::null_mut())
 }
 
 /// # Safety
-/// `c` must be NULL or come from `instantiate::<M>`; it is invalid afterwards.
-pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
-    if !c.is_null() {
-        let instance = unsafe { Box::from_raw(c as *mut Instance<M>) };
-        instance.logger.call(|| "fmi2FreeInstance()".into());
-        let _ = catch_unwind(AssertUnwindSafe(|| drop(instance)));
+/// `component` must be NULL or come from `instantiate::<M>`; it is invalid afterwards.
+pub unsafe extern "C" fn free_instance<M: Model>(component: fmi2Component) {
+    if component.is_null() {
+        return;
     }
+    // SAFETY: `instantiate::<M>` made it with `Box::into_raw`; the tool frees it once.
+    let instance = unsafe { Box::from_raw(component.cast::<Instance<M>>()) };
+    instance.logger.call(|| format!("{}()", CALLS.free_instance.name));
+    let _ = catch_unwind(AssertUnwindSafe(|| drop(instance)));
 }
 
 /// # Safety
-/// `c` from `instantiate::<M>`; `categories` an array of `n` C strings.
-pub unsafe fn set_debug_logging<M: Model>(
-    c: fmi2Component,
+/// `component` from `instantiate::<M>`; `categories` an array of `ncategories` C strings.
+pub unsafe extern "C" fn set_debug_logging<M: Model>(
+    component: fmi2Component,
     logging_on: fmi2Boolean,
-    n: usize,
+    ncategories: usize,
     categories: *const fmi2String,
 ) -> fmi2Status {
-    unsafe {
-        with_instance::<M>(c, "fmi2SetDebugLogging", ANY, |inst| {
-            let names: Vec<String> = slice(categories, n)?
-                .iter()
-                .map(|&p| {
-                    read_cstr(p)
-                        .map(|s| s.into_owned())
-                        .ok_or(Failure::Refused("NULL category".into()))
-                })
-                .collect::<Result<_, _>>()?;
-            let names: Vec<&str> = names.iter().map(String::as_str).collect();
-            inst.logger
-                .set_debug_logging(logging_on != FMI2_FALSE, &names)
-                .map_err(Failure::Refused)?;
-            Ok(FMI2_OK)
-        })
-    }
+    let body = |instance: &mut Instance<M>| {
+        // SAFETY: `categories` holds `ncategories` pointers (FMI contract).
+        let pointers = unsafe { slice(categories, ncategories) }?;
+        let mut names = Vec::with_capacity(pointers.len());
+        for &pointer in pointers {
+            // SAFETY: each category is NULL or NUL-terminated (FMI contract).
+            let name = unsafe { read_cstr(pointer) }.ok_or(Failure::Refused("NULL category".into()))?;
+            names.push(name.into_owned());
+        }
+        let names: Vec<&str> = names.iter().map(String::as_str).collect();
+        instance
+            .logger
+            .set_debug_logging(logging_on != FMI2_FALSE, &names)
+            .map_err(Failure::Refused)?;
+        Ok(FMI2_OK)
+    };
+    // SAFETY: `component` comes from `instantiate::<M>` (this function's contract).
+    unsafe { with_instance::<M>(component, &CALLS.set_debug_logging, body) }
 }
 
 /// # Safety
-/// `c` from `instantiate::<M>`.
-pub unsafe fn setup_experiment<M: Model>(
-    c: fmi2Component,
+/// `component` from `instantiate::<M>`.
+pub unsafe extern "C" fn setup_experiment<M: Model>(
+    component: fmi2Component,
     _tolerance_defined: fmi2Boolean,
-    _tolerance: f64,
-    start_time: f64,
+    _tolerance: fmi2Real,
+    start_time: fmi2Real,
     stop_time_defined: fmi2Boolean,
-    stop_time: f64,
+    stop_time: fmi2Real,
 ) -> fmi2Status {
-    unsafe {
-        with_instance::<M>(c, "fmi2SetupExperiment", INSTANTIATED, |inst| {
-            inst.logger.call(|| format!("fmi2SetupExperiment(startTime={start_time}, stopTimeDefined={stop_time_defined}, stopTime={stop_time})"));
-            inst.setup_experiment(start_time, (stop_time_defined != FMI2_FALSE).then_some(stop_time))
-        })
-    }
+    let body = |instance: &mut Instance<M>| {
+        instance.logger.call(|| {
+            format!(
+                "fmi2SetupExperiment(startTime={start_time}, stopTimeDefined={stop_time_defined}, stopTime={stop_time})"
+            )
+        });
+        instance.setup_experiment(start_time, (stop_time_defined != FMI2_FALSE).then_some(stop_time))
+    };
+    // SAFETY: `component` comes from `instantiate::<M>` (this function's contract).
+    unsafe { with_instance::<M>(component, &CALLS.setup_experiment, body) }
 }
 
-macro_rules! simple_call {
-    ($(#[$doc:meta])* $name:ident, $fmi:literal, $allowed:expr, $method:ident) => {
-        $(#[$doc])*
+/// A function of the component alone, which calls the instance method of the same name.
+macro_rules! instance_call {
+    ($handler:ident) => {
         /// # Safety
-        /// `c` from `instantiate::<M>`.
-        pub unsafe fn $name<M: Model>(c: fmi2Component) -> fmi2Status {
-            unsafe {
-                with_instance::<M>(c, $fmi, $allowed, |inst| {
-                    inst.logger.call(|| concat!($fmi, "()").into());
-                    inst.$method()
-                })
-            }
+        /// `component` from `instantiate::<M>`.
+        pub unsafe extern "C" fn $handler<M: Model>(component: fmi2Component) -> fmi2Status {
+            let call = &CALLS.$handler;
+            let body = |instance: &mut Instance<M>| {
+                instance.logger.call(|| format!("{}()", call.name));
+                instance.$handler()
+            };
+            // SAFETY: `component` comes from `instantiate::<M>` (this function's contract).
+            unsafe { with_instance::<M>(component, call, body) }
         }
     };
 }
 
-simple_call!(
-    enter_initialization_mode,
-    "fmi2EnterInitializationMode",
-    INSTANTIATED,
-    enter_initialization_mode
-);
-simple_call!(
-    exit_initialization_mode,
-    "fmi2ExitInitializationMode",
-    INITIALIZATION,
-    exit_initialization_mode
-);
-simple_call!(terminate, "fmi2Terminate", TERMINATE, terminate);
-simple_call!(reset, "fmi2Reset", ANY, reset);
+instance_call!(enter_initialization_mode);
+instance_call!(exit_initialization_mode);
+instance_call!(terminate);
+instance_call!(reset);
 
 /// # Safety
-/// `c` from `instantiate::<M>`.
-pub unsafe fn do_step<M: Model>(c: fmi2Component, current: f64, step: f64, _no_set_prior: fmi2Boolean) -> fmi2Status {
-    unsafe {
-        with_instance::<M>(c, "fmi2DoStep", STEP_COMPLETE, |inst| {
-            inst.logger
-                .call(|| format!("fmi2DoStep(currentCommunicationPoint={current}, communicationStepSize={step})"));
-            inst.do_step(current, step)
-        })
-    }
+/// `component` from `instantiate::<M>`.
+pub unsafe extern "C" fn do_step<M: Model>(
+    component: fmi2Component,
+    current_communication_point: fmi2Real,
+    communication_step_size: fmi2Real,
+    _no_set_fmu_state_prior: fmi2Boolean,
+) -> fmi2Status {
+    let (current, step) = (current_communication_point, communication_step_size);
+    let body = |instance: &mut Instance<M>| {
+        instance
+            .logger
+            .call(|| format!("fmi2DoStep(currentCommunicationPoint={current}, communicationStepSize={step})"));
+        instance.do_step(current, step)
+    };
+    // SAFETY: `component` comes from `instantiate::<M>` (this function's contract).
+    unsafe { with_instance::<M>(component, &CALLS.do_step, body) }
 }
 
 macro_rules! getter {
-    ($name:ident, $fmi:literal, $t:ty, $method:ident) => {
+    ($handler:ident, $type:ty, $method:ident) => {
         /// # Safety
-        /// `c` from `instantiate::<M>`; arrays of `n` elements.
-        pub unsafe fn $name<M: Model>(
-            c: fmi2Component,
+        /// `component` from `instantiate::<M>`; `vr` and `values` arrays of `nvr` elements.
+        pub unsafe extern "C" fn $handler<M: Model>(
+            component: fmi2Component,
             vr: *const fmi2ValueReference,
-            n: usize,
-            values: *mut $t,
+            nvr: usize,
+            values: *mut $type,
         ) -> fmi2Status {
-            unsafe {
-                with_instance::<M>(c, $fmi, GET_ANY, |inst| {
-                    let (vr, values) = (slice(vr, n)?, slice_mut(values, n)?);
-                    inst.$method(vr, values)?;
-                    inst.logger
-                        .call(|| format!(concat!($fmi, "(vr={:?}) -> {:?}"), vr, values));
-                    Ok(FMI2_OK)
-                })
-            }
+            let call = &CALLS.$handler;
+            let body = |instance: &mut Instance<M>| {
+                // SAFETY: both arrays hold `nvr` elements (this function's contract).
+                let (vr, values) = unsafe { (slice(vr, nvr)?, slice_mut(values, nvr)?) };
+                instance.$method(vr, values)?;
+                instance
+                    .logger
+                    .call(|| format!("{}(vr={:?}) -> {:?}", call.name, vr, values));
+                Ok(FMI2_OK)
+            };
+            // SAFETY: `component` comes from `instantiate::<M>` (this function's contract).
+            unsafe { with_instance::<M>(component, call, body) }
         }
     };
 }
 
 macro_rules! setter {
-    ($name:ident, $fmi:literal, $t:ty, $method:ident) => {
+    ($handler:ident, $type:ty, $method:ident) => {
         /// # Safety
-        /// `c` from `instantiate::<M>`; arrays of `n` elements.
-        pub unsafe fn $name<M: Model>(
-            c: fmi2Component,
+        /// `component` from `instantiate::<M>`; `vr` and `values` arrays of `nvr` elements.
+        pub unsafe extern "C" fn $handler<M: Model>(
+            component: fmi2Component,
             vr: *const fmi2ValueReference,
-            n: usize,
-            values: *const $t,
+            nvr: usize,
+            values: *const $type,
         ) -> fmi2Status {
-            unsafe {
-                with_instance::<M>(c, $fmi, SET_ANY, |inst| {
-                    let (vr, values) = (slice(vr, n)?, slice(values, n)?);
-                    inst.logger
-                        .call(|| format!(concat!($fmi, "(vr={:?}, values={:?})"), vr, values));
-                    inst.$method(vr, values)
-                })
-            }
+            let call = &CALLS.$handler;
+            let body = |instance: &mut Instance<M>| {
+                // SAFETY: both arrays hold `nvr` elements (this function's contract).
+                let (vr, values) = unsafe { (slice(vr, nvr)?, slice(values, nvr)?) };
+                instance
+                    .logger
+                    .call(|| format!("{}(vr={:?}, values={:?})", call.name, vr, values));
+                instance.$method(vr, values)
+            };
+            // SAFETY: `component` comes from `instantiate::<M>` (this function's contract).
+            unsafe { with_instance::<M>(component, call, body) }
         }
     };
 }
 
-getter!(get_real, "fmi2GetReal", fmi2Real, get_reals);
-getter!(get_integer, "fmi2GetInteger", fmi2Integer, get_integers);
-getter!(get_boolean, "fmi2GetBoolean", fmi2Boolean, get_booleans);
-setter!(set_real, "fmi2SetReal", fmi2Real, set_reals);
-setter!(set_integer, "fmi2SetInteger", fmi2Integer, set_integers);
-setter!(set_boolean, "fmi2SetBoolean", fmi2Boolean, set_booleans);
+getter!(get_real, fmi2Real, get_reals);
+getter!(get_integer, fmi2Integer, get_integers);
+getter!(get_boolean, fmi2Boolean, get_booleans);
+setter!(set_real, fmi2Real, set_reals);
+setter!(set_integer, fmi2Integer, set_integers);
+setter!(set_boolean, fmi2Boolean, set_booleans);
 
 /// These models have no String variables: only empty requests succeed.
 ///
 /// # Safety
-/// `c` from `instantiate::<M>`.
-pub unsafe fn no_strings<M: Model>(c: fmi2Component, function: &str, allowed: &[State], n: usize) -> fmi2Status {
-    unsafe {
-        with_instance::<M>(c, function, allowed, |_| {
-            if n == 0 {
-                Ok(FMI2_OK)
-            } else {
-                Err(Failure::Refused("this FMU has no String variables".into()))
-            }
-        })
-    }
+/// `component` from `instantiate::<M>`.
+unsafe fn no_strings<M: Model>(component: fmi2Component, call: &Call, nvr: usize) -> fmi2Status {
+    let body = |_: &mut Instance<M>| {
+        if nvr == 0 {
+            Ok(FMI2_OK)
+        } else {
+            Err(Failure::Refused("this FMU has no String variables".into()))
+        }
+    };
+    // SAFETY: `component` comes from `instantiate::<M>` (this function's contract).
+    unsafe { with_instance::<M>(component, call, body) }
 }
 
-pub fn get_string_states() -> &'static [State] {
-    GET_ANY
+/// # Safety
+/// `component` from `instantiate::<M>`.
+pub unsafe extern "C" fn get_string<M: Model>(
+    component: fmi2Component,
+    _vr: *const fmi2ValueReference,
+    nvr: usize,
+    _values: *mut fmi2String,
+) -> fmi2Status {
+    // SAFETY: `component` comes from `instantiate::<M>` (this function's contract).
+    unsafe { no_strings::<M>(component, &CALLS.get_string, nvr) }
 }
-pub fn set_string_states() -> &'static [State] {
-    SET_ANY
+
+/// # Safety
+/// `component` from `instantiate::<M>`.
+pub unsafe extern "C" fn set_string<M: Model>(
+    component: fmi2Component,
+    _vr: *const fmi2ValueReference,
+    nvr: usize,
+    _values: *const fmi2String,
+) -> fmi2Status {
+    // SAFETY: `component` comes from `instantiate::<M>` (this function's contract).
+    unsafe { no_strings::<M>(component, &CALLS.set_string, nvr) }
 }
 
 /// A function this FMU does not provide (its capability flag says so): `fmi2Error`.
 ///
 /// # Safety
-/// `c` from `instantiate::<M>`.
-pub unsafe fn unsupported<M: Model>(c: fmi2Component, function: &str, why: &str) -> fmi2Status {
-    unsafe {
-        with_instance::<M>(c, function, ANY, |_| {
-            Err(Failure::Refused(format!("not supported: {why}")))
-        })
-    }
+/// `component` from `instantiate::<M>`.
+unsafe fn unsupported<M: Model>(component: fmi2Component, call: &Call, why: &str) -> fmi2Status {
+    let body = |_: &mut Instance<M>| Err(Failure::Refused(format!("not supported: {why}")));
+    // SAFETY: `component` comes from `instantiate::<M>` (this function's contract).
+    unsafe { with_instance::<M>(component, call, body) }
+}
+
+/// # Safety
+/// `component` from `instantiate::<M>`.
+pub unsafe extern "C" fn get_directional_derivative<M: Model>(
+    component: fmi2Component,
+    _unknowns: *const fmi2ValueReference,
+    _nunknowns: usize,
+    _knowns: *const fmi2ValueReference,
+    _nknowns: usize,
+    _known_deltas: *const fmi2Real,
+    _unknown_deltas: *mut fmi2Real,
+) -> fmi2Status {
+    let why = "providesDirectionalDerivative is false";
+    // SAFETY: `component` comes from `instantiate::<M>` (this function's contract).
+    unsafe { unsupported::<M>(component, &CALLS.get_directional_derivative, why) }
+}
+
+/// # Safety
+/// `component` from `instantiate::<M>`.
+pub unsafe extern "C" fn set_real_input_derivatives<M: Model>(
+    component: fmi2Component,
+    _vr: *const fmi2ValueReference,
+    _nvr: usize,
+    _orders: *const fmi2Integer,
+    _values: *const fmi2Real,
+) -> fmi2Status {
+    let why = "canInterpolateInputs is false";
+    // SAFETY: `component` comes from `instantiate::<M>` (this function's contract).
+    unsafe { unsupported::<M>(component, &CALLS.set_real_input_derivatives, why) }
+}
+
+/// # Safety
+/// `component` from `instantiate::<M>`.
+pub unsafe extern "C" fn get_real_output_derivatives<M: Model>(
+    component: fmi2Component,
+    _vr: *const fmi2ValueReference,
+    _nvr: usize,
+    _orders: *const fmi2Integer,
+    _values: *mut fmi2Real,
+) -> fmi2Status {
+    let why = "maxOutputDerivativeOrder is 0";
+    // SAFETY: `component` comes from `instantiate::<M>` (this function's contract).
+    unsafe { unsupported::<M>(component, &CALLS.get_real_output_derivatives, why) }
 }
 
 /// `fmi2CancelStep`: only legal while an asynchronous step runs, which never happens here.
 ///
 /// # Safety
-/// `c` from `instantiate::<M>`.
-pub unsafe fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
-    unsafe { with_instance::<M>(c, "fmi2CancelStep", NOWHERE, |_| Ok(FMI2_OK)) }
+/// `component` from `instantiate::<M>`.
+pub unsafe extern "C" fn cancel_step<M: Model>(component: fmi2Component) -> fmi2Status {
+    // SAFETY: `component` comes from `instantiate::<M>` (this function's contract).
+    unsafe { with_instance::<M>(component, &CALLS.cancel_step, |_| Ok(FMI2_OK)) }
 }
 
+/// The status functions: `answer` gives the value of a kind this FMU knows; any other
+/// kind is discarded, since steps never run asynchronously.
+///
 /// # Safety
-/// `c` from `instantiate::<M>`; `value` writable.
-pub unsafe fn get_status<M: Model>(
-    c: fmi2Component,
-    function: &str,
+/// `component` from `instantiate::<M>`; `value` NULL or writable.
+unsafe fn status_query<M: Model, T>(
+    component: fmi2Component,
+    call: &Call,
     kind: fmi2StatusKind,
-    value: *mut c_void,
+    value: *mut T,
+    answer: impl FnOnce(&Instance<M>, fmi2StatusKind) -> Option<T>,
 ) -> fmi2Status {
-    unsafe {
-        with_instance::<M>(c, function, AFTER_STEP, |inst| {
-            if value.is_null() {
-                return Err(Failure::Refused("NULL value pointer".into()));
-            }
-            match (function, kind) {
-                ("fmi2GetRealStatus", FMI2_LAST_SUCCESSFUL_TIME) => *(value as *mut f64) = inst.time(),
-                ("fmi2GetBooleanStatus", FMI2_TERMINATED) => *(value as *mut fmi2Boolean) = FMI2_FALSE,
-                _ => {
-                    inst.logger.status(
-                        FMI2_DISCARD,
-                        &format!("{function}: status kind {kind} is not available: steps never run asynchronously"),
-                    );
-                    return Ok(FMI2_DISCARD);
-                }
-            }
-            Ok(FMI2_OK)
-        })
-    }
-}
-
-/// An FMU state: a tag that identifies the model, then the saved instance.
-#[repr(C)]
-struct TaggedState<M: Model> {
-    tag: u64,
-    saved: Saved<M>,
-}
-
-fn state_tag<M: Model>() -> u64 {
-    crate::xml::fnv1a(guid::<M>().as_bytes(), 0xcbf2_9ce4_8422_2325)
-}
-
-/// The saved instance behind a state pointer, if it belongs to this model.
-unsafe fn saved_state<'a, M: Model>(state: fmi2FMUstate) -> Result<&'a mut TaggedState<M>, Failure> {
-    if state.is_null() {
-        return Err(Failure::Refused("NULL FMU state".into()));
-    }
-    // The tag is the first field of a repr(C) struct, so reading it is sound for any state
-    // this layer made, whatever its model.
-    if unsafe { *(state as *const u64) } != state_tag::<M>() {
-        return Err(Failure::Refused(format!(
-            "the FMU state was not made by {}",
-            M::MODEL_IDENTIFIER
-        )));
-    }
-    Ok(unsafe { &mut *(state as *mut TaggedState<M>) })
+    let body = |instance: &mut Instance<M>| {
+        if value.is_null() {
+            return Err(Failure::Refused("NULL value pointer".into()));
+        }
+        let Some(known) = answer(instance, kind) else {
+            instance.logger.status(
+                FMI2_DISCARD,
+                &format!(
+                    "{}: status kind {kind} is not available: steps never run asynchronously",
+                    call.name
+                ),
+            );
+            return Ok(FMI2_DISCARD);
+        };
+        // SAFETY: `value` is not NULL and writable (this function's contract).
+        unsafe { value.write(known) };
+        Ok(FMI2_OK)
+    };
+    // SAFETY: `component` comes from `instantiate::<M>` (this function's contract).
+    unsafe { with_instance::<M>(component, call, body) }
 }
 
 /// # Safety
-/// `c` from `instantiate::<M>`; `state` writable.
-pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    unsafe {
-        with_instance::<M>(c, "fmi2GetFMUstate", ANY, |inst| {
-            if state.is_null() {
-                return Err(Failure::Refused("NULL state pointer".into()));
-            }
-            if (*state).is_null() {
-                *state = Box::into_raw(Box::new(TaggedState {
-                    tag: state_tag::<M>(),
-                    saved: inst.saved.clone(),
-                })) as fmi2FMUstate;
-            } else {
-                saved_state::<M>(*state)?.saved = inst.saved.clone();
-            }
-            Ok(FMI2_OK)
-        })
-    }
-}
-
-/// # Safety
-/// `c` from `instantiate::<M>`; `state` from `get_fmu_state::<M>` or `deserialize_fmu_state::<M>`.
-pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
-    unsafe {
-        with_instance::<M>(c, "fmi2SetFMUstate", ANY, |inst| {
-            inst.saved = saved_state::<M>(state)?.saved.clone();
-            Ok(FMI2_OK)
-        })
-    }
-}
-
-/// # Safety
-/// `c` from `instantiate::<M>`; `*state` a state of this model or NULL; it is invalid afterwards.
-pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    unsafe {
-        with_instance::<M>(c, "fmi2FreeFMUstate", ANY, |_| {
-            if state.is_null() || (*state).is_null() {
-                return Ok(FMI2_OK);
-            }
-            saved_state::<M>(*state)?;
-            drop(Box::from_raw(*state as *mut TaggedState<M>));
-            *state = std::ptr::null_mut();
-            Ok(FMI2_OK)
-        })
-    }
-}
-
-/// The serialized form: the GUID first, so a state of another model or build is refused.
-#[derive(serde::Serialize, serde::Deserialize)]
-#[serde(bound = "")]
-struct Serialized<M: Model> {
-    guid: String,
-    saved: Saved<M>,
-}
-
-fn serialize<M: Model>(saved: &Saved<M>) -> Result<Vec<u8>, Failure> {
-    serde_json::to_vec(&Serialized {
-        guid: guid::<M>(),
-        saved: saved.clone(),
-    })
-    .map_err(|e| Failure::Refused(format!("cannot serialize the FMU state: {e}")))
-}
-
-/// # Safety
-/// `c` from `instantiate::<M>`; `state` a state of this model; `size` writable.
-pub unsafe fn serialized_fmu_state_size<M: Model>(
-    c: fmi2Component,
-    state: fmi2FMUstate,
-    size: *mut usize,
+/// `component` from `instantiate::<M>`; `value` writable.
+pub unsafe extern "C" fn get_status<M: Model>(
+    component: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Status,
 ) -> fmi2Status {
-    unsafe {
-        with_instance::<M>(c, "fmi2SerializedFMUstateSize", ANY, |_| {
-            if size.is_null() {
-                return Err(Failure::Refused("NULL size pointer".into()));
-            }
-            *size = serialize(&saved_state::<M>(state)?.saved)?.len();
-            Ok(FMI2_OK)
-        })
-    }
+    // SAFETY: the arguments keep this function's contract, which is `status_query`'s.
+    unsafe { status_query::<M, _>(component, &CALLS.get_status, kind, value, |_, _| None) }
 }
 
 /// # Safety
-/// `c` from `instantiate::<M>`; `state` a state of this model; `bytes` writable for `size`.
-pub unsafe fn serialize_fmu_state<M: Model>(
-    c: fmi2Component,
-    state: fmi2FMUstate,
-    bytes: *mut fmi2Byte,
-    size: usize,
+/// `component` from `instantiate::<M>`; `value` writable.
+pub unsafe extern "C" fn get_real_status<M: Model>(
+    component: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Real,
 ) -> fmi2Status {
-    unsafe {
-        with_instance::<M>(c, "fmi2SerializeFMUstate", ANY, |_| {
-            let data = serialize(&saved_state::<M>(state)?.saved)?;
-            if data.len() > size {
-                return Err(Failure::Refused(format!(
-                    "buffer of {size} bytes is too small: {} needed",
-                    data.len()
-                )));
-            }
-            slice_mut(bytes as *mut u8, data.len())?.copy_from_slice(&data);
-            Ok(FMI2_OK)
-        })
-    }
+    let answer = |instance: &Instance<M>, kind| (kind == FMI2_LAST_SUCCESSFUL_TIME).then(|| instance.time());
+    // SAFETY: the arguments keep this function's contract, which is `status_query`'s.
+    unsafe { status_query::<M, _>(component, &CALLS.get_real_status, kind, value, answer) }
 }
 
 /// # Safety
-/// `c` from `instantiate::<M>`; `bytes` readable for `size`; `state` writable.
-pub unsafe fn deserialize_fmu_state<M: Model>(
-    c: fmi2Component,
-    bytes: *const fmi2Byte,
-    size: usize,
-    state: *mut fmi2FMUstate,
+/// `component` from `instantiate::<M>`; `value` writable.
+pub unsafe extern "C" fn get_integer_status<M: Model>(
+    component: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Integer,
 ) -> fmi2Status {
-    unsafe {
-        with_instance::<M>(c, "fmi2DeSerializeFMUstate", ANY, |_| {
-            if state.is_null() {
-                return Err(Failure::Refused("NULL state pointer".into()));
-            }
-            let data = slice(bytes as *const u8, size)?;
-            let parsed: Serialized<M> = serde_json::from_slice(data)
-                .map_err(|e| Failure::Refused(format!("not a serialized state of {}: {e}", M::MODEL_IDENTIFIER)))?;
-            if parsed.guid != guid::<M>() {
-                return Err(Failure::Refused(format!(
-                    "serialized state has GUID {}, this FMU is {}",
-                    parsed.guid,
-                    guid::<M>()
-                )));
-            }
-            if !(*state).is_null() {
-                saved_state::<M>(*state)?;
-                drop(Box::from_raw(*state as *mut TaggedState<M>));
-            }
-            *state = Box::into_raw(Box::new(TaggedState {
-                tag: state_tag::<M>(),
-                saved: parsed.saved,
-            })) as fmi2FMUstate;
-            Ok(FMI2_OK)
-        })
-    }
+    // SAFETY: the arguments keep this function's contract, which is `status_query`'s.
+    unsafe { status_query::<M, _>(component, &CALLS.get_integer_status, kind, value, |_, _| None) }
+}
+
+/// # Safety
+/// `component` from `instantiate::<M>`; `value` writable.
+pub unsafe extern "C" fn get_boolean_status<M: Model>(
+    component: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    let answer = |_: &Instance<M>, kind| (kind == FMI2_TERMINATED).then_some(FMI2_FALSE);
+    // SAFETY: the arguments keep this function's contract, which is `status_query`'s.
+    unsafe { status_query::<M, _>(component, &CALLS.get_boolean_status, kind, value, answer) }
+}
+
+/// # Safety
+/// `component` from `instantiate::<M>`; `value` writable.
+pub unsafe extern "C" fn get_string_status<M: Model>(
+    component: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2String,
+) -> fmi2Status {
+    // SAFETY: the arguments keep this function's contract, which is `status_query`'s.
+    unsafe { status_query::<M, _>(component, &CALLS.get_string_status, kind, value, |_, _| None) }
 }
 
 /// Copies `text` into a caller's buffer (NUL-terminated) and returns the size it needs.
@@ -566,9 +539,28 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
 pub unsafe fn copy_text(text: &str, buffer: *mut u8, capacity: usize) -> usize {
     let needed = text.len() + 1;
     if !buffer.is_null() && capacity >= needed {
+        // SAFETY: `buffer` is writable for `capacity >= needed` bytes (this function's contract).
         let out = unsafe { std::slice::from_raw_parts_mut(buffer, needed) };
         out[..text.len()].copy_from_slice(text.as_bytes());
         out[text.len()] = 0;
     }
     needed
+}
+
+/// `fmi2exportModelDescription` (not part of FMI): the generated modelDescription.xml.
+///
+/// # Safety
+/// `buffer` NULL or writable for `capacity` bytes.
+pub unsafe extern "C" fn export_model_description<M: Model>(buffer: *mut u8, capacity: usize) -> usize {
+    // SAFETY: the arguments keep this function's contract, which is `copy_text`'s.
+    unsafe { copy_text(&model_description::<M>(), buffer, capacity) }
+}
+
+/// `fmi2exportDocumentation` (not part of FMI): `documentation/index.html` around `prose`.
+///
+/// # Safety
+/// `buffer` NULL or writable for `capacity` bytes.
+pub unsafe fn export_documentation<M: Model>(prose: &str, buffer: *mut u8, capacity: usize) -> usize {
+    // SAFETY: the arguments keep this function's contract, which is `copy_text`'s.
+    unsafe { copy_text(&documentation::<M>(prose), buffer, capacity) }
 }

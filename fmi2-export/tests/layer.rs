@@ -1,9 +1,9 @@
 //! The export layer on a minimal model: panics become fmi2Fatal, discards become
 //! fmi2Discard, and the signatures are the standard's.
 
-use fmi2_export::testing::Slave;
 use fmi2_export::types::*;
 use fmi2_export::{DefaultExperiment, Logger, Model, StepError, Variable};
+use fmi2_testing::{Api, Slave};
 use serde::{Deserialize, Serialize};
 
 /// Counts steps; `fail_at` makes the step with that number panic (1), discard (2) or fail (3).
@@ -58,7 +58,7 @@ impl Model for Probe {
 fmi2_export::export_fmu!(Probe, "<p>probe</p>");
 
 fn probe(fail_at: i32, failure: i32) -> Slave {
-    let s = fmi2_api().instantiate("probe");
+    let s = Api::in_process::<Probe>().instantiate("probe");
     assert_eq!(s.set_integer("fail_at", fail_at), FMI2_OK);
     assert_eq!(s.set_integer("failure", failure), FMI2_OK);
     s.initialize();
@@ -113,7 +113,7 @@ fn tunable_parameters_change_between_steps_fixed_ones_do_not() {
 
 #[test]
 fn row_rules_are_checked_at_set_time_and_again_before_initialization() {
-    let s = fmi2_api().instantiate("rules");
+    let s = Api::in_process::<Probe>().instantiate("rules");
     assert_eq!(s.set_real("period", 0.0), FMI2_ERROR);
     assert_eq!(
         s.last_message(),
@@ -179,46 +179,25 @@ fn table_problems_names_the_rows_that_break_a_rule() {
     );
 }
 
-/// The hand-written types give the exported functions exactly the standard's signatures:
-/// each assignment compiles only if the function's type equals `fmi-sys`'s typedef.
+/// Assigns each exported function of the table to `fmi-sys`'s typedef of the same row,
+/// which compiles only if the signatures are the same. `fmi2Instantiate` takes the callback
+/// struct, a distinct Rust type in each crate: its layout is compared instead.
+macro_rules! assign_to_fmi_sys_typedefs {
+    ([]) => {};
+    ([] fmi2Instantiate: $typedef:ident = $handler:ident [$($mark:tt)*] ($($argument:ident: $type:ty),*) $(-> $return:ty)?; $($rest:tt)*) => {
+        assign_to_fmi_sys_typedefs!([] $($rest)*);
+    };
+    ([] $name:ident: $typedef:ident = $handler:ident [$($mark:tt)*] ($($argument:ident: $type:ty),*) $(-> $return:ty)?; $($rest:tt)*) => {
+        let _: fmi_sys::fmi2::$typedef = Some($name);
+        assign_to_fmi_sys_typedefs!([] $($rest)*);
+    };
+}
+
+/// The hand-written types give the exported functions exactly the standard's signatures.
 #[test]
 fn exported_signatures_match_fmi_sys() {
     use fmi_sys::fmi2 as sys;
-    let _: sys::fmi2SetupExperimentTYPE = Some(fmi2SetupExperiment);
-    let _: sys::fmi2EnterInitializationModeTYPE = Some(fmi2EnterInitializationMode);
-    let _: sys::fmi2ExitInitializationModeTYPE = Some(fmi2ExitInitializationMode);
-    let _: sys::fmi2TerminateTYPE = Some(fmi2Terminate);
-    let _: sys::fmi2ResetTYPE = Some(fmi2Reset);
-    let _: sys::fmi2FreeInstanceTYPE = Some(fmi2FreeInstance);
-    let _: sys::fmi2SetDebugLoggingTYPE = Some(fmi2SetDebugLogging);
-    let _: sys::fmi2GetRealTYPE = Some(fmi2GetReal);
-    let _: sys::fmi2GetIntegerTYPE = Some(fmi2GetInteger);
-    let _: sys::fmi2GetBooleanTYPE = Some(fmi2GetBoolean);
-    let _: sys::fmi2GetStringTYPE = Some(fmi2GetString);
-    let _: sys::fmi2SetRealTYPE = Some(fmi2SetReal);
-    let _: sys::fmi2SetIntegerTYPE = Some(fmi2SetInteger);
-    let _: sys::fmi2SetBooleanTYPE = Some(fmi2SetBoolean);
-    let _: sys::fmi2SetStringTYPE = Some(fmi2SetString);
-    let _: sys::fmi2GetFMUstateTYPE = Some(fmi2GetFMUstate);
-    let _: sys::fmi2SetFMUstateTYPE = Some(fmi2SetFMUstate);
-    let _: sys::fmi2FreeFMUstateTYPE = Some(fmi2FreeFMUstate);
-    let _: sys::fmi2SerializedFMUstateSizeTYPE = Some(fmi2SerializedFMUstateSize);
-    let _: sys::fmi2SerializeFMUstateTYPE = Some(fmi2SerializeFMUstate);
-    let _: sys::fmi2DeSerializeFMUstateTYPE = Some(fmi2DeSerializeFMUstate);
-    let _: sys::fmi2GetDirectionalDerivativeTYPE = Some(fmi2GetDirectionalDerivative);
-    let _: sys::fmi2SetRealInputDerivativesTYPE = Some(fmi2SetRealInputDerivatives);
-    let _: sys::fmi2GetRealOutputDerivativesTYPE = Some(fmi2GetRealOutputDerivatives);
-    let _: sys::fmi2DoStepTYPE = Some(fmi2DoStep);
-    let _: sys::fmi2CancelStepTYPE = Some(fmi2CancelStep);
-    let _: sys::fmi2GetStatusTYPE = Some(fmi2GetStatus);
-    let _: sys::fmi2GetRealStatusTYPE = Some(fmi2GetRealStatus);
-    let _: sys::fmi2GetIntegerStatusTYPE = Some(fmi2GetIntegerStatus);
-    let _: sys::fmi2GetBooleanStatusTYPE = Some(fmi2GetBooleanStatus);
-    let _: sys::fmi2GetStringStatusTYPE = Some(fmi2GetStringStatus);
-    let _: sys::fmi2GetTypesPlatformTYPE = Some(fmi2GetTypesPlatform);
-    let _: sys::fmi2GetVersionTYPE = Some(fmi2GetVersion);
-    // fmi2Instantiate takes the callback struct, which is a distinct Rust type in each
-    // crate: compare its layout instead.
+    fmi2_export::fmi2_functions!(assign_to_fmi_sys_typedefs);
     assert_eq!(
         size_of::<sys::fmi2CallbackFunctions>(),
         size_of::<fmi2CallbackFunctions>()
@@ -233,11 +212,11 @@ fn exported_signatures_match_fmi_sys() {
     );
 }
 
-/// The random walk of `testing` finds a panic: Probe's `fail_at`/`failure` parameters get
+/// The random walk of `fmi2_testing` finds a panic: Probe's `fail_at`/`failure` parameters get
 /// random values, and a step that panics answers fmi2Fatal, which the walk reports.
 #[test]
 fn random_call_sequences_report_a_panic_as_fatal() {
-    let error =
-        fmi2_export::testing::random_call_sequences(&fmi2_api(), 7, 200, 300).expect_err("Probe panics somewhere");
+    let error = fmi2_testing::random_call_sequences(&Api::in_process::<Probe>(), 7, 200, 300)
+        .expect_err("Probe panics somewhere");
     assert!(error.contains("fmi2Fatal"), "{error}");
 }

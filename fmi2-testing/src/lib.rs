@@ -1,1 +1,463 @@
-//! Test tools for the FMUs of this workspace, kept out of the shipped FMU libraries.
+//! A small FMI 2.0 caller for tests, kept out of the shipped FMU libraries: the FMI
+//! functions as a table of C function pointers ([`Api`], generated from the layer's
+//! [`fmi2_functions!`](fmi2_export::fmi2_functions)), taken either from the layer's
+//! handlers for a model linked into the test ([`Api::in_process`]) or from a packed FMU's
+//! shared library ([`PackedFmu`]), a [`Slave`] that calls them with typed arguments and
+//! collects the FMU's log messages, and a random walk over every function
+//! ([`random_call_sequences`]).
+
+use fmi2_export::Model;
+use fmi2_export::types::*;
+use std::collections::HashMap;
+use std::ffi::{CStr, CString, c_char};
+use std::sync::Mutex;
+
+mod walk;
+pub use walk::{WalkStats, random_call_sequences};
+
+/// The signature of `fmi2exportModelDescription` (not part of FMI).
+type ExportText = unsafe extern "C" fn(*mut u8, usize) -> usize;
+
+macro_rules! api {
+    ([] $($name:ident: $typedef:ident = $handler:ident [$($mark:tt)*] ($($argument:ident: $type:ty),*) $(-> $return:ty)?;)*) => {
+        /// Every function of the FMI 2.0 Co-Simulation API, and the model description.
+        #[derive(Clone, Copy)]
+        pub struct Api {
+            $(pub $handler: unsafe extern "C" fn($($type),*) $(-> $return)?,)*
+            pub model_description: ExportText,
+        }
+
+        impl Api {
+            /// The layer's handlers for `M`, linked into the test itself.
+            pub fn in_process<M: Model>() -> Api {
+                use fmi2_export::functions;
+                Api {
+                    $($handler: functions::$handler::<M>,)*
+                    model_description: functions::export_model_description::<M>,
+                }
+            }
+
+            /// Takes the functions from a loaded FMU library.
+            ///
+            /// # Safety
+            /// The library must export FMI 2.0 functions with the standard's signatures.
+            pub unsafe fn load(library: &libloading::Library) -> Result<Api, String> {
+                // SAFETY: the symbols have the table's signatures (this function's contract).
+                unsafe {
+                    Ok(Api {
+                        $($handler: *symbol(library, concat!(stringify!($name), "\0"))?,)*
+                        model_description: *symbol(library, "fmi2exportModelDescription\0")?,
+                    })
+                }
+            }
+        }
+
+        /// Every function of the FMI 2.0 Co-Simulation API: a packed FMU must export them all.
+        pub const CO_SIMULATION_FUNCTIONS: &[&str] = &[$(stringify!($name)),*];
+    };
+}
+
+fmi2_export::fmi2_functions!(api);
+
+/// A symbol of `library`; `name` ends in NUL.
+///
+/// # Safety
+/// `T` must be the symbol's type.
+unsafe fn symbol<'a, T>(library: &'a libloading::Library, name: &str) -> Result<libloading::Symbol<'a, T>, String> {
+    // SAFETY: `T` is the symbol's type (this function's contract).
+    unsafe { library.get::<T>(name.as_bytes()) }
+        .map_err(|error| format!("missing {}: {error}", name.trim_end_matches('\0')))
+}
+
+/// A packed `.fmu`, unzipped into a temporary directory with its library loaded.
+pub struct PackedFmu {
+    pub api: Api,
+    pub library: libloading::Library,
+    /// The unzipped archive; removed on drop.
+    pub dir: std::path::PathBuf,
+}
+
+impl PackedFmu {
+    /// Opens `target/fmu/<model_identifier>.fmu` of this workspace.
+    pub fn open_packed(model_identifier: &str) -> Result<PackedFmu, String> {
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../target/fmu/{model_identifier}.fmu"));
+        if !path.exists() {
+            return Err(format!("{} not found: run `cargo xtask package` first", path.display()));
+        }
+        PackedFmu::open(&path, model_identifier)
+    }
+
+    pub fn open(path: &std::path::Path, model_identifier: &str) -> Result<PackedFmu, String> {
+        static UNPACKED: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+        let number = UNPACKED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let dir = std::env::temp_dir().join(format!("fmi2-export-test-{}-{number}", std::process::id()));
+        let file = std::fs::File::open(path).map_err(|error| format!("{}: {error}", path.display()))?;
+        zip::ZipArchive::new(file)
+            .and_then(|mut archive| archive.extract(&dir))
+            .map_err(|error| format!("{}: {error}", path.display()))?;
+        let binary = dir.join(format!("binaries/linux64/{model_identifier}.so"));
+        // SAFETY: an FMU library runs no code when loaded (it has no initializers).
+        let library =
+            unsafe { libloading::Library::new(&binary) }.map_err(|error| format!("{}: {error}", binary.display()))?;
+        // SAFETY: an FMU exports the FMI functions with the standard's signatures.
+        let api = unsafe { Api::load(&library) }?;
+        Ok(PackedFmu { api, library, dir })
+    }
+
+    /// The standard functions the library does not export.
+    pub fn missing_functions(&self) -> Vec<&'static str> {
+        CO_SIMULATION_FUNCTIONS
+            .iter()
+            .copied()
+            // SAFETY: only looked up, never called through this type.
+            .filter(|name| unsafe { self.library.get::<*const ()>(name.as_bytes()) }.is_err())
+            .collect()
+    }
+}
+
+impl Drop for PackedFmu {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.dir);
+    }
+}
+
+/// One message the FMU sent to the logger.
+#[derive(Clone, Debug)]
+pub struct LogLine {
+    pub status: fmi2Status,
+    pub category: String,
+    pub message: String,
+}
+
+type SixArgumentLogger =
+    unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, *const c_char);
+
+/// The logger is C-variadic, which stable Rust cannot define. The layer always calls it as
+/// `(env, name, status, category, "%s", message)`; on x86-64 and AArch64 Linux a variadic
+/// call passes those arguments exactly where this six-argument function reads them.
+unsafe extern "C" fn collect_log(
+    env: fmi2ComponentEnvironment,
+    _name: fmi2String,
+    status: fmi2Status,
+    category: fmi2String,
+    _format: fmi2String,
+    message: *const c_char,
+) {
+    // SAFETY: the environment is the `Mutex` a `Slave` owns (see `instantiate_with`),
+    // alive as long as the instance that logs.
+    let lines = unsafe { &*env.cast::<Mutex<Vec<LogLine>>>() };
+    let text = |pointer: *const c_char| {
+        if pointer.is_null() {
+            String::new()
+        } else {
+            // SAFETY: the layer sends NUL-terminated strings.
+            unsafe { CStr::from_ptr(pointer) }.to_string_lossy().into_owned()
+        }
+    };
+    lines.lock().unwrap().push(LogLine {
+        status,
+        category: text(category),
+        message: text(message),
+    });
+}
+
+/// An FMU state pointer; the test frees it with `Slave::free_state`.
+#[derive(Debug, PartialEq)]
+pub struct FmuState(pub fmi2FMUstate);
+
+/// An instance under test.
+pub struct Slave {
+    pub api: Api,
+    pub component: fmi2Component,
+    log: Box<Mutex<Vec<LogLine>>>,
+    callbacks: Box<fmi2CallbackFunctions>,
+    value_references: HashMap<String, fmi2ValueReference>,
+}
+
+// SAFETY: each Slave is used by one thread at a time; the FMU promises instances are
+// independent.
+unsafe impl Send for Slave {}
+
+/// `(name, valueReference, type)` of every variable of a modelDescription.xml generated by
+/// this layer, the type as `'R'`, `'I'` or `'B'`.
+fn scalar_variables(model_description: &str) -> Vec<(String, fmi2ValueReference, char)> {
+    model_description
+        .split("<ScalarVariable ")
+        .skip(1)
+        .filter_map(|element| {
+            let attribute = |key: &str| {
+                let start = element.find(&format!("{key}=\""))? + key.len() + 2;
+                Some(element[start..start + element[start..].find('"')?].to_string())
+            };
+            let body = &element[..element.find("</ScalarVariable>")?];
+            let kind = ["<Real", "<Integer", "<Boolean"]
+                .iter()
+                .position(|t| body.contains(t))?;
+            Some((
+                attribute("name")?,
+                attribute("valueReference")?.parse().ok()?,
+                ['R', 'I', 'B'][kind],
+            ))
+        })
+        .collect()
+}
+
+/// Value references by name.
+pub fn value_references(model_description: &str) -> HashMap<String, fmi2ValueReference> {
+    scalar_variables(model_description)
+        .into_iter()
+        .map(|(name, vr, _)| (name, vr))
+        .collect()
+}
+
+impl Api {
+    /// The modelDescription.xml the library generates.
+    pub fn model_description_text(&self) -> String {
+        // SAFETY: a NULL buffer only asks for the size.
+        let needed = unsafe { (self.model_description)(std::ptr::null_mut(), 0) };
+        let mut buffer = vec![0u8; needed];
+        // SAFETY: the buffer has the `needed` bytes.
+        unsafe { (self.model_description)(buffer.as_mut_ptr(), needed) };
+        buffer.pop();
+        String::from_utf8(buffer).expect("UTF-8 model description")
+    }
+
+    /// The GUID written in the library's model description.
+    pub fn guid(&self) -> String {
+        let text = self.model_description_text();
+        let start = text.find("guid=\"").expect("guid attribute") + 6;
+        text[start..start + text[start..].find('"').unwrap()].to_string()
+    }
+
+    /// Instantiates a Co-Simulation slave; `None` if the FMU refused (see `log`).
+    pub fn instantiate_with(&self, name: &str, guid: &str, logging_on: bool) -> (Option<Slave>, Vec<LogLine>) {
+        let log: Box<Mutex<Vec<LogLine>>> = Box::default();
+        let logger: unsafe extern "C" fn(
+            fmi2ComponentEnvironment,
+            fmi2String,
+            fmi2Status,
+            fmi2String,
+            fmi2String,
+            *const c_char,
+        ) = collect_log;
+        // SAFETY: the layer calls the logger with exactly six arguments (see `collect_log`).
+        let logger = unsafe { std::mem::transmute::<Option<SixArgumentLogger>, fmi2CallbackLogger>(Some(logger)) };
+        let callbacks = Box::new(fmi2CallbackFunctions {
+            logger,
+            allocateMemory: None,
+            freeMemory: None,
+            stepFinished: None,
+            componentEnvironment: &*log as *const _ as fmi2ComponentEnvironment,
+        });
+        let (name, guid) = (CString::new(name).unwrap(), CString::new(guid).unwrap());
+        // SAFETY: the strings and the callbacks outlive the call; the callbacks and the log
+        // they write to are boxed and owned by the `Slave`, so they outlive the instance.
+        let component = unsafe {
+            (self.instantiate)(
+                name.as_ptr(),
+                FMI2_CO_SIMULATION,
+                guid.as_ptr(),
+                c"file:///tmp".as_ptr(),
+                &*callbacks,
+                FMI2_FALSE,
+                logging_on as fmi2Boolean,
+            )
+        };
+        let lines = log.lock().unwrap().clone();
+        if component.is_null() {
+            return (None, lines);
+        }
+        let value_references = value_references(&self.model_description_text());
+        (
+            Some(Slave {
+                api: *self,
+                component,
+                log,
+                callbacks,
+                value_references,
+            }),
+            lines,
+        )
+    }
+
+    /// Instantiates with the right GUID, panicking (in the test) if the FMU refuses.
+    pub fn instantiate(&self, name: &str) -> Slave {
+        let (slave, log) = self.instantiate_with(name, &self.guid(), false);
+        slave.unwrap_or_else(|| panic!("fmi2Instantiate refused: {log:?}"))
+    }
+}
+
+impl Slave {
+    pub fn vr(&self, name: &str) -> fmi2ValueReference {
+        *self
+            .value_references
+            .get(name)
+            .unwrap_or_else(|| panic!("no variable {name}"))
+    }
+
+    /// All log lines so far, and forgets them.
+    pub fn take_log(&self) -> Vec<LogLine> {
+        std::mem::take(&mut *self.log.lock().unwrap())
+    }
+
+    /// The last message logged, for error assertions.
+    pub fn last_message(&self) -> String {
+        self.log
+            .lock()
+            .unwrap()
+            .last()
+            .map(|l| l.message.clone())
+            .unwrap_or_default()
+    }
+
+    /// `fmi2SetDebugLogging` with the given categories (empty: all).
+    pub fn set_debug_logging(&self, on: bool, categories: &[&str]) -> fmi2Status {
+        let names: Vec<CString> = categories.iter().map(|c| CString::new(*c).unwrap()).collect();
+        let pointers: Vec<fmi2String> = names.iter().map(|c| c.as_ptr()).collect();
+        // SAFETY: `self.component` is live until drop; the pointers are to locals of the lengths passed.
+        unsafe { (self.api.set_debug_logging)(self.component, on as fmi2Boolean, pointers.len(), pointers.as_ptr()) }
+    }
+
+    pub fn setup(&self, start: f64, stop: Option<f64>) -> fmi2Status {
+        // SAFETY: `self.component` is live until drop; the pointers are to locals of the lengths passed.
+        unsafe {
+            (self.api.setup_experiment)(
+                self.component,
+                0,
+                0.0,
+                start,
+                stop.is_some() as fmi2Boolean,
+                stop.unwrap_or(0.0),
+            )
+        }
+    }
+
+    pub fn enter_init(&self) -> fmi2Status {
+        // SAFETY: `self.component` is live until drop; the pointers are to locals of the lengths passed.
+        unsafe { (self.api.enter_initialization_mode)(self.component) }
+    }
+
+    pub fn exit_init(&self) -> fmi2Status {
+        // SAFETY: `self.component` is live until drop; the pointers are to locals of the lengths passed.
+        unsafe { (self.api.exit_initialization_mode)(self.component) }
+    }
+
+    /// setup(0, none), enter and exit initialization; panics unless all answer fmi2OK.
+    pub fn initialize(&self) {
+        for status in [self.setup(0.0, None), self.enter_init(), self.exit_init()] {
+            assert_eq!(status, FMI2_OK, "initialization failed: {:?}", self.take_log());
+        }
+    }
+
+    pub fn step(&self, time: f64, step: f64) -> fmi2Status {
+        // SAFETY: `self.component` is live until drop; the pointers are to locals of the lengths passed.
+        unsafe { (self.api.do_step)(self.component, time, step, FMI2_TRUE) }
+    }
+
+    pub fn terminate(&self) -> fmi2Status {
+        // SAFETY: `self.component` is live until drop; the pointers are to locals of the lengths passed.
+        unsafe { (self.api.terminate)(self.component) }
+    }
+
+    pub fn reset(&self) -> fmi2Status {
+        // SAFETY: `self.component` is live until drop; the pointers are to locals of the lengths passed.
+        unsafe { (self.api.reset)(self.component) }
+    }
+
+    pub fn set_real(&self, name: &str, value: f64) -> fmi2Status {
+        // SAFETY: `self.component` is live until drop; the pointers are to locals of the lengths passed.
+        unsafe { (self.api.set_real)(self.component, &self.vr(name), 1, &value) }
+    }
+
+    pub fn set_integer(&self, name: &str, value: i32) -> fmi2Status {
+        // SAFETY: `self.component` is live until drop; the pointers are to locals of the lengths passed.
+        unsafe { (self.api.set_integer)(self.component, &self.vr(name), 1, &value) }
+    }
+
+    pub fn set_boolean(&self, name: &str, value: bool) -> fmi2Status {
+        // SAFETY: `self.component` is live until drop; the pointers are to locals of the lengths passed.
+        unsafe { (self.api.set_boolean)(self.component, &self.vr(name), 1, &(value as fmi2Boolean)) }
+    }
+
+    pub fn try_real(&self, name: &str) -> Result<f64, fmi2Status> {
+        let mut value = 0.0;
+        // SAFETY: `self.component` is live until drop; the pointers are to locals of the lengths passed.
+        match unsafe { (self.api.get_real)(self.component, &self.vr(name), 1, &mut value) } {
+            FMI2_OK => Ok(value),
+            status => Err(status),
+        }
+    }
+
+    pub fn real(&self, name: &str) -> f64 {
+        self.try_real(name)
+            .unwrap_or_else(|s| panic!("fmi2GetReal({name}) answered {s}: {:?}", self.take_log()))
+    }
+
+    pub fn integer(&self, name: &str) -> i32 {
+        let mut value = 0;
+        // SAFETY: `self.component` is live until drop; the pointers are to locals of the lengths passed.
+        let status = unsafe { (self.api.get_integer)(self.component, &self.vr(name), 1, &mut value) };
+        assert_eq!(status, FMI2_OK, "fmi2GetInteger({name}): {:?}", self.take_log());
+        value
+    }
+
+    pub fn boolean(&self, name: &str) -> bool {
+        let mut value = 0;
+        // SAFETY: `self.component` is live until drop; the pointers are to locals of the lengths passed.
+        let status = unsafe { (self.api.get_boolean)(self.component, &self.vr(name), 1, &mut value) };
+        assert_eq!(status, FMI2_OK, "fmi2GetBoolean({name}): {:?}", self.take_log());
+        value != FMI2_FALSE
+    }
+
+    pub fn get_state(&self) -> FmuState {
+        let mut state = std::ptr::null_mut();
+        // SAFETY: `self.component` is live until drop; the pointers are to locals of the lengths passed.
+        assert_eq!(unsafe { (self.api.get_fmu_state)(self.component, &mut state) }, FMI2_OK);
+        FmuState(state)
+    }
+
+    pub fn set_state(&self, state: &FmuState) -> fmi2Status {
+        // SAFETY: `self.component` is live until drop; the pointers are to locals of the lengths passed.
+        unsafe { (self.api.set_fmu_state)(self.component, state.0) }
+    }
+
+    pub fn free_state(&self, mut state: FmuState) -> fmi2Status {
+        // SAFETY: `self.component` is live until drop; the pointers are to locals of the lengths passed.
+        unsafe { (self.api.free_fmu_state)(self.component, &mut state.0) }
+    }
+
+    pub fn serialize(&self, state: &FmuState) -> Vec<u8> {
+        let mut size = 0;
+        assert_eq!(
+            // SAFETY: `self.component` is live until drop; the pointers are to locals of the lengths passed.
+            unsafe { (self.api.serialized_fmu_state_size)(self.component, state.0, &mut size) },
+            FMI2_OK
+        );
+        let mut bytes = vec![0u8; size];
+        let status =
+            // SAFETY: `self.component` is live until drop; the pointers are to locals of the lengths passed.
+            unsafe { (self.api.serialize_fmu_state)(self.component, state.0, bytes.as_mut_ptr().cast(), size) };
+        assert_eq!(status, FMI2_OK);
+        bytes
+    }
+
+    pub fn deserialize(&self, bytes: &[u8]) -> Result<FmuState, fmi2Status> {
+        let mut state = std::ptr::null_mut();
+        // SAFETY: `self.component` is live until drop; the pointers are to locals of the lengths passed.
+        match unsafe {
+            (self.api.deserialize_fmu_state)(self.component, bytes.as_ptr().cast(), bytes.len(), &mut state)
+        } {
+            FMI2_OK => Ok(FmuState(state)),
+            status => Err(status),
+        }
+    }
+}
+
+impl Drop for Slave {
+    fn drop(&mut self) {
+        // SAFETY: `self.component` is live until drop; the pointers are to locals of the lengths passed.
+        unsafe { (self.api.free_instance)(self.component) };
+        let _ = &self.callbacks;
+    }
+}

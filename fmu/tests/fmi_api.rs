@@ -1,11 +1,11 @@
 //! The exported FMI 2.0 functions of BalancingRobot, called in-process: life cycle, the
 //! state machine, argument checks, FMU states, several instances and threads.
 
-use fmi2_export::testing::{Api, Slave};
 use fmi2_export::types::*;
+use fmi2_testing::{Api, Slave};
 
 fn api() -> Api {
-    balancing_robot::fmi2_api()
+    Api::in_process::<balancing_robot::BalancingRobot>()
 }
 
 fn plant() -> Slave {
@@ -374,7 +374,7 @@ fn debug_logging_categories() {
 
 #[test]
 fn random_call_sequences_never_crash_or_panic() {
-    let walk = fmi2_export::testing::random_call_sequences(&api(), 0x5eed, 200, 300).unwrap_or_else(|e| panic!("{e}"));
+    let walk = fmi2_testing::random_call_sequences(&api(), 0x5eed, 200, 300).unwrap_or_else(|e| panic!("{e}"));
     println!("{walk:?} of 60000 random calls");
     assert!(
         walk.ok > 10_000 && walk.steps > 1_000,

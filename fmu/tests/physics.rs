@@ -2,10 +2,10 @@
 //! hand or from the linearised model.
 
 use balancing_robot::dynamics::{Pendulum, State};
-use fmi2_export::testing::Slave;
+use fmi2_testing::{Api, Slave};
 
 fn plant() -> Slave {
-    balancing_robot::fmi2_api().instantiate("plant")
+    Api::in_process::<balancing_robot::BalancingRobot>().instantiate("plant")
 }
 
 /// Parameters for a clean mechanical test: no motors, no sensor noise or hold.

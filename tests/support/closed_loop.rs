@@ -1,9 +1,9 @@
 //! Closed-loop runs for the tests: the packed BalancingRobot and PDController FMUs
 //! (`target/fmu/`, written by `cargo xtask package`), each unzipped and dlopened by
-//! `fmi2_export::testing::PackedFmu` and driven only through the FMI C API.
+//! `fmi2_testing::PackedFmu` and driven only through the FMI C API.
 
-use fmi2_export::testing::PackedFmu;
 use fmi2_export::types::*;
+use fmi2_testing::PackedFmu;
 
 /// A packed FMU of this workspace; a missing one fails the test with how to make it.
 pub fn packed(model_identifier: &str) -> PackedFmu {

@@ -1,0 +1,201 @@
+//! A seeded random walk over every FMI function, with good and bad arguments.
+
+use crate::{Api, FmuState, Slave, scalar_variables};
+use fmi2_export::types::*;
+
+/// What a random walk of FMI calls achieved.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct WalkStats {
+    /// Calls that answered `fmi2OK`.
+    pub ok: usize,
+    /// Of them, completed `fmi2DoStep` calls.
+    pub steps: usize,
+}
+
+/// Random FMI call sequences against one FMU: `sequences` instances, `calls` calls each,
+/// drawn from every function with good and bad arguments (wrong states, wrong times, NaN,
+/// unknown value references, corrupt FMU states). Every answer must be a status a sound
+/// FMU may give; `fmi2Fatal` (a panic caught at the C ABI here) or anything else fails.
+/// Returns what the walk achieved, so a caller can check it got somewhere.
+pub fn random_call_sequences(api: &Api, seed: u64, sequences: usize, calls: usize) -> Result<WalkStats, String> {
+    let value_references: Vec<fmi2ValueReference> = scalar_variables(&api.model_description_text())
+        .into_iter()
+        .map(|(_, vr, _)| vr)
+        .collect();
+    let mut draws = XorShift(seed | 1);
+    let mut stats = WalkStats::default();
+    for sequence in 0..sequences {
+        let mut walk = Walk {
+            slave: api.instantiate(&format!("random {sequence}")),
+            value_references: &value_references,
+            time: 0.0,
+            saved: Vec::new(),
+        };
+        for call in 0..calls {
+            let pick = draws.next();
+            match walk.call(pick, &mut stats) {
+                FMI2_OK => stats.ok += 1,
+                FMI2_WARNING | FMI2_DISCARD | FMI2_ERROR => {}
+                other => {
+                    return Err(format!(
+                        "sequence {sequence}, call {call} (draw {pick:#x}) answered {}: {:?}",
+                        status_name(other),
+                        walk.slave.take_log().last()
+                    ));
+                }
+            }
+            walk.slave.take_log();
+        }
+        for (state, _) in walk.saved.drain(..) {
+            if walk.slave.free_state(state) != FMI2_OK {
+                return Err(format!("sequence {sequence}: fmi2FreeFMUstate failed"));
+            }
+        }
+    }
+    Ok(stats)
+}
+
+/// Marsaglia's xorshift64: the same seed gives the same walk.
+struct XorShift(u64);
+
+impl XorShift {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        self.0
+    }
+}
+
+const REALS: [f64; 9] = [0.0, 1.0, -1.0, 0.1, 127.0, -1e9, 1e300, f64::NAN, f64::INFINITY];
+const INTEGERS: [i32; 8] = [0, 1, -1, 12, 360, 5000, i32::MAX, i32::MIN];
+const STEP_SIZES: [f64; 7] = [0.001, 0.01, 0.002, 0.0, -0.001, 1e-13, f64::NAN];
+
+/// One instance on its walk: the time it should be at and the states saved on the way.
+struct Walk<'a> {
+    slave: Slave,
+    value_references: &'a [fmi2ValueReference],
+    time: f64,
+    saved: Vec<(FmuState, f64)>,
+}
+
+impl Walk<'_> {
+    /// One call chosen by `pick`, weighted so that a walk often gets through
+    /// initialization and steps.
+    fn call(&mut self, pick: u64, stats: &mut WalkStats) -> fmi2Status {
+        match (pick >> 32) % 24 {
+            0 => self.setup(pick),
+            1 | 2 => self.slave.enter_init(),
+            3 | 4 => self.slave.exit_init(),
+            5..=11 => self.step(pick, stats),
+            12..=16 => self.get_or_set(pick),
+            17 => self.end(pick),
+            18 | 19 => self.save_or_restore(pick),
+            20 => self.serialize_round_trip(pick),
+            _ => {
+                let categories: &[&str] = match pick % 3 {
+                    0 => &[],
+                    1 => &["logEvents", "logCalls"],
+                    _ => &["noSuchCategory"],
+                };
+                self.slave.set_debug_logging(pick % 2 == 0, categories)
+            }
+        }
+    }
+
+    fn setup(&mut self, pick: u64) -> fmi2Status {
+        let status = self.slave.setup(0.5, (pick % 3 == 0).then_some(2.0));
+        if status == FMI2_OK {
+            self.time = 0.5;
+        }
+        status
+    }
+
+    /// A step of a drawn size, now and then from a wrong communication point.
+    fn step(&mut self, pick: u64, stats: &mut WalkStats) -> fmi2Status {
+        let size = STEP_SIZES[(pick >> 24) as usize % STEP_SIZES.len()];
+        let from = if pick % 7 == 0 { self.time + 0.5 } else { self.time };
+        let status = self.slave.step(from, size);
+        if status == FMI2_OK {
+            self.time = from + size;
+            stats.steps += 1;
+        }
+        status
+    }
+
+    /// A get or set of one variable of any type, now and then an unknown one.
+    fn get_or_set(&mut self, pick: u64) -> fmi2Status {
+        let vr = if pick % 7 == 0 {
+            9999
+        } else {
+            self.value_references[(pick >> 8) as usize % self.value_references.len()]
+        };
+        let real = REALS[(pick >> 16) as usize % REALS.len()];
+        let integer = INTEGERS[(pick >> 20) as usize % INTEGERS.len()];
+        let boolean = (pick % 2) as fmi2Boolean;
+        let (api, component) = (&self.slave.api, self.slave.component);
+        let (mut real_out, mut integer_out) = (0.0, 0);
+        // SAFETY: the component is live; every pointer is to a local of one element.
+        unsafe {
+            match (pick >> 32) % 24 {
+                12 => (api.set_real)(component, &vr, 1, &real),
+                13 => (api.get_real)(component, &vr, 1, &mut real_out),
+                14 => (api.set_integer)(component, &vr, 1, &integer),
+                15 => (api.get_integer)(component, &vr, 1, &mut integer_out),
+                _ if pick % 3 == 0 => (api.set_boolean)(component, &vr, 1, &boolean),
+                _ => (api.get_boolean)(component, &vr, 1, &mut integer_out),
+            }
+        }
+    }
+
+    fn end(&mut self, pick: u64) -> fmi2Status {
+        match pick % 4 {
+            0 => self.slave.terminate(),
+            1 => {
+                self.time = 0.0;
+                self.slave.reset()
+            }
+            // SAFETY: the component is live.
+            _ => unsafe { (self.slave.api.cancel_step)(self.slave.component) },
+        }
+    }
+
+    fn save_or_restore(&mut self, pick: u64) -> fmi2Status {
+        if self.saved.is_empty() || pick % 2 == 0 {
+            let mut state = std::ptr::null_mut();
+            // SAFETY: the component is live; `state` is a local NULL state pointer.
+            let status = unsafe { (self.slave.api.get_fmu_state)(self.slave.component, &mut state) };
+            if status == FMI2_OK {
+                self.saved.push((FmuState(state), self.time));
+            }
+            status
+        } else {
+            let (state, at) = &self.saved[pick as usize % self.saved.len()];
+            let status = self.slave.set_state(state);
+            if status == FMI2_OK {
+                self.time = *at;
+            }
+            status
+        }
+    }
+
+    /// Serializes the last saved state and reads it back, now and then truncated.
+    fn serialize_round_trip(&mut self, pick: u64) -> fmi2Status {
+        let Some((state, at)) = self.saved.last() else {
+            return FMI2_OK;
+        };
+        let at = *at;
+        let mut bytes = self.slave.serialize(state);
+        let cut = bytes.len() * ((pick >> 40) as usize % 4) / 4;
+        if pick % 2 == 0 {
+            bytes.truncate(cut.max(1));
+        }
+        match self.slave.deserialize(&bytes) {
+            Ok(copy) => {
+                self.saved.push((copy, at));
+                FMI2_OK
+            }
+            Err(status) => status,
+        }
+    }
+}
