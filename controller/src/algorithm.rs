@@ -263,16 +263,6 @@ impl Controller {
     }
 }
 
-/// Tolerance, in sample periods, for deciding that a time lies on the sample grid.
-pub const GRID_TOLERANCE: f64 = 1e-6;
-
-/// The index of the last grid point start + k·T at or before `time` (with a tolerance of
-/// `GRID_TOLERANCE`·T, so accumulated floating-point time does not lose a sample).
-pub fn grid_index(start: f64, period: f64, time: f64) -> u64 {
-    let k = ((time - start) / period + GRID_TOLERANCE).floor();
-    if k <= 0.0 { 0 } else { k as u64 }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -438,17 +428,5 @@ mod tests {
             ..big
         };
         assert_eq!(control_law(&limited, 0.0, 0.0, -0.1, 0.0, 0.0), 50.0);
-    }
-
-    #[test]
-    fn grid_index_tolerates_accumulated_time() {
-        let mut t = 0.0;
-        for _ in 0..1000 {
-            t += 0.001;
-        }
-        assert_eq!(grid_index(0.0, 0.001, t), 1000);
-        assert_eq!(grid_index(0.0, 0.001, 0.0025), 2);
-        assert_eq!(grid_index(1.0, 0.001, 0.5), 0);
-        assert_eq!(grid_index(0.2, 0.001, 0.2 + 3.0 * 0.001), 3);
     }
 }

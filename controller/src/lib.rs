@@ -6,10 +6,11 @@
 pub mod algorithm;
 pub mod design;
 
-use algorithm::{Controller, Readings, Settings, grid_index};
+use algorithm::{Controller, Readings, Settings};
 use fmi2_export::{DefaultExperiment, Logger, Model, StepError, Variable};
 use robot_physics::robot::{ENCODER_COUNTS_PER_REV, WHEEL_RADIUS};
 use robot_physics::sensors::IrSensors;
+use sample_grid::SampleGrid;
 use serde::{Deserialize, Serialize};
 
 /// The whole FMU: its value is the FMU state. The variable table points into these
@@ -161,7 +162,9 @@ impl Model for PdController {
     }
 
     fn do_step(&mut self, time: f64, step: f64, logger: &Logger) -> Result<(), StepError> {
-        let last = grid_index(self.start_time, self.settings.sample_period, time + step);
+        // The samples whose grid point lies in (time, time + step], counted from the start.
+        let grid = SampleGrid::new(self.start_time, self.settings.sample_period);
+        let last = grid.index_at_or_before(time + step).max(0) as u64;
         self.controller.follow_fixed_offset(&self.settings.calibration);
         while self.samples_done < last {
             if self

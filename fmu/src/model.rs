@@ -7,6 +7,7 @@ use robot_physics::drive::Motor;
 use robot_physics::dynamics::{Pendulum, State};
 use robot_physics::robot::{Drive, ENCODER_COUNTS_PER_REV, IR_UPDATE_PERIOD, Robot, WHEEL_RADIUS};
 use robot_physics::sensors::{IrSensors, Noise, Side, encoder_ticks};
+use sample_grid::SampleGrid;
 use serde::{Deserialize, Serialize};
 
 /// Everything a user may set before the run starts.
@@ -310,14 +311,6 @@ impl BalancingRobot {
         }
     }
 
-    /// Time of the next solver grid point strictly after `now`.
-    fn next_grid_time(&self, now: f64) -> f64 {
-        let dt = self.parameters.solver_step;
-        let start = self.internal.start_time;
-        let k = ((now - start) / dt + 1e-6).floor();
-        start + (k + 1.0) * dt
-    }
-
     fn wheel_angle(&self, state: &State) -> f64 {
         self.parameters.robot.relative_wheel_angle(state)
     }
@@ -455,15 +448,12 @@ impl Model for BalancingRobot {
         let epsilon = TIME_EPSILON * (1.0 + (time + step).abs());
         // Times within epsilon of a solver grid point are taken as that point, so that every
         // master's chopping of time (accumulated or not) gives the same solver steps.
-        let (dt, start) = (self.parameters.solver_step, self.internal.start_time);
-        let snap = |t: f64| {
-            let grid = start + ((t - start) / dt).round() * dt;
-            if (t - grid).abs() <= epsilon { grid } else { t }
-        };
-        let (mut now, end) = (snap(time), snap(time + step));
-        let period = self.sample_period();
+        let start = self.internal.start_time;
+        let solver_grid = SampleGrid::new(start, self.parameters.solver_step);
+        let sample_grid = SampleGrid::new(start, self.sample_period());
+        let (mut now, end) = (solver_grid.snap(time, epsilon), solver_grid.snap(time + step, epsilon));
         loop {
-            let next_sample = snap(start + self.internal.next_sample as f64 * period);
+            let next_sample = solver_grid.snap(sample_grid.point(self.internal.next_sample as i64), epsilon);
             if next_sample - now <= epsilon {
                 self.sample_sensors();
                 continue;
@@ -471,7 +461,8 @@ impl Model for BalancingRobot {
             if end - now <= epsilon {
                 break;
             }
-            let target = end.min(self.next_grid_time(now)).min(next_sample);
+            let next_grid_point = solver_grid.point(solver_grid.index_at_or_before(now) + 1);
+            let target = end.min(next_grid_point).min(next_sample);
             if !self.outputs.fallen {
                 self.integrate(target - now);
                 self.check_fallen(target, logger);
