@@ -88,16 +88,17 @@ impl SensorModel {
 /// (≈ t_d·α/(1−α) = 99 ms for α = 0.99, t_d = 1 ms) on the backward difference.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Differentiator {
-    pub y: f64,
+    /// y, the filtered derivative.
+    pub output: f64,
     /// The previous input; `None` before the first sample (which then gives no kick).
     pub previous: Option<f64>,
 }
 
 impl Differentiator {
-    pub fn update(&mut self, x: f64, alpha: f64, t_d: f64) -> f64 {
-        let previous = self.previous.replace(x).unwrap_or(x);
-        self.y = alpha * self.y + (1.0 - alpha) * (x - previous) / t_d;
-        self.y
+    pub fn update(&mut self, input: f64, alpha: f64, t_d: f64) -> f64 {
+        let previous = self.previous.replace(input).unwrap_or(input);
+        self.output = alpha * self.output + (1.0 - alpha) * (input - previous) / t_d;
+        self.output
     }
 }
 
@@ -139,12 +140,15 @@ pub const DEFAULT_ALPHA: f64 = 0.99;
 
 /// Fig. 5: u = k_position·(reference − x) + k_tilt·d + k_tilt_rate·d' + k_speed·v,
 /// saturated to ±command_limit.
-pub fn control_law(gains: &Gains, reference: f64, x: f64, d: f64, d_rate: f64, v: f64) -> f64 {
-    let u = gains.k_position * (reference - x) + gains.k_tilt * d + gains.k_tilt_rate * d_rate + gains.k_speed * v;
-    if u.is_nan() {
+pub fn control_law(gains: &Gains, reference: f64, position: f64, tilt: f64, tilt_rate: f64, speed: f64) -> f64 {
+    let command = gains.k_position * (reference - position)
+        + gains.k_tilt * tilt
+        + gains.k_tilt_rate * tilt_rate
+        + gains.k_speed * speed;
+    if command.is_nan() {
         0.0
     } else {
-        u.clamp(-gains.command_limit, gains.command_limit)
+        command.clamp(-gains.command_limit, gains.command_limit)
     }
 }
 
@@ -229,11 +233,11 @@ impl Controller {
     pub fn sample(&mut self, settings: &Settings, readings: &Readings, reference: f64) -> bool {
         let (alpha, t_d) = (settings.alpha, settings.sample_period);
         let raw = settings.sensors.raw_tilt(readings.ir);
-        let x = settings.sensors.position(readings.encoders);
+        let position = settings.sensors.position(readings.encoders);
         // The differentiators run on the raw tilt: a constant offset has no derivative,
         // so they are already settled when the calibration ends.
-        let d_rate = self.tilt_filter.update(raw, alpha, t_d);
-        let v = self.speed_filter.update(x, alpha, t_d);
+        let tilt_rate = self.tilt_filter.update(raw, alpha, t_d);
+        let speed = self.speed_filter.update(position, alpha, t_d);
         let mut finished = false;
         if self.out.calibrating {
             self.calibration_sum += raw;
@@ -244,19 +248,22 @@ impl Controller {
                 finished = true;
             }
         }
-        let (d, command) = if self.out.calibrating {
+        let (tilt, command) = if self.out.calibrating {
             (raw - self.calibration_sum / f64::from(self.calibration_count), 0.0)
         } else {
-            let d = raw - self.out.tilt_offset;
-            (d, control_law(&settings.gains, reference, x, d, d_rate, v))
+            let tilt = raw - self.out.tilt_offset;
+            (
+                tilt,
+                control_law(&settings.gains, reference, position, tilt, tilt_rate, speed),
+            )
         };
         self.out = Signals {
             command,
-            tilt: d,
-            tilt_rate: d_rate,
-            tilt_angle: settings.sensors.tilt_angle(d),
-            position: x,
-            speed: v,
+            tilt,
+            tilt_rate,
+            tilt_angle: settings.sensors.tilt_angle(tilt),
+            position,
+            speed,
             ..self.out
         };
         finished
@@ -275,39 +282,39 @@ mod tests {
 
     #[test]
     fn inverse_sensor_curve_recovers_the_distance_within_a_count() {
-        let s = SensorModel::default();
+        let sensors = SensorModel::default();
         for d in [0.05, 0.08, 0.1, 0.12, 0.2] {
-            let back = s.ir_distance(counts_for(d));
+            let back = sensors.ir_distance(counts_for(d));
             // One count near 0.1 m is about 0.12 mm.
             assert!((back - d).abs() < 0.2e-3 * (d / 0.1) * (d / 0.1), "{d} -> {back}");
         }
-        assert_eq!(s.ir_distance(0), s.ir_max_distance);
+        assert_eq!(sensors.ir_distance(0), sensors.ir_max_distance);
     }
 
     #[test]
     fn tilt_is_front_mean_minus_back_mean() {
-        let s = SensorModel::default();
+        let sensors = SensorModel::default();
         let (a, h, theta) = (0.05f64, 0.10f64, 0.05f64);
         let front = h / theta.cos() + a * theta.tan();
         let back = h / theta.cos() - a * theta.tan();
         let ir = [counts_for(front), counts_for(front), counts_for(back), counts_for(back)];
-        let d = s.raw_tilt(ir);
+        let d = sensors.raw_tilt(ir);
         assert!((d - 2.0 * a * theta.tan()).abs() < 0.3e-3, "d = {d}");
         // Averaging: a reading swapped between left and right changes nothing.
         let swapped = [ir[1], ir[0], ir[3], ir[2]];
-        assert_eq!(s.raw_tilt(swapped), d);
+        assert_eq!(sensors.raw_tilt(swapped), d);
         // Mean of two: moving one front sensor moves d by half its change.
         let one = [ir[0] - 40, ir[1], ir[2], ir[3]];
-        let half = 0.5 * (s.ir_distance(ir[0] - 40) - s.ir_distance(ir[0]));
-        assert!((s.raw_tilt(one) - d - half).abs() < 1e-12);
+        let half = 0.5 * (sensors.ir_distance(ir[0] - 40) - sensors.ir_distance(ir[0]));
+        assert!((sensors.raw_tilt(one) - d - half).abs() < 1e-12);
     }
 
     #[test]
     fn position_is_the_mean_wheel_arc() {
-        let s = SensorModel::default();
-        let x = s.position([360, 180]);
+        let sensors = SensorModel::default();
+        let x = sensors.position([360, 180]);
         assert!((x - 0.75 * std::f64::consts::TAU * 0.0508).abs() < 1e-12);
-        assert_eq!(s.position([-5, 5]), 0.0);
+        assert_eq!(sensors.position([-5, 5]), 0.0);
     }
 
     /// The defaults of the FMU's table, with this calibration.
@@ -384,30 +391,37 @@ mod tests {
     #[test]
     fn differentiator_on_a_ramp_settles_to_the_slope_with_a_time_constant_of_about_100_ms() {
         let (alpha, t_d, slope) = (0.99, 1e-3, 0.25);
-        let mut f = Differentiator::default();
+        let mut filter = Differentiator::default();
         let tau = t_d * alpha / (1.0 - alpha);
         let mut t63 = None;
         for i in 0..3000 {
-            let y = f.update(slope * i as f64 * t_d, alpha, t_d);
+            let y = filter.update(slope * i as f64 * t_d, alpha, t_d);
             if t63.is_none() && y >= (1.0 - (-1.0f64).exp()) * slope {
                 t63 = Some(i as f64 * t_d);
             }
         }
-        assert!((f.y - slope).abs() < 1e-9 * slope, "settles to +slope, got {}", f.y);
+        assert!(
+            (filter.output - slope).abs() < 1e-9 * slope,
+            "settles to +slope, got {}",
+            filter.output
+        );
         let t63 = t63.unwrap();
-        assert!((t63 - tau).abs() < 2.0 * t_d, "63 % after {t63} s, expected ≈ {tau} s");
+        assert!(
+            (t63 - tau).abs() < 2.0 * t_d,
+            "63 % after {t63} sensors, expected ≈ {tau} s"
+        );
         // A falling ramp gives a negative derivative: the sign is the usual one.
-        let mut g = Differentiator::default();
+        let mut falling = Differentiator::default();
         for i in 0..3000 {
-            g.update(-slope * i as f64 * t_d, alpha, t_d);
+            falling.update(-slope * i as f64 * t_d, alpha, t_d);
         }
-        assert!((g.y + slope).abs() < 1e-9);
+        assert!((falling.output + slope).abs() < 1e-9);
     }
 
     #[test]
     fn first_sample_gives_no_derivative_kick() {
-        let mut f = Differentiator::default();
-        assert_eq!(f.update(5.0, 0.99, 1e-3), 0.0);
+        let mut filter = Differentiator::default();
+        assert_eq!(filter.update(5.0, 0.99, 1e-3), 0.0);
     }
 
     #[test]

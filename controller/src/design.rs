@@ -192,72 +192,85 @@ impl ClosedLoop {
     }
 }
 
+/// A point of the gain search: (k_position, k_tilt, k_tilt_rate, k_speed).
+type GainVector = [f64; 4];
+
 /// Nelder–Mead on the four gains, minimising the worst decay rate of the periodic loops
 /// in `loops` (all share the gains being searched); `iterations` simplex steps.
 pub fn search(loops: &[ClosedLoop], start: Gains, iterations: usize) -> Gains {
-    let to_gains = |v: &[f64; 4]| Gains {
-        k_position: v[0],
-        k_tilt: v[1],
-        k_tilt_rate: v[2],
-        k_speed: v[3],
+    let to_gains = |vector: &GainVector| Gains {
+        k_position: vector[0],
+        k_tilt: vector[1],
+        k_tilt_rate: vector[2],
+        k_speed: vector[3],
         command_limit: start.command_limit,
     };
-    let cost = |v: &[f64; 4]| {
-        let g = to_gains(v);
+    let cost = |vector: &GainVector| {
+        let gains = to_gains(vector);
         loops
             .iter()
-            .map(|l| ClosedLoop { gains: g, ..*l }.decay_rate())
+            .map(|closed_loop| ClosedLoop { gains, ..*closed_loop }.decay_rate())
             .fold(f64::NEG_INFINITY, f64::max)
     };
-    let x0 = [start.k_position, start.k_tilt, start.k_tilt_rate, start.k_speed];
-    let mut simplex: Vec<([f64; 4], f64)> = vec![(x0, cost(&x0))];
-    for i in 0..4 {
-        let mut x = x0;
-        x[i] = if x[i] == 0.0 { 1.0 } else { x[i] * 1.2 };
-        simplex.push((x, cost(&x)));
+    let first = [start.k_position, start.k_tilt, start.k_tilt_rate, start.k_speed];
+    let mut simplex: Vec<(GainVector, f64)> = vec![(first, cost(&first))];
+    for axis in 0..4 {
+        let mut vertex = first;
+        vertex[axis] = if vertex[axis] == 0.0 { 1.0 } else { vertex[axis] * 1.2 };
+        simplex.push((vertex, cost(&vertex)));
     }
     for _ in 0..iterations {
-        simplex.sort_by(|a, b| a.1.total_cmp(&b.1));
-        let mut centroid = [0.0; 4];
-        for (x, _) in &simplex[..4] {
-            for i in 0..4 {
-                centroid[i] += x[i] / 4.0;
-            }
-        }
-        let worst = simplex[4];
-        let along = |t: f64| {
-            let mut x = [0.0; 4];
-            for i in 0..4 {
-                x[i] = centroid[i] + t * (worst.0[i] - centroid[i]);
-            }
-            x
-        };
-        let reflected = along(-1.0);
-        let fr = cost(&reflected);
-        if fr < simplex[0].1 {
-            let expanded = along(-2.0);
-            let fe = cost(&expanded);
-            simplex[4] = if fe < fr { (expanded, fe) } else { (reflected, fr) };
-        } else if fr < simplex[3].1 {
-            simplex[4] = (reflected, fr);
-        } else {
-            let contracted = along(0.5);
-            let fc = cost(&contracted);
-            if fc < worst.1 {
-                simplex[4] = (contracted, fc);
-            } else {
-                let best = simplex[0].0;
-                for entry in simplex.iter_mut().skip(1) {
-                    for (x, b) in entry.0.iter_mut().zip(best) {
-                        *x = b + 0.5 * (*x - b);
-                    }
-                    entry.1 = cost(&entry.0);
-                }
-            }
-        }
+        nelder_mead_iteration(&mut simplex, &cost);
     }
     simplex.sort_by(|a, b| a.1.total_cmp(&b.1));
     to_gains(&simplex[0].0)
+}
+
+/// One Nelder–Mead step on a simplex of five (vertex, cost) pairs: reflect, expand or
+/// contract the worst vertex, or shrink towards the best.
+fn nelder_mead_iteration(simplex: &mut [(GainVector, f64)], cost: &impl Fn(&GainVector) -> f64) {
+    simplex.sort_by(|a, b| a.1.total_cmp(&b.1));
+    let mut centroid = [0.0; 4];
+    for (vertex, _) in &simplex[..4] {
+        for axis in 0..4 {
+            centroid[axis] += vertex[axis] / 4.0;
+        }
+    }
+    let worst = simplex[4];
+    let along = |factor: f64| {
+        let mut vertex = [0.0; 4];
+        for axis in 0..4 {
+            vertex[axis] = centroid[axis] + factor * (worst.0[axis] - centroid[axis]);
+        }
+        vertex
+    };
+    let reflected = along(-1.0);
+    let reflected_cost = cost(&reflected);
+    if reflected_cost < simplex[0].1 {
+        let expanded = along(-2.0);
+        let expanded_cost = cost(&expanded);
+        simplex[4] = if expanded_cost < reflected_cost {
+            (expanded, expanded_cost)
+        } else {
+            (reflected, reflected_cost)
+        };
+    } else if reflected_cost < simplex[3].1 {
+        simplex[4] = (reflected, reflected_cost);
+    } else {
+        let contracted = along(0.5);
+        let contracted_cost = cost(&contracted);
+        if contracted_cost < worst.1 {
+            simplex[4] = (contracted, contracted_cost);
+        } else {
+            let best = simplex[0].0;
+            for entry in simplex.iter_mut().skip(1) {
+                for (coordinate, best_coordinate) in entry.0.iter_mut().zip(best) {
+                    *coordinate = best_coordinate + 0.5 * (*coordinate - best_coordinate);
+                }
+                entry.1 = cost(&entry.0);
+            }
+        }
+    }
 }
 
 /// The weights of the documented design: Q = diag(20000, 100, 0, 0) on (p, θ, ṗ, θ̇), R = 1

@@ -8,115 +8,127 @@ fn api() -> Api {
     Api::in_process::<pd_controller::PdController>()
 }
 
-fn logged(c: &Slave, text: &str) -> bool {
-    c.take_log().iter().any(|l| l.message.contains(text))
+fn logged(controller: &Slave, text: &str) -> bool {
+    controller.take_log().iter().any(|l| l.message.contains(text))
 }
 
 /// Inputs of a robot leaning towards −p at rest: front sensors farther (fewer counts), d ≈ +17 mm.
-fn lean(c: &Slave) {
+fn lean(controller: &Slave) {
     for (name, counts) in [
         ("ir_front_left", 850),
         ("ir_front_right", 850),
         ("ir_back_left", 1000),
         ("ir_back_right", 1000),
     ] {
-        assert_eq!(c.set_integer(name, counts), FMI2_OK);
+        assert_eq!(controller.set_integer(name, counts), FMI2_OK);
     }
 }
 
 #[test]
 fn life_cycle_with_terminate_and_reset() {
-    let c = api().instantiate("life");
-    c.initialize();
-    lean(&c);
+    let controller = api().instantiate("life");
+    controller.initialize();
+    lean(&controller);
     for k in 0..10 {
-        assert_eq!(c.step(k as f64 * 1e-3, 1e-3), FMI2_OK);
+        assert_eq!(controller.step(k as f64 * 1e-3, 1e-3), FMI2_OK);
     }
-    let u = c.real("motor_command");
+    let u = controller.real("motor_command");
     assert!(u < 0.0, "leaning towards -p: drive towards -p, u = {u}");
-    assert_eq!(c.terminate(), FMI2_OK);
-    assert_eq!(c.step(0.01, 1e-3), FMI2_ERROR, "no step after terminate");
-    assert_eq!(c.reset(), FMI2_OK);
-    c.initialize();
-    assert_eq!(c.real("motor_command"), 0.0, "reset forgets the run");
-    assert_eq!(c.step(0.0, 1e-3), FMI2_OK);
+    assert_eq!(controller.terminate(), FMI2_OK);
+    assert_eq!(controller.step(0.01, 1e-3), FMI2_ERROR, "no step after terminate");
+    assert_eq!(controller.reset(), FMI2_OK);
+    controller.initialize();
+    assert_eq!(controller.real("motor_command"), 0.0, "reset forgets the run");
+    assert_eq!(controller.step(0.0, 1e-3), FMI2_OK);
 }
 
 #[test]
 fn illegal_call_sequences_answer_fmi2_error() {
-    let c = api().instantiate("illegal");
-    assert_eq!(c.step(0.0, 1e-3), FMI2_ERROR, "step before initialization");
-    assert_eq!(c.exit_init(), FMI2_ERROR, "exit without enter");
-    assert!(logged(&c, "illegal call sequence"), "the refusal is logged");
-    c.initialize();
-    assert_eq!(c.enter_init(), FMI2_ERROR, "enter twice");
-    assert_eq!(c.step(0.5, 1e-3), FMI2_ERROR, "wrong communication point");
-    assert_eq!(c.step(0.0, -1e-3), FMI2_ERROR, "negative step");
+    let controller = api().instantiate("illegal");
+    assert_eq!(controller.step(0.0, 1e-3), FMI2_ERROR, "step before initialization");
+    assert_eq!(controller.exit_init(), FMI2_ERROR, "exit without enter");
+    assert!(logged(&controller, "illegal call sequence"), "the refusal is logged");
+    controller.initialize();
+    assert_eq!(controller.enter_init(), FMI2_ERROR, "enter twice");
+    assert_eq!(controller.step(0.5, 1e-3), FMI2_ERROR, "wrong communication point");
+    assert_eq!(controller.step(0.0, -1e-3), FMI2_ERROR, "negative step");
     assert_eq!(
-        c.set_real("sample_period", 0.002),
+        controller.set_real("sample_period", 0.002),
         FMI2_ERROR,
         "fixed parameter after initialization"
     );
     assert_eq!(
-        c.set_real("alpha", 0.9),
+        controller.set_real("alpha", 0.9),
         FMI2_ERROR,
         "fixed parameter after initialization"
     );
-    assert_eq!(c.set_real("motor_command", 1.0), FMI2_ERROR, "outputs cannot be set");
-    assert_eq!(c.step(0.0, 1e-3), FMI2_OK, "refusals changed nothing");
+    assert_eq!(
+        controller.set_real("motor_command", 1.0),
+        FMI2_ERROR,
+        "outputs cannot be set"
+    );
+    assert_eq!(controller.step(0.0, 1e-3), FMI2_OK, "refusals changed nothing");
 }
 
 #[test]
 fn nan_and_out_of_range_values_are_refused() {
-    let c = api().instantiate("nan");
-    assert_eq!(c.set_real("k_tilt", f64::NAN), FMI2_ERROR);
-    assert_eq!(c.set_real("sample_period", 0.0), FMI2_ERROR, "below the range");
-    c.initialize();
-    c.take_log();
-    assert_eq!(c.set_real("reference_position", f64::NAN), FMI2_ERROR);
-    assert_eq!(c.set_real("reference_position", f64::INFINITY), FMI2_ERROR);
-    assert!(logged(&c, "reference_position"));
-    assert_eq!(c.set_real("command_limit", 200.0), FMI2_ERROR, "above the range");
-    assert_eq!(c.step(0.0, 1e-3), FMI2_OK);
-    assert!(c.real("motor_command").is_finite());
+    let controller = api().instantiate("nan");
+    assert_eq!(controller.set_real("k_tilt", f64::NAN), FMI2_ERROR);
+    assert_eq!(controller.set_real("sample_period", 0.0), FMI2_ERROR, "below the range");
+    controller.initialize();
+    controller.take_log();
+    assert_eq!(controller.set_real("reference_position", f64::NAN), FMI2_ERROR);
+    assert_eq!(controller.set_real("reference_position", f64::INFINITY), FMI2_ERROR);
+    assert!(logged(&controller, "reference_position"));
+    assert_eq!(
+        controller.set_real("command_limit", 200.0),
+        FMI2_ERROR,
+        "above the range"
+    );
+    assert_eq!(controller.step(0.0, 1e-3), FMI2_OK);
+    assert!(controller.real("motor_command").is_finite());
 }
 
 #[test]
 fn tunable_gains_changed_mid_run_take_effect_at_the_next_step() {
-    let c = api().instantiate("tunable");
-    assert_eq!(c.set_real("k_tilt_rate", 0.0), FMI2_OK);
-    assert_eq!(c.set_real("k_speed", 0.0), FMI2_OK);
-    assert_eq!(c.set_real("k_position", 0.0), FMI2_OK);
-    assert_eq!(c.set_real("k_tilt", -1000.0), FMI2_OK);
-    c.initialize();
-    lean(&c);
-    assert_eq!(c.step(0.0, 1e-3), FMI2_OK);
-    let (d, u) = (c.real("tilt"), c.real("motor_command"));
+    let controller = api().instantiate("tunable");
+    assert_eq!(controller.set_real("k_tilt_rate", 0.0), FMI2_OK);
+    assert_eq!(controller.set_real("k_speed", 0.0), FMI2_OK);
+    assert_eq!(controller.set_real("k_position", 0.0), FMI2_OK);
+    assert_eq!(controller.set_real("k_tilt", -1000.0), FMI2_OK);
+    controller.initialize();
+    lean(&controller);
+    assert_eq!(controller.step(0.0, 1e-3), FMI2_OK);
+    let (d, u) = (controller.real("tilt"), controller.real("motor_command"));
     assert!(d > 0.01, "front farther than back here: d = {d}");
     assert!((u - (-1000.0 * d)).abs() < 1e-9, "u = {u}");
-    assert_eq!(c.set_real("k_tilt", -3000.0), FMI2_OK, "tunable between steps");
-    assert_eq!(c.real("motor_command"), u, "no effect before the next step");
-    assert_eq!(c.step(1e-3, 1e-3), FMI2_OK);
-    assert!((c.real("motor_command") - (-3000.0 * d)).abs() < 1e-9);
-    assert_eq!(c.set_real("command_limit", 2.0), FMI2_OK);
-    assert_eq!(c.step(2e-3, 1e-3), FMI2_OK);
-    assert_eq!(c.real("motor_command").abs(), 2.0, "saturated to the new limit");
+    assert_eq!(controller.set_real("k_tilt", -3000.0), FMI2_OK, "tunable between steps");
+    assert_eq!(controller.real("motor_command"), u, "no effect before the next step");
+    assert_eq!(controller.step(1e-3, 1e-3), FMI2_OK);
+    assert!((controller.real("motor_command") - (-3000.0 * d)).abs() < 1e-9);
+    assert_eq!(controller.set_real("command_limit", 2.0), FMI2_OK);
+    assert_eq!(controller.step(2e-3, 1e-3), FMI2_OK);
+    assert_eq!(
+        controller.real("motor_command").abs(),
+        2.0,
+        "saturated to the new limit"
+    );
 }
 
 #[test]
 fn automatic_calibration_holds_the_motor_then_measures_the_offset() {
-    let c = api().instantiate("calibration");
-    assert_eq!(c.set_boolean("auto_calibrate", true), FMI2_OK);
-    assert_eq!(c.set_integer("calibration_samples", 20), FMI2_OK);
-    c.initialize();
-    lean(&c);
-    assert_eq!(c.step(0.0, 0.010), FMI2_OK);
-    assert!(c.boolean("calibrating") && c.real("motor_command") == 0.0);
-    assert_eq!(c.step(0.010, 0.010), FMI2_OK);
-    assert!(!c.boolean("calibrating"));
-    assert!(c.real("measured_tilt_offset") > 0.01);
+    let controller = api().instantiate("calibration");
+    assert_eq!(controller.set_boolean("auto_calibrate", true), FMI2_OK);
+    assert_eq!(controller.set_integer("calibration_samples", 20), FMI2_OK);
+    controller.initialize();
+    lean(&controller);
+    assert_eq!(controller.step(0.0, 0.010), FMI2_OK);
+    assert!(controller.boolean("calibrating") && controller.real("motor_command") == 0.0);
+    assert_eq!(controller.step(0.010, 0.010), FMI2_OK);
+    assert!(!controller.boolean("calibrating"));
+    assert!(controller.real("measured_tilt_offset") > 0.01);
     assert!(
-        c.real("tilt").abs() < 1e-12,
+        controller.real("tilt").abs() < 1e-12,
         "the held lean is now the upright reference"
     );
 }
@@ -124,15 +136,15 @@ fn automatic_calibration_holds_the_motor_then_measures_the_offset() {
 /// Runs `steps` (sizes) from 0 with constant leaning inputs and a ramp of the encoders
 /// set before each step; returns the outputs at the end.
 fn run_chopped(steps: &[f64]) -> [f64; 4] {
-    let c = api().instantiate("chopped");
-    c.initialize();
-    lean(&c);
+    let controller = api().instantiate("chopped");
+    controller.initialize();
+    lean(&controller);
     let mut t = 0.0;
     for h in steps {
-        assert_eq!(c.step(t, *h), FMI2_OK);
+        assert_eq!(controller.step(t, *h), FMI2_OK);
         t += h;
     }
-    ["motor_command", "tilt_rate", "speed", "tilt"].map(|n| c.real(n))
+    ["motor_command", "tilt_rate", "speed", "tilt"].map(|n| controller.real(n))
 }
 
 #[test]
@@ -151,40 +163,40 @@ fn sub_sampling_does_not_depend_on_how_the_master_chops_time() {
     // The first sample differentiates nothing, later ones see constant inputs: y stays 0.
     assert_eq!(one[1], 0.0);
     // A step shorter than the period may run no sample: outputs held.
-    let c = api().instantiate("short");
-    c.initialize();
-    lean(&c);
-    assert_eq!(c.step(0.0, 0.4e-3), FMI2_OK);
-    assert_eq!(c.real("motor_command"), 0.0, "no grid point in (0, 0.4 ms]");
-    assert_eq!(c.step(0.4e-3, 0.6e-3), FMI2_OK);
-    assert_ne!(c.real("motor_command"), 0.0, "the sample at 1 ms ran");
+    let controller = api().instantiate("short");
+    controller.initialize();
+    lean(&controller);
+    assert_eq!(controller.step(0.0, 0.4e-3), FMI2_OK);
+    assert_eq!(controller.real("motor_command"), 0.0, "no grid point in (0, 0.4 ms]");
+    assert_eq!(controller.step(0.4e-3, 0.6e-3), FMI2_OK);
+    assert_ne!(controller.real("motor_command"), 0.0, "the sample at 1 ms ran");
 }
 
 #[test]
 fn fmu_state_get_set_and_serialize_round_trip() {
-    let c = api().instantiate("state");
-    c.initialize();
-    lean(&c);
+    let controller = api().instantiate("state");
+    controller.initialize();
+    lean(&controller);
     let mut t = 0.0;
     for k in 0..50 {
-        assert_eq!(c.set_integer("encoder_left", k), FMI2_OK);
-        assert_eq!(c.step(t, 1e-3), FMI2_OK);
+        assert_eq!(controller.set_integer("encoder_left", k), FMI2_OK);
+        assert_eq!(controller.step(t, 1e-3), FMI2_OK);
         t += 1e-3;
     }
-    let state = c.get_state();
+    let state = controller.get_state();
     let run_on = |t0: f64| {
         let mut t = t0;
         for k in 50..80 {
-            assert_eq!(c.set_integer("encoder_left", k), FMI2_OK);
-            assert_eq!(c.step(t, 1e-3), FMI2_OK);
+            assert_eq!(controller.set_integer("encoder_left", k), FMI2_OK);
+            assert_eq!(controller.step(t, 1e-3), FMI2_OK);
             t += 1e-3;
         }
-        ["motor_command", "speed", "tilt_rate"].map(|n| c.real(n))
+        ["motor_command", "speed", "tilt_rate"].map(|n| controller.real(n))
     };
     let first = run_on(t);
-    assert_eq!(c.set_state(&state), FMI2_OK);
+    assert_eq!(controller.set_state(&state), FMI2_OK);
     assert_eq!(run_on(t), first, "restored state repeats the run exactly");
-    let bytes = c.serialize(&state);
+    let bytes = controller.serialize(&state);
     let other = api().instantiate("other");
     let copy = other.deserialize(&bytes).expect("deserialize");
     assert_eq!(other.set_state(&copy), FMI2_OK);
@@ -203,7 +215,7 @@ fn fmu_state_get_set_and_serialize_round_trip() {
         "truncated bytes are refused"
     );
     assert!(logged(&other, "not a serialized state"));
-    assert_eq!(c.free_state(state), FMI2_OK);
+    assert_eq!(controller.free_state(state), FMI2_OK);
     assert_eq!(other.free_state(copy), FMI2_OK);
 }
 

@@ -52,8 +52,8 @@ pub struct Instance<M: Model> {
 /// Relative tolerance on communication points: masters accumulate time in floating point.
 const TIME_TOLERANCE: f64 = 1e-9;
 
-fn times_match(a: f64, b: f64) -> bool {
-    (a - b).abs() <= TIME_TOLERANCE * (1.0 + a.abs().max(b.abs()))
+fn times_match(one: f64, other: f64) -> bool {
+    (one - other).abs() <= TIME_TOLERANCE * (1.0 + one.abs().max(other.abs()))
 }
 
 impl<M: Model> Saved<M> {

@@ -44,7 +44,7 @@ impl Logger {
         let mut enabled = [categories.is_empty(); LOG_CATEGORIES.len()];
         for category in categories {
             match LOG_CATEGORIES.iter().position(|(name, _)| name == category) {
-                Some(i) => enabled[i] = true,
+                Some(index) => enabled[index] = true,
                 None => return Err(format!("unknown log category \"{category}\"")),
             }
         }

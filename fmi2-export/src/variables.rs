@@ -287,32 +287,35 @@ pub fn format_real(value: f64) -> String {
 /// Problems that make a table unusable; checked by each model's tests.
 pub fn table_problems<M>(table: &[Variable<M>]) -> Vec<String> {
     let mut problems = Vec::new();
-    for (i, v) in table.iter().enumerate() {
-        if v.name.is_empty() || v.description.is_empty() {
-            problems.push(format!("variable {i} ({}) needs a name and a description", v.name));
-        }
-        if table[..i].iter().any(|w| w.name == v.name) {
-            problems.push(format!("variable name {} appears twice", v.name));
-        }
-        if v.var_type() == VarType::Real && v.unit.is_none() {
-            problems.push(format!("Real variable {} has no unit", v.name));
-        }
-        if v.var_type() != VarType::Real && v.unit.is_some() {
+    for (position, variable) in table.iter().enumerate() {
+        if variable.name.is_empty() || variable.description.is_empty() {
             problems.push(format!(
-                "variable {}: only Real variables carry a unit in FMI 2.0",
-                v.name
+                "variable {position} ({}) needs a name and a description",
+                variable.name
             ));
         }
-        let start = match v.field {
+        if table[..position].iter().any(|earlier| earlier.name == variable.name) {
+            problems.push(format!("variable name {} appears twice", variable.name));
+        }
+        if variable.var_type() == VarType::Real && variable.unit.is_none() {
+            problems.push(format!("Real variable {} has no unit", variable.name));
+        }
+        if variable.var_type() != VarType::Real && variable.unit.is_some() {
+            problems.push(format!(
+                "variable {}: only Real variables carry a unit in FMI 2.0",
+                variable.name
+            ));
+        }
+        let start = match variable.field {
             Field::Real(_, start) => start,
             Field::Integer(_, start) => f64::from(start),
             Field::Boolean(..) => 0.0,
         };
-        if v.var_type() != VarType::Boolean && v.value_problem(start).is_some() {
-            problems.push(format!("start value of {} lies outside its range", v.name));
+        if variable.var_type() != VarType::Boolean && variable.value_problem(start).is_some() {
+            problems.push(format!("start value of {} lies outside its range", variable.name));
         }
         let legal = matches!(
-            (v.causality, v.variability),
+            (variable.causality, variable.variability),
             (Causality::Parameter, Variability::Fixed | Variability::Tunable)
                 | (
                     Causality::Input | Causality::Output | Causality::Local,
@@ -323,10 +326,10 @@ pub fn table_problems<M>(table: &[Variable<M>]) -> Vec<String> {
                     Variability::Continuous
                 )
         );
-        if !legal || (v.variability == Variability::Continuous && v.var_type() != VarType::Real) {
+        if !legal || (variable.variability == Variability::Continuous && variable.var_type() != VarType::Real) {
             problems.push(format!(
                 "variable {}: {:?} with {:?} is not allowed",
-                v.name, v.causality, v.variability
+                variable.name, variable.causality, variable.variability
             ));
         }
     }

@@ -58,20 +58,20 @@ impl Model for Probe {
 fmi2_export::export_fmu!(Probe, "<p>probe</p>");
 
 fn probe(fail_at: i32, failure: i32) -> Slave {
-    let s = Api::in_process::<Probe>().instantiate("probe");
-    assert_eq!(s.set_integer("fail_at", fail_at), FMI2_OK);
-    assert_eq!(s.set_integer("failure", failure), FMI2_OK);
-    s.initialize();
-    s
+    let slave = Api::in_process::<Probe>().instantiate("probe");
+    assert_eq!(slave.set_integer("fail_at", fail_at), FMI2_OK);
+    assert_eq!(slave.set_integer("failure", failure), FMI2_OK);
+    slave.initialize();
+    slave
 }
 
 #[test]
 fn a_panic_becomes_fatal_and_never_unwinds_into_c() {
-    let s = probe(2, 1);
-    assert_eq!(s.step(0.0, 0.1), FMI2_OK);
-    assert_eq!(s.step(0.1, 0.1), FMI2_OK);
-    assert_eq!(s.step(0.2, 0.1), FMI2_FATAL);
-    let log = s.take_log();
+    let slave = probe(2, 1);
+    assert_eq!(slave.step(0.0, 0.1), FMI2_OK);
+    assert_eq!(slave.step(0.1, 0.1), FMI2_OK);
+    assert_eq!(slave.step(0.2, 0.1), FMI2_FATAL);
+    let log = slave.take_log();
     let last = log.last().unwrap();
     assert_eq!(last.status, FMI2_FATAL);
     assert!(
@@ -80,67 +80,71 @@ fn a_panic_becomes_fatal_and_never_unwinds_into_c() {
         last.message
     );
     // Fatal is final: every later call answers fmi2Fatal, and freeing still works.
-    assert_eq!(s.step(0.3, 0.1), FMI2_FATAL);
-    assert_eq!(s.reset(), FMI2_FATAL);
+    assert_eq!(slave.step(0.3, 0.1), FMI2_FATAL);
+    assert_eq!(slave.reset(), FMI2_FATAL);
 }
 
 #[test]
 fn discard_and_error_move_the_state_machine() {
-    let s = probe(1, 2);
-    assert_eq!(s.step(0.0, 0.1), FMI2_OK);
-    assert_eq!(s.step(0.1, 0.1), FMI2_DISCARD);
-    assert!(s.last_message().contains("probe discards"));
-    assert_eq!(s.step(0.1, 0.1), FMI2_ERROR, "no step after a discarded one");
+    let slave = probe(1, 2);
+    assert_eq!(slave.step(0.0, 0.1), FMI2_OK);
+    assert_eq!(slave.step(0.1, 0.1), FMI2_DISCARD);
+    assert!(slave.last_message().contains("probe discards"));
+    assert_eq!(slave.step(0.1, 0.1), FMI2_ERROR, "no step after a discarded one");
     let mut last_time = 0.0;
-    let status = unsafe { fmi2GetRealStatus(s.component, FMI2_LAST_SUCCESSFUL_TIME, &mut last_time) };
+    let status = unsafe { fmi2GetRealStatus(slave.component, FMI2_LAST_SUCCESSFUL_TIME, &mut last_time) };
     assert_eq!((status, last_time), (FMI2_OK, 0.1));
-    assert_eq!(s.terminate(), FMI2_OK);
+    assert_eq!(slave.terminate(), FMI2_OK);
 
-    let s = probe(0, 3);
-    assert_eq!(s.step(0.0, 0.1), FMI2_ERROR);
-    assert_eq!(s.step(0.0, 0.1), FMI2_ERROR);
-    assert!(s.last_message().contains("illegal call sequence"));
-    assert_eq!(s.reset(), FMI2_OK, "reset leaves the Error state");
+    let slave = probe(0, 3);
+    assert_eq!(slave.step(0.0, 0.1), FMI2_ERROR);
+    assert_eq!(slave.step(0.0, 0.1), FMI2_ERROR);
+    assert!(slave.last_message().contains("illegal call sequence"));
+    assert_eq!(slave.reset(), FMI2_OK, "reset leaves the Error state");
 }
 
 #[test]
 fn tunable_parameters_change_between_steps_fixed_ones_do_not() {
-    let s = probe(5, 2);
-    assert_eq!(s.set_integer("failure", 3), FMI2_OK, "tunable while stepping");
-    assert_eq!(s.set_integer("fail_at", 1), FMI2_ERROR, "fixed after initialization");
-    assert!(s.last_message().contains("fail_at"));
+    let slave = probe(5, 2);
+    assert_eq!(slave.set_integer("failure", 3), FMI2_OK, "tunable while stepping");
+    assert_eq!(
+        slave.set_integer("fail_at", 1),
+        FMI2_ERROR,
+        "fixed after initialization"
+    );
+    assert!(slave.last_message().contains("fail_at"));
 }
 
 #[test]
 fn row_rules_are_checked_at_set_time_and_again_before_initialization() {
-    let s = Api::in_process::<Probe>().instantiate("rules");
-    assert_eq!(s.set_real("period", 0.0), FMI2_ERROR);
+    let slave = Api::in_process::<Probe>().instantiate("rules");
+    assert_eq!(slave.set_real("period", 0.0), FMI2_ERROR);
     assert_eq!(
-        s.last_message(),
+        slave.last_message(),
         "fmi2SetReal: variable \"period\" cannot be set to 0.0: it must be greater than 0"
     );
     // A restored FMU state was never checked value by value.
-    let state = s.get_state();
-    let text = String::from_utf8(s.serialize(&state)).unwrap();
+    let state = slave.get_state();
+    let text = String::from_utf8(slave.serialize(&state)).unwrap();
     assert!(text.contains("\"period\":1.0"), "{text}");
     for (period, message) in [
         ("0.0", "parameter period must be greater than 0, got 0"),
         ("-2.0", "variable period = -2: allowed range is [0.0, -]"),
     ] {
-        let tampered = s
+        let tampered = slave
             .deserialize(
                 text.replace("\"period\":1.0", &format!("\"period\":{period}"))
                     .as_bytes(),
             )
             .expect("a well-formed state");
-        assert_eq!(s.set_state(&tampered), FMI2_OK);
-        assert_eq!(s.enter_init(), FMI2_ERROR);
-        assert_eq!(s.last_message(), format!("fmi2EnterInitializationMode: {message}"));
-        assert_eq!(s.free_state(tampered), FMI2_OK);
+        assert_eq!(slave.set_state(&tampered), FMI2_OK);
+        assert_eq!(slave.enter_init(), FMI2_ERROR);
+        assert_eq!(slave.last_message(), format!("fmi2EnterInitializationMode: {message}"));
+        assert_eq!(slave.free_state(tampered), FMI2_OK);
     }
-    assert_eq!(s.set_state(&state), FMI2_OK);
-    assert_eq!(s.enter_init(), FMI2_OK);
-    assert_eq!(s.free_state(state), FMI2_OK);
+    assert_eq!(slave.set_state(&state), FMI2_OK);
+    assert_eq!(slave.enter_init(), FMI2_OK);
+    assert_eq!(slave.free_state(state), FMI2_OK);
 }
 
 #[test]

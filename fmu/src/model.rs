@@ -315,8 +315,8 @@ impl BalancingRobot {
         self.parameters.robot.relative_wheel_angle(state)
     }
 
-    /// One classical Runge–Kutta step of length `h` (the drive's contact held for the step).
-    fn integrate(&mut self, h: f64) {
+    /// One classical Runge–Kutta step of length `step` (the drive's contact held for the step).
+    fn integrate(&mut self, step: f64) {
         let robot = &self.parameters.robot;
         let (state, gap) = (self.internal.state, self.internal.gap);
         let voltage = robot.motor.voltage(self.inputs.motor_command);
@@ -327,15 +327,17 @@ impl BalancingRobot {
             push: self.inputs.disturbance_force,
         };
         let (k1, g1, force) = robot.derivative(&state, &drive);
-        let (k2, g2, _) = robot.derivative(&state.plus(&k1, h / 2.0), &drive);
-        let (k3, g3, _) = robot.derivative(&state.plus(&k2, h / 2.0), &drive);
-        let (k4, g4, _) = robot.derivative(&state.plus(&k3, h), &drive);
+        let (k2, g2, _) = robot.derivative(&state.plus(&k1, step / 2.0), &drive);
+        let (k3, g3, _) = robot.derivative(&state.plus(&k2, step / 2.0), &drive);
+        let (k4, g4, _) = robot.derivative(&state.plus(&k3, step), &drive);
         let mut next = state;
         for (slope, weight) in [(k1, 1.0), (k2, 2.0), (k3, 2.0), (k4, 1.0)] {
-            next = next.plus(&slope, weight * h / 6.0);
+            next = next.plus(&slope, weight * step / 6.0);
         }
         self.internal.state = next;
-        self.internal.gap = robot.motor.clamp_gap(gap + h / 6.0 * (g1 + 2.0 * g2 + 2.0 * g3 + g4));
+        self.internal.gap = robot
+            .motor
+            .clamp_gap(gap + step / 6.0 * (g1 + 2.0 * g2 + 2.0 * g3 + g4));
         self.outputs.motor_voltage = voltage;
         self.outputs.drive_force = force;
     }
