@@ -11,6 +11,10 @@
 //! Rust variable table is the only source of both:
 //! `fmi2exportModelDescription(buffer, capacity)` and `fmi2exportDocumentation(buffer, capacity)`,
 //! each returning the size it needs (NUL included).
+//!
+//! The function surface is declared once, in [`surface`]: one row per function with its
+//! allowed states and its handler in [`functions`]. Tests call the same handlers through
+//! the dev crate `fmi2-testing`, which the shipped libraries do not link.
 
 mod fmu_state;
 pub mod functions;
