@@ -154,7 +154,7 @@ impl Model for PdController {
         VARIABLES
     }
 
-    fn initialize(&mut self, start_time: f64, _logger: &Logger) {
+    fn initialize(&mut self, start_time: f64) {
         self.start_time = start_time;
         self.samples_done = 0;
         self.controller = Controller::new(&self.settings.calibration);

@@ -139,7 +139,7 @@ impl<M: Model> Instance<M> {
         self.check_rows()?;
         self.saved.model.validate().map_err(Failure::Refused)?;
         let start_time = self.saved.start_time;
-        self.saved.model.initialize(start_time, &self.logger);
+        self.saved.model.initialize(start_time);
         self.saved.dirty = false;
         Ok(())
     }

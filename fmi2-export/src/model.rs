@@ -42,7 +42,7 @@ pub trait Model: Clone + Default + Send + Serialize + DeserializeOwned + 'static
 
     /// Sets the initial state from the parameters and computes every output, so that
     /// outputs are valid in Initialization Mode.
-    fn initialize(&mut self, start_time: f64, logger: &Logger);
+    fn initialize(&mut self, start_time: f64);
 
     /// Advances the model from `time` to `time + step` and updates the outputs.
     fn do_step(&mut self, time: f64, step: f64, logger: &Logger) -> Result<(), StepError>;

@@ -39,7 +39,7 @@ impl Model for Probe {
     fn variables() -> &'static [Variable<Self>] {
         VARIABLES
     }
-    fn initialize(&mut self, _start_time: f64, _logger: &Logger) {
+    fn initialize(&mut self, _start_time: f64) {
         self.steps = 0;
     }
     fn do_step(&mut self, _time: f64, _step: f64, _logger: &Logger) -> Result<(), StepError> {

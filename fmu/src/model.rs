@@ -429,7 +429,7 @@ impl Model for BalancingRobot {
         Ok(())
     }
 
-    fn initialize(&mut self, start_time: f64, _logger: &Logger) {
+    fn initialize(&mut self, start_time: f64) {
         self.internal = Internal {
             state: self.parameters.initial,
             gap: 0.0,

@@ -61,7 +61,7 @@ impl Model for Gain {
         &VARIABLES
     }
 
-    fn initialize(&mut self, _start_time: f64, _logger: &Logger) {
+    fn initialize(&mut self, _start_time: f64) {
         self.y = self.k * self.u;
         self.no = self.ni;
         self.bo = self.bi;

@@ -40,7 +40,7 @@ impl Model for Integrator {
         &VARIABLES
     }
 
-    fn initialize(&mut self, _start_time: f64, _logger: &Logger) {
+    fn initialize(&mut self, _start_time: f64) {
         self.x = self.x0;
         self.steps = 0;
     }
