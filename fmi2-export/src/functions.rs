@@ -12,6 +12,7 @@ use crate::logger::{Logger, read_cstr};
 use crate::model::Model;
 use crate::surface::{CALLS, Call};
 use crate::types::*;
+use crate::variables::{BooleanKind, IntegerKind, RealKind};
 use crate::xml::{documentation, guid, model_description};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
@@ -281,7 +282,7 @@ pub unsafe extern "C" fn do_step<M: Model>(
 }
 
 macro_rules! getter {
-    ($handler:ident, $type:ty, $method:ident) => {
+    ($handler:ident, $type:ty, $kind:ty) => {
         /// # Safety
         /// `component` from `instantiate::<M>`; `vr` and `values` arrays of `nvr` elements.
         pub unsafe extern "C" fn $handler<M: Model>(
@@ -294,7 +295,7 @@ macro_rules! getter {
             let body = |instance: &mut Instance<M>| {
                 // SAFETY: both arrays hold `nvr` elements (this function's contract).
                 let (vr, values) = unsafe { (slice(vr, nvr)?, slice_mut(values, nvr)?) };
-                instance.$method(vr, values)?;
+                instance.get_values::<$kind>(vr, values)?;
                 instance
                     .logger
                     .call(|| format!("{}(vr={:?}) -> {:?}", call.name, vr, values));
@@ -307,7 +308,7 @@ macro_rules! getter {
 }
 
 macro_rules! setter {
-    ($handler:ident, $type:ty, $method:ident) => {
+    ($handler:ident, $type:ty, $kind:ty) => {
         /// # Safety
         /// `component` from `instantiate::<M>`; `vr` and `values` arrays of `nvr` elements.
         pub unsafe extern "C" fn $handler<M: Model>(
@@ -323,7 +324,7 @@ macro_rules! setter {
                 instance
                     .logger
                     .call(|| format!("{}(vr={:?}, values={:?})", call.name, vr, values));
-                instance.$method(vr, values)
+                instance.set_values::<$kind>(vr, values)
             };
             // SAFETY: `component` comes from `instantiate::<M>` (this function's contract).
             unsafe { with_instance::<M>(component, call, body) }
@@ -331,12 +332,12 @@ macro_rules! setter {
     };
 }
 
-getter!(get_real, fmi2Real, get_reals);
-getter!(get_integer, fmi2Integer, get_integers);
-getter!(get_boolean, fmi2Boolean, get_booleans);
-setter!(set_real, fmi2Real, set_reals);
-setter!(set_integer, fmi2Integer, set_integers);
-setter!(set_boolean, fmi2Boolean, set_booleans);
+getter!(get_real, fmi2Real, RealKind);
+getter!(get_integer, fmi2Integer, IntegerKind);
+getter!(get_boolean, fmi2Boolean, BooleanKind);
+setter!(set_real, fmi2Real, RealKind);
+setter!(set_integer, fmi2Integer, IntegerKind);
+setter!(set_boolean, fmi2Boolean, BooleanKind);
 
 /// These models have no String variables: only empty requests succeed.
 ///

@@ -3,7 +3,7 @@
 use crate::logger::Logger;
 use crate::model::{Model, StepError};
 use crate::types::*;
-use crate::variables::{Field, Phase, ValueProblem, VarType, Variable, format_real};
+use crate::variables::{Phase, ValueKind, ValueProblem, VarType, Variable, format_real};
 use serde::{Deserialize, Serialize};
 
 /// The Co-Simulation states of FMI 2.0 (§4.2.4). `StepInProgress` never occurs: every
@@ -224,31 +224,12 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
-    pub fn get_reals(&mut self, vrs: &[fmi2ValueReference], values: &mut [f64]) -> CallResult {
+    pub fn get_values<K: ValueKind>(&mut self, vrs: &[fmi2ValueReference], values: &mut [K::Value]) -> CallResult {
         self.refresh_before_get()?;
         for (vr, value) in vrs.iter().zip(values) {
-            if let Field::Real(access, _) = self.variable(*vr, VarType::Real)?.field {
-                *value = *access(&mut self.saved.model);
-            }
-        }
-        Ok(FMI2_OK)
-    }
-
-    pub fn get_integers(&mut self, vrs: &[fmi2ValueReference], values: &mut [i32]) -> CallResult {
-        self.refresh_before_get()?;
-        for (vr, value) in vrs.iter().zip(values) {
-            if let Field::Integer(access, _) = self.variable(*vr, VarType::Integer)?.field {
-                *value = *access(&mut self.saved.model);
-            }
-        }
-        Ok(FMI2_OK)
-    }
-
-    pub fn get_booleans(&mut self, vrs: &[fmi2ValueReference], values: &mut [fmi2Boolean]) -> CallResult {
-        self.refresh_before_get()?;
-        for (vr, value) in vrs.iter().zip(values) {
-            if let Field::Boolean(access, _) = self.variable(*vr, VarType::Boolean)?.field {
-                *value = *access(&mut self.saved.model) as fmi2Boolean;
+            let variable = self.variable(*vr, K::TYPE)?;
+            if let Some(current) = K::get(&variable.field, &mut self.saved.model) {
+                *value = current;
             }
         }
         Ok(FMI2_OK)
@@ -281,40 +262,13 @@ impl<M: Model> Instance<M> {
         Err(Failure::Refused(message))
     }
 
-    pub fn set_reals(&mut self, vrs: &[fmi2ValueReference], values: &[f64]) -> CallResult {
+    /// Sets all values or, if one is refused, none.
+    pub fn set_values<K: ValueKind>(&mut self, vrs: &[fmi2ValueReference], values: &[K::Value]) -> CallResult {
         for (vr, value) in vrs.iter().zip(values) {
-            self.check_set(self.variable(*vr, VarType::Real)?, *value)?;
+            self.check_set(self.variable(*vr, K::TYPE)?, K::number(*value))?;
         }
         for (vr, value) in vrs.iter().zip(values) {
-            if let Field::Real(access, _) = M::variables()[*vr as usize].field {
-                *access(&mut self.saved.model) = *value;
-            }
-        }
-        self.saved.dirty = true;
-        Ok(FMI2_OK)
-    }
-
-    pub fn set_integers(&mut self, vrs: &[fmi2ValueReference], values: &[i32]) -> CallResult {
-        for (vr, value) in vrs.iter().zip(values) {
-            self.check_set(self.variable(*vr, VarType::Integer)?, f64::from(*value))?;
-        }
-        for (vr, value) in vrs.iter().zip(values) {
-            if let Field::Integer(access, _) = M::variables()[*vr as usize].field {
-                *access(&mut self.saved.model) = *value;
-            }
-        }
-        self.saved.dirty = true;
-        Ok(FMI2_OK)
-    }
-
-    pub fn set_booleans(&mut self, vrs: &[fmi2ValueReference], values: &[fmi2Boolean]) -> CallResult {
-        for vr in vrs {
-            self.check_set(self.variable(*vr, VarType::Boolean)?, 0.0)?;
-        }
-        for (vr, value) in vrs.iter().zip(values) {
-            if let Field::Boolean(access, _) = M::variables()[*vr as usize].field {
-                *access(&mut self.saved.model) = *value != FMI2_FALSE;
-            }
+            K::set(&M::variables()[*vr as usize].field, &mut self.saved.model, *value);
         }
         self.saved.dirty = true;
         Ok(FMI2_OK)

@@ -49,6 +49,85 @@ pub enum Field<M> {
     Boolean(fn(&mut M) -> &mut bool, bool),
 }
 
+/// One FMI value type as `fmi2Get…`/`fmi2Set…` pass it, and its access through a [`Field`].
+pub trait ValueKind {
+    type Value: Copy + std::fmt::Debug;
+    const TYPE: VarType;
+    /// The value `field` holds in `model`; `None` if the field is of another type.
+    fn get<M>(field: &Field<M>, model: &mut M) -> Option<Self::Value>;
+    /// Writes `value` into `model` if `field` is of this type.
+    fn set<M>(field: &Field<M>, model: &mut M, value: Self::Value);
+    /// The value as a number for the range checks (Booleans: 0, they have no range).
+    fn number(value: Self::Value) -> f64;
+}
+
+/// `fmi2Real`.
+pub enum RealKind {}
+/// `fmi2Integer`.
+pub enum IntegerKind {}
+/// `fmi2Boolean`, an `int` in C, a `bool` in the model.
+pub enum BooleanKind {}
+
+impl ValueKind for RealKind {
+    type Value = f64;
+    const TYPE: VarType = VarType::Real;
+    fn get<M>(field: &Field<M>, model: &mut M) -> Option<f64> {
+        if let Field::Real(access, _) = field {
+            Some(*access(model))
+        } else {
+            None
+        }
+    }
+    fn set<M>(field: &Field<M>, model: &mut M, value: f64) {
+        if let Field::Real(access, _) = field {
+            *access(model) = value;
+        }
+    }
+    fn number(value: f64) -> f64 {
+        value
+    }
+}
+
+impl ValueKind for IntegerKind {
+    type Value = i32;
+    const TYPE: VarType = VarType::Integer;
+    fn get<M>(field: &Field<M>, model: &mut M) -> Option<i32> {
+        if let Field::Integer(access, _) = field {
+            Some(*access(model))
+        } else {
+            None
+        }
+    }
+    fn set<M>(field: &Field<M>, model: &mut M, value: i32) {
+        if let Field::Integer(access, _) = field {
+            *access(model) = value;
+        }
+    }
+    fn number(value: i32) -> f64 {
+        f64::from(value)
+    }
+}
+
+impl ValueKind for BooleanKind {
+    type Value = i32;
+    const TYPE: VarType = VarType::Boolean;
+    fn get<M>(field: &Field<M>, model: &mut M) -> Option<i32> {
+        if let Field::Boolean(access, _) = field {
+            Some(i32::from(*access(model)))
+        } else {
+            None
+        }
+    }
+    fn set<M>(field: &Field<M>, model: &mut M, value: i32) {
+        if let Field::Boolean(access, _) = field {
+            *access(model) = value != 0;
+        }
+    }
+    fn number(_: i32) -> f64 {
+        0.0
+    }
+}
+
 /// One row of the variable table.
 pub struct Variable<M> {
     pub name: &'static str,
