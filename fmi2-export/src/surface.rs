@@ -18,8 +18,9 @@ use crate::instance::State;
 /// Co-Simulation) that this layer can be in: `x` allowed, `-` answered with `fmi2Error`
 /// ("illegal call sequence"). `StepInProgress` and `StepCanceled` never occur (every step
 /// completes inside `fmi2DoStep`), and after `fmi2Fatal` every call answers `fmi2Fatal`.
-/// The first five functions need no instance in a given state; their marks are the
-/// standard's, and `fmi2Instantiate` comes before any instance exists.
+/// `fmi2GetTypesPlatform`, `fmi2GetVersion`, `fmi2Instantiate` and `fmi2FreeInstance`
+/// check no state: their marks are the standard's (`fmi2Instantiate` comes before any
+/// instance exists, `fmi2FreeInstance` also frees a `Fatal` one).
 #[macro_export]
 macro_rules! fmi2_functions {
     ($callback:ident $($extra:tt)*) => {

@@ -171,7 +171,8 @@ pub struct Slave {
     pub api: Api,
     pub component: fmi2Component,
     log: Box<Mutex<Vec<LogLine>>>,
-    callbacks: Box<fmi2CallbackFunctions>,
+    /// Held, never read: the instance keeps pointers into it until it is freed.
+    _callbacks: Box<fmi2CallbackFunctions>,
     value_references: HashMap<String, fmi2ValueReference>,
 }
 
@@ -274,7 +275,7 @@ impl Api {
                 api: *self,
                 component,
                 log,
-                callbacks,
+                _callbacks: callbacks,
                 value_references,
             }),
             lines,
@@ -456,8 +457,8 @@ impl Slave {
 
 impl Drop for Slave {
     fn drop(&mut self) {
-        // SAFETY: `self.component` is live until drop; the pointers are to locals of the lengths passed.
+        // SAFETY: `self.component` came from this library's `fmi2Instantiate` and is freed
+        // only here; the callbacks it points to are dropped after it.
         unsafe { (self.api.free_instance)(self.component) };
-        let _ = &self.callbacks;
     }
 }
