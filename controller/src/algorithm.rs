@@ -275,18 +275,19 @@ mod tests {
     use super::*;
 
     /// Counts that the plant's own sensor model gives for distance d (no noise).
-    fn counts_for(d: f64) -> i32 {
+    fn counts_for(distance: f64) -> i32 {
         let plant = IrSensors::GP2D120;
-        plant.counts(plant.voltage(d))
+        plant.counts(plant.voltage(distance))
     }
 
     #[test]
     fn inverse_sensor_curve_recovers_the_distance_within_a_count() {
         let sensors = SensorModel::default();
-        for d in [0.05, 0.08, 0.1, 0.12, 0.2] {
-            let back = sensors.ir_distance(counts_for(d));
+        for distance in [0.05, 0.08, 0.1, 0.12, 0.2] {
+            let back = sensors.ir_distance(counts_for(distance));
             // One count near 0.1 m is about 0.12 mm.
-            assert!((back - d).abs() < 0.2e-3 * (d / 0.1) * (d / 0.1), "{d} -> {back}");
+            let tolerance = 0.2e-3 * (distance / 0.1) * (distance / 0.1);
+            assert!((back - distance).abs() < tolerance, "{distance} -> {back}");
         }
         assert_eq!(sensors.ir_distance(0), sensors.ir_max_distance);
     }
@@ -294,26 +295,29 @@ mod tests {
     #[test]
     fn tilt_is_front_mean_minus_back_mean() {
         let sensors = SensorModel::default();
-        let (a, h, theta) = (0.05f64, 0.10f64, 0.05f64);
-        let front = h / theta.cos() + a * theta.tan();
-        let back = h / theta.cos() - a * theta.tan();
+        let (distance_from_axle, height, theta) = (0.05f64, 0.10f64, 0.05f64);
+        let front = height / theta.cos() + distance_from_axle * theta.tan();
+        let back = height / theta.cos() - distance_from_axle * theta.tan();
         let ir = [counts_for(front), counts_for(front), counts_for(back), counts_for(back)];
-        let d = sensors.raw_tilt(ir);
-        assert!((d - 2.0 * a * theta.tan()).abs() < 0.3e-3, "d = {d}");
+        let tilt = sensors.raw_tilt(ir);
+        assert!(
+            (tilt - 2.0 * distance_from_axle * theta.tan()).abs() < 0.3e-3,
+            "d = {tilt}"
+        );
         // Averaging: a reading swapped between left and right changes nothing.
         let swapped = [ir[1], ir[0], ir[3], ir[2]];
-        assert_eq!(sensors.raw_tilt(swapped), d);
+        assert_eq!(sensors.raw_tilt(swapped), tilt);
         // Mean of two: moving one front sensor moves d by half its change.
         let one = [ir[0] - 40, ir[1], ir[2], ir[3]];
         let half = 0.5 * (sensors.ir_distance(ir[0] - 40) - sensors.ir_distance(ir[0]));
-        assert!((sensors.raw_tilt(one) - d - half).abs() < 1e-12);
+        assert!((sensors.raw_tilt(one) - tilt - half).abs() < 1e-12);
     }
 
     #[test]
     fn position_is_the_mean_wheel_arc() {
         let sensors = SensorModel::default();
-        let x = sensors.position([360, 180]);
-        assert!((x - 0.75 * std::f64::consts::TAU * 0.0508).abs() < 1e-12);
+        let position = sensors.position([360, 180]);
+        assert!((position - 0.75 * std::f64::consts::TAU * 0.0508).abs() < 1e-12);
         assert_eq!(sensors.position([-5, 5]), 0.0);
     }
 
@@ -394,10 +398,10 @@ mod tests {
         let mut filter = Differentiator::default();
         let tau = t_d * alpha / (1.0 - alpha);
         let mut t63 = None;
-        for i in 0..3000 {
-            let y = filter.update(slope * i as f64 * t_d, alpha, t_d);
-            if t63.is_none() && y >= (1.0 - (-1.0f64).exp()) * slope {
-                t63 = Some(i as f64 * t_d);
+        for sample in 0..3000 {
+            let output = filter.update(slope * sample as f64 * t_d, alpha, t_d);
+            if t63.is_none() && output >= (1.0 - (-1.0f64).exp()) * slope {
+                t63 = Some(sample as f64 * t_d);
             }
         }
         assert!(
@@ -406,14 +410,11 @@ mod tests {
             filter.output
         );
         let t63 = t63.unwrap();
-        assert!(
-            (t63 - tau).abs() < 2.0 * t_d,
-            "63 % after {t63} sensors, expected ≈ {tau} s"
-        );
+        assert!((t63 - tau).abs() < 2.0 * t_d, "63 % after {t63} s, expected ≈ {tau} s");
         // A falling ramp gives a negative derivative: the sign is the usual one.
         let mut falling = Differentiator::default();
-        for i in 0..3000 {
-            falling.update(-slope * i as f64 * t_d, alpha, t_d);
+        for sample in 0..3000 {
+            falling.update(-slope * sample as f64 * t_d, alpha, t_d);
         }
         assert!((falling.output + slope).abs() < 1e-9);
     }
@@ -426,15 +427,15 @@ mod tests {
 
     #[test]
     fn control_law_signs_and_saturation() {
-        let g = Gains {
+        let gains = Gains {
             k_position: -1.0,
             k_tilt: -2.0,
             k_tilt_rate: -3.0,
             k_speed: 4.0,
             command_limit: 127.0,
         };
-        assert_eq!(control_law(&g, 1.0, 0.5, 0.1, 0.01, 0.2), -0.5 - 0.2 - 0.03 + 0.8);
-        let big = Gains { k_tilt: -1e6, ..g };
+        assert_eq!(control_law(&gains, 1.0, 0.5, 0.1, 0.01, 0.2), -0.5 - 0.2 - 0.03 + 0.8);
+        let big = Gains { k_tilt: -1e6, ..gains };
         assert_eq!(control_law(&big, 0.0, 0.0, 0.1, 0.0, 0.0), -127.0);
         assert_eq!(control_law(&big, 0.0, 0.0, -0.1, 0.0, 0.0), 127.0);
         let limited = Gains {

@@ -29,11 +29,11 @@ fn life_cycle_with_terminate_and_reset() {
     let controller = api().instantiate("life");
     controller.initialize();
     lean(&controller);
-    for k in 0..10 {
-        assert_eq!(controller.step(k as f64 * 1e-3, 1e-3), FMI2_OK);
+    for sample in 0..10 {
+        assert_eq!(controller.step(sample as f64 * 1e-3, 1e-3), FMI2_OK);
     }
-    let u = controller.real("motor_command");
-    assert!(u < 0.0, "leaning towards -p: drive towards -p, u = {u}");
+    let command = controller.real("motor_command");
+    assert!(command < 0.0, "leaning towards -p: drive towards -p, u = {command}");
     assert_eq!(controller.terminate(), FMI2_OK);
     assert_eq!(controller.step(0.01, 1e-3), FMI2_ERROR, "no step after terminate");
     assert_eq!(controller.reset(), FMI2_OK);
@@ -99,13 +99,17 @@ fn tunable_gains_changed_mid_run_take_effect_at_the_next_step() {
     controller.initialize();
     lean(&controller);
     assert_eq!(controller.step(0.0, 1e-3), FMI2_OK);
-    let (d, u) = (controller.real("tilt"), controller.real("motor_command"));
-    assert!(d > 0.01, "front farther than back here: d = {d}");
-    assert!((u - (-1000.0 * d)).abs() < 1e-9, "u = {u}");
+    let (tilt, command) = (controller.real("tilt"), controller.real("motor_command"));
+    assert!(tilt > 0.01, "front farther than back here: d = {tilt}");
+    assert!((command - (-1000.0 * tilt)).abs() < 1e-9, "u = {command}");
     assert_eq!(controller.set_real("k_tilt", -3000.0), FMI2_OK, "tunable between steps");
-    assert_eq!(controller.real("motor_command"), u, "no effect before the next step");
+    assert_eq!(
+        controller.real("motor_command"),
+        command,
+        "no effect before the next step"
+    );
     assert_eq!(controller.step(1e-3, 1e-3), FMI2_OK);
-    assert!((controller.real("motor_command") - (-3000.0 * d)).abs() < 1e-9);
+    assert!((controller.real("motor_command") - (-3000.0 * tilt)).abs() < 1e-9);
     assert_eq!(controller.set_real("command_limit", 2.0), FMI2_OK);
     assert_eq!(controller.step(2e-3, 1e-3), FMI2_OK);
     assert_eq!(
@@ -139,10 +143,10 @@ fn run_chopped(steps: &[f64]) -> [f64; 4] {
     let controller = api().instantiate("chopped");
     controller.initialize();
     lean(&controller);
-    let mut t = 0.0;
-    for h in steps {
-        assert_eq!(controller.step(t, *h), FMI2_OK);
-        t += h;
+    let mut time = 0.0;
+    for size in steps {
+        assert_eq!(controller.step(time, *size), FMI2_OK);
+        time += size;
     }
     ["motor_command", "tilt_rate", "speed", "tilt"].map(|n| controller.real(n))
 }
@@ -156,8 +160,11 @@ fn sub_sampling_does_not_depend_on_how_the_master_chops_time() {
     let odd = run_chopped(&odd);
     let mixed = run_chopped(&[0.0025, 0.0175, 0.0005, 0.0195]);
     for other in [fine, odd, mixed] {
-        for (a, b) in one.iter().zip(other) {
-            assert!((a - b).abs() <= 1e-12 * (1.0 + a.abs()), "{one:?} vs {other:?}");
+        for (expected, value) in one.iter().zip(other) {
+            assert!(
+                (expected - value).abs() <= 1e-12 * (1.0 + expected.abs()),
+                "{one:?} vs {other:?}"
+            );
         }
     }
     // The first sample differentiates nothing, later ones see constant inputs: y stays 0.
@@ -172,43 +179,44 @@ fn sub_sampling_does_not_depend_on_how_the_master_chops_time() {
     assert_ne!(controller.real("motor_command"), 0.0, "the sample at 1 ms ran");
 }
 
+/// Steps of 1 ms from `start`, the left encoder set to each of `counts` in turn; returns
+/// the outputs at the end and the time reached.
+fn encoder_ramp(controller: &Slave, start: f64, counts: std::ops::Range<i32>) -> ([f64; 3], f64) {
+    let mut time = start;
+    for count in counts {
+        assert_eq!(controller.set_integer("encoder_left", count), FMI2_OK);
+        assert_eq!(controller.step(time, 1e-3), FMI2_OK);
+        time += 1e-3;
+    }
+    (
+        ["motor_command", "speed", "tilt_rate"].map(|n| controller.real(n)),
+        time,
+    )
+}
+
 #[test]
 fn fmu_state_get_set_and_serialize_round_trip() {
     let controller = api().instantiate("state");
     controller.initialize();
     lean(&controller);
-    let mut t = 0.0;
-    for k in 0..50 {
-        assert_eq!(controller.set_integer("encoder_left", k), FMI2_OK);
-        assert_eq!(controller.step(t, 1e-3), FMI2_OK);
-        t += 1e-3;
-    }
+    let (_, time) = encoder_ramp(&controller, 0.0, 0..50);
     let state = controller.get_state();
-    let run_on = |t0: f64| {
-        let mut t = t0;
-        for k in 50..80 {
-            assert_eq!(controller.set_integer("encoder_left", k), FMI2_OK);
-            assert_eq!(controller.step(t, 1e-3), FMI2_OK);
-            t += 1e-3;
-        }
-        ["motor_command", "speed", "tilt_rate"].map(|n| controller.real(n))
-    };
-    let first = run_on(t);
+    let (first, _) = encoder_ramp(&controller, time, 50..80);
     assert_eq!(controller.set_state(&state), FMI2_OK);
-    assert_eq!(run_on(t), first, "restored state repeats the run exactly");
+    assert_eq!(
+        encoder_ramp(&controller, time, 50..80).0,
+        first,
+        "restored state repeats the run exactly"
+    );
     let bytes = controller.serialize(&state);
     let other = api().instantiate("other");
     let copy = other.deserialize(&bytes).expect("deserialize");
     assert_eq!(other.set_state(&copy), FMI2_OK);
-    let mut t2 = t;
-    let mut last = [0.0; 3];
-    for k in 50..80 {
-        assert_eq!(other.set_integer("encoder_left", k), FMI2_OK);
-        assert_eq!(other.step(t2, 1e-3), FMI2_OK);
-        t2 += 1e-3;
-        last = ["motor_command", "speed", "tilt_rate"].map(|n| other.real(n));
-    }
-    assert_eq!(last, first, "a deserialized state in another instance repeats the run");
+    assert_eq!(
+        encoder_ramp(&other, time, 50..80).0,
+        first,
+        "a deserialized state in another instance repeats the run"
+    );
     assert_eq!(
         other.deserialize(&bytes[..bytes.len() - 10]),
         Err(FMI2_ERROR),

@@ -14,11 +14,11 @@ fn plant() -> Slave {
 
 /// Outputs that must match bitwise between equivalent runs.
 fn outputs(slave: &Slave) -> Vec<u64> {
-    let mut v: Vec<u64> = ["p", "theta", "p_dot", "theta_dot", "drive_force"]
+    let mut bits: Vec<u64> = ["p", "theta", "p_dot", "theta_dot", "drive_force"]
         .iter()
         .map(|n| slave.real(n).to_bits())
         .collect();
-    v.extend(
+    bits.extend(
         [
             "ir_front_left",
             "ir_front_right",
@@ -29,13 +29,13 @@ fn outputs(slave: &Slave) -> Vec<u64> {
         .iter()
         .map(|n| slave.integer(n) as u64),
     );
-    v
+    bits
 }
 
 fn steps(slave: &Slave, from: u32, to: u32) {
-    for k in from..to {
+    for step in from..to {
         assert_eq!(
-            slave.step(f64::from(k) * 0.001, 0.001),
+            slave.step(f64::from(step) * 0.001, 0.001),
             FMI2_OK,
             "{:?}",
             slave.take_log()
@@ -45,9 +45,9 @@ fn steps(slave: &Slave, from: u32, to: u32) {
 
 /// A realistic run: sensors with noise, a tilt, a motor command that varies.
 fn drive(slave: &Slave, from: u32, to: u32) {
-    for k in from..to {
-        slave.set_real("motor_command", 40.0 * (f64::from(k) * 0.01).sin());
-        steps(slave, k, k + 1);
+    for step in from..to {
+        slave.set_real("motor_command", 40.0 * (f64::from(step) * 0.01).sin());
+        steps(slave, step, step + 1);
     }
 }
 
@@ -329,54 +329,42 @@ fn fmu_state_round_trips_to_identical_outputs() {
     assert_eq!(slave.free_state(saved), FMI2_OK);
 }
 
+/// An instance alone: started at `theta0` with noise seed `seed`, driven for `steps` steps.
+fn solo_run(theta0: f64, seed: i32, steps: u32) -> Vec<u64> {
+    let slave = plant();
+    slave.set_real("theta0", theta0);
+    slave.set_integer("noise_seed", seed);
+    slave.initialize();
+    drive(&slave, 0, steps);
+    outputs(&slave)
+}
+
 #[test]
 fn two_instances_do_not_interfere() {
-    let solo = |theta0: f64| {
-        let slave = plant();
-        slave.set_real("theta0", theta0);
-        slave.initialize();
-        drive(&slave, 0, 500);
-        outputs(&slave)
-    };
-    let (a, b) = (plant(), plant());
-    a.set_real("theta0", 0.01);
-    b.set_real("theta0", 0.04);
-    b.set_integer("noise_seed", 9);
-    a.initialize();
-    b.initialize();
-    for k in 0..500 {
-        drive(&a, k, k + 1);
-        drive(&b, k, k + 1);
+    let (first, second) = (plant(), plant());
+    first.set_real("theta0", 0.01);
+    second.set_real("theta0", 0.04);
+    second.set_integer("noise_seed", 9);
+    first.initialize();
+    second.initialize();
+    for step in 0..500 {
+        drive(&first, step, step + 1);
+        drive(&second, step, step + 1);
     }
-    assert_eq!(outputs(&a), solo(0.01));
-    let b_solo = {
-        let slave = plant();
-        slave.set_real("theta0", 0.04);
-        slave.set_integer("noise_seed", 9);
-        slave.initialize();
-        drive(&slave, 0, 500);
-        outputs(&slave)
-    };
-    assert_eq!(outputs(&b), b_solo);
+    assert_eq!(outputs(&first), solo_run(0.01, 1, 500), "noise_seed starts at 1");
+    assert_eq!(outputs(&second), solo_run(0.04, 9, 500));
 }
 
 #[test]
 fn instances_on_eight_threads_match_serial_runs_bitwise() {
-    let run = |i: u32| {
-        let slave = plant();
-        slave.set_real("theta0", 0.01 * f64::from(i));
-        slave.set_integer("noise_seed", i as i32);
-        slave.initialize();
-        drive(&slave, 0, 1000);
-        outputs(&slave)
-    };
+    let run = |index: u32| solo_run(0.01 * f64::from(index), index as i32, 1000);
     let serial: Vec<_> = (0..8).map(run).collect();
     let parallel: Vec<_> = std::thread::scope(|scope| {
         (0..8)
-            .map(|i| scope.spawn(move || run(i)))
+            .map(|index| scope.spawn(move || run(index)))
             .collect::<Vec<_>>()
             .into_iter()
-            .map(|h| h.join().unwrap())
+            .map(|handle| handle.join().unwrap())
             .collect()
     });
     assert_eq!(serial, parallel);

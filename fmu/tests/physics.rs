@@ -35,16 +35,16 @@ fn state(slave: &Slave) -> State {
     }
 }
 
-/// Runs `steps` steps of `h` from t = 0, calling `each` after every step with the time.
-fn run(slave: &Slave, h: f64, steps: u32, each: impl FnMut(f64)) {
-    run_from(slave, 0.0, h, steps, each)
+/// Runs `steps` steps of `size` from t = 0, calling `each` after every step with the time.
+fn run(slave: &Slave, size: f64, steps: u32, each: impl FnMut(f64)) {
+    run_from(slave, 0.0, size, steps, each)
 }
 
-fn run_from(slave: &Slave, start: f64, h: f64, steps: u32, mut each: impl FnMut(f64)) {
-    for k in 0..steps {
-        let t = start + f64::from(k) * h;
-        assert_eq!(slave.step(t, h), 0, "step at {t}: {:?}", slave.take_log());
-        each(start + f64::from(k + 1) * h);
+fn run_from(slave: &Slave, start: f64, size: f64, steps: u32, mut each: impl FnMut(f64)) {
+    for step in 0..steps {
+        let time = start + f64::from(step) * size;
+        assert_eq!(slave.step(time, size), 0, "step at {time}: {:?}", slave.take_log());
+        each(start + f64::from(step + 1) * size);
     }
 }
 
@@ -80,10 +80,13 @@ fn friction_dissipates_energy() {
     let pendulum = tutorial(0.1);
     let mut previous = pendulum.energy(&state(&slave));
     let e0 = previous;
-    run(&slave, 0.01, 1000, |t| {
-        let e = pendulum.energy(&state(&slave));
-        assert!(e <= previous + 1e-9, "energy rose at t = {t}: {previous} -> {e}");
-        previous = e;
+    run(&slave, 0.01, 1000, |time| {
+        let energy = pendulum.energy(&state(&slave));
+        assert!(
+            energy <= previous + 1e-9,
+            "energy rose at t = {time}: {previous} -> {energy}"
+        );
+        previous = energy;
     });
     assert!(previous < e0 - 0.01, "energy should decay: {e0} -> {previous}");
 }
@@ -141,11 +144,11 @@ fn ir_readings_are_held_between_updates() {
         changes.len() >= 5,
         "the falling body should change the reading: {changes:?}"
     );
-    for t in changes {
-        let k = (t / 0.038).round();
+    for time in changes {
+        let updates = (time / 0.038).round();
         assert!(
-            (t - k * 0.038).abs() < 1e-9,
-            "reading changed at t = {t}, not a multiple of 38 ms"
+            (time - updates * 0.038).abs() < 1e-9,
+            "reading changed at t = {time}, not a multiple of 38 ms"
         );
     }
 }
@@ -161,9 +164,9 @@ fn ir_noise_has_the_set_statistics() {
     run(&slave, 0.001, 20_000, |_| {
         samples.push(f64::from(slave.integer("ir_back_right")))
     });
-    let n = samples.len() as f64;
-    let mean = samples.iter().sum::<f64>() / n;
-    let std = (samples.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+    let count = samples.len() as f64;
+    let mean = samples.iter().sum::<f64>() / count;
+    let std = (samples.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (count - 1.0)).sqrt();
     // 0.10 m -> 1.093 V -> 895.167 counts; σ = 0.01 V = 8.19 counts, plus rounding (1/12 count²).
     let expected_std = (8.19f64.powi(2) + 1.0 / 12.0).sqrt();
     assert!((mean - 895.167).abs() < 0.25, "mean {mean}");
@@ -261,12 +264,12 @@ fn the_robot_falls_and_stays_down() {
 
 #[test]
 fn results_do_not_depend_on_the_communication_step() {
-    let record = |h: f64, steps: u32| {
+    let record = |size: f64, steps: u32| {
         let slave = plant();
         slave.set_real("theta0", 0.02);
         slave.initialize();
         slave.set_real("motor_command", 10.0);
-        run(&slave, h, steps, |_| {});
+        run(&slave, size, steps, |_| {});
         (
             state(&slave),
             slave.integer("ir_front_left"),

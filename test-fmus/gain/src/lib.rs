@@ -12,9 +12,9 @@ use serde::{Deserialize, Serialize};
 
 #[derive(Clone, Default, Serialize, Deserialize)]
 pub struct Gain {
-    u: f64,
-    k: f64,
-    y: f64,
+    input: f64,
+    factor: f64,
+    output: f64,
     ni: i32,
     no: i32,
     bi: bool,
@@ -23,27 +23,25 @@ pub struct Gain {
     discard_time: f64,
 }
 
-static VARIABLES: [Variable<Gain>; 9] = [
-    Variable::<Gain>::real_input("u", |m| &mut m.u, 0.0)
-        .unit("1")
-        .describe("Input"),
-    Variable::<Gain>::real_parameter("k", |m| &mut m.k, 1.0)
+type Var = Variable<Gain>;
+
+static VARIABLES: [Var; 9] = [
+    Var::real_input("u", |m| &mut m.input, 0.0).unit("1").describe("Input"),
+    Var::real_parameter("k", |m| &mut m.factor, 1.0)
         .tunable()
         .unit("1")
         .describe("Gain factor"),
-    Variable::<Gain>::real_output("y", |m| &mut m.y)
+    Var::real_output("y", |m| &mut m.output)
         .unit("1")
         .describe("k times the input held during the last step"),
-    Variable::<Gain>::integer_input("ni", |m| &mut m.ni, 0)
-        .describe("Integer input, copied to no at the end of each step"),
-    Variable::<Gain>::integer_output("no", |m| &mut m.no).describe("The Integer input held during the last step"),
-    Variable::<Gain>::boolean_input("bi", |m| &mut m.bi, false)
-        .describe("Boolean input, copied to bo at the end of each step"),
-    Variable::<Gain>::boolean_output("bo", |m| &mut m.bo).describe("The Boolean input held during the last step"),
-    Variable::<Gain>::real_parameter("error_time", |m| &mut m.error_time, -1.0)
+    Var::integer_input("ni", |m| &mut m.ni, 0).describe("Integer input, copied to no at the end of each step"),
+    Var::integer_output("no", |m| &mut m.no).describe("The Integer input held during the last step"),
+    Var::boolean_input("bi", |m| &mut m.bi, false).describe("Boolean input, copied to bo at the end of each step"),
+    Var::boolean_output("bo", |m| &mut m.bo).describe("The Boolean input held during the last step"),
+    Var::real_parameter("error_time", |m| &mut m.error_time, -1.0)
         .unit("s")
         .describe("A step ending after this time fails with fmi2Error (negative: never)"),
-    Variable::<Gain>::real_parameter("discard_time", |m| &mut m.discard_time, -1.0)
+    Var::real_parameter("discard_time", |m| &mut m.discard_time, -1.0)
         .unit("s")
         .describe("A step ending after this time answers fmi2Discard (negative: never)"),
 ];
@@ -62,7 +60,7 @@ impl Model for Gain {
     }
 
     fn initialize(&mut self, _start_time: f64) {
-        self.y = self.k * self.u;
+        self.output = self.factor * self.input;
         self.no = self.ni;
         self.bo = self.bi;
     }
@@ -80,7 +78,7 @@ impl Model for Gain {
                 "gain discarded on purpose at t = {end:?} (discard_time)"
             )));
         }
-        self.y = self.k * self.u;
+        self.output = self.factor * self.input;
         self.no = self.ni;
         self.bo = self.bi;
         Ok(())

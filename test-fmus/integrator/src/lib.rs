@@ -8,23 +8,25 @@ use serde::{Deserialize, Serialize};
 
 #[derive(Clone, Default, Serialize, Deserialize)]
 pub struct Integrator {
-    u: f64,
-    x0: f64,
-    x: f64,
+    rate: f64,
+    initial_value: f64,
+    value: f64,
     steps: i32,
 }
 
-static VARIABLES: [Variable<Integrator>; 4] = [
-    Variable::<Integrator>::real_input("u", |m| &mut m.u, 0.0)
+type Var = Variable<Integrator>;
+
+static VARIABLES: [Var; 4] = [
+    Var::real_input("u", |m| &mut m.rate, 0.0)
         .unit("1/s")
         .describe("Rate of change"),
-    Variable::<Integrator>::real_parameter("x0", |m| &mut m.x0, 0.0)
+    Var::real_parameter("x0", |m| &mut m.initial_value, 0.0)
         .unit("1")
         .describe("Initial value of x"),
-    Variable::<Integrator>::real_output("x", |m| &mut m.x)
+    Var::real_output("x", |m| &mut m.value)
         .unit("1")
         .describe("Integral of u, forward Euler"),
-    Variable::<Integrator>::integer_output("steps", |m| &mut m.steps).describe("Number of completed steps"),
+    Var::integer_output("steps", |m| &mut m.steps).describe("Number of completed steps"),
 ];
 
 impl Model for Integrator {
@@ -41,12 +43,12 @@ impl Model for Integrator {
     }
 
     fn initialize(&mut self, _start_time: f64) {
-        self.x = self.x0;
+        self.value = self.initial_value;
         self.steps = 0;
     }
 
     fn do_step(&mut self, _time: f64, step: f64, _logger: &Logger) -> Result<(), StepError> {
-        self.x += step * self.u;
+        self.value += step * self.rate;
         self.steps += 1;
         Ok(())
     }
