@@ -216,6 +216,27 @@ fn exported_signatures_match_fmi_sys() {
     );
 }
 
+macro_rules! names_and_typedefs {
+    ([] $($name:ident: $typedef:ident = $handler:ident [$($mark:tt)*] ($($argument:ident: $type:ty),*) $(-> $return:ty)?;)*) => {
+        [$((stringify!($name), stringify!($typedef))),*]
+    };
+}
+
+/// The table holds the 34 functions of FMI 2.0 Co-Simulation (the common ones and the
+/// Co-Simulation ones of `fmi2FunctionTypes.h`), each with the typedef of its own name.
+#[test]
+fn the_table_holds_every_co_simulation_function_once() {
+    let rows = fmi2_export::fmi2_functions!(names_and_typedefs);
+    assert_eq!(rows.len(), 34);
+    for (position, (name, typedef)) in rows.iter().enumerate() {
+        assert_eq!(format!("{name}TYPE"), *typedef);
+        assert!(
+            !rows[..position].iter().any(|(earlier, _)| earlier == name),
+            "{name} twice"
+        );
+    }
+}
+
 /// The random walk of `fmi2_testing` finds a panic: Probe's `fail_at`/`failure` parameters get
 /// random values, and a step that panics answers fmi2Fatal, which the walk reports.
 #[test]
