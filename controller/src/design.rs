@@ -43,24 +43,27 @@ impl LinearPlant {
     /// motor torque 2·k_t/R·(V − k_e·(ṗ/r + θ̇)) acts as a force 2τ/r on the base and a
     /// reaction torque +2τ on the body.
     pub fn continuous(&self) -> (Matrix4<f64>, Vector4<f64>) {
-        let (a, b) = self.robot.linearize(Input::MotorCommand);
-        (Matrix4::from_fn(|i, j| a[i][j]), Vector4::from_fn(|i, _| b[i]))
+        let (state_matrix, input_vector) = self.robot.linearize(Input::MotorCommand);
+        (
+            Matrix4::from_fn(|i, j| state_matrix[i][j]),
+            Vector4::from_fn(|i, _| input_vector[i]),
+        )
     }
 
     pub fn wheel_radius(&self) -> f64 {
         self.robot.wheel_radius
     }
 
-    /// Zero-order-hold discretisation at period `t`.
-    pub fn discrete(&self, t: f64) -> (Matrix4<f64>, Vector4<f64>) {
-        let (a, b) = self.continuous();
-        let mut big = DMatrix::zeros(5, 5);
-        big.view_mut((0, 0), (4, 4)).copy_from(&(a * t));
-        big.view_mut((0, 4), (4, 1)).copy_from(&(b * t));
-        let e = big.exp();
+    /// Zero-order-hold discretisation at `period`: the exponential of [[A, B], [0, 0]]·T.
+    pub fn discrete(&self, period: f64) -> (Matrix4<f64>, Vector4<f64>) {
+        let (state_matrix, input_vector) = self.continuous();
+        let mut augmented = DMatrix::zeros(5, 5);
+        augmented.view_mut((0, 0), (4, 4)).copy_from(&(state_matrix * period));
+        augmented.view_mut((0, 4), (4, 1)).copy_from(&(input_vector * period));
+        let exponential = augmented.exp();
         (
-            e.fixed_view::<4, 4>(0, 0).into_owned(),
-            e.fixed_view::<4, 1>(0, 4).into_owned(),
+            exponential.fixed_view::<4, 4>(0, 0).into_owned(),
+            exponential.fixed_view::<4, 1>(0, 4).into_owned(),
         )
     }
 }
@@ -68,32 +71,32 @@ impl LinearPlant {
 /// Discrete LQR: the K of u = −K x minimising Σ xᵀQx + R u², by iterating the Riccati
 /// difference equation to its fixed point.
 pub fn lqr(ad: &Matrix4<f64>, bd: &Vector4<f64>, q: &Matrix4<f64>, r: f64) -> Vector4<f64> {
-    let mut p = *q;
+    let mut cost = *q;
     for _ in 0..200_000 {
-        let bp = bd.transpose() * p;
-        let k = (bp * ad) / (r + (bp * bd)[0]);
-        let next = q + ad.transpose() * p * ad - ad.transpose() * p * bd * k;
-        let change = (next - p).abs().max() / next.abs().max();
-        p = next;
+        let input_cost = bd.transpose() * cost;
+        let gain = (input_cost * ad) / (r + (input_cost * bd)[0]);
+        let next = q + ad.transpose() * cost * ad - ad.transpose() * cost * bd * gain;
+        let change = (next - cost).abs().max() / next.abs().max();
+        cost = next;
         if change < 1e-13 {
             break;
         }
     }
-    let bp = bd.transpose() * p;
-    ((bp * ad) / (r + (bp * bd)[0])).transpose()
+    let input_cost = bd.transpose() * cost;
+    ((input_cost * ad) / (r + (input_cost * bd)[0])).transpose()
 }
 
 /// The gains of Fig. 5 that realise u = −K x through the sensor gains
 /// d ≈ 2aθ, d' ≈ 2aθ̇, x ≈ p + rθ, v ≈ ṗ + rθ̇ (reference 0):
 /// −k_position·(p + rθ) + k_tilt·2aθ + k_tilt_rate·2aθ̇ + k_speed·(ṗ + rθ̇) = −K·x.
-pub fn fig5_gains(k: &Vector4<f64>, plant: &LinearPlant) -> Gains {
+pub fn fig5_gains(state_gains: &Vector4<f64>, plant: &LinearPlant) -> Gains {
     let (r, two_a) = (plant.wheel_radius(), 2.0 * plant.ir_sensor_distance);
-    let k_position = k[0];
-    let k_speed = -k[2];
+    let k_position = state_gains[0];
+    let k_speed = -state_gains[2];
     Gains {
         k_position,
-        k_tilt: (-k[1] + k_position * r) / two_a,
-        k_tilt_rate: (-k[3] - k_speed * r) / two_a,
+        k_tilt: (-state_gains[1] + k_position * r) / two_a,
+        k_tilt_rate: (-state_gains[3] - k_speed * r) / two_a,
         k_speed,
         command_limit: 127.0,
     }
@@ -125,8 +128,8 @@ impl ClosedLoop {
     pub fn step_matrix(&self, refresh: bool) -> DMatrix<f64> {
         let (ad, bd) = self.plant.discrete(self.period);
         let (two_a, r) = (2.0 * self.plant.ir_sensor_distance, self.plant.wheel_radius());
-        let (al, t) = (self.alpha, self.period);
-        let g = &self.gains;
+        let (alpha, period) = (self.alpha, self.period);
+        let gains = &self.gains;
         let n = CLOSED_LOOP_STATES;
         // Measured d as a row over the state (after a possible refresh), measured x.
         let mut d_row = DVector::zeros(n);
@@ -143,26 +146,27 @@ impl ClosedLoop {
         let mut prev_x = DVector::zeros(n);
         prev_x[8] = 1.0;
         let mut y_d = DVector::zeros(n);
-        y_d[5] = al;
-        let y_d = y_d + (&d_row - &prev_d) * ((1.0 - al) / t);
+        y_d[5] = alpha;
+        let y_d = y_d + (&d_row - &prev_d) * ((1.0 - alpha) / period);
         let mut y_v = DVector::zeros(n);
-        y_v[6] = al;
-        let y_v = y_v + (&x_row - &prev_x) * ((1.0 - al) / t);
-        let u = &x_row * (-g.k_position) + &d_row * g.k_tilt + &y_d * g.k_tilt_rate + &y_v * g.k_speed;
-        let mut m = DMatrix::zeros(n, n);
+        y_v[6] = alpha;
+        let y_v = y_v + (&x_row - &prev_x) * ((1.0 - alpha) / period);
+        let command =
+            &x_row * (-gains.k_position) + &d_row * gains.k_tilt + &y_d * gains.k_tilt_rate + &y_v * gains.k_speed;
+        let mut transition = DMatrix::zeros(n, n);
         for i in 0..4 {
             for j in 0..4 {
-                m[(i, j)] = ad[(i, j)];
+                transition[(i, j)] = ad[(i, j)];
             }
-            m[(i, 9)] = bd[i];
+            transition[(i, 9)] = bd[i];
         }
-        m.set_row(4, &d_row.transpose());
-        m.set_row(5, &y_d.transpose());
-        m.set_row(6, &y_v.transpose());
-        m.set_row(7, &d_row.transpose());
-        m.set_row(8, &x_row.transpose());
-        m.set_row(9, &u.transpose());
-        m
+        transition.set_row(4, &d_row.transpose());
+        transition.set_row(5, &y_d.transpose());
+        transition.set_row(6, &y_v.transpose());
+        transition.set_row(7, &d_row.transpose());
+        transition.set_row(8, &x_row.transpose());
+        transition.set_row(9, &command.transpose());
+        transition
     }
 
     /// The monodromy matrix: the state after one IR period from the state before it.
