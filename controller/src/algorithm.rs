@@ -32,6 +32,8 @@ pub struct SensorModel {
     pub adc_reference_voltage: f64,
     /// The longest distance the inverse curve returns (for voltages at or below v0), m.
     pub ir_max_distance: f64,
+    /// Horizontal distance a of the IR sensors from the axle (only for the tilt angle), m.
+    pub ir_sensor_distance: f64,
 }
 
 impl Default for SensorModel {
@@ -46,6 +48,7 @@ impl Default for SensorModel {
             adc_bits: ir.adc_bits,
             adc_reference_voltage: ir.adc_reference_voltage,
             ir_max_distance: 1.0,
+            ir_sensor_distance: ir.distance_from_axle,
         }
     }
 }
@@ -66,6 +69,11 @@ impl SensorModel {
         0.5 * (fl + fr) - 0.5 * (bl + br)
     }
 
+    /// The tilt angle that a tilt signal d means: atan(d / 2a), rad.
+    pub fn tilt_angle(&self, tilt: f64) -> f64 {
+        (tilt / (2.0 * self.ir_sensor_distance)).atan()
+    }
+
     /// Distance travelled from the start: mean of the two encoders × 2πr / counts, m.
     pub fn position(&self, encoders: [i32; 2]) -> f64 {
         let ticks = 0.5 * (f64::from(encoders[0]) + f64::from(encoders[1]));
@@ -80,16 +88,17 @@ impl SensorModel {
 /// (≈ t_d·α/(1−α) = 99 ms for α = 0.99, t_d = 1 ms) on the backward difference.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Differentiator {
-    pub y: f64,
+    /// y, the filtered derivative.
+    pub output: f64,
     /// The previous input; `None` before the first sample (which then gives no kick).
     pub previous: Option<f64>,
 }
 
 impl Differentiator {
-    pub fn update(&mut self, x: f64, alpha: f64, t_d: f64) -> f64 {
-        let previous = self.previous.replace(x).unwrap_or(x);
-        self.y = alpha * self.y + (1.0 - alpha) * (x - previous) / t_d;
-        self.y
+    pub fn update(&mut self, input: f64, alpha: f64, t_d: f64) -> f64 {
+        let previous = self.previous.replace(input).unwrap_or(input);
+        self.output = alpha * self.output + (1.0 - alpha) * (input - previous) / t_d;
+        self.output
     }
 }
 
@@ -131,131 +140,134 @@ pub const DEFAULT_ALPHA: f64 = 0.99;
 
 /// Fig. 5: u = k_position·(reference − x) + k_tilt·d + k_tilt_rate·d' + k_speed·v,
 /// saturated to ±command_limit.
-pub fn control_law(g: &Gains, reference: f64, x: f64, d: f64, d_rate: f64, v: f64) -> f64 {
-    let u = g.k_position * (reference - x) + g.k_tilt * d + g.k_tilt_rate * d_rate + g.k_speed * v;
-    if u.is_nan() {
+pub fn control_law(gains: &Gains, reference: f64, position: f64, tilt: f64, tilt_rate: f64, speed: f64) -> f64 {
+    let command = gains.k_position * (reference - position)
+        + gains.k_tilt * tilt
+        + gains.k_tilt_rate * tilt_rate
+        + gains.k_speed * speed;
+    if command.is_nan() {
         0.0
     } else {
-        u.clamp(-g.command_limit, g.command_limit)
+        command.clamp(-gains.command_limit, gains.command_limit)
     }
 }
 
 /// How the tilt offset is found (the paper subtracts the offset read while upright).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub enum Calibration {
-    /// Use this offset, m.
-    Fixed(f64),
-    /// Average the raw tilt over the first `samples` samples; the command is 0 meanwhile.
-    Automatic { samples: u32 },
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct CalibrationSettings {
+    /// Measure the offset: average the raw tilt over the first `samples` samples, with
+    /// the command held at 0 meanwhile. Otherwise use `tilt_offset`.
+    pub automatic: bool,
+    pub samples: i32,
+    /// The explicit offset, m.
+    pub tilt_offset: f64,
+}
+
+/// Everything the controller is told: sensor model, gains, calibration, filter, period.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Settings {
+    pub sensors: SensorModel,
+    pub gains: Gains,
+    pub calibration: CalibrationSettings,
+    /// Coefficient α of the differentiators (eq. 2).
+    pub alpha: f64,
+    /// Sample period T, also t_d of the differentiators, s.
+    pub sample_period: f64,
 }
 
 /// Everything the controller remembers between samples.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Controller {
     pub tilt_filter: Differentiator,
     pub speed_filter: Differentiator,
     /// Sum and count of raw tilts while calibrating.
     pub calibration_sum: f64,
     pub calibration_count: u32,
-    /// The offset in use; `None` while automatic calibration is still measuring.
-    pub offset: Option<f64>,
-    pub out: Outputs,
+    pub out: Signals,
 }
 
-/// The signals one sample computes.
+/// The signals the controller computes, and the state of its calibration.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct Outputs {
+pub struct Signals {
     pub command: f64,
     /// d after calibration, m.
     pub tilt: f64,
     /// d', m/s.
     pub tilt_rate: f64,
+    /// atan(d / 2a), rad.
+    pub tilt_angle: f64,
     /// x, m.
     pub position: f64,
     /// v, m/s.
     pub speed: f64,
+    /// True while the automatic calibration is still measuring.
+    pub calibrating: bool,
+    /// The offset in use, m (0 while calibrating).
+    pub tilt_offset: f64,
 }
 
 impl Controller {
-    pub fn new(calibration: Calibration) -> Self {
-        let offset = match calibration {
-            Calibration::Fixed(offset) => Some(offset),
-            Calibration::Automatic { .. } => None,
-        };
-        Controller {
-            tilt_filter: Differentiator::default(),
-            speed_filter: Differentiator::default(),
-            calibration_sum: 0.0,
-            calibration_count: 0,
-            offset,
-            out: Outputs::default(),
-        }
+    pub fn new(calibration: &CalibrationSettings) -> Self {
+        let mut controller = Controller::default();
+        controller.out.calibrating = calibration.automatic;
+        controller.follow_fixed_offset(calibration);
+        controller
     }
 
-    pub fn calibrating(&self) -> bool {
-        self.offset.is_none()
+    /// An explicit offset is used as it is now (it is tunable).
+    pub fn follow_fixed_offset(&mut self, calibration: &CalibrationSettings) {
+        if !calibration.automatic {
+            self.out.tilt_offset = calibration.tilt_offset;
+        }
     }
 
     /// The observation outputs for readings, without running a sample (used at
     /// initialization: the command stays 0).
     pub fn observe(&mut self, sensors: &SensorModel, readings: &Readings) {
-        self.out.tilt = sensors.raw_tilt(readings.ir) - self.offset.unwrap_or(0.0);
+        self.out.tilt = sensors.raw_tilt(readings.ir) - self.out.tilt_offset;
+        self.out.tilt_angle = sensors.tilt_angle(self.out.tilt);
         self.out.position = sensors.position(readings.encoders);
     }
 
-    /// One sample of period `t_d`. Returns true when this sample finished the calibration.
-    #[allow(clippy::too_many_arguments)]
-    pub fn sample(
-        &mut self,
-        sensors: &SensorModel,
-        readings: &Readings,
-        calibration: Calibration,
-        gains: &Gains,
-        alpha: f64,
-        t_d: f64,
-        reference: f64,
-    ) -> bool {
-        let raw = sensors.raw_tilt(readings.ir);
-        let x = sensors.position(readings.encoders);
+    /// One sample. Returns true when this sample finished the calibration.
+    pub fn sample(&mut self, settings: &Settings, readings: &Readings, reference: f64) -> bool {
+        let (alpha, t_d) = (settings.alpha, settings.sample_period);
+        let raw = settings.sensors.raw_tilt(readings.ir);
+        let position = settings.sensors.position(readings.encoders);
         // The differentiators run on the raw tilt: a constant offset has no derivative,
         // so they are already settled when the calibration ends.
-        let d_rate = self.tilt_filter.update(raw, alpha, t_d);
-        let v = self.speed_filter.update(x, alpha, t_d);
+        let tilt_rate = self.tilt_filter.update(raw, alpha, t_d);
+        let speed = self.speed_filter.update(position, alpha, t_d);
         let mut finished = false;
-        if self.offset.is_none() {
-            let Calibration::Automatic { samples } = calibration else {
-                unreachable!("fixed offsets are set at start")
-            };
+        if self.out.calibrating {
             self.calibration_sum += raw;
             self.calibration_count += 1;
-            if self.calibration_count >= samples.max(1) {
-                self.offset = Some(self.calibration_sum / f64::from(self.calibration_count));
+            if self.calibration_count >= settings.calibration.samples.max(1) as u32 {
+                self.out.tilt_offset = self.calibration_sum / f64::from(self.calibration_count);
+                self.out.calibrating = false;
                 finished = true;
             }
         }
-        let (d, command) = match self.offset {
-            Some(offset) => (raw - offset, control_law(gains, reference, x, raw - offset, d_rate, v)),
-            None => (raw - self.calibration_sum / f64::from(self.calibration_count), 0.0),
+        let (tilt, command) = if self.out.calibrating {
+            (raw - self.calibration_sum / f64::from(self.calibration_count), 0.0)
+        } else {
+            let tilt = raw - self.out.tilt_offset;
+            (
+                tilt,
+                control_law(&settings.gains, reference, position, tilt, tilt_rate, speed),
+            )
         };
-        self.out = Outputs {
+        self.out = Signals {
             command,
-            tilt: d,
-            tilt_rate: d_rate,
-            position: x,
-            speed: v,
+            tilt,
+            tilt_rate,
+            tilt_angle: settings.sensors.tilt_angle(tilt),
+            position,
+            speed,
+            ..self.out
         };
         finished
     }
-}
-
-/// Tolerance, in sample periods, for deciding that a time lies on the sample grid.
-pub const GRID_TOLERANCE: f64 = 1e-6;
-
-/// The index of the last grid point start + k·T at or before `time` (with a tolerance of
-/// `GRID_TOLERANCE`·T, so accumulated floating-point time does not lose a sample).
-pub fn grid_index(start: f64, period: f64, time: f64) -> u64 {
-    let k = ((time - start) / period + GRID_TOLERANCE).floor();
-    if k <= 0.0 { 0 } else { k as u64 }
 }
 
 #[cfg(test)]
@@ -263,76 +275,87 @@ mod tests {
     use super::*;
 
     /// Counts that the plant's own sensor model gives for distance d (no noise).
-    fn counts_for(_: &SensorModel, d: f64) -> i32 {
+    fn counts_for(distance: f64) -> i32 {
         let plant = IrSensors::GP2D120;
-        plant.counts(plant.voltage(d))
+        plant.counts(plant.voltage(distance))
     }
 
     #[test]
     fn inverse_sensor_curve_recovers_the_distance_within_a_count() {
-        let s = SensorModel::default();
-        for d in [0.05, 0.08, 0.1, 0.12, 0.2] {
-            let back = s.ir_distance(counts_for(&s, d));
+        let sensors = SensorModel::default();
+        for distance in [0.05, 0.08, 0.1, 0.12, 0.2] {
+            let back = sensors.ir_distance(counts_for(distance));
             // One count near 0.1 m is about 0.12 mm.
-            assert!((back - d).abs() < 0.2e-3 * (d / 0.1) * (d / 0.1), "{d} -> {back}");
+            let tolerance = 0.2e-3 * (distance / 0.1) * (distance / 0.1);
+            assert!((back - distance).abs() < tolerance, "{distance} -> {back}");
         }
-        assert_eq!(s.ir_distance(0), s.ir_max_distance);
+        assert_eq!(sensors.ir_distance(0), sensors.ir_max_distance);
     }
 
     #[test]
     fn tilt_is_front_mean_minus_back_mean() {
-        let s = SensorModel::default();
-        let (a, h, theta) = (0.05f64, 0.10f64, 0.05f64);
-        let front = h / theta.cos() + a * theta.tan();
-        let back = h / theta.cos() - a * theta.tan();
-        let ir = [
-            counts_for(&s, front),
-            counts_for(&s, front),
-            counts_for(&s, back),
-            counts_for(&s, back),
-        ];
-        let d = s.raw_tilt(ir);
-        assert!((d - 2.0 * a * theta.tan()).abs() < 0.3e-3, "d = {d}");
+        let sensors = SensorModel::default();
+        let (distance_from_axle, height, theta) = (0.05f64, 0.10f64, 0.05f64);
+        let front = height / theta.cos() + distance_from_axle * theta.tan();
+        let back = height / theta.cos() - distance_from_axle * theta.tan();
+        let ir = [counts_for(front), counts_for(front), counts_for(back), counts_for(back)];
+        let tilt = sensors.raw_tilt(ir);
+        assert!(
+            (tilt - 2.0 * distance_from_axle * theta.tan()).abs() < 0.3e-3,
+            "d = {tilt}"
+        );
         // Averaging: a reading swapped between left and right changes nothing.
         let swapped = [ir[1], ir[0], ir[3], ir[2]];
-        assert_eq!(s.raw_tilt(swapped), d);
+        assert_eq!(sensors.raw_tilt(swapped), tilt);
         // Mean of two: moving one front sensor moves d by half its change.
         let one = [ir[0] - 40, ir[1], ir[2], ir[3]];
-        let half = 0.5 * (s.ir_distance(ir[0] - 40) - s.ir_distance(ir[0]));
-        assert!((s.raw_tilt(one) - d - half).abs() < 1e-12);
+        let half = 0.5 * (sensors.ir_distance(ir[0] - 40) - sensors.ir_distance(ir[0]));
+        assert!((sensors.raw_tilt(one) - tilt - half).abs() < 1e-12);
     }
 
     #[test]
     fn position_is_the_mean_wheel_arc() {
-        let s = SensorModel::default();
-        let x = s.position([360, 180]);
-        assert!((x - 0.75 * std::f64::consts::TAU * 0.0508).abs() < 1e-12);
-        assert_eq!(s.position([-5, 5]), 0.0);
+        let sensors = SensorModel::default();
+        let position = sensors.position([360, 180]);
+        assert!((position - 0.75 * std::f64::consts::TAU * 0.0508).abs() < 1e-12);
+        assert_eq!(sensors.position([-5, 5]), 0.0);
+    }
+
+    /// The defaults of the FMU's table, with this calibration.
+    fn settings(calibration: CalibrationSettings) -> Settings {
+        Settings {
+            sensors: SensorModel::default(),
+            gains: DEFAULT_GAINS,
+            calibration,
+            alpha: 0.99,
+            sample_period: 1e-3,
+        }
     }
 
     #[test]
     fn fixed_calibration_subtracts_the_offset() {
-        let s = SensorModel::default();
+        let sensors = SensorModel::default();
         let ir = [900, 910, 880, 870];
-        let offset = s.raw_tilt(ir);
-        let mut c = Controller::new(Calibration::Fixed(offset));
-        c.sample(
-            &s,
-            &Readings { ir, encoders: [0, 0] },
-            Calibration::Fixed(offset),
-            &DEFAULT_GAINS,
-            0.99,
-            1e-3,
-            0.0,
-        );
-        assert!(c.out.tilt.abs() < 1e-15 && c.out.command.abs() < 1e-9);
+        let calibration = CalibrationSettings {
+            automatic: false,
+            samples: 1,
+            tilt_offset: sensors.raw_tilt(ir),
+        };
+        let mut controller = Controller::new(&calibration);
+        controller.sample(&settings(calibration), &Readings { ir, encoders: [0, 0] }, 0.0);
+        assert!(controller.out.tilt.abs() < 1e-15 && controller.out.command.abs() < 1e-9);
+        assert!(!controller.out.calibrating);
     }
 
     #[test]
     fn automatic_calibration_averages_the_first_samples_with_the_motor_off() {
-        let s = SensorModel::default();
-        let cal = Calibration::Automatic { samples: 4 };
-        let mut c = Controller::new(cal);
+        let calibration = CalibrationSettings {
+            automatic: true,
+            samples: 4,
+            tilt_offset: 0.01,
+        };
+        let settings = settings(calibration);
+        let mut controller = Controller::new(&calibration);
         let readings = [
             [900, 910, 880, 870],
             [901, 911, 881, 871],
@@ -340,85 +363,79 @@ mod tests {
             [900, 910, 880, 870],
         ];
         let mut expected = 0.0;
-        for (i, ir) in readings.iter().enumerate() {
-            assert!(c.calibrating());
-            expected += s.raw_tilt(*ir) / 4.0;
-            let done = c.sample(
-                &s,
+        for (index, ir) in readings.iter().enumerate() {
+            assert!(controller.out.calibrating);
+            assert_eq!(controller.out.tilt_offset, 0.0, "the explicit offset is not used");
+            expected += settings.sensors.raw_tilt(*ir) / 4.0;
+            let done = controller.sample(
+                &settings,
                 &Readings {
                     ir: *ir,
                     encoders: [0, 0],
                 },
-                cal,
-                &DEFAULT_GAINS,
-                0.99,
-                1e-3,
                 0.3,
             );
-            assert_eq!(done, i == 3);
-            if i < 3 {
-                assert_eq!(c.out.command, 0.0, "motor off while calibrating");
+            assert_eq!(done, index == 3);
+            if index < 3 {
+                assert_eq!(controller.out.command, 0.0, "motor off while calibrating");
             }
         }
-        assert!(!c.calibrating());
-        assert!((c.offset.unwrap() - expected).abs() < 1e-15);
+        assert!(!controller.out.calibrating);
+        assert!((controller.out.tilt_offset - expected).abs() < 1e-15);
         // After the calibration, the upright reading gives d ≈ 0; the command only
         // reacts to the position error (reference 0.3 m).
-        c.sample(
-            &s,
-            &Readings {
-                ir: readings[0],
-                encoders: [0, 0],
-            },
-            cal,
-            &DEFAULT_GAINS,
-            0.99,
-            1e-3,
-            0.3,
-        );
-        assert!(c.out.tilt.abs() < 2e-4);
+        let upright = Readings {
+            ir: readings[0],
+            encoders: [0, 0],
+        };
+        controller.sample(&settings, &upright, 0.3);
+        assert!(controller.out.tilt.abs() < 2e-4);
     }
 
     #[test]
     fn differentiator_on_a_ramp_settles_to_the_slope_with_a_time_constant_of_about_100_ms() {
         let (alpha, t_d, slope) = (0.99, 1e-3, 0.25);
-        let mut f = Differentiator::default();
+        let mut filter = Differentiator::default();
         let tau = t_d * alpha / (1.0 - alpha);
         let mut t63 = None;
-        for i in 0..3000 {
-            let y = f.update(slope * i as f64 * t_d, alpha, t_d);
-            if t63.is_none() && y >= (1.0 - (-1.0f64).exp()) * slope {
-                t63 = Some(i as f64 * t_d);
+        for sample in 0..3000 {
+            let output = filter.update(slope * sample as f64 * t_d, alpha, t_d);
+            if t63.is_none() && output >= (1.0 - (-1.0f64).exp()) * slope {
+                t63 = Some(sample as f64 * t_d);
             }
         }
-        assert!((f.y - slope).abs() < 1e-9 * slope, "settles to +slope, got {}", f.y);
+        assert!(
+            (filter.output - slope).abs() < 1e-9 * slope,
+            "settles to +slope, got {}",
+            filter.output
+        );
         let t63 = t63.unwrap();
         assert!((t63 - tau).abs() < 2.0 * t_d, "63 % after {t63} s, expected ≈ {tau} s");
         // A falling ramp gives a negative derivative: the sign is the usual one.
-        let mut g = Differentiator::default();
-        for i in 0..3000 {
-            g.update(-slope * i as f64 * t_d, alpha, t_d);
+        let mut falling = Differentiator::default();
+        for sample in 0..3000 {
+            falling.update(-slope * sample as f64 * t_d, alpha, t_d);
         }
-        assert!((g.y + slope).abs() < 1e-9);
+        assert!((falling.output + slope).abs() < 1e-9);
     }
 
     #[test]
     fn first_sample_gives_no_derivative_kick() {
-        let mut f = Differentiator::default();
-        assert_eq!(f.update(5.0, 0.99, 1e-3), 0.0);
+        let mut filter = Differentiator::default();
+        assert_eq!(filter.update(5.0, 0.99, 1e-3), 0.0);
     }
 
     #[test]
     fn control_law_signs_and_saturation() {
-        let g = Gains {
+        let gains = Gains {
             k_position: -1.0,
             k_tilt: -2.0,
             k_tilt_rate: -3.0,
             k_speed: 4.0,
             command_limit: 127.0,
         };
-        assert_eq!(control_law(&g, 1.0, 0.5, 0.1, 0.01, 0.2), -0.5 - 0.2 - 0.03 + 0.8);
-        let big = Gains { k_tilt: -1e6, ..g };
+        assert_eq!(control_law(&gains, 1.0, 0.5, 0.1, 0.01, 0.2), -0.5 - 0.2 - 0.03 + 0.8);
+        let big = Gains { k_tilt: -1e6, ..gains };
         assert_eq!(control_law(&big, 0.0, 0.0, 0.1, 0.0, 0.0), -127.0);
         assert_eq!(control_law(&big, 0.0, 0.0, -0.1, 0.0, 0.0), 127.0);
         let limited = Gains {
@@ -426,17 +443,5 @@ mod tests {
             ..big
         };
         assert_eq!(control_law(&limited, 0.0, 0.0, -0.1, 0.0, 0.0), 50.0);
-    }
-
-    #[test]
-    fn grid_index_tolerates_accumulated_time() {
-        let mut t = 0.0;
-        for _ in 0..1000 {
-            t += 0.001;
-        }
-        assert_eq!(grid_index(0.0, 0.001, t), 1000);
-        assert_eq!(grid_index(0.0, 0.001, 0.0025), 2);
-        assert_eq!(grid_index(1.0, 0.001, 0.5), 0);
-        assert_eq!(grid_index(0.2, 0.001, 0.2 + 3.0 * 0.001), 3);
     }
 }

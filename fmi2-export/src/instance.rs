@@ -3,7 +3,7 @@
 use crate::logger::Logger;
 use crate::model::{Model, StepError};
 use crate::types::*;
-use crate::variables::{Phase, Slot, VarType, Variable, format_real};
+use crate::variables::{Phase, ValueKind, ValueProblem, VarType, Variable, format_real};
 use serde::{Deserialize, Serialize};
 
 /// The Co-Simulation states of FMI 2.0 (§4.2.4). `StepInProgress` never occurs: every
@@ -47,15 +47,13 @@ pub struct Saved<M: Model> {
 pub struct Instance<M: Model> {
     pub logger: Logger,
     pub saved: Saved<M>,
-    /// Kept for models that read files; none of ours does yet.
-    pub resource_dir: Option<std::path::PathBuf>,
 }
 
 /// Relative tolerance on communication points: masters accumulate time in floating point.
 const TIME_TOLERANCE: f64 = 1e-9;
 
-fn times_match(a: f64, b: f64) -> bool {
-    (a - b).abs() <= TIME_TOLERANCE * (1.0 + a.abs().max(b.abs()))
+fn times_match(one: f64, other: f64) -> bool {
+    (one - other).abs() <= TIME_TOLERANCE * (1.0 + one.abs().max(other.abs()))
 }
 
 impl<M: Model> Saved<M> {
@@ -76,11 +74,10 @@ impl<M: Model> Saved<M> {
 }
 
 impl<M: Model> Instance<M> {
-    pub fn new(logger: Logger, resource_dir: Option<std::path::PathBuf>) -> Self {
+    pub fn new(logger: Logger) -> Self {
         Instance {
             logger,
             saved: Saved::fresh(),
-            resource_dir,
         }
     }
 
@@ -90,10 +87,6 @@ impl<M: Model> Instance<M> {
 
     pub fn time(&self) -> f64 {
         self.saved.time
-    }
-
-    pub fn model(&self) -> &M {
-        &self.saved.model
     }
 
     fn phase(&self) -> Phase {
@@ -121,11 +114,32 @@ impl<M: Model> Instance<M> {
         Ok(FMI2_OK)
     }
 
+    /// Checks every start-valued variable against its row once more: a restored FMU
+    /// state was never checked value by value.
+    fn check_rows(&mut self) -> Result<(), Failure> {
+        for variable in M::variables().iter().filter(|variable| variable.has_start()) {
+            let Some(value) = variable.numeric_value(&mut self.saved.model) else {
+                continue;
+            };
+            let name = variable.name;
+            let message = match variable.value_problem(value) {
+                None => continue,
+                Some(ValueProblem::NotPositive) => format!("parameter {name} must be greater than 0, got {value}"),
+                Some(ValueProblem::NotFinite | ValueProblem::OutOfRange) => {
+                    format!("variable {name} = {value}: {}", variable.range_text())
+                }
+            };
+            return Err(Failure::Refused(message));
+        }
+        Ok(())
+    }
+
     /// Validates the parameters and (re)computes the initial state and outputs.
     fn initialize_model(&mut self) -> Result<(), Failure> {
+        self.check_rows()?;
         self.saved.model.validate().map_err(Failure::Refused)?;
         let start_time = self.saved.start_time;
-        self.saved.model.initialize(start_time, &self.logger);
+        self.saved.model.initialize(start_time);
         self.saved.dirty = false;
         Ok(())
     }
@@ -210,31 +224,12 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
-    pub fn get_reals(&mut self, vrs: &[fmi2ValueReference], values: &mut [f64]) -> CallResult {
+    pub fn get_values<K: ValueKind>(&mut self, vrs: &[fmi2ValueReference], values: &mut [K::Value]) -> CallResult {
         self.refresh_before_get()?;
         for (vr, value) in vrs.iter().zip(values) {
-            if let Slot::Real(field, _) = self.variable(*vr, VarType::Real)?.slot {
-                *value = *field(&mut self.saved.model);
-            }
-        }
-        Ok(FMI2_OK)
-    }
-
-    pub fn get_integers(&mut self, vrs: &[fmi2ValueReference], values: &mut [i32]) -> CallResult {
-        self.refresh_before_get()?;
-        for (vr, value) in vrs.iter().zip(values) {
-            if let Slot::Integer(field, _) = self.variable(*vr, VarType::Integer)?.slot {
-                *value = *field(&mut self.saved.model);
-            }
-        }
-        Ok(FMI2_OK)
-    }
-
-    pub fn get_booleans(&mut self, vrs: &[fmi2ValueReference], values: &mut [fmi2Boolean]) -> CallResult {
-        self.refresh_before_get()?;
-        for (vr, value) in vrs.iter().zip(values) {
-            if let Slot::Boolean(field, _) = self.variable(*vr, VarType::Boolean)?.slot {
-                *value = *field(&mut self.saved.model) as fmi2Boolean;
+            let variable = self.variable(*vr, K::TYPE)?;
+            if let Some(current) = K::get(&variable.field, &mut self.saved.model) {
+                *value = current;
             }
         }
         Ok(FMI2_OK)
@@ -248,61 +243,32 @@ impl<M: Model> Instance<M> {
                 variable.name, variable.causality, variable.variability, self.saved.state
             )));
         }
-        if !value.is_finite() {
-            return Err(Failure::Refused(format!(
-                "variable \"{}\" cannot be set to {value}: not a finite number",
-                variable.name
-            )));
-        }
-        let below = variable.min.is_some_and(|min| value < min);
-        let above = variable.max.is_some_and(|max| value > max);
-        if below || above {
-            let bound = |b: Option<f64>| b.map_or("-".to_string(), format_real);
-            return Err(Failure::Refused(format!(
-                "variable \"{}\" cannot be set to {}: allowed range is [{}, {}]",
-                variable.name,
+        let name = variable.name;
+        let message = match variable.value_problem(value) {
+            None => return Ok(()),
+            Some(ValueProblem::NotFinite) => {
+                format!("variable \"{name}\" cannot be set to {value}: not a finite number")
+            }
+            Some(ValueProblem::OutOfRange) => format!(
+                "variable \"{name}\" cannot be set to {}: {}",
                 format_real(value),
-                bound(variable.min),
-                bound(variable.max)
-            )));
-        }
-        Ok(())
+                variable.range_text()
+            ),
+            Some(ValueProblem::NotPositive) => format!(
+                "variable \"{name}\" cannot be set to {}: it must be greater than 0",
+                format_real(value)
+            ),
+        };
+        Err(Failure::Refused(message))
     }
 
-    pub fn set_reals(&mut self, vrs: &[fmi2ValueReference], values: &[f64]) -> CallResult {
+    /// Sets all values or, if one is refused, none.
+    pub fn set_values<K: ValueKind>(&mut self, vrs: &[fmi2ValueReference], values: &[K::Value]) -> CallResult {
         for (vr, value) in vrs.iter().zip(values) {
-            self.check_set(self.variable(*vr, VarType::Real)?, *value)?;
+            self.check_set(self.variable(*vr, K::TYPE)?, K::number(*value))?;
         }
         for (vr, value) in vrs.iter().zip(values) {
-            if let Slot::Real(field, _) = M::variables()[*vr as usize].slot {
-                *field(&mut self.saved.model) = *value;
-            }
-        }
-        self.saved.dirty = true;
-        Ok(FMI2_OK)
-    }
-
-    pub fn set_integers(&mut self, vrs: &[fmi2ValueReference], values: &[i32]) -> CallResult {
-        for (vr, value) in vrs.iter().zip(values) {
-            self.check_set(self.variable(*vr, VarType::Integer)?, f64::from(*value))?;
-        }
-        for (vr, value) in vrs.iter().zip(values) {
-            if let Slot::Integer(field, _) = M::variables()[*vr as usize].slot {
-                *field(&mut self.saved.model) = *value;
-            }
-        }
-        self.saved.dirty = true;
-        Ok(FMI2_OK)
-    }
-
-    pub fn set_booleans(&mut self, vrs: &[fmi2ValueReference], values: &[fmi2Boolean]) -> CallResult {
-        for vr in vrs {
-            self.check_set(self.variable(*vr, VarType::Boolean)?, 0.0)?;
-        }
-        for (vr, value) in vrs.iter().zip(values) {
-            if let Slot::Boolean(field, _) = M::variables()[*vr as usize].slot {
-                *field(&mut self.saved.model) = *value != FMI2_FALSE;
-            }
+            K::set(&M::variables()[*vr as usize].field, &mut self.saved.model, *value);
         }
         self.saved.dirty = true;
         Ok(FMI2_OK)

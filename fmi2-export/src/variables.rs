@@ -9,10 +9,89 @@
 pub use fmi2_model_description::{Causality, VarType, Variability, format_real};
 
 /// Where a variable's value lives in the model, and its start value.
-pub enum Slot<M> {
+pub enum Field<M> {
     Real(fn(&mut M) -> &mut f64, f64),
     Integer(fn(&mut M) -> &mut i32, i32),
     Boolean(fn(&mut M) -> &mut bool, bool),
+}
+
+/// One FMI value type as `fmi2Get…`/`fmi2Set…` pass it, and its access through a [`Field`].
+pub trait ValueKind {
+    type Value: Copy + std::fmt::Debug;
+    const TYPE: VarType;
+    /// The value `field` holds in `model`; `None` if the field is of another type.
+    fn get<M>(field: &Field<M>, model: &mut M) -> Option<Self::Value>;
+    /// Writes `value` into `model` if `field` is of this type.
+    fn set<M>(field: &Field<M>, model: &mut M, value: Self::Value);
+    /// The value as a number for the range checks (Booleans: 0, they have no range).
+    fn number(value: Self::Value) -> f64;
+}
+
+/// `fmi2Real`.
+pub enum RealKind {}
+/// `fmi2Integer`.
+pub enum IntegerKind {}
+/// `fmi2Boolean`, an `int` in C, a `bool` in the model.
+pub enum BooleanKind {}
+
+impl ValueKind for RealKind {
+    type Value = f64;
+    const TYPE: VarType = VarType::Real;
+    fn get<M>(field: &Field<M>, model: &mut M) -> Option<f64> {
+        if let Field::Real(access, _) = field {
+            Some(*access(model))
+        } else {
+            None
+        }
+    }
+    fn set<M>(field: &Field<M>, model: &mut M, value: f64) {
+        if let Field::Real(access, _) = field {
+            *access(model) = value;
+        }
+    }
+    fn number(value: f64) -> f64 {
+        value
+    }
+}
+
+impl ValueKind for IntegerKind {
+    type Value = i32;
+    const TYPE: VarType = VarType::Integer;
+    fn get<M>(field: &Field<M>, model: &mut M) -> Option<i32> {
+        if let Field::Integer(access, _) = field {
+            Some(*access(model))
+        } else {
+            None
+        }
+    }
+    fn set<M>(field: &Field<M>, model: &mut M, value: i32) {
+        if let Field::Integer(access, _) = field {
+            *access(model) = value;
+        }
+    }
+    fn number(value: i32) -> f64 {
+        f64::from(value)
+    }
+}
+
+impl ValueKind for BooleanKind {
+    type Value = i32;
+    const TYPE: VarType = VarType::Boolean;
+    fn get<M>(field: &Field<M>, model: &mut M) -> Option<i32> {
+        if let Field::Boolean(access, _) = field {
+            Some(i32::from(*access(model)))
+        } else {
+            None
+        }
+    }
+    fn set<M>(field: &Field<M>, model: &mut M, value: i32) {
+        if let Field::Boolean(access, _) = field {
+            *access(model) = value != 0;
+        }
+    }
+    fn number(_: i32) -> f64 {
+        0.0
+    }
 }
 
 /// One row of the variable table.
@@ -20,23 +99,34 @@ pub struct Variable<M> {
     pub name: &'static str,
     pub causality: Causality,
     pub variability: Variability,
-    pub slot: Slot<M>,
+    pub field: Field<M>,
     pub unit: Option<&'static str>,
     pub min: Option<f64>,
     pub max: Option<f64>,
+    /// Strictly above `min` = 0, which an FMI `min` (always inclusive) cannot say.
+    pub positive: bool,
     pub description: &'static str,
 }
 
+/// Why a value does not fit a variable's row.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ValueProblem {
+    NotFinite,
+    OutOfRange,
+    NotPositive,
+}
+
 impl<M> Variable<M> {
-    const fn new(name: &'static str, causality: Causality, variability: Variability, slot: Slot<M>) -> Self {
+    const fn new(name: &'static str, causality: Causality, variability: Variability, field: Field<M>) -> Self {
         Variable {
             name,
             causality,
             variability,
-            slot,
+            field,
             unit: None,
             min: None,
             max: None,
+            positive: false,
             description: "",
         }
     }
@@ -47,16 +137,26 @@ impl<M> Variable<M> {
             name,
             Causality::Input,
             Variability::Continuous,
-            Slot::Real(field, start),
+            Field::Real(field, start),
         )
     }
     /// A Real output, continuous, calculated by the model.
     pub const fn real_output(name: &'static str, field: fn(&mut M) -> &mut f64) -> Self {
-        Self::new(name, Causality::Output, Variability::Continuous, Slot::Real(field, 0.0))
+        Self::new(
+            name,
+            Causality::Output,
+            Variability::Continuous,
+            Field::Real(field, 0.0),
+        )
     }
     /// A Real parameter, fixed after initialization.
     pub const fn real_parameter(name: &'static str, field: fn(&mut M) -> &mut f64, start: f64) -> Self {
-        Self::new(name, Causality::Parameter, Variability::Fixed, Slot::Real(field, start))
+        Self::new(
+            name,
+            Causality::Parameter,
+            Variability::Fixed,
+            Field::Real(field, start),
+        )
     }
     /// An Integer input (discrete).
     pub const fn integer_input(name: &'static str, field: fn(&mut M) -> &mut i32, start: i32) -> Self {
@@ -64,12 +164,12 @@ impl<M> Variable<M> {
             name,
             Causality::Input,
             Variability::Discrete,
-            Slot::Integer(field, start),
+            Field::Integer(field, start),
         )
     }
     /// An Integer output (discrete), calculated by the model.
     pub const fn integer_output(name: &'static str, field: fn(&mut M) -> &mut i32) -> Self {
-        Self::new(name, Causality::Output, Variability::Discrete, Slot::Integer(field, 0))
+        Self::new(name, Causality::Output, Variability::Discrete, Field::Integer(field, 0))
     }
     /// An Integer parameter, fixed after initialization.
     pub const fn integer_parameter(name: &'static str, field: fn(&mut M) -> &mut i32, start: i32) -> Self {
@@ -77,7 +177,16 @@ impl<M> Variable<M> {
             name,
             Causality::Parameter,
             Variability::Fixed,
-            Slot::Integer(field, start),
+            Field::Integer(field, start),
+        )
+    }
+    /// A Boolean input (discrete).
+    pub const fn boolean_input(name: &'static str, field: fn(&mut M) -> &mut bool, start: bool) -> Self {
+        Self::new(
+            name,
+            Causality::Input,
+            Variability::Discrete,
+            Field::Boolean(field, start),
         )
     }
     /// A Boolean output (discrete), calculated by the model.
@@ -86,7 +195,7 @@ impl<M> Variable<M> {
             name,
             Causality::Output,
             Variability::Discrete,
-            Slot::Boolean(field, false),
+            Field::Boolean(field, false),
         )
     }
     /// A Boolean parameter, fixed after initialization.
@@ -95,7 +204,7 @@ impl<M> Variable<M> {
             name,
             Causality::Parameter,
             Variability::Fixed,
-            Slot::Boolean(field, start),
+            Field::Boolean(field, start),
         )
     }
 
@@ -118,16 +227,25 @@ impl<M> Variable<M> {
         self.min = Some(min);
         self
     }
+    /// Strictly positive: a set to 0 or below is refused. Declares `min = 0` unless a
+    /// range is given, since that is what the model description can say.
+    pub const fn positive(mut self) -> Self {
+        if self.min.is_none() {
+            self.min = Some(0.0);
+        }
+        self.positive = true;
+        self
+    }
     pub const fn describe(mut self, description: &'static str) -> Self {
         self.description = description;
         self
     }
 
     pub fn var_type(&self) -> VarType {
-        match self.slot {
-            Slot::Real(..) => VarType::Real,
-            Slot::Integer(..) => VarType::Integer,
-            Slot::Boolean(..) => VarType::Boolean,
+        match self.field {
+            Field::Real(..) => VarType::Real,
+            Field::Integer(..) => VarType::Integer,
+            Field::Boolean(..) => VarType::Boolean,
         }
     }
 
@@ -151,19 +269,47 @@ impl<M> Variable<M> {
 
     /// The start value, as written in `modelDescription.xml`.
     pub fn start_text(&self) -> String {
-        match self.slot {
-            Slot::Real(_, start) => format_real(start),
-            Slot::Integer(_, start) => start.to_string(),
-            Slot::Boolean(_, start) => start.to_string(),
+        match self.field {
+            Field::Real(_, start) => format_real(start),
+            Field::Integer(_, start) => start.to_string(),
+            Field::Boolean(_, start) => start.to_string(),
+        }
+    }
+
+    /// What is wrong with `value` for this row, if anything (Booleans pass as 0).
+    pub fn value_problem(&self, value: f64) -> Option<ValueProblem> {
+        if !value.is_finite() {
+            Some(ValueProblem::NotFinite)
+        } else if self.min.is_some_and(|min| value < min) || self.max.is_some_and(|max| value > max) {
+            Some(ValueProblem::OutOfRange)
+        } else if self.positive && value <= 0.0 {
+            Some(ValueProblem::NotPositive)
+        } else {
+            None
+        }
+    }
+
+    /// The declared range, as the refusal messages quote it.
+    pub fn range_text(&self) -> String {
+        let bound = |bound: Option<f64>| bound.map_or("-".to_string(), format_real);
+        format!("allowed range is [{}, {}]", bound(self.min), bound(self.max))
+    }
+
+    /// The numeric value this variable holds in `model`; `None` for a Boolean.
+    pub fn numeric_value(&self, model: &mut M) -> Option<f64> {
+        match self.field {
+            Field::Real(access, _) => Some(*access(model)),
+            Field::Integer(access, _) => Some(f64::from(*access(model))),
+            Field::Boolean(..) => None,
         }
     }
 
     /// Writes this variable's start value into a model.
     pub fn apply_start(&self, model: &mut M) {
-        match self.slot {
-            Slot::Real(field, start) => *field(model) = start,
-            Slot::Integer(field, start) => *field(model) = start,
-            Slot::Boolean(field, start) => *field(model) = start,
+        match self.field {
+            Field::Real(field, start) => *field(model) = start,
+            Field::Integer(field, start) => *field(model) = start,
+            Field::Boolean(field, start) => *field(model) = start,
         }
     }
 }
@@ -179,32 +325,35 @@ pub enum Phase {
 /// Problems that make a table unusable; checked by each model's tests.
 pub fn table_problems<M>(table: &[Variable<M>]) -> Vec<String> {
     let mut problems = Vec::new();
-    for (i, v) in table.iter().enumerate() {
-        if v.name.is_empty() || v.description.is_empty() {
-            problems.push(format!("variable {i} ({}) needs a name and a description", v.name));
-        }
-        if table[..i].iter().any(|w| w.name == v.name) {
-            problems.push(format!("variable name {} appears twice", v.name));
-        }
-        if v.var_type() == VarType::Real && v.unit.is_none() {
-            problems.push(format!("Real variable {} has no unit", v.name));
-        }
-        if v.var_type() != VarType::Real && v.unit.is_some() {
+    for (position, variable) in table.iter().enumerate() {
+        if variable.name.is_empty() || variable.description.is_empty() {
             problems.push(format!(
-                "variable {}: only Real variables carry a unit in FMI 2.0",
-                v.name
+                "variable {position} ({}) needs a name and a description",
+                variable.name
             ));
         }
-        let start = match v.slot {
-            Slot::Real(_, start) => start,
-            Slot::Integer(_, start) => f64::from(start),
-            Slot::Boolean(..) => 0.0,
+        if table[..position].iter().any(|earlier| earlier.name == variable.name) {
+            problems.push(format!("variable name {} appears twice", variable.name));
+        }
+        if variable.var_type() == VarType::Real && variable.unit.is_none() {
+            problems.push(format!("Real variable {} has no unit", variable.name));
+        }
+        if variable.var_type() != VarType::Real && variable.unit.is_some() {
+            problems.push(format!(
+                "variable {}: only Real variables carry a unit in FMI 2.0",
+                variable.name
+            ));
+        }
+        let start = match variable.field {
+            Field::Real(_, start) => start,
+            Field::Integer(_, start) => f64::from(start),
+            Field::Boolean(..) => 0.0,
         };
-        if v.min.is_some_and(|min| start < min) || v.max.is_some_and(|max| start > max) {
-            problems.push(format!("start value of {} lies outside its range", v.name));
+        if variable.var_type() != VarType::Boolean && variable.value_problem(start).is_some() {
+            problems.push(format!("start value of {} lies outside its range", variable.name));
         }
         let legal = matches!(
-            (v.causality, v.variability),
+            (variable.causality, variable.variability),
             (Causality::Parameter, Variability::Fixed | Variability::Tunable)
                 | (
                     Causality::Input | Causality::Output | Causality::Local,
@@ -215,17 +364,21 @@ pub fn table_problems<M>(table: &[Variable<M>]) -> Vec<String> {
                     Variability::Continuous
                 )
         );
-        let unsupported = matches!(v.causality, Causality::CalculatedParameter | Causality::Independent)
-            || v.variability == Variability::Constant;
+        let unsupported = matches!(
+            variable.causality,
+            Causality::CalculatedParameter | Causality::Independent
+        ) || variable.variability == Variability::Constant;
         if unsupported {
             problems.push(format!(
                 "variable {}: {} with {} is beyond this layer (parameter, input, output, local; fixed, tunable, discrete, continuous)",
-                v.name, v.causality, v.variability
+                variable.name,
+                variable.causality.name(),
+                variable.variability.name()
             ));
-        } else if !legal || (v.variability == Variability::Continuous && v.var_type() != VarType::Real) {
+        } else if !legal || (variable.variability == Variability::Continuous && variable.var_type() != VarType::Real) {
             problems.push(format!(
                 "variable {}: {:?} with {:?} is not allowed",
-                v.name, v.causality, v.variability
+                variable.name, variable.causality, variable.variability
             ));
         }
     }

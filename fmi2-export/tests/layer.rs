@@ -1,9 +1,9 @@
 //! The export layer on a minimal model: panics become fmi2Fatal, discards become
-//! fmi2Discard, resource URIs are understood, and the signatures are the standard's.
+//! fmi2Discard, and the signatures are the standard's.
 
-use fmi2_export::testing::Slave;
 use fmi2_export::types::*;
 use fmi2_export::{DefaultExperiment, Logger, Model, StepError, Variable};
+use fmi2_testing::{Api, Slave};
 use serde::{Deserialize, Serialize};
 
 /// Counts steps; `fail_at` makes the step with that number panic (1), discard (2) or fail (3).
@@ -12,6 +12,7 @@ struct Probe {
     steps: i32,
     fail_at: i32,
     failure: i32,
+    period: f64,
 }
 
 type Var = Variable<Probe>;
@@ -21,6 +22,10 @@ static VARIABLES: &[Var] = &[
     Var::integer_parameter("failure", |m| &mut m.failure, 1)
         .describe("1 panic, 2 discard, 3 error")
         .tunable(),
+    Var::real_parameter("period", |m| &mut m.period, 1.0)
+        .unit("s")
+        .positive()
+        .describe("A strictly positive parameter"),
 ];
 
 impl Model for Probe {
@@ -34,10 +39,7 @@ impl Model for Probe {
     fn variables() -> &'static [Variable<Self>] {
         VARIABLES
     }
-    fn validate(&self) -> Result<(), String> {
-        Ok(())
-    }
-    fn initialize(&mut self, _start_time: f64, _logger: &Logger) {
+    fn initialize(&mut self, _start_time: f64) {
         self.steps = 0;
     }
     fn do_step(&mut self, _time: f64, _step: f64, _logger: &Logger) -> Result<(), StepError> {
@@ -56,20 +58,20 @@ impl Model for Probe {
 fmi2_export::export_fmu!(Probe, "<p>probe</p>");
 
 fn probe(fail_at: i32, failure: i32) -> Slave {
-    let s = fmi2_api().instantiate("probe");
-    assert_eq!(s.set_integer("fail_at", fail_at), FMI2_OK);
-    assert_eq!(s.set_integer("failure", failure), FMI2_OK);
-    s.initialize();
-    s
+    let slave = Api::in_process::<Probe>().instantiate("probe");
+    assert_eq!(slave.set_integer("fail_at", fail_at), FMI2_OK);
+    assert_eq!(slave.set_integer("failure", failure), FMI2_OK);
+    slave.initialize();
+    slave
 }
 
 #[test]
 fn a_panic_becomes_fatal_and_never_unwinds_into_c() {
-    let s = probe(2, 1);
-    assert_eq!(s.step(0.0, 0.1), FMI2_OK);
-    assert_eq!(s.step(0.1, 0.1), FMI2_OK);
-    assert_eq!(s.step(0.2, 0.1), FMI2_FATAL);
-    let log = s.take_log();
+    let slave = probe(2, 1);
+    assert_eq!(slave.step(0.0, 0.1), FMI2_OK);
+    assert_eq!(slave.step(0.1, 0.1), FMI2_OK);
+    assert_eq!(slave.step(0.2, 0.1), FMI2_FATAL);
+    let log = slave.take_log();
     let last = log.last().unwrap();
     assert_eq!(last.status, FMI2_FATAL);
     assert!(
@@ -78,52 +80,71 @@ fn a_panic_becomes_fatal_and_never_unwinds_into_c() {
         last.message
     );
     // Fatal is final: every later call answers fmi2Fatal, and freeing still works.
-    assert_eq!(s.step(0.3, 0.1), FMI2_FATAL);
-    assert_eq!(s.reset(), FMI2_FATAL);
+    assert_eq!(slave.step(0.3, 0.1), FMI2_FATAL);
+    assert_eq!(slave.reset(), FMI2_FATAL);
 }
 
 #[test]
 fn discard_and_error_move_the_state_machine() {
-    let s = probe(1, 2);
-    assert_eq!(s.step(0.0, 0.1), FMI2_OK);
-    assert_eq!(s.step(0.1, 0.1), FMI2_DISCARD);
-    assert!(s.last_message().contains("probe discards"));
-    assert_eq!(s.step(0.1, 0.1), FMI2_ERROR, "no step after a discarded one");
+    let slave = probe(1, 2);
+    assert_eq!(slave.step(0.0, 0.1), FMI2_OK);
+    assert_eq!(slave.step(0.1, 0.1), FMI2_DISCARD);
+    assert!(slave.last_message().contains("probe discards"));
+    assert_eq!(slave.step(0.1, 0.1), FMI2_ERROR, "no step after a discarded one");
     let mut last_time = 0.0;
-    let status = unsafe { fmi2GetRealStatus(s.component, FMI2_LAST_SUCCESSFUL_TIME, &mut last_time) };
+    let status = unsafe { fmi2GetRealStatus(slave.component, FMI2_LAST_SUCCESSFUL_TIME, &mut last_time) };
     assert_eq!((status, last_time), (FMI2_OK, 0.1));
-    assert_eq!(s.terminate(), FMI2_OK);
+    assert_eq!(slave.terminate(), FMI2_OK);
 
-    let s = probe(0, 3);
-    assert_eq!(s.step(0.0, 0.1), FMI2_ERROR);
-    assert_eq!(s.step(0.0, 0.1), FMI2_ERROR);
-    assert!(s.last_message().contains("illegal call sequence"));
-    assert_eq!(s.reset(), FMI2_OK, "reset leaves the Error state");
+    let slave = probe(0, 3);
+    assert_eq!(slave.step(0.0, 0.1), FMI2_ERROR);
+    assert_eq!(slave.step(0.0, 0.1), FMI2_ERROR);
+    assert!(slave.last_message().contains("illegal call sequence"));
+    assert_eq!(slave.reset(), FMI2_OK, "reset leaves the Error state");
 }
 
 #[test]
 fn tunable_parameters_change_between_steps_fixed_ones_do_not() {
-    let s = probe(5, 2);
-    assert_eq!(s.set_integer("failure", 3), FMI2_OK, "tunable while stepping");
-    assert_eq!(s.set_integer("fail_at", 1), FMI2_ERROR, "fixed after initialization");
-    assert!(s.last_message().contains("fail_at"));
+    let slave = probe(5, 2);
+    assert_eq!(slave.set_integer("failure", 3), FMI2_OK, "tunable while stepping");
+    assert_eq!(
+        slave.set_integer("fail_at", 1),
+        FMI2_ERROR,
+        "fixed after initialization"
+    );
+    assert!(slave.last_message().contains("fail_at"));
 }
 
 #[test]
-fn resource_locations_of_every_tool_are_understood() {
-    use fmi2_export::functions::resource_dir;
-    use std::path::PathBuf;
-    let expected = Some(PathBuf::from("/tmp/fmu x/resources"));
-    for uri in [
-        "file:///tmp/fmu%20x/resources",
-        "file:///tmp/fmu%20x/resources/",
-        "file:////tmp/fmu%20x/resources",
-        "file:/tmp/fmu%20x/resources",
-        "file:///tmp/fmu x/resources/",
+fn row_rules_are_checked_at_set_time_and_again_before_initialization() {
+    let slave = Api::in_process::<Probe>().instantiate("rules");
+    assert_eq!(slave.set_real("period", 0.0), FMI2_ERROR);
+    assert_eq!(
+        slave.last_message(),
+        "fmi2SetReal: variable \"period\" cannot be set to 0.0: it must be greater than 0"
+    );
+    // A restored FMU state was never checked value by value.
+    let state = slave.get_state();
+    let text = String::from_utf8(slave.serialize(&state)).unwrap();
+    assert!(text.contains("\"period\":1.0"), "{text}");
+    for (period, message) in [
+        ("0.0", "parameter period must be greater than 0, got 0"),
+        ("-2.0", "variable period = -2: allowed range is [0.0, -]"),
     ] {
-        assert_eq!(resource_dir(uri), expected, "{uri}");
+        let tampered = slave
+            .deserialize(
+                text.replace("\"period\":1.0", &format!("\"period\":{period}"))
+                    .as_bytes(),
+            )
+            .expect("a well-formed state");
+        assert_eq!(slave.set_state(&tampered), FMI2_OK);
+        assert_eq!(slave.enter_init(), FMI2_ERROR);
+        assert_eq!(slave.last_message(), format!("fmi2EnterInitializationMode: {message}"));
+        assert_eq!(slave.free_state(tampered), FMI2_OK);
     }
-    assert_eq!(resource_dir("http://example.org/x"), None);
+    assert_eq!(slave.set_state(&state), FMI2_OK);
+    assert_eq!(slave.enter_init(), FMI2_OK);
+    assert_eq!(slave.free_state(state), FMI2_OK);
 }
 
 #[test]
@@ -167,46 +188,44 @@ fn table_problems_reports_a_row_beyond_the_layer() {
     );
 }
 
-/// The hand-written types give the exported functions exactly the standard's signatures:
-/// each assignment compiles only if the function's type equals `fmi-sys`'s typedef.
+#[test]
+fn table_problems_names_the_rows_that_break_a_rule() {
+    static BAD: &[Var] = &[
+        Var::real_parameter("zero", |m| &mut m.period, 0.0)
+            .unit("s")
+            .positive()
+            .describe("Starts at 0 but must be positive"),
+        Var::real_parameter("zero", |m| &mut m.period, 1.0).describe("Twice, and no unit"),
+    ];
+    assert_eq!(
+        fmi2_export::table_problems(BAD),
+        [
+            "start value of zero lies outside its range",
+            "variable name zero appears twice",
+            "Real variable zero has no unit",
+        ]
+    );
+}
+
+/// Assigns each exported function of the table to `fmi-sys`'s typedef of the same row,
+/// which compiles only if the signatures are the same. `fmi2Instantiate` takes the callback
+/// struct, a distinct Rust type in each crate: its layout is compared instead.
+macro_rules! assign_to_fmi_sys_typedefs {
+    ([]) => {};
+    ([] fmi2Instantiate: $typedef:ident = $handler:ident [$($mark:tt)*] ($($argument:ident: $type:ty),*) $(-> $return:ty)?; $($rest:tt)*) => {
+        assign_to_fmi_sys_typedefs!([] $($rest)*);
+    };
+    ([] $name:ident: $typedef:ident = $handler:ident [$($mark:tt)*] ($($argument:ident: $type:ty),*) $(-> $return:ty)?; $($rest:tt)*) => {
+        let _: fmi_sys::fmi2::$typedef = Some($name);
+        assign_to_fmi_sys_typedefs!([] $($rest)*);
+    };
+}
+
+/// The hand-written types give the exported functions exactly the standard's signatures.
 #[test]
 fn exported_signatures_match_fmi_sys() {
     use fmi_sys::fmi2 as sys;
-    let _: sys::fmi2SetupExperimentTYPE = Some(fmi2SetupExperiment);
-    let _: sys::fmi2EnterInitializationModeTYPE = Some(fmi2EnterInitializationMode);
-    let _: sys::fmi2ExitInitializationModeTYPE = Some(fmi2ExitInitializationMode);
-    let _: sys::fmi2TerminateTYPE = Some(fmi2Terminate);
-    let _: sys::fmi2ResetTYPE = Some(fmi2Reset);
-    let _: sys::fmi2FreeInstanceTYPE = Some(fmi2FreeInstance);
-    let _: sys::fmi2SetDebugLoggingTYPE = Some(fmi2SetDebugLogging);
-    let _: sys::fmi2GetRealTYPE = Some(fmi2GetReal);
-    let _: sys::fmi2GetIntegerTYPE = Some(fmi2GetInteger);
-    let _: sys::fmi2GetBooleanTYPE = Some(fmi2GetBoolean);
-    let _: sys::fmi2GetStringTYPE = Some(fmi2GetString);
-    let _: sys::fmi2SetRealTYPE = Some(fmi2SetReal);
-    let _: sys::fmi2SetIntegerTYPE = Some(fmi2SetInteger);
-    let _: sys::fmi2SetBooleanTYPE = Some(fmi2SetBoolean);
-    let _: sys::fmi2SetStringTYPE = Some(fmi2SetString);
-    let _: sys::fmi2GetFMUstateTYPE = Some(fmi2GetFMUstate);
-    let _: sys::fmi2SetFMUstateTYPE = Some(fmi2SetFMUstate);
-    let _: sys::fmi2FreeFMUstateTYPE = Some(fmi2FreeFMUstate);
-    let _: sys::fmi2SerializedFMUstateSizeTYPE = Some(fmi2SerializedFMUstateSize);
-    let _: sys::fmi2SerializeFMUstateTYPE = Some(fmi2SerializeFMUstate);
-    let _: sys::fmi2DeSerializeFMUstateTYPE = Some(fmi2DeSerializeFMUstate);
-    let _: sys::fmi2GetDirectionalDerivativeTYPE = Some(fmi2GetDirectionalDerivative);
-    let _: sys::fmi2SetRealInputDerivativesTYPE = Some(fmi2SetRealInputDerivatives);
-    let _: sys::fmi2GetRealOutputDerivativesTYPE = Some(fmi2GetRealOutputDerivatives);
-    let _: sys::fmi2DoStepTYPE = Some(fmi2DoStep);
-    let _: sys::fmi2CancelStepTYPE = Some(fmi2CancelStep);
-    let _: sys::fmi2GetStatusTYPE = Some(fmi2GetStatus);
-    let _: sys::fmi2GetRealStatusTYPE = Some(fmi2GetRealStatus);
-    let _: sys::fmi2GetIntegerStatusTYPE = Some(fmi2GetIntegerStatus);
-    let _: sys::fmi2GetBooleanStatusTYPE = Some(fmi2GetBooleanStatus);
-    let _: sys::fmi2GetStringStatusTYPE = Some(fmi2GetStringStatus);
-    let _: sys::fmi2GetTypesPlatformTYPE = Some(fmi2GetTypesPlatform);
-    let _: sys::fmi2GetVersionTYPE = Some(fmi2GetVersion);
-    // fmi2Instantiate takes the callback struct, which is a distinct Rust type in each
-    // crate: compare its layout instead.
+    fmi2_export::fmi2_functions!(assign_to_fmi_sys_typedefs);
     assert_eq!(
         size_of::<sys::fmi2CallbackFunctions>(),
         size_of::<fmi2CallbackFunctions>()
@@ -221,11 +240,32 @@ fn exported_signatures_match_fmi_sys() {
     );
 }
 
-/// The random walk of `testing` finds a panic: Probe's `fail_at`/`failure` parameters get
+macro_rules! names_and_typedefs {
+    ([] $($name:ident: $typedef:ident = $handler:ident [$($mark:tt)*] ($($argument:ident: $type:ty),*) $(-> $return:ty)?;)*) => {
+        [$((stringify!($name), stringify!($typedef))),*]
+    };
+}
+
+/// The table holds the 34 functions of FMI 2.0 Co-Simulation (the common ones and the
+/// Co-Simulation ones of `fmi2FunctionTypes.h`), each with the typedef of its own name.
+#[test]
+fn the_table_holds_every_co_simulation_function_once() {
+    let rows = fmi2_export::fmi2_functions!(names_and_typedefs);
+    assert_eq!(rows.len(), 34);
+    for (position, (name, typedef)) in rows.iter().enumerate() {
+        assert_eq!(format!("{name}TYPE"), *typedef);
+        assert!(
+            !rows[..position].iter().any(|(earlier, _)| earlier == name),
+            "{name} twice"
+        );
+    }
+}
+
+/// The random walk of `fmi2_testing` finds a panic: Probe's `fail_at`/`failure` parameters get
 /// random values, and a step that panics answers fmi2Fatal, which the walk reports.
 #[test]
 fn random_call_sequences_report_a_panic_as_fatal() {
-    let error =
-        fmi2_export::testing::random_call_sequences(&fmi2_api(), 7, 200, 300).expect_err("Probe panics somewhere");
+    let error = fmi2_testing::random_call_sequences(&Api::in_process::<Probe>(), 7, 200, 300)
+        .expect_err("Probe panics somewhere");
     assert!(error.contains("fmi2Fatal"), "{error}");
 }

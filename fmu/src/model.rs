@@ -2,11 +2,12 @@
 //! the solver loop inside a communication step. The equations live in `dynamics`,
 //! `drive` and `sensors`.
 
-use fmi2_export::{DefaultExperiment, Logger, Model, StepError, Variable, require_positive};
+use fmi2_export::{DefaultExperiment, Logger, Model, StepError, Variable};
 use robot_physics::drive::Motor;
 use robot_physics::dynamics::{Pendulum, State};
 use robot_physics::robot::{Drive, ENCODER_COUNTS_PER_REV, IR_UPDATE_PERIOD, Robot, WHEEL_RADIUS};
 use robot_physics::sensors::{IrSensors, Noise, Side, encoder_ticks};
+use sample_grid::SampleGrid;
 use serde::{Deserialize, Serialize};
 
 /// Everything a user may set before the run starts.
@@ -32,7 +33,7 @@ pub struct Inputs {
 }
 
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
-pub struct Outputs {
+pub struct RobotOutputs {
     /// ADC counts of the sensors, in the order FL, FR, BL, BR.
     pub ir: [i32; 4],
     pub encoder_left: i32,
@@ -58,19 +59,15 @@ pub struct Internal {
 }
 
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
-pub struct Plant {
+pub struct BalancingRobot {
     pub parameters: Parameters,
     pub inputs: Inputs,
-    pub outputs: Outputs,
+    pub outputs: RobotOutputs,
     internal: Internal,
 }
 
-const SENSORS: [(Side, &str); 4] = [
-    (Side::Front, "front left"),
-    (Side::Front, "front right"),
-    (Side::Back, "back left"),
-    (Side::Back, "back right"),
-];
+/// Where each IR sensor looks from, in the order FL, FR, BL, BR of the outputs.
+const SENSOR_SIDES: [Side; 4] = [Side::Front, Side::Front, Side::Back, Side::Back];
 
 /// The variable table: names, value references (positions), causality, units, starts.
 /// Sources of the defaults: pendulum, the inverted-pendulum tutorial values quoted in the
@@ -78,7 +75,7 @@ const SENSORS: [(Side, &str); 4] = [
 /// the 4-inch VEX wheel; encoders, VEX 276-2156 on the Cortex (360 ticks/rev); IR, a Sharp
 /// GP2D120 (fit d[cm] = 10.38/(V − 0.055), a reading every 38 ms); ADC, the Cortex's 12 bits
 /// over 5 V.
-type Var = Variable<Plant>;
+type Var = Variable<BalancingRobot>;
 const TUTORIAL: Pendulum = Pendulum::TUTORIAL;
 const VEX: Motor = Motor::VEX_393;
 const GP2D120: IrSensors = IrSensors::GP2D120;
@@ -127,11 +124,11 @@ static VARIABLES: &[Var] = &[
     // Pendulum (the paper's names).
     Var::real_parameter("M", |m| &mut m.parameters.robot.pendulum.base_mass, TUTORIAL.base_mass)
         .unit("kg")
-        .min(0.0)
+        .positive()
         .describe("Mass of the base: cart, wheels, motors (tutorial value)"),
     Var::real_parameter("m", |m| &mut m.parameters.robot.pendulum.body_mass, TUTORIAL.body_mass)
         .unit("kg")
-        .min(0.0)
+        .positive()
         .describe("Mass of the balanced body (tutorial value)"),
     Var::real_parameter("J", |m| &mut m.parameters.robot.pendulum.inertia, TUTORIAL.inertia)
         .unit("kg.m2")
@@ -139,7 +136,7 @@ static VARIABLES: &[Var] = &[
         .describe("Moment of inertia of the body about its centre of mass (tutorial value)"),
     Var::real_parameter("l", |m| &mut m.parameters.robot.pendulum.length, TUTORIAL.length)
         .unit("m")
-        .min(0.0)
+        .positive()
         .describe("Distance from the axle to the body's centre of mass (tutorial value)"),
     Var::real_parameter("b", |m| &mut m.parameters.robot.pendulum.friction, TUTORIAL.friction)
         .unit("N.s/m")
@@ -164,18 +161,19 @@ static VARIABLES: &[Var] = &[
         .describe("Initial tilt rate"),
     Var::real_parameter("tip_over_angle", |m| &mut m.parameters.tip_over_angle, 1.0)
         .unit("rad")
-        .min(0.0)
+        .positive()
         .describe("|theta| at which the chassis touches the floor and the robot has fallen; above pi it never falls"),
     Var::real_parameter("solver_step", |m| &mut m.parameters.solver_step, 0.001)
         .unit("s")
         .range(0.0, 0.01)
+        .positive()
         .describe("Largest internal RK4 step; steps lie on the grid start + k*solver_step"),
     // Drive.
     Var::boolean_parameter("motor_enabled", |m| &mut m.parameters.robot.motor_enabled, true)
         .describe("False: motors off, wheels free, only external_force drives the base"),
     Var::real_parameter("wheel_radius", |m| &mut m.parameters.robot.wheel_radius, WHEEL_RADIUS)
         .unit("m")
-        .min(0.0)
+        .positive()
         .describe("Wheel radius (4-inch VEX wheel)"),
     Var::real_parameter(
         "battery_voltage",
@@ -255,7 +253,7 @@ static VARIABLES: &[Var] = &[
         GP2D120.peak_distance,
     )
     .unit("m")
-    .min(0.0)
+    .positive()
     .describe("Distance of the IR output's maximum; closer objects read lower again (GP2D120: 4 cm)"),
     Var::real_parameter("ir_noise_std", |m| &mut m.parameters.ir.noise_std, GP2D120.noise_std)
         .unit("V")
@@ -280,7 +278,7 @@ static VARIABLES: &[Var] = &[
         GP2D120.adc_reference_voltage,
     )
     .unit("V")
-    .min(0.0)
+    .positive()
     .describe("ADC full-scale voltage"),
     Var::real_parameter("ir_offset_front_left", |m| &mut m.parameters.ir_offsets[0], 0.0)
         .unit("m")
@@ -304,7 +302,7 @@ static VARIABLES: &[Var] = &[
 /// slivers to the last step from floating-point accumulation.
 const TIME_EPSILON: f64 = 1e-12;
 
-impl Plant {
+impl BalancingRobot {
     fn sample_period(&self) -> f64 {
         if self.parameters.ir_update_period > 0.0 {
             self.parameters.ir_update_period
@@ -313,55 +311,49 @@ impl Plant {
         }
     }
 
-    /// Time of the next solver grid point strictly after `now`.
-    fn next_grid_time(&self, now: f64) -> f64 {
-        let dt = self.parameters.solver_step;
-        let start = self.internal.start_time;
-        let k = ((now - start) / dt + 1e-6).floor();
-        start + (k + 1.0) * dt
+    fn wheel_angle(&self, state: &State) -> f64 {
+        self.parameters.robot.relative_wheel_angle(state)
     }
 
-    fn wheel_angle(&self, s: &State) -> f64 {
-        self.parameters.robot.relative_wheel_angle(s)
-    }
-
-    /// One classical Runge–Kutta step of length `h` (the drive's contact held for the step).
-    fn integrate(&mut self, h: f64) {
+    /// One classical Runge–Kutta step of length `step` (the drive's contact held for the step).
+    fn integrate(&mut self, step: f64) {
         let robot = &self.parameters.robot;
-        let (s, gap) = (self.internal.state, self.internal.gap);
+        let (state, gap) = (self.internal.state, self.internal.gap);
         let voltage = robot.motor.voltage(self.inputs.motor_command);
         let drive = Drive {
             voltage,
-            engaged: robot.motor.engaged(gap, voltage, robot.relative_wheel_speed(&s)),
+            engaged: robot.motor.engaged(gap, voltage, robot.relative_wheel_speed(&state)),
             external_force: self.inputs.external_force,
             push: self.inputs.disturbance_force,
         };
-        let (k1, g1, force) = robot.derivative(&s, &drive);
-        let (k2, g2, _) = robot.derivative(&s.plus(&k1, h / 2.0), &drive);
-        let (k3, g3, _) = robot.derivative(&s.plus(&k2, h / 2.0), &drive);
-        let (k4, g4, _) = robot.derivative(&s.plus(&k3, h), &drive);
-        let mut next = s;
-        for (k, w) in [(k1, 1.0), (k2, 2.0), (k3, 2.0), (k4, 1.0)] {
-            next = next.plus(&k, w * h / 6.0);
+        let (k1, g1, force) = robot.derivative(&state, &drive);
+        let (k2, g2, _) = robot.derivative(&state.plus(&k1, step / 2.0), &drive);
+        let (k3, g3, _) = robot.derivative(&state.plus(&k2, step / 2.0), &drive);
+        let (k4, g4, _) = robot.derivative(&state.plus(&k3, step), &drive);
+        let mut next = state;
+        for (slope, weight) in [(k1, 1.0), (k2, 2.0), (k3, 2.0), (k4, 1.0)] {
+            next = next.plus(&slope, weight * step / 6.0);
         }
         self.internal.state = next;
-        self.internal.gap = robot.motor.clamp_gap(gap + h / 6.0 * (g1 + 2.0 * g2 + 2.0 * g3 + g4));
+        self.internal.gap = robot
+            .motor
+            .clamp_gap(gap + step / 6.0 * (g1 + 2.0 * g2 + 2.0 * g3 + g4));
         self.outputs.motor_voltage = voltage;
         self.outputs.drive_force = force;
     }
 
     /// Freezes the body on the floor once it has tipped over.
     fn check_fallen(&mut self, time: f64, logger: &Logger) {
-        let s = &mut self.internal.state;
+        let state = &mut self.internal.state;
         let limit = self.parameters.tip_over_angle;
-        if !self.outputs.fallen && s.theta.abs() >= limit {
-            s.theta = limit.copysign(s.theta);
-            s.theta_dot = 0.0;
-            s.p_dot = 0.0;
+        if !self.outputs.fallen && state.theta.abs() >= limit {
+            state.theta = limit.copysign(state.theta);
+            state.theta_dot = 0.0;
+            state.p_dot = 0.0;
             self.outputs.fallen = true;
             logger.event(&format!(
                 "the robot fell over at t = {time:.6} s (theta = {:.4} rad)",
-                s.theta
+                state.theta
             ));
         }
     }
@@ -369,24 +361,24 @@ impl Plant {
     /// Takes one IR reading of all four sensors, from the current state.
     fn sample_sensors(&mut self) {
         let ir = self.parameters.ir;
-        for (i, (side, _)) in SENSORS.iter().enumerate() {
-            let distance = ir.ray_length(*side, self.internal.state.theta, self.parameters.robot.wheel_radius)
-                + self.parameters.ir_offsets[i];
+        for (sensor, side) in SENSOR_SIDES.into_iter().enumerate() {
+            let distance = ir.ray_length(side, self.internal.state.theta, self.parameters.robot.wheel_radius)
+                + self.parameters.ir_offsets[sensor];
             let voltage = ir.voltage(distance) + ir.noise_std * self.internal.noise.gaussian();
-            self.outputs.ir[i] = ir.counts(voltage);
+            self.outputs.ir[sensor] = ir.counts(voltage);
         }
         self.internal.next_sample += 1;
     }
 
     fn update_outputs(&mut self) {
-        let s = self.internal.state;
+        let state = self.internal.state;
         let ticks = encoder_ticks(
-            self.wheel_angle(&s) - self.internal.wheel_angle0,
+            self.wheel_angle(&state) - self.internal.wheel_angle0,
             self.parameters.encoder_counts_per_rev,
         );
         self.outputs.encoder_left = ticks;
         self.outputs.encoder_right = ticks;
-        self.outputs.state = s;
+        self.outputs.state = state;
     }
 
     /// Energy of the mechanical state, for tests and diagnostics.
@@ -395,7 +387,7 @@ impl Plant {
     }
 }
 
-impl Model for Plant {
+impl Model for BalancingRobot {
     const MODEL_IDENTIFIER: &'static str = "BalancingRobot";
     const DESCRIPTION: &'static str = "Two-wheel self-balancing robot (inverted pendulum on a cart) with DC motors, \
         gear backlash, four downward IR distance sensors and two wheel encoders";
@@ -410,35 +402,34 @@ impl Model for Plant {
     }
 
     fn validate(&self) -> Result<(), String> {
-        let p = &self.parameters;
-        require_positive("M", p.robot.pendulum.base_mass)?;
-        require_positive("m", p.robot.pendulum.body_mass)?;
-        require_positive("l", p.robot.pendulum.length)?;
-        require_positive("wheel_radius", p.robot.wheel_radius)?;
-        require_positive("solver_step", p.solver_step)?;
-        require_positive("tip_over_angle", p.tip_over_angle)?;
-        if p.ir.height <= p.robot.wheel_radius {
+        let parameters = &self.parameters;
+        if parameters.ir.height <= parameters.robot.wheel_radius {
             return Err(format!(
                 "ir_sensor_height = {} must be above the axle (wheel_radius = {})",
-                p.ir.height, p.robot.wheel_radius
+                parameters.ir.height, parameters.robot.wheel_radius
             ));
         }
-        require_positive("ir_peak_distance", p.ir.peak_distance)?;
-        require_positive("adc_reference_voltage", p.ir.adc_reference_voltage)?;
-        if p.robot.motor_enabled {
-            require_positive("motor_resistance", p.robot.motor.resistance)?;
-            require_positive("motor_back_emf_constant", p.robot.motor.back_emf_constant)?;
+        if parameters.robot.motor_enabled {
+            let motor = &parameters.robot.motor;
+            for (name, value) in [
+                ("motor_resistance", motor.resistance),
+                ("motor_back_emf_constant", motor.back_emf_constant),
+            ] {
+                if value <= 0.0 {
+                    return Err(format!("parameter {name} must be greater than 0, got {value}"));
+                }
+            }
         }
-        if p.initial.theta.abs() >= p.tip_over_angle {
+        if parameters.initial.theta.abs() >= parameters.tip_over_angle {
             return Err(format!(
                 "theta0 = {} starts the robot beyond tip_over_angle = {}",
-                p.initial.theta, p.tip_over_angle
+                parameters.initial.theta, parameters.tip_over_angle
             ));
         }
         Ok(())
     }
 
-    fn initialize(&mut self, start_time: f64, _logger: &Logger) {
+    fn initialize(&mut self, start_time: f64) {
         self.internal = Internal {
             state: self.parameters.initial,
             gap: 0.0,
@@ -459,15 +450,12 @@ impl Model for Plant {
         let epsilon = TIME_EPSILON * (1.0 + (time + step).abs());
         // Times within epsilon of a solver grid point are taken as that point, so that every
         // master's chopping of time (accumulated or not) gives the same solver steps.
-        let (dt, start) = (self.parameters.solver_step, self.internal.start_time);
-        let snap = |t: f64| {
-            let grid = start + ((t - start) / dt).round() * dt;
-            if (t - grid).abs() <= epsilon { grid } else { t }
-        };
-        let (mut now, end) = (snap(time), snap(time + step));
-        let period = self.sample_period();
+        let start = self.internal.start_time;
+        let solver_grid = SampleGrid::new(start, self.parameters.solver_step);
+        let sample_grid = SampleGrid::new(start, self.sample_period());
+        let (mut now, end) = (solver_grid.snap(time, epsilon), solver_grid.snap(time + step, epsilon));
         loop {
-            let next_sample = snap(start + self.internal.next_sample as f64 * period);
+            let next_sample = solver_grid.snap(sample_grid.point(self.internal.next_sample as i64), epsilon);
             if next_sample - now <= epsilon {
                 self.sample_sensors();
                 continue;
@@ -475,7 +463,8 @@ impl Model for Plant {
             if end - now <= epsilon {
                 break;
             }
-            let target = end.min(self.next_grid_time(now)).min(next_sample);
+            let next_grid_point = solver_grid.point(solver_grid.index_at_or_before(now) + 1);
+            let target = end.min(next_grid_point).min(next_sample);
             if !self.outputs.fallen {
                 self.integrate(target - now);
                 self.check_fallen(target, logger);
