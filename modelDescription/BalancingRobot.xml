@@ -249,19 +249,19 @@
       <Unknown index="16" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="4"/>
-      <Unknown index="5"/>
-      <Unknown index="6"/>
-      <Unknown index="7"/>
-      <Unknown index="8"/>
-      <Unknown index="9"/>
-      <Unknown index="10"/>
-      <Unknown index="11"/>
-      <Unknown index="12"/>
-      <Unknown index="13"/>
-      <Unknown index="14"/>
-      <Unknown index="15"/>
-      <Unknown index="16"/>
+      <Unknown index="4" dependencies="23 30 38 39 40 41 42 43 45 46 47 48"/>
+      <Unknown index="5" dependencies="23 30 38 39 40 41 42 43 45 46 47 49"/>
+      <Unknown index="6" dependencies="23 30 38 39 40 41 42 43 45 46 47 50"/>
+      <Unknown index="7" dependencies="23 30 38 39 40 41 42 43 45 46 47 51"/>
+      <Unknown index="8" dependencies=""/>
+      <Unknown index="9" dependencies=""/>
+      <Unknown index="10" dependencies="24"/>
+      <Unknown index="11" dependencies="23"/>
+      <Unknown index="12" dependencies="25"/>
+      <Unknown index="13" dependencies="26"/>
+      <Unknown index="14" dependencies=""/>
+      <Unknown index="15" dependencies="1 31 32"/>
+      <Unknown index="16" dependencies=""/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -161,14 +161,14 @@
       <Unknown index="15" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="8"/>
-      <Unknown index="9"/>
-      <Unknown index="10"/>
-      <Unknown index="11"/>
-      <Unknown index="12"/>
-      <Unknown index="13"/>
-      <Unknown index="14"/>
-      <Unknown index="15"/>
+      <Unknown index="8" dependencies=""/>
+      <Unknown index="9" dependencies="1 2 3 4 23 24 29 30 31 32"/>
+      <Unknown index="10" dependencies=""/>
+      <Unknown index="11" dependencies="1 2 3 4 23 24 28 29 30 31 32"/>
+      <Unknown index="12" dependencies="5 6 26 27"/>
+      <Unknown index="13" dependencies=""/>
+      <Unknown index="14" dependencies="24"/>
+      <Unknown index="15" dependencies="23 24"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

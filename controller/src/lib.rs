@@ -53,27 +53,35 @@ static VARIABLES: &[Var] = &[
     Var::real_output("motor_command", |m| &mut m.controller.out.command)
         .unit("1")
         .range(-127.0, 127.0)
-        .describe("Motor command for both wheels, VEX units -127..127 (positive drives towards +p), saturated"),
+        .describe("Motor command for both wheels, VEX units -127..127 (positive drives towards +p), saturated")
+        .initial_dependencies(&[]),
     Var::real_output("tilt", |m| &mut m.controller.out.tilt)
         .unit("m")
-        .describe("d = mean(front) - mean(back) IR distance minus the calibration offset (eq. 1), m; about 2a*tan(theta)"),
+        .describe("d = mean(front) - mean(back) IR distance minus the calibration offset (eq. 1), m; about 2a*tan(theta)")
+        .initial_dependencies(&["ir_front_left", "ir_front_right", "ir_back_left", "ir_back_right", "tilt_offset", "auto_calibrate", "ir_curve_k", "ir_curve_v0", "adc_bits", "adc_reference_voltage"]),
     Var::real_output("tilt_rate", |m| &mut m.controller.out.tilt_rate)
         .unit("m/s")
-        .describe("d', the filtered derivative (eq. 2) of the tilt signal d, m/s"),
+        .describe("d', the filtered derivative (eq. 2) of the tilt signal d, m/s")
+        .initial_dependencies(&[]),
     Var::real_output("tilt_angle", |m| &mut m.controller.out.tilt_angle)
         .unit("rad")
-        .describe("atan(d / (2 ir_sensor_distance)): the tilt angle the controller infers (for plots; not fed back)"),
+        .describe("atan(d / (2 ir_sensor_distance)): the tilt angle the controller infers (for plots; not fed back)")
+        .initial_dependencies(&["ir_front_left", "ir_front_right", "ir_back_left", "ir_back_right", "tilt_offset", "auto_calibrate", "ir_curve_k", "ir_curve_v0", "adc_bits", "adc_reference_voltage", "ir_sensor_distance"]),
     Var::real_output("position", |m| &mut m.controller.out.position)
         .unit("m")
-        .describe("x, the wheel position from the mean of the two encoders, m (x = p + r*theta)"),
+        .describe("x, the wheel position from the mean of the two encoders, m (x = p + r*theta)")
+        .initial_dependencies(&["encoder_left", "encoder_right", "wheel_radius", "encoder_counts_per_rev"]),
     Var::real_output("speed", |m| &mut m.controller.out.speed)
         .unit("m/s")
-        .describe("v, the filtered derivative (eq. 2) of x: wheel speed relative to the body times r, m/s"),
+        .describe("v, the filtered derivative (eq. 2) of x: wheel speed relative to the body times r, m/s")
+        .initial_dependencies(&[]),
     Var::boolean_output("calibrating", |m| &mut m.controller.out.calibrating)
-        .describe("True while the automatic calibration measures the tilt offset (motor_command is 0 then)"),
+        .describe("True while the automatic calibration measures the tilt offset (motor_command is 0 then)")
+        .initial_dependencies(&["auto_calibrate"]),
     Var::real_output("measured_tilt_offset", |m| &mut m.controller.out.tilt_offset)
         .unit("m")
-        .describe("The tilt offset in use: tilt_offset, or the one measured by the automatic calibration, m"),
+        .describe("The tilt offset in use: tilt_offset, or the one measured by the automatic calibration, m")
+        .initial_dependencies(&["tilt_offset", "auto_calibrate"]),
     Var::real_parameter("sample_period", |m| &mut m.settings.sample_period, 0.001)
         .unit("s")
         .range(1e-5, 1.0)

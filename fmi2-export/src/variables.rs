@@ -106,6 +106,9 @@ pub struct Variable<M> {
     /// Strictly above `min` = 0, which an FMI `min` (always inclusive) cannot say.
     pub positive: bool,
     pub description: &'static str,
+    /// For an output: the inputs and parameters its value depends on in Initialization
+    /// Mode, by name (`None`: not declared, a table problem).
+    pub initial_dependencies: Option<&'static [&'static str]>,
 }
 
 /// Why a value does not fit a variable's row.
@@ -128,6 +131,7 @@ impl<M> Variable<M> {
             max: None,
             positive: false,
             description: "",
+            initial_dependencies: None,
         }
     }
 
@@ -238,6 +242,15 @@ impl<M> Variable<M> {
     }
     pub const fn describe(mut self, description: &'static str) -> Self {
         self.description = description;
+        self
+    }
+    /// Declares, for an output, exactly the inputs and parameters its value depends on in
+    /// Initialization Mode (`&[]`: none), written as the `dependencies` of its
+    /// `<InitialUnknowns>` entry. Without them a tool must assume every known, which
+    /// OMSimulator reads as an algebraic loop. A name that is not an input or parameter of
+    /// the table is a table problem.
+    pub const fn initial_dependencies(mut self, names: &'static [&'static str]) -> Self {
+        self.initial_dependencies = Some(names);
         self
     }
 
@@ -380,6 +393,39 @@ pub fn table_problems<M>(table: &[Variable<M>]) -> Vec<String> {
                 "variable {}: {:?} with {:?} is not allowed",
                 variable.name, variable.causality, variable.variability
             ));
+        } else {
+            problems.extend(initial_dependency_problems(table, variable));
+        }
+    }
+    problems
+}
+
+/// Every output declares its initial dependencies, each an input or a parameter of the
+/// table, named once; no other row declares any.
+fn initial_dependency_problems<M>(table: &[Variable<M>], variable: &Variable<M>) -> Vec<String> {
+    let name = variable.name;
+    let Some(names) = variable.initial_dependencies else {
+        return match variable.causality {
+            Causality::Output => vec![format!(
+                "output {name} declares no initial dependencies (.initial_dependencies(&[]) if it depends on none)"
+            )],
+            _ => Vec::new(),
+        };
+    };
+    if variable.causality != Causality::Output {
+        return vec![format!("variable {name}: only outputs declare initial dependencies")];
+    }
+    let mut problems = Vec::new();
+    for (position, known) in names.iter().enumerate() {
+        match table.iter().find(|row| row.name == *known) {
+            None => problems.push(format!("output {name} depends on {known}, which is not in the table")),
+            Some(row) if !matches!(row.causality, Causality::Input | Causality::Parameter) => problems.push(format!(
+                "output {name} depends on {known}, which is neither an input nor a parameter"
+            )),
+            Some(_) if names[..position].contains(known) => problems.push(format!(
+                "output {name} names {known} twice among its initial dependencies"
+            )),
+            Some(_) => {}
         }
     }
     problems

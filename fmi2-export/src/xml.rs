@@ -77,30 +77,38 @@ fn co_simulation<M: Model>() -> CoSimulationCaps {
     }
 }
 
-/// Outputs depend on the state only, never directly on an input: `dependencies=""`
-/// tells tools there is no algebraic loop through this FMU. Initial values depend on
-/// the parameters, so InitialUnknowns omit `dependencies` (meaning: depends on all).
+/// The layer computes outputs only in `initialize` and `do_step`, so during stepping no
+/// output depends directly on an input: `dependencies=""` tells tools there is no
+/// algebraic loop through this FMU. In Initialization Mode each output depends on the
+/// inputs and parameters its row declares (`dependencies` omitted, i.e. on every known,
+/// only for an undeclared row, which `table_problems` reports).
 fn model_structure<M>(variables: &[Variable<M>]) -> ModelStructure {
-    let outputs = (1..)
-        .zip(variables)
-        .filter(|(_, v)| v.causality == Causality::Output)
-        .map(|(index, _)| index);
+    let outputs = (1..).zip(variables).filter(|(_, v)| v.causality == Causality::Output);
     ModelStructure {
         outputs: outputs
             .clone()
-            .map(|index| Unknown {
+            .map(|(index, _)| Unknown {
                 index,
                 dependencies: Some(Vec::new()),
             })
             .collect(),
         derivatives: Vec::new(),
         initial_unknowns: outputs
-            .map(|index| Unknown {
+            .map(|(index, v)| Unknown {
                 index,
-                dependencies: None,
+                dependencies: v.initial_dependencies.map(|names| indices_of(variables, names)),
             })
             .collect(),
     }
+}
+
+/// The 1-based indices of the rows named in `names`, in table order (as FMI lists them).
+fn indices_of<M>(variables: &[Variable<M>], names: &[&str]) -> Vec<u32> {
+    (1..)
+        .zip(variables)
+        .filter(|(_, v)| names.contains(&v.name))
+        .map(|(index, _)| index)
+        .collect()
 }
 
 /// The model description of model `M`, built from its variable table.

@@ -17,7 +17,9 @@ struct Probe {
 
 type Var = Variable<Probe>;
 static VARIABLES: &[Var] = &[
-    Var::integer_output("steps", |m| &mut m.steps).describe("Steps taken"),
+    Var::integer_output("steps", |m| &mut m.steps)
+        .describe("Steps taken")
+        .initial_dependencies(&[]),
     Var::integer_parameter("fail_at", |m| &mut m.fail_at, -1).describe("Step that fails"),
     Var::integer_parameter("failure", |m| &mut m.failure, 1)
         .describe("1 panic, 2 discard, 3 error")

@@ -52,7 +52,8 @@ fn the_plants_description_reads_as_typed_values() {
     let output = read.model_structure.outputs.iter().find(|u| u.index == index);
     assert_eq!(output.and_then(|u| u.dependencies.clone()), Some(vec![]));
     let initial = read.model_structure.initial_unknowns.iter().find(|u| u.index == index);
-    assert_eq!(initial.map(|u| u.dependencies.clone()), Some(None));
+    let theta0 = 1 + read.variables.iter().position(|v| v.name == "theta0").unwrap() as u32;
+    assert_eq!(initial.map(|u| u.dependencies.clone()), Some(Some(vec![theta0])));
     let cs = read.co_simulation.as_ref().expect("CoSimulation");
     assert!(cs.can_get_and_set_state && cs.can_not_use_memory_management_functions && !cs.needs_execution_tool);
     assert_eq!(read.log_categories[0].name, "logEvents");

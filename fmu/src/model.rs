@@ -92,35 +92,104 @@ static VARIABLES: &[Var] = &[
         .unit("N")
         .describe("Horizontal push at the body's centre of mass, positive towards +p"),
     // Sensor outputs.
-    Var::integer_output("ir_front_left", |m| &mut m.outputs.ir[0]).describe("Front left IR rangefinder, ADC counts"),
-    Var::integer_output("ir_front_right", |m| &mut m.outputs.ir[1]).describe("Front right IR rangefinder, ADC counts"),
-    Var::integer_output("ir_back_left", |m| &mut m.outputs.ir[2]).describe("Back left IR rangefinder, ADC counts"),
-    Var::integer_output("ir_back_right", |m| &mut m.outputs.ir[3]).describe("Back right IR rangefinder, ADC counts"),
+    Var::integer_output("ir_front_left", |m| &mut m.outputs.ir[0])
+        .describe("Front left IR rangefinder, ADC counts")
+        .initial_dependencies(&[
+            "theta0",
+            "wheel_radius",
+            "ir_sensor_distance",
+            "ir_sensor_height",
+            "ir_curve_k",
+            "ir_curve_v0",
+            "ir_peak_distance",
+            "ir_noise_std",
+            "noise_seed",
+            "adc_bits",
+            "adc_reference_voltage",
+            "ir_offset_front_left",
+        ]),
+    Var::integer_output("ir_front_right", |m| &mut m.outputs.ir[1])
+        .describe("Front right IR rangefinder, ADC counts")
+        .initial_dependencies(&[
+            "theta0",
+            "wheel_radius",
+            "ir_sensor_distance",
+            "ir_sensor_height",
+            "ir_curve_k",
+            "ir_curve_v0",
+            "ir_peak_distance",
+            "ir_noise_std",
+            "noise_seed",
+            "adc_bits",
+            "adc_reference_voltage",
+            "ir_offset_front_right",
+        ]),
+    Var::integer_output("ir_back_left", |m| &mut m.outputs.ir[2])
+        .describe("Back left IR rangefinder, ADC counts")
+        .initial_dependencies(&[
+            "theta0",
+            "wheel_radius",
+            "ir_sensor_distance",
+            "ir_sensor_height",
+            "ir_curve_k",
+            "ir_curve_v0",
+            "ir_peak_distance",
+            "ir_noise_std",
+            "noise_seed",
+            "adc_bits",
+            "adc_reference_voltage",
+            "ir_offset_back_left",
+        ]),
+    Var::integer_output("ir_back_right", |m| &mut m.outputs.ir[3])
+        .describe("Back right IR rangefinder, ADC counts")
+        .initial_dependencies(&[
+            "theta0",
+            "wheel_radius",
+            "ir_sensor_distance",
+            "ir_sensor_height",
+            "ir_curve_k",
+            "ir_curve_v0",
+            "ir_peak_distance",
+            "ir_noise_std",
+            "noise_seed",
+            "adc_bits",
+            "adc_reference_voltage",
+            "ir_offset_back_right",
+        ]),
     Var::integer_output("encoder_left", |m| &mut m.outputs.encoder_left)
-        .describe("Left wheel encoder ticks since the start, positive driving towards +p"),
+        .describe("Left wheel encoder ticks since the start, positive driving towards +p")
+        .initial_dependencies(&[]),
     Var::integer_output("encoder_right", |m| &mut m.outputs.encoder_right)
-        .describe("Right wheel encoder ticks since the start, positive driving towards +p"),
+        .describe("Right wheel encoder ticks since the start, positive driving towards +p")
+        .initial_dependencies(&[]),
     // True state, for plots and checks.
     Var::real_output("p", |m| &mut m.outputs.state.p)
         .unit("m")
-        .describe("Position of the axle"),
+        .describe("Position of the axle")
+        .initial_dependencies(&["p0"]),
     Var::real_output("theta", |m| &mut m.outputs.state.theta)
         .unit("rad")
-        .describe("Tilt of the body from upright; positive leans the body towards -p"),
+        .describe("Tilt of the body from upright; positive leans the body towards -p")
+        .initial_dependencies(&["theta0"]),
     Var::real_output("p_dot", |m| &mut m.outputs.state.p_dot)
         .unit("m/s")
-        .describe("Velocity of the axle"),
+        .describe("Velocity of the axle")
+        .initial_dependencies(&["p_dot0"]),
     Var::real_output("theta_dot", |m| &mut m.outputs.state.theta_dot)
         .unit("rad/s")
-        .describe("Tilt rate"),
+        .describe("Tilt rate")
+        .initial_dependencies(&["theta_dot0"]),
     Var::boolean_output("fallen", |m| &mut m.outputs.fallen)
-        .describe("True once |theta| reached tip_over_angle: the body lies on the floor and the state is frozen"),
+        .describe("True once |theta| reached tip_over_angle: the body lies on the floor and the state is frozen")
+        .initial_dependencies(&[]),
     Var::real_output("motor_voltage", |m| &mut m.outputs.motor_voltage)
         .unit("V")
-        .describe("Voltage the motor controller applies to each motor"),
+        .describe("Voltage the motor controller applies to each motor")
+        .initial_dependencies(&["motor_command", "battery_voltage", "motor_command_full_scale"]),
     Var::real_output("drive_force", |m| &mut m.outputs.drive_force)
         .unit("N")
-        .describe("Horizontal force of both motors on the base, at the start of the last solver step"),
+        .describe("Horizontal force of both motors on the base, at the start of the last solver step")
+        .initial_dependencies(&[]),
     // Pendulum (the paper's names).
     Var::real_parameter("M", |m| &mut m.parameters.robot.pendulum.base_mass, TUTORIAL.base_mass)
         .unit("kg")

@@ -33,11 +33,16 @@ static VARIABLES: [Var; 9] = [
         .describe("Gain factor"),
     Var::real_output("y", |m| &mut m.output)
         .unit("1")
-        .describe("k times the input held during the last step"),
+        .describe("k times the input held during the last step")
+        .initial_dependencies(&["u", "k"]),
     Var::integer_input("ni", |m| &mut m.ni, 0).describe("Integer input, copied to no at the end of each step"),
-    Var::integer_output("no", |m| &mut m.no).describe("The Integer input held during the last step"),
+    Var::integer_output("no", |m| &mut m.no)
+        .describe("The Integer input held during the last step")
+        .initial_dependencies(&["ni"]),
     Var::boolean_input("bi", |m| &mut m.bi, false).describe("Boolean input, copied to bo at the end of each step"),
-    Var::boolean_output("bo", |m| &mut m.bo).describe("The Boolean input held during the last step"),
+    Var::boolean_output("bo", |m| &mut m.bo)
+        .describe("The Boolean input held during the last step")
+        .initial_dependencies(&["bi"]),
     Var::real_parameter("error_time", |m| &mut m.error_time, -1.0)
         .unit("s")
         .describe("A step ending after this time fails with fmi2Error (negative: never)"),

@@ -25,8 +25,11 @@ static VARIABLES: [Var; 4] = [
         .describe("Initial value of x"),
     Var::real_output("x", |m| &mut m.value)
         .unit("1")
-        .describe("Integral of u, forward Euler"),
-    Var::integer_output("steps", |m| &mut m.steps).describe("Number of completed steps"),
+        .describe("Integral of u, forward Euler")
+        .initial_dependencies(&["x0"]),
+    Var::integer_output("steps", |m| &mut m.steps)
+        .describe("Number of completed steps")
+        .initial_dependencies(&[]),
 ];
 
 impl Model for Integrator {
