@@ -8,9 +8,10 @@
 //! Stepping: after a step, each input in turn is moved, and an output that changes at the
 //! same communication point must list it in `<Outputs>` (none does).
 //!
-//! Shown once to fail: with `battery_voltage` removed from the plant's `motor_voltage` row,
-//! `BalancingRobot.motor_voltage: declared [motor_command, motor_command_full_scale] at
-//! initialization, changes with [battery_voltage, motor_command, motor_command_full_scale]`.
+//! Shown once to fail (then restored): with `battery_voltage` removed from the plant's
+//! `motor_voltage` row it reports `BalancingRobot.motor_voltage: declared {"motor_command",
+//! "motor_command_full_scale"} at initialization, changes with {"battery_voltage",
+//! "motor_command", "motor_command_full_scale"}`.
 
 use fmi2_export::types::FMI2_OK;
 use fmi2_export::{Causality, Field, Model, Variable, table_problems};
