@@ -244,9 +244,9 @@ fn dependency_mismatches<M: Model>(overrides: &[(&str, f64)]) -> Vec<String> {
 
 #[test]
 fn every_fmu_declares_exactly_the_dependencies_its_model_has() {
-    // The plant: a peak distance beyond every sensor's ray (so the readings come from the
-    // near-zone line), noise ten times the default (so every reading moves by counts).
-    let plant = [("ir_peak_distance", 0.2), ("ir_noise_std", 0.05)];
+    // The plant: a peak distance beyond every sensor's ray, so the readings come from the
+    // near-zone line.
+    let plant = [("ir_peak_distance", 0.2)];
     // The controller: four different readings, so the tilt between them is not zero.
     let controller = [
         ("ir_front_left", 1500.0),
