@@ -3,7 +3,6 @@
 //! `cargo xtask package && cargo run --release --example overhead [steps]`.
 
 use cosim::system_description::{Base, SystemDescription};
-use fmi::traits::FmiImport;
 use fmi2_export::types::*;
 use std::ffi::CString;
 
@@ -99,8 +98,7 @@ struct Raw {
 impl Raw {
     fn new(fmu: &cosim::fmu::Fmu, name: &str) -> Raw {
         let path = fmu
-            .import
-            .archive_path()
+            .folder()
             .join(format!("binaries/linux64/{}.so", fmu.model_identifier()));
         // SAFETY: the library is the FMU's own binary, whose exports have the FMI 2.0
         // signatures given by the types above; the callbacks and strings outlive the calls.

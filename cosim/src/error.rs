@@ -14,6 +14,8 @@ pub enum Error {
     NotCoSimulation { name: String },
     #[error("{name}: the FMU has no binary for this platform: {missing} is missing")]
     NoBinary { name: String, missing: String },
+    #[error("{name}: {binary} {reason}")]
+    Binary { name: String, binary: String, reason: String },
     #[error("{name}: {capability}")]
     Capability { name: String, capability: String },
     #[error("instance '{instance}': cannot instantiate {fmu}{}", last_message(.message))]
@@ -47,7 +49,8 @@ pub enum Error {
     Io(#[from] std::io::Error),
 }
 
-fn at_time(time: f64) -> String {
+/// `at t = …`, or when no time applies yet, says so.
+pub(crate) fn at_time(time: f64) -> String {
     if time.is_nan() {
         "before the experiment was set up".into()
     } else {

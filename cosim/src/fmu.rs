@@ -1,12 +1,19 @@
-//! One FMU file: checked, unzipped once, shared by every instance made from it.
+//! One FMU file: checked, unzipped once (bounded, see [`crate::unpack`]), its binary
+//! loaded once and every FMI symbol checked, shared by every instance made from it.
 //!
-//! The `fmi` import deletes its unzipped folder on drop, so each [`crate::instance::FmuInstance`]
-//! holds an `Arc<Fmu>`: the import outlives its instances by construction. `Fmu` is `Send +
-//! Sync`, so a parallel sweep loads each FMU once and every worker instantiates its own.
+//! The unpacked folder is deleted and the library unloaded when the `Fmu` is dropped, so
+//! each [`crate::instance::FmuInstance`] holds an `Arc<Fmu>`: the FMU outlives its instances
+//! by construction. `Fmu` is `Send + Sync`, so a parallel sweep loads each FMU once and
+//! every worker instantiates its own.
+//!
+//! The library is loaded by libloading into the `fmi` crate's bindings (`Fmi2Binding`,
+//! from `fmi-sys`); the crate's own import is not used: it unpacks without bounds, and its
+//! binding panics on the first call of a missing symbol.
 
 use crate::error::{Error, Result, system};
 use crate::system_description::{Base, FmuSpec, SystemDescription};
-use fmi::fmi2::import::Fmi2Import;
+use crate::unpack::{Limits, Unpacked};
+use fmi::fmi2::binding::Fmi2Binding;
 use fmi2_model_description::{ModelDescription, ScalarVariable};
 use std::collections::HashMap;
 use std::io::{Cursor, Read};
@@ -17,7 +24,40 @@ pub struct Fmu {
     /// The name used in messages: the path, or `ssp!resources/x.fmu`.
     pub name: String,
     pub description: ModelDescription,
-    pub import: Fmi2Import,
+    // Field order matters: the library is unloaded before its folder is removed.
+    pub(crate) binding: Fmi2Binding,
+    unpacked: Unpacked,
+}
+
+/// Every function of FMI 2.0 Co-Simulation (the common ones and the CS ones): the standard
+/// requires a binary to export them all, and the master calls through them unchecked.
+macro_rules! missing_symbols {
+    ($binding:expr, $($symbol:ident),* $(,)?) => {{
+        let mut missing: Vec<&'static str> = Vec::new();
+        $(if $binding.$symbol.is_err() { missing.push(stringify!($symbol)); })*
+        missing
+    }};
+}
+
+fn missing_symbols(binding: &Fmi2Binding) -> Vec<&'static str> {
+    missing_symbols!(
+        binding,
+        fmi2GetTypesPlatform, fmi2GetVersion, fmi2SetDebugLogging, fmi2Instantiate, fmi2FreeInstance,
+        fmi2SetupExperiment, fmi2EnterInitializationMode, fmi2ExitInitializationMode, fmi2Terminate,
+        fmi2Reset, fmi2GetReal, fmi2GetInteger, fmi2GetBoolean, fmi2GetString, fmi2SetReal,
+        fmi2SetInteger, fmi2SetBoolean, fmi2SetString, fmi2GetFMUstate, fmi2SetFMUstate,
+        fmi2FreeFMUstate, fmi2SerializedFMUstateSize, fmi2SerializeFMUstate, fmi2DeSerializeFMUstate,
+        fmi2GetDirectionalDerivative, fmi2SetRealInputDerivatives, fmi2GetRealOutputDerivatives,
+        fmi2DoStep, fmi2CancelStep, fmi2GetStatus, fmi2GetRealStatus, fmi2GetIntegerStatus,
+        fmi2GetBooleanStatus, fmi2GetStringStatus,
+    )
+}
+
+/// A model identifier names a file in `binaries/linux64/`: no path, nothing but a C name.
+fn plain_identifier(identifier: &str) -> bool {
+    let mut chars = identifier.chars();
+    chars.next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
 }
 
 const _: fn() = || {
@@ -27,17 +67,29 @@ const _: fn() = || {
 
 impl Fmu {
     pub fn open(path: &Path) -> Result<Fmu> {
+        Fmu::open_with(path, Limits::default())
+    }
+
+    /// Opens with caps on the unpacked size other than the default.
+    pub fn open_with(path: &Path, limits: Limits) -> Result<Fmu> {
+        if path.is_dir() {
+            return Err(Error::File {
+                file: path.display().to_string(),
+                message: "is a folder, not an FMU file (an FMU is a zip archive)".into(),
+            });
+        }
         if !path.is_file() {
             return Err(Error::FmuNotFound {
                 path: path.to_path_buf(),
             });
         }
         let bytes = std::fs::read(path)?;
-        Fmu::from_bytes(&path.display().to_string(), bytes)
+        Fmu::from_bytes(&path.display().to_string(), bytes, limits)
     }
 
-    /// Checks what the `fmi` crate does not (version, kind, binary) before importing.
-    pub fn from_bytes(name: &str, bytes: Vec<u8>) -> Result<Fmu> {
+    /// Checks version, kind, identifier and binary, unpacks, loads the library and checks
+    /// its symbols.
+    pub fn from_bytes(name: &str, bytes: Vec<u8>, limits: Limits) -> Result<Fmu> {
         let corrupt = |reason: String| Error::CorruptFmu {
             name: name.into(),
             reason,
@@ -66,6 +118,12 @@ impl Fmu {
                 capability: "needsExecutionTool is not supported".into(),
             });
         }
+        if !plain_identifier(&cs.model_identifier) {
+            return Err(corrupt(format!(
+                "modelIdentifier '{}' is not a plain identifier (letters, digits, '_')",
+                cs.model_identifier
+            )));
+        }
         let binary = format!("binaries/linux64/{}.so", cs.model_identifier);
         if archive.by_name(&binary).is_err() {
             return Err(Error::NoBinary {
@@ -73,13 +131,23 @@ impl Fmu {
                 missing: binary,
             });
         }
-        drop(archive);
-        let import: Fmi2Import = fmi::import::new(Cursor::new(bytes)).map_err(|e| corrupt(e.to_string()))?;
+        let unpacked = crate::unpack::unpack(&mut archive, limits).map_err(corrupt)?;
+        let binding = load_binding(&unpacked.path().join(&binary)).map_err(|reason| Error::Binary {
+            name: name.into(),
+            binary,
+            reason,
+        })?;
         Ok(Fmu {
             name: name.into(),
             description,
-            import,
+            binding,
+            unpacked,
         })
+    }
+
+    /// The folder the FMU is unpacked in (its `resources/` is handed to the instances).
+    pub fn folder(&self) -> &Path {
+        self.unpacked.path()
     }
 
     pub fn model_identifier(&self) -> &str {
@@ -94,6 +162,19 @@ impl Fmu {
     }
 }
 
+/// Loads the library and checks that it exports every FMI function.
+fn load_binding(path: &Path) -> std::result::Result<Fmi2Binding, String> {
+    // SAFETY: loading runs the library's initialisers: that is what importing an FMU
+    // means; the file is the FMU's own binary, inside its unpacked folder.
+    let binding = unsafe { Fmi2Binding::new(path) }.map_err(|e| format!("cannot be loaded: {e}"))?;
+    let missing = missing_symbols(&binding);
+    if missing.is_empty() {
+        Ok(binding)
+    } else {
+        Err(format!("does not export {}", missing.join(", ")))
+    }
+}
+
 /// The FMUs of a description by path, each loaded once (from disk or out of the SSP
 /// archive); `Send + Sync`, so one set serves many workers.
 #[derive(Clone, Default)]
@@ -103,6 +184,11 @@ pub struct FmuSet {
 
 impl FmuSet {
     pub fn load(description: &SystemDescription) -> Result<FmuSet> {
+        FmuSet::load_with(description, Limits::default())
+    }
+
+    /// Loads with caps on the unpacked size other than the default.
+    pub fn load_with(description: &SystemDescription, limits: Limits) -> Result<FmuSet> {
         let mut set = FmuSet::default();
         for spec in &description.fmus {
             if set.fmus.contains_key(&spec.path) {
@@ -111,9 +197,9 @@ impl FmuSet {
             let fmu = match &description.base {
                 Base::Archive(archive) => {
                     let (name, bytes) = archive.file(&spec.path)?;
-                    Fmu::from_bytes(&name, bytes)?
+                    Fmu::from_bytes(&name, bytes, limits)?
                 }
-                _ => Fmu::open(&description.resolve(&spec.path))?,
+                _ => Fmu::open_with(&description.resolve(&spec.path), limits)?,
             };
             set.insert(&spec.path, fmu);
         }

@@ -1,34 +1,82 @@
-//! One Co-Simulation instance over the `fmi` crate: FMI calls by value reference, each
-//! status turned into our error (instance, call, time, the FMU's last log message), and the
-//! optional `--log-fmi-calls` trace. No allocation on the success path.
+//! One Co-Simulation instance, called through the FMU's checked bindings
+//! ([`crate::fmu::Fmu`]) with our own callbacks (the `fmi` crate's logger aborts on some
+//! status values and reads NULL pointers; it cannot be replaced through its API). FMI calls
+//! by value reference, each status turned into our error (instance, call, time, the FMU's
+//! last log message), the optional `--log-fmi-calls` trace, and non-finite Reals caught.
+//! No allocation on the success path.
 
+use crate::emergency::{self, Call};
 use crate::error::{Error, Result};
 use crate::fmu::Fmu;
 use crate::logging;
-use fmi::fmi2::instance::{CoSimulation, Common, Instance};
-use fmi::fmi2::{Fmi2Error, Fmi2Res};
+use fmi::fmi2::binding::{fmi2CallbackFunctions, fmi2Component, fmi2Status};
+use std::ffi::{CStr, CString, c_char};
 use std::fmt::Debug;
 use std::sync::Arc;
 
+/// What a non-finite Real output answered with fmi2OK does (`--non-finite`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum NonFinite {
+    /// A warning once per variable; the run goes on.
+    #[default]
+    Warn,
+    /// The run stops with an error naming the variable.
+    Error,
+}
+
 pub struct FmuInstance {
     pub name: String,
-    // Field order matters: the instance is dropped (fmi2FreeInstance) before the import.
-    inner: Instance<fmi::CS>,
+    /// The name as handed to the FMU, and back to the logger as the component environment.
+    c_name: CString,
+    component: fmi2Component,
+    /// The FMU keeps a pointer to these for the instance's lifetime.
+    _callbacks: Box<fmi2CallbackFunctions>,
     pub fmu: Arc<Fmu>,
     pub log_calls: bool,
+    non_finite: NonFinite,
+    /// Value references already warned about (non-finite output).
+    warned: Vec<u32>,
+    initialized: bool,
     terminated: bool,
     failed: bool,
 }
 
-fn status_name(result: &std::result::Result<Fmi2Res, Fmi2Error>) -> &'static str {
-    match result {
-        Ok(Fmi2Res::OK) => "OK",
-        Ok(Fmi2Res::Warning) => "Warning",
-        Ok(Fmi2Res::Pending) => "Pending",
-        Err(Fmi2Error::Discard) => "Discard",
-        Err(Fmi2Error::Error) => "Error",
-        Err(Fmi2Error::Fatal) => "Fatal",
-        Err(_) => "Error",
+/// The name of a status value, any value.
+fn status_name(status: fmi2Status) -> &'static str {
+    match status {
+        0 => "OK",
+        1 => "Warning",
+        2 => "Discard",
+        3 => "Error",
+        4 => "Fatal",
+        5 => "Pending",
+        _ => "an invalid status",
+    }
+}
+
+/// `file:///…/resources`, with bytes outside the unreserved set percent-encoded.
+fn resource_uri(folder: &std::path::Path) -> String {
+    let mut uri = String::from("file://");
+    for &byte in folder.join("resources").as_os_str().as_encoded_bytes() {
+        if byte.is_ascii_alphanumeric() || b"/-._~".contains(&byte) {
+            uri.push(byte as char);
+        } else {
+            uri.push_str(&format!("%{byte:02X}"));
+        }
+    }
+    uri
+}
+
+/// A string the binary returns, NULL shown as such.
+///
+/// # Safety
+/// `text` is NULL or a NUL-terminated string.
+unsafe fn returned_text(text: *const c_char) -> String {
+    if text.is_null() {
+        "NULL".into()
+    } else {
+        // SAFETY: non-NULL and NUL-terminated, as the caller guarantees.
+        unsafe { CStr::from_ptr(text) }.to_string_lossy().into_owned()
     }
 }
 
@@ -36,168 +84,253 @@ impl FmuInstance {
     pub fn new(fmu: Arc<Fmu>, name: &str, logging_on: bool, log_calls: bool) -> Result<FmuInstance> {
         logging::install();
         logging::forget(name);
-        let inner = fmu
-            .import
-            .instantiate_cs(name, false, logging_on)
-            .map_err(|e| Error::Instantiation {
+        let c_name = CString::new(name).map_err(|_| Error::System(format!("instance name '{name}' contains NUL")))?;
+        let mut callbacks = Box::new(fmi2CallbackFunctions {
+            logger: Some(logging::cosim_fmu_logger),
+            allocateMemory: Some(libc::calloc),
+            freeMemory: Some(libc::free),
+            stepFinished: None,
+            componentEnvironment: c_name.as_ptr().cast_mut().cast(),
+        });
+        let guid = CString::new(fmu.description.guid.as_str())
+            .map_err(|_| Error::System(format!("{}: the guid contains NUL", fmu.name)))?;
+        let resources = CString::new(resource_uri(fmu.folder()))
+            .map_err(|_| Error::System(format!("{}: the folder name contains NUL", fmu.name)))?;
+        emergency::enter(&c_name, Call::Instantiate, f64::NAN);
+        // SAFETY: the binding's symbols were checked at load; the strings live through the
+        // call, and the callbacks (boxed, so they do not move) as long as the instance.
+        let component = unsafe {
+            fmu.binding.fmi2Instantiate(
+                c_name.as_ptr(),
+                fmi::fmi2::binding::fmi2Type_fmi2CoSimulation,
+                guid.as_ptr(),
+                resources.as_ptr(),
+                &mut *callbacks,
+                0,
+                logging_on as i32,
+            )
+        };
+        if component.is_null() {
+            return Err(Error::Instantiation {
                 instance: name.into(),
                 fmu: fmu.name.clone(),
-                message: logging::last_message(name).or(Some(e.to_string())),
-            })?;
+                message: logging::last_message(name),
+            });
+        }
         if log_calls {
             eprintln!(
                 "[{name}] fmi2Instantiate(instanceName=\"{name}\", fmuType=fmi2CoSimulation, loggingOn={logging_on}) -> OK"
             );
         }
-        // The fmi crate checks neither; a mismatch means the binary is not the FMU described.
-        let version = Common::get_version(&inner).to_string();
-        let platform = Common::get_types_platform(&inner).to_string();
+        let instance = FmuInstance {
+            name: name.into(),
+            c_name,
+            component,
+            _callbacks: callbacks,
+            fmu,
+            log_calls,
+            non_finite: NonFinite::Warn,
+            warned: Vec::new(),
+            initialized: false,
+            terminated: false,
+            failed: false,
+        };
+        instance.check_binary()?;
+        Ok(instance)
+    }
+
+    /// Sets what a non-finite Real output does.
+    pub fn set_non_finite(&mut self, non_finite: NonFinite) {
+        self.non_finite = non_finite;
+    }
+
+    /// The version and platform strings: a mismatch means the binary is not the FMU described.
+    fn check_binary(&self) -> Result<()> {
+        emergency::enter(&self.c_name, Call::GetVersion, f64::NAN);
+        // SAFETY: checked symbols without arguments; the strings they return are read at once.
+        let (version, platform) = unsafe {
+            (
+                returned_text(self.fmu.binding.fmi2GetVersion()),
+                returned_text(self.fmu.binding.fmi2GetTypesPlatform()),
+            )
+        };
         if !version.starts_with("2.") || platform != "default" {
             return Err(Error::Capability {
-                name: fmu.name.clone(),
+                name: self.fmu.name.clone(),
                 capability: format!(
                     "the binary reports fmi2GetVersion \"{version}\" and fmi2GetTypesPlatform \"{platform}\" (expected 2.x and default)"
                 ),
             });
         }
-        Ok(FmuInstance {
-            name: name.into(),
-            inner,
-            fmu,
-            log_calls,
-            terminated: false,
-            failed: false,
+        Ok(())
+    }
+
+    /// Turns a status into our error; OK and Warning are fine, anything else fails.
+    #[inline(always)]
+    fn check(&mut self, call: Call, time: f64, status: fmi2Status) -> Result<()> {
+        if status <= 1 {
+            return Ok(());
+        }
+        self.failure(call, time, status)
+    }
+
+    #[cold]
+    fn failure(&mut self, call: Call, time: f64, status: fmi2Status) -> Result<()> {
+        self.failed = true;
+        let call = call.name();
+        let message = if status == 5 {
+            Some("asynchronous steps are not supported".into())
+        } else {
+            logging::last_message(&self.name)
+        };
+        let status = match status_name(status) {
+            "an invalid status" => return Err(Error::System(format!(
+                "instance '{}': {call} returned the invalid status {status} {}",
+                self.name,
+                crate::error::at_time(time)
+            ))),
+            name => name,
+        };
+        Err(Error::Fmi {
+            instance: self.name.clone(),
+            call,
+            status,
+            time,
+            message,
         })
     }
 
-    /// Turns a status into our error; a Pending or Warning result is fine.
-    fn check(&mut self, call: &'static str, time: f64, result: std::result::Result<Fmi2Res, Fmi2Error>) -> Result<()> {
-        match result {
-            Ok(Fmi2Res::Pending) => {
-                self.failed = true;
-                Err(Error::Fmi {
-                    instance: self.name.clone(),
-                    call,
-                    status: "Pending",
-                    time,
-                    message: Some("asynchronous steps are not supported".into()),
-                })
-            }
-            Ok(_) => Ok(()),
-            Err(e) => {
-                self.failed = true;
-                let status = status_name(&Err(e));
-                Err(Error::Fmi {
-                    instance: self.name.clone(),
-                    call,
-                    status,
-                    time,
-                    message: logging::last_message(&self.name),
-                })
-            }
-        }
+    /// Notes the call for the emergency paths (a crash or hang names it).
+    #[inline(always)]
+    fn enter(&self, call: Call, time: f64) {
+        emergency::enter(&self.c_name, call, time);
     }
 
     /// A get or set call's result: traced with its values under `--log-fmi-calls`, checked.
     /// Always inlined: it is on the stepping loop's path, six times per instance and step.
     #[inline(always)]
-    fn traced(
-        &mut self,
-        call: &'static str,
-        vrs: &[u32],
-        values: &dyn Debug,
-        time: f64,
-        result: std::result::Result<Fmi2Res, Fmi2Error>,
-    ) -> Result<()> {
+    fn traced(&mut self, call: Call, vrs: &[u32], values: &dyn Debug, time: f64, status: fmi2Status) -> Result<()> {
         if self.log_calls {
-            self.trace(call, vrs, values, &result);
+            self.trace(call, vrs, values, status);
         }
-        self.check(call, time, result)
+        self.check(call, time, status)
     }
 
     #[cold]
-    fn trace(&self, call: &str, vrs: &[u32], values: &dyn Debug, result: &std::result::Result<Fmi2Res, Fmi2Error>) {
+    fn trace(&self, call: Call, vrs: &[u32], values: &dyn Debug, status: fmi2Status) {
         eprintln!(
-            "[{}] {call}(vr={vrs:?}, value={values:?}) -> {}",
+            "[{}] {}(vr={vrs:?}, value={values:?}) -> {}",
             self.name,
-            status_name(result)
+            call.name(),
+            status_name(status)
         );
     }
 
+    #[cold]
+    fn trace_call(&self, call: std::fmt::Arguments, status: fmi2Status) {
+        eprintln!("[{}] {call} -> {}", self.name, status_name(status));
+    }
+
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<()> {
-        let result = Common::set_debug_logging(&mut self.inner, on, categories);
+        let texts: Vec<CString> = categories
+            .iter()
+            .filter_map(|c| CString::new(*c).ok())
+            .collect();
+        let mut pointers: Vec<*const c_char> = texts.iter().map(|c| c.as_ptr()).collect();
+        self.enter(Call::SetDebugLogging, f64::NAN);
+        // SAFETY: checked symbol, live component; the category strings outlive the call.
+        let status = unsafe {
+            self.fmu
+                .binding
+                .fmi2SetDebugLogging(self.component, on as i32, pointers.len(), pointers.as_mut_ptr())
+        };
         if self.log_calls {
-            eprintln!(
-                "[{}] fmi2SetDebugLogging(loggingOn={on}, categories={categories:?}) -> {}",
-                self.name,
-                status_name(&result)
+            self.trace_call(
+                format_args!("fmi2SetDebugLogging(loggingOn={on}, categories={categories:?})"),
+                status,
             );
         }
-        self.check("fmi2SetDebugLogging", f64::NAN, result)
+        self.check(Call::SetDebugLogging, f64::NAN, status)
     }
 
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<()> {
-        let result = Common::setup_experiment(&mut self.inner, None, start, stop);
-        if self.log_calls {
-            eprintln!(
-                "[{}] fmi2SetupExperiment(toleranceDefined=false, startTime={start:?}, stopTimeDefined={}, stopTime={:?}) -> {}",
-                self.name,
-                stop.is_some(),
+        self.enter(Call::SetupExperiment, start);
+        // SAFETY: checked symbol, live component.
+        let status = unsafe {
+            self.fmu.binding.fmi2SetupExperiment(
+                self.component,
+                0,
+                0.0,
+                start,
+                stop.is_some() as i32,
                 stop.unwrap_or(0.0),
-                status_name(&result)
+            )
+        };
+        if self.log_calls {
+            self.trace_call(
+                format_args!(
+                    "fmi2SetupExperiment(toleranceDefined=false, startTime={start:?}, stopTimeDefined={}, stopTime={:?})",
+                    stop.is_some(),
+                    stop.unwrap_or(0.0)
+                ),
+                status,
             );
         }
-        self.check("fmi2SetupExperiment", start, result)
+        self.check(Call::SetupExperiment, start, status)
     }
 
     pub fn enter_initialization_mode(&mut self, time: f64) -> Result<()> {
-        let result = Common::enter_initialization_mode(&mut self.inner);
+        self.enter(Call::EnterInitializationMode, time);
+        // SAFETY: checked symbol, live component.
+        let status = unsafe { self.fmu.binding.fmi2EnterInitializationMode(self.component) };
         if self.log_calls {
-            eprintln!(
-                "[{}] fmi2EnterInitializationMode() -> {}",
-                self.name,
-                status_name(&result)
-            );
+            self.trace_call(format_args!("fmi2EnterInitializationMode()"), status);
         }
-        self.check("fmi2EnterInitializationMode", time, result)
+        self.check(Call::EnterInitializationMode, time, status)
     }
 
     pub fn exit_initialization_mode(&mut self, time: f64) -> Result<()> {
-        let result = Common::exit_initialization_mode(&mut self.inner);
+        self.enter(Call::ExitInitializationMode, time);
+        // SAFETY: checked symbol, live component.
+        let status = unsafe { self.fmu.binding.fmi2ExitInitializationMode(self.component) };
         if self.log_calls {
-            eprintln!(
-                "[{}] fmi2ExitInitializationMode() -> {}",
-                self.name,
-                status_name(&result)
-            );
+            self.trace_call(format_args!("fmi2ExitInitializationMode()"), status);
         }
-        self.check("fmi2ExitInitializationMode", time, result)
+        self.check(Call::ExitInitializationMode, time, status)?;
+        self.initialized = true;
+        Ok(())
     }
 
     #[inline]
     pub fn do_step(&mut self, time: f64, step: f64) -> Result<()> {
-        let result = self.inner.do_step(time, step, true);
+        self.enter(Call::DoStep, time);
+        // SAFETY: checked symbol, live component.
+        let status = unsafe { self.fmu.binding.fmi2DoStep(self.component, time, step, 1) };
         if self.log_calls {
-            eprintln!(
-                "[{}] fmi2DoStep(currentCommunicationPoint={time:?}, communicationStepSize={step:?}, noSetFMUStatePriorToCurrentPoint=true) -> {}",
-                self.name,
-                status_name(&result)
+            self.trace_call(
+                format_args!(
+                    "fmi2DoStep(currentCommunicationPoint={time:?}, communicationStepSize={step:?}, noSetFMUStatePriorToCurrentPoint=true)"
+                ),
+                status,
             );
         }
-        self.check("fmi2DoStep", time, result)
+        self.check(Call::DoStep, time, status)
     }
 
-    /// Terminates once, and only an instance that has not failed (the standard forbids it then).
+    /// Terminates once, and only an instance that left Initialization Mode and has not
+    /// failed (the standard allows fmi2Terminate in neither case; the instance is freed).
     pub fn terminate(&mut self, time: f64) -> Result<()> {
-        if self.terminated || self.failed {
+        if self.terminated || self.failed || !self.initialized {
             return Ok(());
         }
         self.terminated = true;
-        let result = Common::terminate(&mut self.inner);
+        self.enter(Call::Terminate, time);
+        // SAFETY: checked symbol, live component.
+        let status = unsafe { self.fmu.binding.fmi2Terminate(self.component) };
         if self.log_calls {
-            eprintln!("[{}] fmi2Terminate() -> {}", self.name, status_name(&result));
+            self.trace_call(format_args!("fmi2Terminate()"), status);
         }
-        self.check("fmi2Terminate", time, result)
+        self.check(Call::Terminate, time, status)
     }
 
     #[inline]
@@ -205,8 +338,47 @@ impl FmuInstance {
         if vrs.is_empty() {
             return Ok(());
         }
-        let result = Common::get_real(&mut self.inner, vrs, values);
-        self.traced("fmi2GetReal", vrs, &values, time, result)
+        assert_eq!(vrs.len(), values.len());
+        self.enter(Call::GetReal, time);
+        // SAFETY: checked symbol, live component; both slices have `vrs.len()` elements.
+        let status = unsafe {
+            self.fmu
+                .binding
+                .fmi2GetReal(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
+        };
+        self.traced(Call::GetReal, vrs, &values, time, status)?;
+        if values.iter().all(|v| v.is_finite()) {
+            return Ok(());
+        }
+        self.non_finite_output(vrs, values, time)
+    }
+
+    /// A NaN or infinite Real answered with OK: warned once per variable, or an error.
+    #[cold]
+    fn non_finite_output(&mut self, vrs: &[u32], values: &[f64], time: f64) -> Result<()> {
+        for (&vr, &value) in vrs.iter().zip(values).filter(|(_, v)| !v.is_finite()) {
+            let variable = self
+                .fmu
+                .description
+                .variables
+                .iter()
+                .find(|v| v.value_reference == vr && v.causality == fmi2_model_description::Causality::Output)
+                .map_or_else(|| format!("value reference {vr}"), |v| v.name.clone());
+            let what = format!(
+                "instance '{}': fmi2GetReal returned {value:?} for '{variable}' {}",
+                self.name,
+                crate::error::at_time(time)
+            );
+            match self.non_finite {
+                NonFinite::Error => return Err(Error::System(format!("{what} (--non-finite error)"))),
+                NonFinite::Warn if !self.warned.contains(&vr) => {
+                    self.warned.push(vr);
+                    log::warn!("{what} (warned once per variable)");
+                }
+                NonFinite::Warn => {}
+            }
+        }
+        Ok(())
     }
 
     #[inline]
@@ -214,8 +386,15 @@ impl FmuInstance {
         if vrs.is_empty() {
             return Ok(());
         }
-        let result = Common::get_integer(&mut self.inner, vrs, values);
-        self.traced("fmi2GetInteger", vrs, &values, time, result)
+        assert_eq!(vrs.len(), values.len());
+        self.enter(Call::GetInteger, time);
+        // SAFETY: checked symbol, live component; both slices have `vrs.len()` elements.
+        let status = unsafe {
+            self.fmu
+                .binding
+                .fmi2GetInteger(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
+        };
+        self.traced(Call::GetInteger, vrs, &values, time, status)
     }
 
     #[inline]
@@ -223,8 +402,15 @@ impl FmuInstance {
         if vrs.is_empty() {
             return Ok(());
         }
-        let result = Common::get_boolean(&mut self.inner, vrs, values);
-        self.traced("fmi2GetBoolean", vrs, &values, time, result)
+        assert_eq!(vrs.len(), values.len());
+        self.enter(Call::GetBoolean, time);
+        // SAFETY: checked symbol, live component; both slices have `vrs.len()` elements.
+        let status = unsafe {
+            self.fmu
+                .binding
+                .fmi2GetBoolean(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
+        };
+        self.traced(Call::GetBoolean, vrs, &values, time, status)
     }
 
     #[inline]
@@ -232,8 +418,15 @@ impl FmuInstance {
         if vrs.is_empty() {
             return Ok(());
         }
-        let result = Common::set_real(&mut self.inner, vrs, values);
-        self.traced("fmi2SetReal", vrs, &values, time, result)
+        assert_eq!(vrs.len(), values.len());
+        self.enter(Call::SetReal, time);
+        // SAFETY: checked symbol, live component; both slices have `vrs.len()` elements.
+        let status = unsafe {
+            self.fmu
+                .binding
+                .fmi2SetReal(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
+        };
+        self.traced(Call::SetReal, vrs, &values, time, status)
     }
 
     #[inline]
@@ -241,8 +434,15 @@ impl FmuInstance {
         if vrs.is_empty() {
             return Ok(());
         }
-        let result = Common::set_integer(&mut self.inner, vrs, values);
-        self.traced("fmi2SetInteger", vrs, &values, time, result)
+        assert_eq!(vrs.len(), values.len());
+        self.enter(Call::SetInteger, time);
+        // SAFETY: checked symbol, live component; both slices have `vrs.len()` elements.
+        let status = unsafe {
+            self.fmu
+                .binding
+                .fmi2SetInteger(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
+        };
+        self.traced(Call::SetInteger, vrs, &values, time, status)
     }
 
     #[inline]
@@ -250,8 +450,15 @@ impl FmuInstance {
         if vrs.is_empty() {
             return Ok(());
         }
-        let result = Common::set_boolean(&mut self.inner, vrs, values);
-        self.traced("fmi2SetBoolean", vrs, &values, time, result)
+        assert_eq!(vrs.len(), values.len());
+        self.enter(Call::SetBoolean, time);
+        // SAFETY: checked symbol, live component; both slices have `vrs.len()` elements.
+        let status = unsafe {
+            self.fmu
+                .binding
+                .fmi2SetBoolean(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
+        };
+        self.traced(Call::SetBoolean, vrs, &values, time, status)
     }
 }
 
@@ -260,5 +467,7 @@ impl Drop for FmuInstance {
         if self.log_calls {
             eprintln!("[{}] fmi2FreeInstance()", self.name);
         }
+        // SAFETY: checked symbol; the component is live and freed once, here.
+        unsafe { self.fmu.binding.fmi2FreeInstance(self.component) };
     }
 }

@@ -7,6 +7,7 @@
 //! stages; the Jacobi and Gauss-Seidel stepping), [`recorder`] (CSV, memory, progress),
 //! [`plot`], [`info`].
 
+pub mod emergency;
 pub mod error;
 pub mod fmu;
 pub mod info;
@@ -16,6 +17,7 @@ pub mod logging;
 pub mod plot;
 pub mod recorder;
 pub mod system;
+pub mod unpack;
 
 /// What to simulate, read and checked without FMI calls: its own crate.
 pub use system_description::{self, csv, signals, ssp};

@@ -1,11 +1,19 @@
-//! FMU log messages: the `fmi` crate's logger callback sends each one to the `log` crate
-//! with the instance name as target. This logger prints them (with the instance name) and
-//! keeps the last one per instance, so a failure report can quote it.
+//! FMU log messages: our logger callback (`fmu_logger.c` formats, [`cosim_fmu_message`]
+//! decodes) sends each one to the `log` crate with the instance name as target. This
+//! logger prints them (with the instance name) and keeps the last one per instance, so a
+//! failure report can quote it.
+//!
+//! The callback trusts no pointer: a NULL instance name falls back to the name the master
+//! gave (the component environment), a NULL category or message is shown as such, bytes
+//! that are not UTF-8 are decoded lossily, any status value becomes a level, and a message
+//! is cut at 4 KiB (the rest is counted, not echoed).
 //!
 //! The memory is thread-local: FMU callbacks run on the thread that made the FMI call, and
 //! each worker of a parallel sweep owns its own instances (which may share names).
 
 use std::cell::RefCell;
+use fmi::fmi2::binding::fmi2Status;
+use std::ffi::{CStr, c_char, c_int, c_void};
 use std::collections::HashMap;
 use std::sync::OnceLock;
 
@@ -67,4 +75,81 @@ pub fn last_message(instance: &str) -> Option<String> {
 /// Forgets an instance's messages (a new instance of the same name starts clean).
 pub fn forget(instance: &str) {
     LAST.with(|last| last.borrow_mut().remove(instance));
+}
+
+unsafe extern "C" {
+    /// In `fmu_logger.c`: formats the message and calls [`cosim_fmu_message`].
+    pub fn cosim_fmu_logger(
+        environment: *mut c_void,
+        instance_name: *const c_char,
+        status: fmi2Status,
+        category: *const c_char,
+        message: *const c_char,
+        ...
+    );
+}
+
+/// A C string from an FMU, or `None` for NULL; invalid UTF-8 decoded lossily.
+///
+/// # Safety
+/// `text` is NULL or points at a NUL-terminated string.
+unsafe fn text<'a>(text: *const c_char) -> Option<std::borrow::Cow<'a, str>> {
+    // SAFETY: non-NULL and NUL-terminated, as the caller guarantees.
+    (!text.is_null()).then(|| unsafe { CStr::from_ptr(text) }.to_string_lossy())
+}
+
+/// The level of an FMI status as a log call carries it (any value, not just the six).
+fn level(status: c_int) -> (log::Level, Option<c_int>) {
+    match status {
+        0 | 5 => (log::Level::Info, None),
+        1 => (log::Level::Warn, None),
+        2 => (log::Level::Trace, None),
+        3 | 4 => (log::Level::Error, None),
+        other => (log::Level::Warn, Some(other)),
+    }
+}
+
+/// Called by `cosim_fmu_logger` with the formatted (possibly cut) message and its full
+/// length. Never unwinds into the FMU.
+#[unsafe(no_mangle)]
+extern "C" fn cosim_fmu_message(
+    environment: *mut c_void,
+    instance_name: *const c_char,
+    status: c_int,
+    category: *const c_char,
+    message: *const c_char,
+    length: usize,
+) {
+    let _ = std::panic::catch_unwind(|| {
+        // SAFETY: each pointer is NULL or a NUL-terminated string: the FMU's (the standard
+        // says so), the environment being the instance's own name (`FmuInstance::new`),
+        // and the message the buffer `cosim_fmu_logger` formatted.
+        let (name, category, message) = unsafe {
+            (
+                text(instance_name).or_else(|| text(environment.cast())),
+                text(category),
+                text(message),
+            )
+        };
+        let name = name.unwrap_or("?".into());
+        let mut message = message.map_or_else(|| "(NULL message)".to_string(), |m| m.into_owned());
+        if length >= 4096 {
+            message.push_str(&format!(" [... cut: {length} bytes in all]"));
+        }
+        if category.is_none() {
+            message.push_str(" (NULL category)");
+        }
+        let (level, odd_status) = level(status);
+        if let Some(status) = odd_status {
+            message = format!("(status {status}) {message}");
+        }
+        log::logger().log(
+            &log::Record::builder()
+                .args(format_args!("{message}"))
+                .level(level)
+                .module_path(Some("logger"))
+                .target(&name)
+                .build(),
+        );
+    });
 }

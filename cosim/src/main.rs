@@ -4,6 +4,7 @@ mod robot;
 
 use clap::{Parser, Subcommand};
 use cosim::fmu::Fmu;
+use cosim::instance::NonFinite;
 use cosim::plot::{self, Panel};
 use cosim::recorder::{CsvRecorder, Observer, Progress};
 use cosim::system_description::{Algorithm, FmuSpec, SystemDescription, Value};
@@ -331,6 +332,7 @@ fn main_result(cli: Cli) -> Result<()> {
     let options = Options {
         log_calls: cli.log_fmi_calls,
         fmu_logging: cli.fmu_logging,
+        non_finite: NonFinite::Warn,
     };
     cosim::logging::install();
     cosim::interrupt::install();

@@ -27,7 +27,7 @@ pub use layout::{Column, Port, PortSet};
 
 use crate::error::Result;
 use crate::fmu::FmuSet;
-use crate::instance::FmuInstance;
+use crate::instance::{FmuInstance, NonFinite};
 use layout::{External, Layout, Links};
 use system_description::connections::{self, Connection, InputSources};
 use system_description::names::{self, NamedInstance, Names};
@@ -41,6 +41,8 @@ pub struct Options {
     pub log_calls: bool,
     /// loggingOn for every instance (also per instance with `"logging": true`).
     pub fmu_logging: bool,
+    /// `--non-finite`: what a NaN or infinite Real output answered with fmi2OK does.
+    pub non_finite: NonFinite,
 }
 
 /// A system ready to run: its instances, and every name resolved to array positions.

@@ -15,6 +15,7 @@ pub fn instantiate(specs: &[FmuSpec], fmus: &[Arc<Fmu>], options: Options, time:
     for (spec, fmu) in specs.iter().zip(fmus) {
         let logging = options.fmu_logging || spec.logging;
         let mut instance = FmuInstance::new(fmu.clone(), &spec.name, logging, options.log_calls)?;
+        instance.set_non_finite(options.non_finite);
         if logging {
             instance.set_debug_logging(true, &[])?;
         }

@@ -1,0 +1,302 @@
+//! What is saved when a run cannot end normally: an FMU that crashes (SIGSEGV, SIGBUS,
+//! SIGILL, SIGFPE, SIGABRT), calls `exit()`, or hangs (`--step-timeout`, or a second
+//! Ctrl-C). The main thread is then stuck in or lost to the FMU's code, so the way out is
+//! a signal handler, an `atexit` hook or the monitor thread. Each prints one
+//! `cosim: error: ...` line naming the instance, the call and the time, writes the CSV rows
+//! not yet on disk, removes the unpacked FMU folders, and ends the process with status 1.
+//!
+//! Everything those paths read is in atomics set ahead of time: the FMI call in progress
+//! ([`enter`], a few stores per call, no allocation), the CSV's pending rows
+//! ([`publish_rows`]) and the unpacked folders ([`remember_folder`]). The activity is
+//! process-wide: it describes the CLI's single-threaded run (worker threads of a sweep
+//! overwrite each other's, which only matters for these last-resort messages).
+
+use std::ffi::{CStr, CString, c_char};
+use std::fmt::Write as _;
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, AtomicI32, AtomicPtr, AtomicU8, AtomicU64, AtomicUsize, Ordering::Relaxed};
+use std::time::Duration;
+
+/// The FMI calls the master makes, as [`enter`] stores them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
+pub enum Call {
+    Instantiate,
+    SetDebugLogging,
+    SetupExperiment,
+    EnterInitializationMode,
+    ExitInitializationMode,
+    DoStep,
+    Terminate,
+    GetReal,
+    GetInteger,
+    GetBoolean,
+    SetReal,
+    SetInteger,
+    SetBoolean,
+    GetVersion,
+}
+
+const CALL_NAMES: [&str; 14] = [
+    "fmi2Instantiate",
+    "fmi2SetDebugLogging",
+    "fmi2SetupExperiment",
+    "fmi2EnterInitializationMode",
+    "fmi2ExitInitializationMode",
+    "fmi2DoStep",
+    "fmi2Terminate",
+    "fmi2GetReal",
+    "fmi2GetInteger",
+    "fmi2GetBoolean",
+    "fmi2SetReal",
+    "fmi2SetInteger",
+    "fmi2SetBoolean",
+    "fmi2GetVersion",
+];
+
+impl Call {
+    pub const fn name(self) -> &'static str {
+        CALL_NAMES[self as usize]
+    }
+}
+
+static INSTANCE: AtomicPtr<c_char> = AtomicPtr::new(std::ptr::null_mut());
+static CALL: AtomicU8 = AtomicU8::new(0);
+static TIME: AtomicU64 = AtomicU64::new(0);
+/// Counts FMI calls, so the monitor sees one that does not return.
+static CALLS: AtomicU64 = AtomicU64::new(0);
+/// Set while `System::run` runs: an `exit()` then comes from an FMU.
+static RUNNING: AtomicBool = AtomicBool::new(false);
+
+/// Notes the FMI call about to be made (the instance name must outlive the call).
+#[inline(always)]
+pub fn enter(instance: &CStr, call: Call, time: f64) {
+    INSTANCE.store(instance.as_ptr().cast_mut(), Relaxed);
+    CALL.store(call as u8, Relaxed);
+    TIME.store(time.to_bits(), Relaxed);
+    CALLS.store(CALLS.load(Relaxed).wrapping_add(1), Relaxed);
+}
+
+/// Marks the stepping of a run (started or ended).
+pub fn set_running(running: bool) {
+    RUNNING.store(running, Relaxed);
+}
+
+static CSV_FD: AtomicI32 = AtomicI32::new(-1);
+static CSV_ROWS: AtomicPtr<u8> = AtomicPtr::new(std::ptr::null_mut());
+static CSV_PENDING: AtomicUsize = AtomicUsize::new(0);
+static CSV_ON_DISK: AtomicU64 = AtomicU64::new(0);
+static FLUSH_DUE: AtomicBool = AtomicBool::new(false);
+
+/// Publishes a CSV recorder's state: its file, its row buffer (fixed capacity, never
+/// reallocated), the bytes of complete rows in it, and the bytes of complete rows on disk.
+#[inline(always)]
+pub fn publish_rows(fd: i32, rows: *const u8, pending: usize, on_disk: u64) {
+    CSV_FD.store(fd, Relaxed);
+    CSV_ROWS.store(rows.cast_mut(), Relaxed);
+    CSV_ON_DISK.store(on_disk, Relaxed);
+    CSV_PENDING.store(pending, Relaxed);
+}
+
+/// Updates only the count of complete rows in the published buffer (once per row).
+#[inline(always)]
+pub fn publish_pending(pending: usize) {
+    CSV_PENDING.store(pending, Relaxed);
+}
+
+/// Withdraws a recorder's file (it is closing).
+pub fn withdraw_rows(fd: i32) {
+    if CSV_FD.load(Relaxed) == fd {
+        CSV_FD.store(-1, Relaxed);
+    }
+}
+
+/// True when the monitor asks for the rows to go to disk (every 100 ms); clears the request.
+#[inline(always)]
+pub fn flush_due() -> bool {
+    FLUSH_DUE.load(Relaxed) && FLUSH_DUE.swap(false, Relaxed)
+}
+
+const FOLDER_SLOTS: usize = 64;
+static FOLDERS: [AtomicPtr<c_char>; FOLDER_SLOTS] = [const { AtomicPtr::new(std::ptr::null_mut()) }; FOLDER_SLOTS];
+
+/// A folder to remove in an emergency (a slot of [`FOLDERS`], if one was free).
+pub struct Registration(Option<usize>);
+
+pub fn remember_folder(path: &Path) -> Registration {
+    let Ok(text) = CString::new(path.as_os_str().as_encoded_bytes()) else {
+        return Registration(None);
+    };
+    let text = text.into_raw();
+    for (slot, folder) in FOLDERS.iter().enumerate() {
+        if folder
+            .compare_exchange(std::ptr::null_mut(), text, Relaxed, Relaxed)
+            .is_ok()
+        {
+            return Registration(Some(slot));
+        }
+    }
+    // SAFETY: `text` came from `CString::into_raw` above and was not stored anywhere.
+    drop(unsafe { CString::from_raw(text) });
+    Registration(None)
+}
+
+pub fn forget_folder(registration: &Registration) {
+    if let Some(slot) = registration.0 {
+        let text = FOLDERS[slot].swap(std::ptr::null_mut(), Relaxed);
+        if !text.is_null() {
+            // SAFETY: every pointer in FOLDERS came from `CString::into_raw`, and the swap
+            // took it out, so it is freed once.
+            drop(unsafe { CString::from_raw(text) });
+        }
+    }
+}
+
+/// A message built without allocating (signal handlers), cut at its capacity.
+struct Line {
+    bytes: [u8; 1024],
+    len: usize,
+}
+
+impl std::fmt::Write for Line {
+    fn write_str(&mut self, text: &str) -> std::fmt::Result {
+        let take = text.len().min(self.bytes.len() - self.len);
+        self.bytes[self.len..self.len + take].copy_from_slice(&text.as_bytes()[..take]);
+        self.len += take;
+        Ok(())
+    }
+}
+
+/// Prints `cosim: error: instance 'x': <what> in <call> at t = <time>; ...`, saves the
+/// rows, removes the folders and exits with status 1. Allocation-free.
+pub fn die(what: &str) -> ! {
+    let mut line = Line {
+        bytes: [0; 1024],
+        len: 0,
+    };
+    let instance = INSTANCE.load(Relaxed);
+    let call = CALL_NAMES.get(CALL.load(Relaxed) as usize).copied().unwrap_or("?");
+    let time = f64::from_bits(TIME.load(Relaxed));
+    let _ = if instance.is_null() {
+        write!(line, "cosim: error: {what}")
+    } else {
+        // SAFETY: INSTANCE points at the NUL-terminated name of a live instance (set by
+        // `enter`, owned by the instance whose call is in progress).
+        let name = unsafe { CStr::from_ptr(instance) }.to_str().unwrap_or("?");
+        write!(line, "cosim: error: instance '{name}': {what} in {call} at t = {time:?}")
+    };
+    let _ = writeln!(line, "; the rows computed before are written");
+    // SAFETY: alarm(2) is async-signal-safe; its default action ends the process should
+    // the cleanup below block (it allocates, and the FMU may have died holding a lock).
+    unsafe { libc::alarm(5) };
+    // SAFETY: writes a buffer we own to stderr; write(2) is async-signal-safe.
+    unsafe { libc::write(2, line.bytes.as_ptr().cast(), line.len) };
+    save_rows();
+    remove_folders();
+    // SAFETY: _exit(2) ends the process at once, which is the point here.
+    unsafe { libc::_exit(1) }
+}
+
+/// Cuts the file back to its complete rows on disk and appends the pending ones.
+fn save_rows() {
+    let fd = CSV_FD.load(Relaxed);
+    let rows = CSV_ROWS.load(Relaxed);
+    if fd < 0 || rows.is_null() {
+        return;
+    }
+    let on_disk = CSV_ON_DISK.load(Relaxed) as libc::off_t;
+    let pending = CSV_PENDING.load(Relaxed);
+    // SAFETY: fd is the recorder's open file and `rows` its live buffer of at least
+    // `pending` bytes (published by the recorder, which is not running now).
+    unsafe {
+        libc::ftruncate(fd, on_disk);
+        libc::pwrite(fd, rows.cast(), pending, on_disk);
+    }
+}
+
+fn remove_folders() {
+    for folder in &FOLDERS {
+        let text = folder.load(Relaxed);
+        if !text.is_null() {
+            // SAFETY: a pointer from `remember_folder`, alive until `forget_folder`.
+            let path = unsafe { CStr::from_ptr(text) };
+            let path = <std::ffi::OsStr as std::os::unix::ffi::OsStrExt>::from_bytes(path.to_bytes());
+            let _ = std::fs::remove_dir_all(path);
+        }
+    }
+}
+
+extern "C" fn on_crash(signal: libc::c_int) {
+    let what = match signal {
+        libc::SIGSEGV => "the FMU crashed (SIGSEGV)",
+        libc::SIGBUS => "the FMU crashed (SIGBUS)",
+        libc::SIGILL => "the FMU crashed (SIGILL)",
+        libc::SIGFPE => "the FMU crashed (SIGFPE)",
+        _ => "the FMU aborted (SIGABRT)",
+    };
+    die(what)
+}
+
+extern "C" fn on_exit() {
+    if RUNNING.load(Relaxed) {
+        die("the FMU called exit()")
+    }
+}
+
+const ALTERNATE_STACK: usize = 64 * 1024;
+
+/// Installs the crash handlers (on an alternate stack, so a stack overflow is caught too),
+/// the `atexit` hook, SIGXFSZ ignored (a file-size limit becomes a write error naming the
+/// file), and the monitor thread: it asks for the CSV rows to be flushed every 100 ms and,
+/// with a `step_timeout`, ends a call that has not returned in time. The CLI calls this; a
+/// library user may not want it.
+pub fn install(step_timeout: Option<Duration>) {
+    let stack = Box::leak(vec![0u8; ALTERNATE_STACK].into_boxed_slice());
+    let alternate = libc::stack_t {
+        ss_sp: stack.as_mut_ptr().cast(),
+        ss_flags: 0,
+        ss_size: ALTERNATE_STACK,
+    };
+    // SAFETY: the stack is leaked (lives as long as the process); the handlers only call
+    // `die`, which is written for signal context; `on_exit` is an `extern "C" fn()`.
+    unsafe {
+        libc::sigaltstack(&alternate, std::ptr::null_mut());
+        for signal in [libc::SIGSEGV, libc::SIGBUS, libc::SIGILL, libc::SIGFPE, libc::SIGABRT] {
+            let mut action: libc::sigaction = std::mem::zeroed();
+            action.sa_sigaction = on_crash as extern "C" fn(libc::c_int) as libc::sighandler_t;
+            action.sa_flags = libc::SA_ONSTACK | libc::SA_RESETHAND;
+            libc::sigaction(signal, &action, std::ptr::null_mut());
+        }
+        libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
+        libc::atexit(on_exit);
+    }
+    std::thread::spawn(move || monitor(step_timeout));
+}
+
+/// Every 100 ms: a flush request, and the watchdog's look at the call in progress.
+fn monitor(step_timeout: Option<Duration>) {
+    let tick = Duration::from_millis(100);
+    let mut last_calls = CALLS.load(Relaxed);
+    let mut still = Duration::ZERO;
+    loop {
+        std::thread::sleep(tick);
+        FLUSH_DUE.store(true, Relaxed);
+        let calls = CALLS.load(Relaxed);
+        if calls != last_calls || !RUNNING.load(Relaxed) {
+            last_calls = calls;
+            still = Duration::ZERO;
+            continue;
+        }
+        still += tick;
+        if let Some(timeout) = step_timeout
+            && still >= timeout
+        {
+            let mut what = Line {
+                bytes: [0; 1024],
+                len: 0,
+            };
+            let _ = write!(what, "no answer within {} s (--step-timeout)", timeout.as_secs_f64());
+            die(std::str::from_utf8(&what.bytes[..what.len]).unwrap_or("no answer (--step-timeout)"))
+        }
+    }
+}

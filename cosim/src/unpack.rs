@@ -1,0 +1,113 @@
+//! Unzipping an FMU into a temporary folder, bounded and contained: every entry must stay
+//! inside the folder (no absolute path, no `..`), symlink entries are refused, and the
+//! uncompressed sizes are capped per entry and in total before anything is written
+//! (a zip bomb is refused with the entry's name, not unpacked until the disk is full).
+
+use crate::emergency;
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+
+/// Caps on what one FMU may unpack to, in bytes (`--max-unpacked-mib`, `--max-entry-mib`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Limits {
+    pub total: u64,
+    pub entry: u64,
+}
+
+impl Default for Limits {
+    /// 1 GiB per FMU and 512 MiB per file: far above any real FMU, far below a full disk.
+    fn default() -> Limits {
+        Limits {
+            total: 1 << 30,
+            entry: 512 << 20,
+        }
+    }
+}
+
+/// An unpacked FMU; the folder is removed on drop, and by the emergency exit paths
+/// (a crash, `exit()` or a hang inside the FMU) while it exists.
+pub struct Unpacked {
+    dir: tempfile::TempDir,
+    registration: emergency::Registration,
+}
+
+impl Unpacked {
+    pub fn path(&self) -> &Path {
+        self.dir.path()
+    }
+}
+
+impl Drop for Unpacked {
+    fn drop(&mut self) {
+        emergency::forget_folder(&self.registration);
+    }
+}
+
+/// Unpacks every entry of an archive already opened; errors are plain reasons (the caller
+/// names the FMU).
+pub fn unpack<R: Read + std::io::Seek>(archive: &mut zip::ZipArchive<R>, limits: Limits) -> Result<Unpacked, String> {
+    let dir = tempfile::Builder::new()
+        .prefix("cosim-fmu-")
+        .tempdir()
+        .map_err(|e| format!("cannot create a temporary folder ({e})"))?;
+    let registration = emergency::remember_folder(dir.path());
+    let unpacked = Unpacked { dir, registration };
+    let mut total = 0u64;
+    for index in 0..archive.len() {
+        let mut entry = archive
+            .by_index(index)
+            .map_err(|e| format!("cannot read entry {index} ({e})"))?;
+        let name = entry.name().to_string();
+        if entry.is_symlink() {
+            return Err(format!("entry '{name}' is a symbolic link (refused)"));
+        }
+        let relative = entry
+            .enclosed_name()
+            .ok_or_else(|| format!("entry '{name}' would be written outside the FMU's folder"))?;
+        let target = unpacked.path().join(relative);
+        if entry.is_dir() {
+            create_dir(&target)?;
+            continue;
+        }
+        let allowed = limits.entry.min(limits.total - total);
+        check_size(&name, entry.size(), allowed, limits, total)?;
+        let written = copy_capped(&mut entry, &target, allowed).map_err(|e| format!("cannot unpack '{name}' ({e})"))?;
+        check_size(&name, written, allowed, limits, total)?;
+        total += written;
+    }
+    Ok(unpacked)
+}
+
+fn create_dir(path: &PathBuf) -> Result<(), String> {
+    std::fs::create_dir_all(path).map_err(|e| format!("cannot create {} ({e})", path.display()))
+}
+
+/// Refuses an entry whose size (declared, or found while copying) exceeds what is left.
+fn check_size(name: &str, size: u64, allowed: u64, limits: Limits, total: u64) -> Result<(), String> {
+    if size <= allowed {
+        return Ok(());
+    }
+    if size > limits.entry {
+        Err(format!(
+            "entry '{name}' unpacks to more than {} bytes (the limit per entry, --max-entry-mib)",
+            limits.entry
+        ))
+    } else {
+        Err(format!(
+            "entry '{name}' would bring the unpacked FMU past {} bytes ({total} so far; the limit, --max-unpacked-mib)",
+            limits.total
+        ))
+    }
+}
+
+/// Copies at most `allowed + 1` bytes (so an entry that lies about its size is caught)
+/// and returns how many were written.
+fn copy_capped(entry: &mut impl Read, target: &Path, allowed: u64) -> std::io::Result<u64> {
+    if let Some(parent) = target.parent() {
+        std::fs::create_dir_all(parent)?;
+    }
+    let mut file = std::fs::File::create(target)?;
+    let written = std::io::copy(&mut entry.take(allowed.saturating_add(1)), &mut file)?;
+    file.flush()?;
+    Ok(written)
+}
