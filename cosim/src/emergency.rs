@@ -7,7 +7,7 @@
 //!
 //! Everything those paths read is in atomics set ahead of time: the FMI call in progress
 //! ([`enter`], a few stores per call, no allocation), the CSV's pending rows
-//! ([`publish_rows`]) and the unpacked folders ([`remember_folder`]). The activity is
+//! ([`publish_rows`], a few stores per row) and the unpacked folders ([`remember_folder`]). The activity is
 //! process-wide: it describes the CLI's single-threaded run (worker threads of a sweep
 //! overwrite each other's, which only matters for these last-resort messages).
 
@@ -98,12 +98,6 @@ pub fn publish_rows(fd: i32, rows: *const u8, pending: usize, on_disk: u64) {
     CSV_PENDING.store(pending, Relaxed);
 }
 
-/// Updates only the count of complete rows in the published buffer (once per row).
-#[inline(always)]
-pub fn publish_pending(pending: usize) {
-    CSV_PENDING.store(pending, Relaxed);
-}
-
 /// Withdraws a recorder's file (it is closing).
 pub fn withdraw_rows(fd: i32) {
     if CSV_FD.load(Relaxed) == fd {
@@ -183,7 +177,10 @@ pub fn die(what: &str) -> ! {
         // SAFETY: INSTANCE points at the NUL-terminated name of a live instance (set by
         // `enter`, owned by the instance whose call is in progress).
         let name = unsafe { CStr::from_ptr(instance) }.to_str().unwrap_or("?");
-        write!(line, "cosim: error: instance '{name}': {what} in {call} at t = {time:?}")
+        write!(
+            line,
+            "cosim: error: instance '{name}': {what} in {call} at t = {time:?}"
+        )
     };
     let _ = writeln!(line, "; the rows computed before are written");
     // SAFETY: alarm(2) is async-signal-safe; its default action ends the process should

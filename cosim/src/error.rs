@@ -15,7 +15,11 @@ pub enum Error {
     #[error("{name}: the FMU has no binary for this platform: {missing} is missing")]
     NoBinary { name: String, missing: String },
     #[error("{name}: {binary} {reason}")]
-    Binary { name: String, binary: String, reason: String },
+    Binary {
+        name: String,
+        binary: String,
+        reason: String,
+    },
     #[error("{name}: {capability}")]
     Capability { name: String, capability: String },
     #[error("instance '{instance}': cannot instantiate {fmu}{}", last_message(.message))]

@@ -184,11 +184,13 @@ impl FmuInstance {
             logging::last_message(&self.name)
         };
         let status = match status_name(status) {
-            "an invalid status" => return Err(Error::System(format!(
-                "instance '{}': {call} returned the invalid status {status} {}",
-                self.name,
-                crate::error::at_time(time)
-            ))),
+            "an invalid status" => {
+                return Err(Error::System(format!(
+                    "instance '{}': {call} returned the invalid status {status} {}",
+                    self.name,
+                    crate::error::at_time(time)
+                )));
+            }
             name => name,
         };
         Err(Error::Fmi {
@@ -232,10 +234,7 @@ impl FmuInstance {
     }
 
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<()> {
-        let texts: Vec<CString> = categories
-            .iter()
-            .filter_map(|c| CString::new(*c).ok())
-            .collect();
+        let texts: Vec<CString> = categories.iter().filter_map(|c| CString::new(*c).ok()).collect();
         let mut pointers: Vec<*const c_char> = texts.iter().map(|c| c.as_ptr()).collect();
         self.enter(Call::SetDebugLogging, f64::NAN);
         // SAFETY: checked symbol, live component; the category strings outlive the call.

@@ -1,19 +1,23 @@
 //! Ctrl-C ends a run cleanly: the loop sees the flag (checked every 1024 steps), the FMUs
-//! are terminated and the CSV is flushed, so every row computed before is kept.
+//! are terminated and the CSV is flushed, so every row computed before is kept. A second
+//! Ctrl-C (the loop has not stopped: an FMU call hangs) ends the run at once, through
+//! [`crate::emergency::die`].
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
 static REQUESTED: AtomicBool = AtomicBool::new(false);
 
 extern "C" fn on_signal(_: libc::c_int) {
-    REQUESTED.store(true, Ordering::Relaxed);
+    if REQUESTED.swap(true, Ordering::Relaxed) {
+        crate::emergency::die("interrupted twice (the call did not return)");
+    }
 }
 
 /// Installs the SIGINT/SIGTERM handler (the CLI does; a library user may not want it).
 pub fn install() {
     let handler = on_signal as extern "C" fn(libc::c_int) as libc::sighandler_t;
-    // SAFETY: the handler is an `extern "C" fn(c_int)` that only stores to an atomic,
-    // which is async-signal-safe.
+    // SAFETY: the handler is an `extern "C" fn(c_int)` that swaps an atomic and, the
+    // second time, calls `die`, which is written for signal context.
     unsafe {
         libc::signal(libc::SIGINT, handler);
         libc::signal(libc::SIGTERM, handler);

@@ -11,10 +11,10 @@
 //! The memory is thread-local: FMU callbacks run on the thread that made the FMI call, and
 //! each worker of a parallel sweep owns its own instances (which may share names).
 
-use std::cell::RefCell;
 use fmi::fmi2::binding::fmi2Status;
-use std::ffi::{CStr, c_char, c_int, c_void};
+use std::cell::RefCell;
 use std::collections::HashMap;
+use std::ffi::{CStr, c_char, c_int, c_void};
 use std::sync::OnceLock;
 
 thread_local! {

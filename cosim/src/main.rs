@@ -8,11 +8,13 @@ use cosim::instance::NonFinite;
 use cosim::plot::{self, Panel};
 use cosim::recorder::{CsvRecorder, Observer, Progress};
 use cosim::system_description::{Algorithm, FmuSpec, SystemDescription, Value};
+use cosim::unpack::Limits;
 use cosim::{Error, FmuSet, Options, Result, System};
 use fmi2_model_description::Causality;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::time::Duration;
 
 #[derive(Parser)]
 #[command(name = "cosim", version, about = "FMI 2.0 Co-Simulation master")]
@@ -42,6 +44,54 @@ struct Timing {
     /// Time between recorded rows, s (a multiple of the step).
     #[arg(long)]
     output_interval: Option<f64>,
+}
+
+/// Limits and checks of a run, shared by `run` and `simulate` (docs/master.md, failure behaviour).
+#[derive(clap::Args)]
+struct Safety {
+    /// End the run with an error when one FMI call has not returned after this many seconds.
+    #[arg(long, value_name = "SECONDS")]
+    step_timeout: Option<f64>,
+    /// What a NaN or infinite Real output answered with fmi2OK does: warn (once per variable) or error.
+    #[arg(long, value_name = "WHAT", default_value = "warn", value_parser = parse_non_finite)]
+    non_finite: NonFinite,
+    /// Largest total size an FMU may unpack to, MiB.
+    #[arg(long, value_name = "MIB", default_value_t = 1024)]
+    max_unpacked_mib: u64,
+    /// Largest size of one file in an FMU, unpacked, MiB.
+    #[arg(long, value_name = "MIB", default_value_t = 512)]
+    max_entry_mib: u64,
+}
+
+impl Safety {
+    fn limits(&self) -> Limits {
+        Limits {
+            total: self.max_unpacked_mib.saturating_mul(1 << 20),
+            entry: self.max_entry_mib.saturating_mul(1 << 20),
+        }
+    }
+
+    /// Installs the emergency paths with the watchdog asked for.
+    fn install(&self) -> Result<()> {
+        let timeout = match self.step_timeout {
+            Some(seconds) if !(seconds > 0.0 && seconds < 1e9) => {
+                return Err(Error::System(format!(
+                    "--step-timeout {seconds}: must be a positive number of seconds"
+                )));
+            }
+            timeout => timeout.map(Duration::from_secs_f64),
+        };
+        cosim::emergency::install(timeout);
+        Ok(())
+    }
+}
+
+fn parse_non_finite(text: &str) -> std::result::Result<NonFinite, String> {
+    match text {
+        "warn" => Ok(NonFinite::Warn),
+        "error" => Ok(NonFinite::Error),
+        _ => Err(format!("unknown choice '{text}': use warn or error")),
+    }
 }
 
 #[derive(Subcommand)]
@@ -75,6 +125,8 @@ struct RunArgs {
     /// plant.theta0=0.1 or controller.k_tilt=-5000.
     #[arg(long = "param", value_name = "INSTANCE.NAME=VALUE")]
     params: Vec<String>,
+    #[command(flatten)]
+    safety: Safety,
 }
 
 #[derive(clap::Args)]
@@ -91,6 +143,8 @@ struct SimulateArgs {
     /// A parameter or start value, name=value (repeatable).
     #[arg(long = "param", value_name = "NAME=VALUE")]
     params: Vec<String>,
+    #[command(flatten)]
+    safety: Safety,
 }
 
 #[derive(clap::Args)]
@@ -190,7 +244,7 @@ impl Timing {
 }
 
 /// `cosim run`: a system file, or the embedded robot system, with the options applied.
-fn run(args: RunArgs, options: Options) -> Result<()> {
+fn run(args: RunArgs, mut options: Options) -> Result<()> {
     let RunArgs {
         system,
         output,
@@ -198,7 +252,10 @@ fn run(args: RunArgs, options: Options) -> Result<()> {
         timing,
         algorithm,
         params,
+        safety,
     } = args;
+    safety.install()?;
+    options.non_finite = safety.non_finite;
     let mut description = match &system {
         Some(path) => SystemDescription::load(path)?,
         None => robot::default_system(),
@@ -210,7 +267,8 @@ fn run(args: RunArgs, options: Options) -> Result<()> {
     if let Some(algorithm) = algorithm {
         description.algorithm = algorithm;
     }
-    let mut system = cosim::build(&description, options)?;
+    let fmus = FmuSet::load_with(&description, safety.limits())?;
+    let mut system = System::new(&description, &fmus, options)?;
     run_system(&mut system, &output, false)?;
     if !no_plot {
         let table = cosim::csv::Table::read(&output)?;
@@ -248,15 +306,18 @@ fn sort_simulate_params(fmu: &Fmu, params: &[String]) -> Result<(BTreeMap<String
 
 /// `cosim simulate`: one FMU alone, times from its default experiment, inputs from a CSV
 /// of plain names, results with plain names.
-fn simulate(args: SimulateArgs, options: Options) -> Result<()> {
+fn simulate(args: SimulateArgs, mut options: Options) -> Result<()> {
     let SimulateArgs {
         fmu: path,
         input,
         output,
         timing,
         params,
+        safety,
     } = args;
-    let fmu = Fmu::open(&path)?;
+    safety.install()?;
+    options.non_finite = safety.non_finite;
+    let fmu = Fmu::open_with(&path, safety.limits())?;
     let name = fmu.model_identifier().to_string();
     let experiment = fmu.description.default_experiment.unwrap_or_default();
     let start_time = timing.start.or(experiment.start_time).unwrap_or(0.0);

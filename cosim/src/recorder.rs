@@ -39,11 +39,26 @@ pub trait Observer {
     }
 }
 
-/// Writes rows as they come (flushed every `flush_every` rows and at the end), so a
-/// failed or interrupted run keeps every row computed before.
+/// Room kept in the row buffer for one more row; past it the rows go to disk first.
+const ROW_ROOM: usize = 16 * 1024;
+const BUFFER: usize = 64 * 1024;
+
+/// Writes rows as they come: the header at once, the rows every `flush_every` rows, every
+/// 100 ms under the CLI (its monitor thread asks), and at the end. The rows not yet on
+/// disk sit in a buffer of fixed capacity that the emergency paths write out when an FMU
+/// crashes, exits or hangs ([`crate::emergency`]), so a failed run keeps every row computed
+/// before. A write that fails (a full disk, a file-size limit) cuts the file back to its
+/// last complete row and ends the run with an error naming the file.
 pub struct CsvRecorder {
     path: PathBuf,
-    out: std::io::BufWriter<std::fs::File>,
+    file: std::fs::File,
+    /// Complete rows not yet on disk.
+    pending: Vec<u8>,
+    /// Bytes, and rows, of complete rows on disk.
+    on_disk: u64,
+    rows_on_disk: u64,
+    /// Set by a failed write: nothing more is written.
+    broken: bool,
     /// Header names: `instance.variable`, or the plain variable (fmpy style) when set.
     plain_names: bool,
     rows: u64,
@@ -58,18 +73,55 @@ impl CsvRecorder {
         })?;
         Ok(CsvRecorder {
             path: path.into(),
-            out: std::io::BufWriter::new(file),
+            file,
+            pending: Vec::with_capacity(BUFFER),
+            on_disk: 0,
+            rows_on_disk: 0,
+            broken: false,
             plain_names,
             rows: 0,
             flush_every: 100,
         })
     }
 
-    fn io(&self, error: std::io::Error) -> Error {
-        Error::File {
-            file: self.path.display().to_string(),
-            message: error.to_string(),
+    fn fd(&self) -> i32 {
+        std::os::fd::AsRawFd::as_raw_fd(&self.file)
+    }
+
+    /// Tells the emergency paths where the rows not yet on disk are.
+    #[inline]
+    fn publish(&self) {
+        crate::emergency::publish_rows(self.fd(), self.pending.as_ptr(), self.pending.len(), self.on_disk);
+    }
+
+    /// Writes the pending rows; on failure cuts the file back to its complete rows.
+    fn write_pending(&mut self) -> Result<()> {
+        if self.broken || self.pending.is_empty() {
+            return Ok(());
         }
+        if let Err(error) = self.file.write_all(&self.pending) {
+            self.broken = true;
+            let _ = self.file.set_len(self.on_disk);
+            crate::emergency::withdraw_rows(self.fd());
+            return Err(Error::File {
+                file: self.path.display().to_string(),
+                message: format!(
+                    "cannot write ({error}); the file keeps the {} complete lines written before",
+                    self.rows_on_disk
+                ),
+            });
+        }
+        self.on_disk += self.pending.len() as u64;
+        self.rows_on_disk = self.rows;
+        self.pending.clear();
+        self.publish();
+        Ok(())
+    }
+}
+
+impl Drop for CsvRecorder {
+    fn drop(&mut self) {
+        crate::emergency::withdraw_rows(self.fd());
     }
 }
 
@@ -85,28 +137,38 @@ impl Observer for CsvRecorder {
             header.push(',');
             header.push_str(&crate::csv::header_field(name));
         }
-        writeln!(self.out, "{header}").map_err(|e| self.io(e))
+        header.push('\n');
+        self.pending.extend_from_slice(header.as_bytes());
+        self.write_pending()
     }
 
     fn record(&mut self, time: f64, columns: &[Column], row: Row<'_>) -> Result<()> {
+        if self.pending.len() > BUFFER - ROW_ROOM {
+            self.write_pending()?;
+        }
+        let out = &mut self.pending;
         let mut write = || -> std::io::Result<()> {
-            crate::csv::write_real(&mut self.out, time)?;
+            crate::csv::write_real(out, time)?;
             for column in columns {
-                self.out.write_all(b",")?;
-                row.write_text(column, &mut self.out)?;
+                out.write_all(b",")?;
+                row.write_text(column, out)?;
             }
-            self.out.write_all(b"\n")?;
-            self.rows += 1;
-            if self.rows.is_multiple_of(self.flush_every) {
-                self.out.flush()?;
-            }
-            Ok(())
+            out.write_all(b"\n")
         };
-        write().map_err(|e| self.io(e))
+        write().map_err(|e| Error::File {
+            file: self.path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        self.rows += 1;
+        self.publish();
+        if self.rows.is_multiple_of(self.flush_every) || crate::emergency::flush_due() {
+            self.write_pending()?;
+        }
+        Ok(())
     }
 
     fn finish(&mut self) -> Result<()> {
-        self.out.flush().map_err(|e| self.io(e))
+        self.write_pending()
     }
 }
 

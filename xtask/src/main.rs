@@ -51,6 +51,11 @@ const FMUS: &[FmuCrate] = &[
         model_identifier: "Integrator",
         test_only: true,
     },
+    FmuCrate {
+        package: "test-misbehaving",
+        model_identifier: "Misbehaving",
+        test_only: true,
+    },
 ];
 
 type Result<T> = std::result::Result<T, String>;

@@ -116,14 +116,16 @@ impl System {
     /// finish (so every row computed so far is kept) and the error names the instance.
     pub fn run(&mut self, observers: &mut [&mut dyn Observer]) -> Result<RunStats> {
         let started = std::time::Instant::now();
+        crate::emergency::set_running(true);
         let result = self.run_inner(observers);
         let end = self.time();
         for instance in &mut self.instances {
             let terminated = instance.terminate(end);
             if result.is_ok() {
-                terminated?;
+                terminated.inspect_err(|_| crate::emergency::set_running(false))?;
             }
         }
+        crate::emergency::set_running(false);
         for observer in observers.iter_mut() {
             let finished = observer.finish();
             if result.is_ok() {
