@@ -48,3 +48,46 @@ pub fn temp_dir(name: &str) -> PathBuf {
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }
+
+pub fn misbehaving() -> String {
+    fmu("test/Misbehaving.fmu")
+}
+
+/// What a `cosim` run left: exit code, stderr, the CSV (empty if none) and the entries
+/// left in its private TMPDIR (the unpacked FMU folders that were not removed).
+pub struct Outcome {
+    pub code: Option<i32>,
+    pub stderr: String,
+    pub csv: String,
+    pub left_behind: Vec<String>,
+}
+
+/// Runs `cosim` with `args` and `-o <dir>/out.csv`, TMPDIR set to a fresh folder.
+pub fn cosim_in_fresh_tmpdir(name: &str, args: &[&str]) -> Outcome {
+    let dir = temp_dir(name);
+    let tmp = dir.join("tmp");
+    std::fs::create_dir_all(&tmp).unwrap();
+    let csv = dir.join("out.csv");
+    let out = cosim_command()
+        .args(args)
+        .arg("-o")
+        .arg(&csv)
+        .env("TMPDIR", &tmp)
+        .output()
+        .unwrap();
+    let left_behind = std::fs::read_dir(&tmp)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    Outcome {
+        code: out.status.code(),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+        csv: std::fs::read_to_string(&csv).unwrap_or_default(),
+        left_behind,
+    }
+}
+
+/// The times of a results CSV's rows.
+pub fn row_times(csv: &str) -> Vec<String> {
+    csv.lines().skip(1).map(|l| l.split(',').next().unwrap_or("").to_string()).collect()
+}

@@ -1,0 +1,162 @@
+//! The master over an FMU that breaks the FMI contract on purpose (test-fmus/misbehaving):
+//! every misbehaviour ends in one `cosim: error:` line naming the instance and the time,
+//! exit status 1 (0 where the run can go on), every row computed before in the CSV, and no
+//! unpacked folder left behind.
+
+use packed_fmu_tests::master::*;
+
+/// `cosim simulate Misbehaving.fmu --param mode=<mode>` (misbehaving in the step ending
+/// after 0.5 s, so the rows 0.0 to 0.5 are computed first) and extra arguments.
+fn simulate(mode: u32, extra: &[&str]) -> Outcome {
+    let fmu = misbehaving();
+    let mode = format!("mode={mode}");
+    let mut args = vec!["simulate", &fmu, "--param", &mode];
+    args.extend_from_slice(extra);
+    cosim_in_fresh_tmpdir(&format!("misbehaving-{mode}-{}", extra.len()), &args)
+}
+
+const ROWS_BEFORE: [&str; 6] = ["0.0", "0.1", "0.2", "0.30000000000000004", "0.4", "0.5"];
+
+/// Exit 1, the message, the six rows before the failure, nothing left in TMPDIR.
+fn assert_failed_cleanly(outcome: &Outcome, message: &str) {
+    assert_eq!(outcome.code, Some(1), "{}", outcome.stderr);
+    assert!(outcome.stderr.contains(message), "expected «{message}» in:\n{}", outcome.stderr);
+    assert_eq!(row_times(&outcome.csv), ROWS_BEFORE, "{}", outcome.csv);
+    assert!(outcome.left_behind.is_empty(), "left behind: {:?}", outcome.left_behind);
+}
+
+#[test]
+fn error_discard_fatal_and_pending_stop_the_run_cleanly() {
+    for (mode, status) in [(1, "Error"), (2, "Discard"), (3, "Fatal"), (4, "Pending")] {
+        let outcome = simulate(mode, &[]);
+        assert_failed_cleanly(
+            &outcome,
+            &format!("cosim: error: instance 'Misbehaving': fmi2DoStep failed with {status} at t = 0.5"),
+        );
+    }
+}
+
+#[test]
+fn a_segfault_abort_or_exit_inside_the_fmu_keeps_the_rows_and_names_the_call() {
+    for (mode, what) in [
+        (5, "the FMU crashed (SIGSEGV)"),
+        (6, "the FMU aborted (SIGABRT)"),
+        (7, "the FMU called exit()"),
+    ] {
+        let outcome = simulate(mode, &[]);
+        assert_failed_cleanly(
+            &outcome,
+            &format!("cosim: error: instance 'Misbehaving': {what} in fmi2DoStep at t = 0.5"),
+        );
+    }
+}
+
+#[test]
+fn a_hanging_step_is_ended_by_the_watchdog() {
+    let started = std::time::Instant::now();
+    let outcome = simulate(8, &["--step-timeout", "0.5"]);
+    assert_failed_cleanly(
+        &outcome,
+        "cosim: error: instance 'Misbehaving': no answer within 0.5 s (--step-timeout) in fmi2DoStep at t = 0.5",
+    );
+    assert!(started.elapsed().as_secs_f64() < 5.0, "{:?}", started.elapsed());
+}
+
+#[test]
+fn a_second_ctrl_c_ends_a_hanging_run_at_once() {
+    let dir = temp_dir("misbehaving-ctrl-c");
+    let tmp = dir.join("tmp");
+    std::fs::create_dir_all(&tmp).unwrap();
+    let csv = dir.join("out.csv");
+    let mut child = cosim_command()
+        .args(["simulate", &misbehaving(), "--param", "mode=8", "-o"])
+        .arg(&csv)
+        .env("TMPDIR", &tmp)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let pid = child.id() as i32;
+    // The hang starts at the step after 0.5 s; the first Ctrl-C is not seen (the call never returns).
+    std::thread::sleep(std::time::Duration::from_millis(700));
+    // SAFETY: signals a child process of this test.
+    unsafe { libc::kill(pid, libc::SIGINT) };
+    std::thread::sleep(std::time::Duration::from_millis(200));
+    // SAFETY: as above.
+    unsafe { libc::kill(pid, libc::SIGINT) };
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("instance 'Misbehaving': interrupted twice (the call did not return) in fmi2DoStep at t = 0.5"),
+        "{stderr}"
+    );
+    assert_eq!(row_times(&std::fs::read_to_string(&csv).unwrap()), ROWS_BEFORE);
+    assert_eq!(std::fs::read_dir(&tmp).unwrap().count(), 0);
+}
+
+#[test]
+fn non_finite_outputs_warn_once_per_variable_or_fail_on_request() {
+    for (mode, value) in [(9, "NaN"), (10, "inf")] {
+        let warned = simulate(mode, &[]);
+        assert_eq!(warned.code, Some(0), "{}", warned.stderr);
+        let warning = format!("instance 'Misbehaving': fmi2GetReal returned {value} for 'y' at t = 0.6000000000000001");
+        assert_eq!(warned.stderr.matches("fmi2GetReal returned").count(), 1, "{}", warned.stderr);
+        assert!(warned.stderr.contains(&warning), "{}", warned.stderr);
+        assert_eq!(row_times(&warned.csv).len(), 11);
+
+        let refused = simulate(mode, &["--non-finite", "error"]);
+        assert_eq!(refused.code, Some(1), "{}", refused.stderr);
+        assert!(
+            refused.stderr.contains(&format!("cosim: error: {warning} (--non-finite error)")),
+            "{}",
+            refused.stderr
+        );
+        assert_eq!(row_times(&refused.csv), ROWS_BEFORE);
+        assert!(refused.left_behind.is_empty());
+    }
+}
+
+#[test]
+fn any_log_call_becomes_a_message() {
+    for (mode, message) in [
+        (11, "last log message: logged with status Pending"),
+        (12, "last log message: (status 42) logged with status 42"),
+        (13, "last log message: logged without an instance name"),
+        (14, "last log message: logged without a category (NULL category)"),
+        (15, "last log message: (NULL message)"),
+        (16, "last log message: caf\u{fffd} \u{fffd} latin-1"),
+        (18, "last log message: 7 of seven"),
+    ] {
+        let outcome = simulate(mode, &[]);
+        assert_failed_cleanly(&outcome, "fmi2DoStep failed with Error at t = 0.5");
+        assert!(outcome.stderr.contains(message), "mode {mode}: {}", outcome.stderr);
+    }
+}
+
+#[test]
+fn a_huge_log_message_is_cut() {
+    let outcome = simulate(17, &[]);
+    assert_failed_cleanly(&outcome, "fmi2DoStep failed with Error at t = 0.5");
+    assert!(outcome.stderr.contains("[... cut: 1048576 bytes in all]"), "{}", &outcome.stderr[..200]);
+    assert!(outcome.stderr.len() < 3 * 4200, "{} bytes of stderr", outcome.stderr.len());
+}
+
+#[test]
+fn a_failure_in_initialization_mode_frees_without_terminating() {
+    let fmu = misbehaving();
+    let outcome = cosim_in_fresh_tmpdir(
+        "misbehaving-init",
+        &["--log-fmi-calls", "simulate", &fmu, "--param", "mode=1", "--param", "at=-1"],
+    );
+    assert_eq!(outcome.code, Some(1), "{}", outcome.stderr);
+    assert!(
+        outcome
+            .stderr
+            .contains("instance 'Misbehaving': fmi2ExitInitializationMode failed with Error at t = 0.0"),
+        "{}",
+        outcome.stderr
+    );
+    assert!(!outcome.stderr.contains("fmi2Terminate"), "{}", outcome.stderr);
+    assert!(outcome.stderr.contains("fmi2FreeInstance()"), "{}", outcome.stderr);
+    assert!(outcome.left_behind.is_empty());
+}
