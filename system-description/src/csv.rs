@@ -79,6 +79,7 @@ impl Table {
             ));
         }
         let mut columns = vec![Vec::new(); names.len()];
+        let mut last_time: Option<(f64, usize)> = None;
         for (i, line) in lines {
             let values = fields(line);
             if values.len() != names.len() {
@@ -93,9 +94,17 @@ impl Table {
                     parse_number(value).ok_or_else(|| bad(i + 1, c + 1, format!("\"{value}\" is not a number")))?;
                 columns[c].push(number);
             }
-        }
-        if columns[0].windows(2).any(|w| w[1] < w[0]) {
-            return Err(bad(1, 1, "the time column must not decrease".into()));
+            let time = columns[0][columns[0].len() - 1];
+            if let Some((previous, previous_line)) = last_time
+                && time < previous
+            {
+                return Err(bad(
+                    i + 1,
+                    1,
+                    format!("the time column must not decrease ({time} after {previous} on line {previous_line})"),
+                ));
+            }
+            last_time = Some((time, i + 1));
         }
         Ok(Table { names, columns })
     }
@@ -140,6 +149,11 @@ mod tests {
         assert_eq!(error, "x.csv: \"oops\" is not a number (line 3, column 2)");
         let error = Table::parse("x.csv", "t,u\n").unwrap_err().to_string();
         assert!(error.contains("the first column must be \"time\""), "{error}");
+        let error = Table::parse("x.csv", "time,u\n0,1\n1,2\n0.5,3\n").unwrap_err().to_string();
+        assert_eq!(
+            error,
+            "x.csv: the time column must not decrease (0.5 after 1 on line 3) (line 4, column 1)"
+        );
     }
 
     #[test]

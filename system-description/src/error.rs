@@ -36,3 +36,10 @@ impl From<fmi2_model_description::ParseError> for Error {
 pub fn system(message: impl Into<String>) -> Error {
     Error::System(message.into())
 }
+
+/// A number for a message: as Rust prints it, or in exponent form when that would be
+/// long (`1e300`, not 301 digits).
+pub fn number(value: f64) -> String {
+    let plain = value.to_string();
+    if plain.len() > 24 { format!("{value:e}") } else { plain }
+}

@@ -2,7 +2,7 @@
 //! be whole numbers of base steps, so that time is a tick count and never drifts.
 
 use crate::SystemDescription;
-use crate::error::{Result, system};
+use crate::error::{Result, number, system};
 
 /// The clock of a run.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -21,20 +21,35 @@ impl Timing {
         let (start_time, step_size, stop_time) = (description.start_time, description.step_size, description.stop_time);
         if !(step_size.is_finite() && step_size > 0.0) {
             return Err(system(format!(
-                "step_size must be positive and finite, got {step_size}"
+                "step_size must be positive and finite, got {}",
+                number(step_size)
             )));
         }
-        if !(start_time.is_finite() && stop_time.is_finite() && stop_time > start_time) {
+        if !start_time.is_finite() {
+            return Err(system(format!("start_time must be finite, got {start_time}")));
+        }
+        if !(stop_time.is_finite() && stop_time > start_time) {
             return Err(system(format!(
-                "stop_time {stop_time} must be finite and after start_time {start_time}"
+                "stop_time {} must be finite and after start_time {}",
+                number(stop_time),
+                number(start_time)
             )));
         }
         let ratio = (stop_time - start_time) / step_size;
         let steps = ratio.round();
+        if steps >= u64::MAX as f64 {
+            return Err(system(format!(
+                "stop_time - start_time = {} is {} steps of step_size {}: more than a run can count",
+                number(stop_time - start_time),
+                number(ratio),
+                number(step_size)
+            )));
+        }
         if (ratio - steps).abs() > 1e-6 || steps < 1.0 {
             return Err(system(format!(
-                "stop_time - start_time = {} is not a whole multiple of step_size {step_size}",
-                stop_time - start_time
+                "stop_time - start_time = {} is not a whole multiple of step_size {}",
+                number(stop_time - start_time),
+                number(step_size)
             )));
         }
         let timing = Timing {
@@ -70,7 +85,9 @@ fn decimation(output_interval: Option<f64>, step_size: f64) -> Result<u64> {
     let ratio = interval / step_size;
     if interval.is_nan() || interval <= 0.0 || (ratio - ratio.round()).abs() > 1e-6 || ratio.round() < 1.0 {
         return Err(system(format!(
-            "output_interval {interval} is not a positive multiple of step_size {step_size}"
+            "output_interval {} is not a positive multiple of step_size {}",
+            number(interval),
+            number(step_size)
         )));
     }
     Ok(ratio.round() as u64)
@@ -89,6 +106,17 @@ mod tests {
 
     fn error(fields: &str) -> String {
         timing(fields).expect_err("refused").to_string()
+    }
+
+    #[test]
+    fn an_infinite_start_is_named_as_such() {
+        let json = r#"{ "fmus": [], "stop_time": 1, "step_size": 0.1 }"#;
+        let mut description = SystemDescription::from_json("t.json", json, Base::CurrentDir).unwrap();
+        description.start_time = f64::NEG_INFINITY;
+        assert_eq!(
+            Timing::check(&description).unwrap_err().to_string(),
+            "start_time must be finite, got -inf"
+        );
     }
 
     #[test]
@@ -113,6 +141,10 @@ mod tests {
         assert_eq!(
             error(r#""stop_time": 1, "step_size": 0.3"#),
             "stop_time - start_time = 1 is not a whole multiple of step_size 0.3"
+        );
+        assert_eq!(
+            error(r#""stop_time": 1e300, "step_size": 0.5"#),
+            "stop_time - start_time = 1e300 is 2e300 steps of step_size 0.5: more than a run can count"
         );
         assert_eq!(
             error(r#""stop_time": 1, "step_size": 0.1, "output_interval": 0.15"#),

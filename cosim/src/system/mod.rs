@@ -96,6 +96,7 @@ impl System {
             Algorithm::GaussSeidel => algorithm::gauss_seidel_order(&names, &description.order, &connections)?,
         };
         let instances = start_values::instantiate(&description.fmus, &loaded, options, timing.start_time)?;
+        warn_of_a_long_run(&timing);
         Ok(System {
             instances,
             algorithm: description.algorithm,
@@ -167,5 +168,23 @@ impl System {
     /// one get or set call per instance and type that has values (for benchmarks).
     pub fn fmi_calls_per_step(&self) -> usize {
         self.instances.len() + self.outputs.calls() + self.inputs.calls()
+    }
+}
+
+/// More base steps than this get a warning: at a microsecond per step, a quarter of an hour.
+const LONG_RUN_STEPS: u64 = 1_000_000_000;
+
+/// Says so before a run that will take very long (a stop time or step size off by powers
+/// of ten looks like a hang otherwise).
+fn warn_of_a_long_run(timing: &Timing) {
+    if timing.steps > LONG_RUN_STEPS {
+        crate::logging::install();
+        log::warn!(
+            "{} base steps of {} s from t = {} to {}: this run will take very long (Ctrl-C ends it and keeps the rows)",
+            timing.steps,
+            system_description::error::number(timing.step_size),
+            system_description::error::number(timing.start_time),
+            system_description::error::number(timing.stop_time)
+        );
     }
 }

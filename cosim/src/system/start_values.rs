@@ -73,7 +73,17 @@ fn number_for(variable: &ScalarVariable, value: &Value, context: &str) -> Result
     let bad = |why: &str| system(format!("{context}: {why}"));
     match (variable.var_type, value) {
         (VarType::Real, Value::Number(x)) => Ok(*x),
-        (VarType::Integer | VarType::Enumeration, Value::Number(x)) if x.fract() == 0.0 && x.abs() < 2.2e9 => Ok(*x),
+        (VarType::Integer | VarType::Enumeration, Value::Number(x))
+            if x.fract() == 0.0 && (f64::from(i32::MIN)..=f64::from(i32::MAX)).contains(x) =>
+        {
+            Ok(*x)
+        }
+        (VarType::Integer | VarType::Enumeration, Value::Number(x)) if x.fract() == 0.0 => Err(bad(&format!(
+            "{} is outside the range of an Integer variable ({} to {})",
+            system_description::error::number(*x),
+            i32::MIN,
+            i32::MAX
+        ))),
         (VarType::Integer | VarType::Enumeration, _) => Err(bad("an Integer variable needs a whole number")),
         (VarType::Boolean, Value::Bool(b)) => Ok(f64::from(u8::from(*b))),
         (VarType::Boolean, Value::Number(x)) if *x == 0.0 || *x == 1.0 => Ok(*x),
@@ -116,7 +126,11 @@ mod tests {
         );
         assert_eq!(
             error("ni", Value::Number(3e9)),
-            "start value: an Integer variable needs a whole number"
+            "start value: 3000000000 is outside the range of an Integer variable (-2147483648 to 2147483647)"
+        );
+        assert_eq!(
+            error("ni", Value::Number(1e300)),
+            "start value: 1e300 is outside the range of an Integer variable (-2147483648 to 2147483647)"
         );
         assert_eq!(
             error("bi", Value::Number(2.0)),
