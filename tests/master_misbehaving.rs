@@ -20,7 +20,11 @@ const ROWS_BEFORE: [&str; 6] = ["0.0", "0.1", "0.2", "0.30000000000000004", "0.4
 /// Exit 1, the message, the six rows before the failure, nothing left in TMPDIR.
 fn assert_failed_cleanly(outcome: &Outcome, message: &str) {
     assert_eq!(outcome.code, Some(1), "{}", outcome.stderr);
-    assert!(outcome.stderr.contains(message), "expected «{message}» in:\n{}", outcome.stderr);
+    assert!(
+        outcome.stderr.contains(message),
+        "expected «{message}» in:\n{}",
+        outcome.stderr
+    );
     assert_eq!(row_times(&outcome.csv), ROWS_BEFORE, "{}", outcome.csv);
     assert!(outcome.left_behind.is_empty(), "left behind: {:?}", outcome.left_behind);
 }
@@ -100,14 +104,21 @@ fn non_finite_outputs_warn_once_per_variable_or_fail_on_request() {
         let warned = simulate(mode, &[]);
         assert_eq!(warned.code, Some(0), "{}", warned.stderr);
         let warning = format!("instance 'Misbehaving': fmi2GetReal returned {value} for 'y' at t = 0.6000000000000001");
-        assert_eq!(warned.stderr.matches("fmi2GetReal returned").count(), 1, "{}", warned.stderr);
+        assert_eq!(
+            warned.stderr.matches("fmi2GetReal returned").count(),
+            1,
+            "{}",
+            warned.stderr
+        );
         assert!(warned.stderr.contains(&warning), "{}", warned.stderr);
         assert_eq!(row_times(&warned.csv).len(), 11);
 
         let refused = simulate(mode, &["--non-finite", "error"]);
         assert_eq!(refused.code, Some(1), "{}", refused.stderr);
         assert!(
-            refused.stderr.contains(&format!("cosim: error: {warning} (--non-finite error)")),
+            refused
+                .stderr
+                .contains(&format!("cosim: error: {warning} (--non-finite error)")),
             "{}",
             refused.stderr
         );
@@ -137,8 +148,16 @@ fn any_log_call_becomes_a_message() {
 fn a_huge_log_message_is_cut() {
     let outcome = simulate(17, &[]);
     assert_failed_cleanly(&outcome, "fmi2DoStep failed with Error at t = 0.5");
-    assert!(outcome.stderr.contains("[... cut: 1048576 bytes in all]"), "{}", &outcome.stderr[..200]);
-    assert!(outcome.stderr.len() < 3 * 4200, "{} bytes of stderr", outcome.stderr.len());
+    assert!(
+        outcome.stderr.contains("[... cut: 1048576 bytes in all]"),
+        "{}",
+        &outcome.stderr[..200]
+    );
+    assert!(
+        outcome.stderr.len() < 3 * 4200,
+        "{} bytes of stderr",
+        outcome.stderr.len()
+    );
 }
 
 #[test]
@@ -146,7 +165,15 @@ fn a_failure_in_initialization_mode_frees_without_terminating() {
     let fmu = misbehaving();
     let outcome = cosim_in_fresh_tmpdir(
         "misbehaving-init",
-        &["--log-fmi-calls", "simulate", &fmu, "--param", "mode=1", "--param", "at=-1"],
+        &[
+            "--log-fmi-calls",
+            "simulate",
+            &fmu,
+            "--param",
+            "mode=1",
+            "--param",
+            "at=-1",
+        ],
     );
     assert_eq!(outcome.code, Some(1), "{}", outcome.stderr);
     assert!(

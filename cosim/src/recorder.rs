@@ -106,7 +106,7 @@ impl CsvRecorder {
             return Err(Error::File {
                 file: self.path.display().to_string(),
                 message: format!(
-                    "cannot write ({error}); the file keeps the {} complete lines written before",
+                    "cannot write ({error}); the file keeps the {} complete rows written before",
                     self.rows_on_disk
                 ),
             });

@@ -149,7 +149,9 @@ mod tests {
         assert_eq!(error, "x.csv: \"oops\" is not a number (line 3, column 2)");
         let error = Table::parse("x.csv", "t,u\n").unwrap_err().to_string();
         assert!(error.contains("the first column must be \"time\""), "{error}");
-        let error = Table::parse("x.csv", "time,u\n0,1\n1,2\n0.5,3\n").unwrap_err().to_string();
+        let error = Table::parse("x.csv", "time,u\n0,1\n1,2\n0.5,3\n")
+            .unwrap_err()
+            .to_string();
         assert_eq!(
             error,
             "x.csv: the time column must not decrease (0.5 after 1 on line 3) (line 4, column 1)"

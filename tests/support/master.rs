@@ -89,5 +89,8 @@ pub fn cosim_in_fresh_tmpdir(name: &str, args: &[&str]) -> Outcome {
 
 /// The times of a results CSV's rows.
 pub fn row_times(csv: &str) -> Vec<String> {
-    csv.lines().skip(1).map(|l| l.split(',').next().unwrap_or("").to_string()).collect()
+    csv.lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap_or("").to_string())
+        .collect()
 }

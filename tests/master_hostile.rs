@@ -1,0 +1,214 @@
+//! Hostile or broken archives and outputs: each refused with a message naming the FMU, the
+//! entry or the file, exit status 1, no panic, nothing unpacked left behind.
+
+use packed_fmu_tests::master::*;
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+
+/// The packed Misbehaving FMU's entries, to build variants of it.
+fn misbehaving_entries() -> Vec<(String, Vec<u8>)> {
+    let mut archive = zip::ZipArchive::new(std::fs::File::open(misbehaving()).unwrap()).unwrap();
+    (0..archive.len())
+        .map(|i| {
+            let mut entry = archive.by_index(i).unwrap();
+            let mut bytes = Vec::new();
+            entry.read_to_end(&mut bytes).unwrap();
+            (entry.name().to_string(), bytes)
+        })
+        .collect()
+}
+
+/// A variant of the Misbehaving FMU: `change` edits its entries.
+fn variant(name: &str, change: impl FnOnce(&mut Vec<(String, Vec<u8>)>)) -> PathBuf {
+    let mut entries = misbehaving_entries();
+    change(&mut entries);
+    let path = temp_dir(&format!("{name}-fmu")).join("variant.fmu");
+    let mut zip = zip::ZipWriter::new(std::fs::File::create(&path).unwrap());
+    let options = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
+    for (entry, bytes) in entries {
+        zip.start_file(entry, options).unwrap();
+        zip.write_all(&bytes).unwrap();
+    }
+    zip.finish().unwrap();
+    path
+}
+
+fn set_binary(entries: &mut [(String, Vec<u8>)], bytes: Vec<u8>) {
+    let binary = entries
+        .iter_mut()
+        .find(|(name, _)| name.starts_with("binaries/"))
+        .unwrap();
+    binary.1 = bytes;
+}
+
+fn simulate(name: &str, fmu: &Path, extra: &[&str]) -> Outcome {
+    let fmu = fmu.display().to_string();
+    let mut args = vec!["simulate", fmu.as_str()];
+    args.extend_from_slice(extra);
+    cosim_in_fresh_tmpdir(name, &args)
+}
+
+fn assert_refused(outcome: &Outcome, message: &str) {
+    assert_eq!(outcome.code, Some(1), "{}", outcome.stderr);
+    assert!(
+        outcome.stderr.contains(message),
+        "expected «{message}» in:\n{}",
+        outcome.stderr
+    );
+    assert!(!outcome.stderr.contains("panicked"), "{}", outcome.stderr);
+    assert!(outcome.left_behind.is_empty(), "left behind: {:?}", outcome.left_behind);
+}
+
+#[test]
+fn a_binary_without_the_fmi_functions_is_refused_naming_them() {
+    let fmu = variant("no-symbols", |entries| {
+        set_binary(entries, std::fs::read("/lib/x86_64-linux-gnu/libm.so.6").unwrap())
+    });
+    let outcome = simulate("no-symbols", &fmu, &[]);
+    assert_refused(
+        &outcome,
+        "binaries/linux64/Misbehaving.so does not export fmi2GetTypesPlatform, fmi2GetVersion, fmi2SetDebugLogging",
+    );
+    assert!(outcome.stderr.contains("fmi2DoStep"), "{}", outcome.stderr);
+}
+
+#[test]
+fn a_binary_that_does_not_load_is_no_log_message() {
+    let fmu = variant("not-elf", |entries| {
+        set_binary(entries, b"not a shared library".to_vec())
+    });
+    let outcome = simulate("not-elf", &fmu, &[]);
+    assert_refused(&outcome, "binaries/linux64/Misbehaving.so cannot be loaded: ");
+    assert!(!outcome.stderr.contains("log message"), "{}", outcome.stderr);
+}
+
+#[test]
+fn a_model_identifier_that_is_a_path_is_refused() {
+    for identifier in ["/elsewhere/Misbehaving", "../Misbehaving"] {
+        let fmu = variant("identifier", |entries| {
+            let text = String::from_utf8(entries[0].1.clone()).unwrap();
+            assert!(entries[0].0 == "modelDescription.xml");
+            let changed = text.replace(
+                "modelIdentifier=\"Misbehaving\"",
+                &format!("modelIdentifier=\"{identifier}\""),
+            );
+            assert_ne!(changed, text);
+            entries[0].1 = changed.into_bytes();
+        });
+        let outcome = simulate("identifier", &fmu, &[]);
+        assert_refused(
+            &outcome,
+            &format!("modelIdentifier '{identifier}' is not a plain identifier (letters, digits, '_')"),
+        );
+    }
+}
+
+#[test]
+fn symlink_and_escaping_entries_are_refused() {
+    let fmu = variant("symlink", |_| {});
+    let mut zip =
+        zip::ZipWriter::new_append(std::fs::OpenOptions::new().read(true).write(true).open(&fmu).unwrap()).unwrap();
+    zip.add_symlink(
+        "resources/passwd",
+        "/etc/passwd",
+        zip::write::SimpleFileOptions::default(),
+    )
+    .unwrap();
+    zip.finish().unwrap();
+    assert_refused(
+        &simulate("symlink", &fmu, &[]),
+        "entry 'resources/passwd' is a symbolic link (refused)",
+    );
+
+    let fmu = variant("escape", |entries| {
+        entries.push(("../../escaped.txt".into(), b"x".to_vec()))
+    });
+    assert_refused(
+        &simulate("escape", &fmu, &[]),
+        "entry '../../escaped.txt' would be written outside the FMU's folder",
+    );
+}
+
+#[test]
+fn unpacked_sizes_are_capped_per_entry_and_in_total() {
+    let fmu = variant("bomb", |entries| {
+        entries.push(("resources/a.bin".into(), vec![0; 3 << 20]));
+        entries.push(("resources/b.bin".into(), vec![0; 3 << 20]));
+    });
+    let outcome = simulate("bomb-entry", &fmu, &["--max-entry-mib", "2"]);
+    assert_refused(
+        &outcome,
+        "entry 'resources/a.bin' unpacks to more than 2097152 bytes (the limit per entry, --max-entry-mib)",
+    );
+    let outcome = simulate("bomb-total", &fmu, &["--max-unpacked-mib", "5"]);
+    assert_refused(
+        &outcome,
+        "entry 'resources/b.bin' would bring the unpacked FMU past 5242880 bytes",
+    );
+    let outcome = simulate("bomb-fits", &fmu, &["--max-unpacked-mib", "8"]);
+    assert_eq!(outcome.code, Some(0), "{}", outcome.stderr);
+}
+
+#[test]
+fn a_folder_given_as_an_fmu_is_said_to_be_one() {
+    let dir = temp_dir("folder-fmu");
+    let outcome = simulate("folder-fmu", &dir, &[]);
+    assert_refused(&outcome, "is a folder, not an FMU file (an FMU is a zip archive)");
+}
+
+#[test]
+fn a_full_disk_is_a_clear_error_naming_the_file() {
+    let out = cosim_command()
+        .args(["simulate", &misbehaving(), "-o", "/dev/full"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("cosim: error: /dev/full: cannot write (No space left on device (os error 28))"),
+        "{stderr}"
+    );
+}
+
+/// Above the FMU's binary (unpacked under the same limit), below the CSV of 1,000,000 rows.
+const FILE_SIZE_LIMIT: u64 = 2_000_000;
+
+#[test]
+fn a_file_size_limit_keeps_only_complete_rows() {
+    let dir = temp_dir("fsize");
+    let csv = dir.join("out.csv");
+    let mut command = cosim_command();
+    command
+        .args(["simulate", &misbehaving(), "--stop", "10000", "--step", "0.01", "-o"])
+        .arg(&csv);
+    // SAFETY: setrlimit is async-signal-safe, as pre_exec requires.
+    unsafe {
+        std::os::unix::process::CommandExt::pre_exec(&mut command, || {
+            let limit = libc::rlimit {
+                rlim_cur: FILE_SIZE_LIMIT,
+                rlim_max: FILE_SIZE_LIMIT,
+            };
+            libc::setrlimit(libc::RLIMIT_FSIZE, &limit);
+            Ok(())
+        });
+    }
+    let out = command.output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("out.csv: cannot write (File too large (os error 27))"),
+        "{stderr}"
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert!(
+        !text.is_empty() && text.len() as u64 <= FILE_SIZE_LIMIT && text.ends_with('\n'),
+        "{} bytes",
+        text.len()
+    );
+    assert!(text.lines().skip(1).all(|l| l.split(',').count() == 2), "{text}");
+    let rows = text.lines().count() - 1;
+    assert!(
+        stderr.contains(&format!("the file keeps the {rows} complete rows written before")),
+        "{stderr}"
+    );
+}
