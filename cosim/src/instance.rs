@@ -85,7 +85,7 @@ impl FmuInstance {
         logging::install();
         logging::forget(name);
         let c_name = CString::new(name).map_err(|_| Error::System(format!("instance name '{name}' contains NUL")))?;
-        let mut callbacks = Box::new(fmi2CallbackFunctions {
+        let callbacks = Box::new(fmi2CallbackFunctions {
             logger: Some(logging::cosim_fmu_logger),
             allocateMemory: Some(libc::calloc),
             freeMemory: Some(libc::free),
@@ -105,7 +105,7 @@ impl FmuInstance {
                 fmi::fmi2::binding::fmi2Type_fmi2CoSimulation,
                 guid.as_ptr(),
                 resources.as_ptr(),
-                &mut *callbacks,
+                &*callbacks,
                 0,
                 logging_on as i32,
             )
