@@ -41,11 +41,12 @@ fn error_discard_fatal_and_pending_stop_the_run_cleanly() {
 }
 
 #[test]
-fn a_segfault_abort_or_exit_inside_the_fmu_keeps_the_rows_and_names_the_call() {
+fn a_segfault_abort_panic_or_exit_inside_the_fmu_keeps_the_rows_and_names_the_call() {
     for (mode, what) in [
         (5, "the FMU crashed (SIGSEGV)"),
         (6, "the FMU aborted (SIGABRT)"),
         (7, "the FMU called exit()"),
+        (19, "the FMU aborted (SIGABRT)"),
     ] {
         let outcome = simulate(mode, &[]);
         assert_failed_cleanly(

@@ -182,7 +182,10 @@ pub fn die(what: &str) -> ! {
             "cosim: error: instance '{name}': {what} in {call} at t = {time:?}"
         )
     };
-    let _ = writeln!(line, "; the rows computed before are written");
+    if CSV_FD.load(Relaxed) >= 0 {
+        let _ = write!(line, "; the rows computed before are written");
+    }
+    let _ = writeln!(line);
     // SAFETY: alarm(2) is async-signal-safe; its default action ends the process should
     // the cleanup below block (it allocates, and the FMU may have died holding a lock).
     unsafe { libc::alarm(5) };

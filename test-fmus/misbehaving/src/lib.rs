@@ -20,6 +20,7 @@
 //! | 16 | logs bytes that are not UTF-8, then fails |
 //! | 17 | logs a 1 MB message, then fails |
 //! | 18 | logs a printf format with arguments (`%d`, `%s`), then fails |
+//! | 19 | panics (which cannot unwind out of an `extern "C"` function: the process aborts) |
 
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
 
@@ -85,7 +86,6 @@ impl Instance {
 
     /// Does what `mode` says; `where_` names the call for the messages.
     fn misbehave(&mut self, where_: &str) -> Status {
-        let category = c"logStatusError".as_ptr();
         match self.mode {
             1 => self.fail(ERROR, where_, "fails on purpose"),
             2 => self.fail(DISCARD, where_, "discards on purpose"),
@@ -106,6 +106,16 @@ impl Instance {
                 self.y = f64::INFINITY;
                 OK
             }
+            11..=18 => self.bad_log_call(),
+            19 => panic!("misbehaving panics on purpose in {where_}"),
+            _ => OK,
+        }
+    }
+
+    /// Modes 11 to 18: a log call the master must survive, then fmi2Error.
+    fn bad_log_call(&self) -> Status {
+        let category = c"logStatusError".as_ptr();
+        match self.mode {
             11 => self.log_then_fail(
                 self.name.as_ptr(),
                 PENDING,
@@ -148,7 +158,7 @@ impl Instance {
                 }
                 ERROR
             }
-            _ => OK,
+            _ => ERROR,
         }
     }
 
