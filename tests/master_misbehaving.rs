@@ -188,3 +188,25 @@ fn a_failure_in_initialization_mode_frees_without_terminating() {
     assert!(outcome.stderr.contains("fmi2FreeInstance()"), "{}", outcome.stderr);
     assert!(outcome.left_behind.is_empty());
 }
+
+#[test]
+fn a_run_of_more_than_a_billion_steps_is_warned_of() {
+    let dir = temp_dir("misbehaving-long-run");
+    let mut child = cosim_command()
+        .args(["simulate", &misbehaving(), "--stop", "10000", "--step", "1e-6", "-o"])
+        .arg(dir.join("out.csv"))
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    // SAFETY: signals a child process of this test.
+    unsafe { libc::kill(child.id() as i32, libc::SIGINT) };
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("WARN: 10000000000 base steps of 0.000001 s from t = 0 to 10000: this run will take very long"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("cosim: error: interrupted at t = "), "{stderr}");
+    assert_eq!(out.status.code(), Some(1));
+}

@@ -77,6 +77,11 @@ pub fn enter(instance: &CStr, call: Call, time: f64) {
     CALLS.store(CALLS.load(Relaxed).wrapping_add(1), Relaxed);
 }
 
+/// Forgets an instance that is going away, if its call was the last noted.
+pub fn forget_instance(instance: &CStr) {
+    let _ = INSTANCE.compare_exchange(instance.as_ptr().cast_mut(), std::ptr::null_mut(), Relaxed, Relaxed);
+}
+
 /// Marks the stepping of a run (started or ended).
 pub fn set_running(running: bool) {
     RUNNING.store(running, Relaxed);

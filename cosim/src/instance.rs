@@ -468,5 +468,6 @@ impl Drop for FmuInstance {
         }
         // SAFETY: checked symbol; the component is live and freed once, here.
         unsafe { self.fmu.binding.fmi2FreeInstance(self.component) };
+        emergency::forget_instance(&self.c_name);
     }
 }
