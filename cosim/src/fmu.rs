@@ -222,7 +222,7 @@ impl FmuSet {
             }
             let fmu = match &description.base {
                 Base::Archive(archive) => {
-                    let (name, bytes) = archive.file(&spec.path)?;
+                    let (name, bytes) = archive.file(&spec.path, limits.entry)?;
                     Fmu::from_bytes(&name, bytes, limits)?
                 }
                 _ => Fmu::open_with(&description.resolve(&spec.path), limits)?,

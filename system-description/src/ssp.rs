@@ -64,16 +64,24 @@ impl SspArchive {
     }
 
     /// The bytes of an entry (an FMU), and its name `archive!entry` for messages.
-    pub fn file(&self, entry: &str) -> Result<(String, Vec<u8>)> {
+    pub fn file(&self, entry: &str, max_bytes: u64) -> Result<(String, Vec<u8>)> {
         let data = self
             .read(entry, |file| {
                 let mut data = Vec::new();
-                file.read_to_end(&mut data).map(|_| data)
+                file.take(max_bytes.saturating_add(1))
+                    .read_to_end(&mut data)
+                    .map(|_| data)
             })
             .ok_or_else(|| Error::File {
                 file: self.name.clone(),
                 message: format!("no {entry} inside"),
             })??;
+        if data.len() as u64 > max_bytes {
+            return Err(Error::File {
+                file: self.name.clone(),
+                message: format!("entry '{entry}' unpacks to more than {max_bytes} bytes (the limit per entry)"),
+            });
+        }
         Ok((format!("{}!{entry}", self.name), data))
     }
 }
@@ -344,7 +352,7 @@ mod tests {
         let Base::Archive(archive) = &description.base else {
             panic!("an SSP's files live in its archive");
         };
-        let (name, bytes) = archive.file("resources/a.fmu").unwrap();
+        let (name, bytes) = archive.file("resources/a.fmu", 1 << 20).unwrap();
         assert_eq!(
             (name.as_str(), bytes.as_slice()),
             (
@@ -352,8 +360,16 @@ mod tests {
                 &b"not really an FMU"[..]
             )
         );
-        let missing = archive.file("resources/b.fmu").unwrap_err().to_string();
+        let missing = archive.file("resources/b.fmu", 1 << 20).unwrap_err().to_string();
         assert_eq!(missing, format!("{}: no resources/b.fmu inside", path.display()));
+        let too_big = archive.file("resources/a.fmu", 4).unwrap_err().to_string();
+        assert_eq!(
+            too_big,
+            format!(
+                "{}: entry 'resources/a.fmu' unpacks to more than 4 bytes (the limit per entry)",
+                path.display()
+            )
+        );
     }
 
     #[test]
