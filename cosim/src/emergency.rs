@@ -119,7 +119,7 @@ pub fn flush_due() -> bool {
 const FOLDER_SLOTS: usize = 64;
 static FOLDERS: [AtomicPtr<c_char>; FOLDER_SLOTS] = [const { AtomicPtr::new(std::ptr::null_mut()) }; FOLDER_SLOTS];
 
-/// A folder to remove in an emergency (a slot of [`FOLDERS`], if one was free).
+/// A folder to remove in an emergency (a slot of the folder table, if one was free).
 pub struct Registration(Option<usize>);
 
 pub fn remember_folder(path: &Path) -> Registration {

@@ -1,11 +1,13 @@
 //! `cosim`: an FMI 2.0 Co-Simulation master.
 //!
-//! Parts, from the bottom: [`fmu`] (one checked FMU file, and the set of a system's FMUs),
+//! Parts, from the bottom: [`unpack`] (an FMU archive unzipped, bounded and contained),
+//! [`fmu`] (one checked FMU file with its loaded library, and the set of a system's FMUs),
 //! [`instance`] (one instance, FMI calls by value reference), [`system_description`] (what
 //! to simulate, and the stages that check it against model descriptions: timing, names,
 //! connections, inputs), [`system`] (the memory layout and the instances built on those
 //! stages; the Jacobi and Gauss-Seidel stepping), [`recorder`] (CSV, memory, progress),
-//! [`plot`], [`info`].
+//! [`plot`], [`info`]; [`emergency`] keeps the rows and removes the unpacked folders when
+//! an FMU crashes, exits or hangs.
 
 pub mod emergency;
 pub mod error;

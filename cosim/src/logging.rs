@@ -1,4 +1,4 @@
-//! FMU log messages: our logger callback (`fmu_logger.c` formats, [`cosim_fmu_message`]
+//! FMU log messages: our logger callback (`fmu_logger.c` formats, `cosim_fmu_message`
 //! decodes) sends each one to the `log` crate with the instance name as target. This
 //! logger prints them (with the instance name) and keeps the last one per instance, so a
 //! failure report can quote it.
@@ -31,7 +31,7 @@ impl log::Log for Capture {
     }
 
     fn log(&self, record: &log::Record) {
-        // The fmi-sys callback marks FMU messages with module path "logger".
+        // Our callback (`cosim_fmu_message`) marks FMU messages with module path "logger".
         let from_fmu = record.module_path() == Some("logger");
         if from_fmu {
             let message = record.args().to_string();
@@ -78,7 +78,7 @@ pub fn forget(instance: &str) {
 }
 
 unsafe extern "C" {
-    /// In `fmu_logger.c`: formats the message and calls [`cosim_fmu_message`].
+    /// In `fmu_logger.c`: formats the message and calls `cosim_fmu_message`.
     pub fn cosim_fmu_logger(
         environment: *mut c_void,
         instance_name: *const c_char,
