@@ -1,12 +1,15 @@
 //! `cosim`: an FMI 2.0 Co-Simulation master.
 //!
-//! Parts, from the bottom: [`fmu`] (one checked FMU file, and the set of a system's FMUs),
+//! Parts, from the bottom: [`unpack`] (an FMU archive unzipped, bounded and contained),
+//! [`fmu`] (one checked FMU file with its loaded library, and the set of a system's FMUs),
 //! [`instance`] (one instance, FMI calls by value reference), [`system_description`] (what
 //! to simulate, and the stages that check it against model descriptions: timing, names,
 //! connections, inputs), [`system`] (the memory layout and the instances built on those
 //! stages; the Jacobi and Gauss-Seidel stepping), [`recorder`] (CSV, memory, progress),
-//! [`plot`], [`info`].
+//! [`plot`], [`info`]; [`emergency`] keeps the rows and removes the unpacked folders when
+//! an FMU crashes, exits or hangs.
 
+pub mod emergency;
 pub mod error;
 pub mod fmu;
 pub mod info;
@@ -16,6 +19,7 @@ pub mod logging;
 pub mod plot;
 pub mod recorder;
 pub mod system;
+pub mod unpack;
 
 /// What to simulate, read and checked without FMI calls: its own crate.
 pub use system_description::{self, csv, signals, ssp};
