@@ -4,6 +4,7 @@
 //! unpacked folder left behind.
 
 use packed_fmu_tests::master::*;
+use std::io::BufRead;
 
 /// `cosim simulate Misbehaving.fmu --param mode=<mode>` (misbehaving in the step ending
 /// after 0.5 s, so the rows 0.0 to 0.5 are computed first) and extra arguments.
@@ -81,16 +82,26 @@ fn a_second_ctrl_c_ends_a_hanging_run_at_once() {
         .spawn()
         .unwrap();
     let pid = child.id() as i32;
-    // The hang starts at the step after 0.5 s; the first Ctrl-C is not seen (the call never returns).
-    std::thread::sleep(std::time::Duration::from_millis(700));
+    // The first Ctrl-C must come while the call hangs: wait for the FMU to say it hangs.
+    let mut stderr_lines = std::io::BufReader::new(child.stderr.take().unwrap()).lines();
+    let mut before = Vec::new();
+    for line in stderr_lines.by_ref() {
+        let line = line.unwrap();
+        let hangs = line.contains("hangs from now on");
+        before.push(line);
+        if hangs {
+            break;
+        }
+    }
     // SAFETY: signals a child process of this test.
     unsafe { libc::kill(pid, libc::SIGINT) };
     std::thread::sleep(std::time::Duration::from_millis(200));
     // SAFETY: as above.
     unsafe { libc::kill(pid, libc::SIGINT) };
-    let out = child.wait_with_output().unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    let rest: Vec<String> = stderr_lines.map(Result::unwrap).collect();
+    let status = child.wait().unwrap();
+    let stderr = [before, rest].concat().join("\n");
+    assert_eq!(status.code(), Some(1), "{stderr}");
     assert!(
         stderr.contains("instance 'Misbehaving': interrupted twice (the call did not return) in fmi2DoStep at t = 0.5"),
         "{stderr}"
@@ -192,7 +203,7 @@ fn a_failure_in_initialization_mode_frees_without_terminating() {
 #[test]
 fn a_run_of_more_than_a_billion_steps_is_warned_of() {
     let dir = temp_dir("misbehaving-long-run");
-    let mut child = cosim_command()
+    let child = cosim_command()
         .args(["simulate", &misbehaving(), "--stop", "10000", "--step", "1e-6", "-o"])
         .arg(dir.join("out.csv"))
         .stderr(std::process::Stdio::piped())

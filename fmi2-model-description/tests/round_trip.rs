@@ -65,7 +65,10 @@ fn variable(name: &str, value_reference: u32, var_type: VarType) -> ScalarVariab
 }
 
 /// Every element and attribute the crate knows, and every word of every enum.
-#[allow(clippy::too_many_lines, reason = "a data table: one description with every attribute")]
+#[allow(
+    clippy::too_many_lines,
+    reason = "a data table: one description with every attribute"
+)]
 fn everything() -> ModelDescription {
     let variables = vec![
         ScalarVariable {

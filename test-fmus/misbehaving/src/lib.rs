@@ -29,6 +29,7 @@ type Status = c_int;
 type Logger = unsafe extern "C" fn(*mut c_void, *const c_char, Status, *const c_char, *const c_char, ...);
 
 const OK: Status = 0;
+const WARNING: Status = 1;
 const DISCARD: Status = 2;
 const ERROR: Status = 3;
 const FATAL: Status = 4;
@@ -95,9 +96,13 @@ impl Instance {
             5 => unsafe { libc::raise(libc::SIGSEGV) },
             6 => std::process::abort(),
             7 => std::process::exit(3),
-            8 => loop {
-                std::thread::sleep(std::time::Duration::from_secs(1));
-            },
+            8 => {
+                // Said first, so that a test knows when the hang has begun.
+                self.say(WARNING, &format!("{where_} hangs from now on"));
+                loop {
+                    std::thread::sleep(std::time::Duration::from_secs(1));
+                }
+            }
             9 => {
                 self.y = f64::NAN;
                 OK
