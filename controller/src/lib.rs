@@ -144,11 +144,7 @@ static VARIABLES: &[Var] = &[
 impl Model for PdController {
     const MODEL_IDENTIFIER: &'static str = "PDController";
     const DESCRIPTION: &'static str = "Four-gain PD balancing controller of the IR-sensor self-balancing robot (tilt from 4 IR sensors, position from 2 encoders)";
-    const DEFAULT_EXPERIMENT: DefaultExperiment = DefaultExperiment {
-        start_time: 0.0,
-        stop_time: 10.0,
-        step_size: 0.001,
-    };
+    const DEFAULT_EXPERIMENT: DefaultExperiment = DefaultExperiment::from_zero(10.0, 0.001);
 
     fn variables() -> &'static [Variable<Self>] {
         VARIABLES

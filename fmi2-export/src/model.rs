@@ -13,6 +13,17 @@ pub struct DefaultExperiment {
     pub step_size: f64,
 }
 
+impl DefaultExperiment {
+    /// From time 0 to `stop_time` in steps of `step_size`: what every model here proposes.
+    pub const fn from_zero(stop_time: f64, step_size: f64) -> Self {
+        Self {
+            start_time: 0.0,
+            stop_time,
+            step_size,
+        }
+    }
+}
+
 /// Why a step did not complete.
 #[derive(Debug)]
 pub enum StepError {
@@ -29,7 +40,8 @@ pub trait Model: Clone + Default + Send + Serialize + DeserializeOwned + 'static
     /// `modelIdentifier`: also the name of the shared library in `binaries/linux64/`.
     const MODEL_IDENTIFIER: &'static str;
     const DESCRIPTION: &'static str;
-    const DEFAULT_EXPERIMENT: DefaultExperiment;
+    /// One second in steps of 0.1 s unless the model proposes its own, enough for a test model.
+    const DEFAULT_EXPERIMENT: DefaultExperiment = DefaultExperiment::from_zero(1.0, 0.1);
 
     /// The variable table; value references are the positions in it.
     fn variables() -> &'static [Variable<Self>];

@@ -2,7 +2,7 @@
 //! fmi2Discard, and the signatures are the standard's.
 
 use fmi2_export::types::*;
-use fmi2_export::{DefaultExperiment, Logger, Model, StepError, Variable};
+use fmi2_export::{Logger, Model, StepError, Variable};
 use fmi2_testing::{Api, Slave};
 use serde::{Deserialize, Serialize};
 
@@ -31,11 +31,6 @@ static VARIABLES: &[Var] = &[
 impl Model for Probe {
     const MODEL_IDENTIFIER: &'static str = "Probe";
     const DESCRIPTION: &'static str = "Test model";
-    const DEFAULT_EXPERIMENT: DefaultExperiment = DefaultExperiment {
-        start_time: 0.0,
-        stop_time: 1.0,
-        step_size: 0.1,
-    };
     fn variables() -> &'static [Variable<Self>] {
         VARIABLES
     }

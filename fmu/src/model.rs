@@ -391,11 +391,7 @@ impl Model for BalancingRobot {
     const MODEL_IDENTIFIER: &'static str = "BalancingRobot";
     const DESCRIPTION: &'static str = "Two-wheel self-balancing robot (inverted pendulum on a cart) with DC motors, \
         gear backlash, four downward IR distance sensors and two wheel encoders";
-    const DEFAULT_EXPERIMENT: DefaultExperiment = DefaultExperiment {
-        start_time: 0.0,
-        stop_time: 10.0,
-        step_size: 0.001,
-    };
+    const DEFAULT_EXPERIMENT: DefaultExperiment = DefaultExperiment::from_zero(10.0, 0.001);
 
     fn variables() -> &'static [Variable<Self>] {
         VARIABLES

@@ -7,7 +7,7 @@
 //! `error_time`/`discard_time` (disabled when negative) make a step that would end after
 //! them fail with `fmi2Error`/`fmi2Discard`, to test the master's failure reporting.
 
-use fmi2_export::{DefaultExperiment, Logger, Model, StepError, Variable};
+use fmi2_export::{Logger, Model, StepError, Variable};
 use serde::{Deserialize, Serialize};
 
 #[derive(Clone, Default, Serialize, Deserialize)]
@@ -49,11 +49,6 @@ static VARIABLES: [Var; 9] = [
 impl Model for Gain {
     const MODEL_IDENTIFIER: &'static str = "Gain";
     const DESCRIPTION: &'static str = "y = k*u with a one-step delay (test FMU)";
-    const DEFAULT_EXPERIMENT: DefaultExperiment = DefaultExperiment {
-        start_time: 0.0,
-        stop_time: 1.0,
-        step_size: 0.1,
-    };
 
     fn variables() -> &'static [Variable<Self>] {
         &VARIABLES

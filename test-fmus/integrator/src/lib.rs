@@ -3,7 +3,7 @@
 //! Exact in the sense the tests need: each step adds `h*u` with `u` the input held during
 //! the step, so expected values can be computed in the test with the same operations.
 
-use fmi2_export::{DefaultExperiment, Logger, Model, StepError, Variable};
+use fmi2_export::{Logger, Model, StepError, Variable};
 use serde::{Deserialize, Serialize};
 
 #[derive(Clone, Default, Serialize, Deserialize)]
@@ -32,11 +32,6 @@ static VARIABLES: [Var; 4] = [
 impl Model for Integrator {
     const MODEL_IDENTIFIER: &'static str = "Integrator";
     const DESCRIPTION: &'static str = "Forward Euler integrator (test FMU)";
-    const DEFAULT_EXPERIMENT: DefaultExperiment = DefaultExperiment {
-        start_time: 0.0,
-        stop_time: 1.0,
-        step_size: 0.1,
-    };
 
     fn variables() -> &'static [Variable<Self>] {
         &VARIABLES
