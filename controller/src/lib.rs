@@ -29,6 +29,10 @@ pub struct PdController {
     pub samples_done: u64,
 }
 
+/// The most samples one `fmi2DoStep` may run: more would keep the caller waiting for
+/// minutes.
+const MAX_SAMPLES_PER_DO_STEP: u64 = 1_000_000;
+
 type Var = Variable<PdController>;
 
 /// The plant's defaults for everything that must agree with it (one definition: `robot-physics`).
@@ -160,7 +164,17 @@ impl Model for PdController {
     fn do_step(&mut self, time: f64, step: f64, logger: &Logger) -> Result<(), StepError> {
         // The samples whose grid point lies in (time, time + step], counted from the start.
         let grid = SampleGrid::new(self.start_time, self.settings.sample_period);
-        let last = grid.index_at_or_before(time + step).max(0) as u64;
+        let tolerance = grid
+            .tolerance_at(time + step)
+            .map_err(|unresolvable| StepError::Error(unresolvable.to_string()))?;
+        let last = grid.index_reached(time + step, tolerance).max(0) as u64;
+        if last.saturating_sub(self.samples_done) > MAX_SAMPLES_PER_DO_STEP {
+            return Err(StepError::Error(format!(
+                "a step of {step} s from t = {time} needs more than {MAX_SAMPLES_PER_DO_STEP} samples \
+                 (sample_period = {}): take shorter communication steps",
+                self.settings.sample_period
+            )));
+        }
         self.controller.follow_fixed_offset(&self.settings.calibration);
         while self.samples_done < last {
             if self

@@ -229,9 +229,74 @@ fn fmu_state_get_set_and_serialize_round_trip() {
 
 #[test]
 fn random_call_sequences_never_crash_or_panic() {
-    let walk = fmi2_testing::random_call_sequences(&api(), 0xc0ffee, 200, 300).unwrap_or_else(|e| panic!("{e}"));
+    let walk = fmi2_testing::random_call_sequences(&api(), 0xc0ffee, fmi2_testing::walk_sequences(), 40)
+        .unwrap_or_else(|e| panic!("{e}"));
     assert!(
         walk.ok > 10_000 && walk.steps > 1_000,
         "the random walk should make progress: {walk:?}"
+    );
+}
+
+/// A tampered state that would make a sample divide by zero or panic (issue 9, item 4)
+/// never reaches the algorithm.
+#[test]
+fn a_tampered_state_is_refused_when_restored() {
+    let controller = api().instantiate("tampered");
+    controller.initialize();
+    let state = controller.get_state();
+    let text = String::from_utf8(controller.serialize(&state)).unwrap();
+    for (field, tampered, reason) in [
+        (
+            "\"sample_period\":0.001",
+            "\"sample_period\":0.0",
+            "variable sample_period = 0.0: allowed range is [1e-5, 1.0]",
+        ),
+        (
+            "\"command_limit\":127.0",
+            "\"command_limit\":-1.0",
+            "variable command_limit = -1.0: allowed range is [0.0, 127.0]",
+        ),
+    ] {
+        assert!(text.contains(field), "{text}");
+        assert_eq!(
+            controller.deserialize(text.replace(field, tampered).as_bytes()).err(),
+            Some(FMI2_ERROR)
+        );
+        assert_eq!(
+            controller.last_message(),
+            format!("fmi2DeSerializeFMUstate: the FMU state is refused: {reason}")
+        );
+    }
+    assert_eq!(controller.free_state(state), FMI2_OK);
+}
+
+#[test]
+fn the_same_second_from_a_large_start_time_is_the_same_run_or_refused() {
+    let commands_from = |start: f64| {
+        let controller = api().instantiate("late");
+        assert_eq!(controller.setup(start, None), FMI2_OK);
+        lean(&controller);
+        assert_eq!(controller.enter_init(), FMI2_OK);
+        assert_eq!(controller.exit_init(), FMI2_OK);
+        let mut commands = Vec::new();
+        for k in 0..1000 {
+            let status = controller.step(start + f64::from(k) * 0.001, 0.001);
+            if status != FMI2_OK {
+                return Err(controller.last_message());
+            }
+            commands.push((
+                controller.real("motor_command").to_bits(),
+                controller.real("tilt_rate").to_bits(),
+            ));
+        }
+        Ok(commands)
+    };
+    let from_zero = commands_from(0.0).unwrap();
+    assert!(commands_from(1e7).unwrap() == from_zero);
+    assert!(commands_from(1e8).unwrap() == from_zero);
+    assert!(
+        commands_from(1e10)
+            .unwrap_err()
+            .contains("cannot be resolved on a grid of 1e-3 s")
     );
 }

@@ -81,7 +81,9 @@ pub unsafe extern "C" fn get_fmu_state<M: Model>(component: fmi2Component, state
 pub unsafe extern "C" fn set_fmu_state<M: Model>(component: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
     let body = |instance: &mut Instance<M>| {
         // SAFETY: `state` is NULL or a state of this layer (this function's contract).
-        instance.saved = unsafe { tagged_state::<M>(state) }?.saved.clone();
+        let mut saved = unsafe { tagged_state::<M>(state) }?.saved.clone();
+        saved.check_restored()?;
+        instance.saved = saved;
         Ok(FMI2_OK)
     };
     // SAFETY: `component` comes from `instantiate::<M>` (this function's contract).
@@ -192,7 +194,7 @@ pub unsafe extern "C" fn deserialize_fmu_state<M: Model>(
         };
         // SAFETY: `bytes` is readable for `size` bytes (this function's contract).
         let data = unsafe { slice(bytes.cast::<u8>(), size) }?;
-        let parsed: Serialized<M> = serde_json::from_slice(data)
+        let mut parsed: Serialized<M> = serde_json::from_slice(data)
             .map_err(|error| Failure::Refused(format!("not a serialized state of {}: {error}", M::MODEL_IDENTIFIER)))?;
         if parsed.guid != guid::<M>() {
             return Err(Failure::Refused(format!(
@@ -201,6 +203,7 @@ pub unsafe extern "C" fn deserialize_fmu_state<M: Model>(
                 guid::<M>()
             )));
         }
+        parsed.saved.check_restored()?;
         if !state.is_null() {
             // SAFETY: a non-NULL `*state` is a state of this layer (this function's contract).
             unsafe { drop_state::<M>(*state) }?;

@@ -71,6 +71,44 @@ impl<M: Model> Saved<M> {
             dirty: true,
         }
     }
+
+    /// Checks every start-valued variable against its row once more: a restored FMU
+    /// state was never checked value by value.
+    fn check_rows(&mut self) -> Result<(), String> {
+        for variable in M::variables().iter().filter(|variable| variable.has_start()) {
+            let Some(value) = variable.numeric_value(&mut self.model) else {
+                continue;
+            };
+            let name = variable.name;
+            let message = match variable.value_problem(value) {
+                None => continue,
+                Some(ValueProblem::NotPositive) => format!("parameter {name} must be greater than 0, got {value}"),
+                Some(ValueProblem::NotFinite | ValueProblem::OutOfRange) => {
+                    format!("variable {name} = {}: {}", format_real(value), variable.range_text())
+                }
+            };
+            return Err(message);
+        }
+        Ok(())
+    }
+
+    /// Checks a state restored by `fmi2SetFMUstate` or `fmi2DeSerializeFMUstate` as
+    /// parameters are checked before initialization: it may have been tampered with, and
+    /// the model would run on whatever it holds.
+    pub fn check_restored(&mut self) -> Result<(), Failure> {
+        let refused = |why: String| Failure::Refused(format!("the FMU state is refused: {why}"));
+        if self.state == State::Fatal {
+            return Err(refused("it was saved in state Fatal".into()));
+        }
+        self.check_rows().map_err(refused)?;
+        // Rules between parameters hold once initialization has checked them.
+        let initialized =
+            !matches!(self.state, State::Instantiated) && !(self.state == State::InitializationMode && self.dirty);
+        if initialized {
+            self.model.validate().map_err(refused)?;
+        }
+        Ok(())
+    }
 }
 
 impl<M: Model> Instance<M> {
@@ -114,29 +152,9 @@ impl<M: Model> Instance<M> {
         Ok(FMI2_OK)
     }
 
-    /// Checks every start-valued variable against its row once more: a restored FMU
-    /// state was never checked value by value.
-    fn check_rows(&mut self) -> Result<(), Failure> {
-        for variable in M::variables().iter().filter(|variable| variable.has_start()) {
-            let Some(value) = variable.numeric_value(&mut self.saved.model) else {
-                continue;
-            };
-            let name = variable.name;
-            let message = match variable.value_problem(value) {
-                None => continue,
-                Some(ValueProblem::NotPositive) => format!("parameter {name} must be greater than 0, got {value}"),
-                Some(ValueProblem::NotFinite | ValueProblem::OutOfRange) => {
-                    format!("variable {name} = {value}: {}", variable.range_text())
-                }
-            };
-            return Err(Failure::Refused(message));
-        }
-        Ok(())
-    }
-
     /// Validates the parameters and (re)computes the initial state and outputs.
     fn initialize_model(&mut self) -> Result<(), Failure> {
-        self.check_rows()?;
+        self.saved.check_rows().map_err(Failure::Refused)?;
         self.saved.model.validate().map_err(Failure::Refused)?;
         let start_time = self.saved.start_time;
         self.saved.model.initialize(start_time);

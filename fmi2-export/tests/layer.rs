@@ -34,6 +34,12 @@ impl Model for Probe {
     fn variables() -> &'static [Variable<Self>] {
         VARIABLES
     }
+    fn validate(&self) -> Result<(), String> {
+        if self.steps < 0 {
+            return Err(format!("steps = {} is negative", self.steps));
+        }
+        Ok(())
+    }
     fn initialize(&mut self, _start_time: f64) {
         self.steps = 0;
     }
@@ -111,34 +117,54 @@ fn tunable_parameters_change_between_steps_fixed_ones_do_not() {
 }
 
 #[test]
-fn row_rules_are_checked_at_set_time_and_again_before_initialization() {
+fn row_rules_are_checked_at_set_time_and_when_a_state_is_restored() {
     let slave = Api::in_process::<Probe>().instantiate("rules");
     assert_eq!(slave.set_real("period", 0.0), FMI2_ERROR);
     assert_eq!(
         slave.last_message(),
         "fmi2SetReal: variable \"period\" cannot be set to 0.0: it must be greater than 0"
     );
-    // A restored FMU state was never checked value by value.
+    // A well-formed but tampered state was never checked value by value.
     let state = slave.get_state();
     let text = String::from_utf8(slave.serialize(&state)).unwrap();
     assert!(text.contains("\"period\":1.0"), "{text}");
     for (period, message) in [
         ("0.0", "parameter period must be greater than 0, got 0"),
-        ("-2.0", "variable period = -2: allowed range is [0.0, -]"),
+        ("-2.0", "variable period = -2.0: allowed range is [0.0, -]"),
     ] {
-        let tampered = slave
-            .deserialize(
-                text.replace("\"period\":1.0", &format!("\"period\":{period}"))
-                    .as_bytes(),
-            )
-            .expect("a well-formed state");
-        assert_eq!(slave.set_state(&tampered), FMI2_OK);
-        assert_eq!(slave.enter_init(), FMI2_ERROR);
-        assert_eq!(slave.last_message(), format!("fmi2EnterInitializationMode: {message}"));
-        assert_eq!(slave.free_state(tampered), FMI2_OK);
+        let tampered = text.replace("\"period\":1.0", &format!("\"period\":{period}"));
+        assert_eq!(slave.deserialize(tampered.as_bytes()).err(), Some(FMI2_ERROR));
+        assert_eq!(
+            slave.last_message(),
+            format!("fmi2DeSerializeFMUstate: the FMU state is refused: {message}")
+        );
     }
-    assert_eq!(slave.set_state(&state), FMI2_OK);
+    let copy = slave.deserialize(&slave.serialize(&state)).expect("an untouched state");
+    assert_eq!(slave.set_state(&copy), FMI2_OK);
     assert_eq!(slave.enter_init(), FMI2_OK);
+    assert_eq!(slave.free_state(copy), FMI2_OK);
+    assert_eq!(slave.free_state(state), FMI2_OK);
+}
+
+#[test]
+fn a_state_saved_after_initialization_must_keep_the_rules_between_parameters() {
+    let slave = Api::in_process::<Probe>().instantiate("between");
+    slave.initialize();
+    let state = slave.get_state();
+    let text = String::from_utf8(slave.serialize(&state)).unwrap();
+    for (field, tampered, message) in [
+        ("\"steps\":0", "\"steps\":-5", "steps = -5 is negative"),
+        ("\"StepComplete\"", "\"Fatal\"", "it was saved in state Fatal"),
+    ] {
+        assert!(text.contains(field), "{text}");
+        let bytes = text.replace(field, tampered);
+        let refused = slave.deserialize(bytes.as_bytes()).err();
+        assert_eq!(refused, Some(FMI2_ERROR), "{tampered}");
+        assert_eq!(
+            slave.last_message(),
+            format!("fmi2DeSerializeFMUstate: the FMU state is refused: {message}")
+        );
+    }
     assert_eq!(slave.free_state(state), FMI2_OK);
 }
 

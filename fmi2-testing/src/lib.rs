@@ -14,7 +14,7 @@ use std::ffi::{CStr, CString, c_char};
 use std::sync::Mutex;
 
 mod walk;
-pub use walk::{WalkStats, random_call_sequences};
+pub use walk::{WalkStats, random_call_sequences, walk_sequences};
 
 /// The signature of `fmi2exportModelDescription` (not part of FMI).
 type ExportText = unsafe extern "C" fn(*mut u8, usize) -> usize;

@@ -13,8 +13,8 @@ pub struct WalkStats {
 }
 
 /// Random FMI call sequences against one FMU: `sequences` instances, `calls` calls each,
-/// drawn from every function with good and bad arguments (wrong states, wrong times, NaN,
-/// unknown value references, corrupt FMU states). Every answer must be a status a sound
+/// drawn from every function with good and bad arguments (wrong states, wrong, backwards
+/// and large times, NaN, unknown value references, corrupt and tampered FMU states). Every answer must be a status a sound
 /// FMU may give; `fmi2Fatal` (a panic caught at the C ABI here) or anything else fails.
 /// Returns what the walk achieved, so a caller can check it got somewhere.
 pub fn random_call_sequences(api: &Api, seed: u64, sequences: usize, calls: usize) -> Result<WalkStats, String> {
@@ -56,6 +56,15 @@ pub fn random_call_sequences(api: &Api, seed: u64, sequences: usize, calls: usiz
     Ok(stats)
 }
 
+/// How many random call sequences a test walks per FMU: 10,000 in CI, more with the
+/// environment variable `FMI2_WALK_SEQUENCES` (e.g. 1000000 for a long soak).
+pub fn walk_sequences() -> usize {
+    std::env::var("FMI2_WALK_SEQUENCES")
+        .ok()
+        .and_then(|count| count.parse().ok())
+        .unwrap_or(10_000)
+}
+
 /// Marsaglia's xorshift64: the same seed gives the same walk.
 struct XorShift(u64);
 
@@ -70,7 +79,10 @@ impl XorShift {
 
 const REALS: [f64; 9] = [0.0, 1.0, -1.0, 0.1, 127.0, -1e9, 1e300, f64::NAN, f64::INFINITY];
 const INTEGERS: [i32; 8] = [0, 1, -1, 12, 360, 5000, i32::MAX, i32::MIN];
-const STEP_SIZES: [f64; 7] = [0.001, 0.01, 0.002, 0.0, -0.001, 1e-13, f64::NAN];
+const STEP_SIZES: [f64; 9] = [0.001, 0.01, 0.002, 0.0, -0.001, 1e-13, f64::NAN, 1e4, 1e300];
+const START_TIMES: [f64; 6] = [0.5, 0.5, 1e7, 1e8, 1e10, 1e300];
+/// Numbers written over one number of a serialized FMU state.
+const TAMPERED: [&str; 6] = ["1e300", "-1", "0", "1e-300", "-1e300", "4294967296"];
 
 /// One instance on its walk: the time it should be at and the states saved on the way.
 struct Walk<'a> {
@@ -105,17 +117,23 @@ impl Walk<'_> {
     }
 
     fn setup(&mut self, pick: u64) -> fmi2Status {
-        let status = self.slave.setup(0.5, (pick % 3 == 0).then_some(2.0));
+        let start = START_TIMES[(pick >> 12) as usize % START_TIMES.len()];
+        let status = self.slave.setup(start, (pick % 3 == 0).then_some(start + 2.0));
         if status == FMI2_OK {
-            self.time = 0.5;
+            self.time = start;
         }
         status
     }
 
-    /// A step of a drawn size, now and then from a wrong communication point.
+    /// A step of a drawn size, now and then from a wrong (later or earlier) communication
+    /// point.
     fn step(&mut self, pick: u64, stats: &mut WalkStats) -> fmi2Status {
         let size = STEP_SIZES[(pick >> 24) as usize % STEP_SIZES.len()];
-        let from = if pick % 7 == 0 { self.time + 0.5 } else { self.time };
+        let from = match pick % 11 {
+            0 => self.time + 0.5,
+            1 => self.time - 0.5,
+            _ => self.time,
+        };
         let status = self.slave.step(from, size);
         if status == FMI2_OK {
             self.time = from + size;
@@ -180,7 +198,8 @@ impl Walk<'_> {
         }
     }
 
-    /// Serializes the last saved state and reads it back, now and then truncated.
+    /// Serializes the last saved state and reads it back, now and then truncated or with
+    /// one number tampered with.
     fn serialize_round_trip(&mut self, pick: u64) -> fmi2Status {
         let Some((state, at)) = self.saved.last() else {
             return FMI2_OK;
@@ -188,8 +207,10 @@ impl Walk<'_> {
         let at = *at;
         let mut bytes = self.slave.serialize(state);
         let cut = bytes.len() * ((pick >> 40) as usize % 4) / 4;
-        if pick % 2 == 0 {
-            bytes.truncate(cut.max(1));
+        match pick % 4 {
+            0 => bytes.truncate(cut.max(1)),
+            1 => bytes = tamper(&bytes, pick),
+            _ => {}
         }
         match self.slave.deserialize(&bytes) {
             Ok(copy) => {
@@ -199,4 +220,22 @@ impl Walk<'_> {
             Err(status) => status,
         }
     }
+}
+
+/// `bytes` (a JSON FMU state) with one of its numbers, chosen by `pick`, replaced by one of
+/// [`TAMPERED`]: still well-formed, so only the FMU's own checks can refuse it.
+fn tamper(bytes: &[u8], pick: u64) -> Vec<u8> {
+    let text = String::from_utf8_lossy(bytes);
+    let numbers: Vec<usize> = text
+        .match_indices(':')
+        .map(|(at, _)| at + 1)
+        .filter(|&at| text[at..].starts_with(|c: char| c == '-' || c.is_ascii_digit()))
+        .collect();
+    if numbers.is_empty() {
+        return bytes.to_vec();
+    }
+    let start = numbers[(pick >> 44) as usize % numbers.len()];
+    let length = text[start..].find([',', '}', ']']).unwrap_or(text.len() - start);
+    let value = TAMPERED[(pick >> 52) as usize % TAMPERED.len()];
+    format!("{}{value}{}", &text[..start], &text[start + length..]).into_bytes()
 }

@@ -165,8 +165,7 @@ static VARIABLES: &[Var] = &[
         .describe("|theta| at which the chassis touches the floor and the robot has fallen; above pi it never falls"),
     Var::real_parameter("solver_step", |m| &mut m.parameters.solver_step, 0.001)
         .unit("s")
-        .range(0.0, 0.01)
-        .positive()
+        .range(1e-6, 0.01)
         .describe("Largest internal RK4 step; steps lie on the grid start + k*solver_step"),
     // Drive.
     Var::boolean_parameter("motor_enabled", |m| &mut m.parameters.robot.motor_enabled, true)
@@ -298,9 +297,12 @@ static VARIABLES: &[Var] = &[
         .describe("Mounting offset added to the back right sensor's distance"),
 ];
 
-/// Steps shorter than this (relative to the time) are not integrated: tools add such
-/// slivers to the last step from floating-point accumulation.
-const TIME_EPSILON: f64 = 1e-12;
+/// The most solver steps and IR readings one `fmi2DoStep` may take: more would keep the
+/// caller waiting for minutes (tiny periods, or a huge communication step).
+const MAX_SUBSTEPS_PER_DO_STEP: u32 = 1_000_000;
+
+/// The shortest IR update period other than 0 (a reading at every solver step).
+pub const MIN_IR_UPDATE_PERIOD: f64 = 1e-6;
 
 impl BalancingRobot {
     fn sample_period(&self) -> f64 {
@@ -381,6 +383,26 @@ impl BalancingRobot {
         self.outputs.state = state;
     }
 
+    fn too_many_substeps(&self, time: f64, step: f64) -> StepError {
+        StepError::Error(format!(
+            "a step of {step} s from t = {time} needs more than {MAX_SUBSTEPS_PER_DO_STEP} solver steps and IR readings \
+             (solver_step = {}, ir_update_period = {}): take shorter communication steps",
+            self.parameters.solver_step, self.parameters.ir_update_period
+        ))
+    }
+
+    /// Checks the state reached at `end` and publishes the outputs.
+    fn finish_step(&mut self, end: f64) -> Result<(), StepError> {
+        if !self.internal.state.as_array().iter().all(|x| x.is_finite()) {
+            return Err(StepError::Error(format!(
+                "the state became non-finite at t = {end}: {:?}",
+                self.internal.state
+            )));
+        }
+        self.update_outputs();
+        Ok(())
+    }
+
     /// Energy of the mechanical state, for tests and diagnostics.
     pub fn energy(&self) -> f64 {
         self.parameters.robot.pendulum.energy(&self.internal.state)
@@ -416,6 +438,12 @@ impl Model for BalancingRobot {
                 }
             }
         }
+        let ir_period = parameters.ir_update_period;
+        if ir_period > 0.0 && ir_period < MIN_IR_UPDATE_PERIOD {
+            return Err(format!(
+                "ir_update_period = {ir_period} must be 0 (a reading at every solver step) or at least {MIN_IR_UPDATE_PERIOD} s"
+            ));
+        }
         if parameters.initial.theta.abs() >= parameters.tip_over_angle {
             return Err(format!(
                 "theta0 = {} starts the robot beyond tip_over_angle = {}",
@@ -443,37 +471,44 @@ impl Model for BalancingRobot {
     }
 
     fn do_step(&mut self, time: f64, step: f64, logger: &Logger) -> Result<(), StepError> {
-        let epsilon = TIME_EPSILON * (1.0 + (time + step).abs());
+        let start = self.internal.start_time;
+        // Times are offsets from the start, so that the same run takes the same solver steps
+        // whatever its start time.
+        let solver_grid = SampleGrid::new(0.0, self.parameters.solver_step);
+        let sample_grid = SampleGrid::new(0.0, self.sample_period());
+        let finer_grid = if sample_grid.period < solver_grid.period {
+            sample_grid
+        } else {
+            solver_grid
+        };
+        let epsilon = finer_grid
+            .tolerance_at(time + step)
+            .map_err(|unresolvable| StepError::Error(unresolvable.to_string()))?;
+        if step > f64::from(MAX_SUBSTEPS_PER_DO_STEP) * finer_grid.period {
+            return Err(self.too_many_substeps(time, step));
+        }
         // Times within epsilon of a solver grid point are taken as that point, so that every
         // master's chopping of time (accumulated or not) gives the same solver steps.
-        let start = self.internal.start_time;
-        let solver_grid = SampleGrid::new(start, self.parameters.solver_step);
-        let sample_grid = SampleGrid::new(start, self.sample_period());
-        let (mut now, end) = (solver_grid.snap(time, epsilon), solver_grid.snap(time + step, epsilon));
-        loop {
+        let (mut now, end) = (
+            solver_grid.snap(time - start, epsilon),
+            solver_grid.snap(time + step - start, epsilon),
+        );
+        for _ in 0..MAX_SUBSTEPS_PER_DO_STEP {
             let next_sample = solver_grid.snap(sample_grid.point(self.internal.next_sample as i64), epsilon);
             if next_sample - now <= epsilon {
                 self.sample_sensors();
                 continue;
             }
             if end - now <= epsilon {
-                break;
+                return self.finish_step(start + end);
             }
-            let next_grid_point = solver_grid.point(solver_grid.index_at_or_before(now) + 1);
-            let target = end.min(next_grid_point).min(next_sample);
+            let target = end.min(solver_grid.next_point_after(now, epsilon)).min(next_sample);
             if !self.outputs.fallen {
                 self.integrate(target - now);
-                self.check_fallen(target, logger);
+                self.check_fallen(start + target, logger);
             }
             now = target;
         }
-        if !self.internal.state.as_array().iter().all(|x| x.is_finite()) {
-            return Err(StepError::Error(format!(
-                "the state became non-finite at t = {end}: {:?}",
-                self.internal.state
-            )));
-        }
-        self.update_outputs();
-        Ok(())
+        Err(self.too_many_substeps(time, step))
     }
 }

@@ -394,8 +394,12 @@ fn debug_logging_categories() {
 
 #[test]
 fn random_call_sequences_never_crash_or_panic() {
-    let walk = fmi2_testing::random_call_sequences(&api(), 0x5eed, 200, 300).unwrap_or_else(|e| panic!("{e}"));
-    println!("{walk:?} of 60000 random calls");
+    let walk = fmi2_testing::random_call_sequences(&api(), 0x5eed, fmi2_testing::walk_sequences(), 40)
+        .unwrap_or_else(|e| panic!("{e}"));
+    println!(
+        "{walk:?} of {} sequences of 40 random calls",
+        fmi2_testing::walk_sequences()
+    );
     assert!(
         walk.ok > 10_000 && walk.steps > 1_000,
         "the random walk should make progress: {walk:?}"

@@ -54,6 +54,10 @@ impl Model for Gain {
         &VARIABLES
     }
 
+    fn validate(&self) -> Result<(), String> {
+        overflow_check(self.factor * self.input)
+    }
+
     fn initialize(&mut self, _start_time: f64) {
         self.output = self.factor * self.input;
         self.no = self.ni;
@@ -73,6 +77,7 @@ impl Model for Gain {
                 "gain discarded on purpose at t = {end:?} (discard_time)"
             )));
         }
+        overflow_check(self.factor * self.input).map_err(StepError::Error)?;
         self.output = self.factor * self.input;
         self.no = self.ni;
         self.bo = self.bi;
@@ -80,7 +85,38 @@ impl Model for Gain {
     }
 }
 
+/// Refuses a `y` that overflowed to infinity: an output must stay a number.
+fn overflow_check(output: f64) -> Result<(), String> {
+    if output.is_finite() {
+        Ok(())
+    } else {
+        Err(format!("y = k*u overflows to {output}"))
+    }
+}
+
 fmi2_export::export_fmu!(
     Gain,
     "<p>Test FMU: <code>y(t+h) = k*u(t)</code>, Integer and Boolean copies.</p>"
 );
+
+#[cfg(test)]
+mod tests {
+    use fmi2_export::types::{FMI2_ERROR, FMI2_OK};
+
+    #[test]
+    fn an_output_that_overflows_to_infinity_is_refused() {
+        let slave = fmi2_testing::Api::in_process::<super::Gain>().instantiate("overflow");
+        assert_eq!(slave.set_real("u", 1e300), FMI2_OK);
+        assert_eq!(slave.set_real("k", 1e10), FMI2_OK);
+        assert_eq!(slave.enter_init(), FMI2_ERROR);
+        assert_eq!(
+            slave.last_message(),
+            "fmi2EnterInitializationMode: y = k*u overflows to inf"
+        );
+        assert_eq!(slave.set_real("k", 1.0), FMI2_OK);
+        slave.initialize();
+        assert_eq!(slave.set_real("k", 1e10), FMI2_OK);
+        assert_eq!(slave.step(0.0, 0.1), FMI2_ERROR);
+        assert_eq!(slave.last_message(), "fmi2DoStep: y = k*u overflows to inf");
+    }
+}

@@ -43,7 +43,11 @@ impl Model for Integrator {
     }
 
     fn do_step(&mut self, _time: f64, step: f64, _logger: &Logger) -> Result<(), StepError> {
-        self.value += step * self.rate;
+        let value = self.value + step * self.rate;
+        if !value.is_finite() {
+            return Err(StepError::Error(format!("x overflows to {value}")));
+        }
+        self.value = value;
         self.steps += 1;
         Ok(())
     }
@@ -53,3 +57,19 @@ fmi2_export::export_fmu!(
     Integrator,
     "<p>Test FMU: forward Euler <code>x(t+h) = x(t) + h*u(t)</code>.</p>"
 );
+
+#[cfg(test)]
+mod tests {
+    use fmi2_export::types::{FMI2_ERROR, FMI2_OK};
+
+    #[test]
+    fn a_value_that_overflows_to_infinity_is_refused() {
+        let slave = fmi2_testing::Api::in_process::<super::Integrator>().instantiate("overflow");
+        assert_eq!(slave.set_real("x0", 1e308), FMI2_OK);
+        slave.initialize();
+        assert_eq!(slave.set_real("u", 1e308), FMI2_OK);
+        assert_eq!(slave.step(0.0, 1.0), FMI2_ERROR);
+        assert_eq!(slave.last_message(), "fmi2DoStep: x overflows to inf");
+        assert_eq!(slave.real("x"), 1e308, "the value before the step is kept");
+    }
+}

@@ -1,0 +1,115 @@
+//! Start times far from 0, tiny periods and huge steps: the plant gives the same run, or
+//! says why it cannot, and never hangs (issue 9, items 1–3).
+
+use fmi2_export::types::*;
+use fmi2_testing::{Api, Slave};
+
+fn plant() -> Slave {
+    Api::in_process::<balancing_robot::BalancingRobot>().instantiate("plant")
+}
+
+/// One second in 1 ms steps from `start`, falling from θ0 = 0.1 with the motor off; the
+/// communication points are start + k·h, as a master computes them. The θ trajectory, or
+/// the status and message of the step that refused.
+fn fall_from(start: f64) -> Result<Vec<u64>, (fmi2Status, String)> {
+    let slave = plant();
+    assert_eq!(slave.setup(start, None), FMI2_OK);
+    assert_eq!(slave.set_real("theta0", 0.1), FMI2_OK);
+    assert_eq!(slave.set_boolean("motor_enabled", false), FMI2_OK);
+    assert_eq!(slave.enter_init(), FMI2_OK);
+    assert_eq!(slave.exit_init(), FMI2_OK);
+    let mut theta = Vec::new();
+    for k in 0..1000 {
+        let status = slave.step(start + f64::from(k) * 0.001, 0.001);
+        if status != FMI2_OK {
+            return Err((status, slave.last_message()));
+        }
+        theta.push(slave.real("theta").to_bits());
+    }
+    Ok(theta)
+}
+
+#[test]
+fn the_same_second_from_large_start_times_is_the_same_run_or_refused() {
+    let from_zero = fall_from(0.0).unwrap();
+    assert!(f64::from_bits(*from_zero.last().unwrap()) > 0.5, "the robot falls");
+    for start in [1e7, 1e8] {
+        assert!(fall_from(start).unwrap() == from_zero, "start {start}");
+    }
+    let (status, message) = fall_from(1e10).unwrap_err();
+    assert_eq!(status, FMI2_ERROR);
+    assert_eq!(
+        message,
+        "fmi2DoStep: time 1.0000000000001e10 s cannot be resolved on a grid of 1e-3 s: floating-point numbers \
+         there are 1.9073486328125e-6 s apart; start nearer to 0 or use a longer period"
+    );
+}
+
+#[test]
+fn tiny_periods_are_refused_before_the_run() {
+    let slave = plant();
+    assert_eq!(slave.set_real("solver_step", 1e-9), FMI2_ERROR);
+    assert!(slave.last_message().contains("solver_step"), "{}", slave.last_message());
+    for period in [1e-9, 1e-300] {
+        assert_eq!(slave.set_real("ir_update_period", period), FMI2_OK);
+        assert_eq!(slave.enter_init(), FMI2_ERROR);
+        assert_eq!(
+            slave.last_message(),
+            format!(
+                "fmi2EnterInitializationMode: ir_update_period = {period} must be 0 (a reading at every solver step) \
+                 or at least 0.000001 s"
+            )
+        );
+    }
+}
+
+#[test]
+fn a_step_of_too_many_solver_steps_is_refused_with_the_reason() {
+    let slave = plant();
+    assert_eq!(slave.set_real("solver_step", 1e-6), FMI2_OK);
+    slave.initialize();
+    let started = std::time::Instant::now();
+    assert_eq!(slave.step(0.0, 10.0), FMI2_ERROR);
+    assert!(started.elapsed().as_secs() < 1, "refused before stepping");
+    assert_eq!(
+        slave.last_message(),
+        "fmi2DoStep: a step of 10 s from t = 0 needs more than 1000000 solver steps and IR readings \
+         (solver_step = 0.000001, ir_update_period = 0.038): take shorter communication steps"
+    );
+}
+
+#[test]
+fn a_tampered_state_is_refused_when_restored() {
+    let slave = plant();
+    slave.initialize();
+    let state = slave.get_state();
+    let text = String::from_utf8(slave.serialize(&state)).unwrap();
+    for (field, tampered, reason) in [
+        (
+            "\"solver_step\":0.001",
+            "\"solver_step\":1e-300",
+            "variable solver_step = 1e-300: allowed range is [1e-6, 0.01]",
+        ),
+        (
+            "\"solver_step\":0.001",
+            "\"solver_step\":-1.0",
+            "variable solver_step = -1.0: allowed range is [1e-6, 0.01]",
+        ),
+        (
+            "\"tip_over_angle\":1.0",
+            "\"tip_over_angle\":0.0",
+            "parameter tip_over_angle must be greater than 0, got 0",
+        ),
+    ] {
+        assert!(text.contains(field), "{text}");
+        assert_eq!(
+            slave.deserialize(text.replace(field, tampered).as_bytes()).err(),
+            Some(FMI2_ERROR)
+        );
+        assert_eq!(
+            slave.last_message(),
+            format!("fmi2DeSerializeFMUstate: the FMU state is refused: {reason}")
+        );
+    }
+    assert_eq!(slave.free_state(state), FMI2_OK);
+}
