@@ -137,7 +137,7 @@
     </ScalarVariable>
     <!-- index 28 -->
     <ScalarVariable name="solver_step" valueReference="27" causality="parameter" variability="fixed" description="Largest internal RK4 step; steps lie on the grid start + k*solver_step">
-      <Real start="0.001" unit="s" min="0.0" max="0.01"/>
+      <Real start="0.001" unit="s" min="1e-6" max="0.01"/>
     </ScalarVariable>
     <!-- index 29 -->
     <ScalarVariable name="motor_enabled" valueReference="28" causality="parameter" variability="fixed" description="False: motors off, wheels free, only external_force drives the base">

@@ -19,3 +19,15 @@ fn archive_holds_the_model_description_of_this_source() {
         "the packed FMU is older than this source: run `cargo xtask package`"
     );
 }
+
+#[test]
+fn loads_runs_and_unloads_a_thousand_times() {
+    let run = |slave: &fmi2_testing::Slave| {
+        assert_eq!(slave.set_integer("ir_front_left", 900), 0);
+        slave.initialize();
+        assert_eq!(slave.step(0.0, 0.01), 0);
+        assert!(slave.real("tilt") < 0.0, "front nearer than back: leaning forward");
+    };
+    let cycles = PackedFmu::load_run_unload("PDController", run).unwrap_or_else(|e| panic!("{e}"));
+    assert!(cycles >= 1_000, "{cycles} cycles");
+}

@@ -28,15 +28,13 @@ fn archive_holds_the_generated_model_description_and_documentation() {
 }
 
 #[test]
-fn loads_unloads_and_reloads_cleanly() {
-    for _ in 0..20 {
-        let fmu = packed();
-        let slave = fmu.api.instantiate("cycle");
+fn loads_runs_and_unloads_a_thousand_times() {
+    let run = |slave: &fmi2_testing::Slave| {
         slave.set_real("theta0", 0.1);
         slave.initialize();
         assert_eq!(slave.step(0.0, 0.01), 0);
         assert!(slave.real("theta") > 0.1);
-        drop(slave);
-        drop(fmu); // dlclose: no thread-local destructors or global state may outlive it
-    }
+    };
+    let cycles = PackedFmu::load_run_unload("BalancingRobot", run).unwrap_or_else(|e| panic!("{e}"));
+    assert!(cycles >= 1_000, "{cycles} cycles");
 }

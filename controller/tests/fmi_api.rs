@@ -243,31 +243,18 @@ fn random_call_sequences_never_crash_or_panic() {
 fn a_tampered_state_is_refused_when_restored() {
     let controller = api().instantiate("tampered");
     controller.initialize();
-    let state = controller.get_state();
-    let text = String::from_utf8(controller.serialize(&state)).unwrap();
-    for (field, tampered, reason) in [
-        (
-            "\"sample_period\":0.001",
-            "\"sample_period\":0.0",
-            "variable sample_period = 0.0: allowed range is [1e-5, 1.0]",
-        ),
-        (
-            "\"command_limit\":127.0",
-            "\"command_limit\":-1.0",
-            "variable command_limit = -1.0: allowed range is [0.0, 127.0]",
-        ),
-    ] {
-        assert!(text.contains(field), "{text}");
-        assert_eq!(
-            controller.deserialize(text.replace(field, tampered).as_bytes()).err(),
-            Some(FMI2_ERROR)
-        );
-        assert_eq!(
-            controller.last_message(),
-            format!("fmi2DeSerializeFMUstate: the FMU state is refused: {reason}")
-        );
-    }
-    assert_eq!(controller.free_state(state), FMI2_OK);
+    let refusals = controller.refusals_of_tampered_states(&[
+        ("\"sample_period\":0.001", "\"sample_period\":0.0"),
+        ("\"command_limit\":127.0", "\"command_limit\":-1.0"),
+    ]);
+    let prefix = "fmi2DeSerializeFMUstate: the FMU state is refused:";
+    assert_eq!(
+        refusals,
+        [
+            format!("{prefix} variable sample_period = 0.0: allowed range is [1e-5, 1.0]"),
+            format!("{prefix} variable command_limit = -1.0: allowed range is [0.0, 127.0]"),
+        ]
+    );
 }
 
 #[test]

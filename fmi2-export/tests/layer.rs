@@ -150,22 +150,16 @@ fn row_rules_are_checked_at_set_time_and_when_a_state_is_restored() {
 fn a_state_saved_after_initialization_must_keep_the_rules_between_parameters() {
     let slave = Api::in_process::<Probe>().instantiate("between");
     slave.initialize();
-    let state = slave.get_state();
-    let text = String::from_utf8(slave.serialize(&state)).unwrap();
-    for (field, tampered, message) in [
-        ("\"steps\":0", "\"steps\":-5", "steps = -5 is negative"),
-        ("\"StepComplete\"", "\"Fatal\"", "it was saved in state Fatal"),
-    ] {
-        assert!(text.contains(field), "{text}");
-        let bytes = text.replace(field, tampered);
-        let refused = slave.deserialize(bytes.as_bytes()).err();
-        assert_eq!(refused, Some(FMI2_ERROR), "{tampered}");
-        assert_eq!(
-            slave.last_message(),
-            format!("fmi2DeSerializeFMUstate: the FMU state is refused: {message}")
-        );
-    }
-    assert_eq!(slave.free_state(state), FMI2_OK);
+    let refusals =
+        slave.refusals_of_tampered_states(&[("\"steps\":0", "\"steps\":-5"), ("\"StepComplete\"", "\"Fatal\"")]);
+    let prefix = "fmi2DeSerializeFMUstate: the FMU state is refused:";
+    assert_eq!(
+        refusals,
+        [
+            format!("{prefix} steps = -5 is negative"),
+            format!("{prefix} it was saved in state Fatal")
+        ]
+    );
 }
 
 #[test]

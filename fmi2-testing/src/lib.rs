@@ -70,6 +70,15 @@ unsafe fn symbol<'a, T>(library: &'a libloading::Library, name: &str) -> Result<
         .map_err(|error| format!("missing {}: {error}", name.trim_end_matches('\0')))
 }
 
+/// How many load/run/unload cycles a packed-FMU test runs: 1,000 in CI, more with the
+/// environment variable `FMI2_LOAD_CYCLES`.
+pub fn load_cycles() -> usize {
+    std::env::var("FMI2_LOAD_CYCLES")
+        .ok()
+        .and_then(|count| count.parse().ok())
+        .unwrap_or(1_000)
+}
+
 /// A packed `.fmu`, unzipped into a temporary directory with its library loaded.
 pub struct PackedFmu {
     pub api: Api,
@@ -104,6 +113,24 @@ impl PackedFmu {
         // SAFETY: an FMU exports the FMI functions with the standard's signatures.
         let api = unsafe { Api::load(&library) }?;
         Ok(PackedFmu { api, library, dir })
+    }
+
+    /// Loads the library of an unpacked FMU `cycles` times, runs `run` on a fresh
+    /// instance each time, frees it and unloads the library (dlclose): nothing the library
+    /// made may outlive it. The count is [`load_cycles`].
+    pub fn load_run_unload(model_identifier: &str, run: impl Fn(&Slave)) -> Result<usize, String> {
+        let unpacked = PackedFmu::open_packed(model_identifier)?;
+        let binary = unpacked.dir.join(format!("binaries/linux64/{model_identifier}.so"));
+        let cycles = load_cycles();
+        for _ in 0..cycles {
+            // SAFETY: an FMU library runs no code when loaded (it has no initializers).
+            let library = unsafe { libloading::Library::new(&binary) }.map_err(|error| error.to_string())?;
+            // SAFETY: an FMU exports the FMI functions with the standard's signatures.
+            let api = unsafe { Api::load(&library) }?;
+            run(&api.instantiate("cycle"));
+            drop(library);
+        }
+        Ok(cycles)
     }
 
     /// The standard functions the library does not export.
@@ -397,6 +424,25 @@ impl Slave {
         // SAFETY: `self.component` is live until drop; the pointers are to locals of the lengths passed.
         assert_eq!(unsafe { (self.api.get_fmu_state)(self.component, &mut state) }, FMI2_OK);
         FmuState(state)
+    }
+
+    /// Saves this instance's state and reads back its JSON once per `(text, tampered)`,
+    /// with `text` replaced by `tampered`: each copy must be refused. Returns the messages
+    /// of the refusals, to test the checks on restored states.
+    pub fn refusals_of_tampered_states(&self, tamperings: &[(&str, &str)]) -> Vec<String> {
+        let state = self.get_state();
+        let text = String::from_utf8(self.serialize(&state)).expect("a JSON state");
+        let messages = tamperings
+            .iter()
+            .map(|(original, tampered)| {
+                assert!(text.contains(original), "no {original} in {text}");
+                let refused = self.deserialize(text.replace(original, tampered).as_bytes()).err();
+                assert_eq!(refused, Some(FMI2_ERROR), "{tampered} was accepted");
+                self.last_message()
+            })
+            .collect();
+        assert_eq!(self.free_state(state), FMI2_OK);
+        messages
     }
 
     pub fn set_state(&self, state: &FmuState) -> fmi2Status {

@@ -82,34 +82,18 @@ fn a_step_of_too_many_solver_steps_is_refused_with_the_reason() {
 fn a_tampered_state_is_refused_when_restored() {
     let slave = plant();
     slave.initialize();
-    let state = slave.get_state();
-    let text = String::from_utf8(slave.serialize(&state)).unwrap();
-    for (field, tampered, reason) in [
-        (
-            "\"solver_step\":0.001",
-            "\"solver_step\":1e-300",
-            "variable solver_step = 1e-300: allowed range is [1e-6, 0.01]",
-        ),
-        (
-            "\"solver_step\":0.001",
-            "\"solver_step\":-1.0",
-            "variable solver_step = -1.0: allowed range is [1e-6, 0.01]",
-        ),
-        (
-            "\"tip_over_angle\":1.0",
-            "\"tip_over_angle\":0.0",
-            "parameter tip_over_angle must be greater than 0, got 0",
-        ),
-    ] {
-        assert!(text.contains(field), "{text}");
-        assert_eq!(
-            slave.deserialize(text.replace(field, tampered).as_bytes()).err(),
-            Some(FMI2_ERROR)
-        );
-        assert_eq!(
-            slave.last_message(),
-            format!("fmi2DeSerializeFMUstate: the FMU state is refused: {reason}")
-        );
-    }
-    assert_eq!(slave.free_state(state), FMI2_OK);
+    let refusals = slave.refusals_of_tampered_states(&[
+        ("\"solver_step\":0.001", "\"solver_step\":1e-300"),
+        ("\"solver_step\":0.001", "\"solver_step\":-1.0"),
+        ("\"tip_over_angle\":1.0", "\"tip_over_angle\":0.0"),
+    ]);
+    let prefix = "fmi2DeSerializeFMUstate: the FMU state is refused:";
+    assert_eq!(
+        refusals,
+        [
+            format!("{prefix} variable solver_step = 1e-300: allowed range is [1e-6, 0.01]"),
+            format!("{prefix} variable solver_step = -1.0: allowed range is [1e-6, 0.01]"),
+            format!("{prefix} parameter tip_over_angle must be greater than 0, got 0"),
+        ]
+    );
 }
