@@ -11,6 +11,18 @@ fn fmus() -> (PackedFmu, PackedFmu) {
     (packed("BalancingRobot"), packed("PDController"))
 }
 
+/// The realistic robot, pushed at its centre of mass by `disturbance`, for `duration` s;
+/// with the reference it followed.
+fn pushed(disturbance: fn(f64) -> f64, duration: f64) -> (Vec<common::Sample>, fn(f64) -> f64) {
+    let (plant, controller) = fmus();
+    let scenario = Scenario {
+        duration,
+        disturbance,
+        ..Scenario::default()
+    };
+    (run(&plant, &controller, &scenario), scenario.reference)
+}
+
 fn print_summary(name: &str, trace: &[common::Sample], reference: fn(f64) -> f64) {
     let (theta_all, p_all) = worst_after(trace, 0.0, reference);
     let (theta_late, p_late) = worst_after(trace, trace.last().unwrap().t - 10.0, reference);
@@ -67,17 +79,10 @@ fn reference_step_of_half_a_metre_is_reached() {
 
 #[test]
 fn a_push_of_0_1_newton_seconds_is_recovered() {
-    let (plant, controller) = fmus();
-    let disturbance: fn(f64) -> f64 = |t| if (10.0..10.1).contains(&t) { 1.0 } else { 0.0 };
-    let scenario = Scenario {
-        duration: 25.0,
-        disturbance,
-        ..Scenario::default()
-    };
-    let trace = run(&plant, &controller, &scenario);
-    print_summary("realistic, 1 N for 0.1 s at 10 s", &trace, scenario.reference);
+    let (trace, reference) = pushed(|t| if (10.0..10.1).contains(&t) { 1.0 } else { 0.0 }, 25.0);
+    print_summary("realistic, 1 N for 0.1 s at 10 s", &trace, reference);
     assert!(trace.iter().all(|s| !s.fallen), "the robot fell");
-    let (theta, p) = worst_after(&trace, 20.0, scenario.reference);
+    let (theta, p) = worst_after(&trace, 20.0, reference);
     assert!(theta < 0.1 && p < 0.3, "after the push: |theta| {theta}, |p| {p}");
 }
 
@@ -88,14 +93,7 @@ fn a_push_of_0_1_newton_seconds_is_recovered() {
 /// the controller has become able to recover, and the docs must say so.
 #[test]
 fn a_push_of_2_newton_seconds_tips_the_robot_over() {
-    let (plant, controller) = fmus();
-    let disturbance: fn(f64) -> f64 = |t| if (10.0..10.1).contains(&t) { 20.0 } else { 0.0 };
-    let scenario = Scenario {
-        duration: 12.0,
-        disturbance,
-        ..Scenario::default()
-    };
-    let trace = run(&plant, &controller, &scenario);
+    let (trace, _) = pushed(|t| if (10.0..10.1).contains(&t) { 20.0 } else { 0.0 }, 12.0);
     let fell_at = trace.iter().find(|s| s.fallen).map(|s| s.t);
     assert!(
         fell_at.is_some_and(|t| (10.0..10.5).contains(&t)),

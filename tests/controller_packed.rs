@@ -1,20 +1,17 @@
 //! The packed `target/fmu/PDController.fmu`, loaded with dlopen as a tool would.
 
 use fmi2_testing::{Api, PackedFmu};
-
-fn packed() -> PackedFmu {
-    PackedFmu::open_packed("PDController").unwrap_or_else(|e| panic!("{e}"))
-}
+use packed_fmu_tests::closed_loop::packed;
 
 #[test]
 fn exports_every_co_simulation_function() {
-    assert_eq!(packed().missing_functions(), Vec::<&str>::new());
+    assert_eq!(packed("PDController").missing_functions(), Vec::<&str>::new());
 }
 
 #[test]
 fn archive_holds_the_model_description_of_this_source() {
     assert!(
-        packed().api.model_description_text()
+        packed("PDController").api.model_description_text()
             == Api::in_process::<pd_controller::PdController>().model_description_text(),
         "the packed FMU is older than this source: run `cargo xtask package`"
     );

@@ -1,19 +1,16 @@
 //! The packed `target/fmu/BalancingRobot.fmu`, loaded with dlopen as a tool would.
 
 use fmi2_testing::{Api, PackedFmu};
-
-fn packed() -> PackedFmu {
-    PackedFmu::open_packed("BalancingRobot").unwrap_or_else(|e| panic!("{e}"))
-}
+use packed_fmu_tests::closed_loop::packed;
 
 #[test]
 fn exports_every_co_simulation_function() {
-    assert_eq!(packed().missing_functions(), Vec::<&str>::new());
+    assert_eq!(packed("BalancingRobot").missing_functions(), Vec::<&str>::new());
 }
 
 #[test]
 fn archive_holds_the_generated_model_description_and_documentation() {
-    let fmu = packed();
+    let fmu = packed("BalancingRobot");
     let in_archive = std::fs::read_to_string(fmu.dir.join("modelDescription.xml")).unwrap();
     assert!(
         in_archive == fmu.api.model_description_text(),

@@ -261,22 +261,13 @@ fn a_tampered_state_is_refused_when_restored() {
 fn the_same_second_from_a_large_start_time_is_the_same_run_or_refused() {
     let commands_from = |start: f64| {
         let controller = api().instantiate("late");
-        assert_eq!(controller.setup(start, None), FMI2_OK);
         lean(&controller);
-        assert_eq!(controller.enter_init(), FMI2_OK);
-        assert_eq!(controller.exit_init(), FMI2_OK);
-        let mut commands = Vec::new();
-        for k in 0..1000 {
-            let status = controller.step(start + f64::from(k) * 0.001, 0.001);
-            if status != FMI2_OK {
-                return Err(controller.last_message());
-            }
-            commands.push((
+        controller.run_from(start, 0.001, 1000, |controller| {
+            (
                 controller.real("motor_command").to_bits(),
                 controller.real("tilt_rate").to_bits(),
-            ));
-        }
-        Ok(commands)
+            )
+        })
     };
     let from_zero = commands_from(0.0).unwrap();
     assert!(commands_from(1e7).unwrap() == from_zero);

@@ -7,6 +7,7 @@
 //! every get/set go through this table.
 
 pub use fmi2_model_description::{Causality, VarType, Variability, format_real};
+use std::convert::identity;
 
 /// Where a variable's value lives in the model, and its start value.
 pub enum Field<M> {
@@ -34,65 +35,46 @@ pub enum IntegerKind {}
 /// `fmi2Boolean`, an `int` in C, a `bool` in the model.
 pub enum BooleanKind {}
 
-impl ValueKind for RealKind {
-    type Value = f64;
-    const TYPE: VarType = VarType::Real;
-    fn get<M>(field: &Field<M>, model: &mut M) -> Option<f64> {
-        if let Field::Real(access, _) = field {
-            Some(*access(model))
-        } else {
-            None
+/// One [`ValueKind`]: the [`Field`] variant it reads and writes, and how the model's value
+/// becomes the C value (`to_c`), the C value the model's (`from_c`), and a number for the
+/// range checks.
+macro_rules! value_kind {
+    ($kind:ident, $variant:ident, $value:ty, to_c: $to_c:path, from_c: $from_c:path, number: $number:path) => {
+        impl ValueKind for $kind {
+            type Value = $value;
+            const TYPE: VarType = VarType::$variant;
+            fn get<M>(field: &Field<M>, model: &mut M) -> Option<$value> {
+                if let Field::$variant(access, _) = field {
+                    Some($to_c(*access(model)))
+                } else {
+                    None
+                }
+            }
+            fn set<M>(field: &Field<M>, model: &mut M, value: $value) {
+                if let Field::$variant(access, _) = field {
+                    *access(model) = $from_c(value);
+                }
+            }
+            fn number(value: $value) -> f64 {
+                $number(value)
+            }
         }
-    }
-    fn set<M>(field: &Field<M>, model: &mut M, value: f64) {
-        if let Field::Real(access, _) = field {
-            *access(model) = value;
-        }
-    }
-    fn number(value: f64) -> f64 {
-        value
-    }
+    };
 }
 
-impl ValueKind for IntegerKind {
-    type Value = i32;
-    const TYPE: VarType = VarType::Integer;
-    fn get<M>(field: &Field<M>, model: &mut M) -> Option<i32> {
-        if let Field::Integer(access, _) = field {
-            Some(*access(model))
-        } else {
-            None
-        }
-    }
-    fn set<M>(field: &Field<M>, model: &mut M, value: i32) {
-        if let Field::Integer(access, _) = field {
-            *access(model) = value;
-        }
-    }
-    fn number(value: i32) -> f64 {
-        f64::from(value)
-    }
+/// A Boolean as C passes it: anything but 0 is true.
+fn is_true(value: i32) -> bool {
+    value != 0
 }
 
-impl ValueKind for BooleanKind {
-    type Value = i32;
-    const TYPE: VarType = VarType::Boolean;
-    fn get<M>(field: &Field<M>, model: &mut M) -> Option<i32> {
-        if let Field::Boolean(access, _) = field {
-            Some(i32::from(*access(model)))
-        } else {
-            None
-        }
-    }
-    fn set<M>(field: &Field<M>, model: &mut M, value: i32) {
-        if let Field::Boolean(access, _) = field {
-            *access(model) = value != 0;
-        }
-    }
-    fn number(_: i32) -> f64 {
-        0.0
-    }
+/// Booleans have no range: every one passes the range checks as 0.
+fn no_range(_: i32) -> f64 {
+    0.0
 }
+
+value_kind!(RealKind, Real, f64, to_c: identity, from_c: identity, number: identity);
+value_kind!(IntegerKind, Integer, i32, to_c: identity, from_c: identity, number: f64::from);
+value_kind!(BooleanKind, Boolean, i32, to_c: i32::from, from_c: is_true, number: no_range);
 
 /// One row of the variable table.
 pub struct Variable<M> {

@@ -328,6 +328,27 @@ impl Slave {
         unsafe { (self.api.set_debug_logging)(self.component, on as fmi2Boolean, pointers.len(), pointers.as_ptr()) }
     }
 
+    /// Initializes from `start` and takes `steps` steps of `step`, at the communication
+    /// points start + k·step as a master computes them, calling `record` after each. The
+    /// first step refused ends the run with its message.
+    pub fn run_from<T>(
+        &self,
+        start: f64,
+        step: f64,
+        steps: u32,
+        record: impl Fn(&Slave) -> T,
+    ) -> Result<Vec<T>, String> {
+        assert_eq!(self.setup(start, None), FMI2_OK, "{:?}", self.take_log());
+        assert_eq!(self.enter_init(), FMI2_OK, "{:?}", self.take_log());
+        assert_eq!(self.exit_init(), FMI2_OK, "{:?}", self.take_log());
+        (0..steps)
+            .map(|k| match self.step(start + f64::from(k) * step, step) {
+                FMI2_OK => Ok(record(self)),
+                _ => Err(self.last_message()),
+            })
+            .collect()
+    }
+
     pub fn setup(&self, start: f64, stop: Option<f64>) -> fmi2Status {
         // SAFETY: `self.component` is live until drop; the pointers are to locals of the lengths passed.
         unsafe {

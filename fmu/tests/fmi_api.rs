@@ -262,31 +262,25 @@ fn wrong_guid_and_model_exchange_are_refused() {
         "{log:?}"
     );
     let guid = std::ffi::CString::new(api.guid()).unwrap();
-    let component = unsafe {
-        (api.instantiate)(
-            c"me".as_ptr(),
-            FMI2_MODEL_EXCHANGE,
-            guid.as_ptr(),
-            std::ptr::null(),
-            &NO_LOGGER,
-            0,
-            0,
-        )
+    // NULL resource location, NULL allocators and no logger at all, with logging on or off.
+    let instantiate = |name: &std::ffi::CStr, kind: fmi2Type, logging_on: fmi2Boolean| {
+        // SAFETY: every pointer is a live C string or NULL, `NO_LOGGER` is static.
+        unsafe {
+            (api.instantiate)(
+                name.as_ptr(),
+                kind,
+                guid.as_ptr(),
+                std::ptr::null(),
+                &NO_LOGGER,
+                0,
+                logging_on,
+            )
+        }
     };
-    assert!(component.is_null());
-    // NULL resource location, NULL allocators and no logger at all are fine.
-    let component = unsafe {
-        (api.instantiate)(
-            c"a path/like name".as_ptr(),
-            FMI2_CO_SIMULATION,
-            guid.as_ptr(),
-            std::ptr::null(),
-            &NO_LOGGER,
-            0,
-            1,
-        )
-    };
+    assert!(instantiate(c"me", FMI2_MODEL_EXCHANGE, 0).is_null());
+    let component = instantiate(c"a path/like name", FMI2_CO_SIMULATION, 1);
     assert!(!component.is_null());
+    // SAFETY: `component` came from this library's `fmi2Instantiate` and is freed once.
     unsafe { (api.free_instance)(component) };
 }
 

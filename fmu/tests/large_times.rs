@@ -8,25 +8,13 @@ fn plant() -> Slave {
     Api::in_process::<balancing_robot::BalancingRobot>().instantiate("plant")
 }
 
-/// One second in 1 ms steps from `start`, falling from θ0 = 0.1 with the motor off; the
-/// communication points are start + k·h, as a master computes them. The θ trajectory, or
-/// the status and message of the step that refused.
-fn fall_from(start: f64) -> Result<Vec<u64>, (fmi2Status, String)> {
+/// One second in 1 ms steps from `start`, falling from θ0 = 0.1 with the motor off: the θ
+/// trajectory, or the message of the step that refused.
+fn fall_from(start: f64) -> Result<Vec<u64>, String> {
     let slave = plant();
-    assert_eq!(slave.setup(start, None), FMI2_OK);
     assert_eq!(slave.set_real("theta0", 0.1), FMI2_OK);
     assert_eq!(slave.set_boolean("motor_enabled", false), FMI2_OK);
-    assert_eq!(slave.enter_init(), FMI2_OK);
-    assert_eq!(slave.exit_init(), FMI2_OK);
-    let mut theta = Vec::new();
-    for k in 0..1000 {
-        let status = slave.step(start + f64::from(k) * 0.001, 0.001);
-        if status != FMI2_OK {
-            return Err((status, slave.last_message()));
-        }
-        theta.push(slave.real("theta").to_bits());
-    }
-    Ok(theta)
+    slave.run_from(start, 0.001, 1000, |slave| slave.real("theta").to_bits())
 }
 
 #[test]
@@ -36,10 +24,8 @@ fn the_same_second_from_large_start_times_is_the_same_run_or_refused() {
     for start in [1e7, 1e8] {
         assert!(fall_from(start).unwrap() == from_zero, "start {start}");
     }
-    let (status, message) = fall_from(1e10).unwrap_err();
-    assert_eq!(status, FMI2_ERROR);
     assert_eq!(
-        message,
+        fall_from(1e10).unwrap_err(),
         "fmi2DoStep: time 1.0000000000001e10 s cannot be resolved on a grid of 1e-3 s: floating-point numbers \
          there are 1.9073486328125e-6 s apart; start nearer to 0 or use a longer period"
     );

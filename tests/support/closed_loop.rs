@@ -3,7 +3,7 @@
 //! `fmi2_testing::PackedFmu` and driven only through the FMI C API.
 
 use fmi2_export::types::*;
-use fmi2_testing::PackedFmu;
+use fmi2_testing::{PackedFmu, Slave};
 
 /// A packed FMU of this workspace; a missing one fails the test with how to make it.
 pub fn packed(model_identifier: &str) -> PackedFmu {
@@ -74,30 +74,9 @@ pub fn run(plant_fmu: &PackedFmu, controller_fmu: &PackedFmu, scenario: &Scenari
         assert_eq!(instance.setup(0.0, None), FMI2_OK);
         assert_eq!(instance.enter_init(), FMI2_OK);
     }
-    for (name, value) in &scenario.plant {
-        assert_eq!(
-            plant.set_real(name, *value),
-            FMI2_OK,
-            "plant {name}: {:?}",
-            plant.take_log()
-        );
-    }
-    for (name, value) in &scenario.plant_booleans {
-        assert_eq!(
-            plant.set_boolean(name, *value),
-            FMI2_OK,
-            "plant {name}: {:?}",
-            plant.take_log()
-        );
-    }
-    for (name, value) in &scenario.controller {
-        assert_eq!(
-            controller.set_real(name, *value),
-            FMI2_OK,
-            "controller {name}: {:?}",
-            controller.take_log()
-        );
-    }
+    set_each(&plant, "plant", &scenario.plant, Slave::set_real);
+    set_each(&plant, "plant", &scenario.plant_booleans, Slave::set_boolean);
+    set_each(&controller, "controller", &scenario.controller, Slave::set_real);
     let connect = |t: f64| {
         for name in INTEGER_CONNECTIONS {
             assert_eq!(controller.set_integer(name, plant.integer(name)), FMI2_OK);
@@ -147,6 +126,18 @@ pub fn run(plant_fmu: &PackedFmu, controller_fmu: &PackedFmu, scenario: &Scenari
         );
     }
     trace
+}
+
+/// Sets each `(name, value)` with `set`; a refusal fails the test with the instance's log.
+fn set_each<T: Copy>(instance: &Slave, who: &str, values: &[(&str, T)], set: fn(&Slave, &str, T) -> fmi2Status) {
+    for (name, value) in values {
+        assert_eq!(
+            set(instance, name, *value),
+            FMI2_OK,
+            "{who} {name}: {:?}",
+            instance.take_log()
+        );
+    }
 }
 
 /// Max |θ| and max |p − reference| over the samples with t ≥ from.
