@@ -101,10 +101,14 @@ impl<M: Model> Saved<M> {
             return Err(refused("it was saved in state Fatal".into()));
         }
         self.check_rows().map_err(refused)?;
-        // Rules between parameters hold once initialization has checked them.
-        let initialized =
-            !matches!(self.state, State::Instantiated) && !(self.state == State::InitializationMode && self.dirty);
-        if initialized {
+        // Rules between parameters hold once initialization has checked them, until a
+        // set in Initialization Mode is checked again.
+        let unchecked = match self.state {
+            State::Instantiated => true,
+            State::InitializationMode => self.dirty,
+            _ => false,
+        };
+        if !unchecked {
             self.model.validate().map_err(refused)?;
         }
         Ok(())

@@ -14,8 +14,9 @@ pub struct WalkStats {
 
 /// Random FMI call sequences against one FMU: `sequences` instances, `calls` calls each,
 /// drawn from every function with good and bad arguments (wrong states, wrong, backwards
-/// and large times, NaN, unknown value references, corrupt and tampered FMU states). Every answer must be a status a sound
-/// FMU may give; `fmi2Fatal` (a panic caught at the C ABI here) or anything else fails.
+/// and large times, NaN, unknown value references, corrupt and tampered FMU states).
+/// Every answer must be a status a sound FMU may give, within [`CALL_TIME_LIMIT`];
+/// `fmi2Fatal` (a panic caught at the C ABI here), a slower call or anything else fails.
 /// Returns what the walk achieved, so a caller can check it got somewhere.
 pub fn random_call_sequences(api: &Api, seed: u64, sequences: usize, calls: usize) -> Result<WalkStats, String> {
     let value_references: Vec<fmi2ValueReference> = parse(&api.model_description_text())
@@ -34,7 +35,15 @@ pub fn random_call_sequences(api: &Api, seed: u64, sequences: usize, calls: usiz
         };
         for call in 0..calls {
             let pick = draws.next();
-            match walk.call(pick, &mut stats) {
+            let began = std::time::Instant::now();
+            let status = walk.call(pick, &mut stats);
+            if began.elapsed() > CALL_TIME_LIMIT {
+                return Err(format!(
+                    "sequence {sequence}, call {call} (draw {pick:#x}) took {:?}",
+                    began.elapsed()
+                ));
+            }
+            match status {
                 FMI2_OK => stats.ok += 1,
                 FMI2_WARNING | FMI2_DISCARD | FMI2_ERROR => {}
                 other => {
@@ -64,6 +73,9 @@ pub fn walk_sequences() -> usize {
         .and_then(|count| count.parse().ok())
         .unwrap_or(10_000)
 }
+
+/// The longest one call may take: a slower one counts as a hang.
+const CALL_TIME_LIMIT: std::time::Duration = std::time::Duration::from_secs(2);
 
 /// Marsaglia's xorshift64: the same seed gives the same walk.
 struct XorShift(u64);
@@ -207,18 +219,23 @@ impl Walk<'_> {
         let at = *at;
         let mut bytes = self.slave.serialize(state);
         let cut = bytes.len() * ((pick >> 40) as usize % 4) / 4;
+        let tampered = pick % 4 == 1;
         match pick % 4 {
             0 => bytes.truncate(cut.max(1)),
             1 => bytes = tamper(&bytes, pick),
             _ => {}
         }
-        match self.slave.deserialize(&bytes) {
-            Ok(copy) => {
-                self.saved.push((copy, at));
-                FMI2_OK
-            }
-            Err(status) => status,
+        let copy = match self.slave.deserialize(&bytes) {
+            Ok(copy) => copy,
+            Err(status) => return status,
+        };
+        // A tampered state that got in is restored at once, so the next calls run on it.
+        let status = if tampered { self.slave.set_state(&copy) } else { FMI2_OK };
+        if status == FMI2_OK && tampered {
+            self.time = at;
         }
+        self.saved.push((copy, at));
+        status
     }
 }
 
