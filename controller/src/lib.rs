@@ -7,6 +7,7 @@ pub mod algorithm;
 pub mod design;
 
 use algorithm::{Controller, Readings, Settings};
+use fmi2_export::variables::format_real;
 use fmi2_export::{DefaultExperiment, Logger, Model, StepError, Variable};
 use robot_physics::robot::{ENCODER_COUNTS_PER_REV, WHEEL_RADIUS};
 use robot_physics::sensors::IrSensors;
@@ -170,9 +171,11 @@ impl Model for PdController {
         let last = grid.index_reached(time + step, tolerance).max(0) as u64;
         if last.saturating_sub(self.samples_done) > MAX_SAMPLES_PER_DO_STEP {
             return Err(StepError::Error(format!(
-                "a step of {step} s from t = {time} needs more than {MAX_SAMPLES_PER_DO_STEP} samples \
+                "a step of {} s from t = {} needs more than {MAX_SAMPLES_PER_DO_STEP} samples \
                  (sample_period = {}): take shorter communication steps",
-                self.settings.sample_period
+                format_real(step),
+                format_real(time),
+                format_real(self.settings.sample_period)
             )));
         }
         self.controller.follow_fixed_offset(&self.settings.calibration);

@@ -72,8 +72,8 @@ impl<M: Model> Saved<M> {
         }
     }
 
-    /// Checks every start-valued variable against its row once more: a restored FMU
-    /// state was never checked value by value.
+    /// Checks every start-valued variable against its row once more, before
+    /// initialization and on a restored FMU state (which was never checked value by value).
     fn check_rows(&mut self) -> Result<(), String> {
         for variable in M::variables().iter().filter(|variable| variable.has_start()) {
             let Some(value) = variable.numeric_value(&mut self.model) else {

@@ -2,6 +2,7 @@
 //! the solver loop inside a communication step. The equations live in `dynamics`,
 //! `drive` and `sensors`.
 
+use fmi2_export::variables::format_real;
 use fmi2_export::{DefaultExperiment, Logger, Model, StepError, Variable};
 use robot_physics::drive::Motor;
 use robot_physics::dynamics::{Pendulum, State};
@@ -302,7 +303,7 @@ static VARIABLES: &[Var] = &[
 const MAX_SUBSTEPS_PER_DO_STEP: u32 = 1_000_000;
 
 /// The shortest IR update period other than 0 (a reading at every solver step).
-pub const MIN_IR_UPDATE_PERIOD: f64 = 1e-6;
+const MIN_IR_UPDATE_PERIOD: f64 = 1e-6;
 
 impl BalancingRobot {
     fn sample_period(&self) -> f64 {
@@ -385,9 +386,12 @@ impl BalancingRobot {
 
     fn too_many_substeps(&self, time: f64, step: f64) -> StepError {
         StepError::Error(format!(
-            "a step of {step} s from t = {time} needs more than {MAX_SUBSTEPS_PER_DO_STEP} solver steps and IR readings \
+            "a step of {} s from t = {} needs more than {MAX_SUBSTEPS_PER_DO_STEP} solver steps and IR readings \
              (solver_step = {}, ir_update_period = {}): take shorter communication steps",
-            self.parameters.solver_step, self.parameters.ir_update_period
+            format_real(step),
+            format_real(time),
+            format_real(self.parameters.solver_step),
+            format_real(self.parameters.ir_update_period)
         ))
     }
 
@@ -441,7 +445,9 @@ impl Model for BalancingRobot {
         let ir_period = parameters.ir_update_period;
         if ir_period > 0.0 && ir_period < MIN_IR_UPDATE_PERIOD {
             return Err(format!(
-                "ir_update_period = {ir_period} must be 0 (a reading at every solver step) or at least {MIN_IR_UPDATE_PERIOD} s"
+                "ir_update_period = {} must be 0 (a reading at every solver step) or at least {} s",
+                format_real(ir_period),
+                format_real(MIN_IR_UPDATE_PERIOD)
             ));
         }
         if parameters.initial.theta.abs() >= parameters.tip_over_angle {

@@ -42,8 +42,8 @@ fn tiny_periods_are_refused_before_the_run() {
         assert_eq!(
             slave.last_message(),
             format!(
-                "fmi2EnterInitializationMode: ir_update_period = {period} must be 0 (a reading at every solver step) \
-                 or at least 0.000001 s"
+                "fmi2EnterInitializationMode: ir_update_period = {period:?} must be 0 (a reading at every solver step) \
+                 or at least 1e-6 s"
             )
         );
     }
@@ -59,8 +59,8 @@ fn a_step_of_too_many_solver_steps_is_refused_with_the_reason() {
     assert!(started.elapsed().as_secs() < 1, "refused before stepping");
     assert_eq!(
         slave.last_message(),
-        "fmi2DoStep: a step of 10 s from t = 0 needs more than 1000000 solver steps and IR readings \
-         (solver_step = 0.000001, ir_update_period = 0.038): take shorter communication steps"
+        "fmi2DoStep: a step of 10.0 s from t = 0.0 needs more than 1000000 solver steps and IR readings \
+         (solver_step = 1e-6, ir_update_period = 0.038): take shorter communication steps"
     );
 }
 
