@@ -284,11 +284,8 @@ fn a_step_of_too_many_samples_is_refused_with_the_reason() {
     let controller = api().instantiate("long step");
     assert_eq!(controller.set_real("sample_period", 1e-5), FMI2_OK);
     controller.initialize();
-    let started = std::time::Instant::now();
-    assert_eq!(controller.step(0.0, 100.0), FMI2_ERROR);
-    assert!(started.elapsed().as_secs() < 1, "refused before sampling");
     assert_eq!(
-        controller.last_message(),
+        controller.refused_step(0.0, 100.0),
         "fmi2DoStep: a step of 100.0 s from t = 0.0 needs more than 1000000 samples (sample_period = 1e-5): \
          take shorter communication steps"
     );

@@ -328,6 +328,19 @@ impl Slave {
         unsafe { (self.api.set_debug_logging)(self.component, on as fmi2Boolean, pointers.len(), pointers.as_ptr()) }
     }
 
+    /// The message of a step that must be refused at once (within a second, not after
+    /// running for a while).
+    pub fn refused_step(&self, time: f64, step: f64) -> String {
+        let started = std::time::Instant::now();
+        assert_eq!(self.step(time, step), FMI2_ERROR, "{:?}", self.take_log());
+        assert!(
+            started.elapsed().as_secs() < 1,
+            "refused only after {:?}",
+            started.elapsed()
+        );
+        self.last_message()
+    }
+
     /// Initializes from `start` and takes `steps` steps of `step`, at the communication
     /// points start + k·step as a master computes them, calling `record` after each. The
     /// first step refused ends the run with its message.

@@ -54,11 +54,8 @@ fn a_step_of_too_many_solver_steps_is_refused_with_the_reason() {
     let slave = plant();
     assert_eq!(slave.set_real("solver_step", 1e-6), FMI2_OK);
     slave.initialize();
-    let started = std::time::Instant::now();
-    assert_eq!(slave.step(0.0, 10.0), FMI2_ERROR);
-    assert!(started.elapsed().as_secs() < 1, "refused before stepping");
     assert_eq!(
-        slave.last_message(),
+        slave.refused_step(0.0, 10.0),
         "fmi2DoStep: a step of 10.0 s from t = 0.0 needs more than 1000000 solver steps and IR readings \
          (solver_step = 1e-6, ir_update_period = 0.038): take shorter communication steps"
     );
