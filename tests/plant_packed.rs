@@ -1,19 +1,16 @@
 //! The packed `target/fmu/BalancingRobot.fmu`, loaded with dlopen as a tool would.
 
 use fmi2_testing::{Api, PackedFmu};
-
-fn packed() -> PackedFmu {
-    PackedFmu::open_packed("BalancingRobot").unwrap_or_else(|e| panic!("{e}"))
-}
+use packed_fmu_tests::closed_loop::packed;
 
 #[test]
 fn exports_every_co_simulation_function() {
-    assert_eq!(packed().missing_functions(), Vec::<&str>::new());
+    assert_eq!(packed("BalancingRobot").missing_functions(), Vec::<&str>::new());
 }
 
 #[test]
 fn archive_holds_the_generated_model_description_and_documentation() {
-    let fmu = packed();
+    let fmu = packed("BalancingRobot");
     let in_archive = std::fs::read_to_string(fmu.dir.join("modelDescription.xml")).unwrap();
     assert!(
         in_archive == fmu.api.model_description_text(),
@@ -28,15 +25,13 @@ fn archive_holds_the_generated_model_description_and_documentation() {
 }
 
 #[test]
-fn loads_unloads_and_reloads_cleanly() {
-    for _ in 0..20 {
-        let fmu = packed();
-        let slave = fmu.api.instantiate("cycle");
+fn loads_runs_and_unloads_a_thousand_times() {
+    let run = |slave: &fmi2_testing::Slave| {
         slave.set_real("theta0", 0.1);
         slave.initialize();
         assert_eq!(slave.step(0.0, 0.01), 0);
         assert!(slave.real("theta") > 0.1);
-        drop(slave);
-        drop(fmu); // dlclose: no thread-local destructors or global state may outlive it
-    }
+    };
+    let cycles = PackedFmu::load_run_unload("BalancingRobot", run).unwrap_or_else(|e| panic!("{e}"));
+    assert!(cycles >= 1_000, "{cycles} cycles");
 }

@@ -7,6 +7,7 @@ pub mod algorithm;
 pub mod design;
 
 use algorithm::{Controller, Readings, Settings};
+use fmi2_export::variables::format_real;
 use fmi2_export::{DefaultExperiment, Logger, Model, StepError, Variable};
 use robot_physics::robot::{ENCODER_COUNTS_PER_REV, WHEEL_RADIUS};
 use robot_physics::sensors::IrSensors;
@@ -28,6 +29,10 @@ pub struct PdController {
     /// Samples run so far (the index k of the last one).
     pub samples_done: u64,
 }
+
+/// The most samples one `fmi2DoStep` may run: more would keep the caller waiting for
+/// minutes.
+const MAX_SAMPLES_PER_DO_STEP: u64 = 1_000_000;
 
 type Var = Variable<PdController>;
 
@@ -152,11 +157,7 @@ static VARIABLES: &[Var] = &[
 impl Model for PdController {
     const MODEL_IDENTIFIER: &'static str = "PDController";
     const DESCRIPTION: &'static str = "Four-gain PD balancing controller of the IR-sensor self-balancing robot (tilt from 4 IR sensors, position from 2 encoders)";
-    const DEFAULT_EXPERIMENT: DefaultExperiment = DefaultExperiment {
-        start_time: 0.0,
-        stop_time: 10.0,
-        step_size: 0.001,
-    };
+    const DEFAULT_EXPERIMENT: DefaultExperiment = DefaultExperiment::from_zero(10.0, 0.001);
 
     fn variables() -> &'static [Variable<Self>] {
         VARIABLES
@@ -172,7 +173,19 @@ impl Model for PdController {
     fn do_step(&mut self, time: f64, step: f64, logger: &Logger) -> Result<(), StepError> {
         // The samples whose grid point lies in (time, time + step], counted from the start.
         let grid = SampleGrid::new(self.start_time, self.settings.sample_period);
-        let last = grid.index_at_or_before(time + step).max(0) as u64;
+        let tolerance = grid
+            .tolerance_at(time + step)
+            .map_err(|unresolvable| StepError::Error(unresolvable.to_string()))?;
+        let last = grid.index_reached(time + step, tolerance).max(0) as u64;
+        if last.saturating_sub(self.samples_done) > MAX_SAMPLES_PER_DO_STEP {
+            return Err(StepError::Error(format!(
+                "a step of {} s from t = {} needs more than {MAX_SAMPLES_PER_DO_STEP} samples \
+                 (sample_period = {}): take shorter communication steps",
+                format_real(step),
+                format_real(time),
+                format_real(self.settings.sample_period)
+            )));
+        }
         self.controller.follow_fixed_offset(&self.settings.calibration);
         while self.samples_done < last {
             if self

@@ -229,9 +229,64 @@ fn fmu_state_get_set_and_serialize_round_trip() {
 
 #[test]
 fn random_call_sequences_never_crash_or_panic() {
-    let walk = fmi2_testing::random_call_sequences(&api(), 0xc0ffee, 200, 300).unwrap_or_else(|e| panic!("{e}"));
+    let walk = fmi2_testing::random_call_sequences(&api(), 0xc0ffee, fmi2_testing::walk_sequences(), 40)
+        .unwrap_or_else(|e| panic!("{e}"));
     assert!(
         walk.ok > 10_000 && walk.steps > 1_000,
         "the random walk should make progress: {walk:?}"
+    );
+}
+
+/// A tampered state that would make a sample divide by zero or panic (issue 9, item 4)
+/// never reaches the algorithm.
+#[test]
+fn a_tampered_state_is_refused_when_restored() {
+    let controller = api().instantiate("tampered");
+    controller.initialize();
+    let refusals = controller.refusals_of_tampered_states(&[
+        ("\"sample_period\":0.001", "\"sample_period\":0.0"),
+        ("\"command_limit\":127.0", "\"command_limit\":-1.0"),
+    ]);
+    let prefix = "fmi2DeSerializeFMUstate: the FMU state is refused:";
+    assert_eq!(
+        refusals,
+        [
+            format!("{prefix} variable sample_period = 0.0: allowed range is [1e-5, 1.0]"),
+            format!("{prefix} variable command_limit = -1.0: allowed range is [0.0, 127.0]"),
+        ]
+    );
+}
+
+#[test]
+fn the_same_second_from_a_large_start_time_is_the_same_run_or_refused() {
+    let commands_from = |start: f64| {
+        let controller = api().instantiate("late");
+        lean(&controller);
+        controller.run_from(start, 0.001, 1000, |controller| {
+            (
+                controller.real("motor_command").to_bits(),
+                controller.real("tilt_rate").to_bits(),
+            )
+        })
+    };
+    let from_zero = commands_from(0.0).unwrap();
+    assert!(commands_from(1e7).unwrap() == from_zero);
+    assert!(commands_from(1e8).unwrap() == from_zero);
+    assert!(
+        commands_from(1e10)
+            .unwrap_err()
+            .contains("cannot be resolved on a grid of 1e-3 s")
+    );
+}
+
+#[test]
+fn a_step_of_too_many_samples_is_refused_with_the_reason() {
+    let controller = api().instantiate("long step");
+    assert_eq!(controller.set_real("sample_period", 1e-5), FMI2_OK);
+    controller.initialize();
+    assert_eq!(
+        controller.refused_step(0.0, 100.0),
+        "fmi2DoStep: a step of 100.0 s from t = 0.0 needs more than 1000000 samples (sample_period = 1e-5): \
+         take shorter communication steps"
     );
 }

@@ -14,7 +14,7 @@ use std::ffi::{CStr, CString, c_char};
 use std::sync::Mutex;
 
 mod walk;
-pub use walk::{WalkStats, random_call_sequences};
+pub use walk::{WalkStats, random_call_sequences, walk_sequences};
 
 /// The signature of `fmi2exportModelDescription` (not part of FMI).
 type ExportText = unsafe extern "C" fn(*mut u8, usize) -> usize;
@@ -70,6 +70,15 @@ unsafe fn symbol<'a, T>(library: &'a libloading::Library, name: &str) -> Result<
         .map_err(|error| format!("missing {}: {error}", name.trim_end_matches('\0')))
 }
 
+/// How many load/run/unload cycles a packed-FMU test runs: 1,000 in CI, more with the
+/// environment variable `FMI2_LOAD_CYCLES`.
+pub fn load_cycles() -> usize {
+    std::env::var("FMI2_LOAD_CYCLES")
+        .ok()
+        .and_then(|count| count.parse().ok())
+        .unwrap_or(1_000)
+}
+
 /// A packed `.fmu`, unzipped into a temporary directory with its library loaded.
 pub struct PackedFmu {
     pub api: Api,
@@ -104,6 +113,24 @@ impl PackedFmu {
         // SAFETY: an FMU exports the FMI functions with the standard's signatures.
         let api = unsafe { Api::load(&library) }?;
         Ok(PackedFmu { api, library, dir })
+    }
+
+    /// Loads the library of an unpacked FMU `cycles` times, runs `run` on a fresh
+    /// instance each time, frees it and unloads the library (dlclose): nothing the library
+    /// made may outlive it. The count is [`load_cycles`].
+    pub fn load_run_unload(model_identifier: &str, run: impl Fn(&Slave)) -> Result<usize, String> {
+        let unpacked = PackedFmu::open_packed(model_identifier)?;
+        let binary = unpacked.dir.join(format!("binaries/linux64/{model_identifier}.so"));
+        let cycles = load_cycles();
+        for _ in 0..cycles {
+            // SAFETY: an FMU library runs no code when loaded (it has no initializers).
+            let library = unsafe { libloading::Library::new(&binary) }.map_err(|error| error.to_string())?;
+            // SAFETY: an FMU exports the FMI functions with the standard's signatures.
+            let api = unsafe { Api::load(&library) }?;
+            run(&api.instantiate("cycle"));
+            drop(library);
+        }
+        Ok(cycles)
     }
 
     /// The standard functions the library does not export.
@@ -301,6 +328,40 @@ impl Slave {
         unsafe { (self.api.set_debug_logging)(self.component, on as fmi2Boolean, pointers.len(), pointers.as_ptr()) }
     }
 
+    /// The message of a step that must be refused at once (within a second, not after
+    /// running for a while).
+    pub fn refused_step(&self, time: f64, step: f64) -> String {
+        let started = std::time::Instant::now();
+        assert_eq!(self.step(time, step), FMI2_ERROR, "{:?}", self.take_log());
+        assert!(
+            started.elapsed().as_secs() < 1,
+            "refused only after {:?}",
+            started.elapsed()
+        );
+        self.last_message()
+    }
+
+    /// Initializes from `start` and takes `steps` steps of `step`, at the communication
+    /// points start + k·step as a master computes them, calling `record` after each. The
+    /// first step refused ends the run with its message.
+    pub fn run_from<T>(
+        &self,
+        start: f64,
+        step: f64,
+        steps: u32,
+        record: impl Fn(&Slave) -> T,
+    ) -> Result<Vec<T>, String> {
+        assert_eq!(self.setup(start, None), FMI2_OK, "{:?}", self.take_log());
+        assert_eq!(self.enter_init(), FMI2_OK, "{:?}", self.take_log());
+        assert_eq!(self.exit_init(), FMI2_OK, "{:?}", self.take_log());
+        (0..steps)
+            .map(|k| match self.step(start + f64::from(k) * step, step) {
+                FMI2_OK => Ok(record(self)),
+                _ => Err(self.last_message()),
+            })
+            .collect()
+    }
+
     pub fn setup(&self, start: f64, stop: Option<f64>) -> fmi2Status {
         // SAFETY: `self.component` is live until drop; the pointers are to locals of the lengths passed.
         unsafe {
@@ -397,6 +458,25 @@ impl Slave {
         // SAFETY: `self.component` is live until drop; the pointers are to locals of the lengths passed.
         assert_eq!(unsafe { (self.api.get_fmu_state)(self.component, &mut state) }, FMI2_OK);
         FmuState(state)
+    }
+
+    /// Saves this instance's state and reads back its JSON once per `(text, tampered)`,
+    /// with `text` replaced by `tampered`: each copy must be refused. Returns the messages
+    /// of the refusals, to test the checks on restored states.
+    pub fn refusals_of_tampered_states(&self, tamperings: &[(&str, &str)]) -> Vec<String> {
+        let state = self.get_state();
+        let text = String::from_utf8(self.serialize(&state)).expect("a JSON state");
+        let messages = tamperings
+            .iter()
+            .map(|(original, tampered)| {
+                assert!(text.contains(original), "no {original} in {text}");
+                let refused = self.deserialize(text.replace(original, tampered).as_bytes()).err();
+                assert_eq!(refused, Some(FMI2_ERROR), "{tampered} was accepted");
+                self.last_message()
+            })
+            .collect();
+        assert_eq!(self.free_state(state), FMI2_OK);
+        messages
     }
 
     pub fn set_state(&self, state: &FmuState) -> fmi2Status {

@@ -7,7 +7,7 @@
 //! `error_time`/`discard_time` (disabled when negative) make a step that would end after
 //! them fail with `fmi2Error`/`fmi2Discard`, to test the master's failure reporting.
 
-use fmi2_export::{DefaultExperiment, Logger, Model, StepError, Variable};
+use fmi2_export::{Logger, Model, StepError, Variable};
 use serde::{Deserialize, Serialize};
 
 #[derive(Clone, Default, Serialize, Deserialize)]
@@ -54,14 +54,13 @@ static VARIABLES: [Var; 9] = [
 impl Model for Gain {
     const MODEL_IDENTIFIER: &'static str = "Gain";
     const DESCRIPTION: &'static str = "y = k*u with a one-step delay (test FMU)";
-    const DEFAULT_EXPERIMENT: DefaultExperiment = DefaultExperiment {
-        start_time: 0.0,
-        stop_time: 1.0,
-        step_size: 0.1,
-    };
 
     fn variables() -> &'static [Variable<Self>] {
         &VARIABLES
+    }
+
+    fn validate(&self) -> Result<(), String> {
+        overflow_check(self.factor * self.input)
     }
 
     fn initialize(&mut self, _start_time: f64) {
@@ -83,6 +82,7 @@ impl Model for Gain {
                 "gain discarded on purpose at t = {end:?} (discard_time)"
             )));
         }
+        overflow_check(self.factor * self.input).map_err(StepError::Error)?;
         self.output = self.factor * self.input;
         self.no = self.ni;
         self.bo = self.bi;
@@ -90,7 +90,38 @@ impl Model for Gain {
     }
 }
 
+/// Refuses a `y` that overflowed to infinity: an output must stay a number.
+fn overflow_check(output: f64) -> Result<(), String> {
+    if output.is_finite() {
+        Ok(())
+    } else {
+        Err(format!("y = k*u overflows to {output}"))
+    }
+}
+
 fmi2_export::export_fmu!(
     Gain,
     "<p>Test FMU: <code>y(t+h) = k*u(t)</code>, Integer and Boolean copies.</p>"
 );
+
+#[cfg(test)]
+mod tests {
+    use fmi2_export::types::{FMI2_ERROR, FMI2_OK};
+
+    #[test]
+    fn an_output_that_overflows_to_infinity_is_refused() {
+        let slave = fmi2_testing::Api::in_process::<super::Gain>().instantiate("overflow");
+        assert_eq!(slave.set_real("u", 1e300), FMI2_OK);
+        assert_eq!(slave.set_real("k", 1e10), FMI2_OK);
+        assert_eq!(slave.enter_init(), FMI2_ERROR);
+        assert_eq!(
+            slave.last_message(),
+            "fmi2EnterInitializationMode: y = k*u overflows to inf"
+        );
+        assert_eq!(slave.set_real("k", 1.0), FMI2_OK);
+        slave.initialize();
+        assert_eq!(slave.set_real("k", 1e10), FMI2_OK);
+        assert_eq!(slave.step(0.0, 0.1), FMI2_ERROR);
+        assert_eq!(slave.last_message(), "fmi2DoStep: y = k*u overflows to inf");
+    }
+}

@@ -3,7 +3,7 @@
 //! Exact in the sense the tests need: each step adds `h*u` with `u` the input held during
 //! the step, so expected values can be computed in the test with the same operations.
 
-use fmi2_export::{DefaultExperiment, Logger, Model, StepError, Variable};
+use fmi2_export::{Logger, Model, StepError, Variable};
 use serde::{Deserialize, Serialize};
 
 #[derive(Clone, Default, Serialize, Deserialize)]
@@ -35,11 +35,6 @@ static VARIABLES: [Var; 4] = [
 impl Model for Integrator {
     const MODEL_IDENTIFIER: &'static str = "Integrator";
     const DESCRIPTION: &'static str = "Forward Euler integrator (test FMU)";
-    const DEFAULT_EXPERIMENT: DefaultExperiment = DefaultExperiment {
-        start_time: 0.0,
-        stop_time: 1.0,
-        step_size: 0.1,
-    };
 
     fn variables() -> &'static [Variable<Self>] {
         &VARIABLES
@@ -51,7 +46,11 @@ impl Model for Integrator {
     }
 
     fn do_step(&mut self, _time: f64, step: f64, _logger: &Logger) -> Result<(), StepError> {
-        self.value += step * self.rate;
+        let value = self.value + step * self.rate;
+        if !value.is_finite() {
+            return Err(StepError::Error(format!("x overflows to {value}")));
+        }
+        self.value = value;
         self.steps += 1;
         Ok(())
     }
@@ -61,3 +60,19 @@ fmi2_export::export_fmu!(
     Integrator,
     "<p>Test FMU: forward Euler <code>x(t+h) = x(t) + h*u(t)</code>.</p>"
 );
+
+#[cfg(test)]
+mod tests {
+    use fmi2_export::types::{FMI2_ERROR, FMI2_OK};
+
+    #[test]
+    fn a_value_that_overflows_to_infinity_is_refused() {
+        let slave = fmi2_testing::Api::in_process::<super::Integrator>().instantiate("overflow");
+        assert_eq!(slave.set_real("x0", 1e308), FMI2_OK);
+        slave.initialize();
+        assert_eq!(slave.set_real("u", 1e308), FMI2_OK);
+        assert_eq!(slave.step(0.0, 1.0), FMI2_ERROR);
+        assert_eq!(slave.last_message(), "fmi2DoStep: x overflows to inf");
+        assert_eq!(slave.real("x"), 1e308, "the value before the step is kept");
+    }
+}
