@@ -5,24 +5,8 @@ use crate::logger::Logger;
 use crate::variables::Variable;
 use serde::{Serialize, de::DeserializeOwned};
 
-/// The values a tool shows as the default experiment (`<DefaultExperiment>`).
-#[derive(Clone, Copy, Debug)]
-pub struct DefaultExperiment {
-    pub start_time: f64,
-    pub stop_time: f64,
-    pub step_size: f64,
-}
-
-impl DefaultExperiment {
-    /// From time 0 to `stop_time` in steps of `step_size`: what every model here proposes.
-    pub const fn from_zero(stop_time: f64, step_size: f64) -> Self {
-        Self {
-            start_time: 0.0,
-            stop_time,
-            step_size,
-        }
-    }
-}
+/// The values a tool shows as the default experiment: the model-description type itself.
+pub use fmi2_model_description::DefaultExperiment;
 
 /// Why a step did not complete.
 #[derive(Debug)]

@@ -4,8 +4,7 @@ use crate::logger::LOG_CATEGORIES;
 use crate::model::Model;
 use crate::variables::{Causality, VarType, Variable, format_real};
 use fmi2_model_description::{
-    CoSimulationCaps, DefaultExperiment, LogCategory, ModelDescription, ModelStructure, ScalarVariable, Unit, Unknown,
-    escape,
+    CoSimulationCaps, LogCategory, ModelDescription, ModelStructure, ScalarVariable, Unit, Unknown, escape,
 };
 use std::fmt::Write;
 
@@ -117,7 +116,6 @@ pub fn description<M: Model>() -> ModelDescription {
     let mut units: Vec<&str> = variables.iter().filter_map(|v| v.unit).collect();
     units.sort_unstable();
     units.dedup();
-    let e = M::DEFAULT_EXPERIMENT;
     ModelDescription {
         fmi_version: "2.0".into(),
         model_name: M::MODEL_IDENTIFIER.into(),
@@ -137,12 +135,7 @@ pub fn description<M: Model>() -> ModelDescription {
                 description: Some((*description).into()),
             })
             .collect(),
-        default_experiment: Some(DefaultExperiment {
-            start_time: Some(e.start_time),
-            stop_time: Some(e.stop_time),
-            tolerance: None,
-            step_size: Some(e.step_size),
-        }),
+        default_experiment: Some(M::DEFAULT_EXPERIMENT),
         variables: (0..).zip(variables).map(|(vr, v)| scalar_variable(vr, v)).collect(),
         model_structure: model_structure(variables),
     }

@@ -76,6 +76,19 @@ pub struct DefaultExperiment {
     pub step_size: Option<f64>,
 }
 
+impl DefaultExperiment {
+    /// From time 0 to `stop_time` in steps of `step_size`, no tolerance: what every model
+    /// of this workspace proposes.
+    pub const fn from_zero(stop_time: f64, step_size: f64) -> Self {
+        DefaultExperiment {
+            start_time: Some(0.0),
+            stop_time: Some(stop_time),
+            tolerance: None,
+            step_size: Some(step_size),
+        }
+    }
+}
+
 /// `<ScalarVariable>` with the attributes of its type element.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ScalarVariable {

@@ -176,7 +176,9 @@ fn observed_output_dependencies<M: Model>(overrides: &[(&str, f64)]) -> Dependen
     let knowns = knowns::<M>(overrides, &[Causality::Input]);
     let slave = Api::in_process::<M>().instantiate("feedthrough");
     slave.initialize();
-    let step = M::DEFAULT_EXPERIMENT.step_size;
+    let step = M::DEFAULT_EXPERIMENT
+        .step_size
+        .expect("every model here proposes a step size");
     assert_eq!(slave.step(0.0, step), FMI2_OK, "{:?}", slave.take_log());
     let mut observed = Dependencies::new();
     observe::<M>(&slave, &knowns, Base::Start, &mut observed);
