@@ -1,6 +1,6 @@
 //! Every way a run can fail, each naming its culprit (file, instance, variable, time).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
@@ -28,17 +28,10 @@ pub enum Error {
         fmu: String,
         message: Option<String>,
     },
-    #[error("{0}")]
-    System(String),
-    #[error("{file}: {message} (line {line}, column {column})")]
-    Parse {
-        file: String,
-        line: usize,
-        column: usize,
-        message: String,
-    },
-    #[error("{file}: {message}")]
-    File { file: String, message: String },
+    /// A system that does not fit together, a file that does not read, a parse error with
+    /// its position: the description crate's kinds, with its messages.
+    #[error(transparent)]
+    Description(#[from] system_description::Error),
     #[error("instance '{instance}': {call} failed with {status} {}{}", at_time(*.time), last_message(.message))]
     Fmi {
         instance: String,
@@ -71,41 +64,19 @@ fn last_message(message: &Option<String>) -> String {
 
 pub type Result<T> = std::result::Result<T, Error>;
 
-/// A system description that does not read or fit together: the same message.
-impl From<system_description::Error> for Error {
-    fn from(error: system_description::Error) -> Error {
-        match error {
-            system_description::Error::System(message) => Error::System(message),
-            system_description::Error::Parse {
-                file,
-                line,
-                column,
-                message,
-            } => Error::Parse {
-                file,
-                line,
-                column,
-                message,
-            },
-            system_description::Error::File { file, message } => Error::File { file, message },
-            system_description::Error::Io(error) => Error::Io(error),
-        }
-    }
-}
-
 /// A model description that does not read, with its position.
 impl From<fmi2_model_description::ParseError> for Error {
     fn from(error: fmi2_model_description::ParseError) -> Error {
-        Error::Parse {
-            file: error.file,
-            line: error.line,
-            column: error.column,
-            message: error.message,
-        }
+        Error::Description(error.into())
     }
 }
 
-/// A system-description error; the message names the culprit.
+/// An error of the system or the command line; the message names the culprit.
 pub fn system(message: impl Into<String>) -> Error {
-    Error::System(message.into())
+    system_description::error::system(message).into()
+}
+
+/// A file that cannot be read or written, named, with why.
+pub fn file_error(path: &Path, message: impl Into<String>) -> Error {
+    system_description::error::file_error(path.display().to_string(), message).into()
 }

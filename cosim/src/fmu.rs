@@ -10,7 +10,7 @@
 //! from `fmi-sys`); the crate's own import is not used: it unpacks without bounds, and its
 //! binding panics on the first call of a missing symbol.
 
-use crate::error::{Error, Result, system};
+use crate::error::{Error, Result, file_error, system};
 use crate::system_description::{Base, FmuSpec, SystemDescription};
 use crate::unpack::{Limits, Unpacked};
 use fmi::fmi2::binding::Fmi2Binding;
@@ -99,10 +99,10 @@ impl Fmu {
     /// Opens with caps on the unpacked size other than the default.
     pub fn open_with(path: &Path, limits: Limits) -> Result<Fmu> {
         if path.is_dir() {
-            return Err(Error::File {
-                file: path.display().to_string(),
-                message: "is a folder, not an FMU file (an FMU is a zip archive)".into(),
-            });
+            return Err(file_error(
+                path,
+                "is a folder, not an FMU file (an FMU is a zip archive)",
+            ));
         }
         if !path.is_file() {
             return Err(Error::FmuNotFound {

@@ -6,7 +6,7 @@
 //! No allocation on the success path.
 
 use crate::emergency::{self, Call};
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, system};
 use crate::fmu::Fmu;
 use crate::logging;
 use fmi::fmi2::binding::{fmi2CallbackFunctions, fmi2Component, fmi2Status};
@@ -84,7 +84,7 @@ impl FmuInstance {
     pub fn new(fmu: Arc<Fmu>, name: &str, logging_on: bool, log_calls: bool) -> Result<FmuInstance> {
         logging::install();
         logging::forget(name);
-        let c_name = CString::new(name).map_err(|_| Error::System(format!("instance name '{name}' contains NUL")))?;
+        let c_name = CString::new(name).map_err(|_| system(format!("instance name '{name}' contains NUL")))?;
         let callbacks = Box::new(fmi2CallbackFunctions {
             logger: Some(logging::cosim_fmu_logger),
             allocateMemory: Some(libc::calloc),
@@ -93,9 +93,9 @@ impl FmuInstance {
             componentEnvironment: c_name.as_ptr().cast_mut().cast(),
         });
         let guid = CString::new(fmu.description.guid.as_str())
-            .map_err(|_| Error::System(format!("{}: the guid contains NUL", fmu.name)))?;
+            .map_err(|_| system(format!("{}: the guid contains NUL", fmu.name)))?;
         let resources = CString::new(resource_uri(fmu.folder()))
-            .map_err(|_| Error::System(format!("{}: the folder name contains NUL", fmu.name)))?;
+            .map_err(|_| system(format!("{}: the folder name contains NUL", fmu.name)))?;
         emergency::enter(&c_name, Call::Instantiate, f64::NAN);
         // SAFETY: the binding's symbols were checked at load; the strings live through the
         // call, and the callbacks (boxed, so they do not move) as long as the instance.
@@ -185,7 +185,7 @@ impl FmuInstance {
         };
         let status = match status_name(status) {
             "an invalid status" => {
-                return Err(Error::System(format!(
+                return Err(system(format!(
                     "instance '{}': {call} returned the invalid status {status} {}",
                     self.name,
                     crate::error::at_time(time)
@@ -369,7 +369,7 @@ impl FmuInstance {
                 crate::error::at_time(time)
             );
             match self.non_finite {
-                NonFinite::Error => return Err(Error::System(format!("{what} (--non-finite error)"))),
+                NonFinite::Error => return Err(system(format!("{what} (--non-finite error)"))),
                 NonFinite::Warn if !self.warned.contains(&vr) => {
                     self.warned.push(vr);
                     log::warn!("{what} (warned once per variable)");

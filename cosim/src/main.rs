@@ -3,6 +3,7 @@
 mod robot;
 
 use clap::{Parser, Subcommand};
+use cosim::error::system;
 use cosim::fmu::Fmu;
 use cosim::instance::NonFinite;
 use cosim::plot::{self, Panel};
@@ -75,7 +76,7 @@ impl Safety {
     fn install(&self) -> Result<()> {
         let timeout = match self.step_timeout {
             Some(seconds) if !(seconds > 0.0 && seconds < 1e9) => {
-                return Err(Error::System(format!(
+                return Err(system(format!(
                     "--step-timeout {seconds}: must be a positive number of seconds"
                 )));
             }
@@ -180,7 +181,7 @@ fn parse_value(text: &str) -> Option<Value> {
 /// Applies `--param instance.name=value` to the system description; the system checks
 /// later that the variable exists and is a parameter.
 fn set_instance_parameter(description: &mut SystemDescription, param: &str) -> Result<()> {
-    let bad = |why: &str| Error::System(format!("--param {param}: {why}"));
+    let bad = |why: &str| system(format!("--param {param}: {why}"));
     let (key, value) = param
         .split_once('=')
         .ok_or_else(|| bad("expected instance.name=value"))?;
@@ -289,12 +290,12 @@ fn sort_simulate_params(fmu: &Fmu, params: &[String]) -> Result<(BTreeMap<String
     for param in params {
         let (key, value) = param
             .split_once('=')
-            .ok_or_else(|| Error::System(format!("--param {param}: expected name=value")))?;
+            .ok_or_else(|| system(format!("--param {param}: expected name=value")))?;
         let variable = fmu
             .variable(key)
-            .ok_or_else(|| Error::System(format!("--param {param}: {} has no variable '{key}'", fmu.name)))?;
+            .ok_or_else(|| system(format!("--param {param}: {} has no variable '{key}'", fmu.name)))?;
         let value = parse_value(value)
-            .ok_or_else(|| Error::System(format!("--param {param}: '{value}' is not a number or true/false")))?;
+            .ok_or_else(|| system(format!("--param {param}: '{value}' is not a number or true/false")))?;
         if variable.causality == Causality::Parameter {
             parameters.insert(key.to_string(), value)
         } else {
@@ -372,7 +373,7 @@ fn plot_csv(args: PlotArgs) -> Result<()> {
         .chain(group.iter().flat_map(|g| g.split(',')))
     {
         if table.column(name.trim()).is_none() {
-            return Err(Error::System(format!("{}: no column '{}'", csv.display(), name.trim())));
+            return Err(system(format!("{}: no column '{}'", csv.display(), name.trim())));
         }
     }
     let panels: Vec<Panel> = if group.is_empty() {

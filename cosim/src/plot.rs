@@ -2,7 +2,7 @@
 //! Text in the PNG uses DejaVu Sans embedded from the `dejavu` crate (no system fonts).
 
 use crate::csv::Table;
-use crate::error::{Error, Result};
+use crate::error::{Result, file_error, system};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -144,14 +144,11 @@ fn draw<DB: DrawingBackend>(
 /// Writes `<stem>.svg` and `<stem>.png` beside each other.
 pub fn plot(table: &Table, panels: &[Panel], svg: &Path, png: &Path) -> Result<()> {
     if panels.is_empty() {
-        return Err(Error::System("nothing to plot: no column matched".into()));
+        return Err(system("nothing to plot: no column matched"));
     }
     font_ready();
     let (width, height) = (1000u32, (260 * panels.len() as u32).max(300));
-    let fail = |file: &Path, message: String| Error::File {
-        file: file.display().to_string(),
-        message,
-    };
+    let fail = |file: &Path, message: String| file_error(file, message);
     draw(SVGBackend::new(svg, (width, height)).into_drawing_area(), table, panels).map_err(|m| fail(svg, m))?;
     let mut pixels = vec![255u8; (width * height * 3) as usize];
     draw(

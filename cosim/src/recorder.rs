@@ -1,6 +1,6 @@
 //! Observers: what happens to recorded rows (CSV file, memory, progress bar).
 
-use crate::error::{Error, Result};
+use crate::error::{Result, file_error};
 use crate::system::{Column, PortSet};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -67,10 +67,7 @@ pub struct CsvRecorder {
 
 impl CsvRecorder {
     pub fn create(path: &Path, plain_names: bool) -> Result<CsvRecorder> {
-        let file = std::fs::File::create(path).map_err(|e| Error::File {
-            file: path.display().to_string(),
-            message: format!("cannot create: {e}"),
-        })?;
+        let file = std::fs::File::create(path).map_err(|e| file_error(path, format!("cannot create: {e}")))?;
         Ok(CsvRecorder {
             path: path.into(),
             file,
@@ -103,13 +100,13 @@ impl CsvRecorder {
             self.broken = true;
             let _ = self.file.set_len(self.on_disk);
             crate::emergency::withdraw_rows(self.fd());
-            return Err(Error::File {
-                file: self.path.display().to_string(),
-                message: format!(
+            return Err(file_error(
+                &self.path,
+                format!(
                     "cannot write ({error}); the file keeps the {} complete rows written before",
                     self.rows_on_disk
                 ),
-            });
+            ));
         }
         self.on_disk += self.pending.len() as u64;
         self.rows_on_disk = self.rows;
@@ -155,10 +152,7 @@ impl Observer for CsvRecorder {
             }
             out.write_all(b"\n")
         };
-        write().map_err(|e| Error::File {
-            file: self.path.display().to_string(),
-            message: e.to_string(),
-        })?;
+        write().map_err(|e| file_error(&self.path, e.to_string()))?;
         self.rows += 1;
         self.publish();
         if self.rows.is_multiple_of(self.flush_every) || crate::emergency::flush_due() {

@@ -1,6 +1,6 @@
 //! CSV in the format fmpy reads and writes: a header line, `time` first, numbers after.
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, read_text};
 use std::path::Path;
 
 /// A CSV file held column by column.
@@ -48,12 +48,7 @@ fn parse_number(text: &str) -> Option<f64> {
 
 impl Table {
     pub fn read(path: &Path) -> Result<Table> {
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| Error::File {
-            file: file.clone(),
-            message: e.to_string(),
-        })?;
-        Table::parse(&file, &text)
+        Table::parse(&path.display().to_string(), &read_text(path)?)
     }
 
     pub fn parse(file: &str, text: &str) -> Result<Table> {

@@ -4,7 +4,7 @@
 //! Plain data, `Clone + Send`: a parallel sweep builds one system per worker
 //! from one description, changing parameters in each copy.
 
-use crate::error::{Error, Result, system};
+use crate::error::{Error, Result, file_error, read_text, system};
 use crate::ssp::SspArchive;
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -209,10 +209,8 @@ impl SystemDescription {
             return SystemDescription::from_json(&file, &text, Base::Dir(dir));
         }
         let merged = extended(path, value, 0)?;
-        let mut description: SystemDescription = serde_json::from_value(merged).map_err(|e| Error::File {
-            file: file.clone(),
-            message: format!("{e} (in the system merged with the files it extends)"),
-        })?;
+        let mut description: SystemDescription = serde_json::from_value(merged)
+            .map_err(|e| file_error(&file, format!("{e} (in the system merged with the files it extends)")))?;
         description.base = Base::Dir(dir);
         Ok(description)
     }
@@ -245,13 +243,6 @@ impl SystemDescription {
     }
 }
 
-fn read_text(path: &Path) -> Result<String> {
-    std::fs::read_to_string(path).map_err(|e| Error::File {
-        file: path.display().to_string(),
-        message: e.to_string(),
-    })
-}
-
 fn parse_json(file: &str, text: &str) -> Result<serde_json::Value> {
     serde_json::from_str(text).map_err(|e| Error::Parse {
         file: file.into(),
@@ -270,10 +261,7 @@ fn extended(path: &Path, mut value: serde_json::Value, depth: usize) -> Result<s
     let Some(extends) = value.as_object_mut().and_then(|o| o.remove("extends")) else {
         return Ok(value);
     };
-    let bad = |message: String| Error::File {
-        file: path.display().to_string(),
-        message,
-    };
+    let bad = |message: String| file_error(path.display().to_string(), message);
     let relative = extends
         .as_str()
         .ok_or_else(|| bad("\"extends\" must be the path of a system file".into()))?;

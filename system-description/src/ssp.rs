@@ -4,7 +4,7 @@
 //! `<ssv:ParameterSet>` values, and `<ssd:DefaultExperiment>`. SSP has no step size: the
 //! default is 1 ms (`cosim run --step` overrides it).
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, file_error, read_text};
 use crate::{Algorithm, Base, ConnectionSpec, FmuSpec, SystemDescription, Value};
 use fmi2_model_description::{at_node, parse_xml};
 use std::collections::BTreeMap;
@@ -26,14 +26,9 @@ pub struct SspArchive {
 impl SspArchive {
     pub fn open(path: &Path) -> Result<SspArchive> {
         let name = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|e| Error::File {
-            file: name.clone(),
-            message: e.to_string(),
-        })?;
-        let zip = zip::ZipArchive::new(Cursor::new(Arc::from(bytes))).map_err(|e| Error::File {
-            file: name.clone(),
-            message: format!("not an SSP (zip) archive: {e}"),
-        })?;
+        let bytes = std::fs::read(path).map_err(|e| file_error(&name, e.to_string()))?;
+        let zip = zip::ZipArchive::new(Cursor::new(Arc::from(bytes)))
+            .map_err(|e| file_error(&name, format!("not an SSP (zip) archive: {e}")))?;
         Ok(SspArchive { name, zip })
     }
 
@@ -72,15 +67,12 @@ impl SspArchive {
                     .read_to_end(&mut data)
                     .map(|_| data)
             })
-            .ok_or_else(|| Error::File {
-                file: self.name.clone(),
-                message: format!("no {entry} inside"),
-            })??;
+            .ok_or_else(|| file_error(&self.name, format!("no {entry} inside")))??;
         if data.len() as u64 > max_bytes {
-            return Err(Error::File {
-                file: self.name.clone(),
-                message: format!("entry '{entry}' unpacks to more than {max_bytes} bytes (the limit per entry)"),
-            });
+            return Err(file_error(
+                &self.name,
+                format!("entry '{entry}' unpacks to more than {max_bytes} bytes (the limit per entry)"),
+            ));
         }
         Ok((format!("{}!{entry}", self.name), data))
     }
@@ -88,10 +80,9 @@ impl SspArchive {
 
 pub fn load_ssp(path: &Path) -> Result<SystemDescription> {
     let archive = SspArchive::open(path)?;
-    let text = archive.read_text("SystemStructure.ssd").ok_or_else(|| Error::File {
-        file: archive.name.clone(),
-        message: "no SystemStructure.ssd inside".into(),
-    })??;
+    let text = archive
+        .read_text("SystemStructure.ssd")
+        .ok_or_else(|| file_error(&archive.name, "no SystemStructure.ssd inside"))??;
     parse_ssd(
         &format!("{}!SystemStructure.ssd", archive.name),
         &text,
@@ -100,13 +91,9 @@ pub fn load_ssp(path: &Path) -> Result<SystemDescription> {
 }
 
 pub fn load_ssd(path: &Path) -> Result<SystemDescription> {
-    let name = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| Error::File {
-        file: name.clone(),
-        message: e.to_string(),
-    })?;
+    let text = read_text(path)?;
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    parse_ssd(&name, &text, Base::Dir(dir))
+    parse_ssd(&path.display().to_string(), &text, Base::Dir(dir))
 }
 
 pub fn parse_ssd(file: &str, text: &str, base: Base) -> Result<SystemDescription> {
