@@ -9,7 +9,7 @@ use crate::emergency::{self, Call};
 use crate::error::{Error, Result, system};
 use crate::fmu::Fmu;
 use crate::logging;
-use fmi::fmi2::binding::{fmi2CallbackFunctions, fmi2Component, fmi2Status};
+use fmi::fmi2::binding::{Fmi2Binding, fmi2CallbackFunctions, fmi2Component, fmi2Status};
 use std::ffi::{CStr, CString, c_char};
 use std::fmt::Debug;
 use std::sync::Arc;
@@ -233,87 +233,86 @@ impl FmuInstance {
         eprintln!("[{}] {call} -> {}", self.name, status_name(status));
     }
 
+    /// Every call but get and set: noted for the emergency paths, made, traced under
+    /// `--log-fmi-calls` as `traced` shows it, its status checked.
+    #[inline(always)]
+    fn call(
+        &mut self,
+        call: Call,
+        time: f64,
+        traced: std::fmt::Arguments,
+        fmi: impl FnOnce(&Fmi2Binding, fmi2Component) -> fmi2Status,
+    ) -> Result<()> {
+        self.enter(call, time);
+        let status = fmi(&self.fmu.binding, self.component);
+        if self.log_calls {
+            self.trace_call(traced, status);
+        }
+        self.check(call, time, status)
+    }
+
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<()> {
         let texts: Vec<CString> = categories.iter().filter_map(|c| CString::new(*c).ok()).collect();
         let mut pointers: Vec<*const c_char> = texts.iter().map(|c| c.as_ptr()).collect();
-        self.enter(Call::SetDebugLogging, f64::NAN);
-        // SAFETY: checked symbol, live component; the category strings outlive the call.
-        let status = unsafe {
-            self.fmu
-                .binding
-                .fmi2SetDebugLogging(self.component, on as i32, pointers.len(), pointers.as_mut_ptr())
-        };
-        if self.log_calls {
-            self.trace_call(
-                format_args!("fmi2SetDebugLogging(loggingOn={on}, categories={categories:?})"),
-                status,
-            );
-        }
-        self.check(Call::SetDebugLogging, f64::NAN, status)
+        self.call(
+            Call::SetDebugLogging,
+            f64::NAN,
+            format_args!("fmi2SetDebugLogging(loggingOn={on}, categories={categories:?})"),
+            // SAFETY: checked symbol, live component; the category strings outlive the call.
+            |binding, component| unsafe {
+                binding.fmi2SetDebugLogging(component, on as i32, pointers.len(), pointers.as_mut_ptr())
+            },
+        )
     }
 
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<()> {
-        self.enter(Call::SetupExperiment, start);
-        // SAFETY: checked symbol, live component.
-        let status = unsafe {
-            self.fmu.binding.fmi2SetupExperiment(
-                self.component,
-                0,
-                0.0,
-                start,
-                stop.is_some() as i32,
-                stop.unwrap_or(0.0),
-            )
-        };
-        if self.log_calls {
-            self.trace_call(
-                format_args!(
-                    "fmi2SetupExperiment(toleranceDefined=false, startTime={start:?}, stopTimeDefined={}, stopTime={:?})",
-                    stop.is_some(),
-                    stop.unwrap_or(0.0)
-                ),
-                status,
-            );
-        }
-        self.check(Call::SetupExperiment, start, status)
+        let (stop_defined, stop) = (stop.is_some(), stop.unwrap_or(0.0));
+        self.call(
+            Call::SetupExperiment,
+            start,
+            format_args!(
+                "fmi2SetupExperiment(toleranceDefined=false, startTime={start:?}, stopTimeDefined={stop_defined}, stopTime={stop:?})"
+            ),
+            // SAFETY: checked symbol, live component.
+            |binding, component| unsafe {
+                binding.fmi2SetupExperiment(component, 0, 0.0, start, stop_defined as i32, stop)
+            },
+        )
     }
 
     pub fn enter_initialization_mode(&mut self, time: f64) -> Result<()> {
-        self.enter(Call::EnterInitializationMode, time);
-        // SAFETY: checked symbol, live component.
-        let status = unsafe { self.fmu.binding.fmi2EnterInitializationMode(self.component) };
-        if self.log_calls {
-            self.trace_call(format_args!("fmi2EnterInitializationMode()"), status);
-        }
-        self.check(Call::EnterInitializationMode, time, status)
+        self.call(
+            Call::EnterInitializationMode,
+            time,
+            format_args!("fmi2EnterInitializationMode()"),
+            // SAFETY: checked symbol, live component.
+            |binding, component| unsafe { binding.fmi2EnterInitializationMode(component) },
+        )
     }
 
     pub fn exit_initialization_mode(&mut self, time: f64) -> Result<()> {
-        self.enter(Call::ExitInitializationMode, time);
-        // SAFETY: checked symbol, live component.
-        let status = unsafe { self.fmu.binding.fmi2ExitInitializationMode(self.component) };
-        if self.log_calls {
-            self.trace_call(format_args!("fmi2ExitInitializationMode()"), status);
-        }
-        self.check(Call::ExitInitializationMode, time, status)?;
+        self.call(
+            Call::ExitInitializationMode,
+            time,
+            format_args!("fmi2ExitInitializationMode()"),
+            // SAFETY: checked symbol, live component.
+            |binding, component| unsafe { binding.fmi2ExitInitializationMode(component) },
+        )?;
         self.initialized = true;
         Ok(())
     }
 
     #[inline]
     pub fn do_step(&mut self, time: f64, step: f64) -> Result<()> {
-        self.enter(Call::DoStep, time);
-        // SAFETY: checked symbol, live component.
-        let status = unsafe { self.fmu.binding.fmi2DoStep(self.component, time, step, 1) };
-        if self.log_calls {
-            self.trace_call(
-                format_args!(
-                    "fmi2DoStep(currentCommunicationPoint={time:?}, communicationStepSize={step:?}, noSetFMUStatePriorToCurrentPoint=true)"
-                ),
-                status,
-            );
-        }
-        self.check(Call::DoStep, time, status)
+        self.call(
+            Call::DoStep,
+            time,
+            format_args!(
+                "fmi2DoStep(currentCommunicationPoint={time:?}, communicationStepSize={step:?}, noSetFMUStatePriorToCurrentPoint=true)"
+            ),
+            // SAFETY: checked symbol, live component.
+            |binding, component| unsafe { binding.fmi2DoStep(component, time, step, 1) },
+        )
     }
 
     /// Terminates once, and only an instance that left Initialization Mode and has not
@@ -323,29 +322,41 @@ impl FmuInstance {
             return Ok(());
         }
         self.terminated = true;
-        self.enter(Call::Terminate, time);
-        // SAFETY: checked symbol, live component.
-        let status = unsafe { self.fmu.binding.fmi2Terminate(self.component) };
-        if self.log_calls {
-            self.trace_call(format_args!("fmi2Terminate()"), status);
-        }
-        self.check(Call::Terminate, time, status)
+        self.call(
+            Call::Terminate,
+            time,
+            format_args!("fmi2Terminate()"),
+            // SAFETY: checked symbol, live component.
+            |binding, component| unsafe { binding.fmi2Terminate(component) },
+        )
     }
 
-    #[inline]
-    pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64], time: f64) -> Result<()> {
+    /// Every get and set call: none for no value, else noted, made with `vrs.len()`
+    /// values, traced with them under `--log-fmi-calls`, checked.
+    #[inline(always)]
+    fn exchange<V: CallValues>(
+        &mut self,
+        call: Call,
+        fmi: ValuesFn<V::Pointer>,
+        vrs: &[u32],
+        mut values: V,
+        time: f64,
+    ) -> Result<()> {
         if vrs.is_empty() {
             return Ok(());
         }
         assert_eq!(vrs.len(), values.len());
-        self.enter(Call::GetReal, time);
-        // SAFETY: checked symbol, live component; both slices have `vrs.len()` elements.
-        let status = unsafe {
-            self.fmu
-                .binding
-                .fmi2GetReal(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
-        };
-        self.traced(Call::GetReal, vrs, &values, time, status)?;
+        self.enter(call, time);
+        let pointer = values.pointer();
+        // SAFETY: `fmi` is a symbol of the binding, checked at load; the component is live;
+        // `vrs` and `pointer` both hold `vrs.len()` elements.
+        let status = unsafe { fmi(&self.fmu.binding, self.component, vrs.as_ptr(), vrs.len(), pointer) };
+        self.traced(call, vrs, &values, time, status)
+    }
+
+    #[inline]
+    pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64], time: f64) -> Result<()> {
+        self.exchange(Call::GetReal, Fmi2Binding::fmi2GetReal, vrs, &mut *values, time)?;
         if values.iter().all(|v| v.is_finite()) {
             return Ok(());
         }
@@ -382,82 +393,58 @@ impl FmuInstance {
 
     #[inline]
     pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32], time: f64) -> Result<()> {
-        if vrs.is_empty() {
-            return Ok(());
-        }
-        assert_eq!(vrs.len(), values.len());
-        self.enter(Call::GetInteger, time);
-        // SAFETY: checked symbol, live component; both slices have `vrs.len()` elements.
-        let status = unsafe {
-            self.fmu
-                .binding
-                .fmi2GetInteger(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
-        };
-        self.traced(Call::GetInteger, vrs, &values, time, status)
+        self.exchange(Call::GetInteger, Fmi2Binding::fmi2GetInteger, vrs, values, time)
     }
 
     #[inline]
     pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [i32], time: f64) -> Result<()> {
-        if vrs.is_empty() {
-            return Ok(());
-        }
-        assert_eq!(vrs.len(), values.len());
-        self.enter(Call::GetBoolean, time);
-        // SAFETY: checked symbol, live component; both slices have `vrs.len()` elements.
-        let status = unsafe {
-            self.fmu
-                .binding
-                .fmi2GetBoolean(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
-        };
-        self.traced(Call::GetBoolean, vrs, &values, time, status)
+        self.exchange(Call::GetBoolean, Fmi2Binding::fmi2GetBoolean, vrs, values, time)
     }
 
     #[inline]
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64], time: f64) -> Result<()> {
-        if vrs.is_empty() {
-            return Ok(());
-        }
-        assert_eq!(vrs.len(), values.len());
-        self.enter(Call::SetReal, time);
-        // SAFETY: checked symbol, live component; both slices have `vrs.len()` elements.
-        let status = unsafe {
-            self.fmu
-                .binding
-                .fmi2SetReal(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
-        };
-        self.traced(Call::SetReal, vrs, &values, time, status)
+        self.exchange(Call::SetReal, Fmi2Binding::fmi2SetReal, vrs, values, time)
     }
 
     #[inline]
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32], time: f64) -> Result<()> {
-        if vrs.is_empty() {
-            return Ok(());
-        }
-        assert_eq!(vrs.len(), values.len());
-        self.enter(Call::SetInteger, time);
-        // SAFETY: checked symbol, live component; both slices have `vrs.len()` elements.
-        let status = unsafe {
-            self.fmu
-                .binding
-                .fmi2SetInteger(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
-        };
-        self.traced(Call::SetInteger, vrs, &values, time, status)
+        self.exchange(Call::SetInteger, Fmi2Binding::fmi2SetInteger, vrs, values, time)
     }
 
     #[inline]
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[i32], time: f64) -> Result<()> {
-        if vrs.is_empty() {
-            return Ok(());
-        }
-        assert_eq!(vrs.len(), values.len());
-        self.enter(Call::SetBoolean, time);
-        // SAFETY: checked symbol, live component; both slices have `vrs.len()` elements.
-        let status = unsafe {
-            self.fmu
-                .binding
-                .fmi2SetBoolean(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
-        };
-        self.traced(Call::SetBoolean, vrs, &values, time, status)
+        self.exchange(Call::SetBoolean, Fmi2Binding::fmi2SetBoolean, vrs, values, time)
+    }
+}
+
+/// The signature every get and set function of the binding shares; `P` points at the
+/// values (`*mut` for a get, `*const` for a set).
+type ValuesFn<P> = unsafe fn(&Fmi2Binding, fmi2Component, *const u32, usize, P) -> fmi2Status;
+
+/// The values of a get call (the FMU writes them) or a set call (it reads them).
+trait CallValues: Debug {
+    type Pointer;
+    fn len(&self) -> usize;
+    fn pointer(&mut self) -> Self::Pointer;
+}
+
+impl<T: Debug> CallValues for &mut [T] {
+    type Pointer = *mut T;
+    fn len(&self) -> usize {
+        <[T]>::len(self)
+    }
+    fn pointer(&mut self) -> *mut T {
+        self.as_mut_ptr()
+    }
+}
+
+impl<T: Debug> CallValues for &[T] {
+    type Pointer = *const T;
+    fn len(&self) -> usize {
+        <[T]>::len(self)
+    }
+    fn pointer(&mut self) -> *const T {
+        self.as_ptr()
     }
 }
 
