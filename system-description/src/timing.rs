@@ -3,6 +3,7 @@
 
 use crate::SystemDescription;
 use crate::error::{Result, number, system};
+use sample_grid::SampleGrid;
 
 /// The clock of a run.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -37,7 +38,8 @@ impl Timing {
         }
         let ratio = (stop_time - start_time) / step_size;
         let steps = ratio.round();
-        if steps >= u64::MAX as f64 {
+        // A tick is a grid index (`i64`): every tick of a run must be one.
+        if steps >= i64::MAX as f64 {
             return Err(system(format!(
                 "stop_time - start_time = {} is {} steps of step_size {}: more than a run can count",
                 number(stop_time - start_time),
@@ -70,10 +72,12 @@ impl Timing {
         Ok(timing)
     }
 
-    /// Time of a tick, computed from the count so it never drifts.
+    /// Time of a tick: the point of that index on the grid `start_time + k·step_size`,
+    /// computed from the count so it never drifts.
     #[inline]
     pub fn time_at(&self, tick: u64) -> f64 {
-        self.start_time + tick as f64 * self.step_size
+        let index = i64::try_from(tick).expect("Timing::check keeps a run below i64::MAX steps");
+        SampleGrid::new(self.start_time, self.step_size).point(index)
     }
 }
 
@@ -130,29 +134,38 @@ mod tests {
 
     #[test]
     fn refuses_what_is_no_whole_number_of_steps() {
-        assert_eq!(
-            error(r#""stop_time": 1, "step_size": 0"#),
-            "step_size must be positive and finite, got 0"
-        );
-        assert_eq!(
-            error(r#""start_time": 2, "stop_time": 1, "step_size": 0.1"#),
-            "stop_time 1 must be finite and after start_time 2"
-        );
-        assert_eq!(
-            error(r#""stop_time": 1, "step_size": 0.3"#),
-            "stop_time - start_time = 1 is not a whole multiple of step_size 0.3"
-        );
-        assert_eq!(
-            error(r#""stop_time": 1e300, "step_size": 0.5"#),
-            "stop_time - start_time = 1e300 is 2e300 steps of step_size 0.5: more than a run can count"
-        );
-        assert_eq!(
-            error(r#""stop_time": 1, "step_size": 0.1, "output_interval": 0.15"#),
-            "output_interval 0.15 is not a positive multiple of step_size 0.1"
-        );
-        assert_eq!(
-            error(r#""stop_time": 0.5, "step_size": 0.1"#),
-            "instance 'g': step_multiple 2 must be at least 1 and divide the 5 base steps"
-        );
+        let refused = [
+            (
+                r#""stop_time": 1, "step_size": 0"#,
+                "step_size must be positive and finite, got 0",
+            ),
+            (
+                r#""start_time": 2, "stop_time": 1, "step_size": 0.1"#,
+                "stop_time 1 must be finite and after start_time 2",
+            ),
+            (
+                r#""stop_time": 1, "step_size": 0.3"#,
+                "stop_time - start_time = 1 is not a whole multiple of step_size 0.3",
+            ),
+            (
+                r#""stop_time": 1e300, "step_size": 0.5"#,
+                "stop_time - start_time = 1e300 is 2e300 steps of step_size 0.5: more than a run can count",
+            ),
+            (
+                r#""stop_time": 1e19, "step_size": 1"#,
+                "stop_time - start_time = 10000000000000000000 is 10000000000000000000 steps of step_size 1: more than a run can count",
+            ),
+            (
+                r#""stop_time": 1, "step_size": 0.1, "output_interval": 0.15"#,
+                "output_interval 0.15 is not a positive multiple of step_size 0.1",
+            ),
+            (
+                r#""stop_time": 0.5, "step_size": 0.1"#,
+                "instance 'g': step_multiple 2 must be at least 1 and divide the 5 base steps",
+            ),
+        ];
+        for (fields, message) in refused {
+            assert_eq!(error(fields), message, "{fields}");
+        }
     }
 }
