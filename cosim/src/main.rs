@@ -72,8 +72,9 @@ impl Safety {
         }
     }
 
-    /// Installs the emergency paths with the watchdog asked for.
-    fn install(&self) -> Result<()> {
+    /// Installs the emergency paths with the watchdog asked for and sets what a non-finite
+    /// output does; the options of the run.
+    fn install(&self, options: Options) -> Result<Options> {
         let timeout = match self.step_timeout {
             Some(seconds) if !(seconds > 0.0 && seconds < 1e9) => {
                 return Err(system(format!(
@@ -83,7 +84,10 @@ impl Safety {
             timeout => timeout.map(Duration::from_secs_f64),
         };
         cosim::emergency::install(timeout);
-        Ok(())
+        Ok(Options {
+            non_finite: self.non_finite,
+            ..options
+        })
     }
 }
 
@@ -245,7 +249,8 @@ impl Timing {
 }
 
 /// `cosim run`: a system file, or the embedded robot system, with the options applied.
-fn run(args: RunArgs, mut options: Options) -> Result<()> {
+fn run(args: RunArgs, options: Options) -> Result<()> {
+    let options = args.safety.install(options)?;
     let RunArgs {
         system,
         output,
@@ -255,8 +260,6 @@ fn run(args: RunArgs, mut options: Options) -> Result<()> {
         params,
         safety,
     } = args;
-    safety.install()?;
-    options.non_finite = safety.non_finite;
     let mut description = match &system {
         Some(path) => SystemDescription::load(path)?,
         None => robot::default_system(),
@@ -307,7 +310,8 @@ fn sort_simulate_params(fmu: &Fmu, params: &[String]) -> Result<(BTreeMap<String
 
 /// `cosim simulate`: one FMU alone, times from its default experiment, inputs from a CSV
 /// of plain names, results with plain names.
-fn simulate(args: SimulateArgs, mut options: Options) -> Result<()> {
+fn simulate(args: SimulateArgs, options: Options) -> Result<()> {
+    let options = args.safety.install(options)?;
     let SimulateArgs {
         fmu: path,
         input,
@@ -316,8 +320,6 @@ fn simulate(args: SimulateArgs, mut options: Options) -> Result<()> {
         params,
         safety,
     } = args;
-    safety.install()?;
-    options.non_finite = safety.non_finite;
     let fmu = Fmu::open_with(&path, safety.limits())?;
     let name = fmu.model_identifier().to_string();
     let experiment = fmu.description.default_experiment.unwrap_or_default();
