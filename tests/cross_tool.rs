@@ -6,7 +6,7 @@
 //! (worst deviation per variable, where, and by how much it left its band) is the panic
 //! message.
 
-use packed_fmu_tests::cross_tool::{fmu_dir, python, run, scratch, script};
+use packed_fmu_tests::cross_tool::{fmu_dir, python, run, run_or_report, scratch, script};
 use packed_fmu_tests::root;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -18,18 +18,10 @@ fn cosim() -> Command {
 /// `scripts/compare_results.py REFERENCE RESULT ARGS`; panics with its report when a
 /// variable leaves its band.
 fn assert_agree(what: &str, reference: &Path, result: &Path, args: &[&str]) {
-    let out = script("compare_results.py")
-        .arg(reference)
-        .arg(result)
-        .args(args)
-        .output()
-        .expect("cannot run compare_results.py");
-    let report = format!(
-        "{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
+    run_or_report(
+        script("compare_results.py").arg(reference).arg(result).args(args),
+        &format!("{what}: the results disagree"),
     );
-    assert!(out.status.success(), "{what}: the results disagree\n{report}");
 }
 
 /// The default closed loop of `cosim run` as a system file with absolute FMU paths.

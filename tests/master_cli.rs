@@ -1,22 +1,8 @@
 //! The `cosim` binary: info, simulate (checked against fmpy), run (JSON, SSP, SSD), plot.
 
 use packed_fmu_tests::master::*;
-use std::io::Write;
-use std::path::Path;
 use std::process::Command;
-
-fn cosim(args: &[&str], dir: &Path) -> (bool, String, String) {
-    let out = packed_fmu_tests::cosim_command()
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("cosim starts");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use system_description::test_models::write_zip;
 
 fn python() -> std::path::PathBuf {
     let python = root().join(".venv/bin/python");
@@ -30,7 +16,7 @@ fn python() -> std::path::PathBuf {
 
 #[test]
 fn info_lists_variables_with_causality_type_unit_start() {
-    let (ok, out, err) = cosim(&["info", &gain()], &root());
+    let (ok, out, err) = run_cosim(&["info", &gain()], &root());
     assert!(ok, "{err}");
     assert!(out.contains("Model Name      Gain"), "{out}");
     assert!(out.contains("canGetAndSetFMUstate                    yes"), "{out}");
@@ -41,7 +27,7 @@ fn info_lists_variables_with_causality_type_unit_start() {
     for word in ["parameter", "Real", "1.0", "Gain factor"] {
         assert!(gain_line.contains(word), "{gain_line}");
     }
-    let (ok, _, err) = cosim(&["info", "target/fmu/test/Missing.fmu"], &root());
+    let (ok, _, err) = run_cosim(&["info", "target/fmu/test/Missing.fmu"], &root());
     assert!(
         !ok && err.contains("target/fmu/test/Missing.fmu: not found: run `cargo xtask package`"),
         "{err}"
@@ -52,7 +38,7 @@ fn info_lists_variables_with_causality_type_unit_start() {
 fn simulate_matches_fmpy_and_writes_a_csv_fmpy_reads() {
     let dir = temp_dir("simulate");
     std::fs::write(dir.join("in.csv"), "time,u\n0.0,0.5\n0.5,0.5\n0.5,-1.0\n1.0,-1.0\n").unwrap();
-    let (ok, _, err) = cosim(
+    let (ok, _, err) = run_cosim(
         &[
             "simulate",
             &integrator(),
@@ -111,7 +97,7 @@ fn run_json_writes_csv_png_svg_and_reports() {
         gain()
     );
     std::fs::write(dir.join("sys.json"), json).unwrap();
-    let (ok, _, err) = cosim(&["run", "sys.json", "-o", "r.csv"], &dir);
+    let (ok, _, err) = run_cosim(&["run", "sys.json", "-o", "r.csv"], &dir);
     assert!(ok, "{err}");
     assert!(err.contains("5 steps to t = 0.5"), "{err}");
     let csv = std::fs::read_to_string(dir.join("r.csv")).unwrap();
@@ -119,12 +105,12 @@ fn run_json_writes_csv_png_svg_and_reports() {
     assert_eq!(csv.lines().nth(1), Some("0.0,1.5,0,0"));
     assert!(std::fs::read(dir.join("r.png")).unwrap().starts_with(b"\x89PNG"));
     assert!(std::fs::read_to_string(dir.join("r.svg")).unwrap().contains("<svg"));
-    let (ok, _, err) = cosim(&["run", "sys.json", "--step", "0", "--no-plot"], &dir);
+    let (ok, _, err) = run_cosim(&["run", "sys.json", "--step", "0", "--no-plot"], &dir);
     assert!(
         !ok && err.contains("step_size must be positive and finite, got 0"),
         "{err}"
     );
-    let (ok, _, err) = cosim(
+    let (ok, _, err) = run_cosim(
         &["--log-fmi-calls", "run", "sys.json", "--no-plot", "-o", "r2.csv"],
         &dir,
     );
@@ -169,19 +155,16 @@ const SSD: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
 #[test]
 fn run_ssp_archive_and_bare_ssd() {
     let dir = temp_dir("ssp");
-    let mut zip = zip::ZipWriter::new(std::fs::File::create(dir.join("chain.ssp")).unwrap());
-    let options = zip::write::SimpleFileOptions::default();
-    zip.start_file("SystemStructure.ssd", options).unwrap();
-    zip.write_all(SSD.as_bytes()).unwrap();
-    for (name, path) in [
-        ("resources/Gain.fmu", gain()),
-        ("resources/Integrator.fmu", integrator()),
-    ] {
-        zip.start_file(name, options).unwrap();
-        zip.write_all(&std::fs::read(path).unwrap()).unwrap();
-    }
-    zip.finish().unwrap();
-    let (ok, _, err) = cosim(
+    let (gain_fmu, integrator_fmu) = (std::fs::read(gain()).unwrap(), std::fs::read(integrator()).unwrap());
+    write_zip(
+        &dir.join("chain.ssp"),
+        &[
+            ("SystemStructure.ssd", SSD.as_bytes()),
+            ("resources/Gain.fmu", &gain_fmu),
+            ("resources/Integrator.fmu", &integrator_fmu),
+        ],
+    );
+    let (ok, _, err) = run_cosim(
         &["run", "chain.ssp", "--step", "0.1", "-o", "ssp.csv", "--no-plot"],
         &dir,
     );
@@ -197,7 +180,7 @@ fn run_ssp_archive_and_bare_ssd() {
     std::fs::write(dir.join("bare/SystemStructure.ssd"), SSD).unwrap();
     std::fs::copy(gain(), dir.join("bare/resources/Gain.fmu")).unwrap();
     std::fs::copy(integrator(), dir.join("bare/resources/Integrator.fmu")).unwrap();
-    let (ok, _, err) = cosim(
+    let (ok, _, err) = run_cosim(
         &[
             "run",
             "bare/SystemStructure.ssd",
@@ -217,10 +200,10 @@ fn run_ssp_archive_and_bare_ssd() {
 fn plot_draws_chosen_columns_and_names_unknown_ones() {
     let dir = temp_dir("plot");
     std::fs::write(dir.join("r.csv"), "time,a.x,a.y\n0,0,1\n1,1,0\n2,4,1\n").unwrap();
-    let (ok, _, err) = cosim(&["plot", "r.csv", "--group", "a.x,a.y"], &dir);
+    let (ok, _, err) = run_cosim(&["plot", "r.csv", "--group", "a.x,a.y"], &dir);
     assert!(ok, "{err}");
     assert!(dir.join("r.png").is_file() && dir.join("r.svg").is_file());
-    let (ok, _, err) = cosim(&["plot", "r.csv", "--vars", "a.z"], &dir);
+    let (ok, _, err) = run_cosim(&["plot", "r.csv", "--vars", "a.z"], &dir);
     assert!(!ok && err.contains("r.csv: no column 'a.z'"), "{err}");
 }
 
@@ -277,7 +260,7 @@ fn ssd_parameter_values_from_an_ssv_file() {
     .unwrap();
     std::fs::copy(gain(), dir.join("resources/Gain.fmu")).unwrap();
     std::fs::copy(integrator(), dir.join("resources/Integrator.fmu")).unwrap();
-    let (ok, _, err) = cosim(
+    let (ok, _, err) = run_cosim(
         &["run", "system.ssd", "--step", "0.1", "-o", "out.csv", "--no-plot"],
         &dir,
     );
@@ -285,7 +268,7 @@ fn ssd_parameter_values_from_an_ssv_file() {
     let csv = std::fs::read_to_string(dir.join("out.csv")).unwrap();
     assert_eq!(csv.lines().nth(1), Some("0.0,8.0,0,0,2.0,0"), "{csv}");
     std::fs::remove_file(dir.join("start.ssv")).unwrap();
-    let (ok, _, err) = cosim(&["run", "system.ssd", "--no-plot"], &dir);
+    let (ok, _, err) = run_cosim(&["run", "system.ssd", "--no-plot"], &dir);
     assert!(
         !ok && err.contains("system.ssd: component integrator:") && err.contains("start.ssv"),
         "{err}"
@@ -296,7 +279,7 @@ fn ssd_parameter_values_from_an_ssv_file() {
 fn the_example_chain_runs_from_the_workspace_root() {
     let dir = temp_dir("chain");
     let csv = dir.join("chain.csv");
-    let (ok, _, err) = cosim(
+    let (ok, _, err) = run_cosim(
         &[
             "run",
             "cosim/examples/chain.json",

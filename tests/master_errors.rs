@@ -3,23 +3,14 @@
 use cosim::system_description::{Base, SystemDescription};
 use cosim::{CsvRecorder, Observer, Options};
 use packed_fmu_tests::master::*;
-use std::io::Write;
 use std::path::Path;
+use system_description::test_models::write_zip;
 
 fn one_gain(extra_fmu: &str, extra: &str) -> String {
     format!(
         r#"{{ "fmus": [{{ "path": "{{gain}}", "name": "g" {extra_fmu} }}, {{ "path": "{{gain}}", "name": "h" }}],
              "stop_time": 1.0, "step_size": 0.1 {extra} }}"#
     )
-}
-
-fn write_zip(path: &Path, entries: &[(&str, &[u8])]) {
-    let mut zip = zip::ZipWriter::new(std::fs::File::create(path).unwrap());
-    for (name, data) in entries {
-        zip.start_file(*name, zip::write::SimpleFileOptions::default()).unwrap();
-        zip.write_all(data).unwrap();
-    }
-    zip.finish().unwrap();
 }
 
 fn gain_model_description() -> String {

@@ -2,8 +2,9 @@
 //! entry or the file, exit status 1, no panic, nothing unpacked left behind.
 
 use packed_fmu_tests::master::*;
-use std::io::{Read, Write};
+use std::io::Read;
 use std::path::{Path, PathBuf};
+use system_description::test_models::write_zip;
 
 /// The packed Misbehaving FMU's entries, to build variants of it.
 fn misbehaving_entries() -> Vec<(String, Vec<u8>)> {
@@ -23,13 +24,11 @@ fn variant(name: &str, change: impl FnOnce(&mut Vec<(String, Vec<u8>)>)) -> Path
     let mut entries = misbehaving_entries();
     change(&mut entries);
     let path = temp_dir(&format!("{name}-fmu")).join("variant.fmu");
-    let mut zip = zip::ZipWriter::new(std::fs::File::create(&path).unwrap());
-    let options = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
-    for (entry, bytes) in entries {
-        zip.start_file(entry, options).unwrap();
-        zip.write_all(&bytes).unwrap();
-    }
-    zip.finish().unwrap();
+    let entries: Vec<(&str, &[u8])> = entries
+        .iter()
+        .map(|(entry, bytes)| (entry.as_str(), &bytes[..]))
+        .collect();
+    write_zip(&path, &entries);
     path
 }
 
@@ -48,15 +47,10 @@ fn simulate(name: &str, fmu: &Path, extra: &[&str]) -> Outcome {
     cosim_in_fresh_tmpdir(name, &args)
 }
 
+/// Refused cleanly, with the message and without a panic.
 fn assert_refused(outcome: &Outcome, message: &str) {
-    assert_eq!(outcome.code, Some(1), "{}", outcome.stderr);
-    assert!(
-        outcome.stderr.contains(message),
-        "expected «{message}» in:\n{}",
-        outcome.stderr
-    );
+    outcome.assert_failed_cleanly_with(message);
     assert!(!outcome.stderr.contains("panicked"), "{}", outcome.stderr);
-    assert!(outcome.left_behind.is_empty(), "left behind: {:?}", outcome.left_behind);
 }
 
 #[test]

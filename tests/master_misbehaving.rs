@@ -20,14 +20,8 @@ const ROWS_BEFORE: [&str; 6] = ["0.0", "0.1", "0.2", "0.30000000000000004", "0.4
 
 /// Exit 1, the message, the six rows before the failure, nothing left in TMPDIR.
 fn assert_failed_cleanly(outcome: &Outcome, message: &str) {
-    assert_eq!(outcome.code, Some(1), "{}", outcome.stderr);
-    assert!(
-        outcome.stderr.contains(message),
-        "expected «{message}» in:\n{}",
-        outcome.stderr
-    );
+    outcome.assert_failed_cleanly_with(message);
     assert_eq!(row_times(&outcome.csv), ROWS_BEFORE, "{}", outcome.csv);
-    assert!(outcome.left_behind.is_empty(), "left behind: {:?}", outcome.left_behind);
 }
 
 #[test]
@@ -126,16 +120,7 @@ fn non_finite_outputs_warn_once_per_variable_or_fail_on_request() {
         assert_eq!(row_times(&warned.csv).len(), 11);
 
         let refused = simulate(mode, &["--non-finite", "error"]);
-        assert_eq!(refused.code, Some(1), "{}", refused.stderr);
-        assert!(
-            refused
-                .stderr
-                .contains(&format!("cosim: error: {warning} (--non-finite error)")),
-            "{}",
-            refused.stderr
-        );
-        assert_eq!(row_times(&refused.csv), ROWS_BEFORE);
-        assert!(refused.left_behind.is_empty());
+        assert_failed_cleanly(&refused, &format!("cosim: error: {warning} (--non-finite error)"));
     }
 }
 
@@ -187,17 +172,10 @@ fn a_failure_in_initialization_mode_frees_without_terminating() {
             "at=-1",
         ],
     );
-    assert_eq!(outcome.code, Some(1), "{}", outcome.stderr);
-    assert!(
-        outcome
-            .stderr
-            .contains("instance 'Misbehaving': fmi2ExitInitializationMode failed with Error at t = 0.0"),
-        "{}",
-        outcome.stderr
-    );
+    outcome
+        .assert_failed_cleanly_with("instance 'Misbehaving': fmi2ExitInitializationMode failed with Error at t = 0.0");
     assert!(!outcome.stderr.contains("fmi2Terminate"), "{}", outcome.stderr);
     assert!(outcome.stderr.contains("fmi2FreeInstance()"), "{}", outcome.stderr);
-    assert!(outcome.left_behind.is_empty());
 }
 
 #[test]

@@ -1,46 +1,33 @@
 //! The robot closed loop with the real FMUs (BalancingRobot, PDController). These files
 //! come from `cargo xtask package`; a missing one fails the test and says so.
 
+use packed_fmu_tests::closed_loop::INTEGER_CONNECTIONS as SENSORS;
 use packed_fmu_tests::master::*;
+use std::path::Path;
 
 fn robot_fmus() -> (String, String) {
     (fmu("BalancingRobot.fmu"), fmu("PDController.fmu"))
 }
 
-const SENSORS: [&str; 6] = [
-    "ir_front_left",
-    "ir_front_right",
-    "ir_back_left",
-    "ir_back_right",
-    "encoder_left",
-    "encoder_right",
-];
+/// The row of variable `name` in `cosim info`'s listing.
+fn info_line<'a>(info: &'a str, name: &str) -> &'a str {
+    info.lines()
+        .find(|l| l.trim_start().starts_with(&format!("{name} ")))
+        .unwrap_or_else(|| panic!("{name} in {info}"))
+}
 
 #[test]
 fn info_shows_the_robot_interface() {
     let (plant, controller) = robot_fmus();
-    let out = packed_fmu_tests::cosim_command()
-        .args(["info", &plant])
-        .output()
-        .unwrap();
-    let text = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let (ok, text, err) = run_cosim(&["info", &plant], &root());
+    assert!(ok, "{err}");
     for name in SENSORS {
-        let line = text
-            .lines()
-            .find(|l| l.trim_start().starts_with(&format!("{name} ")))
-            .unwrap_or_else(|| panic!("{name} in {text}"));
+        let line = info_line(&text, name);
         assert!(line.contains("output") && line.contains("Integer"), "{line}");
     }
-    let out = packed_fmu_tests::cosim_command()
-        .args(["info", &controller])
-        .output()
-        .unwrap();
-    let text = String::from_utf8_lossy(&out.stdout);
-    let line = text
-        .lines()
-        .find(|l| l.trim_start().starts_with("motor_command "))
-        .expect("motor_command");
+    let (ok, text, err) = run_cosim(&["info", &controller], &root());
+    assert!(ok, "{err}");
+    let line = info_line(&text, "motor_command");
     assert!(line.contains("output") && line.contains("Real"), "{line}");
 }
 
@@ -66,13 +53,8 @@ fn cosim_run_without_a_file_runs_the_closed_loop_for_ten_seconds() {
     robot_fmus();
     let dir = temp_dir("robot");
     let csv = dir.join("results.csv");
-    let out = packed_fmu_tests::cosim_command()
-        .args(["run", "-o", csv.to_str().unwrap()])
-        .current_dir(root())
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "{stderr}");
+    let (ok, _, stderr) = run_cosim(&["run", "-o", csv.to_str().unwrap()], &root());
+    assert!(ok, "{stderr}");
     assert!(stderr.contains("10000 steps to t = 10.0"), "{stderr}");
     let text = std::fs::read_to_string(&csv).unwrap();
     let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
@@ -102,50 +84,42 @@ fn cosim_run_without_a_file_runs_the_closed_loop_for_ten_seconds() {
     }
     // The same system, described as SSP, gives the very same CSV.
     let ssp_csv = dir.join("ssp.csv");
-    let out = packed_fmu_tests::cosim_command()
-        .args([
-            "run",
-            "target/fmu/BalancingRobotSystem.ssp",
-            "--no-plot",
-            "-o",
-            ssp_csv.to_str().unwrap(),
-        ])
-        .current_dir(root())
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let ssp_args = [
+        "run",
+        "target/fmu/BalancingRobotSystem.ssp",
+        "--no-plot",
+        "-o",
+        ssp_csv.to_str().unwrap(),
+    ];
+    let (ok, _, err) = run_cosim(&ssp_args, &root());
+    assert!(ok, "{err}");
     assert!(
         std::fs::read_to_string(&ssp_csv).unwrap() == text,
         "default system and BalancingRobotSystem.ssp differ"
     );
 }
 
+/// `cosim simulate FMU ARGS` for 0.1 s at 1 ms in `dir`: the CSV it wrote, checked to
+/// hold the header and a row per step.
+fn simulate_a_tenth_of_a_second(fmu: &str, args: &[&str], dir: &Path) -> String {
+    let mut all = vec!["simulate", fmu, "--stop", "0.1", "--step", "0.001", "-o", "out.csv"];
+    all.extend_from_slice(args);
+    let (ok, _, err) = run_cosim(&all, dir);
+    assert!(ok, "{err}");
+    let text = std::fs::read_to_string(dir.join("out.csv")).unwrap();
+    assert_eq!(text.lines().count(), 102);
+    text
+}
+
 #[test]
 fn simulate_the_plant_alone() {
     let (plant, _) = robot_fmus();
-    let dir = temp_dir("plant");
-    let out = packed_fmu_tests::cosim_command()
-        .args([
-            "simulate",
-            &plant,
-            "--stop",
-            "0.1",
-            "--step",
-            "0.001",
-            "-o",
-            "plant.csv",
-        ])
-        .current_dir(&dir)
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let text = std::fs::read_to_string(dir.join("plant.csv")).unwrap();
+    let text = simulate_a_tenth_of_a_second(&plant, &[], &temp_dir("plant"));
     assert!(
         text.starts_with("time,ir_front_left,"),
         "{}",
         &text[..80.min(text.len())]
     );
-    assert_eq!(text.lines().count(), 102);
 }
 
 #[test]
@@ -158,27 +132,9 @@ fn simulate_the_controller_alone_with_recorded_sensor_inputs() {
          0,895,893,895,886,0,0\n0.05,900,890,890,890,3,3\n",
     )
     .unwrap();
-    let out = packed_fmu_tests::cosim_command()
-        .args([
-            "simulate",
-            &controller,
-            "--input",
-            "sensors.csv",
-            "--stop",
-            "0.1",
-            "--step",
-            "0.001",
-            "-o",
-            "c.csv",
-        ])
-        .current_dir(&dir)
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let text = std::fs::read_to_string(dir.join("c.csv")).unwrap();
+    let text = simulate_a_tenth_of_a_second(&controller, &["--input", "sensors.csv"], &dir);
     let header = text.lines().next().unwrap();
     assert!(header.split(',').any(|c| c == "motor_command"), "{header}");
-    assert_eq!(text.lines().count(), 102);
 }
 
 #[test]
@@ -186,16 +142,16 @@ fn run_param_overrides_an_instance_parameter_and_names_bad_ones() {
     robot_fmus();
     let dir = temp_dir("robot_param");
     let csv = dir.join("tilted.csv");
-    let run = |args: &[&str]| {
-        packed_fmu_tests::cosim_command()
-            .args(["run", "--no-plot", "--stop", "0.1", "-o", csv.to_str().unwrap()])
-            .args(args)
-            .current_dir(root())
-            .output()
-            .unwrap()
+    let run = |params: &[&str]| {
+        let args = [
+            &["run", "--no-plot", "--stop", "0.1", "-o", csv.to_str().unwrap()],
+            params,
+        ]
+        .concat();
+        run_cosim(&args, &root())
     };
-    let out = run(&["--param", "plant.theta0=0.1", "--param", "controller.k_speed=300"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let (ok, _, err) = run(&["--param", "plant.theta0=0.1", "--param", "controller.k_speed=300"]);
+    assert!(ok, "{err}");
     let text = std::fs::read_to_string(&csv).unwrap();
     let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
     let theta = header.iter().position(|h| *h == "plant.theta").unwrap();
@@ -207,9 +163,8 @@ fn run_param_overrides_an_instance_parameter_and_names_bad_ones() {
         ("plant.m=-1", "\"m\" cannot be set to -1.0"),
         ("plant.m", "expected instance.name=value"),
     ] {
-        let out = run(&["--param", param]);
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert!(!out.status.success() && stderr.contains(culprit), "{param}: {stderr}");
+        let (ok, _, stderr) = run(&["--param", param]);
+        assert!(!ok && stderr.contains(culprit), "{param}: {stderr}");
     }
 }
 
@@ -217,11 +172,7 @@ fn run_param_overrides_an_instance_parameter_and_names_bad_ones() {
 fn the_default_system_also_runs_from_another_directory() {
     robot_fmus();
     let dir = temp_dir("robot_elsewhere");
-    let out = packed_fmu_tests::cosim_command()
-        .args(["run", "--no-plot", "--stop", "0.01"])
-        .current_dir(&dir)
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let (ok, _, err) = run_cosim(&["run", "--no-plot", "--stop", "0.01"], &dir);
+    assert!(ok, "{err}");
     assert!(dir.join("results.csv").is_file());
 }

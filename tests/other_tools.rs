@@ -10,29 +10,22 @@
 //! (every variable out of band, with where and by how much) is the panic message. A tool
 //! that is missing from the venv fails the test: run scripts/setup-venv.sh.
 
-use packed_fmu_tests::cross_tool::{fmu_dir, python, scratch};
-use packed_fmu_tests::root;
+use packed_fmu_tests::cross_tool::{fmu_dir, python, run_or_report, scratch, script};
 use std::process::Command;
 
 /// Runs one case of scripts/agreement.py; panics with its report unless the tool agrees.
 fn agrees(case: &str) {
     let work = scratch(case);
-    let out = Command::new(python())
-        .arg(root().join("scripts/agreement.py"))
-        .arg("--cosim")
-        .arg(packed_fmu_tests::cosim_binary())
-        .arg("--fmu-dir")
-        .arg(fmu_dir())
-        .args(["--case", case, "--work"])
-        .arg(&work)
-        .output()
-        .expect("cannot run scripts/agreement.py");
-    let report = format!(
-        "{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
+    run_or_report(
+        script("agreement.py")
+            .arg("--cosim")
+            .arg(packed_fmu_tests::cosim_binary())
+            .arg("--fmu-dir")
+            .arg(fmu_dir())
+            .args(["--case", case, "--work"])
+            .arg(&work),
+        &format!("{case}: the tool disagrees with cosim"),
     );
-    assert!(out.status.success(), "{case}: the tool disagrees with cosim\n{report}");
 }
 
 #[test]
@@ -82,18 +75,13 @@ fn the_robot_container_in_sequential_mode_runs_exactly_as_cosim_gauss_seidel() {
 fn fmutool_check_finds_no_problem_in_either_fmu() {
     let fmutool = python().with_file_name("fmutool");
     for fmu in ["BalancingRobot.fmu", "PDController.fmu"] {
-        let out = Command::new(&fmutool)
-            .arg("-input")
-            .arg(fmu_dir().join(fmu))
-            .arg("-check")
-            .output()
-            .unwrap_or_else(|e| panic!("cannot run {}: {e} (run scripts/setup-venv.sh)", fmutool.display()));
-        let text = format!(
-            "{}{}",
-            String::from_utf8_lossy(&out.stdout),
-            String::from_utf8_lossy(&out.stderr)
+        let text = run_or_report(
+            Command::new(&fmutool)
+                .arg("-input")
+                .arg(fmu_dir().join(fmu))
+                .arg("-check"),
+            &format!("fmutool -check {fmu} failed (scripts/setup-venv.sh installs fmutool)"),
         );
-        assert!(out.status.success(), "fmutool -check {fmu} failed:\n{text}");
         for expected in [
             "This FMU seems to be compliant with FMI-2.0.",
             "No semantic error against the FMI-2 standard.",

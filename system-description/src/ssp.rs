@@ -278,7 +278,7 @@ fn read_resource(base: &Base, source: &str) -> std::result::Result<(String, Stri
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::io::Write;
+    use crate::test_models::write_zip;
 
     const SSD: &str = r#"<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" version="1.0" name="s">
   <ssd:System name="s">
@@ -302,21 +302,12 @@ mod tests {
   </ssv:Parameters>
 </ssv:ParameterSet>"#;
 
-    fn write_ssp(path: &Path, entries: &[(&str, &[u8])]) {
-        let mut zip = zip::ZipWriter::new(std::fs::File::create(path).unwrap());
-        for (name, data) in entries {
-            zip.start_file(*name, zip::write::SimpleFileOptions::default()).unwrap();
-            zip.write_all(data).unwrap();
-        }
-        zip.finish().unwrap();
-    }
-
     #[test]
     fn an_archive_is_read_once_and_everything_comes_out_of_it() {
         let dir = std::env::temp_dir().join(format!("system-description-ssp-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("s.ssp");
-        write_ssp(
+        write_zip(
             &path,
             &[
                 ("SystemStructure.ssd", SSD.as_bytes()),

@@ -1,10 +1,13 @@
 //! Hand-written model descriptions for tests: stand-ins for packed FMUs, so that every
 //! stage is tested without building one (feature `test-models` for the crates that build
-//! on these stages).
+//! on these stages); and the one writer of the zip archives (SSP files, FMU variants)
+//! that tests make.
 
 use crate::Result;
 use crate::names::{NamedInstance, Names};
 use fmi2_model_description::ModelDescription;
+use std::io::Write;
+use std::path::Path;
 
 /// A model description with these `(name, causality, type)` variables, value
 /// references counting from 0; a hand-written stand-in for a packed FMU.
@@ -56,4 +59,15 @@ pub fn names<'a>(instances: &[&'a str], model: &'a ModelDescription) -> Result<N
             })
             .collect(),
     )
+}
+
+/// Writes a zip archive (deflated) of these `(name, bytes)` entries at `path`.
+pub fn write_zip(path: &Path, entries: &[(&str, &[u8])]) {
+    let mut zip = zip::ZipWriter::new(std::fs::File::create(path).expect("the archive can be created"));
+    let options = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
+    for (name, data) in entries {
+        zip.start_file(*name, options).expect("an entry can be started");
+        zip.write_all(data).expect("an entry can be written");
+    }
+    zip.finish().expect("the archive can be finished");
 }

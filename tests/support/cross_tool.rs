@@ -59,18 +59,25 @@ pub fn scratch(name: &str) -> PathBuf {
     dir
 }
 
-/// Runs a command; panics with its output unless it succeeds. Returns stdout.
+/// Runs a command; panics with its output unless it succeeds. Returns the output.
 pub fn run(command: &mut Command) -> String {
+    let failure = format!("{command:?} failed");
+    run_or_report(command, &failure)
+}
+
+/// Runs a command; unless it succeeds, panics with `failure`, its exit status and its
+/// output (a comparison's report). Returns the output: stdout, then stderr.
+pub fn run_or_report(command: &mut Command, failure: &str) -> String {
     let out = command
         .output()
-        .unwrap_or_else(|e| panic!("cannot start {command:?}: {e}"));
+        .unwrap_or_else(|e| panic!("{failure}: cannot start {command:?}: {e}"));
     let text = format!(
         "{}{}",
         String::from_utf8_lossy(&out.stdout),
         String::from_utf8_lossy(&out.stderr)
     );
-    assert!(out.status.success(), "{command:?} failed ({}):\n{text}", out.status);
-    String::from_utf8_lossy(&out.stdout).into_owned()
+    assert!(out.status.success(), "{failure} ({}):\n{text}", out.status);
+    text
 }
 
 /// `python scripts/<name>`.

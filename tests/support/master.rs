@@ -3,7 +3,7 @@
 pub use crate::{cosim_command, root};
 use cosim::system_description::{Base, SystemDescription};
 use cosim::{MemoryRecorder, Options, Result, System};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// A packed FMU under target/fmu/ as a path string for system files.
 pub fn fmu(relative: &str) -> String {
@@ -42,6 +42,20 @@ pub fn error_of(json: &str) -> String {
     }
 }
 
+/// Runs `cosim` with `args` in `dir`: whether it succeeded, its stdout and its stderr.
+pub fn run_cosim(args: &[&str], dir: &Path) -> (bool, String, String) {
+    let out = cosim_command()
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("cosim starts");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
 pub fn temp_dir(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("cosim-test-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
@@ -60,6 +74,19 @@ pub struct Outcome {
     pub stderr: String,
     pub csv: String,
     pub left_behind: Vec<String>,
+}
+
+impl Outcome {
+    /// Exit status 1, `message` in stderr, nothing left in TMPDIR.
+    pub fn assert_failed_cleanly_with(&self, message: &str) {
+        assert_eq!(self.code, Some(1), "{}", self.stderr);
+        assert!(
+            self.stderr.contains(message),
+            "expected «{message}» in:\n{}",
+            self.stderr
+        );
+        assert!(self.left_behind.is_empty(), "left behind: {:?}", self.left_behind);
+    }
 }
 
 /// Runs `cosim` with `args` and `-o <dir>/out.csv`, TMPDIR set to a fresh folder.
