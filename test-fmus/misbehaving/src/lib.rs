@@ -182,6 +182,38 @@ impl Instance {
         self.log(name, status, category, message);
         ERROR
     }
+
+    /// The Real variable `vr`: `y` or `at`.
+    fn real(&self, vr: u32) -> Option<f64> {
+        match vr {
+            VR_Y => Some(self.y),
+            VR_AT => Some(self.at),
+            _ => None,
+        }
+    }
+
+    /// Sets the Real parameter `at`; false for any other reference.
+    fn set_real(&mut self, vr: u32, value: f64) -> bool {
+        let settable = vr == VR_AT;
+        if settable {
+            self.at = value;
+        }
+        settable
+    }
+
+    /// The Integer variable `vr`: `mode`.
+    fn integer(&self, vr: u32) -> Option<c_int> {
+        (vr == VR_MODE).then_some(self.mode)
+    }
+
+    /// Sets the Integer parameter `mode`; false for any other reference.
+    fn set_integer(&mut self, vr: u32, value: c_int) -> bool {
+        let settable = vr == VR_MODE;
+        if settable {
+            self.mode = value;
+        }
+        settable
+    }
 }
 
 /// The instance behind a component pointer.
@@ -277,10 +309,17 @@ pub unsafe extern "C" fn fmi2DoStep(c: Component, time: f64, step: f64, _: c_int
     OK
 }
 
+/// A get call: each value from `read`; fmi2Error at the first reference it has none for.
+///
 /// # Safety
 /// `c` from `fmi2Instantiate`; `vr` and `values` hold `n` elements.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetReal(c: Component, vr: *const u32, n: usize, values: *mut f64) -> Status {
+unsafe fn get<T>(
+    c: Component,
+    vr: *const u32,
+    n: usize,
+    values: *mut T,
+    read: fn(&Instance, u32) -> Option<T>,
+) -> Status {
     // SAFETY: as the caller guarantees.
     let (instance, vr, values) = unsafe {
         (
@@ -289,20 +328,24 @@ pub unsafe extern "C" fn fmi2GetReal(c: Component, vr: *const u32, n: usize, val
             std::slice::from_raw_parts_mut(values, n),
         )
     };
-    for (&vr, value) in vr.iter().zip(values) {
-        *value = match vr {
-            VR_Y => instance.y,
-            VR_AT => instance.at,
-            _ => return ERROR,
-        };
-    }
-    OK
+    let answered = vr
+        .iter()
+        .zip(values)
+        .all(|(&vr, value)| read(instance, vr).map(|answer| *value = answer).is_some());
+    if answered { OK } else { ERROR }
 }
 
+/// A set call: each value stored by `write`; fmi2Error at the first reference it refuses.
+///
 /// # Safety
 /// `c` from `fmi2Instantiate`; `vr` and `values` hold `n` elements.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetReal(c: Component, vr: *const u32, n: usize, values: *const f64) -> Status {
+unsafe fn set<T: Copy>(
+    c: Component,
+    vr: *const u32,
+    n: usize,
+    values: *const T,
+    write: fn(&mut Instance, u32, T) -> bool,
+) -> Status {
     // SAFETY: as the caller guarantees.
     let (instance, vr, values) = unsafe {
         (
@@ -311,55 +354,31 @@ pub unsafe extern "C" fn fmi2SetReal(c: Component, vr: *const u32, n: usize, val
             std::slice::from_raw_parts(values, n),
         )
     };
-    for (&vr, &value) in vr.iter().zip(values) {
-        match vr {
-            VR_AT => instance.at = value,
-            _ => return ERROR,
-        }
+    if vr.iter().zip(values).all(|(&vr, &value)| write(instance, vr, value)) {
+        OK
+    } else {
+        ERROR
     }
-    OK
 }
 
-/// # Safety
-/// `c` from `fmi2Instantiate`; `vr` and `values` hold `n` elements.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetInteger(c: Component, vr: *const u32, n: usize, values: *mut c_int) -> Status {
-    // SAFETY: as the caller guarantees.
-    let (instance, vr, values) = unsafe {
-        (
-            instance(c),
-            std::slice::from_raw_parts(vr, n),
-            std::slice::from_raw_parts_mut(values, n),
-        )
-    };
-    for (&vr, value) in vr.iter().zip(values) {
-        match vr {
-            VR_MODE => *value = instance.mode,
-            _ => return ERROR,
+/// The get and set functions of the variables: `$helper` over `$accessor`, one row each.
+macro_rules! exchange {
+    ($($name:ident($values:ty) => $helper:ident($accessor:path);)*) => {$(
+        /// # Safety
+        /// `c` from `fmi2Instantiate`; `vr` and `values` hold `n` elements.
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $name(c: Component, vr: *const u32, n: usize, values: $values) -> Status {
+            // SAFETY: as the caller guarantees.
+            unsafe { $helper(c, vr, n, values, $accessor) }
         }
-    }
-    OK
+    )*};
 }
 
-/// # Safety
-/// `c` from `fmi2Instantiate`; `vr` and `values` hold `n` elements.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetInteger(c: Component, vr: *const u32, n: usize, values: *const c_int) -> Status {
-    // SAFETY: as the caller guarantees.
-    let (instance, vr, values) = unsafe {
-        (
-            instance(c),
-            std::slice::from_raw_parts(vr, n),
-            std::slice::from_raw_parts(values, n),
-        )
-    };
-    for (&vr, &value) in vr.iter().zip(values) {
-        match vr {
-            VR_MODE => instance.mode = value,
-            _ => return ERROR,
-        }
-    }
-    OK
+exchange! {
+    fmi2GetReal(*mut f64) => get(Instance::real);
+    fmi2SetReal(*const f64) => set(Instance::set_real);
+    fmi2GetInteger(*mut c_int) => get(Instance::integer);
+    fmi2SetInteger(*const c_int) => set(Instance::set_integer);
 }
 
 /// Functions this FMU has but does not need: each answers `$status`.
