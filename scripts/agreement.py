@@ -74,12 +74,14 @@ FMPY_SSP_BAND = {
     "controller.measured_tilt_offset": 1e-9,
 }
 
-PLANT_TOOL_ARGS = ["plant", "{plant}", "--input", "{input}", "--stop", "{stop}", "--step", "{step}"]
-PLANT_COSIM = ["simulate", "{plant}", "--input", "{input}", "--stop", "{stop}", "--step", "{step}"]
+# Every run, the tool's and cosim's, ends with these: the same span and step for both.
+TIMES = ["--stop", "{stop}", "--step", "{step}"]
+PLANT_TOOL_ARGS = ["plant", "{plant}", "--input", "{input}"]
+PLANT_COSIM = ["simulate", "{plant}", "--input", "{input}"]
 
 
 def loop_cosim(system, algorithm):
-    return ["run", system, "--no-plot", "--algorithm", algorithm, "--stop", "{stop}", "--step", "{step}"]
+    return ["run", system, "--no-plot", "--algorithm", algorithm]
 
 
 @dataclass
@@ -96,14 +98,14 @@ class Case:
 
 
 CASES = [
-    Case("fmpy-plant", "fmpy", "plant", ["fmu_alone.py", "{plant}", "--input", "{input}", "--stop", "{stop}", "--step", "{step}"],
+    Case("fmpy-plant", "fmpy", "plant", ["fmu_alone.py", "{plant}", "--input", "{input}"],
          PLANT_COSIM, "`fmpy.simulate_fmu`: the input of row k set before the step from t_k, outputs read after it, t_k = k·h"),
-    Case("fmpy-loop-jacobi", "fmpy", "loop", ["closed_loop.py", "{ssp}", "--algorithm", "jacobi", "--stop", "{stop}", "--step", "{step}"],
+    Case("fmpy-loop-jacobi", "fmpy", "loop", ["closed_loop.py", "{ssp}", "--algorithm", "jacobi"],
          loop_cosim("{ssp}", "jacobi"), "FMU2Slave in cosim's own Jacobi order (docs/master.md): one exchange at initialization, t_k = k·h"),
     Case("fmpy-loop-gauss-seidel", "fmpy", "loop",
-         ["closed_loop.py", "{ssp}", "--algorithm", "gauss-seidel", "--stop", "{stop}", "--step", "{step}"],
+         ["closed_loop.py", "{ssp}", "--algorithm", "gauss-seidel"],
          loop_cosim("{ssp}", "gauss-seidel"), "FMU2Slave in cosim's own Gauss-Seidel order, plant then controller"),
-    Case("fmpy-ssp-loop", "fmpy.ssp", "loop", ["run_ssp.py", "{ssp}", "--stop", "{stop}", "--step", "{step}"],
+    Case("fmpy-ssp-loop", "fmpy.ssp", "loop", ["run_ssp.py", "{ssp}"],
          loop_cosim("{ssp}", "jacobi"),
          "Jacobi; no exchange at initialization (every input 0.0 in the first step); rows labelled with the step's start; "
          "time accumulated (`t += h`, 10,001 steps)",
@@ -111,28 +113,28 @@ CASES = [
          band_reason="the first-step kick (IR = 0 counts) grows into another wobble of the same size"),
     Case("libcosim-plant", "libcosim", "plant", ["run_libcosim.py"] + PLANT_TOOL_ARGS, PLANT_COSIM,
          "override manipulator sets the input before each step; time in integer nanoseconds"),
-    Case("libcosim-loop", "libcosim", "loop", ["run_libcosim.py", "loop", "{ssp}", "--stop", "{stop}", "--step", "{step}"],
+    Case("libcosim-loop", "libcosim", "loop", ["run_libcosim.py", "loop", "{ssp}"],
          loop_cosim("{ssp}", "jacobi"),
          "Jacobi (every slave steps on a worker thread, then the connections carry outputs to inputs); one exchange at "
          "initialization; time in integer nanoseconds; first row t = h"),
-    Case("libcosim-loop-json", "libcosim", "loop", ["run_libcosim.py", "loop", "{system}", "--stop", "{stop}", "--step", "{step}"],
+    Case("libcosim-loop-json", "libcosim", "loop", ["run_libcosim.py", "loop", "{system}"],
          loop_cosim("{system}", "jacobi"),
          "the same, wired through libcosimpy's API from `systems/robot.json` (with the workaround for Integer connections)"),
     Case("ecos-plant", "ecos", "plant", ["run_ecos.py"] + PLANT_TOOL_ARGS, PLANT_COSIM,
          "pre-step listener sets the input before each step; time accumulated (≤ 1.0e-12 s off k·h)"),
-    Case("ecos-loop", "ecos", "loop", ["run_ecos.py", "loop", "{ssp}", "--stop", "{stop}", "--step", "{step}"],
+    Case("ecos-loop", "ecos", "loop", ["run_ecos.py", "loop", "{ssp}"],
          loop_cosim("{ssp}", "jacobi"),
          "Jacobi (models step on worker threads, then the connections copy outputs to inputs); one exchange at "
          "initialization; time accumulated (≤ 1.0e-12 s off k·h)"),
     Case("container-plant", "FMU container", "plant", ["run_container.py"] + PLANT_TOOL_ARGS, PLANT_COSIM,
          "the plant alone in a container, inputs exposed, run by `fmpy.simulate_fmu`"),
     Case("container-loop-jacobi", "FMU container", "loop",
-         ["run_container.py", "loop", "{system}", "--algorithm", "jacobi", "--stop", "{stop}", "--step", "{step}"],
+         ["run_container.py", "loop", "{system}", "--algorithm", "jacobi"],
          loop_cosim("{system}", "jacobi"),
          "default (parallel) schedule: every FMU steps from the previous step's values (Jacobi); links not exchanged "
          "at initialization; run by `fmpy.simulate_fmu`"),
     Case("container-loop-gauss-seidel", "FMU container", "loop",
-         ["run_container.py", "loop", "{system}", "--algorithm", "gauss-seidel", "--stop", "{stop}", "--step", "{step}"],
+         ["run_container.py", "loop", "{system}", "--algorithm", "gauss-seidel"],
          loop_cosim("{system}", "gauss-seidel"),
          "`sequential` schedule in the system's order, plant then controller (Gauss-Seidel); run by `fmpy.simulate_fmu`"),
 ]
@@ -211,9 +213,9 @@ def run_case(case, places, work, cosim):
     out = dict(case=case.name, tool=case.tool, kind=case.kind, semantics=case.semantics)
     tool_csv, facts = os.path.join(work, case.name + ".csv"), os.path.join(work, case.name + ".json")
     cosim_csv = os.path.join(work, case.name + "-cosim.csv")
-    script = [sys.executable, os.path.join(HERE, case.script[0])] + fill(case.script[1:], places)
+    script = [sys.executable, os.path.join(HERE, case.script[0])] + fill(case.script[1:] + TIMES, places)
     run(script + ["--output", tool_csv, "--facts", facts], case.script[0])
-    cosim_command = [cosim] + fill(case.cosim, places) + ["--output", cosim_csv]
+    cosim_command = [cosim] + fill(case.cosim + TIMES, places) + ["--output", cosim_csv]
     cosim_out = run(cosim_command, "cosim")
     with open(facts) as f:
         out["facts"] = json.load(f)
