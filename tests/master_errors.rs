@@ -40,10 +40,10 @@ fn missing_fmu_is_named_and_the_command_line_says_how_to_make_it() {
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        !out.status.success()
-            && stderr.contains("target/fmu/BalancingRobotX.fmu: not found: run `cargo xtask package`"),
-        "{stderr}"
+    assert!(!out.status.success(), "{stderr}");
+    assert_mentions(
+        &stderr,
+        &["target/fmu/BalancingRobotX.fmu: not found: run `cargo xtask package`"],
     );
 }
 
@@ -53,13 +53,9 @@ fn corrupt_fmu_is_named() {
     let path = dir.join("broken.fmu");
     std::fs::write(&path, b"this is no zip").unwrap();
     let error = open_error(&path);
-    assert!(error.contains("broken.fmu: not a valid FMU"), "{error}");
+    assert_mentions(&error, &["broken.fmu: not a valid FMU"]);
     write_zip(&path, &[("hello.txt", b"hi")]);
-    assert!(
-        open_error(&path).contains("no modelDescription.xml"),
-        "{}",
-        open_error(&path)
-    );
+    assert_mentions(&open_error(&path), &["no modelDescription.xml"]);
     write_zip(
         &path,
         &[(
@@ -68,10 +64,7 @@ fn corrupt_fmu_is_named() {
         )],
     );
     let error = open_error(&path);
-    assert!(
-        error.contains("broken.fmu!modelDescription.xml") && error.contains("line 1"),
-        "{error}"
-    );
+    assert_mentions(&error, &["broken.fmu!modelDescription.xml", "line 1"]);
 }
 
 #[test]
@@ -87,7 +80,7 @@ fn wrong_fmi_version_model_exchange_and_missing_binary_are_refused() {
         )],
     );
     let error = open_error(&path);
-    assert!(error.contains("v3.fmu: FMI version 3.0 is not supported"), "{error}");
+    assert_mentions(&error, &["v3.fmu: FMI version 3.0 is not supported"]);
 
     let path = dir.join("me.fmu");
     let me = xml
@@ -95,9 +88,9 @@ fn wrong_fmi_version_model_exchange_and_missing_binary_are_refused() {
         .replace("</CoSimulation>", "</ModelExchange>");
     write_zip(&path, &[("modelDescription.xml", me.as_bytes())]);
     let error = open_error(&path);
-    assert!(
-        error.contains("me.fmu: the FMU offers no Co-Simulation interface (Model Exchange only)"),
-        "{error}"
+    assert_mentions(
+        &error,
+        &["me.fmu: the FMU offers no Co-Simulation interface (Model Exchange only)"],
     );
 
     let path = dir.join("nobinary.fmu");
@@ -109,69 +102,60 @@ fn wrong_fmi_version_model_exchange_and_missing_binary_are_refused() {
         ],
     );
     let error = open_error(&path);
-    assert!(
-        error.contains("nobinary.fmu: the FMU has no binary for this platform: binaries/linux64/Gain.so is missing"),
-        "{error}"
+    assert_mentions(
+        &error,
+        &["nobinary.fmu: the FMU has no binary for this platform: binaries/linux64/Gain.so is missing"],
     );
 }
 
 #[test]
 fn connection_to_a_missing_variable_names_it() {
     let error = error_of(&one_gain("", r#", "connections": ["g.y -> h.nope"]"#));
-    assert!(
-        error.contains("connection g.y -> h.nope: instance 'h'") && error.contains("has no variable 'nope'"),
-        "{error}"
+    assert_mentions(
+        &error,
+        &["connection g.y -> h.nope: instance 'h'", "has no variable 'nope'"],
     );
     let error = error_of(&one_gain("", r#", "connections": ["g.y -> x.u"]"#));
-    assert!(error.contains("no instance named 'x'"), "{error}");
+    assert_mentions(&error, &["no instance named 'x'"]);
 }
 
 #[test]
 fn connection_between_types_names_both_ends() {
     let error = error_of(&one_gain("", r#", "connections": ["g.no -> h.u"]"#));
-    assert!(
-        error.contains("connection g.no -> h.u: type mismatch: 'g.no' is Integer, 'h.u' is Real"),
-        "{error}"
+    assert_mentions(
+        &error,
+        &["connection g.no -> h.u: type mismatch: 'g.no' is Integer, 'h.u' is Real"],
     );
     let error = error_of(&one_gain("", r#", "connections": ["g.u -> h.u"]"#));
-    assert!(error.contains("'g.u' is not an output"), "{error}");
+    assert_mentions(&error, &["'g.u' is not an output"]);
     let error = error_of(&one_gain("", r#", "connections": ["g.y -> h.k"]"#));
-    assert!(error.contains("'h.k' is not an input"), "{error}");
+    assert_mentions(&error, &["'h.k' is not an input"]);
 }
 
 #[test]
 fn two_sources_into_one_input_are_refused() {
     let error = error_of(&one_gain("", r#", "connections": ["g.y -> h.u", "h.y -> h.u"]"#));
-    assert!(
-        error.contains("input 'h.u' has two sources: 'g.y' and 'h.y'"),
-        "{error}"
-    );
+    assert_mentions(&error, &["input 'h.u' has two sources: 'g.y' and 'h.y'"]);
     let error = error_of(&one_gain(
         "",
         r#", "connections": ["g.y -> h.u"], "signals": [{ "to": "h.u", "kind": "constant", "value": 1 }]"#,
     ));
-    assert!(
-        error.contains("input 'h.u' has two sources: 'g.y' and 'signal'"),
-        "{error}"
-    );
+    assert_mentions(&error, &["input 'h.u' has two sources: 'g.y' and 'signal'"]);
 }
 
 #[test]
 fn parameter_that_is_not_a_parameter_is_named() {
     let error = error_of(&one_gain(r#", "parameters": { "y": 1.0 }"#, ""));
-    assert!(
-        error.contains("instance 'g': parameter 'y': 'y' is not a parameter (causality output)"),
-        "{error}"
+    assert_mentions(
+        &error,
+        &["instance 'g': parameter 'y': 'y' is not a parameter (causality output)"],
     );
     let error = error_of(&one_gain(r#", "parameters": { "kk": 1.0 }"#, ""));
-    assert!(
-        error.contains("instance 'g': parameter 'kk'") && error.contains("has no variable 'kk'"),
-        "{error}"
-    );
+    assert_mentions(&error, &["instance 'g': parameter 'kk'", "has no variable 'kk'"]);
     let error = error_of(&one_gain(r#", "start": { "ni": 1.5 }"#, ""));
-    assert!(
-        error.contains("start value of 'ni': an Integer variable needs a whole number"),
-        "{error}"
+    assert_mentions(
+        &error,
+        &["start value of 'ni': an Integer variable needs a whole number"],
     );
 }
 
@@ -185,7 +169,8 @@ fn bad_json_gives_line_and_column() {
     .err()
     .unwrap()
     .to_string();
-    assert!(error.starts_with("sys.json: ") && error.contains("line 3"), "{error}");
+    assert!(error.starts_with("sys.json: "), "{error}");
+    assert_mentions(&error, &["line 3"]);
     let error = SystemDescription::from_json(
         "sys.json",
         r#"{ "fmus": [], "stop_time": 1, "step_size": 1, "colour": 1 }"#,
@@ -194,10 +179,7 @@ fn bad_json_gives_line_and_column() {
     .err()
     .unwrap()
     .to_string();
-    assert!(
-        error.contains("unknown field `colour`") && error.contains("column"),
-        "{error}"
-    );
+    assert_mentions(&error, &["unknown field `colour`", "column"]);
 }
 
 #[test]
@@ -206,36 +188,30 @@ fn bad_ssd_gives_line_and_column() {
     let path = dir.join("SystemStructure.ssd");
     std::fs::write(&path, "<?xml version=\"1.0\"?>\n<ssd:SystemStructureDescription xmlns:ssd=\"x\">\n  <ssd:System name=\"s\">\n  </ssd:Sys>\n").unwrap();
     let error = SystemDescription::load(&path).err().unwrap().to_string();
-    assert!(
-        error.contains("SystemStructure.ssd") && error.contains("line 4"),
-        "{error}"
-    );
+    assert_mentions(&error, &["SystemStructure.ssd", "line 4"]);
 }
 
 #[test]
 fn step_size_and_times_are_checked() {
     let error = error_of(r#"{ "fmus": [{ "path": "{gain}", "name": "g" }], "stop_time": 1, "step_size": 0 }"#);
-    assert!(
-        error.contains("step_size must be positive and finite, got 0"),
-        "{error}"
-    );
+    assert_mentions(&error, &["step_size must be positive and finite, got 0"]);
     let error = error_of(r#"{ "fmus": [{ "path": "{gain}", "name": "g" }], "stop_time": 1, "step_size": -0.1 }"#);
-    assert!(error.contains("step_size must be positive"), "{error}");
+    assert_mentions(&error, &["step_size must be positive"]);
     let error = error_of(r#"{ "fmus": [{ "path": "{gain}", "name": "g" }], "stop_time": 1, "step_size": 0.3 }"#);
-    assert!(error.contains("not a whole multiple of step_size 0.3"), "{error}");
+    assert_mentions(&error, &["not a whole multiple of step_size 0.3"]);
     let error = error_of(
         r#"{ "fmus": [{ "path": "{gain}", "name": "g", "step_multiple": 3 }], "stop_time": 1, "step_size": 0.1 }"#,
     );
-    assert!(error.contains("instance 'g': step_multiple 3"), "{error}");
+    assert_mentions(&error, &["instance 'g': step_multiple 3"]);
     let error = error_of(
         r#"{ "fmus": [{ "path": "{gain}", "name": "g" }, { "path": "{gain}", "name": "g" }], "stop_time": 1, "step_size": 0.1 }"#,
     );
-    assert!(error.contains("two instances are named 'g'"), "{error}");
+    assert_mentions(&error, &["two instances are named 'g'"]);
 }
 
-/// A failing step stops the run cleanly, names instance and time, quotes the FMU's log,
-/// and every row computed before stays in the CSV.
-fn failing_run(parameter: &str) -> (String, String) {
+/// A failing step stops the run cleanly, names instance, status and time, and every row
+/// computed before stays in the CSV; returns the message.
+fn failing_run(parameter: &str, status: &str) -> String {
     let dir = temp_dir(parameter);
     let csv = dir.join("out.csv");
     let json = format!(
@@ -249,53 +225,44 @@ fn failing_run(parameter: &str) -> (String, String) {
         .run(&mut [&mut recorder as &mut dyn Observer])
         .expect_err("the run fails")
         .to_string();
-    (error, std::fs::read_to_string(&csv).unwrap())
+    let failed = format!("instance 'bad': fmi2DoStep failed with {status} at t = 0.2");
+    assert!(error.starts_with(&failed), "{error}");
+    assert_eq!(
+        row_times(&std::fs::read_to_string(&csv).unwrap()),
+        ["0.0", "0.1", "0.2"]
+    );
+    error
 }
 
 #[test]
 fn fmi_error_names_instance_time_and_last_log_message() {
-    let (error, csv) = failing_run("error_time");
-    assert!(
-        error.starts_with("instance 'bad': fmi2DoStep failed with Error at t = 0.2"),
-        "{error}"
+    let error = failing_run("error_time", "Error");
+    assert_mentions(
+        &error,
+        &["last log message: fmi2DoStep: gain failed on purpose at t = 0.30000000000000004"],
     );
-    assert!(
-        error.contains("last log message: fmi2DoStep: gain failed on purpose at t = 0.30000000000000004"),
-        "{error}"
-    );
-    let times: Vec<&str> = csv.lines().skip(1).map(|l| l.split(',').next().unwrap()).collect();
-    assert_eq!(times, ["0.0", "0.1", "0.2"]);
 }
 
 #[test]
 fn fmi_discard_stops_the_run_too() {
-    let (error, csv) = failing_run("discard_time");
-    assert!(
-        error.starts_with("instance 'bad': fmi2DoStep failed with Discard at t = 0.2"),
-        "{error}"
-    );
-    assert!(error.contains("discarded on purpose"), "{error}");
-    assert_eq!(csv.lines().count(), 4);
+    assert_mentions(&failing_run("discard_time", "Discard"), &["discarded on purpose"]);
 }
 
 #[test]
 fn unknown_record_and_csv_columns_are_named() {
     let error = error_of(&one_gain("", r#", "record": ["g.zz"]"#));
-    assert!(
-        error.contains("record: instance 'g'") && error.contains("has no variable 'zz'"),
-        "{error}"
-    );
+    assert_mentions(&error, &["record: instance 'g'", "has no variable 'zz'"]);
     let dir = temp_dir("csvcols");
     let csv = dir.join("in.csv");
     std::fs::write(&csv, "time,g.u,g.y\n0,1,2\n1,2,3\n").unwrap();
     let error = error_of(&one_gain("", &format!(r#", "input_csv": "{}""#, csv.display())));
-    assert!(error.contains("into g.y: 'g.y' is not an input"), "{error}");
+    assert_mentions(&error, &["into g.y: 'g.y' is not an input"]);
 }
 
 #[test]
 fn instance_names_that_break_the_c_api_are_refused() {
     let error = error_of(r#"{ "fmus": [{ "path": "{gain}", "name": "a\u0000b" }], "stop_time": 1, "step_size": 0.1 }"#);
-    assert!(error.contains("instance name 'a\\0b' must be non-empty"), "{error}");
+    assert_mentions(&error, &["instance name 'a\\0b' must be non-empty"]);
     let error = error_of(r#"{ "fmus": [{ "path": "{gain}", "name": "a.b" }], "stop_time": 1, "step_size": 0.1 }"#);
-    assert!(error.contains("instance name 'a.b'"), "{error}");
+    assert_mentions(&error, &["instance name 'a.b'"]);
 }

@@ -80,12 +80,15 @@ impl Outcome {
     /// Exit status 1, `message` in stderr, nothing left in TMPDIR.
     pub fn assert_failed_cleanly_with(&self, message: &str) {
         assert_eq!(self.code, Some(1), "{}", self.stderr);
-        assert!(
-            self.stderr.contains(message),
-            "expected «{message}» in:\n{}",
-            self.stderr
-        );
+        assert_mentions(&self.stderr, &[message]);
         assert!(self.left_behind.is_empty(), "left behind: {:?}", self.left_behind);
+    }
+}
+
+/// Panics, showing `text`, unless it contains every one of `parts`.
+pub fn assert_mentions(text: &str, parts: &[&str]) {
+    for part in parts {
+        assert!(text.contains(part), "expected «{part}» in:\n{text}");
     }
 }
 
