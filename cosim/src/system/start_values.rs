@@ -115,35 +115,42 @@ mod tests {
 
     #[test]
     fn values_must_fit_the_variable_type() {
-        assert_eq!(number("u", Value::Number(0.25)).unwrap(), 0.25);
-        assert_eq!(number("ni", Value::Number(-3.0)).unwrap(), -3.0);
-        assert_eq!(number("bi", Value::Bool(true)).unwrap(), 1.0);
-        assert_eq!(number("bi", Value::Number(0.0)).unwrap(), 0.0);
-        let error = |name: &str, value| number(name, value).unwrap_err().to_string();
-        assert_eq!(
-            error("ni", Value::Number(1.5)),
-            "start value: an Integer variable needs a whole number"
-        );
-        assert_eq!(
-            error("ni", Value::Number(3e9)),
-            "start value: 3000000000 is outside the range of an Integer variable (-2147483648 to 2147483647)"
-        );
-        assert_eq!(
-            error("ni", Value::Number(1e300)),
-            "start value: 1e300 is outside the range of an Integer variable (-2147483648 to 2147483647)"
-        );
-        assert_eq!(
-            error("bi", Value::Number(2.0)),
-            "start value: a Boolean variable needs true or false"
-        );
-        assert_eq!(
-            error("u", Value::Bool(true)),
-            "start value: a Real variable needs a number, not true/false"
-        );
-        assert_eq!(
-            error("label", Value::Number(1.0)),
-            "start value: String variables are not supported"
-        );
+        let fitting = [
+            ("u", Value::Number(0.25), 0.25),
+            ("ni", Value::Number(-3.0), -3.0),
+            ("bi", Value::Bool(true), 1.0),
+            ("bi", Value::Number(0.0), 0.0),
+        ];
+        for (name, value, number_set) in fitting {
+            assert_eq!(number(name, value).unwrap(), number_set, "{name}");
+        }
+        let range = "outside the range of an Integer variable (-2147483648 to 2147483647)";
+        let refused = [
+            (
+                "ni",
+                Value::Number(1.5),
+                "an Integer variable needs a whole number".into(),
+            ),
+            ("ni", Value::Number(3e9), format!("3000000000 is {range}")),
+            ("ni", Value::Number(1e300), format!("1e300 is {range}")),
+            (
+                "bi",
+                Value::Number(2.0),
+                "a Boolean variable needs true or false".into(),
+            ),
+            (
+                "u",
+                Value::Bool(true),
+                "a Real variable needs a number, not true/false".into(),
+            ),
+            ("label", Value::Number(1.0), "String variables are not supported".into()),
+        ];
+        for (name, value, message) in refused {
+            assert_eq!(
+                number(name, value).unwrap_err().to_string(),
+                format!("start value: {message}")
+            );
+        }
     }
 
     #[test]

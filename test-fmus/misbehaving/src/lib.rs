@@ -67,22 +67,10 @@ impl Instance {
         }
     }
 
-    /// Logs a plain message (`%` in it is escaped by giving it as the argument of `%s`).
+    /// Logs a plain message: the format is the message, each `%` in it doubled.
     fn say(&self, status: Status, message: &str) {
-        let text = CString::new(message).unwrap_or_default();
-        if let Some(logger) = self.logger {
-            // SAFETY: the master's logger with a format and one string argument.
-            unsafe {
-                logger(
-                    self.environment,
-                    self.name.as_ptr(),
-                    status,
-                    c"logStatusError".as_ptr(),
-                    c"%s".as_ptr(),
-                    text.as_ptr(),
-                )
-            };
-        }
+        let format = CString::new(message.replace('%', "%%")).unwrap_or_default();
+        self.log(self.name.as_ptr(), status, c"logStatusError".as_ptr(), format.as_ptr());
     }
 
     /// Does what `mode` says; `where_` names the call for the messages.
