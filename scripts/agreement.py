@@ -97,6 +97,7 @@ class Case:
     band_reason: str = ""
 
 
+# One row per case: rows of one kind (a tool's SSP loop, its plant) are alike by design.
 CASES = [
     Case("fmpy-plant", "fmpy", "plant", ["fmu_alone.py", "{plant}", "--input", "{input}"],
          PLANT_COSIM, "`fmpy.simulate_fmu`: the input of row k set before the step from t_k, outputs read after it, t_k = k·h"),

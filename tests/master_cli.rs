@@ -122,6 +122,7 @@ fn run_json_writes_csv_png_svg_and_reports() {
     );
 }
 
+// Test data: every SSD repeats the format's skeleton (the duplicate scan pairs it with system-description's SSP test).
 const SSD: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
 <ssd:SystemStructureDescription version="1.0" name="chain"
     xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"

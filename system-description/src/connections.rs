@@ -180,6 +180,7 @@ mod tests {
 
     #[test]
     fn causality_type_and_sources_are_checked() {
+        // One assertion per refusal, word for word: a list of cases, alike by design.
         assert_eq!(
             error(&["a.u -> b.u"]),
             "connection a.u -> b.u: 'a.u' is not an output (causality input)"

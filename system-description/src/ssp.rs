@@ -280,6 +280,7 @@ mod tests {
     use super::*;
     use crate::test_models::write_zip;
 
+    // Test data: every SSD repeats the format's skeleton, so the duplicate scan pairs this one with tests/master_cli.rs's.
     const SSD: &str = r#"<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" version="1.0" name="s">
   <ssd:System name="s">
     <ssd:Elements>

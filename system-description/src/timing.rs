@@ -134,6 +134,7 @@ mod tests {
 
     #[test]
     fn refuses_what_is_no_whole_number_of_steps() {
+        // One row per refusal, word for word: a table of cases, alike by design.
         let refused = [
             (
                 r#""stop_time": 1, "step_size": 0"#,

@@ -146,6 +146,9 @@ impl PortSet {
         }
     }
 
+    // get_from and set_into mirror each other (get into `&mut`, set from `&`): one generic
+    // over both directions would hide which way the values move.
+
     /// Reads every port of `instance` from it: one get call per FMI type.
     #[inline]
     pub fn get_from(&mut self, instance: &mut FmuInstance, position: usize, time: f64) -> Result<()> {
