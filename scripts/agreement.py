@@ -97,7 +97,16 @@ class Case:
     band_reason: str = ""
 
 
-# One row per case: rows of one kind (a tool's SSP loop, its plant) are alike by design.
+def tool_plant(name, tool, script, semantics):
+    """A tool's plant case: its script in plant mode, against `cosim simulate`."""
+    return Case(name, tool, "plant", [script] + PLANT_TOOL_ARGS, PLANT_COSIM, semantics)
+
+
+def tool_jacobi_loop(name, tool, script, system, semantics):
+    """A tool's closed loop on `system` (its script in loop mode), against `cosim run` Jacobi."""
+    return Case(name, tool, "loop", [script, "loop", system], loop_cosim(system, "jacobi"), semantics)
+
+
 CASES = [
     Case("fmpy-plant", "fmpy", "plant", ["fmu_alone.py", "{plant}", "--input", "{input}"],
          PLANT_COSIM, "`fmpy.simulate_fmu`: the input of row k set before the step from t_k, outputs read after it, t_k = k·h"),
@@ -112,23 +121,21 @@ CASES = [
          "time accumulated (`t += h`, 10,001 steps)",
          band=FMPY_SSP_BAND, time_tol=1e-3,
          band_reason="the first-step kick (IR = 0 counts) grows into another wobble of the same size"),
-    Case("libcosim-plant", "libcosim", "plant", ["run_libcosim.py"] + PLANT_TOOL_ARGS, PLANT_COSIM,
-         "override manipulator sets the input before each step; time in integer nanoseconds"),
-    Case("libcosim-loop", "libcosim", "loop", ["run_libcosim.py", "loop", "{ssp}"],
-         loop_cosim("{ssp}", "jacobi"),
-         "Jacobi (every slave steps on a worker thread, then the connections carry outputs to inputs); one exchange at "
-         "initialization; time in integer nanoseconds; first row t = h"),
-    Case("libcosim-loop-json", "libcosim", "loop", ["run_libcosim.py", "loop", "{system}"],
-         loop_cosim("{system}", "jacobi"),
-         "the same, wired through libcosimpy's API from `systems/robot.json` (with the workaround for Integer connections)"),
-    Case("ecos-plant", "ecos", "plant", ["run_ecos.py"] + PLANT_TOOL_ARGS, PLANT_COSIM,
-         "pre-step listener sets the input before each step; time accumulated (≤ 1.0e-12 s off k·h)"),
-    Case("ecos-loop", "ecos", "loop", ["run_ecos.py", "loop", "{ssp}"],
-         loop_cosim("{ssp}", "jacobi"),
-         "Jacobi (models step on worker threads, then the connections copy outputs to inputs); one exchange at "
-         "initialization; time accumulated (≤ 1.0e-12 s off k·h)"),
-    Case("container-plant", "FMU container", "plant", ["run_container.py"] + PLANT_TOOL_ARGS, PLANT_COSIM,
-         "the plant alone in a container, inputs exposed, run by `fmpy.simulate_fmu`"),
+    tool_plant("libcosim-plant", "libcosim", "run_libcosim.py",
+               "override manipulator sets the input before each step; time in integer nanoseconds"),
+    tool_jacobi_loop("libcosim-loop", "libcosim", "run_libcosim.py", "{ssp}",
+                     "Jacobi (every slave steps on a worker thread, then the connections carry outputs to inputs); "
+                     "one exchange at initialization; time in integer nanoseconds; first row t = h"),
+    tool_jacobi_loop("libcosim-loop-json", "libcosim", "run_libcosim.py", "{system}",
+                     "the same, wired through libcosimpy's API from `systems/robot.json` (with the workaround for "
+                     "Integer connections)"),
+    tool_plant("ecos-plant", "ecos", "run_ecos.py",
+               "pre-step listener sets the input before each step; time accumulated (≤ 1.0e-12 s off k·h)"),
+    tool_jacobi_loop("ecos-loop", "ecos", "run_ecos.py", "{ssp}",
+                     "Jacobi (models step on worker threads, then the connections copy outputs to inputs); one "
+                     "exchange at initialization; time accumulated (≤ 1.0e-12 s off k·h)"),
+    tool_plant("container-plant", "FMU container", "run_container.py",
+               "the plant alone in a container, inputs exposed, run by `fmpy.simulate_fmu`"),
     Case("container-loop-jacobi", "FMU container", "loop",
          ["run_container.py", "loop", "{system}", "--algorithm", "jacobi"],
          loop_cosim("{system}", "jacobi"),
