@@ -236,7 +236,7 @@ impl FmuInstance {
     /// Every call but get and set: noted for the emergency paths, made, traced under
     /// `--log-fmi-calls` as `traced` shows it, its status checked.
     #[inline(always)]
-    fn call(
+    fn checked_call(
         &mut self,
         call: Call,
         time: f64,
@@ -254,7 +254,7 @@ impl FmuInstance {
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<()> {
         let texts: Vec<CString> = categories.iter().filter_map(|c| CString::new(*c).ok()).collect();
         let mut pointers: Vec<*const c_char> = texts.iter().map(|c| c.as_ptr()).collect();
-        self.call(
+        self.checked_call(
             Call::SetDebugLogging,
             f64::NAN,
             format_args!("fmi2SetDebugLogging(loggingOn={on}, categories={categories:?})"),
@@ -267,7 +267,7 @@ impl FmuInstance {
 
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<()> {
         let (stop_defined, stop) = (stop.is_some(), stop.unwrap_or(0.0));
-        self.call(
+        self.checked_call(
             Call::SetupExperiment,
             start,
             format_args!(
@@ -281,7 +281,7 @@ impl FmuInstance {
     }
 
     pub fn enter_initialization_mode(&mut self, time: f64) -> Result<()> {
-        self.call(
+        self.checked_call(
             Call::EnterInitializationMode,
             time,
             format_args!("fmi2EnterInitializationMode()"),
@@ -291,7 +291,7 @@ impl FmuInstance {
     }
 
     pub fn exit_initialization_mode(&mut self, time: f64) -> Result<()> {
-        self.call(
+        self.checked_call(
             Call::ExitInitializationMode,
             time,
             format_args!("fmi2ExitInitializationMode()"),
@@ -304,7 +304,7 @@ impl FmuInstance {
 
     #[inline]
     pub fn do_step(&mut self, time: f64, step: f64) -> Result<()> {
-        self.call(
+        self.checked_call(
             Call::DoStep,
             time,
             format_args!(
@@ -322,7 +322,7 @@ impl FmuInstance {
             return Ok(());
         }
         self.terminated = true;
-        self.call(
+        self.checked_call(
             Call::Terminate,
             time,
             format_args!("fmi2Terminate()"),
