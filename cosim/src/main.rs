@@ -3,6 +3,7 @@
 mod robot;
 
 use clap::{Parser, Subcommand};
+use cosim::error::system;
 use cosim::fmu::Fmu;
 use cosim::instance::NonFinite;
 use cosim::plot::{self, Panel};
@@ -71,18 +72,22 @@ impl Safety {
         }
     }
 
-    /// Installs the emergency paths with the watchdog asked for.
-    fn install(&self) -> Result<()> {
+    /// Installs the emergency paths with the watchdog asked for and sets what a non-finite
+    /// output does; the options of the run.
+    fn install(&self, options: Options) -> Result<Options> {
         let timeout = match self.step_timeout {
             Some(seconds) if !(seconds > 0.0 && seconds < 1e9) => {
-                return Err(Error::System(format!(
+                return Err(system(format!(
                     "--step-timeout {seconds}: must be a positive number of seconds"
                 )));
             }
             timeout => timeout.map(Duration::from_secs_f64),
         };
         cosim::emergency::install(timeout);
-        Ok(())
+        Ok(Options {
+            non_finite: self.non_finite,
+            ..options
+        })
     }
 }
 
@@ -180,7 +185,7 @@ fn parse_value(text: &str) -> Option<Value> {
 /// Applies `--param instance.name=value` to the system description; the system checks
 /// later that the variable exists and is a parameter.
 fn set_instance_parameter(description: &mut SystemDescription, param: &str) -> Result<()> {
-    let bad = |why: &str| Error::System(format!("--param {param}: {why}"));
+    let bad = |why: &str| system(format!("--param {param}: {why}"));
     let (key, value) = param
         .split_once('=')
         .ok_or_else(|| bad("expected instance.name=value"))?;
@@ -244,7 +249,8 @@ impl Timing {
 }
 
 /// `cosim run`: a system file, or the embedded robot system, with the options applied.
-fn run(args: RunArgs, mut options: Options) -> Result<()> {
+fn run(args: RunArgs, options: Options) -> Result<()> {
+    let options = args.safety.install(options)?;
     let RunArgs {
         system,
         output,
@@ -254,8 +260,6 @@ fn run(args: RunArgs, mut options: Options) -> Result<()> {
         params,
         safety,
     } = args;
-    safety.install()?;
-    options.non_finite = safety.non_finite;
     let mut description = match &system {
         Some(path) => SystemDescription::load(path)?,
         None => robot::default_system(),
@@ -289,12 +293,12 @@ fn sort_simulate_params(fmu: &Fmu, params: &[String]) -> Result<(BTreeMap<String
     for param in params {
         let (key, value) = param
             .split_once('=')
-            .ok_or_else(|| Error::System(format!("--param {param}: expected name=value")))?;
+            .ok_or_else(|| system(format!("--param {param}: expected name=value")))?;
         let variable = fmu
             .variable(key)
-            .ok_or_else(|| Error::System(format!("--param {param}: {} has no variable '{key}'", fmu.name)))?;
+            .ok_or_else(|| system(format!("--param {param}: {} has no variable '{key}'", fmu.name)))?;
         let value = parse_value(value)
-            .ok_or_else(|| Error::System(format!("--param {param}: '{value}' is not a number or true/false")))?;
+            .ok_or_else(|| system(format!("--param {param}: '{value}' is not a number or true/false")))?;
         if variable.causality == Causality::Parameter {
             parameters.insert(key.to_string(), value)
         } else {
@@ -306,7 +310,8 @@ fn sort_simulate_params(fmu: &Fmu, params: &[String]) -> Result<(BTreeMap<String
 
 /// `cosim simulate`: one FMU alone, times from its default experiment, inputs from a CSV
 /// of plain names, results with plain names.
-fn simulate(args: SimulateArgs, mut options: Options) -> Result<()> {
+fn simulate(args: SimulateArgs, options: Options) -> Result<()> {
+    let options = args.safety.install(options)?;
     let SimulateArgs {
         fmu: path,
         input,
@@ -315,8 +320,6 @@ fn simulate(args: SimulateArgs, mut options: Options) -> Result<()> {
         params,
         safety,
     } = args;
-    safety.install()?;
-    options.non_finite = safety.non_finite;
     let fmu = Fmu::open_with(&path, safety.limits())?;
     let name = fmu.model_identifier().to_string();
     let experiment = fmu.description.default_experiment.unwrap_or_default();
@@ -372,7 +375,7 @@ fn plot_csv(args: PlotArgs) -> Result<()> {
         .chain(group.iter().flat_map(|g| g.split(',')))
     {
         if table.column(name.trim()).is_none() {
-            return Err(Error::System(format!("{}: no column '{}'", csv.display(), name.trim())));
+            return Err(system(format!("{}: no column '{}'", csv.display(), name.trim())));
         }
     }
     let panels: Vec<Panel> = if group.is_empty() {
