@@ -15,6 +15,15 @@ struct TaggedState<M: Model> {
     saved: Saved<M>,
 }
 
+/// The place a caller gave for a result, or the refusal that names the NULL pointer.
+///
+/// # Safety
+/// A non-NULL `pointer` must be valid for writes while the reference lives.
+unsafe fn writable<'a, T>(pointer: *mut T, what: &str) -> Result<&'a mut T, Failure> {
+    // SAFETY: the caller's contract.
+    unsafe { pointer.as_mut() }.ok_or_else(|| Failure::Refused(format!("NULL {what} pointer")))
+}
+
 fn state_tag<M: Model>() -> u64 {
     crate::xml::fnv1a(guid::<M>().as_bytes(), 0xcbf2_9ce4_8422_2325)
 }
@@ -61,9 +70,7 @@ unsafe fn drop_state<M: Model>(state: fmi2FMUstate) -> Result<(), Failure> {
 pub unsafe extern "C" fn get_fmu_state<M: Model>(component: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     let body = |instance: &mut Instance<M>| {
         // SAFETY: a non-NULL `state` is writable (this function's contract).
-        let Some(state) = (unsafe { state.as_mut() }) else {
-            return Err(Failure::Refused("NULL state pointer".into()));
-        };
+        let state = unsafe { writable(state, "state") }?;
         if state.is_null() {
             *state = new_state(instance.saved.clone());
         } else {
@@ -141,9 +148,7 @@ pub unsafe extern "C" fn serialized_fmu_state_size<M: Model>(
 ) -> fmi2Status {
     let body = |_: &mut Instance<M>| {
         // SAFETY: a non-NULL `size` is writable (this function's contract).
-        let Some(size) = (unsafe { size.as_mut() }) else {
-            return Err(Failure::Refused("NULL size pointer".into()));
-        };
+        let size = unsafe { writable(size, "size") }?;
         // SAFETY: `state` is a state of this layer (this function's contract).
         *size = unsafe { serialize::<M>(state) }?.len();
         Ok(FMI2_OK)
@@ -189,9 +194,7 @@ pub unsafe extern "C" fn deserialize_fmu_state<M: Model>(
 ) -> fmi2Status {
     let body = |_: &mut Instance<M>| {
         // SAFETY: a non-NULL `state` is writable (this function's contract).
-        let Some(state) = (unsafe { state.as_mut() }) else {
-            return Err(Failure::Refused("NULL state pointer".into()));
-        };
+        let state = unsafe { writable(state, "state") }?;
         // SAFETY: `bytes` is readable for `size` bytes (this function's contract).
         let data = unsafe { slice(bytes.cast::<u8>(), size) }?;
         let mut parsed: Serialized<M> = serde_json::from_slice(data)

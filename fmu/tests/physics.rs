@@ -8,11 +8,17 @@ fn plant() -> Slave {
     Api::in_process::<balancing_robot::BalancingRobot>().instantiate("plant")
 }
 
-/// Parameters for a clean mechanical test: no motors, no sensor noise or hold.
-fn ideal_free(slave: &Slave) {
+/// A plant for a clean mechanical test (no motors, no sensor noise or hold) with the
+/// given parameters set, not yet initialized.
+fn ideal_free(parameters: &[(&str, f64)]) -> Slave {
+    let slave = plant();
     assert_eq!(slave.set_boolean("motor_enabled", false), 0);
     assert_eq!(slave.set_real("ir_noise_std", 0.0), 0);
     assert_eq!(slave.set_real("ir_update_period", 0.0), 0);
+    for (name, value) in parameters {
+        assert_eq!(slave.set_real(name, *value), 0, "{name} = {value}");
+    }
+    slave
 }
 
 fn tutorial(friction: f64) -> Pendulum {
@@ -50,11 +56,8 @@ fn run_from(slave: &Slave, start: f64, size: f64, steps: u32, mut each: impl FnM
 
 #[test]
 fn energy_is_conserved_without_friction_and_motors() {
-    let slave = plant();
-    ideal_free(&slave);
-    slave.set_real("b", 0.0);
-    slave.set_real("tip_over_angle", 10.0); // never falls: the body swings right round
-    slave.set_real("theta0", 0.5);
+    // tip_over_angle 10: the robot never falls, the body swings right round
+    let slave = ideal_free(&[("b", 0.0), ("tip_over_angle", 10.0), ("theta0", 0.5)]);
     slave.initialize();
     let pendulum = tutorial(0.0);
     let e0 = pendulum.energy(&state(&slave));
@@ -72,10 +75,7 @@ fn energy_is_conserved_without_friction_and_motors() {
 
 #[test]
 fn friction_dissipates_energy() {
-    let slave = plant();
-    ideal_free(&slave);
-    slave.set_real("tip_over_angle", 10.0);
-    slave.set_real("theta0", 0.5);
+    let slave = ideal_free(&[("tip_over_angle", 10.0), ("theta0", 0.5)]);
     slave.initialize();
     let pendulum = tutorial(0.1);
     let mut previous = pendulum.energy(&state(&slave));
@@ -93,9 +93,7 @@ fn friction_dissipates_energy() {
 
 #[test]
 fn small_tilt_grows_at_the_unstable_pole() {
-    let slave = plant();
-    ideal_free(&slave);
-    slave.set_real("theta0", 1e-7);
+    let slave = ideal_free(&[("theta0", 1e-7)]);
     slave.initialize();
     let mut theta = Vec::new();
     run(&slave, 0.001, 2000, |_| theta.push(slave.real("theta")));
@@ -108,9 +106,7 @@ fn small_tilt_grows_at_the_unstable_pole() {
 
 #[test]
 fn ir_readings_match_the_geometry_and_adc_worked_by_hand() {
-    let slave = plant();
-    ideal_free(&slave);
-    slave.set_real("theta0", 0.1);
+    let slave = ideal_free(&[("theta0", 0.1)]);
     assert_eq!(slave.setup(0.0, None), 0);
     assert_eq!(slave.enter_init(), 0);
     // Rays 0.1052718 m (front) and 0.0952383 m (back); V = 0.1038/d + 0.055 = 1.04102 V and
@@ -126,10 +122,7 @@ fn ir_readings_match_the_geometry_and_adc_worked_by_hand() {
 
 #[test]
 fn ir_readings_are_held_between_updates() {
-    let slave = plant();
-    ideal_free(&slave);
-    slave.set_real("ir_update_period", 0.038);
-    slave.set_real("theta0", 0.05);
+    let slave = ideal_free(&[("ir_update_period", 0.038), ("theta0", 0.05)]);
     slave.initialize();
     let mut last = slave.integer("ir_front_left");
     let mut changes = Vec::new();
@@ -155,10 +148,8 @@ fn ir_readings_are_held_between_updates() {
 
 #[test]
 fn ir_noise_has_the_set_statistics() {
-    let slave = plant();
-    ideal_free(&slave);
-    slave.set_real("g", 0.0); // nothing moves: the readings differ by noise alone
-    slave.set_real("ir_noise_std", 0.01);
+    // g = 0: nothing moves, the readings differ by noise alone
+    let slave = ideal_free(&[("g", 0.0), ("ir_noise_std", 0.01)]);
     slave.initialize();
     let mut samples = Vec::new();
     run(&slave, 0.001, 20_000, |_| {
@@ -199,11 +190,8 @@ fn same_seed_same_run_other_seed_other_run() {
 
 #[test]
 fn encoder_ticks_follow_the_wheel_worked_by_hand() {
-    let slave = plant();
-    ideal_free(&slave);
-    slave.set_real("g", 0.0);
-    slave.set_real("b", 0.0);
-    slave.set_real("p_dot0", 0.1); // coasts at 0.1 m/s, body upright
+    // g = 0, b = 0: it coasts at p_dot0 = 0.1 m/s, body upright
+    let slave = ideal_free(&[("g", 0.0), ("b", 0.0), ("p_dot0", 0.1)]);
     slave.initialize();
     run(&slave, 0.001, 1000, |_| {});
     // 0.1 m on a 0.0508 m wheel: 1.9685 rad = 112.79 ticks at 360/rev -> 112.

@@ -180,38 +180,20 @@ mod tests {
 
     #[test]
     fn causality_type_and_sources_are_checked() {
-        // One assertion per refusal, word for word: a list of cases, alike by design.
-        assert_eq!(
-            error(&["a.u -> b.u"]),
-            "connection a.u -> b.u: 'a.u' is not an output (causality input)"
-        );
-        assert_eq!(
-            error(&["a.y -> b.k"]),
-            "connection a.y -> b.k: 'b.k' is not an input (causality parameter)"
-        );
-        assert_eq!(
-            error(&["a.no -> b.u"]),
-            "connection a.no -> b.u: type mismatch: 'a.no' is Integer, 'b.u' is Real"
-        );
-        assert_eq!(
-            error(&["a.label -> b.u"]),
-            "connection a.label -> b.u: type mismatch: 'a.label' is String, 'b.u' is Real"
-        );
-        assert_eq!(
-            error(&["a.y -> b.u", "b.y -> b.u"]),
-            "input 'b.u' has two sources: 'a.y' and 'b.y'"
-        );
-        assert_eq!(
-            error(&["a -> b.u"]),
-            "connection a -> b.u: connect instance.variable to instance.variable, or instance to instance"
-        );
-        assert_eq!(
-            error(&["a -> b"]),
-            "connection a -> b: no output of 'a' has the name of an input of 'b'"
-        );
-        assert_eq!(
-            error(&["a.y b.u"]),
-            "connection \"a.y b.u\": expected \"source -> destination\""
-        );
+        // One row per refusal, word for word.
+        #[rustfmt::skip]
+        let refused: [(&[&str], &str); 8] = [
+            (&["a.u -> b.u"], "connection a.u -> b.u: 'a.u' is not an output (causality input)"),
+            (&["a.y -> b.k"], "connection a.y -> b.k: 'b.k' is not an input (causality parameter)"),
+            (&["a.no -> b.u"], "connection a.no -> b.u: type mismatch: 'a.no' is Integer, 'b.u' is Real"),
+            (&["a.label -> b.u"], "connection a.label -> b.u: type mismatch: 'a.label' is String, 'b.u' is Real"),
+            (&["a.y -> b.u", "b.y -> b.u"], "input 'b.u' has two sources: 'a.y' and 'b.y'"),
+            (&["a -> b.u"], "connection a -> b.u: connect instance.variable to instance.variable, or instance to instance"),
+            (&["a -> b"], "connection a -> b: no output of 'a' has the name of an input of 'b'"),
+            (&["a.y b.u"], "connection \"a.y b.u\": expected \"source -> destination\""),
+        ];
+        for (connections, message) in refused {
+            assert_eq!(error(connections), message, "{connections:?}");
+        }
     }
 }

@@ -134,36 +134,16 @@ mod tests {
 
     #[test]
     fn refuses_what_is_no_whole_number_of_steps() {
-        // One row per refusal, word for word: a table of cases, alike by design.
+        // One row per refusal, word for word.
+        #[rustfmt::skip]
         let refused = [
-            (
-                r#""stop_time": 1, "step_size": 0"#,
-                "step_size must be positive and finite, got 0",
-            ),
-            (
-                r#""start_time": 2, "stop_time": 1, "step_size": 0.1"#,
-                "stop_time 1 must be finite and after start_time 2",
-            ),
-            (
-                r#""stop_time": 1, "step_size": 0.3"#,
-                "stop_time - start_time = 1 is not a whole multiple of step_size 0.3",
-            ),
-            (
-                r#""stop_time": 1e300, "step_size": 0.5"#,
-                "stop_time - start_time = 1e300 is 2e300 steps of step_size 0.5: more than a run can count",
-            ),
-            (
-                r#""stop_time": 1e19, "step_size": 1"#,
-                "stop_time - start_time = 10000000000000000000 is 10000000000000000000 steps of step_size 1: more than a run can count",
-            ),
-            (
-                r#""stop_time": 1, "step_size": 0.1, "output_interval": 0.15"#,
-                "output_interval 0.15 is not a positive multiple of step_size 0.1",
-            ),
-            (
-                r#""stop_time": 0.5, "step_size": 0.1"#,
-                "instance 'g': step_multiple 2 must be at least 1 and divide the 5 base steps",
-            ),
+            (r#""stop_time": 1, "step_size": 0"#, "step_size must be positive and finite, got 0"),
+            (r#""start_time": 2, "stop_time": 1, "step_size": 0.1"#, "stop_time 1 must be finite and after start_time 2"),
+            (r#""stop_time": 1, "step_size": 0.3"#, "stop_time - start_time = 1 is not a whole multiple of step_size 0.3"),
+            (r#""stop_time": 1e300, "step_size": 0.5"#, "stop_time - start_time = 1e300 is 2e300 steps of step_size 0.5: more than a run can count"),
+            (r#""stop_time": 1e19, "step_size": 1"#, "stop_time - start_time = 10000000000000000000 is 10000000000000000000 steps of step_size 1: more than a run can count"),
+            (r#""stop_time": 1, "step_size": 0.1, "output_interval": 0.15"#, "output_interval 0.15 is not a positive multiple of step_size 0.1"),
+            (r#""stop_time": 0.5, "step_size": 0.1"#, "instance 'g': step_multiple 2 must be at least 1 and divide the 5 base steps"),
         ];
         for (fields, message) in refused {
             assert_eq!(error(fields), message, "{fields}");
