@@ -4,17 +4,18 @@
 //! name; the test caller takes them as function pointers for in-process tests.
 //!
 //! Every handler checks its pointer arguments and the state machine, runs its body under
-//! `catch_unwind` (a panic answers `fmi2Fatal` with a log message and never unwinds into
-//! C), and logs why it refused a call.
+//! `catch_unwind` (a panic answers `fmi2Fatal` with a log message, never unwinds into C
+//! and prints nothing on the host's stderr: [`quiet_panic`](crate::quiet_panic)), and logs
+//! why it refused a call.
 
 use crate::instance::{CallResult, Failure, Instance};
 use crate::logger::{Logger, read_cstr};
 use crate::model::Model;
+use crate::quiet_panic::catch_quietly;
 use crate::surface::{CALLS, Call};
 use crate::types::*;
 use crate::variables::{BooleanKind, IntegerKind, RealKind};
 use crate::xml::{documentation, guid, model_description};
-use std::panic::{AssertUnwindSafe, catch_unwind};
 
 pub use crate::fmu_state::{
     deserialize_fmu_state, free_fmu_state, get_fmu_state, serialize_fmu_state, serialized_fmu_state_size, set_fmu_state,
@@ -55,7 +56,7 @@ pub(crate) unsafe fn with_instance<M: Model>(
         );
         return FMI2_ERROR;
     }
-    match catch_unwind(AssertUnwindSafe(|| body(&mut *instance))) {
+    match catch_quietly(|| body(&mut *instance)) {
         Ok(Ok(status)) => status,
         Ok(Err(Failure::Refused(message))) => {
             instance.logger.status(FMI2_ERROR, &format!("{function}: {message}"));
@@ -137,7 +138,7 @@ pub unsafe extern "C" fn instantiate<M: Model>(
     let Some(callbacks) = (unsafe { functions.as_ref() }).copied() else {
         return std::ptr::null_mut();
     };
-    let result = catch_unwind(AssertUnwindSafe(|| {
+    let result = catch_quietly(|| {
         // SAFETY: the string arguments are NULL or NUL-terminated (FMI contract).
         let (name, given_guid, location) = unsafe {
             (
@@ -174,7 +175,7 @@ pub unsafe extern "C" fn instantiate<M: Model>(
             )
         });
         Box::into_raw(Box::new(Instance::<M>::new(logger))).cast()
-    }));
+    });
     result.unwrap_or(std::ptr::null_mut())
 }
 
@@ -187,7 +188,7 @@ pub unsafe extern "C" fn free_instance<M: Model>(component: fmi2Component) {
     // SAFETY: `instantiate::<M>` made it with `Box::into_raw`; the tool frees it once.
     let instance = unsafe { Box::from_raw(component.cast::<Instance<M>>()) };
     instance.logger.call(|| format!("{}()", CALLS.free_instance.name));
-    let _ = catch_unwind(AssertUnwindSafe(|| drop(instance)));
+    let _ = catch_quietly(|| drop(instance));
 }
 
 /// # Safety

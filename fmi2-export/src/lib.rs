@@ -21,6 +21,7 @@ pub mod functions;
 pub mod instance;
 pub mod logger;
 pub mod model;
+mod quiet_panic;
 pub mod surface;
 pub mod types;
 pub mod variables;
