@@ -47,32 +47,12 @@ TOOLS = {
     "FMU container": ("fmu_manipulation_toolbox", SETUP),
 }
 
-# fmpy.ssp against cosim Jacobi: the same numbers as tests/cross_tool.rs's
-# fmpy_ssp_and_cosim_agree_on_the_ssp_within_the_stated_band (keep them equal), about 1.5
-# times the measured differences, one step in time.
-FMPY_SSP_BAND = {
-    "plant.ir_front_left": 40,
-    "plant.ir_front_right": 40,
-    "plant.ir_back_left": 40,
-    "plant.ir_back_right": 40,
-    "plant.encoder_left": 8,
-    "plant.encoder_right": 8,
-    "plant.p": 0.006,
-    "plant.theta": 0.015,
-    "plant.p_dot": 0.2,
-    "plant.theta_dot": 0.75,
-    "plant.fallen": 0,
-    "plant.motor_voltage": 10,
-    "plant.drive_force": 80,
-    "controller.motor_command": 110,
-    "controller.tilt": 0.006,
-    "controller.tilt_rate": 0.06,
-    "controller.tilt_angle": 0.06,
-    "controller.position": 0.007,
-    "controller.speed": 0.05,
-    "controller.calibrating": 0,
-    "controller.measured_tilt_offset": 1e-9,
-}
+# fmpy.ssp against cosim Jacobi: the bands of scripts/fmpy_ssp_band.json, the one copy that
+# tests/cross_tool.rs reads too.
+with open(os.path.join(HERE, "fmpy_ssp_band.json"), encoding="utf-8") as _band_file:
+    _FMPY_SSP = json.load(_band_file)
+FMPY_SSP_BAND = dict(_FMPY_SSP["bands"])
+FMPY_SSP_TIME_TOL = _FMPY_SSP["time_tol"]
 
 # Every run, the tool's and cosim's, ends with these: the same span and step for both.
 TIMES = ["--stop", "{stop}", "--step", "{step}"]
@@ -119,7 +99,7 @@ CASES = [
          loop_cosim("{ssp}", "jacobi"),
          "Jacobi; no exchange at initialization (every input 0.0 in the first step); rows labelled with the step's start; "
          "time accumulated (`t += h`, 10,001 steps)",
-         band=FMPY_SSP_BAND, time_tol=1e-3,
+         band=FMPY_SSP_BAND, time_tol=FMPY_SSP_TIME_TOL,
          band_reason="the first-step kick (IR = 0 counts) grows into another wobble of the same size"),
     tool_plant("libcosim-plant", "libcosim", "run_libcosim.py",
                "override manipulator sets the input before each step; time in integer nanoseconds"),

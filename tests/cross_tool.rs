@@ -142,7 +142,7 @@ fn the_ssp_under_the_fmpy_loop_and_cosim_agree() {
 /// a different trajectory of the same bounded wobble. The band is therefore the size of
 /// that wobble (measured differences in docs/cross-tool.md, bands about 1.5x them), with
 /// one step in time; `fallen` must match exactly: both runs balance for 10 s.
-/// `scripts/agreement.py` (FMPY_SSP_BAND) holds the same bands for its table: keep them equal.
+/// The bands are `scripts/fmpy_ssp_band.json`, which `scripts/agreement.py` reads for its table too.
 #[test]
 fn fmpy_ssp_and_cosim_agree_on_the_ssp_within_the_stated_band() {
     let dir = scratch("fmpy_ssp");
@@ -158,33 +158,24 @@ fn fmpy_ssp_and_cosim_agree_on_the_ssp_within_the_stated_band() {
         .arg(&ssp)
         .args(["--no-plot", "--algorithm", "jacobi", "--output"])
         .arg(&ours));
-    let bands = [
-        ("plant.ir_front_left", "40"),
-        ("plant.ir_front_right", "40"),
-        ("plant.ir_back_left", "40"),
-        ("plant.ir_back_right", "40"),
-        ("plant.encoder_left", "8"),
-        ("plant.encoder_right", "8"),
-        ("plant.p", "0.006"),
-        ("plant.theta", "0.015"),
-        ("plant.p_dot", "0.2"),
-        ("plant.theta_dot", "0.75"),
-        ("plant.fallen", "0"),
-        ("plant.motor_voltage", "10"),
-        ("plant.drive_force", "80"),
-        ("controller.motor_command", "110"),
-        ("controller.tilt", "0.006"),
-        ("controller.tilt_rate", "0.06"),
-        ("controller.tilt_angle", "0.06"),
-        ("controller.position", "0.007"),
-        ("controller.speed", "0.05"),
-        ("controller.calibrating", "0"),
-        ("controller.measured_tilt_offset", "1e-9"),
-    ];
-    let mut args: Vec<String> = vec!["--time-tol".into(), "0.001".into()];
+    let band_file = root().join("scripts/fmpy_ssp_band.json");
+    let band: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&band_file).unwrap()).unwrap();
+    let bands: Vec<(String, String)> = band["bands"]
+        .as_array()
+        .expect("a list of [variable, band]")
+        .iter()
+        .map(|pair| (pair[0].as_str().unwrap().to_string(), pair[1].to_string()))
+        .collect();
+    let mut args: Vec<String> = vec!["--time-tol".into(), band["time_tol"].to_string()];
     args.push("--variables".into());
-    args.push(bands.iter().map(|b| b.0).collect::<Vec<_>>().join(","));
-    for (name, band) in bands {
+    args.push(
+        bands
+            .iter()
+            .map(|(name, _)| name.as_str())
+            .collect::<Vec<_>>()
+            .join(","),
+    );
+    for (name, band) in &bands {
         args.push("--band".into());
         args.push(format!("{name}={band}"));
     }
