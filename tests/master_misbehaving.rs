@@ -77,24 +77,15 @@ fn a_second_ctrl_c_ends_a_hanging_run_at_once() {
         .unwrap();
     let pid = child.id() as i32;
     // The first Ctrl-C must come while the call hangs: wait for the FMU to say it hangs.
-    let mut stderr_lines = std::io::BufReader::new(child.stderr.take().unwrap()).lines();
-    let mut before = Vec::new();
-    for line in stderr_lines.by_ref() {
-        let line = line.unwrap();
-        let hangs = line.contains("hangs from now on");
-        before.push(line);
-        if hangs {
-            break;
-        }
-    }
-    // SAFETY: signals a child process of this test.
+    let mut stderr = StderrLines::of(&mut child);
+    stderr.wait_for(&mut child, "hangs from now on");
+    // SAFETY: signals a child process of this test, which has not been waited for.
     unsafe { libc::kill(pid, libc::SIGINT) };
     std::thread::sleep(std::time::Duration::from_millis(200));
     // SAFETY: as above.
     unsafe { libc::kill(pid, libc::SIGINT) };
-    let rest: Vec<String> = stderr_lines.map(Result::unwrap).collect();
     let status = child.wait().unwrap();
-    let stderr = [before, rest].concat().join("\n");
+    let stderr = stderr.all();
     assert_eq!(status.code(), Some(1), "{stderr}");
     assert!(
         stderr.contains("instance 'Misbehaving': interrupted twice (the call did not return) in fmi2DoStep at t = 0.5"),
@@ -181,21 +172,67 @@ fn a_failure_in_initialization_mode_frees_without_terminating() {
 #[test]
 fn a_run_of_more_than_a_billion_steps_is_warned_of() {
     let dir = temp_dir("misbehaving-long-run");
-    let child = cosim_command()
+    let mut child = cosim_command()
         .args(["simulate", &misbehaving(), "--stop", "10000", "--step", "1e-6", "-o"])
         .arg(dir.join("out.csv"))
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(500));
-    // SAFETY: signals a child process of this test.
-    unsafe { libc::kill(child.id() as i32, libc::SIGINT) };
-    let out = child.wait_with_output().unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        stderr.contains("WARN: 10000000000 base steps of 0.000001 s from t = 0 to 10000: this run will take very long"),
-        "{stderr}"
+    // The warning comes before the run starts, after Ctrl-C is handled: wait for it.
+    let mut stderr = StderrLines::of(&mut child);
+    stderr.wait_for(
+        &mut child,
+        "WARN: 10000000000 base steps of 0.000001 s from t = 0 to 10000: this run will take very long",
     );
+    // SAFETY: signals a child process of this test, which has not been waited for.
+    unsafe { libc::kill(child.id() as i32, libc::SIGINT) };
+    let status = child.wait().unwrap();
+    let stderr = stderr.all();
     assert!(stderr.contains("cosim: error: interrupted at t = "), "{stderr}");
-    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(status.code(), Some(1));
+}
+
+/// The stderr of a running `cosim`, line by line, read on a thread of its own.
+struct StderrLines {
+    seen: Vec<String>,
+    lines: std::sync::mpsc::Receiver<String>,
+}
+
+impl StderrLines {
+    fn of(child: &mut std::process::Child) -> StderrLines {
+        let stderr = child.stderr.take().expect("stderr is piped");
+        let (sender, lines) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            for line in std::io::BufReader::new(stderr).lines().map_while(Result::ok) {
+                if sender.send(line).is_err() {
+                    break;
+                }
+            }
+        });
+        StderrLines {
+            seen: Vec::new(),
+            lines,
+        }
+    }
+
+    /// Waits until a line contains `expected`; after 30 s kills the child and fails.
+    fn wait_for(&mut self, child: &mut std::process::Child, expected: &str) {
+        let deadline = std::time::Instant::now() + std::time::Duration::from_secs(30);
+        while !self.seen.iter().any(|line| line.contains(expected)) {
+            let left = deadline.saturating_duration_since(std::time::Instant::now());
+            match self.lines.recv_timeout(left) {
+                Ok(line) => self.seen.push(line),
+                Err(_) => {
+                    child.kill().unwrap();
+                    panic!("no line with {expected:?} within 30 s: {:?}", self.seen);
+                }
+            }
+        }
+    }
+
+    /// Every line, once the child has closed its stderr.
+    fn all(mut self) -> String {
+        self.seen.extend(self.lines.iter());
+        self.seen.join("\n")
+    }
 }
