@@ -65,12 +65,45 @@ fn variable(name: &str, value_reference: u32, var_type: VarType) -> ScalarVariab
 }
 
 /// Every element and attribute the crate knows, and every word of every enum.
-#[allow(
-    clippy::too_many_lines,
-    reason = "a data table: one description with every attribute"
-)]
 fn everything() -> ModelDescription {
-    let variables = vec![
+    ModelDescription {
+        fmi_version: "2.0".into(),
+        model_name: "Everything".into(),
+        guid: "{0000-1111}".into(),
+        description: Some("uses every attribute".into()),
+        generation_tool: Some("hand".into()),
+        variable_naming_convention: Some("structured".into()),
+        number_of_event_indicators: Some(2),
+        model_exchange: Some(ModelExchange {
+            model_identifier: "EverythingME".into(),
+        }),
+        co_simulation: Some(every_capability()),
+        unit_definitions: vec![Unit { name: "m/s".into() }, Unit { name: "1".into() }],
+        type_definitions: every_simple_type(),
+        log_categories: vec![
+            LogCategory {
+                name: "logAll".into(),
+                description: Some("everything".into()),
+            },
+            LogCategory {
+                name: "logBare".into(),
+                description: None,
+            },
+        ],
+        default_experiment: Some(DefaultExperiment {
+            start_time: Some(-1.0),
+            stop_time: None,
+            tolerance: Some(1e-6),
+            step_size: Some(f64::INFINITY),
+        }),
+        variables: every_kind_of_variable(),
+        model_structure: every_kind_of_unknown(),
+    }
+}
+
+/// One variable of each causality, variability, initial and type, with every attribute.
+fn every_kind_of_variable() -> Vec<ScalarVariable> {
+    vec![
         ScalarVariable {
             causality: Causality::Parameter,
             variability: Variability::Fixed,
@@ -120,81 +153,63 @@ fn everything() -> ModelDescription {
             description: Some("time".into()),
             ..variable("time", 6, VarType::Real)
         },
-    ];
-    ModelDescription {
-        fmi_version: "2.0".into(),
-        model_name: "Everything".into(),
-        guid: "{0000-1111}".into(),
-        description: Some("uses every attribute".into()),
-        generation_tool: Some("hand".into()),
-        variable_naming_convention: Some("structured".into()),
-        number_of_event_indicators: Some(2),
-        model_exchange: Some(ModelExchange {
-            model_identifier: "EverythingME".into(),
-        }),
-        co_simulation: Some(CoSimulationCaps {
-            model_identifier: "Everything".into(),
-            needs_execution_tool: true,
-            can_handle_variable_step: true,
-            can_interpolate_inputs: true,
-            max_output_derivative_order: 2,
-            can_run_asynchronously: true,
-            can_be_instantiated_only_once: true,
-            can_not_use_memory_management_functions: false,
-            can_get_and_set_state: true,
-            can_serialize_state: false,
-            provides_directional_derivative: true,
-        }),
-        unit_definitions: vec![Unit { name: "m/s".into() }, Unit { name: "1".into() }],
-        type_definitions: vec![
-            SimpleType {
-                name: "Speed".into(),
-                var_type: VarType::Real,
-                unit: Some("m/s".into()),
-            },
-            SimpleType {
-                name: "Mode".into(),
-                var_type: VarType::Enumeration,
-                unit: None,
-            },
-        ],
-        log_categories: vec![
-            LogCategory {
-                name: "logAll".into(),
-                description: Some("everything".into()),
-            },
-            LogCategory {
-                name: "logBare".into(),
-                description: None,
-            },
-        ],
-        default_experiment: Some(DefaultExperiment {
-            start_time: Some(-1.0),
-            stop_time: None,
-            tolerance: Some(1e-6),
-            step_size: Some(f64::INFINITY),
-        }),
-        variables,
-        model_structure: ModelStructure {
-            outputs: vec![
-                Unknown {
-                    index: 4,
-                    dependencies: Some(vec![]),
-                },
-                Unknown {
-                    index: 6,
-                    dependencies: Some(vec![1, 3]),
-                },
-            ],
-            derivatives: vec![Unknown {
-                index: 7,
-                dependencies: None,
-            }],
-            initial_unknowns: vec![Unknown {
-                index: 6,
-                dependencies: Some(vec![2]),
-            }],
+    ]
+}
+
+/// Every CoSimulation flag, each set to the value that is not its default.
+fn every_capability() -> CoSimulationCaps {
+    CoSimulationCaps {
+        model_identifier: "Everything".into(),
+        needs_execution_tool: true,
+        can_handle_variable_step: true,
+        can_interpolate_inputs: true,
+        max_output_derivative_order: 2,
+        can_run_asynchronously: true,
+        can_be_instantiated_only_once: true,
+        can_not_use_memory_management_functions: false,
+        can_get_and_set_state: true,
+        can_serialize_state: false,
+        provides_directional_derivative: true,
+    }
+}
+
+/// A Real type with a unit and an Enumeration type without.
+fn every_simple_type() -> Vec<SimpleType> {
+    vec![
+        SimpleType {
+            name: "Speed".into(),
+            var_type: VarType::Real,
+            unit: Some("m/s".into()),
         },
+        SimpleType {
+            name: "Mode".into(),
+            var_type: VarType::Enumeration,
+            unit: None,
+        },
+    ]
+}
+
+/// Outputs with empty and listed dependencies, a derivative without, an initial unknown.
+fn every_kind_of_unknown() -> ModelStructure {
+    ModelStructure {
+        outputs: vec![
+            Unknown {
+                index: 4,
+                dependencies: Some(vec![]),
+            },
+            Unknown {
+                index: 6,
+                dependencies: Some(vec![1, 3]),
+            },
+        ],
+        derivatives: vec![Unknown {
+            index: 7,
+            dependencies: None,
+        }],
+        initial_unknowns: vec![Unknown {
+            index: 6,
+            dependencies: Some(vec![2]),
+        }],
     }
 }
 
