@@ -3,17 +3,17 @@
 //! computed, and fmpy's and pandas's readers read it (docs/performance.md).
 
 use cosim::system_description::SystemDescription;
-use cosim::{CsvRecorder, FmuSet, MemoryRecorder, Observer, Options, System};
+use cosim::{CsvRecorder, FmuSet, Observer, Options, Recording, System};
 use packed_fmu_tests::cross_tool::{python, run, scratch};
 use packed_fmu_tests::root;
 
 /// Runs the realistic golden system (noise, IR hold, backlash: Reals, Integers and a
 /// Boolean of every size) into memory and into `csv` in the same run.
-fn run_into(csv: &std::path::Path) -> MemoryRecorder {
+fn run_into(csv: &std::path::Path) -> Recording {
     let description = SystemDescription::load(&root().join("systems/golden/realistic.json")).unwrap();
     let fmus = FmuSet::load(&description).unwrap();
     let mut system = System::new(&description, &fmus, Options::default()).unwrap();
-    let (mut memory, mut file) = (MemoryRecorder::default(), CsvRecorder::create(csv, false).unwrap());
+    let (mut memory, mut file) = (Recording::default(), CsvRecorder::create(csv, false).unwrap());
     system.run(&mut [&mut memory as &mut dyn Observer, &mut file]).unwrap();
     memory
 }
@@ -23,14 +23,30 @@ fn every_value_reads_back_bit_for_bit() {
     let csv = scratch("csv_bits").join("run.csv");
     let memory = run_into(&csv);
     let table = cosim::csv::Table::read(&csv).unwrap();
-    assert_eq!(table.names[1..], memory.names[..]);
+    let names: Vec<&str> = memory.columns.iter().map(|c| c.name.as_str()).collect();
+    assert_eq!(table.names[1..], names[..]);
     assert!(memory.time.len() > 1000, "{} rows", memory.time.len());
     let bits = |values: &[f64]| values.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
     assert_eq!(bits(&table.columns[0]), bits(&memory.time));
-    for (index, name) in memory.names.iter().enumerate() {
-        let computed: Vec<f64> = memory.rows.iter().map(|row| row[index]).collect();
-        assert_eq!(bits(&table.columns[index + 1]), bits(&computed), "column {name}");
+    for (index, name) in names.iter().enumerate() {
+        assert_eq!(
+            bits(&table.columns[index + 1]),
+            bits(&memory.values[index]),
+            "column {name}"
+        );
     }
+}
+
+#[test]
+fn a_recording_writes_the_bytes_of_the_csv_recorder() {
+    let csv = scratch("csv_recording").join("run.csv");
+    let memory = run_into(&csv);
+    let mut written = Vec::new();
+    memory.write_csv(&mut written, false).unwrap();
+    assert!(
+        written == std::fs::read(&csv).unwrap(),
+        "Recording::write_csv differs from the CsvRecorder's file"
+    );
 }
 
 /// fmpy.util.read_csv and Python's float() give the same numbers; pandas gives them
@@ -77,7 +93,7 @@ fn fmpy_and_pandas_read_the_file() {
         out.contains(&format!(
             "{} rows {} columns",
             memory.time.len(),
-            memory.names.len() + 1
+            memory.columns.len() + 1
         )),
         "{out}"
     );

@@ -35,9 +35,12 @@ pub enum Call {
     SetInteger,
     SetBoolean,
     GetVersion,
+    GetFmuState,
+    SetFmuState,
+    FreeFmuState,
 }
 
-const CALL_NAMES: [&str; 14] = [
+const CALL_NAMES: [&str; 17] = [
     "fmi2Instantiate",
     "fmi2SetDebugLogging",
     "fmi2SetupExperiment",
@@ -52,6 +55,9 @@ const CALL_NAMES: [&str; 14] = [
     "fmi2SetInteger",
     "fmi2SetBoolean",
     "fmi2GetVersion",
+    "fmi2GetFMUstate",
+    "fmi2SetFMUstate",
+    "fmi2FreeFMUstate",
 ];
 
 impl Call {

@@ -9,7 +9,7 @@ use crate::emergency::{self, Call};
 use crate::error::{Error, Result, system};
 use crate::fmu::Fmu;
 use crate::logging;
-use fmi::fmi2::binding::{Fmi2Binding, fmi2CallbackFunctions, fmi2Component, fmi2Status};
+use fmi::fmi2::binding::{Fmi2Binding, fmi2CallbackFunctions, fmi2Component, fmi2FMUstate, fmi2Status};
 use std::ffi::{CStr, CString, c_char};
 use std::fmt::Debug;
 use std::sync::Arc;
@@ -329,6 +329,65 @@ impl FmuInstance {
             // SAFETY: checked symbol, live component.
             |binding, component| unsafe { binding.fmi2Terminate(component) },
         )
+    }
+
+    /// Saves the instance's state into `state` (a new one when it is NULL, else that one
+    /// overwritten, as the standard allows); refused when the FMU says it cannot.
+    pub(crate) fn get_fmu_state(&mut self, state: &mut fmi2FMUstate, time: f64) -> Result<()> {
+        self.can_save_state()?;
+        let pointer: *mut fmi2FMUstate = state;
+        self.checked_call(
+            Call::GetFmuState,
+            time,
+            format_args!("fmi2GetFMUstate()"),
+            // SAFETY: checked symbol, live component; `pointer` is a live fmi2FMUstate slot.
+            |binding, component| unsafe { binding.fmi2GetFMUstate(component, pointer) },
+        )
+    }
+
+    /// Restores a state this instance saved.
+    pub(crate) fn set_fmu_state(&mut self, state: fmi2FMUstate, time: f64) -> Result<()> {
+        self.checked_call(
+            Call::SetFmuState,
+            time,
+            format_args!("fmi2SetFMUstate()"),
+            // SAFETY: checked symbol, live component; `state` came from this instance.
+            |binding, component| unsafe { binding.fmi2SetFMUstate(component, state) },
+        )
+    }
+
+    /// Frees a state this instance saved; `state` is NULL afterwards.
+    pub(crate) fn free_fmu_state(&mut self, state: &mut fmi2FMUstate) -> Result<()> {
+        if state.is_null() {
+            return Ok(());
+        }
+        let pointer: *mut fmi2FMUstate = state;
+        self.checked_call(
+            Call::FreeFmuState,
+            f64::NAN,
+            format_args!("fmi2FreeFMUstate()"),
+            // SAFETY: checked symbol, live component; the state came from this instance.
+            |binding, component| unsafe { binding.fmi2FreeFMUstate(component, pointer) },
+        )
+    }
+
+    fn can_save_state(&self) -> Result<()> {
+        let able = self
+            .fmu
+            .description
+            .co_simulation
+            .as_ref()
+            .is_some_and(|cs| cs.can_get_and_set_state);
+        if able {
+            return Ok(());
+        }
+        Err(Error::Capability {
+            name: self.fmu.name.clone(),
+            capability: format!(
+                "instance '{}': the FMU cannot save its state (canGetAndSetFMUstate is not true)",
+                self.name
+            ),
+        })
     }
 
     /// Every get and set call: none for no value, else noted, made with `vrs.len()`

@@ -3,6 +3,7 @@
 //! Ctrl-C (the loop has not stopped: an FMU call hangs) ends the run at once, through
 //! [`crate::emergency::die`].
 
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 static REQUESTED: AtomicBool = AtomicBool::new(false);
@@ -31,4 +32,27 @@ pub fn requested() -> bool {
 /// Asks a running loop to stop, as Ctrl-C does (tests, embedding programs).
 pub fn request() {
     REQUESTED.store(true, Ordering::Relaxed);
+}
+
+/// What a run checks every 1024 steps: the process's Ctrl-C flag and, for a caller that
+/// stops its own runs (the Python package, on KeyboardInterrupt), a flag of its own.
+#[derive(Clone, Debug, Default)]
+pub struct StopFlag(Option<Arc<AtomicBool>>);
+
+impl StopFlag {
+    /// A flag of its own, besides the process's.
+    pub fn new() -> StopFlag {
+        StopFlag(Some(Arc::default()))
+    }
+
+    /// Asks the runs that check this flag to stop.
+    pub fn request(&self) {
+        if let Some(flag) = &self.0 {
+            flag.store(true, Ordering::Relaxed);
+        }
+    }
+
+    pub fn requested(&self) -> bool {
+        requested() || self.0.as_ref().is_some_and(|flag| flag.load(Ordering::Relaxed))
+    }
 }

@@ -7,7 +7,8 @@
 //! to simulate, and the stages that check it against model descriptions: timing, names,
 //! connections, inputs), [`system`] (the memory layout and the instances built on those
 //! stages; the Jacobi and Gauss-Seidel stepping), [`recorder`] (CSV, memory, progress),
-//! [`plot`], [`info`], [`sweep`] (parameter studies over threads); [`emergency`] keeps the rows and removes the unpacked folders when
+//! [`plot`], [`info`], [`sweep`] (parameter studies over threads), [`settings`] (what a
+//! caller changes on a system), [`view`] (the HTML pages of a run and a study); [`emergency`] keeps the rows and removes the unpacked folders when
 //! an FMU crashes, exits or hangs.
 
 pub mod cache;
@@ -20,16 +21,18 @@ pub mod interrupt;
 pub mod logging;
 pub mod plot;
 pub mod recorder;
+pub mod settings;
 pub mod sweep;
 pub mod system;
 pub mod unpack;
+pub mod view;
 
 /// What to simulate, read and checked without FMI calls: its own crate.
 pub use system_description::{self, csv, signals, ssp};
 
 pub use error::{Error, Result};
 pub use fmu::FmuSet;
-pub use recorder::{CsvRecorder, MemoryRecorder, Observer};
+pub use recorder::{CsvRecorder, Observer, Recording};
 pub use system::{Options, RunStats, System};
 pub use system_description::{Algorithm, SystemDescription};
 

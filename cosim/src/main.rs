@@ -1,7 +1,6 @@
 //! The `cosim` command line: run a system, inspect or simulate one FMU, plot results.
 
 mod robot;
-mod view;
 
 use clap::{Parser, Subcommand};
 use cosim::error::system;
@@ -9,11 +8,13 @@ use cosim::fmu::Fmu;
 use cosim::instance::NonFinite;
 use cosim::plot::{self, Panel};
 use cosim::recorder::{CsvRecorder, Observer, Progress};
+use cosim::settings::{Settings, parse_algorithm, parse_value};
 use cosim::sweep::Study;
 use cosim::sweep::output::{Summary, SweepCsv};
 use cosim::sweep::plot::Chart;
-use cosim::system_description::{Algorithm, FmuSpec, ParameterFile, SystemDescription, Value};
+use cosim::system_description::{Algorithm, FmuSpec, SystemDescription, Value};
 use cosim::unpack::Limits;
+use cosim::view;
 use cosim::{Error, FmuSet, Options, Result, System};
 use fmi2_model_description::Causality;
 use std::collections::BTreeMap;
@@ -274,42 +275,6 @@ struct ViewSweepArgs {
     output: Option<PathBuf>,
 }
 
-fn parse_algorithm(text: &str) -> std::result::Result<Algorithm, String> {
-    match text {
-        "jacobi" => Ok(Algorithm::Jacobi),
-        "gauss-seidel" | "gs" => Ok(Algorithm::GaussSeidel),
-        _ => Err(format!("unknown algorithm '{text}': use jacobi or gauss-seidel")),
-    }
-}
-
-fn parse_value(text: &str) -> Option<Value> {
-    match text {
-        "true" => Some(Value::Bool(true)),
-        "false" => Some(Value::Bool(false)),
-        t => t.parse().ok().map(Value::Number),
-    }
-}
-
-/// Applies `--param instance.name=value` to the system description; the system checks
-/// later that the variable exists and is a parameter.
-fn set_instance_parameter(description: &mut SystemDescription, param: &str) -> Result<()> {
-    let bad = |why: &str| system(format!("--param {param}: {why}"));
-    let (key, value) = param
-        .split_once('=')
-        .ok_or_else(|| bad("expected instance.name=value"))?;
-    let (instance, name) = key.split_once('.').ok_or_else(|| bad("expected instance.name=value"))?;
-    let value = parse_value(value).ok_or_else(|| bad(&format!("'{value}' is not a number or true/false")))?;
-    let names: Vec<&str> = description.fmus.iter().map(|f| f.name.as_str()).collect();
-    let known = names.join(", ");
-    let fmu = description
-        .fmus
-        .iter_mut()
-        .find(|f| f.name == instance)
-        .ok_or_else(|| bad(&format!("no instance '{instance}' (instances: {known})")))?;
-    fmu.parameters.insert(name.to_string(), value);
-    Ok(())
-}
-
 /// Writes `<base>.png` and `<base>.svg` and says so.
 fn plot_next_to(table: &cosim::csv::Table, panels: &[Panel], base: &Path) -> Result<()> {
     let (svg, png) = (base.with_extension("svg"), base.with_extension("png"));
@@ -338,20 +303,17 @@ fn run_system(system: &mut System, output: &Path, plain_names: bool) -> Result<(
     Ok(())
 }
 
-impl Timing {
-    /// Overrides the description's times with the options given.
-    fn apply(&self, description: &mut SystemDescription) {
-        if let Some(start) = self.start {
-            description.start_time = start;
-        }
-        if let Some(stop) = self.stop {
-            description.stop_time = stop;
-        }
-        if let Some(step) = self.step {
-            description.step_size = step;
-        }
-        if let Some(interval) = self.output_interval {
-            description.output_interval = Some(interval);
+impl RunArgs {
+    /// What the options change on the system.
+    fn settings(&self) -> Settings {
+        Settings {
+            start_time: self.timing.start,
+            stop_time: self.timing.stop,
+            step_size: self.timing.step,
+            output_interval: self.timing.output_interval,
+            algorithm: self.algorithm,
+            initial_exchange: self.no_initial_exchange.then_some(false),
+            ..parameter_settings(&self.parameter_files, &self.params)
         }
     }
 }
@@ -359,26 +321,14 @@ impl Timing {
 /// `cosim run`: a system file, or the embedded robot system, with the options applied.
 fn run(args: RunArgs, options: Options) -> Result<()> {
     let options = args.safety.install(options)?;
+    let description = described_system(args.system.as_deref(), &args.settings())?;
     let RunArgs {
-        system,
         output,
         no_plot,
         view,
-        timing,
-        algorithm,
-        no_initial_exchange,
-        params,
-        parameter_files,
         safety,
+        ..
     } = args;
-    let mut description = described_system(system.as_deref(), &parameter_files, &params)?;
-    timing.apply(&mut description);
-    if let Some(algorithm) = algorithm {
-        description.algorithm = algorithm;
-    }
-    if no_initial_exchange {
-        description.initial_exchange = false;
-    }
     let fmus = FmuSet::load_with(&description, safety.limits())?;
     let mut system = System::new(&description, &fmus, options)?;
     run_system(&mut system, &output, false)?;
@@ -398,20 +348,23 @@ fn run(args: RunArgs, options: Options) -> Result<()> {
     Ok(())
 }
 
-/// A system file, or the embedded robot system, with `--params` files, then `--param`s
-/// applied.
-fn described_system(path: Option<&Path>, parameter_files: &[PathBuf], params: &[String]) -> Result<SystemDescription> {
+/// A system file, or the embedded robot system, with the settings applied.
+fn described_system(path: Option<&Path>, settings: &Settings) -> Result<SystemDescription> {
     let mut description = match path {
         Some(path) => SystemDescription::load(path)?,
         None => robot::default_system(),
     };
-    for file in parameter_files {
-        ParameterFile::load(file)?.apply(&mut description)?;
-    }
-    for param in params {
-        set_instance_parameter(&mut description, param)?;
-    }
+    settings.apply(&mut description)?;
     Ok(description)
+}
+
+/// The settings of `--params` files and `--param`s alone.
+fn parameter_settings(parameter_files: &[PathBuf], params: &[String]) -> Settings {
+    Settings {
+        parameter_files: parameter_files.to_vec(),
+        params: params.to_vec(),
+        ..Settings::default()
+    }
 }
 
 /// Writes the view and says where.
@@ -423,7 +376,8 @@ fn write_view(csv: &Path, description: &SystemDescription, fmus: &FmuSet, output
 
 /// `cosim view`: the view of a CSV written before, with the system's parameters.
 fn view_csv(args: ViewArgs) -> Result<()> {
-    let description = described_system(args.system.as_deref(), &args.parameter_files, &args.params)?;
+    let settings = parameter_settings(&args.parameter_files, &args.params);
+    let description = described_system(args.system.as_deref(), &settings)?;
     let fmus = FmuSet::load(&description)?;
     let output = args.output.unwrap_or_else(|| view::path_beside(&args.csv));
     write_view(&args.csv, &description, &fmus, &output)
@@ -545,11 +499,7 @@ fn sweep(args: SweepArgs, options: Options) -> Result<()> {
         Some(shard) => cosim::sweep::shard(shard, study.runs())?,
         None => 0..study.runs(),
     };
-    let jobs = match args.jobs {
-        Some(0) => return Err(system("--jobs 0: must be at least 1")),
-        Some(jobs) => jobs,
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
-    };
+    let jobs = cosim::sweep::jobs(args.jobs)?;
     let output = args
         .output
         .unwrap_or_else(|| PathBuf::from(args.study.file_stem().unwrap_or_default()).with_extension("csv"));
@@ -609,7 +559,7 @@ fn view_sweep(args: ViewSweepArgs, options: Options) -> Result<()> {
         eprintln!("run {index}: {}", view::sweep::shell_line(&arguments));
         let words = ["cosim", "run"].into_iter().map(String::from).chain(arguments);
         if let Command::Run(run_args) = Cli::try_parse_from(words).map_err(|e| system(e.to_string()))?.command {
-            run(run_args, options)?;
+            run(run_args, options.clone())?;
         }
     }
     sweep.write(&chosen, &page)?;
@@ -622,6 +572,7 @@ fn main_result(cli: Cli) -> Result<()> {
         log_calls: cli.log_fmi_calls,
         fmu_logging: cli.fmu_logging,
         non_finite: NonFinite::Warn,
+        stop: Default::default(),
     };
     cosim::logging::install();
     cosim::interrupt::install();

@@ -132,18 +132,8 @@ impl Drop for CsvRecorder {
 
 impl Observer for CsvRecorder {
     fn start(&mut self, columns: &[Column]) -> Result<()> {
-        let mut header = String::from("time");
-        for column in columns {
-            let name = if self.plain_names {
-                column.name.split_once('.').map_or(&*column.name, |p| p.1)
-            } else {
-                &column.name
-            };
-            header.push(',');
-            header.push_str(&crate::csv::header_field(name));
-        }
-        header.push('\n');
-        self.pending.extend_from_slice(header.as_bytes());
+        self.pending
+            .extend_from_slice(header(columns, self.plain_names).as_bytes());
         self.write_pending()
     }
 
@@ -174,30 +164,86 @@ impl Observer for CsvRecorder {
     }
 }
 
-/// Keeps every row in memory (tests, sweeps).
-#[derive(Default)]
-pub struct MemoryRecorder {
-    pub names: Vec<String>,
-    pub time: Vec<f64>,
-    pub rows: Vec<Vec<f64>>,
-}
-
-impl MemoryRecorder {
-    /// The series of one column, by `instance.variable`.
-    pub fn series(&self, name: &str) -> Option<Vec<f64>> {
-        let column = self.names.iter().position(|n| n == name)?;
-        Some(self.rows.iter().map(|row| row[column]).collect())
+/// The CSV header line: `time`, then `instance.variable`, or the plain variable (fmpy
+/// style) when `plain_names` is set.
+fn header(columns: &[Column], plain_names: bool) -> String {
+    let mut header = String::from("time");
+    for column in columns {
+        let name = if plain_names {
+            column.name.split_once('.').map_or(&*column.name, |p| p.1)
+        } else {
+            &column.name
+        };
+        header.push(',');
+        header.push_str(&crate::csv::header_field(name));
     }
+    header.push('\n');
+    header
 }
 
-impl Observer for MemoryRecorder {
-    fn start(&mut self, columns: &[Column]) -> Result<()> {
-        self.names = columns.iter().map(|c| c.name.clone()).collect();
+/// Every recorded value kept in memory, column by column, and written on demand as the
+/// same CSV bytes as [`CsvRecorder`] writes (the Python package's results).
+#[derive(Clone, Debug, Default)]
+pub struct Recording {
+    pub columns: Vec<Column>,
+    pub time: Vec<f64>,
+    /// One series per column, in column order.
+    pub values: Vec<Vec<f64>>,
+    /// Rows to make room for at the start.
+    capacity: usize,
+}
+
+impl Recording {
+    /// A recording that expects `rows` rows (it grows past them if need be).
+    pub fn with_capacity(rows: usize) -> Recording {
+        Recording {
+            capacity: rows,
+            ..Recording::default()
+        }
+    }
+
+    /// The series of a column, by `instance.variable`.
+    pub fn series(&self, name: &str) -> Option<&[f64]> {
+        let position = self.columns.iter().position(|c| c.name == name)?;
+        Some(&self.values[position])
+    }
+
+    /// Keeps the first `rows` rows.
+    pub fn truncate(&mut self, rows: usize) {
+        self.time.truncate(rows);
+        for series in &mut self.values {
+            series.truncate(rows);
+        }
+    }
+
+    /// The rows as `cosim run` writes them.
+    pub fn write_csv(&self, out: &mut impl Write, plain_names: bool) -> std::io::Result<()> {
+        out.write_all(header(&self.columns, plain_names).as_bytes())?;
+        for (row, &time) in self.time.iter().enumerate() {
+            crate::csv::write_real(out, time)?;
+            for (column, series) in self.columns.iter().zip(&self.values) {
+                out.write_all(b",")?;
+                column.port.write_number(series[row], out)?;
+            }
+            out.write_all(b"\n")?;
+        }
         Ok(())
     }
+}
+
+impl Observer for Recording {
+    fn start(&mut self, columns: &[Column]) -> Result<()> {
+        self.columns = columns.to_vec();
+        self.time = Vec::with_capacity(self.capacity);
+        self.values = vec![Vec::with_capacity(self.capacity); columns.len()];
+        Ok(())
+    }
+
     fn record(&mut self, time: f64, columns: &[Column], row: Row<'_>) -> Result<()> {
         self.time.push(time);
-        self.rows.push(columns.iter().map(|c| row.value(c)).collect());
+        for (series, column) in self.values.iter_mut().zip(columns) {
+            series.push(row.value(column));
+        }
         Ok(())
     }
 }

@@ -5,6 +5,7 @@ use crate::Shape;
 use std::sync::Arc;
 
 /// One input source: a shape, or a column of a CSV table.
+#[derive(Clone)]
 pub enum Source {
     Shape(Shape),
     /// Linear interpolation between samples (Real inputs) or the last sample at or before

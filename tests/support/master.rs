@@ -2,7 +2,7 @@
 
 pub use crate::{cosim_command, root};
 use cosim::system_description::{Base, SystemDescription};
-use cosim::{MemoryRecorder, Options, Result, System};
+use cosim::{Options, Recording, Result, System};
 use std::path::{Path, PathBuf};
 
 /// A packed FMU under target/fmu/ as a path string for system files.
@@ -24,14 +24,14 @@ pub fn description(json: &str) -> SystemDescription {
     SystemDescription::from_json("test.json", &json, Base::CurrentDir).expect("test JSON parses")
 }
 
-pub fn try_run(json: &str) -> Result<(System, MemoryRecorder)> {
+pub fn try_run(json: &str) -> Result<(System, Recording)> {
     let mut system = cosim::build(&description(json), Options::default())?;
-    let mut memory = MemoryRecorder::default();
+    let mut memory = Recording::default();
     system.run(&mut [&mut memory])?;
     Ok((system, memory))
 }
 
-pub fn run(json: &str) -> (System, MemoryRecorder) {
+pub fn run(json: &str) -> (System, Recording) {
     try_run(json).unwrap_or_else(|e| panic!("run failed: {e}"))
 }
 

@@ -7,7 +7,8 @@
 //!   rewritten too, and each FMU crate's tests fail if it drifts from the table.
 //! - `run`: `package`, then the default closed-loop simulation (`cosim run`).
 //! - `test`: `package`, the Python venv with fmpy (`scripts/setup-venv.sh`), then every test
-//!   (`cargo test --workspace --release`).
+//!   (`cargo test --workspace --release`), then the Python package installed into the venv
+//!   (`pip install ./python`), type-checked, and its tests (`pytest python/tests`).
 //! - `package` also writes `target/fmu/BalancingRobotSystem.ssp` (SSP 1.0, `ssp.rs`), the
 //!   system of `systems/robot.json`.
 //! - `golden`: `package`, then regenerates the golden results `tests/golden/*.csv` with
@@ -228,7 +229,34 @@ fn test(extra: &[String]) -> Result<()> {
             "--features",
             "packed-fmu-tests/packed",
         ])
-        .args(extra))
+        .args(extra))?;
+    python_tests()
+}
+
+/// The Python package: built and installed into `.venv` by `pip install ./python` (as a
+/// user installs it; the build shares this target folder), type-checked, then its tests
+/// (python/tests, the executed notebook among them) against the installed package.
+fn python_tests() -> Result<()> {
+    let python = install_python_package()?;
+    run(Command::new(&python)
+        .args(["-m", "mypy", "--strict", "--no-error-summary", "-p", "cosim"])
+        .current_dir(workspace_root().join("python/tests")))?;
+    run(Command::new(&python)
+        .args(["-m", "pytest", "-q"])
+        .env("CARGO_TARGET_DIR", target_dir())
+        .current_dir(workspace_root().join("python/tests")))
+}
+
+/// `pip install ./python` into `.venv`, as a user installs the package (the build shares
+/// this target folder); the venv's Python.
+fn install_python_package() -> Result<PathBuf> {
+    let python = workspace_root().join(".venv/bin/python");
+    run(Command::new(&python)
+        .args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check"])
+        .args(["--force-reinstall", "--no-deps", "./python"])
+        .env("CARGO_TARGET_DIR", target_dir())
+        .current_dir(workspace_root()))?;
+    Ok(python)
 }
 
 /// The benchmark suite: what it runs must exist (the packed FMUs, the venv's tools, the
@@ -237,6 +265,7 @@ fn bench(extra: &[String]) -> Result<()> {
     package(&[])?;
     run(Command::new(workspace_root().join("scripts/setup-venv.sh")).current_dir(workspace_root()))?;
     run(cargo().args(["build", "--release", "--quiet", "-p", "cosim"]))?;
+    install_python_package()?;
     run(cargo()
         .args(["bench", "--quiet", "-p", "cosim", "--bench", "speed", "--"])
         .args(extra))

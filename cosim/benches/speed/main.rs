@@ -13,6 +13,7 @@
 
 mod fmus;
 mod loops;
+mod python;
 mod raw;
 mod startup;
 mod tools;
@@ -24,7 +25,7 @@ pub struct Settings {
     /// Base steps of every loop: 10,000 (10 s at 1 ms), 300 with `--quick`.
     pub steps: u64,
     pub repeat: usize,
-    /// `--only PART`: the parts to run (chain, robot, fmus, csv, start-up); all by default.
+    /// `--only PART`: the parts to run (chain, robot, fmus, csv, start-up, python); all by default.
     pub only: Vec<String>,
     pub python: PathBuf,
     pub cosim: PathBuf,
@@ -157,13 +158,14 @@ fn main() -> std::process::ExitCode {
         tools::load_average()
     );
     let mut table = Table::default();
-    let parts: [(&str, Part); 6] = [
+    let parts: [(&str, Part); 7] = [
         ("chain", loops::chain),
         ("robot", loops::robot),
         ("fmus", fmus::costs),
         ("csv", startup::csv),
         ("start-up", startup::phases),
         ("start-up", startup::one_step),
+        ("python", python::package),
     ];
     for (name, part) in parts {
         if settings.only.is_empty() || settings.only.iter().any(|only| only == name) {

@@ -5,7 +5,7 @@ use crate::{SSP, Settings, Table, per, seconds, times};
 use cosim::cache::Cache;
 use cosim::system_description::{Base, SystemDescription};
 use cosim::unpack::Limits;
-use cosim::{CsvRecorder, FmuSet, MemoryRecorder, Observer, Options, System};
+use cosim::{CsvRecorder, FmuSet, Observer, Options, Recording, System};
 use std::io::Write;
 use std::path::Path;
 use std::process::Command;
@@ -48,15 +48,18 @@ pub fn csv(settings: &Settings, table: &mut Table) {
     let mut description = description();
     description.stop_time = description.start_time + settings.stop();
     let fmus = FmuSet::load(&description).unwrap_or_else(|e| panic!("{e}"));
-    let mut memory = MemoryRecorder::default();
+    let mut memory = Recording::default();
     run_seconds(&description, &fmus, &mut [&mut memory]);
+    let rows: Vec<Vec<f64>> = (0..memory.time.len())
+        .map(|row| memory.values.iter().map(|series| series[row]).collect())
+        .collect();
     let shortest = settings.best(|| {
-        format_cost(&memory.rows, |out, value| {
+        format_cost(&rows, |out, value| {
             cosim::csv::write_real(out, value).expect("a Vec takes every byte");
         })
     });
     let debug = settings.best(|| {
-        format_cost(&memory.rows, |out, value| {
+        format_cost(&rows, |out, value| {
             write!(out, "{value:?}").expect("a Vec takes every byte")
         })
     });
@@ -72,7 +75,7 @@ pub fn csv(settings: &Settings, table: &mut Table) {
         let mut recorder = CsvRecorder::create(&path, false).unwrap_or_else(|e| panic!("{e}"));
         run_seconds(&description, &fmus, &mut [&mut recorder])
     });
-    let values = (memory.time.len() * (memory.names.len() + 1)) as f64;
+    let values = (memory.time.len() * (memory.columns.len() + 1)) as f64;
     let bytes = std::fs::metadata(&path).map_or(0, |m| m.len());
     table.add(
         "CSV",

@@ -12,7 +12,7 @@ pub fn load_average() -> String {
 }
 
 /// Runs a command to its end, panicking with its stderr if it fails; its stdout.
-fn output_of(command: &mut Command) -> String {
+pub fn output_of(command: &mut Command) -> String {
     let out = command
         .output()
         .unwrap_or_else(|e| panic!("cannot start {command:?}: {e}"));

@@ -35,12 +35,12 @@ pub struct Outcome {
 }
 
 /// Runs one run of a study: its own system from its own values, metrics on the fly.
-pub fn run_one(study: &Study, run: usize, options: Options) -> Outcome {
+pub fn run_one(study: &Study, run: usize, options: &Options) -> Outcome {
     let values = study.values(run);
     let description = study.description_of(&values);
     let mut recorder = MetricsRecorder::new(&study.metrics, study.stop_when.as_ref(), description.step_size);
     let result =
-        System::new(&description, &study.fmus, options).and_then(|mut system| system.run(&mut [&mut recorder]));
+        System::new(&description, &study.fmus, options.clone()).and_then(|mut system| system.run(&mut [&mut recorder]));
     match result {
         Ok(_) => Outcome {
             run,
@@ -56,6 +56,15 @@ pub fn run_one(study: &Study, run: usize, options: Options) -> Outcome {
             stopped_at: None,
             error: Some(error.to_string()),
         },
+    }
+}
+
+/// The threads of a study: as asked (at least 1), or one per core.
+pub fn jobs(requested: Option<usize>) -> Result<usize> {
+    match requested {
+        Some(0) => Err(system("--jobs 0: must be at least 1")),
+        Some(jobs) => Ok(jobs),
+        None => Ok(std::thread::available_parallelism().map_or(1, |n| n.get())),
     }
 }
 

@@ -64,7 +64,7 @@ impl SweepCsv {
         }
         out.write_all(b",")?;
         if let Some(error) = &outcome.error {
-            write!(out, "\"{}\"", error.replace('"', "\"\"").replace(['\n', '\r'], " "))?;
+            write!(out, "\"{}\"", one_line(error).replace('"', "\"\""))?;
         }
         out.write_all(b"\n")
     }
@@ -72,6 +72,11 @@ impl SweepCsv {
     pub fn finish(&mut self) -> Result<()> {
         self.out.flush().map_err(|e| self.failed(e))
     }
+}
+
+/// An error as the `error` column holds it: on one line.
+pub fn one_line(error: &str) -> String {
+    error.replace(['\n', '\r'], " ")
 }
 
 /// A sweep CSV read back: every column as numbers, NaN where a field is empty or text.

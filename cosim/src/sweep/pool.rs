@@ -30,15 +30,15 @@ pub fn run(
     std::thread::scope(|scope| {
         for _ in 0..jobs.min(runs.len()) {
             let sender = sender.clone();
-            let (next, cancelled, end) = (&next, &cancelled, runs.end);
+            let (next, cancelled, end, options) = (&next, &cancelled, runs.end, &options);
             scope.spawn(move || {
-                while !cancelled.load(Relaxed) && !crate::interrupt::requested() {
+                while !cancelled.load(Relaxed) && !options.stop.requested() {
                     let run = next.fetch_add(1, Relaxed);
                     if run >= end {
                         break;
                     }
                     let outcome = run_one(study, run, options);
-                    if crate::interrupt::requested() || sender.send(outcome).is_err() {
+                    if options.stop.requested() || sender.send(outcome).is_err() {
                         break;
                     }
                 }

@@ -161,20 +161,26 @@ pub struct Study {
 impl Study {
     /// Reads and checks a study; loads the base system's FMUs once.
     pub fn load(path: &Path, limits: Limits) -> Result<Study> {
-        let file = path.display().to_string();
         let text = system_description::error::read_text(path)?;
-        let study: StudyFile = serde_json::from_str(&text).map_err(|e| system_description::Error::Parse {
+        let dir = path.parent().unwrap_or(Path::new(""));
+        Study::from_json(&path.display().to_string(), &text, dir, limits)
+    }
+
+    /// A study from its JSON text: `file` names it in messages, `dir` is where its
+    /// `system` path is relative to.
+    pub fn from_json(file: &str, text: &str, dir: &Path, limits: Limits) -> Result<Study> {
+        let file = file.to_string();
+        let study: StudyFile = serde_json::from_str(text).map_err(|e| system_description::Error::Parse {
             file: file.clone(),
             line: e.line(),
             column: e.column(),
             message: e.to_string(),
         })?;
-        let dir = path.parent().unwrap_or(Path::new(""));
         let base = dir.join(&study.system);
         let mut description = SystemDescription::load(&base)?;
         let run_arguments = run_arguments(&base, &study);
-        override_times(&mut description, &study);
-        Timing::check(&description).map_err(|e| file_error(path, format!("{e}")))?;
+        override_times(&mut description, &study)?;
+        Timing::check(&description).map_err(|e| file_error(Path::new(&file), format!("{e}")))?;
         let fmus = FmuSet::load_with(&description, limits)?;
         let loaded = fmus.for_instances(&description.fmus)?;
         let named = description.fmus.iter().zip(&loaded).map(|(spec, fmu)| NamedInstance {
@@ -298,20 +304,16 @@ fn run_arguments(base: &Path, study: &StudyFile) -> Vec<String> {
     arguments
 }
 
-fn override_times(description: &mut SystemDescription, study: &StudyFile) {
-    let times = [
-        (study.start_time, &mut description.start_time),
-        (study.stop_time, &mut description.stop_time),
-        (study.step_size, &mut description.step_size),
-    ];
-    for (value, field) in times {
-        if let Some(value) = value {
-            *field = value;
-        }
-    }
-    if study.output_interval.is_some() {
-        description.output_interval = study.output_interval;
-    }
+/// The study's times over the base system's.
+fn override_times(description: &mut SystemDescription, study: &StudyFile) -> Result<()> {
+    let settings = crate::settings::Settings {
+        start_time: study.start_time,
+        stop_time: study.stop_time,
+        step_size: study.step_size,
+        output_interval: study.output_interval,
+        ..Default::default()
+    };
+    settings.apply(description)
 }
 
 /// The variables the metrics and the stop condition read, each once.

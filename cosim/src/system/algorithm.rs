@@ -141,8 +141,58 @@ impl System {
     /// kept) and the error names the instance.
     pub fn run(&mut self, observers: &mut [&mut dyn Observer]) -> Result<RunStats> {
         let started = std::time::Instant::now();
+        let result = self.start(observers).and_then(|stopped| match stopped {
+            true => Ok(true),
+            false => self.advance(u64::MAX, observers),
+        });
+        self.finish(observers, result)?;
+        Ok(RunStats {
+            steps: self.tick,
+            final_time: self.time(),
+            seconds: started.elapsed().as_secs_f64(),
+        })
+    }
+
+    /// Starts the observers, initializes (if not yet) and records the row at the start
+    /// time; whether an observer asks to stop there. A run step by step is `start`, then
+    /// [`System::advance`] as often as wanted, then [`System::finish`].
+    pub fn start(&mut self, observers: &mut [&mut dyn Observer]) -> Result<bool> {
         crate::emergency::set_running(true);
-        let result = self.run_inner(observers);
+        self.recording = true;
+        for observer in observers.iter_mut() {
+            observer.start(&self.columns)?;
+        }
+        if !self.initialized {
+            self.initialize()?;
+        }
+        self.record(observers)
+    }
+
+    /// Up to `steps` base steps, never past the stop time, recording every `decimation`
+    /// steps; whether an observer asked to stop. Ends with [`Error::Interrupted`] when
+    /// Ctrl-C or the options' stop flag asks.
+    pub fn advance(&mut self, steps: u64, observers: &mut [&mut dyn Observer]) -> Result<bool> {
+        let end = self.tick.saturating_add(steps).min(self.timing.steps);
+        while self.tick < end {
+            self.step()?;
+            if self.tick.is_multiple_of(self.timing.decimation) && self.record(observers)? {
+                return Ok(true);
+            }
+            if self.tick.is_multiple_of(1024) {
+                for observer in observers.iter_mut() {
+                    observer.progress(self.tick, self.timing.steps);
+                }
+                if self.stop.requested() {
+                    return Err(Error::Interrupted { time: self.time() });
+                }
+            }
+        }
+        Ok(false)
+    }
+
+    /// Terminates every instance and finishes the observers, whatever `result` is (so
+    /// every row computed so far is kept); the first error, `result`'s before any other.
+    pub fn finish<T>(&mut self, observers: &mut [&mut dyn Observer], result: Result<T>) -> Result<T> {
         let end = self.time();
         for instance in &mut self.instances {
             let terminated = instance.terminate(end);
@@ -151,18 +201,20 @@ impl System {
             }
         }
         crate::emergency::set_running(false);
-        for observer in observers.iter_mut() {
-            let finished = observer.finish();
-            if result.is_ok() {
-                finished?;
+        if std::mem::take(&mut self.recording) {
+            for observer in observers.iter_mut() {
+                let finished = observer.finish();
+                if result.is_ok() {
+                    finished?;
+                }
             }
         }
-        result?;
-        Ok(RunStats {
-            steps: self.tick,
-            final_time: self.time(),
-            seconds: started.elapsed().as_secs_f64(),
-        })
+        result
+    }
+
+    /// Whether every base step up to the stop time is done.
+    pub fn at_stop_time(&self) -> bool {
+        self.tick >= self.timing.steps
     }
 
     /// Hands the current row to every observer; whether one of them asks to stop.
@@ -173,33 +225,6 @@ impl System {
             observer.record(time, &self.columns, self.row())?;
         }
         Ok(observers.iter().any(|observer| observer.stop_requested()))
-    }
-
-    fn run_inner(&mut self, observers: &mut [&mut dyn Observer]) -> Result<()> {
-        for observer in observers.iter_mut() {
-            observer.start(&self.columns)?;
-        }
-        if !self.initialized {
-            self.initialize()?;
-        }
-        if self.record(observers)? {
-            return Ok(());
-        }
-        while self.tick < self.timing.steps {
-            self.step()?;
-            if self.tick.is_multiple_of(self.timing.decimation) && self.record(observers)? {
-                return Ok(());
-            }
-            if self.tick.is_multiple_of(1024) {
-                for observer in observers.iter_mut() {
-                    observer.progress(self.tick, self.timing.steps);
-                }
-                if crate::interrupt::requested() {
-                    return Err(Error::Interrupted { time: self.time() });
-                }
-            }
-        }
-        Ok(())
     }
 }
 

@@ -24,6 +24,15 @@ pub enum Port {
 }
 
 impl Port {
+    /// Writes a value of this port's type as CSV text: reals so that they read back bit
+    /// for bit, Integer and Boolean values as whole numbers.
+    pub fn write_number(self, value: f64, out: &mut impl std::io::Write) -> std::io::Result<()> {
+        match self {
+            Port::Real(_) => crate::csv::write_real(out, value),
+            Port::Integer(_) | Port::Boolean(_) => crate::csv::write_integer(out, value as i32),
+        }
+    }
+
     /// The port family of a variable type; String variables have none.
     fn new(var_type: VarType, index: usize) -> Port {
         match var_type.wire() {
@@ -36,7 +45,7 @@ impl Port {
 }
 
 /// Values of one FMI type, flat over all instances, with each instance's range.
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 struct Values<T> {
     vrs: Vec<u32>,
     values: Vec<T>,
@@ -92,7 +101,7 @@ impl<T: Copy + Default> Values<T> {
 }
 
 /// The ports of one direction: everything the master reads, or everything it sets.
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 pub struct PortSet {
     real: Values<f64>,
     integer: Values<i32>,
@@ -124,6 +133,12 @@ impl PortSet {
         Port::new(wire, self.positions[&(id.instance, wire, variable.value_reference)])
     }
 
+    /// Whether the variable of instance `instance` has a port here.
+    pub fn holds(&self, instance: usize, variable: &fmi2_model_description::ScalarVariable) -> bool {
+        let wire = variable.var_type.wire();
+        self.positions.contains_key(&(instance, wire, variable.value_reference))
+    }
+
     /// The value at a port as a number (Integer and Boolean exactly).
     #[inline]
     pub fn value(&self, port: Port) -> f64 {
@@ -144,14 +159,9 @@ impl PortSet {
         }
     }
 
-    /// Writes the value at a port as CSV text: reals so that they read back bit for bit,
-    /// Integer and Boolean values as whole numbers.
+    /// Writes the value at a port as CSV text ([`Port::write_number`]).
     pub fn write_text(&self, port: Port, out: &mut impl std::io::Write) -> std::io::Result<()> {
-        match port {
-            Port::Real(index) => crate::csv::write_real(out, self.real.values[index]),
-            Port::Integer(index) => crate::csv::write_integer(out, self.integer.values[index]),
-            Port::Boolean(index) => crate::csv::write_integer(out, self.boolean.values[index]),
-        }
+        port.write_number(self.value(port), out)
     }
 
     // get_from and set_into mirror each other (get into `&mut`, set from `&`): one generic

@@ -18,10 +18,12 @@
 //!
 //! Every name is looked up here, once; the stepping loop (`algorithm`) uses only ports.
 
+mod access;
 mod algorithm;
 mod layout;
 mod start_values;
 
+pub use access::StateId;
 pub use algorithm::RunStats;
 pub use layout::{Column, Port, PortSet};
 pub(crate) use start_values::number_for;
@@ -29,6 +31,7 @@ pub(crate) use start_values::number_for;
 use crate::error::Result;
 use crate::fmu::FmuSet;
 use crate::instance::{FmuInstance, NonFinite};
+use access::SavedState;
 use layout::{External, Layout, Links};
 use system_description::connections::{self, Connection, InputSources};
 use system_description::names::{self, NamedInstance, Names};
@@ -36,7 +39,7 @@ use system_description::timing::Timing;
 use system_description::{Algorithm, SystemDescription, inputs};
 
 /// How a system talks to its FMUs, from the command line's global options.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Debug, Default)]
 pub struct Options {
     /// `--log-fmi-calls`: print every FMI call with arguments and status.
     pub log_calls: bool,
@@ -44,6 +47,8 @@ pub struct Options {
     pub fmu_logging: bool,
     /// `--non-finite`: what a NaN or infinite Real output answered with fmi2OK does.
     pub non_finite: NonFinite,
+    /// Checked every 1024 steps: set, the run ends as at Ctrl-C.
+    pub stop: crate::interrupt::StopFlag,
 }
 
 /// A system ready to run: its instances, and every name resolved to array positions.
@@ -75,6 +80,18 @@ pub struct System {
     /// Without the initial exchange, until every instance has stepped once: links are
     /// copied through [`Links::copy_stepped`].
     awaiting_first_outputs: bool,
+    /// Checked every 1024 steps.
+    stop: crate::interrupt::StopFlag,
+    /// Between [`System::start`] and [`System::finish`]: the observers get each row.
+    recording: bool,
+    /// States saved by [`System::save_state`], `None` once freed.
+    saved: Vec<Option<SavedState>>,
+}
+
+impl Drop for System {
+    fn drop(&mut self) {
+        self.free_saved_states();
+    }
 }
 
 impl System {
@@ -104,7 +121,7 @@ impl System {
             Algorithm::Jacobi => (0..names.count()).collect(),
             Algorithm::GaussSeidel => algorithm::gauss_seidel_order(&names, &description.order, &connections)?,
         };
-        let instances = start_values::instantiate(&description.fmus, &loaded, options, timing.start_time)?;
+        let instances = start_values::instantiate(&description.fmus, &loaded, &options, timing.start_time)?;
         warn_of_a_long_run(&timing);
         Ok(System {
             instances,
@@ -123,6 +140,9 @@ impl System {
             initial_exchange: description.initial_exchange,
             stepped: vec![false; names.count()],
             awaiting_first_outputs: !description.initial_exchange,
+            stop: options.stop,
+            recording: false,
+            saved: Vec::new(),
         })
     }
 
@@ -144,6 +164,11 @@ impl System {
     /// Base steps from start to stop.
     pub fn steps(&self) -> u64 {
         self.timing.steps
+    }
+
+    /// The rows a run to the stop time records.
+    pub fn rows(&self) -> u64 {
+        self.timing.steps / self.timing.decimation + 1
     }
 
     /// The recorded variables, in column order.

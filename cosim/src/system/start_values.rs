@@ -10,7 +10,7 @@ use std::sync::Arc;
 use system_description::{FmuSpec, Value};
 
 /// One instance per spec, with its parameters and start values set.
-pub fn instantiate(specs: &[FmuSpec], fmus: &[Arc<Fmu>], options: Options, time: f64) -> Result<Vec<FmuInstance>> {
+pub fn instantiate(specs: &[FmuSpec], fmus: &[Arc<Fmu>], options: &Options, time: f64) -> Result<Vec<FmuInstance>> {
     let mut instances = Vec::with_capacity(specs.len());
     for (spec, fmu) in specs.iter().zip(fmus) {
         let logging = options.fmu_logging || spec.logging;
@@ -94,7 +94,7 @@ pub(crate) fn number_for(variable: &ScalarVariable, value: &Value, context: &str
 }
 
 /// One value set by the variable's FMI type (outside the stepping loop's ports).
-fn set_number(instance: &mut FmuInstance, variable: &ScalarVariable, value: f64, time: f64) -> Result<()> {
+pub(super) fn set_number(instance: &mut FmuInstance, variable: &ScalarVariable, value: f64, time: f64) -> Result<()> {
     let vr = [variable.value_reference];
     match variable.var_type.wire() {
         VarType::Real => instance.set_real(&vr, &[value], time),

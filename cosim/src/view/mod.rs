@@ -10,10 +10,10 @@
 mod decimate;
 pub mod sweep;
 
-use cosim::csv::Table;
-use cosim::error::system;
-use cosim::system_description::{FmuSpec, SystemDescription, Value};
-use cosim::{FmuSet, Result};
+use crate::csv::Table;
+use crate::error::system;
+use crate::system_description::{FmuSpec, SystemDescription, Value};
+use crate::{FmuSet, Result};
 use fmi2_model_description::{Causality, ModelDescription};
 use serde_json::{Map, Value as Json, json};
 use std::collections::BTreeMap;
@@ -66,7 +66,13 @@ pub fn path_beside(csv: &Path) -> PathBuf {
 /// Writes the view of the run in `csv`, made from `description` with the FMUs `fmus`, to
 /// `output`.
 pub fn write(csv: &Path, description: &SystemDescription, fmus: &FmuSet, output: &Path) -> Result<()> {
-    let table = Table::read(csv)?;
+    let html = page(&Table::read(csv)?, csv, description, fmus)?;
+    std::fs::write(output, html).map_err(|e| system(format!("{}: cannot write the view ({e})", output.display())))?;
+    Ok(())
+}
+
+/// The page of a run already read (from a file, or a run kept in memory): `csv` names it.
+pub fn page(table: &Table, csv: &Path, description: &SystemDescription, fmus: &FmuSet) -> Result<String> {
     let instances: Vec<Instance> = description
         .fmus
         .iter()
@@ -78,10 +84,8 @@ pub fn write(csv: &Path, description: &SystemDescription, fmus: &FmuSet, output:
             })
         })
         .collect();
-    let data = run_data(&table, csv, description, &instances)?;
-    let html = fill(TEMPLATE, STYLE, SCRIPT, &data);
-    std::fs::write(output, html).map_err(|e| system(format!("{}: cannot write the view ({e})", output.display())))?;
-    Ok(())
+    let data = run_data(table, csv, description, &instances)?;
+    Ok(fill(TEMPLATE, STYLE, SCRIPT, &data))
 }
 
 /// The instance that has `variable` columns for every name in `variables`, other than `not`.

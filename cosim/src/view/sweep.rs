@@ -5,11 +5,11 @@
 //! that run writes: the page shows the command, and `--runs` / `--best` run it for a few.
 
 use super::fill;
-use cosim::Result;
-use cosim::error::{file_error, system};
-use cosim::sweep::Study;
-use cosim::sweep::output::{SweepTable, header};
-use cosim::sweep::study::Goal;
+use crate::Result;
+use crate::error::{file_error, system};
+use crate::sweep::Study;
+use crate::sweep::output::{SweepTable, header};
+use crate::sweep::study::Goal;
 use serde_json::{Value as Json, json};
 use std::path::{Path, PathBuf};
 
@@ -217,7 +217,7 @@ fn error_texts(csv: &Path) -> Vec<Option<String>> {
         .filter(|l| !l.trim().is_empty())
         .skip(1)
         .map(|line| {
-            let fields = cosim::csv::fields(line);
+            let fields = crate::csv::fields(line);
             fields.last().filter(|e| !e.is_empty()).cloned()
         })
         .collect()

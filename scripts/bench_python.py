@@ -1,0 +1,55 @@
+#!/usr/bin/env python3
+"""The Python package's side of the benchmark suite (`cargo xtask bench`, the `python`
+part; docs/performance.md): one measurement per call, one JSON object on stdout.
+
+    bench_python.py run --stop S         cosim.run() of the robot: CPU seconds (every thread)
+    bench_python.py steps --stop S       cosim.System.step() once per step from Python
+    bench_python.py sweep STUDY [--shard I/N] [--jobs J]
+                                         cosim.sweep(): wall seconds and runs
+    bench_python.py import               seconds to `import cosim` in this fresh interpreter
+
+Each needs the package installed in this interpreter (`pip install ./python`)."""
+
+import argparse
+import json
+import time
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("what", choices=["run", "steps", "sweep", "import"])
+    parser.add_argument("study", nargs="?")
+    parser.add_argument("--stop", type=float, default=10.0)
+    parser.add_argument("--shard")
+    parser.add_argument("--jobs", type=int, default=2)
+    args = parser.parse_args()
+    if args.what == "import":
+        started = time.perf_counter()
+        import cosim  # noqa: F401
+
+        print(json.dumps({"seconds": time.perf_counter() - started}))
+        return
+    import cosim
+
+    if args.what == "run":
+        started = time.process_time()
+        result = cosim.run(stop_time=args.stop)
+        print(json.dumps({"seconds": time.process_time() - started, "rows": result.rows}))
+    elif args.what == "steps":
+        system = cosim.System(stop_time=args.stop)
+        system.initialize()
+        started = time.process_time()
+        steps = 0
+        while system.step():
+            steps += 1
+        seconds = time.process_time() - started
+        system.terminate()
+        print(json.dumps({"seconds": seconds, "steps": steps + 1}))
+    else:
+        started = time.perf_counter()
+        frame = cosim.sweep(args.study, jobs=args.jobs, shard=args.shard, progress=False)
+        print(json.dumps({"seconds": time.perf_counter() - started, "runs": len(frame)}))
+
+
+if __name__ == "__main__":
+    main()
