@@ -209,7 +209,8 @@ fn an_interrupted_study_keeps_the_rows_before_the_first_missing_run() {
     let dir = scratch("sweep-interrupt");
     let study = Study::load(&study_file(&dir, "study.json", |s| s), Limits::default()).unwrap();
     let mut delivered = Vec::new();
-    let result = cosim::sweep::pool::run(&study, 0..16, 2, cosim::Options::default(), &mut |outcome| {
+    let threads = cosim::sweep::worker::Isolation::Threads;
+    let result = cosim::sweep::pool::run(&study, 0..16, 2, cosim::Options::default(), &threads, &mut |outcome| {
         delivered.push(outcome.run);
         if delivered.len() == 3 {
             cosim::interrupt::request();
@@ -330,7 +331,7 @@ fn a_metric_or_field_with_a_typo_is_refused_before_any_run_naming_the_culprit() 
                 "\"stop_time\": 2.0",
                 "\"stop_tme\": 2.0",
                 "FILE: unknown field `stop_tme`, expected one of `system`, `start_time`, `stop_time`, `step_size`, \
-                 `output_interval`, `parameters`, `design`, `seeds`, `metrics`, `stop_when`, `best` at line 3 column 12 \
+                 `output_interval`, `parameters`, `design`, `seeds`, `metrics`, `stop_when`, `best`, `max_runs` at line 3 column 12 \
                  (line 3, column 12)"
                     .into(),
             ),
@@ -446,4 +447,59 @@ fn dask_on_a_local_cluster_gives_the_local_rows_and_survives_a_failing_task() {
         .arg(&study)
         .arg("--dir")
         .arg(&dir));
+}
+
+/// The design of [`STUDY`] replaced by `design` (its JSON), with extra top-level `fields`.
+fn with_design(design: &str, fields: &str) -> impl Fn(String) -> String {
+    move |study: String| {
+        let start = study.find("\"design\"").unwrap();
+        let end = study.find("\"seeds\"").unwrap();
+        format!("{}\"design\": {design},\n  {fields}{}", &study[..start], &study[end..])
+    }
+}
+
+#[test]
+fn a_design_is_counted_before_it_is_built_and_refused_above_the_limit() {
+    let dir = scratch("sweep-design-limits");
+    let axis = |name: &str| format!("{{ \"parameter\": \"{name}\", \"from\": 1, \"to\": 1000, \"count\": 1000 }}");
+    let cube = format!(
+        "{{ \"kind\": \"grid\", \"parameters\": [{}, {}, {}] }}",
+        axis("plant.M"),
+        axis("plant.m"),
+        axis("plant.l")
+    );
+    assert_eq!(
+        refusal(&dir, with_design(&cube, "")),
+        "FILE: 2000000000 runs are more than the limit of 100000000 (set \"max_runs\" in the study to allow more)"
+    );
+    let allowed = study_file(
+        &dir,
+        "allowed.json",
+        with_design(&cube, "\"max_runs\": 2000000000,\n  "),
+    );
+    let study = Study::load(&allowed, Limits::default()).unwrap();
+    assert_eq!(study.runs(), 2_000_000_000);
+    assert_eq!(study.values(1_999_999_999), [1000.0, 1000.0, 1000.0, 8.0]);
+    assert_eq!(study.values(2 * 1_002_003 + 1), [2.0, 3.0, 4.0, 8.0]);
+    let sample = |kind: &str, count: &str| {
+        format!(
+            "{{ \"kind\": \"{kind}\", \"count\": {count}, \"seed\": 1, \"parameters\": [{{ \"parameter\": \"plant.M\", \"from\": 0.1, \"to\": 1 }}] }}"
+        )
+    };
+    assert_eq!(
+        refusal(
+            &dir,
+            with_design(&sample("latin-hypercube", "18446744073709551615"), "")
+        ),
+        "FILE: design: a Latin hypercube of 18446744073709551615 points is more than the 10000000 it may have (it is built in memory; use several with different seeds)"
+    );
+    assert_eq!(
+        refusal(&dir, with_design(&sample("random", "1000000000000"), "")),
+        "FILE: 2000000000000 runs are more than the limit of 100000000 (set \"max_runs\" in the study to allow more)"
+    );
+    let huge = "{ \"kind\": \"grid\", \"parameters\": [{ \"parameter\": \"plant.M\", \"from\": -1.7e308, \"to\": 1.7e308, \"count\": 3 }] }";
+    assert_eq!(
+        refusal(&dir, with_design(huge, "")),
+        "FILE: design: parameter 'plant.M': the range from -1.7e308 to 1.7e308 is wider than a number can hold"
+    );
 }

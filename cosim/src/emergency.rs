@@ -84,7 +84,7 @@ impl Activity {
     const fn new() -> Activity {
         Activity {
             instance: AtomicPtr::new(std::ptr::null_mut()),
-            call: AtomicU8::new(0),
+            call: AtomicU8::new(NO_CALL),
             time: AtomicU64::new(0),
             calls: AtomicU64::new(0),
             running: AtomicBool::new(false),
@@ -126,6 +126,21 @@ pub fn enter(instance: &CStr, call: Call, time: f64) {
     activity
         .calls
         .store(activity.calls.load(Relaxed).wrapping_add(1), Relaxed);
+}
+
+/// `call` of a thread that is in no FMU call.
+const NO_CALL: u8 = u8::MAX;
+
+/// Notes that the call noted by [`enter`] has returned: a crash from here on is cosim's
+/// own, and the watchdog leaves the thread alone.
+#[inline(always)]
+pub fn leave() {
+    ACTIVITY[own_slot()].call.store(NO_CALL, Relaxed);
+}
+
+/// Whether this thread is inside an FMU call.
+fn in_fmu_call() -> bool {
+    ACTIVITY[own_slot()].call.load(Relaxed) != NO_CALL
 }
 
 /// Forgets an instance that is going away, wherever its call was the last noted.
@@ -242,7 +257,7 @@ fn die_in(slot: usize, what: &str) -> ! {
         .copied()
         .unwrap_or("?");
     let time = f64::from_bits(activity.time.load(Relaxed));
-    let _ = if instance.is_null() {
+    let _ = if instance.is_null() || activity.call.load(Relaxed) == NO_CALL {
         write!(line, "cosim: error: {what}")
     } else {
         // SAFETY: `instance` points at the NUL-terminated name of a live instance (set by
@@ -298,6 +313,12 @@ fn remove_folders() {
 }
 
 extern "C" fn on_crash(signal: libc::c_int) {
+    if !in_fmu_call() {
+        die(match signal {
+            libc::SIGABRT => "cosim itself aborted (SIGABRT) outside any FMU call: out of memory, or an internal error",
+            _ => "cosim itself crashed outside any FMU call (an internal error: please report it)",
+        })
+    }
     let what = match signal {
         libc::SIGSEGV => "the FMU crashed (SIGSEGV)",
         libc::SIGBUS => "the FMU crashed (SIGBUS)",
@@ -358,7 +379,8 @@ fn monitor(step_timeout: Option<Duration>) {
             .take(THREADS_SEEN.load(Relaxed).min(THREADS))
         {
             let calls = activity.calls.load(Relaxed);
-            if calls != last_calls[slot] || !activity.running.load(Relaxed) {
+            let in_call = activity.call.load(Relaxed) != NO_CALL;
+            if calls != last_calls[slot] || !activity.running.load(Relaxed) || !in_call {
                 last_calls[slot] = calls;
                 still[slot] = Duration::ZERO;
                 continue;

@@ -110,6 +110,7 @@ impl FmuInstance {
                 logging_on as i32,
             )
         };
+        emergency::leave();
         if component.is_null() {
             return Err(Error::Instantiation {
                 instance: name.into(),
@@ -154,6 +155,7 @@ impl FmuInstance {
                 returned_text(self.fmu.binding.fmi2GetTypesPlatform()),
             )
         };
+        emergency::leave();
         if !version.starts_with("2.") || platform != "default" {
             return Err(Error::Capability {
                 name: self.fmu.name.clone(),
@@ -245,6 +247,7 @@ impl FmuInstance {
     ) -> Result<()> {
         self.enter(call, time);
         let status = fmi(&self.fmu.binding, self.component);
+        emergency::leave();
         if self.log_calls {
             self.trace_call(traced, status);
         }
@@ -410,6 +413,7 @@ impl FmuInstance {
         // SAFETY: `fmi` is a symbol of the binding, checked at load; the component is live;
         // `vrs` and `pointer` both hold `vrs.len()` elements.
         let status = unsafe { fmi(&self.fmu.binding, self.component, vrs.as_ptr(), vrs.len(), pointer) };
+        emergency::leave();
         self.traced(call, vrs, &values, time, status)
     }
 

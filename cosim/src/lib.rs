@@ -21,6 +21,7 @@ pub mod interrupt;
 pub mod logging;
 pub mod plot;
 pub mod recorder;
+pub mod row_file;
 pub mod settings;
 pub mod sweep;
 pub mod system;

@@ -12,6 +12,7 @@ use cosim::settings::{Settings, parse_algorithm, parse_value};
 use cosim::sweep::Study;
 use cosim::sweep::output::{Summary, SweepCsv};
 use cosim::sweep::plot::Chart;
+use cosim::sweep::worker::{Isolation, WorkerCommand};
 use cosim::system_description::{Algorithm, FmuSpec, SystemDescription, Value};
 use cosim::unpack::Limits;
 use cosim::view;
@@ -122,6 +123,9 @@ enum Command {
     PlotSweep(PlotSweepArgs),
     /// Write the HTML view of a sweep (docs/view.md): a heat map linking to each run's view.
     ViewSweep(ViewSweepArgs),
+    /// The worker process of `cosim sweep`: run numbers on stdin, outcomes on stdout.
+    #[command(hide = true)]
+    SweepWorker(SweepWorkerArgs),
 }
 
 #[derive(clap::Args)]
@@ -222,6 +226,18 @@ struct SweepArgs {
     /// Run only the i-th of n consecutive index ranges (1 <= i <= n), e.g. 2/4.
     #[arg(long, value_name = "I/N")]
     shard: Option<String>,
+    /// Run every run on a thread of this process instead of a worker process: no processes
+    /// to start, but an FMU that crashes or exits ends the study (docs/sweep.md).
+    #[arg(long)]
+    no_isolation: bool,
+    #[command(flatten)]
+    safety: Safety,
+}
+
+/// `cosim sweep-worker`: the worker process of a study (docs/sweep.md, isolation).
+#[derive(clap::Args)]
+struct SweepWorkerArgs {
+    study: PathBuf,
     #[command(flatten)]
     safety: Safety,
 }
@@ -503,14 +519,31 @@ fn sweep(args: SweepArgs, options: Options) -> Result<()> {
     let output = args
         .output
         .unwrap_or_else(|| PathBuf::from(args.study.file_stem().unwrap_or_default()).with_extension("csv"));
+    let isolation = match args.no_isolation {
+        true => Isolation::Threads,
+        false => Isolation::Processes(worker_command(&args.study, &args.safety, &options)?),
+    };
     let mut csv = SweepCsv::create(&output, &study)?;
     let mut summary = Summary::new(&study);
     let started = std::time::Instant::now();
-    cosim::sweep::pool::run(&study, runs.clone(), jobs, options, &mut |outcome| {
+    // A failed write of the CSV says itself what the file keeps; other failures say it here.
+    let mut write_failed = false;
+    let ran = cosim::sweep::pool::run(&study, runs.clone(), jobs, options, &isolation, &mut |outcome| {
         summary.add(&study, outcome);
-        csv.write(outcome)
-    })?;
-    csv.finish()?;
+        csv.write(outcome).inspect_err(|_| write_failed = true)
+    });
+    let finished = csv.finish();
+    if let Err(error) = ran {
+        if write_failed || error.to_string().starts_with("interrupted:") {
+            return Err(error);
+        }
+        let kept = csv.rows_on_disk();
+        return Err(system(format!(
+            "{error}; {} keeps the complete rows of its first {kept} runs",
+            output.display()
+        )));
+    }
+    finished?;
     let seconds = started.elapsed().as_secs_f64();
     let report = format!(
         "{} runs ({} to {}) of {} on {jobs} thread{} in {seconds:.3} s ({:.1} runs/s); wrote {}\n{}",
@@ -528,6 +561,37 @@ fn sweep(args: SweepArgs, options: Options) -> Result<()> {
         Err(error) if error.kind() != std::io::ErrorKind::BrokenPipe => Err(error.into()),
         _ => Ok(()),
     }
+}
+
+/// The command that starts one worker process of this study: this binary, with the same
+/// safety options and logging.
+fn worker_command(study: &Path, safety: &Safety, options: &Options) -> Result<WorkerCommand> {
+    let program = std::env::current_exe().map_err(|e| system(format!("cannot find the cosim binary: {e}")))?;
+    let study = std::path::absolute(study).map_err(|e| system(format!("{}: {e}", study.display())))?;
+    let mut args: Vec<std::ffi::OsString> = vec!["sweep-worker".into(), study.into()];
+    let non_finite = match safety.non_finite {
+        NonFinite::Warn => "warn",
+        NonFinite::Error => "error",
+    };
+    args.extend(["--non-finite".into(), non_finite.into()]);
+    args.extend(["--max-unpacked-mib".into(), safety.max_unpacked_mib.to_string().into()]);
+    args.extend(["--max-entry-mib".into(), safety.max_entry_mib.to_string().into()]);
+    if let Some(seconds) = safety.step_timeout {
+        args.extend(["--step-timeout".into(), seconds.to_string().into()]);
+    }
+    let logging = [
+        (options.log_calls, "--log-fmi-calls"),
+        (options.fmu_logging, "--fmu-logging"),
+    ];
+    args.extend(logging.iter().filter(|(on, _)| *on).map(|(_, flag)| flag.into()));
+    Ok(WorkerCommand { program, args })
+}
+
+/// `cosim sweep-worker`: loads the study as the parent did, then serves its runs.
+fn sweep_worker(args: SweepWorkerArgs, options: Options) -> Result<()> {
+    let options = args.safety.install(options)?;
+    let study = Study::load(&args.study, args.safety.limits())?;
+    cosim::sweep::worker::serve(&study, &options)
 }
 
 /// `cosim plot-sweep`: the chart the options ask for.
@@ -588,6 +652,7 @@ fn main_result(cli: Cli) -> Result<()> {
         Command::Sweep(args) => sweep(args, options),
         Command::PlotSweep(args) => plot_sweep(args),
         Command::ViewSweep(args) => view_sweep(args, options),
+        Command::SweepWorker(args) => sweep_worker(args, options),
     }
 }
 

@@ -1,9 +1,10 @@
 //! Observers: what happens to recorded rows (CSV file, memory, progress bar).
 
-use crate::error::{Result, file_error};
+use crate::error::Result;
+use crate::row_file::RowFile;
 use crate::system::{Column, PortSet};
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// The current values; a [`Column`]'s port says where to look.
 #[derive(Clone, Copy)]
@@ -44,123 +45,46 @@ pub trait Observer {
     }
 }
 
-/// Room kept in the row buffer for one more row; past it the rows go to disk first.
-const ROW_ROOM: usize = 16 * 1024;
-/// 128 KiB: as fast as 64 KiB in the measurements, fewer writes; 256 KiB and 1 MiB were
-/// slower (new pages to fault in, a buffer beyond the cache; docs/performance.md).
-const BUFFER: usize = 128 * 1024;
-
-/// Writes rows as they come: the header at once, the rows when the buffer is full or every
-/// `flush_every` rows (4096: the buffer is usually full first), every
-/// 100 ms under the CLI (its monitor thread asks), and at the end. The rows not yet on
-/// disk sit in a buffer of fixed capacity that the emergency paths write out when an FMU
-/// crashes, exits or hangs ([`crate::emergency`]), so a failed run keeps every row computed
-/// before. A write that fails (a full disk, a file-size limit) cuts the file back to its
-/// last complete row and ends the run with an error naming the file.
+/// Writes rows as they come: the header at once, the rows every [`FLUSH_ROWS`] rows, every
+/// 100 ms under the CLI (its monitor thread asks), when the buffer is full, and at the end
+/// ([`RowFile`]). The rows not yet on disk are published to the emergency paths, which
+/// write them when an FMU crashes, exits or hangs ([`crate::emergency`]), so a failed run
+/// keeps every row computed before. A write that fails (a full disk, a file-size limit)
+/// cuts the file back to its last complete row and ends the run with an error naming the
+/// file.
 pub struct CsvRecorder {
-    path: PathBuf,
-    file: std::fs::File,
-    /// Complete rows not yet on disk.
-    pending: Vec<u8>,
-    /// Bytes, and rows, of complete rows on disk.
-    on_disk: u64,
-    rows_on_disk: u64,
-    /// Set by a failed write: nothing more is written.
-    broken: bool,
+    file: RowFile,
     /// Header names: `instance.variable`, or the plain variable (fmpy style) when set.
     plain_names: bool,
-    rows: u64,
-    pub flush_every: u64,
 }
 
 impl CsvRecorder {
     pub fn create(path: &Path, plain_names: bool) -> Result<CsvRecorder> {
-        let file = std::fs::File::create(path).map_err(|e| file_error(path, format!("cannot create: {e}")))?;
         Ok(CsvRecorder {
-            path: path.into(),
-            file,
-            pending: Vec::with_capacity(BUFFER),
-            on_disk: 0,
-            rows_on_disk: 0,
-            broken: false,
+            file: RowFile::create(path)?,
             plain_names,
-            rows: 0,
-            flush_every: 4096,
         })
-    }
-
-    fn fd(&self) -> i32 {
-        std::os::fd::AsRawFd::as_raw_fd(&self.file)
-    }
-
-    /// Tells the emergency paths where the rows not yet on disk are.
-    #[inline]
-    fn publish(&self) {
-        crate::emergency::publish_rows(self.fd(), self.pending.as_ptr(), self.pending.len(), self.on_disk);
-    }
-
-    /// Writes the pending rows; on failure cuts the file back to its complete rows.
-    fn write_pending(&mut self) -> Result<()> {
-        if self.broken || self.pending.is_empty() {
-            return Ok(());
-        }
-        if let Err(error) = self.file.write_all(&self.pending) {
-            self.broken = true;
-            let _ = self.file.set_len(self.on_disk);
-            crate::emergency::withdraw_rows(self.fd());
-            return Err(file_error(
-                &self.path,
-                format!(
-                    "cannot write ({error}); the file keeps the {} complete rows written before",
-                    self.rows_on_disk
-                ),
-            ));
-        }
-        self.on_disk += self.pending.len() as u64;
-        self.rows_on_disk = self.rows;
-        self.pending.clear();
-        self.publish();
-        Ok(())
-    }
-}
-
-impl Drop for CsvRecorder {
-    fn drop(&mut self) {
-        crate::emergency::withdraw_rows(self.fd());
     }
 }
 
 impl Observer for CsvRecorder {
     fn start(&mut self, columns: &[Column]) -> Result<()> {
-        self.pending
-            .extend_from_slice(header(columns, self.plain_names).as_bytes());
-        self.write_pending()
+        self.file.header(header(columns, self.plain_names).as_bytes())
     }
 
     fn record(&mut self, time: f64, columns: &[Column], row: Row<'_>) -> Result<()> {
-        if self.pending.len() > BUFFER - ROW_ROOM {
-            self.write_pending()?;
-        }
-        let out = &mut self.pending;
-        let mut write = || -> std::io::Result<()> {
+        self.file.row(|out| {
             crate::csv::write_real(out, time)?;
             for column in columns {
                 out.write_all(b",")?;
                 row.write_text(column, out)?;
             }
             out.write_all(b"\n")
-        };
-        write().map_err(|e| file_error(&self.path, e.to_string()))?;
-        self.rows += 1;
-        self.publish();
-        if self.rows.is_multiple_of(self.flush_every) || crate::emergency::flush_due() {
-            self.write_pending()?;
-        }
-        Ok(())
+        })
     }
 
     fn finish(&mut self) -> Result<()> {
-        self.write_pending()
+        self.file.finish()
     }
 }
 

@@ -6,6 +6,7 @@ use crate::wait::off_the_gil;
 use cosim::Options;
 use cosim::interrupt::StopFlag;
 use cosim::sweep::output::{header, one_line};
+use cosim::sweep::worker::Isolation;
 use cosim::sweep::{Outcome, Study};
 use cosim::unpack::Limits;
 use pyo3::prelude::*;
@@ -96,7 +97,7 @@ pub fn sweep(
     };
     let ((outcomes, result), signalled) = off_the_gil(py, &stop, tick, || {
         let mut outcomes = Vec::with_capacity(total);
-        let result = cosim::sweep::pool::run(&loaded, runs, jobs, options, &mut |outcome| {
+        let result = cosim::sweep::pool::run(&loaded, runs, jobs, options, &Isolation::Threads, &mut |outcome| {
             outcomes.push(outcome.clone());
             done.store(outcomes.len(), Relaxed);
             Ok(())

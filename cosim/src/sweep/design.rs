@@ -56,24 +56,6 @@ fn twelve_digits(value: f64) -> f64 {
     format!("{value:.11e}").parse().unwrap_or(value)
 }
 
-/// Every combination of the axes' values, the first axis varying slowest.
-pub fn grid<T: Clone>(axes: &[Vec<T>]) -> Vec<Vec<T>> {
-    let mut points = vec![Vec::with_capacity(axes.len())];
-    for axis in axes {
-        points = points
-            .iter()
-            .flat_map(|point| {
-                axis.iter().map(move |value| {
-                    let mut next = point.clone();
-                    next.push(value.clone());
-                    next
-                })
-            })
-            .collect();
-    }
-    points
-}
-
 /// SplitMix64 (Steele, Lea, Flood 2014): small, fast, and fixed by its definition.
 pub struct SplitMix64(u64);
 
@@ -95,23 +77,22 @@ impl SplitMix64 {
         (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
     }
 
+    /// The `unit()` of draw number `draw` (from 0) of the generator seeded with `seed`,
+    /// without the draws before it: SplitMix64's state is a counter.
+    pub fn unit_at(seed: u64, draw: u64) -> f64 {
+        SplitMix64::new(seed.wrapping_add(draw.wrapping_mul(0x9E37_79B9_7F4A_7C15))).unit()
+    }
+
     /// Uniform in 0..n (n ≥ 1), without modulo bias worth speaking of for n ≪ 2⁶⁴.
     fn below(&mut self, n: usize) -> usize {
         ((u128::from(self.next_u64()) * n as u128) >> 64) as usize
     }
 }
 
-/// `count` points drawn uniformly in the ranges.
-pub fn random(ranges: &[Range], count: usize, seed: u64) -> Vec<Vec<f64>> {
-    let mut rng = SplitMix64::new(seed);
-    (0..count)
-        .map(|_| ranges.iter().map(|range| range.at(rng.unit())).collect())
-        .collect()
-}
-
 /// `count` points, each parameter's range cut into `count` equal strata (in its scale)
 /// with exactly one point in each, strata paired at random between parameters.
 pub fn latin_hypercube(ranges: &[Range], count: usize, seed: u64) -> Vec<Vec<f64>> {
+    assert!(count <= MAX_LATIN_HYPERCUBE, "checked before");
     let mut rng = SplitMix64::new(seed);
     let mut points = vec![Vec::with_capacity(ranges.len()); count];
     for range in ranges {
@@ -124,6 +105,88 @@ pub fn latin_hypercube(ranges: &[Range], count: usize, seed: u64) -> Vec<Vec<f64
         }
     }
     points
+}
+
+/// The runs a study may have unless it sets `max_runs` (docs/sweep.md): ten times the
+/// largest study in the docs' examples times ten thousand; its designs are never built in
+/// memory, so the limit guards against a typo that would run for years, not against
+/// memory.
+pub const MAX_RUNS: u64 = 100_000_000;
+
+/// Points of a Latin hypercube at most: it is built in memory (8 bytes per value).
+pub const MAX_LATIN_HYPERCUBE: usize = 10_000_000;
+
+/// The points of a design, each made when it is asked for: a grid or a random sample
+/// takes memory for its axes or ranges only, whatever its size.
+#[derive(Clone, Debug)]
+pub enum Points {
+    /// No design: one point without values.
+    Single,
+    /// Every combination of the axes' values, the first axis varying slowest.
+    Grid(Vec<Vec<f64>>),
+    /// `count` points drawn uniformly in the ranges from SplitMix64 seeded with `seed`,
+    /// one draw per value in point order; `whole` rounds a range's values (an Integer
+    /// parameter).
+    Random {
+        ranges: Vec<Range>,
+        whole: Vec<bool>,
+        count: usize,
+        seed: u64,
+    },
+    /// Points built ahead (a list, a Latin hypercube).
+    Table(Vec<Vec<f64>>),
+}
+
+impl Points {
+    /// How many points; saturated at `u64::MAX`.
+    pub fn count(&self) -> u64 {
+        match self {
+            Points::Single => 1,
+            Points::Grid(axes) => axes
+                .iter()
+                .try_fold(1u64, |product, axis| product.checked_mul(axis.len() as u64))
+                .unwrap_or(u64::MAX),
+            Points::Random { count, .. } => *count as u64,
+            Points::Table(points) => points.len() as u64,
+        }
+    }
+
+    /// Values per point.
+    pub fn dimensions(&self) -> usize {
+        match self {
+            Points::Single => 0,
+            Points::Grid(axes) => axes.len(),
+            Points::Random { ranges, .. } => ranges.len(),
+            Points::Table(points) => points.first().map_or(0, Vec::len),
+        }
+    }
+
+    /// Point `index` (below [`Points::count`]).
+    pub fn point(&self, index: usize) -> Vec<f64> {
+        match self {
+            Points::Single => Vec::new(),
+            Points::Grid(axes) => {
+                let mut rest = index;
+                let mut point = vec![0.0; axes.len()];
+                for (value, axis) in point.iter_mut().zip(axes).rev() {
+                    *value = axis[rest % axis.len()];
+                    rest /= axis.len();
+                }
+                point
+            }
+            Points::Random {
+                ranges, whole, seed, ..
+            } => {
+                let first = index as u64 * ranges.len() as u64;
+                let draw = |(offset, (range, whole)): (usize, (&Range, &bool))| {
+                    let value = range.at(SplitMix64::unit_at(*seed, first + offset as u64));
+                    if *whole { value.round() } else { value }
+                };
+                ranges.iter().zip(whole).enumerate().map(draw).collect()
+            }
+            Points::Table(points) => points[index].clone(),
+        }
+    }
 }
 
 #[cfg(test)]
@@ -154,14 +217,30 @@ mod tests {
         assert_eq!(values, [-1.0, -10.0, -100.0]);
     }
 
+    fn all(points: &Points) -> Vec<Vec<f64>> {
+        (0..points.count() as usize).map(|i| points.point(i)).collect()
+    }
+
     #[test]
     fn a_grid_varies_the_first_axis_slowest() {
-        let points = grid(&[vec![1.0, 2.0], vec![10.0, 20.0, 30.0]]);
+        let points = Points::Grid(vec![vec![1.0, 2.0], vec![10.0, 20.0, 30.0]]);
         let expected: Vec<Vec<f64>> = [[1., 10.], [1., 20.], [1., 30.], [2., 10.], [2., 20.], [2., 30.]]
             .iter()
             .map(|p| p.to_vec())
             .collect();
-        assert_eq!(points, expected);
+        assert_eq!((points.count(), points.dimensions()), (6, 2));
+        assert_eq!(all(&points), expected);
+    }
+
+    #[test]
+    fn a_huge_grid_is_counted_not_built() {
+        let axis: Vec<f64> = (0..1000).map(f64::from).collect();
+        let points = Points::Grid(vec![axis.clone(), axis.clone(), axis]);
+        assert_eq!(points.count(), 1_000_000_000);
+        assert_eq!(points.point(999_999_999), [999.0, 999.0, 999.0]);
+        assert_eq!(points.point(1_002_003), [1.0, 2.0, 3.0]);
+        let wide = Points::Grid(vec![vec![0.0, 1.0]; 65]);
+        assert_eq!(wide.count(), u64::MAX, "a count past u64 saturates");
     }
 
     #[test]
@@ -188,12 +267,37 @@ mod tests {
         assert_ne!(points, latin_hypercube(&ranges, 50, 8));
     }
 
+    fn random(ranges: &[Range], count: usize, seed: u64) -> Points {
+        Points::Random {
+            ranges: ranges.to_vec(),
+            whole: vec![false; ranges.len()],
+            count,
+            seed,
+        }
+    }
+
     #[test]
     fn random_points_stay_in_their_ranges() {
-        let ranges = [linear(2.0, 3.0)];
-        let points = random(&ranges, 200, 1);
+        let points = all(&random(&[linear(2.0, 3.0)], 200, 1));
         assert!(points.iter().all(|p| (2.0..3.0).contains(&p[0])));
         let mean = points.iter().map(|p| p[0]).sum::<f64>() / 200.0;
         assert!((mean - 2.5).abs() < 0.05, "{mean}");
+    }
+
+    #[test]
+    fn a_random_point_is_the_draws_of_one_sequence_in_point_order() {
+        let ranges = [linear(0.0, 1.0), linear(-5.0, 5.0)];
+        let mut rng = SplitMix64::new(42);
+        let sequential: Vec<Vec<f64>> = (0..50)
+            .map(|_| ranges.iter().map(|range| range.at(rng.unit())).collect())
+            .collect();
+        assert_eq!(all(&random(&ranges, 50, 42)), sequential);
+        let whole = Points::Random {
+            ranges: vec![linear(0.0, 10.0)],
+            whole: vec![true],
+            count: 20,
+            seed: 3,
+        };
+        assert!(all(&whole).iter().all(|p| p[0].fract() == 0.0));
     }
 }

@@ -14,6 +14,7 @@ pub mod output;
 pub mod plot;
 pub mod pool;
 pub mod study;
+pub mod worker;
 
 pub use study::Study;
 
@@ -59,10 +60,16 @@ pub fn run_one(study: &Study, run: usize, options: &Options) -> Outcome {
     }
 }
 
-/// The threads of a study: as asked (at least 1), or one per core.
+/// Threads (and worker processes) a study may use at most.
+pub const MAX_JOBS: usize = 256;
+
+/// The threads of a study: as asked (1 to [`MAX_JOBS`]), or one per core.
 pub fn jobs(requested: Option<usize>) -> Result<usize> {
     match requested {
         Some(0) => Err(system("--jobs 0: must be at least 1")),
+        Some(jobs) if jobs > MAX_JOBS => Err(system(format!(
+            "--jobs {jobs}: at most {MAX_JOBS} (threads and worker processes of one study)"
+        ))),
         Some(jobs) => Ok(jobs),
         None => Ok(std::thread::available_parallelism().map_or(1, |n| n.get())),
     }
@@ -74,7 +81,10 @@ pub fn shard(text: &str, runs: usize) -> Result<std::ops::Range<usize>> {
         .split_once('/')
         .and_then(|(i, n)| Some((i.trim().parse::<usize>().ok()?, n.trim().parse::<usize>().ok()?)));
     match parsed {
-        Some((i, n)) if 1 <= i && i <= n => Ok((i - 1) * runs / n..i * runs / n),
+        Some((i, n)) if 1 <= i && i <= n => {
+            let at = |k: usize| (k as u128 * runs as u128 / n as u128) as usize;
+            Ok(at(i - 1)..at(i))
+        }
         _ => Err(system(format!(
             "--shard {text}: expected i/n with 1 <= i <= n, e.g. 2/4"
         ))),

@@ -4,9 +4,10 @@
 
 use super::Outcome;
 use super::study::{Goal, Study};
-use crate::error::{Result, file_error};
+use crate::error::{Result, file_error, system};
+use crate::row_file::RowFile;
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// The columns of a study's output, in order.
 pub fn header(study: &Study) -> Vec<String> {
@@ -20,58 +21,61 @@ pub fn header(study: &Study) -> Vec<String> {
     names
 }
 
-/// Writes the rows as they come (the pool hands them over in run order).
+/// Writes the rows as they come (the pool hands them over in run order) through a
+/// [`RowFile`]: every 100 rows or 100 ms, only complete rows, cut back to the last complete
+/// row when a write fails.
 pub struct SweepCsv {
-    path: PathBuf,
-    out: std::io::BufWriter<std::fs::File>,
+    file: RowFile,
     stop_column: bool,
 }
 
 impl SweepCsv {
     pub fn create(path: &Path, study: &Study) -> Result<SweepCsv> {
-        let file = std::fs::File::create(path).map_err(|e| file_error(path, format!("cannot create: {e}")))?;
         let mut csv = SweepCsv {
-            path: path.into(),
-            out: std::io::BufWriter::new(file),
+            file: RowFile::create(path)?,
             stop_column: study.stop_when.is_some(),
         };
         let names: Vec<String> = header(study).iter().map(|n| crate::csv::header_field(n)).collect();
-        writeln!(csv.out, "{}", names.join(",")).map_err(|e| csv.failed(e))?;
+        csv.file.header(format!("{}\n", names.join(",")).as_bytes())?;
         Ok(csv)
     }
 
-    fn failed(&self, error: std::io::Error) -> crate::Error {
-        file_error(&self.path, format!("cannot write: {error}"))
-    }
-
+    /// Adds the row of a run; a failed write names the run.
     pub fn write(&mut self, outcome: &Outcome) -> Result<()> {
-        self.write_row(outcome).map_err(|e| self.failed(e))
-    }
-
-    fn write_row(&mut self, outcome: &Outcome) -> std::io::Result<()> {
-        let out = &mut self.out;
-        write!(out, "{}", outcome.run)?;
-        for value in &outcome.values {
-            out.write_all(b",")?;
-            crate::csv::write_real(out, *value)?;
-        }
-        let stopped = self.stop_column.then_some(outcome.stopped_at);
-        for value in outcome.metrics.iter().chain(stopped.as_ref()) {
-            out.write_all(b",")?;
-            if let Some(value) = value {
-                crate::csv::write_real(out, *value)?;
-            }
-        }
-        out.write_all(b",")?;
-        if let Some(error) = &outcome.error {
-            write!(out, "\"{}\"", one_line(error).replace('"', "\"\""))?;
-        }
-        out.write_all(b"\n")
+        let stop_column = self.stop_column;
+        self.file
+            .row(|out| write_row(out, outcome, stop_column))
+            .map_err(|e| system(format!("{e} (at the row of run {})", outcome.run)))
     }
 
     pub fn finish(&mut self) -> Result<()> {
-        self.out.flush().map_err(|e| self.failed(e))
+        self.file.finish()
     }
+
+    /// Complete rows in the file.
+    pub fn rows_on_disk(&self) -> u64 {
+        self.file.rows_on_disk()
+    }
+}
+
+fn write_row(out: &mut Vec<u8>, outcome: &Outcome, stop_column: bool) -> std::io::Result<()> {
+    write!(out, "{}", outcome.run)?;
+    for value in &outcome.values {
+        out.write_all(b",")?;
+        crate::csv::write_real(out, *value)?;
+    }
+    let stopped = stop_column.then_some(outcome.stopped_at);
+    for value in outcome.metrics.iter().chain(stopped.as_ref()) {
+        out.write_all(b",")?;
+        if let Some(value) = value {
+            crate::csv::write_real(out, *value)?;
+        }
+    }
+    out.write_all(b",")?;
+    if let Some(error) = &outcome.error {
+        write!(out, "\"{}\"", one_line(error).replace('"', "\"\""))?;
+    }
+    out.write_all(b"\n")
 }
 
 /// An error as the `error` column holds it: on one line.

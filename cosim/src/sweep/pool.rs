@@ -1,11 +1,13 @@
-//! The runs of a study spread over threads. Each worker takes the next run index from a
-//! shared counter (a run that falls early frees its thread at once), builds that run's
-//! instances from the FMUs loaded once, and sends back its [`Outcome`]; the calling thread
+//! The runs of a study spread over threads. Each thread takes the next run index from a
+//! shared counter (a run that falls early frees its thread at once), runs it (building that
+//! run's instances from the FMUs loaded once, or in its worker process:
+//! [`super::worker`]), and sends back its [`Outcome`]; the calling thread
 //! hands the outcomes on in run order, whatever order they finish in, and keeps the
 //! progress bar. Ctrl-C lets the runs under way finish their interrupted step, and the
 //! rows of every run before the first one missing stay written.
 
-use super::{Outcome, Study, run_one};
+use super::worker::{Isolation, Runner};
+use super::{Outcome, Study};
 use crate::error::{Result, system};
 use crate::system::Options;
 use std::collections::BTreeMap;
@@ -13,17 +15,19 @@ use std::ops::Range;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering::Relaxed};
 use std::sync::mpsc;
 
-/// Runs `runs` of the study on `jobs` threads; `sink` gets every outcome in run order.
+/// Runs `runs` of the study on `jobs` threads, each running its runs itself or in its
+/// worker process ([`Isolation`]); `sink` gets every outcome in run order.
 pub fn run(
     study: &Study,
     runs: Range<usize>,
     jobs: usize,
     options: Options,
+    isolation: &Isolation,
     sink: &mut dyn FnMut(&Outcome) -> Result<()>,
 ) -> Result<()> {
     let next = AtomicUsize::new(runs.start);
     let cancelled = AtomicBool::new(false);
-    let (sender, receiver) = mpsc::channel::<Outcome>();
+    let (sender, receiver) = mpsc::channel::<Result<Outcome>>();
     let mut bar = ProgressBar::new(runs.len());
     let mut delivered = runs.start;
     let mut result = Ok(());
@@ -31,22 +35,38 @@ pub fn run(
         for _ in 0..jobs.min(runs.len()) {
             let sender = sender.clone();
             let (next, cancelled, end, options) = (&next, &cancelled, runs.end, &options);
-            scope.spawn(move || {
+            let work = move || {
+                let mut runner = Runner::new(isolation);
                 while !cancelled.load(Relaxed) && !options.stop.requested() {
                     let run = next.fetch_add(1, Relaxed);
                     if run >= end {
                         break;
                     }
-                    let outcome = run_one(study, run, options);
+                    let outcome = runner.run(study, run, options);
                     if options.stop.requested() || sender.send(outcome).is_err() {
                         break;
                     }
                 }
-            });
+            };
+            if let Err(error) = std::thread::Builder::new().spawn_scoped(scope, work) {
+                cancelled.store(true, Relaxed);
+                result = Err(system(format!("cannot start a thread for the study's runs: {error}")));
+                break;
+            }
         }
         drop(sender);
         let mut waiting: BTreeMap<usize, Outcome> = BTreeMap::new();
         for outcome in &receiver {
+            let outcome = match outcome {
+                Ok(outcome) => outcome,
+                Err(error) => {
+                    cancelled.store(true, Relaxed);
+                    if result.is_ok() {
+                        result = Err(error);
+                    }
+                    return;
+                }
+            };
             waiting.insert(outcome.run, outcome);
             while let Some(outcome) = waiting.remove(&delivered) {
                 if let Err(error) = sink(&outcome) {

@@ -2,7 +2,7 @@
 //! stop condition. [`Study::load`] reads it and checks all of it against the FMUs' model
 //! descriptions before any run, each message naming the file and the culprit.
 
-use super::design::{self, Range, Scale};
+use super::design::{self, Points, Range, Scale};
 use super::metrics::{Condition, KINDS, Kind, Metric};
 use crate::error::{Result, file_error};
 use crate::fmu::FmuSet;
@@ -32,6 +32,38 @@ struct StudyFile {
     metrics: Vec<MetricFile>,
     stop_when: Option<String>,
     best: Option<BestFile>,
+    /// Runs allowed at most (default [`design::MAX_RUNS`]).
+    max_runs: Option<u64>,
+}
+
+/// A design as its file gives it, before its parameters are looked up.
+enum RawDesign {
+    Axes(Vec<Vec<Value>>),
+    Ranges(Vec<Range>),
+    Points(Vec<Vec<Value>>),
+}
+
+/// One parameter's checked part of a design: its values, or its sampled range and
+/// whether its samples are rounded.
+enum Checked {
+    Values(Vec<f64>),
+    Range(Range, bool),
+}
+
+impl Checked {
+    fn values(self) -> Option<Vec<f64>> {
+        match self {
+            Checked::Values(values) => Some(values),
+            Checked::Range(..) => None,
+        }
+    }
+
+    fn range(self) -> Option<(Range, bool)> {
+        match self {
+            Checked::Range(range, whole) => Some((range, whole)),
+            Checked::Values(_) => None,
+        }
+    }
 }
 
 #[derive(Deserialize)]
@@ -147,7 +179,7 @@ pub struct Study {
     pub fmus: FmuSet,
     /// The design's parameters, then the seed parameter (the output's columns).
     pub varied: Vec<Varied>,
-    points: Vec<Vec<f64>>,
+    points: Points,
     /// The first seed and how many (1 and no seed parameter without Monte Carlo).
     seeds: (i64, usize),
     pub metrics: Vec<Metric>,
@@ -194,6 +226,7 @@ impl Study {
         };
         let fixed = check.fixed_parameters(&study.parameters)?;
         let (mut varied, points) = check.design(study.design.as_ref())?;
+        let max_runs = study.max_runs.unwrap_or(design::MAX_RUNS);
         let seeds = match &study.seeds {
             Some(seeds) => {
                 let (target, variable) = check.parameter(&seeds.parameter, "seeds")?;
@@ -210,6 +243,7 @@ impl Study {
             None => (1, 1),
         };
         check.distinct(&varied)?;
+        check.within_limit(points.count().saturating_mul(seeds.1 as u64), max_runs)?;
         let metrics = check.metrics(&study.metrics, &description, &varied)?;
         let stop_when = study
             .stop_when
@@ -238,7 +272,7 @@ impl Study {
 
     /// The varied parameters that are the design's, not the seed's.
     pub fn design_parameters(&self) -> &[Varied] {
-        let seeded = self.varied.len() > self.points.first().map_or(0, Vec::len);
+        let seeded = self.varied.len() > self.points.dimensions();
         &self.varied[..self.varied.len() - usize::from(seeded)]
     }
 
@@ -254,13 +288,14 @@ impl Study {
 
     /// Every run: design points × seeds.
     pub fn runs(&self) -> usize {
-        self.points.len() * self.seeds.1
+        // At most the study's `max_runs`: checked at load.
+        self.points.count() as usize * self.seeds.1
     }
 
     /// The varied values of a run, in column order.
     pub fn values(&self, run: usize) -> Vec<f64> {
         let (first, count) = self.seeds;
-        let mut values = self.points[run / count].clone();
+        let mut values = self.points.point(run / count);
         if self.varied.len() > values.len() {
             values.push((first + (run % count) as i64) as f64);
         }
@@ -395,30 +430,41 @@ impl Check<'_> {
         Ok(fixed)
     }
 
-    /// The design's parameters and points (one empty point without a design).
-    fn design(&self, design: Option<&DesignFile>) -> Result<(Vec<Varied>, Vec<Vec<f64>>)> {
+    /// The design's parameters and points (one empty point without a design), every
+    /// value checked, the points counted against the limit before any is made.
+    fn design(&self, design: Option<&DesignFile>) -> Result<(Vec<Varied>, Points)> {
         let Some(design) = design else {
-            return Ok((Vec::new(), vec![Vec::new()]));
+            return Ok((Vec::new(), Points::Single));
         };
-        let (names, points): (Vec<&str>, Vec<Vec<Value>>) = match design {
+        let raw = self.raw_design(design)?;
+        let names: Vec<&str> = match design {
+            DesignFile::Grid { parameters } => parameters.iter().map(|a| a.parameter.as_str()).collect(),
+            DesignFile::Random { parameters, .. } | DesignFile::LatinHypercube { parameters, .. } => {
+                parameters.iter().map(|r| r.parameter.as_str()).collect()
+            }
+            DesignFile::List { parameters, .. } => parameters.iter().map(String::as_str).collect(),
+        };
+        if names.is_empty() {
+            return Err(self.error("design: no parameters"));
+        }
+        let mut varied = Vec::with_capacity(names.len());
+        let mut checked = Vec::with_capacity(names.len());
+        for (position, name) in names.iter().enumerate() {
+            let (target, variable) = self.parameter(name, "design")?;
+            checked.push(self.checked_values(&raw, position, variable, name)?);
+            varied.push(target);
+        }
+        Ok((varied, self.points(design, raw, checked)?))
+    }
+
+    /// What a design's file gives before its parameters are known: the grid's axes, the
+    /// sample's ranges, the list's points (each checked for its form).
+    fn raw_design(&self, design: &DesignFile) -> Result<RawDesign> {
+        Ok(match design {
             DesignFile::Grid { parameters } => {
-                let mut axes = Vec::with_capacity(parameters.len());
-                for axis in parameters {
-                    axes.push(self.axis(axis)?);
-                }
-                let points = design::grid(&axes);
-                (parameters.iter().map(|a| a.parameter.as_str()).collect(), points)
+                RawDesign::Axes(parameters.iter().map(|axis| self.axis(axis)).collect::<Result<_>>()?)
             }
-            DesignFile::Random {
-                count,
-                seed,
-                parameters,
-            }
-            | DesignFile::LatinHypercube {
-                count,
-                seed,
-                parameters,
-            } => {
+            DesignFile::Random { count, parameters, .. } | DesignFile::LatinHypercube { count, parameters, .. } => {
                 if *count == 0 {
                     return Err(self.error("design: count must be at least 1"));
                 }
@@ -426,37 +472,96 @@ impl Check<'_> {
                     .iter()
                     .map(|r| self.range(&r.parameter, Some(r.from), Some(r.to), r.scale, 2))
                     .collect::<Result<Vec<Range>>>()?;
-                let sample = match design {
-                    DesignFile::Random { .. } => design::random(&ranges, *count, *seed),
-                    _ => design::latin_hypercube(&ranges, *count, *seed),
-                };
-                let points = sample.into_iter().map(numbers).collect();
-                (parameters.iter().map(|r| r.parameter.as_str()).collect(), points)
+                RawDesign::Ranges(ranges)
             }
             DesignFile::List { parameters, points } => {
                 self.list_shape(parameters.len(), points)?;
-                (parameters.iter().map(String::as_str).collect(), points.clone())
+                RawDesign::Points(points.clone())
             }
-        };
-        if names.is_empty() {
-            return Err(self.error("design: no parameters"));
-        }
-        let mut varied = Vec::with_capacity(names.len());
-        let mut checked = vec![Vec::with_capacity(names.len()); points.len()];
-        for (position, name) in names.iter().enumerate() {
-            let (target, variable) = self.parameter(name, "design")?;
-            let sampled = matches!(design, DesignFile::Random { .. } | DesignFile::LatinHypercube { .. });
-            for (point, values) in points.iter().zip(&mut checked) {
-                let value = match &point[position] {
-                    // A sample of an Integer parameter is rounded to the nearest whole number.
-                    Value::Number(x) if sampled && variable.var_type != VarType::Real => Value::Number(x.round()),
-                    value => value.clone(),
+        })
+    }
+
+    /// The values of parameter `position`, each checked against its variable: a grid's
+    /// axis, a list's column, or a sample's two ends (rounded for an Integer parameter,
+    /// whose samples are rounded to the nearest whole number).
+    fn checked_values(
+        &self,
+        raw: &RawDesign,
+        position: usize,
+        variable: &ScalarVariable,
+        name: &str,
+    ) -> Result<Checked> {
+        let check = |value: &Value| self.value(variable, name, value);
+        Ok(match raw {
+            RawDesign::Axes(axes) => Checked::Values(axes[position].iter().map(check).collect::<Result<_>>()?),
+            RawDesign::Points(points) => {
+                Checked::Values(points.iter().map(|p| check(&p[position])).collect::<Result<_>>()?)
+            }
+            RawDesign::Ranges(ranges) => {
+                let whole = variable.var_type != VarType::Real;
+                let range = ranges[position];
+                for end in [range.from, range.to] {
+                    check(&Value::Number(if whole { end.round() } else { end }))?;
+                }
+                Checked::Range(range, whole)
+            }
+        })
+    }
+
+    /// The points of a checked design.
+    fn points(&self, design: &DesignFile, raw: RawDesign, checked: Vec<Checked>) -> Result<Points> {
+        let values = |checked: Vec<Checked>| checked.into_iter().filter_map(Checked::values).collect::<Vec<_>>();
+        Ok(match design {
+            DesignFile::Grid { .. } => Points::Grid(values(checked)),
+            DesignFile::List { .. } => {
+                let columns = values(checked);
+                let rows = columns.first().map_or(0, Vec::len);
+                Points::Table((0..rows).map(|row| columns.iter().map(|c| c[row]).collect()).collect())
+            }
+            DesignFile::Random { count, seed, .. } => {
+                let (ranges, whole) = checked.into_iter().filter_map(Checked::range).unzip();
+                Points::Random {
+                    ranges,
+                    whole,
+                    count: *count,
+                    seed: *seed,
+                }
+            }
+            DesignFile::LatinHypercube { count, seed, .. } => {
+                if *count > design::MAX_LATIN_HYPERCUBE {
+                    return Err(self.error(format!(
+                        "design: a Latin hypercube of {count} points is more than the {} it may have (it is built in memory; use several with different seeds)",
+                        design::MAX_LATIN_HYPERCUBE
+                    )));
+                }
+                let RawDesign::Ranges(ranges) = raw else {
+                    unreachable!("a sample has ranges")
                 };
-                values.push(self.value(variable, name, &value)?);
+                let whole: Vec<bool> = checked.into_iter().filter_map(Checked::range).map(|(_, w)| w).collect();
+                let mut points = design::latin_hypercube(&ranges, *count, *seed);
+                for point in &mut points {
+                    for (value, _) in point.iter_mut().zip(&whole).filter(|(_, whole)| **whole) {
+                        *value = value.round();
+                    }
+                }
+                Points::Table(points)
             }
-            varied.push(target);
+        })
+    }
+
+    /// Refuses more runs than `max_runs` before any is made.
+    fn within_limit(&self, runs: u64, max_runs: u64) -> Result<()> {
+        if runs <= max_runs {
+            return Ok(());
         }
-        Ok((varied, checked))
+        let count = if runs == u64::MAX {
+            "more than 18446744073709551614".to_string()
+        } else {
+            runs.to_string()
+        };
+        Err(self.error(format!(
+            "{count} runs are more than the limit of {max_runs} (set \"max_runs\" in the study to allow more)"
+        )))
     }
 
     fn axis(&self, axis: &AxisFile) -> Result<Vec<Value>> {
@@ -487,6 +592,11 @@ impl Check<'_> {
         }
         if !(from.is_finite() && to.is_finite()) {
             return Err(self.error(format!("{context}: from and to must be finite numbers")));
+        }
+        if !(to - from).is_finite() {
+            return Err(self.error(format!(
+                "{context}: the range from {from:e} to {to:e} is wider than a number can hold"
+            )));
         }
         if from == to && count > 1 {
             return Err(self.error(format!(
@@ -643,10 +753,6 @@ impl Check<'_> {
             }
         }
     }
-}
-
-fn numbers(point: Vec<f64>) -> Vec<Value> {
-    point.into_iter().map(Value::Number).collect()
 }
 
 #[cfg(test)]
