@@ -567,24 +567,7 @@ fn sweep(args: SweepArgs, options: Options) -> Result<()> {
 /// safety options and logging.
 fn worker_command(study: &Path, safety: &Safety, options: &Options) -> Result<WorkerCommand> {
     let program = std::env::current_exe().map_err(|e| system(format!("cannot find the cosim binary: {e}")))?;
-    let study = std::path::absolute(study).map_err(|e| system(format!("{}: {e}", study.display())))?;
-    let mut args: Vec<std::ffi::OsString> = vec!["sweep-worker".into(), study.into()];
-    let non_finite = match safety.non_finite {
-        NonFinite::Warn => "warn",
-        NonFinite::Error => "error",
-    };
-    args.extend(["--non-finite".into(), non_finite.into()]);
-    args.extend(["--max-unpacked-mib".into(), safety.max_unpacked_mib.to_string().into()]);
-    args.extend(["--max-entry-mib".into(), safety.max_entry_mib.to_string().into()]);
-    if let Some(seconds) = safety.step_timeout {
-        args.extend(["--step-timeout".into(), seconds.to_string().into()]);
-    }
-    let logging = [
-        (options.log_calls, "--log-fmi-calls"),
-        (options.fmu_logging, "--fmu-logging"),
-    ];
-    args.extend(logging.iter().filter(|(on, _)| *on).map(|(_, flag)| flag.into()));
-    Ok(WorkerCommand { program, args })
+    WorkerCommand::new(program, study, safety.limits(), safety.step_timeout, options)
 }
 
 /// `cosim sweep-worker`: loads the study as the parent did, then serves its runs.

@@ -16,14 +16,15 @@ if TYPE_CHECKING:
 RETRIES = 2
 
 
-def run_shard(study: Any, index: int, count: int, jobs: int) -> "pandas.DataFrame":
+def run_shard(study: Any, index: int, count: int, jobs: int, isolated: bool) -> "pandas.DataFrame":
     """One task: the rows of shard ``index`` of ``count``."""
     from ._sweep import sweep
 
-    return sweep(study, jobs=jobs, progress=False, shard=(index, count))
+    return sweep(study, jobs=jobs, progress=False, shard=(index, count), isolated=isolated)
 
 
-def sweep_on(client: Any, study: Any, jobs: int, progress: bool, shard: Optional[Any]) -> "pandas.DataFrame":
+def sweep_on(client: Any, study: Any, jobs: int, progress: bool, shard: Optional[Any],
+             isolated: bool) -> "pandas.DataFrame":
     import pandas
     from dask.distributed import as_completed
 
@@ -32,7 +33,7 @@ def sweep_on(client: Any, study: Any, jobs: int, progress: bool, shard: Optional
     workers = max(1, len(client.scheduler_info()["workers"]))
     count = 4 * workers
     futures: Dict[Any, int] = {
-        client.submit(run_shard, study, index, count, jobs, retries=RETRIES, pure=False,
+        client.submit(run_shard, study, index, count, jobs, isolated, retries=RETRIES, pure=False,
                       key="cosim-shard-%d-of-%d" % (index, count)): index
         for index in range(1, count + 1)
     }

@@ -4,6 +4,7 @@ so that the system files resolve inside the package as they do in the checkout."
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 from ._native import Error
@@ -22,6 +23,14 @@ def fmu_path(name: str) -> str:
     if name not in FMUS:
         raise Error("no packaged FMU named %r (there are: %s)" % (name, ", ".join(FMUS)))
     return str(_existing(DATA / "target" / "fmu" / (name + ".fmu")))
+
+
+def worker_program() -> str:
+    """The packaged ``cosim`` binary, which runs a study's worker processes."""
+    path = _existing(DATA / "bin" / "cosim")
+    if not os.access(path, os.X_OK):
+        path.chmod(path.stat().st_mode | 0o111)
+    return str(path)
 
 
 def system_path(name: str = "robot") -> str:

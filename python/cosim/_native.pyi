@@ -48,4 +48,5 @@ def sweep(
     shard: Optional[str] = None,
     jobs: Optional[int] = None,
     progress: Optional[Callable[[int, int], None]] = None,
+    worker: Optional[Tuple[str, str]] = None,
 ) -> List[Tuple[str, List[Any]]]: ...

@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
-from typing import TYPE_CHECKING, Any, Callable, List, Mapping, Optional, Sequence, Tuple, Union
+import tempfile
+from typing import TYPE_CHECKING, Any, Callable, Iterator, List, Mapping, Optional, Sequence, Tuple, Union
 
 from . import _native
+from ._data import worker_program
 from ._settings import PathLike
 
 if TYPE_CHECKING:
@@ -23,6 +26,7 @@ def sweep(
     progress: bool = True,
     client: Any = None,
     shard: Optional[Shard] = None,
+    isolated: bool = True,
 ) -> "pandas.DataFrame":
     """Runs every run of a study (docs/sweep.md) and returns one row per run: the same
     rows and columns as ``cosim sweep``'s CSV (``run``, each varied parameter, each metric,
@@ -34,6 +38,10 @@ def sweep(
     terminal or a notebook. ``client``: a ``dask.distributed.Client``: the study runs as
     shards on its workers (each with ``jobs`` threads, default 1), merged in run order.
     ``shard``: only the ``i``-th of ``n`` consecutive parts, ``"i/n"`` or ``(i, n)``.
+    ``isolated``: each thread runs its runs in a worker process (the packaged ``cosim``
+    binary, as ``cosim sweep`` does), so an FMU that crashes, exits or hangs costs its run,
+    a row with its ``error``, and never the interpreter; False runs them on threads of
+    this process (``--no-isolation``). The rows are the same either way.
 
     >>> frame = cosim.sweep("examples/pd-gains.json")                    # doctest: +SKIP
     >>> frame.pivot(index="controller.k_tilt", columns="controller.k_tilt_rate",
@@ -46,17 +54,33 @@ def sweep(
     if client is not None:
         from ._dask import sweep_on
 
-        return sweep_on(client, absolute(study), jobs or 1, progress, shard)
+        return sweep_on(client, absolute(study), jobs or 1, progress, shard, isolated)
     shard_text = None if shard is None else shard_argument(shard)
-    with _bar(progress) as report:
+    with _bar(progress) as report, _worker(study, isolated) as worker:
         try:
-            columns = _native.sweep(_source(study), shard_text, jobs, report)
+            columns = _native.sweep(_source(study), shard_text, jobs, report, worker)
         except BaseException as error:
             partial = getattr(error, "partial", None)
             if isinstance(partial, list):
                 error.partial = frame(partial)  # type: ignore[attr-defined]
             raise
     return frame(columns)
+
+
+@contextlib.contextmanager
+def _worker(study: StudyArg, isolated: bool) -> Iterator[Optional[Tuple[str, str]]]:
+    """The worker processes' program and study file: the study's own file, or a dict
+    written to a temporary one (its ``system`` made absolute); None without isolation."""
+    if not isolated:
+        yield None
+    elif isinstance(study, Mapping):
+        with tempfile.TemporaryDirectory(prefix="cosim-study-") as folder:
+            path = os.path.join(folder, "study.json")
+            with open(path, "w", encoding="utf-8") as out:
+                json.dump(absolute(study), out)
+            yield (worker_program(), path)
+    else:
+        yield (worker_program(), os.fspath(study))
 
 
 def frame(columns: Sequence[Tuple[str, List[Any]]]) -> "pandas.DataFrame":

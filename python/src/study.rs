@@ -6,7 +6,7 @@ use crate::wait::off_the_gil;
 use cosim::Options;
 use cosim::interrupt::StopFlag;
 use cosim::sweep::output::{header, one_line};
-use cosim::sweep::worker::Isolation;
+use cosim::sweep::worker::{Isolation, WorkerCommand};
 use cosim::sweep::{Outcome, Study};
 use cosim::unpack::Limits;
 use pyo3::prelude::*;
@@ -62,17 +62,20 @@ fn columns(study: &Study, outcomes: &[Outcome]) -> Vec<(String, Column)> {
     names.into_iter().zip(columns).collect()
 }
 
-/// Runs a study (or one shard, `i/n`) on `jobs` threads; `progress(done, total)` is
-/// called with the GIL as runs complete. The columns of every run, or the exception
-/// with the columns of the runs completed before it as `partial`.
+/// Runs a study (or one shard, `i/n`) on `jobs` threads, each in a worker process when
+/// `worker` names the `cosim` binary and a study file for it (as `cosim sweep` does),
+/// else in this process; `progress(done, total)` is called with the GIL as runs
+/// complete. The columns of every run, or the exception with the columns of the runs
+/// completed before it as `partial`.
 #[pyfunction]
-#[pyo3(signature = (study, shard=None, jobs=None, progress=None))]
+#[pyo3(signature = (study, shard=None, jobs=None, progress=None, worker=None))]
 pub fn sweep(
     py: Python<'_>,
     study: StudySource,
     shard: Option<String>,
     jobs: Option<usize>,
     progress: Option<Py<PyAny>>,
+    worker: Option<(PathBuf, PathBuf)>,
 ) -> PyResult<Vec<(String, Column)>> {
     let loaded = py.detach(|| study.load()).py_err()?;
     let runs = match &shard {
@@ -84,6 +87,12 @@ pub fn sweep(
     let options = Options {
         stop: stop.clone(),
         ..Options::default()
+    };
+    let isolation = match worker {
+        Some((program, file)) => {
+            Isolation::Processes(WorkerCommand::new(program, &file, Limits::default(), None, &options).py_err()?)
+        }
+        None => Isolation::Threads,
     };
     let done = AtomicUsize::new(0);
     let total = runs.len();
@@ -97,7 +106,7 @@ pub fn sweep(
     };
     let ((outcomes, result), signalled) = off_the_gil(py, &stop, tick, || {
         let mut outcomes = Vec::with_capacity(total);
-        let result = cosim::sweep::pool::run(&loaded, runs, jobs, options, &Isolation::Threads, &mut |outcome| {
+        let result = cosim::sweep::pool::run(&loaded, runs, jobs, options, &isolation, &mut |outcome| {
             outcomes.push(outcome.clone());
             done.store(outcomes.len(), Relaxed);
             Ok(())

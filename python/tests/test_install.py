@@ -23,6 +23,9 @@ def test_the_wheel_carries_both_fmus_and_the_robot_systems():
             assert "binaries/linux64/%s.so" % name in fmu.namelist()
     for name in ["robot", "robot-scenario", "robot-vex", "params/vex-like", "params/tutorial"]:
         assert os.path.isfile(cosim.system_path(name))
+    from cosim._data import worker_program
+
+    assert os.access(worker_program(), os.X_OK), "the studies' worker processes"
 
 
 def test_unknown_packaged_files_are_refused_with_the_names_there_are():

@@ -94,3 +94,21 @@ def test_a_dask_cluster_gives_the_same_rows(tmp_path):
         with Client(cluster) as client:
             frame = cosim.sweep(STUDY, client=client, progress=False)
     assert_same_rows(frame, table)
+
+
+def test_a_crash_costs_its_run_not_the_study_nor_the_interpreter(tmp_path, misbehaving):
+    system = {"fmus": [{"path": misbehaving, "name": "m"}], "stop_time": 1.0, "step_size": 0.1}
+    (tmp_path / "m.json").write_text(json.dumps(system))
+    study = {"system": str(tmp_path / "m.json"),
+             "design": {"kind": "list", "parameters": ["m.mode"], "points": [[0], [5], [0], [7], [0], [6]]},
+             "metrics": [{"name": "last", "kind": "final", "variable": "m.y"}]}
+    table = cli_frame(tmp_path, study)
+    frame = cosim.sweep(study, progress=False)
+    assert_same_rows(frame, table)
+    assert frame["error"][1] == "instance 'm': the FMU crashed (SIGSEGV) in fmi2DoStep at t = 0.5"
+    assert frame["error"][3] == "instance 'm': the FMU called exit() in fmi2DoStep at t = 0.5"
+    assert frame["error"][5] == "instance 'm': the FMU aborted (SIGABRT) in fmi2DoStep at t = 0.5"
+    assert list(frame["last"][[0, 2, 4]]) == [1.0, 1.0, 1.0]
+    threads = cosim.sweep(dict(study, design={"kind": "list", "parameters": ["m.mode"], "points": [[0], [1]]}),
+                          progress=False, isolated=False)
+    assert threads["error"][0] is None and threads["error"][1].startswith("instance 'm': fmi2DoStep failed")

@@ -25,7 +25,7 @@ pub struct Settings {
     /// Base steps of every loop: 10,000 (10 s at 1 ms), 300 with `--quick`.
     pub steps: u64,
     pub repeat: usize,
-    /// `--only PART`: the parts to run (chain, robot, fmus, csv, start-up, python); all by default.
+    /// `--only PART`: the parts to run (chain, robot, fmus, csv, start-up, sweep, python); all by default.
     pub only: Vec<String>,
     pub python: PathBuf,
     pub cosim: PathBuf,
@@ -135,6 +135,24 @@ pub fn times(a: f64, b: f64) -> String {
     format!("{:.2}×", a / b)
 }
 
+/// `cosim sweep` in worker processes (the default) against the same study on threads of
+/// one process (`--no-isolation`): what a crash that costs one run instead of the study
+/// costs (docs/sweep.md).
+fn sweep_isolation(settings: &Settings, table: &mut Table) {
+    let arguments = python::sweep_arguments(settings);
+    let threads = python::cli_seconds(settings, &[&arguments[..], &["--no-isolation"]].concat());
+    let isolated = python::cli_seconds(settings, &arguments);
+    table.add(
+        "sweep",
+        "`cosim sweep` of examples/monte-carlo.json, 2 worker processes (wall)",
+        format!("{isolated:.3} s"),
+        format!(
+            "{} the same study on 2 threads ({threads:.3} s, `--no-isolation`; target ≤ 1.05×)",
+            times(isolated, threads)
+        ),
+    );
+}
+
 /// One part of the suite: it measures and adds its rows.
 type Part = fn(&Settings, &mut Table);
 
@@ -158,13 +176,14 @@ fn main() -> std::process::ExitCode {
         tools::load_average()
     );
     let mut table = Table::default();
-    let parts: [(&str, Part); 7] = [
+    let parts: [(&str, Part); 8] = [
         ("chain", loops::chain),
         ("robot", loops::robot),
         ("fmus", fmus::costs),
         ("csv", startup::csv),
         ("start-up", startup::phases),
         ("start-up", startup::one_step),
+        ("sweep", sweep_isolation),
         ("python", python::package),
     ];
     for (name, part) in parts {

@@ -20,13 +20,28 @@ fn best_of(settings: &Settings, args: &[&str], field: &str) -> f64 {
 }
 
 /// The study of the sweep rows: 1,000 noise seeds, or 10 of them with `--quick`.
-fn sweep_arguments(settings: &Settings) -> Vec<&'static str> {
+pub fn sweep_arguments(settings: &Settings) -> Vec<&'static str> {
     let shard: &[&str] = if settings.steps < 10_000 {
         &["--shard", "1/100"]
     } else {
         &[]
     };
     [&["sweep", "../examples/monte-carlo.json", "--jobs", "2"][..], shard].concat()
+}
+
+/// Wall seconds of `cosim ARGUMENTS` run from scripts/, the least of `repeat`.
+pub fn cli_seconds(settings: &Settings, arguments: &[&str]) -> f64 {
+    settings.best(|| {
+        let started = std::time::Instant::now();
+        let mut command = Command::new(std::path::absolute(&settings.cosim).expect("a path"));
+        command
+            .current_dir("scripts")
+            .args(arguments)
+            .arg("-o")
+            .arg(settings.scratch.path().join("sweep.csv"));
+        output_of(&mut command);
+        started.elapsed().as_secs_f64()
+    })
 }
 
 pub fn package(settings: &Settings, table: &mut Table) {
@@ -63,24 +78,16 @@ pub fn package(settings: &Settings, table: &mut Table) {
     );
     let arguments = sweep_arguments(settings);
     let package = best_of(settings, &arguments, "seconds");
-    let cli = settings.best(|| {
-        let started = std::time::Instant::now();
-        let mut command = Command::new(std::path::absolute(&settings.cosim).expect("a path"));
-        command
-            .current_dir("scripts")
-            .args(&arguments)
-            .arg("-o")
-            .arg(settings.scratch.path().join("sweep.csv"));
-        let out = command.output().expect("cosim sweep starts");
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-        started.elapsed().as_secs_f64()
-    });
+    let cli = cli_seconds(settings, &[&arguments[..], &["--no-isolation"]].concat());
     let runs = measure(settings, &arguments)["runs"].as_u64().unwrap_or(0);
     table.add(
         "python",
         &format!("`cosim.sweep`, {runs} runs, 2 threads (wall)"),
         format!("{package:.3} s"),
-        format!("{} `cosim sweep`'s {cli:.3} s (target ≤ 1.05×)", times(package, cli)),
+        format!(
+            "{} `cosim sweep --no-isolation`'s {cli:.3} s, the same threads (target ≤ 1.05×)",
+            times(package, cli)
+        ),
     );
     let import = best_of(settings, &["import"], "seconds");
     table.add(

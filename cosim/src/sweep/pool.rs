@@ -6,7 +6,7 @@
 //! progress bar. Ctrl-C lets the runs under way finish their interrupted step, and the
 //! rows of every run before the first one missing stay written.
 
-use super::worker::{Isolation, Runner};
+use super::worker::{Isolation, Runner, Workers};
 use super::{Outcome, Study};
 use crate::error::{Result, system};
 use crate::system::Options;
@@ -14,6 +14,9 @@ use std::collections::BTreeMap;
 use std::ops::Range;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering::Relaxed};
 use std::sync::mpsc;
+
+/// How often the calling thread looks at the stop flag while it waits for outcomes.
+const POLL: std::time::Duration = std::time::Duration::from_millis(20);
 
 /// Runs `runs` of the study on `jobs` threads, each running its runs itself or in its
 /// worker process ([`Isolation`]); `sink` gets every outcome in run order.
@@ -31,12 +34,13 @@ pub fn run(
     let mut bar = ProgressBar::new(runs.len());
     let mut delivered = runs.start;
     let mut result = Ok(());
+    let workers = Workers::default();
     std::thread::scope(|scope| {
         for _ in 0..jobs.min(runs.len()) {
             let sender = sender.clone();
-            let (next, cancelled, end, options) = (&next, &cancelled, runs.end, &options);
+            let (next, cancelled, end, options, workers) = (&next, &cancelled, runs.end, &options, &workers);
             let work = move || {
-                let mut runner = Runner::new(isolation);
+                let mut runner = Runner::new(isolation, workers);
                 while !cancelled.load(Relaxed) && !options.stop.requested() {
                     let run = next.fetch_add(1, Relaxed);
                     if run >= end {
@@ -56,7 +60,19 @@ pub fn run(
         }
         drop(sender);
         let mut waiting: BTreeMap<usize, Outcome> = BTreeMap::new();
-        for outcome in &receiver {
+        let mut interrupted = false;
+        loop {
+            let outcome = match receiver.recv_timeout(POLL) {
+                Ok(outcome) => outcome,
+                Err(mpsc::RecvTimeoutError::Timeout) => {
+                    if !interrupted && options.stop.requested() {
+                        interrupted = true;
+                        workers.interrupt();
+                    }
+                    continue;
+                }
+                Err(mpsc::RecvTimeoutError::Disconnected) => break,
+            };
             let outcome = match outcome {
                 Ok(outcome) => outcome,
                 Err(error) => {

@@ -12,11 +12,13 @@
 
 use super::{Outcome, Study, run_one};
 use crate::error::{Result, system};
+use crate::instance::NonFinite;
 use crate::system::Options;
+use crate::unpack::Limits;
 use serde_json::{Value as Json, json};
 use std::ffi::OsString;
 use std::io::{BufRead, BufReader, Write};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Child, ChildStdin, ChildStdout, Command, Stdio};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
@@ -26,6 +28,37 @@ use std::time::{Duration, Instant};
 pub struct WorkerCommand {
     pub program: PathBuf,
     pub args: Vec<OsString>,
+}
+
+impl WorkerCommand {
+    /// `program sweep-worker STUDY` (`program` a `cosim` binary) with the limits, the
+    /// watchdog and the options of the parent.
+    pub fn new(
+        program: PathBuf,
+        study: &Path,
+        limits: Limits,
+        step_timeout: Option<f64>,
+        options: &Options,
+    ) -> Result<WorkerCommand> {
+        let study = std::path::absolute(study).map_err(|e| system(format!("{}: {e}", study.display())))?;
+        let mut args: Vec<OsString> = vec!["sweep-worker".into(), study.into()];
+        let non_finite = match options.non_finite {
+            NonFinite::Warn => "warn",
+            NonFinite::Error => "error",
+        };
+        args.extend(["--non-finite".into(), non_finite.into()]);
+        args.extend(["--max-unpacked-mib".into(), (limits.total >> 20).to_string().into()]);
+        args.extend(["--max-entry-mib".into(), (limits.entry >> 20).to_string().into()]);
+        if let Some(seconds) = step_timeout {
+            args.extend(["--step-timeout".into(), seconds.to_string().into()]);
+        }
+        let logging = [
+            (options.log_calls, "--log-fmi-calls"),
+            (options.fmu_logging, "--fmu-logging"),
+        ];
+        args.extend(logging.iter().filter(|(on, _)| *on).map(|(_, flag)| flag.into()));
+        Ok(WorkerCommand { program, args })
+    }
 }
 
 /// How the runs of a study are kept apart.
@@ -113,8 +146,30 @@ fn protocol_stdout() -> Result<std::fs::File> {
     }
 }
 
+/// The process ids of a study's live workers, so that a stop request reaches runs that
+/// are under way in them (Ctrl-C from a terminal reaches them anyway; a Python
+/// KeyboardInterrupt or a library's stop flag does not).
+#[derive(Default)]
+pub(crate) struct Workers(std::sync::Mutex<Vec<u32>>);
+
+impl Workers {
+    fn list(&self) -> std::sync::MutexGuard<'_, Vec<u32>> {
+        self.0.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+
+    /// Asks every live worker to stop its run, as Ctrl-C would (SIGINT).
+    pub(crate) fn interrupt(&self) {
+        for &pid in self.list().iter() {
+            // SAFETY: a signal to a child of ours that is still alive (unlisted before it
+            // is waited for, so its pid cannot have been reused).
+            unsafe { libc::kill(pid as libc::pid_t, libc::SIGINT) };
+        }
+    }
+}
+
 /// One worker process, seen from the parent.
-pub(crate) struct Worker {
+pub(crate) struct Worker<'a> {
+    workers: &'a Workers,
     child: Child,
     stdin: Option<ChildStdin>,
     stdout: BufReader<ChildStdout>,
@@ -122,8 +177,8 @@ pub(crate) struct Worker {
     errors: Option<JoinHandle<Option<String>>>,
 }
 
-impl Worker {
-    fn start(command: &WorkerCommand) -> Result<Worker> {
+impl<'a> Worker<'a> {
+    fn start(command: &WorkerCommand, workers: &'a Workers) -> Result<Worker<'a>> {
         let mut child = Command::new(&command.program);
         child
             .args(&command.args)
@@ -152,7 +207,9 @@ impl Worker {
             .name("sweep-worker-stderr".into())
             .spawn(move || pass_on(stderr))
             .map_err(|e| system(format!("cannot start a thread for a worker's messages: {e}")))?;
+        workers.list().push(child.id());
         Ok(Worker {
+            workers,
             child,
             stdin,
             stdout: BufReader::new(stdout),
@@ -179,6 +236,7 @@ impl Worker {
     /// Ends the worker (it is dead or broke the protocol); what it said, or how it ended.
     fn last_words(&mut self) -> String {
         self.stdin = None;
+        self.unlist();
         let _ = self.child.kill();
         let status = self.child.wait();
         let said = self.errors.take().and_then(|errors| errors.join().ok()).flatten();
@@ -190,10 +248,19 @@ impl Worker {
     }
 }
 
-impl Drop for Worker {
+impl Worker<'_> {
+    /// Takes the worker off the list before it is waited for.
+    fn unlist(&self) {
+        let pid = self.child.id();
+        self.workers.list().retain(|&listed| listed != pid);
+    }
+}
+
+impl Drop for Worker<'_> {
     /// Closes the worker's stdin, which ends it; kills it if it has not ended in a second.
     fn drop(&mut self) {
         self.stdin = None;
+        self.unlist();
         let deadline = Instant::now() + Duration::from_secs(1);
         while matches!(self.child.try_wait(), Ok(None)) && Instant::now() < deadline {
             std::thread::sleep(Duration::from_millis(5));
@@ -224,26 +291,36 @@ pub(crate) enum Runner<'a> {
     Thread,
     Process {
         command: &'a WorkerCommand,
-        worker: Option<Worker>,
+        workers: &'a Workers,
+        worker: Option<Worker<'a>>,
     },
 }
 
 impl<'a> Runner<'a> {
-    pub fn new(isolation: &'a Isolation) -> Runner<'a> {
+    pub fn new(isolation: &'a Isolation, workers: &'a Workers) -> Runner<'a> {
         match isolation {
             Isolation::Threads => Runner::Thread,
-            Isolation::Processes(command) => Runner::Process { command, worker: None },
+            Isolation::Processes(command) => Runner::Process {
+                command,
+                workers,
+                worker: None,
+            },
         }
     }
 
     /// The outcome of a run; an error only when no worker can be started.
     pub fn run(&mut self, study: &Study, run: usize, options: &Options) -> Result<Outcome> {
-        let Runner::Process { command, worker } = self else {
+        let Runner::Process {
+            command,
+            workers,
+            worker,
+        } = self
+        else {
             return Ok(run_one(study, run, options));
         };
         let current = match worker {
             Some(current) => current,
-            None => worker.insert(Worker::start(command)?),
+            None => worker.insert(Worker::start(command, workers)?),
         };
         match current.run(run) {
             Ok(outcome) => Ok(outcome),
