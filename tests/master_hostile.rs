@@ -206,3 +206,47 @@ fn a_file_size_limit_keeps_only_complete_rows() {
         "{stderr}"
     );
 }
+
+/// 64 MiB, the cap on a model description and on an SSD (system_description::read).
+const XML_CAP: usize = 64 << 20;
+
+#[test]
+fn a_model_description_above_its_cap_is_refused_before_it_is_inflated() {
+    let mut size = 0;
+    let fmu = variant("big-description", |entries| {
+        assert_eq!(entries[0].0, "modelDescription.xml");
+        entries[0].1.resize(XML_CAP + 1, b' ');
+        size = entries[0].1.len();
+    });
+    assert_refused(
+        &simulate("big-description", &fmu, &[]),
+        &format!(
+            "cannot read modelDescription.xml ({size} bytes, more than the 67108864 bytes allowed for a modelDescription.xml)"
+        ),
+    );
+}
+
+#[test]
+fn an_ssd_above_its_cap_is_refused_before_it_is_inflated() {
+    let dir = temp_dir("big-ssd-file");
+    let ssp = dir.join("big.ssp");
+    write_zip(&ssp, &[("SystemStructure.ssd", &vec![b' '; XML_CAP + 1])]);
+    let outcome = cosim_in_fresh_tmpdir("big-ssd", &["run", ssp.to_str().unwrap()]);
+    assert_refused(
+        &outcome,
+        &format!(
+            "{}!SystemStructure.ssd: {} bytes, more than the 67108864 bytes allowed for a SystemStructure.ssd",
+            ssp.display(),
+            XML_CAP + 1
+        ),
+    );
+}
+
+#[test]
+fn an_absolute_entry_is_refused_not_moved_inside() {
+    let fmu = variant("absolute", |entries| entries.push(("/x".into(), b"x".to_vec())));
+    assert_refused(
+        &simulate("absolute", &fmu, &[]),
+        "entry '/x' would be written outside the FMU's folder",
+    );
+}

@@ -215,3 +215,15 @@ fn a_csv_that_is_not_the_sweeps_and_unknown_names_are_refused_word_for_word() {
         "a refused view runs nothing"
     );
 }
+
+#[test]
+fn a_runs_command_works_as_printed_without_runs_or_best() {
+    let swept = swept_study("sweep-view-plain", &[]);
+    let data = sweep_page_data(&swept.html);
+    let command = data["runs"][1]["command"].as_str().unwrap();
+    let words: Vec<&str> = command.split(' ').collect();
+    assert_eq!(words[..2], ["cosim", "run"], "{command}");
+    let (ok, _, stderr) = run_cosim(&words[1..], &swept.dir);
+    assert!(ok, "{command}: {stderr}");
+    assert!(swept.dir.join("s-runs/run-1.html").is_file());
+}

@@ -278,3 +278,126 @@ fn a_sweeps_view_draws_every_run_and_its_tooltip_gives_the_command() {
     assert!(number(opened, "rows") > 1000.0, "{opened}");
     assert_eq!(report["openedConsole"], serde_json::json!([]));
 }
+
+/// Names that run script if a page puts them in as HTML (each sets `window.pwned` to
+/// say which one did), or blank the page if they end or comment out its data element.
+const IMG: &str = r#"<img src=x onerror="document['title']='PWNED';window['pwned']='instance'">"#;
+const SVG: &str = "<svg onload=window['pwned']='controller'>";
+const VARIABLE: &str = "<img src=y onerror=window['pwned']='variable'>";
+const METRIC: &str = "<img src=z onerror=window['pwned']='metric'>";
+const COMMENT: &str = "<!--<script>";
+
+/// The plant FMU with its parameter `noise_seed` renamed to [`VARIABLE`] (the FMU checks
+/// only the GUID, so it runs as before).
+fn plant_with_a_hostile_parameter(dir: &std::path::Path) -> PathBuf {
+    use std::io::Read;
+    let packed = packed_fmu_tests::packed_path("BalancingRobot.fmu");
+    let mut archive = zip::ZipArchive::new(std::fs::File::open(packed).unwrap()).unwrap();
+    let mut entries = Vec::new();
+    for index in 0..archive.len() {
+        let mut entry = archive.by_index(index).unwrap();
+        let mut bytes = Vec::new();
+        entry.read_to_end(&mut bytes).unwrap();
+        entries.push((entry.name().to_string(), bytes));
+    }
+    let xml = &mut entries
+        .iter_mut()
+        .find(|(name, _)| name == "modelDescription.xml")
+        .unwrap()
+        .1;
+    let text = String::from_utf8(xml.clone()).unwrap();
+    let escaped = VARIABLE.replace('<', "&lt;").replace('>', "&gt;");
+    *xml = text
+        .replace("name=\"noise_seed\"", &format!("name=\"{escaped}\""))
+        .into_bytes();
+    let path = dir.join("hostile.fmu");
+    let entries: Vec<(&str, &[u8])> = entries.iter().map(|(n, b)| (n.as_str(), &b[..])).collect();
+    system_description::test_models::write_zip(&path, &entries);
+    path
+}
+
+/// The robot's system with the plant named [`IMG`], the controller [`SVG`] and the plant's
+/// FMU [`plant_with_a_hostile_parameter`], in `dir/system.json`.
+fn hostile_system(dir: &std::path::Path) -> PathBuf {
+    let system = serde_json::json!({
+        "fmus": [
+            { "path": plant_with_a_hostile_parameter(dir), "name": IMG },
+            { "path": packed_fmu_tests::packed_path("PDController.fmu"), "name": SVG },
+        ],
+        "connections": [
+            { "from": IMG, "to": SVG },
+            { "from": format!("{SVG}.motor_command"), "to": format!("{IMG}.motor_command") },
+        ],
+        "stop_time": 0.5,
+        "step_size": 0.001,
+        "algorithm": "gauss-seidel",
+        "order": [IMG, SVG],
+    });
+    let path = dir.join("system.json");
+    std::fs::write(&path, system.to_string()).unwrap();
+    path
+}
+
+/// `hostile_browser.py` on `page`: the page's script ran (its view object is `view`),
+/// nothing of the data ran as script or made an element; the page's text.
+fn assert_inert(page: &std::path::Path, view: &str, name: &str) -> Value {
+    let report = browse("hostile_browser.py", &[page.to_str().unwrap(), "--wait", "0.5"], name);
+    assert_eq!(report["view"].as_str(), Some(view), "the page's script ran: {report}");
+    assert_eq!(report["pwned"], Value::Null, "a name ran as script: {report}");
+    assert!(!report["title"].as_str().unwrap().contains("PWNED"), "{report}");
+    assert_eq!(
+        report["elements"].as_u64(),
+        Some(0),
+        "a name became an element: {report}"
+    );
+    assert_not_empty(&screenshot(&format!("{name}.png")));
+    report
+}
+
+#[test]
+fn hostile_names_are_shown_as_text_and_never_run() {
+    let dir = packed_fmu_tests::master::temp_dir("browser-hostile");
+    let system = hostile_system(&dir);
+    let csv = format!("{COMMENT}run.csv");
+    let (ok, _, stderr) = packed_fmu_tests::master::run_cosim(
+        &["run", system.to_str().unwrap(), "--view", "--no-plot", "-o", &csv],
+        &dir,
+    );
+    assert!(ok, "{stderr}");
+    let report = assert_inert(&dir.join(format!("{COMMENT}run.html")), "run", "hostile-run");
+    let text = report["text"].as_str().unwrap();
+    for shown in [
+        csv.as_str(),
+        &format!("plant ({IMG})"),
+        &format!("controller ({SVG})"),
+        VARIABLE,
+    ] {
+        assert!(text.contains(shown), "{shown} is on the page as text: {text}");
+    }
+    assert_eq!(report["title"].as_str(), Some(format!("cosim view: {csv}").as_str()));
+
+    let study = serde_json::json!({
+        "system": system,
+        "stop_time": 0.2,
+        "design": { "kind": "list", "parameters": [format!("{SVG}.k_tilt")], "points": [[-2967.3], [-6000]] },
+        "metrics": [
+            { "name": METRIC, "kind": "max_abs", "variable": format!("{IMG}.theta") },
+            { "name": COMMENT, "kind": "final", "variable": format!("{IMG}.p") },
+        ],
+    });
+    let study_file = format!("{COMMENT}study.json");
+    std::fs::write(dir.join(&study_file), study.to_string()).unwrap();
+    for args in [
+        vec!["sweep", study_file.as_str(), "-o", "s.csv", "--jobs", "1"],
+        vec!["view-sweep", "s.csv", "--study", study_file.as_str()],
+    ] {
+        let (ok, _, stderr) = packed_fmu_tests::master::run_cosim(&args, &dir);
+        assert!(ok, "{args:?}: {stderr}");
+    }
+    let report = assert_inert(&dir.join("s.html"), "sweep", "hostile-sweep");
+    assert!(report["text"].as_str().unwrap().contains(&study_file), "{report}");
+    let tooltip = report["tooltip"]["text"].as_str().unwrap();
+    for shown in [METRIC, COMMENT, &format!("{SVG}.k_tilt")] {
+        assert!(tooltip.contains(shown), "{shown} in the tooltip: {tooltip}");
+    }
+}

@@ -140,7 +140,22 @@ fn matches<R: Read + Seek>(archive: &mut zip::ZipArchive<R>, folder: &Path) -> b
         let Some(relative) = file.enclosed_name() else {
             return false;
         };
-        file.is_dir() || same_file(&folder.join(relative), file.size(), file.crc32())
+        file.is_dir()
+            || (real_folders(folder, &relative) && same_file(&folder.join(relative), file.size(), file.crc32()))
+    })
+}
+
+/// Whether every folder on the way from `folder` to `relative` is a folder of the entry,
+/// not a symbolic link to one elsewhere (whose files could change under the entry).
+fn real_folders(folder: &Path, relative: &Path) -> bool {
+    let mut path = folder.to_path_buf();
+    let parents = relative
+        .parent()
+        .map(|p| p.components().collect::<Vec<_>>())
+        .unwrap_or_default();
+    parents.into_iter().all(|component| {
+        path.push(component);
+        std::fs::symlink_metadata(&path).is_ok_and(|m| m.is_dir())
     })
 }
 
@@ -235,6 +250,18 @@ mod tests {
         assert_eq!(unpack(&cache, &bytes).unwrap(), Some(entry.clone()));
         assert!(entry.join("modelDescription.xml").is_file());
         assert_eq!(std::fs::read_dir(&cache.root).unwrap().count(), 1, "no trash left");
+    }
+
+    #[test]
+    fn an_entry_with_a_symlinked_folder_is_replaced() {
+        let (dir, cache, bytes) = cache_and_archive(&FILES);
+        let entry = unpack(&cache, &bytes).unwrap().unwrap();
+        let elsewhere = dir.path().join("elsewhere");
+        std::fs::rename(entry.join("binaries"), &elsewhere).unwrap();
+        std::os::unix::fs::symlink(&elsewhere, entry.join("binaries")).unwrap();
+        assert_eq!(unpack(&cache, &bytes).unwrap(), Some(entry.clone()));
+        let binaries = std::fs::symlink_metadata(entry.join("binaries")).unwrap();
+        assert!(binaries.is_dir(), "a real folder again, not the link");
     }
 
     #[test]

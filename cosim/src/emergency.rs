@@ -342,7 +342,15 @@ const ALTERNATE_STACK: usize = 64 * 1024;
 /// file), and the monitor thread: it asks for the CSV rows to be flushed every 100 ms and,
 /// with a `step_timeout`, ends a call that has not returned in time. The CLI calls this; a
 /// library user may not want it.
-pub fn install(step_timeout: Option<Duration>) {
+///
+/// Once per process: a later call (`view-sweep --runs` runs several systems) changes
+/// nothing and returns false, so monitor threads, alternate stacks and `atexit` hooks do
+/// not pile up; the first call's `step_timeout` holds.
+pub fn install(step_timeout: Option<Duration>) -> bool {
+    static INSTALLED: AtomicBool = AtomicBool::new(false);
+    if INSTALLED.swap(true, Relaxed) {
+        return false;
+    }
     let stack = Box::leak(vec![0u8; ALTERNATE_STACK].into_boxed_slice());
     let alternate = libc::stack_t {
         ss_sp: stack.as_mut_ptr().cast(),
@@ -363,6 +371,7 @@ pub fn install(step_timeout: Option<Duration>) {
         libc::atexit(on_exit);
     }
     std::thread::spawn(move || monitor(step_timeout));
+    true
 }
 
 /// Every 100 ms: a flush request, and the watchdog's look at each thread's call in progress.

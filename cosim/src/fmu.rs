@@ -12,12 +12,13 @@
 //! binding panics on the first call of a missing symbol.
 
 use crate::error::{Error, Result, file_error, system};
+use crate::system_description::read::{MODEL_DESCRIPTION, read_entry_capped};
 use crate::system_description::{Base, FmuSpec, SystemDescription};
 use crate::unpack::{Limits, Unpacked};
 use fmi::fmi2::binding::Fmi2Binding;
 use fmi2_model_description::{ModelDescription, ScalarVariable};
 use std::collections::HashMap;
-use std::io::{Cursor, Read};
+use std::io::Cursor;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -123,12 +124,13 @@ impl Fmu {
         };
         let mut archive =
             zip::ZipArchive::new(Cursor::new(&bytes)).map_err(|e| corrupt(format!("not a zip archive ({e})")))?;
-        let mut xml = String::new();
-        archive
-            .by_name("modelDescription.xml")
-            .map_err(|_| corrupt("no modelDescription.xml inside".into()))?
-            .read_to_string(&mut xml)
-            .map_err(|e| corrupt(format!("cannot read modelDescription.xml ({e})")))?;
+        let xml = read_entry_capped(
+            &mut archive
+                .by_name("modelDescription.xml")
+                .map_err(|_| corrupt("no modelDescription.xml inside".into()))?,
+            MODEL_DESCRIPTION,
+        )
+        .map_err(|e| corrupt(format!("cannot read modelDescription.xml ({e})")))?;
         let description = ModelDescription::parse(&format!("{name}!modelDescription.xml"), &xml)?;
         if !description.fmi_version.starts_with("2.") {
             return Err(Error::WrongFmiVersion {

@@ -37,7 +37,8 @@ impl log::Log for Capture {
             let message = record.args().to_string();
             LAST.with(|last| last.borrow_mut().insert(record.target().to_string(), message.clone()));
             if self.enabled(record.metadata()) || record.level() <= log::Level::Warn {
-                eprintln!("[{}] {}: {message}", record.target(), record.level());
+                let name = system_description::error::shown(record.target());
+                eprintln!("[{name}] {}: {message}", record.level());
             }
         } else if self.enabled(record.metadata()) && !record.target().starts_with("fmi") {
             eprintln!("{}: {}", record.level(), record.args());
@@ -103,7 +104,8 @@ fn level(status: c_int) -> (log::Level, Option<c_int>) {
     match status {
         0 | 5 => (log::Level::Info, None),
         1 => (log::Level::Warn, None),
-        2 => (log::Level::Trace, None),
+        // fmi2Discard: the FMU says why it could not do what was asked; always shown.
+        2 => (log::Level::Warn, None),
         3 | 4 => (log::Level::Error, None),
         other => (log::Level::Warn, Some(other)),
     }
@@ -152,4 +154,17 @@ extern "C" fn cosim_fmu_message(
                 .build(),
         );
     });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_discard_is_a_warning_which_is_always_shown() {
+        assert_eq!(level(2), (log::Level::Warn, None));
+        assert_eq!(level(1), (log::Level::Warn, None));
+        assert_eq!(level(3), (log::Level::Error, None));
+        assert_eq!(level(42), (log::Level::Warn, Some(42)));
+    }
 }

@@ -597,12 +597,13 @@ fn view_sweep(args: ViewSweepArgs, options: Options) -> Result<()> {
     let sweep = view::sweep::Sweep::read(&args.csv, &study)?;
     let chosen = sweep.choose(args.metric.as_deref(), args.x.as_deref(), args.y.as_deref())?;
     let page = args.output.unwrap_or_else(|| view::path_beside(&args.csv));
+    // Made whether or not a run is asked for: every command the page shows writes into it.
+    let runs = view::sweep::run_csv(&page, 0);
+    let folder = runs.parent().unwrap_or(Path::new("."));
+    std::fs::create_dir_all(folder)
+        .map_err(|e| system(format!("{}: cannot create the folder ({e})", folder.display())))?;
     for index in sweep.selected(&args.runs, args.best)? {
         let arguments = view::sweep::rerun_arguments(&study, &page, index);
-        let folder = view::sweep::run_csv(&page, index);
-        let folder = folder.parent().unwrap_or(Path::new("."));
-        std::fs::create_dir_all(folder)
-            .map_err(|e| system(format!("{}: cannot create the folder ({e})", folder.display())))?;
         eprintln!("run {index}: {}", view::sweep::shell_line(&arguments));
         let words = ["cosim", "run"].into_iter().map(String::from).chain(arguments);
         if let Command::Run(run_args) = Cli::try_parse_from(words).map_err(|e| system(e.to_string()))?.command {

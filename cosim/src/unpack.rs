@@ -80,8 +80,10 @@ pub(crate) fn unpack_into<R: Read + std::io::Seek>(
         if entry.is_symlink() {
             return Err(format!("entry '{name}' is a symbolic link (refused)"));
         }
+        // The zip crate would take `/x` for `x`: an absolute entry is refused, not moved.
         let relative = entry
             .enclosed_name()
+            .filter(|_| !name.starts_with('/'))
             .ok_or_else(|| format!("entry '{name}' would be written outside the FMU's folder"))?;
         let target = folder.join(relative);
         if entry.is_dir() {

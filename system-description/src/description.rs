@@ -4,7 +4,8 @@
 //! Plain data, `Clone + Send`: a parallel sweep builds one system per worker
 //! from one description, changing parameters in each copy.
 
-use crate::error::{Error, Result, file_error, read_text, system};
+use crate::error::{Error, Result, file_error, system};
+use crate::read::{SYSTEM_FILE, read_capped};
 use crate::ssp::SspArchive;
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -216,7 +217,7 @@ impl SystemDescription {
     /// Reads a JSON system file, with the file it `extends` (if any) merged in.
     pub fn from_json_file(path: &Path) -> Result<SystemDescription> {
         let file = path.display().to_string();
-        let text = read_text(path)?;
+        let text = read_capped(path, SYSTEM_FILE)?;
         let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         let value = parse_json(&file, &text)?;
         if value.get("extends").is_none() {
@@ -286,7 +287,7 @@ fn extended(path: &Path, mut value: serde_json::Value, depth: usize) -> Result<s
         )));
     }
     let base_path = path.parent().unwrap_or(Path::new("")).join(relative);
-    let text = read_text(&base_path)?;
+    let text = read_capped(&base_path, SYSTEM_FILE)?;
     let base = extended(
         &base_path,
         parse_json(&base_path.display().to_string(), &text)?,

@@ -47,9 +47,27 @@ pub fn file_error(file: impl Into<String>, message: impl Into<String>) -> Error 
     }
 }
 
-/// The text of a file, or an error naming it.
+/// The text of a CSV file (an input, a run's results, a sweep's rows), or an error naming
+/// it; under the cap of [`crate::read::CSV_FILE`].
 pub fn read_text(path: &Path) -> Result<String> {
-    std::fs::read_to_string(path).map_err(|e| file_error(path.display().to_string(), e.to_string()))
+    crate::read::read_capped(path, crate::read::CSV_FILE)
+}
+
+/// A name as a message shows it: its control characters written as escapes (`\n`,
+/// `\u{1b}`), so that a name given on the command line or found in a file cannot start a
+/// forged line on stderr or send a terminal escape sequence.
+pub fn shown(name: &str) -> std::borrow::Cow<'_, str> {
+    match name.chars().any(char::is_control) {
+        true => name
+            .chars()
+            .map(|c| match c.is_control() {
+                true => c.escape_default().to_string(),
+                false => c.to_string(),
+            })
+            .collect::<String>()
+            .into(),
+        false => name.into(),
+    }
 }
 
 /// A number for a message: as Rust prints it, or in exponent form when that would be

@@ -15,6 +15,7 @@ pub mod error;
 pub mod inputs;
 pub mod names;
 pub mod parameter_file;
+pub mod read;
 pub mod signals;
 pub mod ssp;
 #[cfg(any(test, feature = "test-models"))]

@@ -2,7 +2,7 @@
 //! [`VariableId`] (which instance, which of its model's variables). Later stages work on
 //! ids only and turn them back into names for their messages.
 
-use crate::error::{Result, system};
+use crate::error::{Result, shown, system};
 use fmi2_model_description::{Causality, ModelDescription, ScalarVariable};
 
 /// A variable of one instance: the instance's position in the system and the variable's
@@ -65,7 +65,8 @@ impl<'a> Names<'a> {
         self.instances.iter().position(|i| i.name == name).ok_or_else(|| {
             let known: Vec<&str> = self.instances.iter().map(|i| i.name).collect();
             system(format!(
-                "{context}: no instance named '{name}' (instances: {})",
+                "{context}: no instance named '{}' (instances: {})",
+                shown(name),
                 known.join(", ")
             ))
         })
@@ -75,14 +76,16 @@ impl<'a> Names<'a> {
     pub fn variable(&self, qualified: &str, context: &str) -> Result<VariableId> {
         let (instance_name, variable) = split_name(qualified).ok_or_else(|| {
             system(format!(
-                "{context}: \"{qualified}\" is not of the form instance.variable"
+                "{context}: \"{}\" is not of the form instance.variable",
+                shown(qualified)
             ))
         })?;
         let instance = self.instance(instance_name, context)?;
         self.find(instance, variable).ok_or_else(|| {
             system(format!(
-                "{context}: instance '{instance_name}' ({}) has no variable '{variable}'",
-                self.instances[instance].fmu
+                "{context}: instance '{instance_name}' ({}) has no variable '{}'",
+                self.instances[instance].fmu,
+                shown(variable)
             ))
         })
     }
@@ -144,6 +147,16 @@ mod tests {
         assert_eq!(error("c.y"), "record: no instance named 'c' (instances: a, b)");
         assert_eq!(error("a.z"), "record: instance 'a' (gain.fmu) has no variable 'z'");
         assert_eq!(error("a"), "record: \"a\" is not of the form instance.variable");
+        // A newline in a name would start a forged line on stderr.
+        assert_eq!(
+            error("c\ncosim: error: forged.y"),
+            "record: no instance named 'c\\ncosim: error: forged' (instances: a, b)"
+        );
+        assert_eq!(
+            error("a.z\u{1b}[2J"),
+            "record: instance 'a' (gain.fmu) has no variable 'z\\u{1b}[2J'"
+        );
+        assert_eq!(error("a\r"), "record: \"a\\r\" is not of the form instance.variable");
     }
 
     #[test]

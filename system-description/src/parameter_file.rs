@@ -8,7 +8,8 @@
 //! ```
 
 use crate::description::{SystemDescription, Value};
-use crate::error::{Error, Result, file_error, read_text};
+use crate::error::{Error, Result, file_error};
+use crate::read::{PARAMETER_FILE, read_capped};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -29,7 +30,7 @@ pub struct ParameterFile {
 impl ParameterFile {
     pub fn load(path: &Path) -> Result<ParameterFile> {
         let file = path.display().to_string();
-        let text = read_text(path)?;
+        let text = read_capped(path, PARAMETER_FILE)?;
         let mut parameters: ParameterFile = serde_json::from_str(&text).map_err(|e| Error::Parse {
             file: file.clone(),
             line: e.line(),

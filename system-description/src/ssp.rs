@@ -4,7 +4,8 @@
 //! `<ssv:ParameterSet>` values, and `<ssd:DefaultExperiment>`. SSP has no step size: the
 //! default is 1 ms (`cosim run --step` overrides it).
 
-use crate::error::{Error, Result, file_error, read_text};
+use crate::error::{Error, Result, file_error};
+use crate::read::{Cap, PARAMETER_FILE, SSD, SSP_FILE, read_bytes_capped, read_capped, read_entry_capped};
 use crate::{Algorithm, Base, ConnectionSpec, FmuSpec, SystemDescription, Value};
 use fmi2_model_description::{at_node, parse_xml};
 use std::collections::BTreeMap;
@@ -26,7 +27,7 @@ pub struct SspArchive {
 impl SspArchive {
     pub fn open(path: &Path) -> Result<SspArchive> {
         let name = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|e| file_error(&name, e.to_string()))?;
+        let bytes = read_bytes_capped(path, SSP_FILE)?;
         let zip = zip::ZipArchive::new(Cursor::new(Arc::from(bytes)))
             .map_err(|e| file_error(&name, format!("not an SSP (zip) archive: {e}")))?;
         Ok(SspArchive { name, zip })
@@ -44,16 +45,16 @@ impl SspArchive {
         Some(read(&mut file))
     }
 
-    fn read_text(&self, entry: &str) -> Option<std::io::Result<String>> {
-        self.read(entry, |file| {
-            let mut text = String::new();
-            file.read_to_string(&mut text).map(|_| text)
-        })
+    /// The text of an entry within `cap`; `None` when there is no such entry.
+    fn read_text(&self, entry: &str, cap: Cap) -> Option<std::result::Result<String, String>> {
+        let mut zip = self.zip.clone();
+        let mut file = zip.by_name(entry).ok()?;
+        Some(read_entry_capped(&mut file, cap))
     }
 
     /// The text of a file the SSD names (a parameter file); errors say which is missing.
     fn resource(&self, entry: &str) -> std::result::Result<String, String> {
-        self.read_text(entry)
+        self.read_text(entry, PARAMETER_FILE)
             .ok_or_else(|| format!("no {entry} in {}", self.name))?
             .map_err(|e| format!("{}!{entry}: {e}", self.name))
     }
@@ -81,8 +82,9 @@ impl SspArchive {
 pub fn load_ssp(path: &Path) -> Result<SystemDescription> {
     let archive = SspArchive::open(path)?;
     let text = archive
-        .read_text("SystemStructure.ssd")
-        .ok_or_else(|| file_error(&archive.name, "no SystemStructure.ssd inside"))??;
+        .read_text("SystemStructure.ssd", SSD)
+        .ok_or_else(|| file_error(&archive.name, "no SystemStructure.ssd inside"))?
+        .map_err(|e| file_error(format!("{}!SystemStructure.ssd", archive.name), e))?;
     parse_ssd(
         &format!("{}!SystemStructure.ssd", archive.name),
         &text,
@@ -91,7 +93,7 @@ pub fn load_ssp(path: &Path) -> Result<SystemDescription> {
 }
 
 pub fn load_ssd(path: &Path) -> Result<SystemDescription> {
-    let text = read_text(path)?;
+    let text = read_capped(path, SSD)?;
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     parse_ssd(&path.display().to_string(), &text, Base::Dir(dir))
 }
@@ -268,12 +270,12 @@ fn read_resource(base: &Base, source: &str) -> std::result::Result<(String, Stri
         Base::Archive(archive) => Ok((format!("{}!{source}", archive.name), archive.resource(source)?)),
         Base::Dir(dir) => {
             let path = dir.join(source);
-            let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+            let text = read_capped(&path, PARAMETER_FILE).map_err(|e| e.to_string())?;
             Ok((path.display().to_string(), text))
         }
-        Base::CurrentDir => std::fs::read_to_string(source)
+        Base::CurrentDir => read_capped(Path::new(source), PARAMETER_FILE)
             .map(|t| (source.to_string(), t))
-            .map_err(|e| format!("{source}: {e}")),
+            .map_err(|e| e.to_string()),
     }
 }
 

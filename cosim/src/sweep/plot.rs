@@ -51,7 +51,12 @@ impl Groups {
             ys,
         };
         for run in 0..metric.len() {
-            let find = |levels: &[f64], v: f64| levels.iter().position(|l| *l == v);
+            // By bisection: a random design has as many levels as runs (quadratic otherwise).
+            let find = |levels: &[f64], v: f64| {
+                v.is_finite()
+                    .then(|| levels.binary_search_by(|l| l.partial_cmp(&v).expect("finite")).ok())
+                    .flatten()
+            };
             let (Some(ix), Some(iy)) = (find(&groups.xs, x[run]), find(&groups.ys, y.map_or(0.0, |y| y[run]))) else {
                 continue;
             };
@@ -187,7 +192,8 @@ fn level_label(levels: &[f64], position: f64) -> String {
         return String::new();
     }
     let value = levels[index as usize];
-    let decimals = (3 - value.abs().log10().floor() as i32).clamp(0, 12) as usize;
+    // In f64: the exponent of 0 is -inf, which as an integer would overflow the subtraction.
+    let decimals = (3.0 - value.abs().log10().floor()).clamp(0.0, 12.0) as usize;
     let text = format!("{value:.decimals$}");
     match text.contains('.') {
         true => text.trim_end_matches('0').trim_end_matches('.').to_string(),
@@ -436,6 +442,21 @@ mod tests {
         let labels: Vec<String> = (0..5).map(|i| level_label(&levels, i as f64)).collect();
         assert_eq!(labels, ["-1155", "0", "0.038", "0.2", "12000"]);
         assert_eq!(level_label(&levels, 0.5), "", "between two levels: no label");
+        // 0 alone: its exponent is -inf, which overflowed the subtraction in a debug build.
+        let labels: Vec<String> = [0.0, -0.0, 1e-300].iter().map(|&v| level_label(&[v], 0.0)).collect();
+        assert_eq!(labels, ["0", "-0", "0"]);
+    }
+
+    #[test]
+    fn a_line_over_as_many_levels_as_runs_is_grouped_in_n_log_n() {
+        // A random design: every run has an x of its own (as many levels as runs).
+        let x: Vec<f64> = (0..200_000).map(|i| f64::from(i) * 0.37).collect();
+        let metric: Vec<f64> = x.iter().map(|v| v.sin()).collect();
+        let started = std::time::Instant::now();
+        let groups = Groups::new(&x, None, &metric, &vec![false; x.len()]);
+        assert!(started.elapsed().as_secs_f64() < 2.0, "{:?}", started.elapsed());
+        assert_eq!(groups.values.len(), x.len());
+        assert!(groups.values.iter().zip(&metric).all(|(v, m)| v == &[*m]));
     }
 
     #[test]

@@ -193,7 +193,7 @@ pub struct Study {
 impl Study {
     /// Reads and checks a study; loads the base system's FMUs once.
     pub fn load(path: &Path, limits: Limits) -> Result<Study> {
-        let text = system_description::error::read_text(path)?;
+        let text = system_description::read::read_capped(path, system_description::read::STUDY_FILE)?;
         let dir = path.parent().unwrap_or(Path::new(""));
         Study::from_json(&path.display().to_string(), &text, dir, limits)
     }
@@ -655,6 +655,12 @@ impl Check<'_> {
         for file in files {
             let taken = ["run", "stopped_at", "error"].contains(&file.name.as_str())
                 || varied.iter().any(|v| v.name == file.name);
+            if file.name.chars().any(char::is_control) {
+                return Err(self.error(format!(
+                    "metric '{}': the name contains a control character (a column name is one line)",
+                    file.name.escape_debug()
+                )));
+            }
             if file.name.is_empty() || taken {
                 return Err(self.error(format!(
                     "metric '{}': the name is empty or taken by another column of the output",
@@ -759,6 +765,27 @@ impl Check<'_> {
 mod tests {
     use super::*;
     use system_description::test_models::{gain, names};
+
+    #[test]
+    fn a_metric_name_is_one_line() {
+        let model = gain();
+        let check = Check {
+            file: "s.json",
+            names: names(&["a"], &model).unwrap(),
+        };
+        let files: Vec<MetricFile> =
+            serde_json::from_str(r#"[{ "name": "max\ny", "kind": "final", "variable": "a.y" }]"#).unwrap();
+        let description = SystemDescription::from_json(
+            "s.json",
+            r#"{ "fmus": [], "stop_time": 1, "step_size": 0.1 }"#,
+            Default::default(),
+        )
+        .unwrap();
+        assert_eq!(
+            check.metrics(&files, &description, &[]).unwrap_err().to_string(),
+            "s.json: metric 'max\\ny': the name contains a control character (a column name is one line)"
+        );
+    }
 
     #[test]
     fn metrics_read_numbers_only() {

@@ -280,15 +280,32 @@ fn rows_for_display(rows: usize, series: &BTreeMap<&str, Vec<f64>>) -> Vec<usize
     decimate::rows_to_keep(rows, &peaks, &fall, MAX_ROWS)
 }
 
-/// A page (a run's, a sweep's): template with style, script and data inline. `</` inside
-/// the JSON is written `<\/` so that no string can close the script element.
+/// A page (a run's, a sweep's): template with style, script and data inline. Inside the
+/// JSON, `<`, `>`, `&`, U+2028 and U+2029 are written as `\u` escapes, which `JSON.parse`
+/// reads back as the same characters: no name or file name in the data can then close
+/// its script element (`</script>`) or open a comment or a script in it (`<!--<script>`
+/// makes the parser swallow the page's own script, a blank page).
 /// The data goes in last, so that nothing in it is taken for a placeholder.
 fn fill(template: &str, style: &str, script: &str, data: &Json) -> String {
-    let data = data.to_string().replace("</", "<\\/");
+    let data = script_safe(&data.to_string());
     template
         .replace("/*{{style}}*/", &format!("{PAGE_STYLE}{style}"))
         .replace("/*{{script}}*/", script)
         .replace("/*{{data}}*/", &data)
+}
+
+/// JSON text with the characters that mean something to an HTML script element (or end a
+/// line in old JavaScript) escaped; they occur only inside strings, where an escape is
+/// the same character.
+fn script_safe(json: &str) -> String {
+    let mut out = String::with_capacity(json.len());
+    for c in json.chars() {
+        match c {
+            '<' | '>' | '&' | '\u{2028}' | '\u{2029}' => out.push_str(&format!("\\u{:04x}", u32::from(c))),
+            c => out.push(c),
+        }
+    }
+    out
 }
 
 #[cfg(test)]
@@ -320,9 +337,14 @@ mod tests {
     }
 
     #[test]
-    fn no_text_in_the_data_can_close_its_script_element() {
-        let title = "runs/</script><script>alert(1)</script>.csv";
-        let html = fill(TEMPLATE, STYLE, SCRIPT, &json!({ "title": title }));
+    fn no_text_in_the_data_can_close_or_comment_out_its_script_element() {
+        let title = "runs/</script><script>alert(1)</script><!--<script>&amp;\u{2028}\u{2029}.csv";
+        let html = fill(
+            TEMPLATE,
+            STYLE,
+            SCRIPT,
+            &json!({ "title": title, "names": { title: [title] } }),
+        );
         assert_eq!(
             html.matches("</script>").count(),
             2,
@@ -330,7 +352,13 @@ mod tests {
         );
         let open = r#"<script type="application/json" id="run-data">"#;
         let start = html.find(open).unwrap() + open.len();
-        let data: Json = serde_json::from_str(&html[start..start + html[start..].find("</script>").unwrap()]).unwrap();
-        assert_eq!(data["title"], title);
+        let text = &html[start..start + html[start..].find("</script>").unwrap()];
+        assert!(!text.contains(['<', '>', '&', '\u{2028}', '\u{2029}']), "{text}");
+        assert!(text.contains(r"runs/\u003c/script\u003e"), "{text}");
+        let data: Json = serde_json::from_str(text).unwrap();
+        assert_eq!(
+            (data["title"].as_str(), data["names"][title][0].as_str()),
+            (Some(title), Some(title))
+        );
     }
 }

@@ -543,11 +543,14 @@
     if (h.maxAbsTheta !== null) {
       parts.push(`max |θ| = ${h.maxAbsTheta.toFixed(4)} rad at t = ${h.maxAbsThetaAt.toFixed(3)} s`);
     }
-    parts.push(h.fellAt === null ? '<span class="stood">did not fall</span>'
-      : `<span class="fell">fell at t = ${h.fellAt.toFixed(3)} s</span>`);
+    const fell = document.createElement("span");
+    fell.className = h.fellAt === null ? "stood" : "fell";
+    fell.textContent = h.fellAt === null ? "did not fall" : `fell at t = ${h.fellAt.toFixed(3)} s`;
+    parts.push(fell);
     const shown = frames < data.rows ? ` (${frames} drawn, every peak kept)` : "";
     parts.push(`${h.start} s to ${h.stop} s, ${data.rows} rows${shown}`);
-    document.getElementById("headline").innerHTML = parts.join(" · ");
+    // Text and elements only, never HTML made of data (docs/view.md).
+    document.getElementById("headline").replaceChildren(...parts.flatMap((part, i) => (i ? [" · ", part] : [part])));
     document.getElementById("title").textContent = data.title;
     document.title = `cosim view: ${data.title}`;
   }
@@ -559,7 +562,9 @@
       if (!table) continue;
       const element = document.createElement("table");
       const head = element.insertRow();
-      head.innerHTML = `<th colspan="3">${role} (${role === "plant" ? data.plant : data.controller})</th>`;
+      const heading = head.appendChild(document.createElement("th"));
+      heading.colSpan = 3;
+      heading.textContent = `${role} (${role === "plant" ? data.plant : data.controller})`;
       for (const [name, entry] of Object.entries(table)) {
         const row = element.insertRow();
         row.className = entry.set ? "set" : "";
@@ -583,7 +588,9 @@
     const element = document.getElementById("missing");
     if (!missing.length) return;
     element.hidden = false;
-    element.innerHTML = "<b>Not in this run:</b> ";
+    const bold = document.createElement("b");
+    bold.textContent = "Not in this run:";
+    element.replaceChildren(bold, " ");
     const list = document.createElement("ul");
     for (const text of missing) list.appendChild(document.createElement("li")).textContent = text;
     element.appendChild(list);
