@@ -250,3 +250,87 @@ fn an_absolute_entry_is_refused_not_moved_inside() {
         "entry '/x' would be written outside the FMU's folder",
     );
 }
+
+#[test]
+fn a_disk_that_refuses_the_unpacked_fmu_is_not_blamed_on_the_fmu() {
+    let dir = temp_dir("unpack-disk");
+    let mut command = cosim_command();
+    command
+        .args(["simulate", &misbehaving(), "-o"])
+        .arg(dir.join("out.csv"))
+        .env("COSIM_FMU_CACHE", dir.join("cache"))
+        .env("TMPDIR", &dir);
+    // SAFETY: setrlimit is async-signal-safe, as pre_exec requires.
+    unsafe {
+        std::os::unix::process::CommandExt::pre_exec(&mut command, || {
+            let limit = libc::rlimit {
+                rlim_cur: 4096,
+                rlim_max: 4096,
+            };
+            libc::setrlimit(libc::RLIMIT_FSIZE, &limit);
+            Ok(())
+        });
+    }
+    let out = command.output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains(&format!(
+            "cosim: error: {}: cannot unpack the FMU: cannot write 'binaries/linux64/Misbehaving.so' (File too large (os error 27))",
+            misbehaving()
+        )),
+        "a full cache disk falls back to a temporary folder, and that one's failure names the disk: {stderr}"
+    );
+    assert!(!stderr.contains("not a valid FMU"), "{stderr}");
+}
+
+#[test]
+fn an_output_that_would_overwrite_an_input_is_refused() {
+    let dir = temp_dir("overwrite");
+    let system = dir.join("s.json");
+    std::fs::write(
+        &system,
+        format!(
+            r#"{{"fmus": [{{"path": "{}", "name": "m"}}], "stop_time": 1, "step_size": 0.1}}"#,
+            misbehaving()
+        ),
+    )
+    .unwrap();
+    let out = cosim_command()
+        .arg("run")
+        .arg(&system)
+        .arg("-o")
+        .arg(&system)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(
+        String::from_utf8_lossy(&out.stderr).trim_end(),
+        format!(
+            "cosim: error: {}: the output would overwrite the input {} (choose another output)",
+            system.display(),
+            system.display()
+        )
+    );
+    assert!(
+        std::fs::read_to_string(&system).unwrap().contains("\"fmus\""),
+        "the system is untouched"
+    );
+    let csv = dir.join("run.csv");
+    std::fs::write(&csv, "time\n0\n").unwrap();
+    let out = cosim_command()
+        .arg("view")
+        .arg(&csv)
+        .arg("-o")
+        .arg(&csv)
+        .output()
+        .unwrap();
+    assert_eq!(
+        String::from_utf8_lossy(&out.stderr).trim_end(),
+        format!(
+            "cosim: error: {}: the output would overwrite the input {} (choose another output)",
+            csv.display(),
+            csv.display()
+        )
+    );
+}

@@ -18,7 +18,7 @@
 //!   disk) is replaced by a fresh one.
 //! - Never pruned: an entry is the size of the unpacked FMU; delete the folder at will.
 
-use crate::unpack::{Limits, Unpacked, unpack_into};
+use crate::unpack::{Limits, UnpackError, Unpacked, unpack_into};
 use sha2::{Digest, Sha256};
 use std::io::{Read, Seek};
 use std::os::unix::fs::{MetadataExt, PermissionsExt};
@@ -84,7 +84,7 @@ impl Cache {
         bytes: &[u8],
         archive: &mut zip::ZipArchive<R>,
         limits: Limits,
-    ) -> Result<Option<PathBuf>, String> {
+    ) -> Result<Option<PathBuf>, UnpackError> {
         let entry = self.root.join(hex(&Sha256::digest(bytes)));
         if matches(archive, &entry) {
             return Ok(Some(entry));
@@ -92,7 +92,11 @@ impl Cache {
         let Ok(staging) = tempfile::Builder::new().prefix(".staging-").tempdir_in(&self.root) else {
             return Ok(None);
         };
-        unpack_into(archive, limits, staging.path())?;
+        match unpack_into(archive, limits, staging.path()) {
+            // A full or read-only cache disk: the caller unpacks into a temporary folder.
+            Err(UnpackError::Disk(_)) => return Ok(None),
+            unpacked => unpacked?,
+        }
         let staged = staging.keep();
         let placed = std::fs::rename(&staged, &entry).is_ok()
             // Another process put an entry there first, or the one there differs.
@@ -118,7 +122,7 @@ pub fn unpack_fmu<R: Read + Seek>(
     bytes: &[u8],
     archive: &mut zip::ZipArchive<R>,
     limits: Limits,
-) -> Result<Unpacked, String> {
+) -> Result<Unpacked, UnpackError> {
     if let Some(cache) = Cache::from_env()
         && let Some(entry) = cache.unpack(bytes, archive, limits)?
     {
@@ -209,7 +213,7 @@ mod tests {
         (dir, cache, bytes)
     }
 
-    fn unpack(cache: &Cache, bytes: &[u8]) -> Result<Option<PathBuf>, String> {
+    fn unpack(cache: &Cache, bytes: &[u8]) -> Result<Option<PathBuf>, UnpackError> {
         let mut archive = zip::ZipArchive::new(std::io::Cursor::new(bytes)).unwrap();
         cache.unpack(bytes, &mut archive, Limits::default())
     }
@@ -269,7 +273,7 @@ mod tests {
         let (_dir, cache, bytes) = cache_and_archive(&[("../escape.so", b"x")]);
         assert_eq!(
             unpack(&cache, &bytes).unwrap_err(),
-            "entry '../escape.so' would be written outside the FMU's folder"
+            UnpackError::Archive("entry '../escape.so' would be written outside the FMU's folder".into())
         );
         let names: Vec<_> = std::fs::read_dir(&cache.root).unwrap().collect();
         assert!(names.is_empty(), "nothing kept: {names:?}");

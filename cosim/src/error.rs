@@ -20,6 +20,9 @@ pub enum Error {
         binary: String,
         reason: String,
     },
+    /// The disk refused the unpacked FMU (full, read-only, a size limit): not the FMU's fault.
+    #[error("{name}: cannot unpack the FMU: {reason}")]
+    Unpack { name: String, reason: String },
     #[error("{name}: {capability}")]
     Capability { name: String, capability: String },
     #[error("instance '{instance}': cannot instantiate {fmu}{}", last_message(.message))]

@@ -160,7 +160,13 @@ impl Fmu {
                 missing: binary,
             });
         }
-        let unpacked = crate::cache::unpack_fmu(&bytes, &mut archive, limits).map_err(corrupt)?;
+        let unpacked = crate::cache::unpack_fmu(&bytes, &mut archive, limits).map_err(|error| match error {
+            crate::unpack::UnpackError::Archive(reason) => corrupt(reason),
+            crate::unpack::UnpackError::Disk(reason) => Error::Unpack {
+                name: name.into(),
+                reason,
+            },
+        })?;
         let binding = load_binding(&unpacked.path().join(&binary)).map_err(|reason| Error::Binary {
             name: name.into(),
             binary,

@@ -337,7 +337,9 @@ impl RunArgs {
 /// `cosim run`: a system file, or the embedded robot system, with the options applied.
 fn run(args: RunArgs, options: Options) -> Result<()> {
     let options = args.safety.install(options)?;
-    let description = described_system(args.system.as_deref(), &args.settings())?;
+    let settings = args.settings();
+    let description = described_system(args.system.as_deref(), &settings)?;
+    let args_system: Vec<PathBuf> = args.system.iter().chain(&settings.parameter_files).cloned().collect();
     let RunArgs {
         output,
         no_plot,
@@ -345,6 +347,16 @@ fn run(args: RunArgs, options: Options) -> Result<()> {
         safety,
         ..
     } = args;
+    let mut outputs = vec![output.clone()];
+    if !no_plot {
+        outputs.extend([stem(&output).with_extension("png"), stem(&output).with_extension("svg")]);
+    }
+    if view {
+        outputs.push(view::path_beside(&output));
+    }
+    let mut inputs: Vec<PathBuf> = args_inputs(&description);
+    inputs.extend(args_system.iter().cloned());
+    refuse_overwrite(&outputs, &inputs)?;
     let fmus = FmuSet::load_with(&description, safety.limits())?;
     let mut system = System::new(&description, &fmus, options)?;
     run_system(&mut system, &output, false)?;
@@ -360,6 +372,31 @@ fn run(args: RunArgs, options: Options) -> Result<()> {
     }
     if view {
         write_view(&output, &description, &fmus, &view::path_beside(&output))?;
+    }
+    Ok(())
+}
+
+/// The files a system reads besides its own: FMUs and its input CSV.
+fn args_inputs(description: &SystemDescription) -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = description.fmus.iter().map(|f| description.resolve(&f.path)).collect();
+    files.extend(description.input_csv.iter().map(|csv| description.resolve(csv)));
+    files
+}
+
+/// Refuses to write an output over one of the inputs (a typo such as `-o s.json`).
+fn refuse_overwrite(outputs: &[PathBuf], inputs: &[PathBuf]) -> Result<()> {
+    let same = |a: &Path, b: &Path| match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    };
+    for output in outputs {
+        if let Some(input) = inputs.iter().find(|input| same(output, input)) {
+            return Err(system(format!(
+                "{}: the output would overwrite the input {} (choose another output)",
+                output.display(),
+                input.display()
+            )));
+        }
     }
     Ok(())
 }
@@ -396,6 +433,9 @@ fn view_csv(args: ViewArgs) -> Result<()> {
     let description = described_system(args.system.as_deref(), &settings)?;
     let fmus = FmuSet::load(&description)?;
     let output = args.output.unwrap_or_else(|| view::path_beside(&args.csv));
+    let mut inputs = vec![args.csv.clone()];
+    inputs.extend(args.system.iter().chain(&args.parameter_files).cloned());
+    refuse_overwrite(std::slice::from_ref(&output), &inputs)?;
     write_view(&args.csv, &description, &fmus, &output)
 }
 
@@ -519,6 +559,9 @@ fn sweep(args: SweepArgs, options: Options) -> Result<()> {
     let output = args
         .output
         .unwrap_or_else(|| PathBuf::from(args.study.file_stem().unwrap_or_default()).with_extension("csv"));
+    let mut inputs = args_inputs(&study.description);
+    inputs.push(args.study.clone());
+    refuse_overwrite(std::slice::from_ref(&output), &inputs)?;
     let isolation = match args.no_isolation {
         true => Isolation::Threads,
         false => Isolation::Processes(worker_command(&args.study, &args.safety, &options)?),

@@ -52,13 +52,42 @@ impl Drop for Unpacked {
     }
 }
 
-/// Unpacks every entry of an archive already opened into a private temporary folder;
-/// errors are plain reasons (the caller names the FMU).
-pub fn unpack<R: Read + std::io::Seek>(archive: &mut zip::ZipArchive<R>, limits: Limits) -> Result<Unpacked, String> {
+/// Why unpacking failed, as plain reasons (the caller names the FMU): the archive's fault
+/// (a zip bomb, an escaping entry, a corrupt stream), or the disk's (full, read-only, a
+/// size limit), which says nothing about the FMU.
+#[derive(Debug, PartialEq, Eq)]
+pub enum UnpackError {
+    Archive(String),
+    Disk(String),
+}
+
+impl From<String> for UnpackError {
+    fn from(reason: String) -> UnpackError {
+        UnpackError::Archive(reason)
+    }
+}
+
+/// An I/O error of writing `what`: the disk's kind of failure, or else the archive's (a
+/// stream that does not inflate).
+fn write_error(what: String, error: std::io::Error) -> UnpackError {
+    use std::io::ErrorKind::*;
+    match error.kind() {
+        StorageFull | FileTooLarge | ReadOnlyFilesystem | QuotaExceeded | PermissionDenied => {
+            UnpackError::Disk(format!("cannot write {what} ({error})"))
+        }
+        _ => UnpackError::Archive(format!("cannot unpack {what} ({error})")),
+    }
+}
+
+/// Unpacks every entry of an archive already opened into a private temporary folder.
+pub fn unpack<R: Read + std::io::Seek>(
+    archive: &mut zip::ZipArchive<R>,
+    limits: Limits,
+) -> Result<Unpacked, UnpackError> {
     let dir = tempfile::Builder::new()
         .prefix("cosim-fmu-")
         .tempdir()
-        .map_err(|e| format!("cannot create a temporary folder ({e})"))?;
+        .map_err(|e| UnpackError::Disk(format!("cannot create a temporary folder ({e})")))?;
     let registration = emergency::remember_folder(dir.path());
     let unpacked = Unpacked::Temporary { dir, registration };
     unpack_into(archive, limits, unpacked.path())?;
@@ -70,7 +99,7 @@ pub(crate) fn unpack_into<R: Read + std::io::Seek>(
     archive: &mut zip::ZipArchive<R>,
     limits: Limits,
     folder: &Path,
-) -> Result<(), String> {
+) -> Result<(), UnpackError> {
     let mut total = 0u64;
     for index in 0..archive.len() {
         let mut entry = archive
@@ -78,7 +107,7 @@ pub(crate) fn unpack_into<R: Read + std::io::Seek>(
             .map_err(|e| format!("cannot read entry {index} ({e})"))?;
         let name = entry.name().to_string();
         if entry.is_symlink() {
-            return Err(format!("entry '{name}' is a symbolic link (refused)"));
+            return Err(format!("entry '{name}' is a symbolic link (refused)").into());
         }
         // The zip crate would take `/x` for `x`: an absolute entry is refused, not moved.
         let relative = entry
@@ -92,15 +121,15 @@ pub(crate) fn unpack_into<R: Read + std::io::Seek>(
         }
         let allowed = limits.entry.min(limits.total - total);
         check_size(&name, entry.size(), allowed, limits, total)?;
-        let written = copy_capped(&mut entry, &target, allowed).map_err(|e| format!("cannot unpack '{name}' ({e})"))?;
+        let written = copy_capped(&mut entry, &target, allowed).map_err(|e| write_error(format!("'{name}'"), e))?;
         check_size(&name, written, allowed, limits, total)?;
         total += written;
     }
     Ok(())
 }
 
-fn create_dir(path: &PathBuf) -> Result<(), String> {
-    std::fs::create_dir_all(path).map_err(|e| format!("cannot create {} ({e})", path.display()))
+fn create_dir(path: &PathBuf) -> Result<(), UnpackError> {
+    std::fs::create_dir_all(path).map_err(|e| UnpackError::Disk(format!("cannot create {} ({e})", path.display())))
 }
 
 /// Refuses an entry whose size (declared, or found while copying) exceeds what is left.

@@ -68,7 +68,7 @@ pub fn to_py(error: &cosim::Error) -> PyErr {
         | E::Instantiation { .. } => FmuError::new_err(message),
         E::Fmi { .. } => SimulationError::new_err(message),
         E::Interrupted { .. } => Interrupted::new_err(message),
-        E::Io(_) => FileError::new_err(message),
+        E::Io(_) | E::Unpack { .. } => FileError::new_err(message),
     }
 }
 

@@ -59,39 +59,11 @@ pub fn run(
             }
         }
         drop(sender);
-        let mut waiting: BTreeMap<usize, Outcome> = BTreeMap::new();
-        let mut interrupted = false;
-        loop {
-            let outcome = match receiver.recv_timeout(POLL) {
-                Ok(outcome) => outcome,
-                Err(mpsc::RecvTimeoutError::Timeout) => {
-                    if !interrupted && options.stop.requested() {
-                        interrupted = true;
-                        workers.interrupt();
-                    }
-                    continue;
-                }
-                Err(mpsc::RecvTimeoutError::Disconnected) => break,
-            };
-            let outcome = match outcome {
-                Ok(outcome) => outcome,
-                Err(error) => {
-                    cancelled.store(true, Relaxed);
-                    if result.is_ok() {
-                        result = Err(error);
-                    }
-                    return;
-                }
-            };
-            waiting.insert(outcome.run, outcome);
-            while let Some(outcome) = waiting.remove(&delivered) {
-                if let Err(error) = sink(&outcome) {
-                    cancelled.store(true, Relaxed);
-                    result = Err(error);
-                    return;
-                }
-                delivered += 1;
-                bar.advance();
+        let delivery = deliver(&receiver, &options, &workers, sink, &mut delivered, &mut bar);
+        if let Err(error) = delivery {
+            cancelled.store(true, Relaxed);
+            if result.is_ok() {
+                result = Err(error);
             }
         }
     });
@@ -105,6 +77,40 @@ pub fn run(
         )));
     }
     Ok(())
+}
+
+/// Hands the outcomes to `sink` in run order as they arrive (`delivered` is the next run
+/// due), until every thread is done; a stop request is passed on to the worker processes.
+/// The first error (a thread's, the sink's) ends the delivery.
+fn deliver(
+    receiver: &mpsc::Receiver<Result<Outcome>>,
+    options: &Options,
+    workers: &Workers,
+    sink: &mut dyn FnMut(&Outcome) -> Result<()>,
+    delivered: &mut usize,
+    bar: &mut ProgressBar,
+) -> Result<()> {
+    let mut waiting: BTreeMap<usize, Outcome> = BTreeMap::new();
+    let mut interrupted = false;
+    loop {
+        let outcome = match receiver.recv_timeout(POLL) {
+            Ok(outcome) => outcome?,
+            Err(mpsc::RecvTimeoutError::Timeout) => {
+                if !interrupted && options.stop.requested() {
+                    interrupted = true;
+                    workers.interrupt();
+                }
+                continue;
+            }
+            Err(mpsc::RecvTimeoutError::Disconnected) => return Ok(()),
+        };
+        waiting.insert(outcome.run, outcome);
+        while let Some(outcome) = waiting.remove(delivered) {
+            sink(&outcome)?;
+            *delivered += 1;
+            bar.advance();
+        }
+    }
 }
 
 /// Runs done and the time left, on stderr when it is a terminal.
