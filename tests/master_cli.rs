@@ -355,3 +355,35 @@ fn no_initial_exchange_keeps_a_connected_input_at_its_start_value() {
     assert_eq!(g2_rows(&[]), ["6.0", "6.0", "6.0", "6.0"]);
     assert_eq!(g2_rows(&["--no-initial-exchange"]), ["15.0", "15.0", "6.0", "6.0"]);
 }
+
+#[test]
+fn enumeration_items_are_taken_by_name_and_a_wrong_one_lists_the_items() {
+    let dir = temp_dir("enumeration-names");
+    let run = |param: &str, csv: &str| {
+        cosim_command()
+            .args(["run", "--stop", "1", "--no-plot", "--param", param, "-o"])
+            .arg(dir.join(csv))
+            .output()
+            .unwrap()
+    };
+    assert!(run("controller.mode=lqr", "named.csv").status.success());
+    assert!(run("controller.mode=3", "numbered.csv").status.success());
+    assert_eq!(
+        std::fs::read(dir.join("named.csv")).unwrap(),
+        std::fs::read(dir.join("numbered.csv")).unwrap(),
+        "lqr is item 3"
+    );
+    let refused = |param: &str| {
+        String::from_utf8_lossy(&run(param, "refused.csv").stderr)
+            .trim_end()
+            .to_string()
+    };
+    assert_eq!(
+        refused("controller.mode=lqrr"),
+        "cosim: error: instance 'controller': parameter 'mode': 'lqrr' is not an item of ControllerMode (items: pd (1), pid (2), lqr (3))"
+    );
+    assert_eq!(
+        refused("controller.k_tilt=fast"),
+        "cosim: error: instance 'controller': parameter 'k_tilt': a Real variable needs a number, not 'fast'"
+    );
+}

@@ -449,8 +449,11 @@ fn sort_simulate_params(fmu: &Fmu, params: &[String]) -> Result<(BTreeMap<String
         let variable = fmu
             .variable(key)
             .ok_or_else(|| system(format!("--param {param}: {} has no variable '{key}'", fmu.name)))?;
-        let value = parse_value(value)
-            .ok_or_else(|| system(format!("--param {param}: '{value}' is not a number or true/false")))?;
+        let value = parse_value(value).ok_or_else(|| {
+            system(format!(
+                "--param {param}: '{value}' is not a number, true/false or an item name"
+            ))
+        })?;
         if variable.causality == Causality::Parameter {
             parameters.insert(key.to_string(), value)
         } else {

@@ -73,12 +73,22 @@ pub fn parse_algorithm(text: &str) -> std::result::Result<Algorithm, String> {
     }
 }
 
-/// A value as the command line writes it: `true`, `false` or a number.
+/// A value as the command line writes it: `true`, `false`, a number, or a name (an
+/// Enumeration item, checked against the variable's type later).
 pub fn parse_value(text: &str) -> Option<Value> {
+    let name = |t: &str| {
+        let mut chars = t.chars();
+        chars.next().is_some_and(|c| c.is_alphabetic() || c == '_')
+            && chars.all(|c| c.is_alphanumeric() || c == '_' || c == '-')
+    };
     match text {
         "true" => Some(Value::Bool(true)),
         "false" => Some(Value::Bool(false)),
-        t => t.parse().ok().map(Value::Number),
+        t => t
+            .parse()
+            .ok()
+            .map(Value::Number)
+            .or_else(|| name(t).then(|| Value::Text(t.into()))),
     }
 }
 
@@ -89,7 +99,8 @@ pub fn set_instance_parameter(description: &mut SystemDescription, param: &str) 
         .split_once('=')
         .ok_or_else(|| bad("expected instance.name=value"))?;
     let (instance, name) = key.split_once('.').ok_or_else(|| bad("expected instance.name=value"))?;
-    let value = parse_value(value).ok_or_else(|| bad(&format!("'{value}' is not a number or true/false")))?;
+    let value =
+        parse_value(value).ok_or_else(|| bad(&format!("'{value}' is not a number, true/false or an item name")))?;
     let names: Vec<&str> = description.fmus.iter().map(|f| f.name.as_str()).collect();
     let known = names.join(", ");
     let fmu = description
@@ -125,6 +136,12 @@ mod tests {
         settings.apply(&mut description).unwrap();
         assert_eq!(description.fmus[1].parameters["k_tilt"], Value::Number(-3000.0));
         assert_eq!(description.fmus[0].parameters["noise"], Value::Bool(false));
+        set_instance_parameter(&mut description, "controller.mode=lqr").unwrap();
+        assert_eq!(
+            description.fmus[1].parameters["mode"],
+            Value::Text("lqr".into()),
+            "an item, by name"
+        );
         assert_eq!(
             (description.start_time, description.stop_time, description.step_size),
             (0.0, 2.0, 0.001)
@@ -139,8 +156,8 @@ mod tests {
         assert_eq!(error("k_tilt"), "--param k_tilt: expected instance.name=value");
         assert_eq!(error("k_tilt=1"), "--param k_tilt=1: expected instance.name=value");
         assert_eq!(
-            error("controller.k_tilt=fast"),
-            "--param controller.k_tilt=fast: 'fast' is not a number or true/false"
+            error("controller.k_tilt=fast?"),
+            "--param controller.k_tilt=fast?: 'fast?' is not a number, true/false or an item name"
         );
         assert_eq!(
             error("robot.k_tilt=1"),

@@ -94,3 +94,11 @@ def test_nan_and_infinity_are_passed_as_the_cli_passes_them(tmp_path):
 
         assert str(raised.value) == cli_error("run", cosim.system_path(), "--stop", "0.1", "--param", "plant.theta0=" + text,
                                               "--no-plot", "-o", tmp_path / "x.csv")
+
+
+def test_enumeration_items_are_taken_by_name():
+    named = cosim.run(stop_time=1, params={"controller.mode": "lqr", "controller.estimator": "kalman"})
+    numbered = cosim.run(stop_time=1, params={"controller.mode": 3, "controller.estimator": 3})
+    assert named.csv() == numbered.csv()
+    with pytest.raises(cosim.DescriptionError, match=r"'lqrr' is not an item of ControllerMode \(items: pd \(1\), pid \(2\), lqr \(3\)\)$"):
+        cosim.run(stop_time=1, params={"controller.mode": "lqrr"})

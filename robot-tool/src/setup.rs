@@ -121,6 +121,20 @@ fn configured<M: Model>(instance: &str, values: &BTreeMap<String, (Value, String
             (Value::Bool(flag), VarType::Boolean) => f64::from(u8::from(*flag)),
             (Value::Number(x), VarType::Real) => *x,
             (Value::Number(x), VarType::Integer | VarType::Enumeration) if x.fract() == 0.0 => *x,
+            (Value::Text(item), VarType::Enumeration) => {
+                let kind = row
+                    .enumeration
+                    .ok_or_else(|| format!("{culprit}: the variable has no items"))?;
+                let names: Vec<&str> = kind.items.iter().map(|item| item.0).collect();
+                let value = kind.value_of(item).ok_or_else(|| {
+                    format!(
+                        "{culprit}: '{item}' is not an item of {} (items: {})",
+                        kind.name,
+                        names.join(", ")
+                    )
+                })?;
+                f64::from(value)
+            }
             (_, wanted) => return Err(format!("{culprit}: {value:?} does not fit a {wanted} variable")),
         };
         if let Some(problem) = row.value_problem(number).filter(|_| row.var_type() != VarType::Boolean) {

@@ -95,6 +95,8 @@ fn yes() -> bool {
 pub enum Value {
     Bool(bool),
     Number(f64),
+    /// An Enumeration item by its name (`"lqr"`), as the model description spells it.
+    Text(String),
 }
 
 /// `"a.x -> b.u"`, `"a -> b"` (all same-named outputs to inputs), or `{"from", "to"}`.

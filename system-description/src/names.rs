@@ -100,6 +100,11 @@ impl<'a> Names<'a> {
         Some(VariableId { instance, index })
     }
 
+    /// The model description of an instance.
+    pub fn model(&self, instance: usize) -> &'a ModelDescription {
+        self.instances[instance].model
+    }
+
     pub fn get(&self, id: VariableId) -> &'a ScalarVariable {
         &self.instances[id.instance].model.variables[id.index]
     }

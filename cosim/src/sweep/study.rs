@@ -11,7 +11,7 @@ use fmi2_model_description::{Causality, ScalarVariable, VarType};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::Path;
-use system_description::names::{NamedInstance, Names};
+use system_description::names::{NamedInstance, Names, split_name};
 use system_description::timing::Timing;
 use system_description::{SystemDescription, Value};
 
@@ -332,6 +332,7 @@ fn run_arguments(base: &Path, study: &StudyFile) -> Vec<String> {
     for (name, value) in &study.parameters {
         let value = match value {
             Value::Bool(b) => b.to_string(),
+            Value::Text(item) => item.clone(),
             Value::Number(x) => x.to_string(),
         };
         arguments.extend(["--param".to_string(), format!("{name}={value}")]);
@@ -400,7 +401,11 @@ impl Check<'_> {
     /// A value the variable takes: of its type, within its min and max.
     fn value(&self, variable: &ScalarVariable, qualified: &str, value: &Value) -> Result<f64> {
         let context = format!("{}: parameter '{qualified}'", self.file);
-        let x = crate::system::number_for(variable, value, &context)?;
+        let model = split_name(qualified)
+            .and_then(|(instance, _)| self.names.instance(instance, &context).ok())
+            .map(|instance| self.names.model(instance))
+            .ok_or_else(|| self.error(format!("parameter '{qualified}': no such instance")))?;
+        let x = crate::system::number_for(model, variable, value, &context)?;
         let bound = |text: &Option<String>| text.as_deref().and_then(|t| t.trim().parse::<f64>().ok());
         let number = system_description::error::number;
         if let Some(min) = bound(&variable.min).filter(|min| x < *min) {

@@ -96,7 +96,8 @@ impl System {
         if !value.is_finite() {
             return refuse(format!("{value} is not a finite number"));
         }
-        let number = number_for(variable, &Value::Number(value), &context)?;
+        let model = &self.instances[position].fmu.description;
+        let number = number_for(model, variable, &Value::Number(value), &context)?;
         let (variable, time) = (variable.clone(), self.time());
         set_number(&mut self.instances[position], &variable, number, time)
     }

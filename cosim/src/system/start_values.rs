@@ -22,12 +22,22 @@ pub fn instantiate(specs: &[FmuSpec], fmus: &[Arc<Fmu>], options: &Options, time
         for (name, value) in &spec.parameters {
             let context = format!("instance '{}': parameter '{name}'", spec.name);
             let variable = parameter(&fmu.description, &fmu.name, name, &context)?;
-            set_number(&mut instance, variable, number_for(variable, value, &context)?, time)?;
+            set_number(
+                &mut instance,
+                variable,
+                number_for(&fmu.description, variable, value, &context)?,
+                time,
+            )?;
         }
         for (name, value) in &spec.start {
             let context = format!("instance '{}': start value of '{name}'", spec.name);
             let variable = start_variable(&fmu.description, &fmu.name, name, &context)?;
-            set_number(&mut instance, variable, number_for(variable, value, &context)?, time)?;
+            set_number(
+                &mut instance,
+                variable,
+                number_for(&fmu.description, variable, value, &context)?,
+                time,
+            )?;
         }
         instances.push(instance);
     }
@@ -68,8 +78,14 @@ fn start_variable<'a>(model: &'a ModelDescription, fmu: &str, name: &str, contex
     Ok(variable)
 }
 
-/// A description's value as the number the variable's type takes.
-pub(crate) fn number_for(variable: &ScalarVariable, value: &Value, context: &str) -> Result<f64> {
+/// A description's value as the number the variable's type takes; an Enumeration item
+/// may be given by its name (the items of the variable's type in `model`).
+pub(crate) fn number_for(
+    model: &ModelDescription,
+    variable: &ScalarVariable,
+    value: &Value,
+    context: &str,
+) -> Result<f64> {
     let bad = |why: &str| system(format!("{context}: {why}"));
     match (variable.var_type, value) {
         (VarType::Real, Value::Number(x)) => Ok(*x),
@@ -84,12 +100,34 @@ pub(crate) fn number_for(variable: &ScalarVariable, value: &Value, context: &str
             i32::MIN,
             i32::MAX
         ))),
+        (VarType::Enumeration, Value::Text(name)) => item_value(model, variable, name).map_err(|why| bad(&why)),
         (VarType::Integer | VarType::Enumeration, _) => Err(bad("an Integer variable needs a whole number")),
         (VarType::Boolean, Value::Bool(b)) => Ok(f64::from(u8::from(*b))),
         (VarType::Boolean, Value::Number(x)) if *x == 0.0 || *x == 1.0 => Ok(*x),
         (VarType::Boolean, _) => Err(bad("a Boolean variable needs true or false")),
         (VarType::Real, Value::Bool(_)) => Err(bad("a Real variable needs a number, not true/false")),
+        (VarType::Real, Value::Text(text)) => Err(bad(&format!("a Real variable needs a number, not '{text}'"))),
         (VarType::String, _) => Err(bad("String variables are not supported")),
+    }
+}
+
+/// The value of the item `name` of an Enumeration variable's type, or why there is none.
+fn item_value(model: &ModelDescription, variable: &ScalarVariable, name: &str) -> std::result::Result<f64, String> {
+    let Some(kind) = model.declared_type_of(variable) else {
+        return Err(format!(
+            "'{name}' is not a number, and the variable's type names no items"
+        ));
+    };
+    match kind.items.iter().find(|item| item.name == name) {
+        Some(item) => Ok(f64::from(item.value)),
+        None => {
+            let items: Vec<String> = kind.items.iter().map(|i| format!("{} ({})", i.name, i.value)).collect();
+            Err(format!(
+                "'{name}' is not an item of {} (items: {})",
+                kind.name,
+                items.join(", ")
+            ))
+        }
     }
 }
 
@@ -110,7 +148,7 @@ mod tests {
 
     fn number(name: &str, value: Value) -> Result<f64> {
         let model = gain();
-        number_for(model.variable(name).unwrap(), &value, "start value")
+        number_for(&model, model.variable(name).unwrap(), &value, "start value")
     }
 
     #[test]

@@ -206,6 +206,7 @@ fn number(value: &Value) -> f64 {
     match *value {
         Value::Bool(b) => f64::from(u8::from(b)),
         Value::Number(x) => x,
+        Value::Text(_) => f64::NAN,
     }
 }
 

@@ -33,6 +33,20 @@
     return Array.from(new Set(finite)).sort((a, b) => a - b);
   }
 
+  // Each level's position, found in constant time (a random design has a level per run).
+  const positions = (levels) => new Map(levels.map((value, i) => [value, i]));
+
+  // Least and greatest of many numbers (spreading 10⁵ of them into Math.min throws).
+  function extent(values) {
+    let lo = Infinity;
+    let hi = -Infinity;
+    for (const v of values) {
+      if (v < lo) lo = v;
+      if (v > hi) hi = v;
+    }
+    return [lo, hi];
+  }
+
   const column = (name) => data.runs.map((r) => r.values[data.varied.indexOf(name)]);
   const metricOf = (run) => run.metrics[data.metrics.indexOf(view.metric)];
 
@@ -40,10 +54,12 @@
   function cellsOfHeatMap(box) {
     const xs = levels(column(view.x));
     const ys = levels(column(view.y));
+    const [xAt, yAt] = [positions(xs), positions(ys)];
+    const [xColumn, yColumn] = [data.varied.indexOf(view.x), data.varied.indexOf(view.y)];
     const groups = new Map();
     data.runs.forEach((run) => {
-      const ix = xs.indexOf(run.values[data.varied.indexOf(view.x)]);
-      const iy = ys.indexOf(run.values[data.varied.indexOf(view.y)]);
+      const ix = xAt.get(run.values[xColumn]);
+      const iy = yAt.get(run.values[yColumn]);
       const key = ix * ys.length + iy;
       if (!groups.has(key)) groups.set(key, { ix, iy, runs: [] });
       groups.get(key).runs.push(run);
@@ -62,9 +78,11 @@
 
   function cellsOfLine(box, lo, hi) {
     const xs = levels(column(view.x));
+    const xAt = positions(xs);
+    const xColumn = data.varied.indexOf(view.x);
     const w = box.width / xs.length;
     const cells = data.runs.map((run) => {
-      const ix = xs.indexOf(run.values[data.varied.indexOf(view.x)]);
+      const ix = xAt.get(run.values[xColumn]);
       const value = metricOf(run);
       const u = value === null ? 0 : (value - lo) / (hi - lo);
       const cx = box.left + (ix + 0.5) * w;
@@ -206,8 +224,7 @@
     ctx.fillRect(0, 0, width, height);
     const box = { left: MARGIN.left, top: MARGIN.top, width: width - MARGIN.left - MARGIN.right, height: height - MARGIN.top - MARGIN.bottom };
     const values = data.runs.map(metricOf).filter((v) => v !== null);
-    let lo = Math.min(...values);
-    let hi = Math.max(...values);
+    let [lo, hi] = extent(values);
     if (!(hi > lo)) { lo = values.length ? lo - 0.5 : 0; hi = lo + 1; }
     view.scale = { min: lo, max: hi };
     const laid = view.y ? cellsOfHeatMap(box) : cellsOfLine(box, lo, hi);
