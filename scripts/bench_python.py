@@ -3,7 +3,8 @@
 part; docs/performance.md): one measurement per call, one JSON object on stdout.
 
     bench_python.py run --stop S         cosim.run() of the robot: CPU seconds (every thread)
-    bench_python.py steps --stop S       cosim.System.step() once per step from Python
+    bench_python.py steps --stop S       cosim.System.step() once per step from Python, and
+                                         the same system stepped in one call (native)
     bench_python.py sweep STUDY [--shard I/N] [--jobs J]
                                          cosim.sweep(): wall seconds and runs
     bench_python.py import               seconds to `import cosim` in this fresh interpreter
@@ -36,15 +37,20 @@ def main():
         result = cosim.run(stop_time=args.stop)
         print(json.dumps({"seconds": time.process_time() - started, "rows": result.rows}))
     elif args.what == "steps":
-        system = cosim.System(stop_time=args.stop)
-        system.initialize()
-        started = time.process_time()
-        steps = 0
-        while system.step():
-            steps += 1
-        seconds = time.process_time() - started
-        system.terminate()
-        print(json.dumps({"seconds": seconds, "steps": steps + 1}))
+        def stepped(one_call):
+            system = cosim.System(stop_time=args.stop)
+            system.initialize()
+            started = time.process_time()
+            if one_call:
+                system.step(10**12)
+            else:
+                while system.step():
+                    pass
+            seconds = time.process_time() - started
+            system.terminate()
+            return seconds
+
+        print(json.dumps({"seconds": stepped(False), "native": stepped(True)}))
     else:
         started = time.perf_counter()
         frame = cosim.sweep(args.study, jobs=args.jobs, shard=args.shard, progress=False)

@@ -65,27 +65,29 @@ pub fn package(settings: &Settings, table: &mut Table) {
             times(fmpy, run)
         ),
     );
-    let stepped = best_of(settings, &["steps", "--stop", &stop], "seconds") / settings.steps as f64;
-    let native = run / settings.steps as f64;
+    let steps = settings.steps as f64;
+    let stepped = best_of(settings, &["steps", "--stop", &stop], "seconds") / steps;
+    let native = best_of(settings, &["steps", "--stop", &stop], "native") / steps;
     table.add(
         "python",
         "`System.step()` once per step from Python",
         per(stepped, "step"),
         format!(
-            "{} above `cosim.run()`'s loop (target ≤ 3 µs)",
-            per(stepped - native, "step")
+            "{} above the same system stepped in one call ({}, recording every variable; target ≤ 3 µs)",
+            per(stepped - native, "step"),
+            per(native, "step")
         ),
     );
     let arguments = sweep_arguments(settings);
     let package = best_of(settings, &arguments, "seconds");
-    let cli = cli_seconds(settings, &[&arguments[..], &["--no-isolation"]].concat());
+    let cli = cli_seconds(settings, &arguments);
     let runs = measure(settings, &arguments)["runs"].as_u64().unwrap_or(0);
     table.add(
         "python",
-        &format!("`cosim.sweep`, {runs} runs, 2 threads (wall)"),
+        &format!("`cosim.sweep`, {runs} runs, 2 worker processes (wall)"),
         format!("{package:.3} s"),
         format!(
-            "{} `cosim sweep --no-isolation`'s {cli:.3} s, the same threads (target ≤ 1.05×)",
+            "{} `cosim sweep`'s {cli:.3} s, the same workers (target ≤ 1.05×)",
             times(package, cli)
         ),
     );
