@@ -52,6 +52,8 @@ def main():
 
         print(json.dumps({"seconds": stepped(False), "native": stepped(True)}))
     else:
+        import pandas  # noqa: F401 (the frame's import is no part of the study: a notebook has it)
+
         started = time.perf_counter()
         frame = cosim.sweep(args.study, jobs=args.jobs, shard=args.shard, progress=False)
         print(json.dumps({"seconds": time.perf_counter() - started, "runs": len(frame)}))
