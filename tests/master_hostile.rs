@@ -175,17 +175,7 @@ fn a_file_size_limit_keeps_only_complete_rows() {
     command
         .args(["simulate", &misbehaving(), "--stop", "10000", "--step", "0.01", "-o"])
         .arg(&csv);
-    // SAFETY: setrlimit is async-signal-safe, as pre_exec requires.
-    unsafe {
-        std::os::unix::process::CommandExt::pre_exec(&mut command, || {
-            let limit = libc::rlimit {
-                rlim_cur: FILE_SIZE_LIMIT,
-                rlim_max: FILE_SIZE_LIMIT,
-            };
-            libc::setrlimit(libc::RLIMIT_FSIZE, &limit);
-            Ok(())
-        });
-    }
+    limit_file_size(&mut command, FILE_SIZE_LIMIT);
     let out = command.output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{stderr}");
@@ -260,17 +250,7 @@ fn a_disk_that_refuses_the_unpacked_fmu_is_not_blamed_on_the_fmu() {
         .arg(dir.join("out.csv"))
         .env("COSIM_FMU_CACHE", dir.join("cache"))
         .env("TMPDIR", &dir);
-    // SAFETY: setrlimit is async-signal-safe, as pre_exec requires.
-    unsafe {
-        std::os::unix::process::CommandExt::pre_exec(&mut command, || {
-            let limit = libc::rlimit {
-                rlim_cur: 4096,
-                rlim_max: 4096,
-            };
-            libc::setrlimit(libc::RLIMIT_FSIZE, &limit);
-            Ok(())
-        });
-    }
+    limit_file_size(&mut command, 4096);
     let out = command.output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{stderr}");

@@ -4,7 +4,7 @@
 //! complete rows whatever ends the study (a full disk, SIGKILL); --jobs is bounded.
 
 use packed_fmu_tests::cosim_command;
-use packed_fmu_tests::master::{misbehaving, temp_dir};
+use packed_fmu_tests::master::{limit_file_size, misbehaving, temp_dir};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -133,17 +133,7 @@ fn a_file_size_limit_cuts_the_sweep_back_to_complete_rows_and_says_how_many() {
     let csv = path.with_extension("csv");
     let mut command = cosim_command();
     command.arg("sweep").arg(&path).arg("-o").arg(&csv).current_dir(&dir);
-    // SAFETY: setrlimit is async-signal-safe, as pre_exec requires.
-    unsafe {
-        std::os::unix::process::CommandExt::pre_exec(&mut command, || {
-            let limit = libc::rlimit {
-                rlim_cur: 3000,
-                rlim_max: 3000,
-            };
-            libc::setrlimit(libc::RLIMIT_FSIZE, &limit);
-            Ok(())
-        });
-    }
+    limit_file_size(&mut command, 3000);
     let out = command.output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{stderr}");

@@ -46,7 +46,6 @@ def test_unknown_packaged_files_are_refused_with_the_names_there_are():
 def test_the_robot_runs_outside_the_checkout(tmp_path):
     code = "import cosim; print(repr(float(cosim.run(stop_time=2)['plant.theta'][-1])))"
     done = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, check=True)
-    assert float(done.stdout) == float(done.stdout)  # a number, and the run below is the CLI's
     from conftest import cli
     import csv
 

@@ -82,7 +82,7 @@ def test_the_view_is_the_clis_page(tmp_path):
     cli("run", "--stop", "1", "--no-plot", "--view", "-o", tmp_path / "run.csv")
     assert page == (tmp_path / "run.html").read_text()
     frame = result._repr_html_()
-    assert frame.startswith('<iframe srcdoc="<!DOCTYPE html>'.replace("<!", "&lt;!")) or frame.startswith("<iframe srcdoc=")
+    assert frame.startswith('<iframe srcdoc="&lt;!DOCTYPE html&gt;'), frame[:80]
     assert "&lt;script" in frame and "<script" not in frame
 
 

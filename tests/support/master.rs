@@ -124,3 +124,19 @@ pub fn row_times(csv: &str) -> Vec<String> {
         .map(|l| l.split(',').next().unwrap_or("").to_string())
         .collect()
 }
+
+/// Limits the files `command`'s process may write to `bytes` each (RLIMIT_FSIZE): a
+/// write past it fails as on a full disk, without needing one.
+pub fn limit_file_size(command: &mut std::process::Command, bytes: u64) {
+    // SAFETY: setrlimit is async-signal-safe, as pre_exec requires.
+    unsafe {
+        std::os::unix::process::CommandExt::pre_exec(command, move || {
+            let limit = libc::rlimit {
+                rlim_cur: bytes,
+                rlim_max: bytes,
+            };
+            libc::setrlimit(libc::RLIMIT_FSIZE, &limit);
+            Ok(())
+        });
+    }
+}
