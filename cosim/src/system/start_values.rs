@@ -22,22 +22,14 @@ pub fn instantiate(specs: &[FmuSpec], fmus: &[Arc<Fmu>], options: &Options, time
         for (name, value) in &spec.parameters {
             let context = format!("instance '{}': parameter '{name}'", spec.name);
             let variable = parameter(&fmu.description, &fmu.name, name, &context)?;
-            set_number(
-                &mut instance,
-                variable,
-                number_for(&fmu.description, variable, value, &context)?,
-                time,
-            )?;
+            let number = number_for(&fmu.description, variable, value, &context)?;
+            set_number(&mut instance, variable, number, time)?;
         }
         for (name, value) in &spec.start {
             let context = format!("instance '{}': start value of '{name}'", spec.name);
             let variable = start_variable(&fmu.description, &fmu.name, name, &context)?;
-            set_number(
-                &mut instance,
-                variable,
-                number_for(&fmu.description, variable, value, &context)?,
-                time,
-            )?;
+            let number = number_for(&fmu.description, variable, value, &context)?;
+            set_number(&mut instance, variable, number, time)?;
         }
         instances.push(instance);
     }
