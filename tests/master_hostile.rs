@@ -314,3 +314,15 @@ fn an_output_that_would_overwrite_an_input_is_refused() {
         )
     );
 }
+
+#[test]
+fn a_message_quoting_a_hostile_name_stays_one_line() {
+    let outcome = simulate(
+        "hostile-name",
+        Path::new(&misbehaving()),
+        &["--param", "mode\ncosim: error: forged \u{1b}[31mred=1"],
+    );
+    assert_eq!(outcome.stderr.lines().count(), 1, "{}", outcome.stderr);
+    assert!(!outcome.stderr.contains('\u{1b}'), "{}", outcome.stderr);
+    assert_refused(&outcome, "'mode\\ncosim: error: forged \\u{1b}[31mred'");
+}

@@ -703,7 +703,10 @@ fn main() -> ExitCode {
     match main_result(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("cosim: error: {e}{}", hint_for(&e));
+            // One line whatever the message quotes: a name holding a newline or a terminal
+            // escape cannot forge a second `cosim: error:` line or restyle the terminal.
+            let message = format!("{e}{}", hint_for(&e));
+            eprintln!("cosim: error: {}", system_description::error::shown(&message));
             ExitCode::FAILURE
         }
     }
