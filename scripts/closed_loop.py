@@ -6,10 +6,13 @@ docs/master.md), so that `cosim run` and fmpy can be compared to the last bit:
 
 - each instance in declaration order: fmi2Instantiate, then its parameters (by name, in
   sorted order) and start values;
-- fmi2SetupExperiment(start, stop) for all, fmi2EnterInitializationMode for all; one pass
-  in stepping order, each instance getting its connected inputs set (from the outputs
-  read so far, 0 before) and its outputs read; fmi2ExitInitializationMode for all; every
-  output read again; the row at the start time recorded;
+- fmi2SetupExperiment(start, stop) for all, fmi2EnterInitializationMode for all; every
+  instance's outputs read once; one pass in data-flow order (an instance whose connected
+  output depends on its inputs at initialization, per its InitialUnknowns, before the
+  instances it feeds; else declared order), each instance getting its connected inputs set
+  and its outputs read (repeated until nothing changes where those dependencies loop);
+  fmi2ExitInitializationMode for all; every output read again; the row at the start time
+  recorded;
 - base step k, t_k = start + k*h (from the integer k, never accumulated):
   Jacobi: for every instance in order set inputs, fmi2DoStep(t_k, h); then read the
   outputs of all. Gauss-Seidel: for every instance in order set inputs, fmi2DoStep, read
@@ -176,6 +179,40 @@ def load_ssp(path):
     )
 
 
+def depends_on_inputs(inst, output):
+    """As cosim: whether an output's initial value may depend on an input of its instance
+    (no evidence in the model description counts as yes)."""
+    variable = inst.variables[output]
+    if variable.initial == "exact":
+        return False
+    has_inputs = any(v.causality == "input" for v in inst.md.modelVariables)
+    structure = inst.md.initialUnknowns + inst.md.outputs
+    entry = next((u for u in structure if u.variable is variable), None)
+    if entry is None or entry.dependencies is None:
+        return has_inputs
+    return any(d.causality == "input" for d in entry.dependencies)
+
+
+def initial_order(instances, pairs):
+    """As cosim: producers of input-dependent outputs before their consumers, else (and to
+    break a loop) declared order; and whether there is a loop to iterate."""
+    count = len(instances)
+    edges = [
+        (instances.index(s), instances.index(d))
+        for s, out, d, _ in pairs
+        if s is not d and depends_on_inputs(s, out)
+    ]
+    done, order, looped = [False] * count, [], False
+    while len(order) < count:
+        ready = [c for c in range(count) if not done[c] and all(to != c or done[a] for a, to in edges)]
+        if not ready:
+            looped = True
+        nxt = ready[0] if ready else next(c for c in range(count) if not done[c])
+        done[nxt] = True
+        order.append(nxt)
+    return [instances[i] for i in order], looped
+
+
 def gauss_seidel_order(names, declared, links):
     """As cosim: the declared order, else sources before the instances they feed; in a
     loop the instance declared first goes first."""
@@ -245,9 +282,16 @@ def run(system, algorithm, output):
         inst.fmu.setupExperiment(startTime=start, stopTime=stop)
     for inst in instances:
         inst.fmu.enterInitializationMode()
-    for inst in order:
-        inst.set_inputs()
+    for inst in instances:
         inst.get_outputs()
+    init_order, looped = initial_order(instances, pairs)
+    for _ in range(100):
+        before = [dict(inst.values) for inst in instances]
+        for inst in init_order:
+            inst.set_inputs()
+            inst.get_outputs()
+        if not looped or before == [inst.values for inst in instances]:
+            break
     for inst in instances:
         inst.fmu.exitInitializationMode()
     for inst in instances:

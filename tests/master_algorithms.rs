@@ -67,9 +67,10 @@ fn declared_gauss_seidel_order_against_the_flow_acts_like_jacobi_on_that_link() 
     let json = chain("gauss-seidel", "").replace(r#""algorithm""#, r#""order": ["g2", "g1"], "algorithm""#);
     let (_, memory) = run(&json);
     let (_, jacobi) = run(&chain("jacobi", ""));
-    // Initialization also runs in that order: g2 reads g1.y before g1 has seen its input.
-    assert_eq!(memory.series("g2.y").unwrap()[0], 0.0);
-    assert_eq!(memory.series("g2.y").unwrap()[1..], jacobi.series("g2.y").unwrap()[1..]);
+    // Initialization follows the data flow, whatever the declared order (issue 27): g2
+    // starts from g1's initial output, as under Jacobi.
+    assert_eq!(memory.series("g2.y").unwrap()[0], 3.0 * (2.0 * ramp_at(0)));
+    assert_eq!(memory.series("g2.y").unwrap(), jacobi.series("g2.y").unwrap());
 }
 
 #[test]

@@ -41,7 +41,7 @@ const LOOP: &str = r#"{
         { "path": "{gain}", "name": "c" }
     ],
     "connections": ["i.x -> g.u", "g.y -> i.u", "g.no -> c.ni", "g.bo -> c.bi"],
-    "signals": [{ "to": "g.ni", "kind": "ramp", "slope": 10.0 }],
+    "signals": [{ "to": "g.ni", "kind": "step", "time": 0.5, "after": 7 }],
     "stop_time": 1.0, "step_size": 0.001, "algorithm": "ALGORITHM"
 }"#;
 

@@ -38,9 +38,11 @@ pub enum Call {
     GetFmuState,
     SetFmuState,
     FreeFmuState,
+    GetBooleanStatus,
+    GetRealStatus,
 }
 
-const CALL_NAMES: [&str; 17] = [
+const CALL_NAMES: [&str; 19] = [
     "fmi2Instantiate",
     "fmi2SetDebugLogging",
     "fmi2SetupExperiment",
@@ -58,6 +60,8 @@ const CALL_NAMES: [&str; 17] = [
     "fmi2GetFMUstate",
     "fmi2SetFMUstate",
     "fmi2FreeFMUstate",
+    "fmi2GetBooleanStatus",
+    "fmi2GetRealStatus",
 ];
 
 impl Call {

@@ -43,6 +43,10 @@ pub enum Error {
         time: f64,
         message: Option<String>,
     },
+    /// Not a failure: the FMU discarded a step and asked to end the simulation at `time`
+    /// (its last successful time); [`crate::system::System::advance`] ends the run there.
+    #[error("instance '{instance}' asked to stop at t = {time:?} (fmi2Discard, then fmi2Terminated)")]
+    StopRequested { instance: String, time: f64 },
     #[error("interrupted at t = {time:?}; the rows up to then are written")]
     Interrupted { time: f64 },
     #[error("{0}")]

@@ -131,13 +131,21 @@ impl Fmu {
             MODEL_DESCRIPTION,
         )
         .map_err(|e| corrupt(format!("cannot read modelDescription.xml ({e})")))?;
-        let description = ModelDescription::parse(&format!("{name}!modelDescription.xml"), &xml)?;
-        if !description.fmi_version.starts_with("2.") {
+        let file = format!("{name}!modelDescription.xml");
+        // The version first: an FMI 1.0 or 3.0 description is refused as such, not for
+        // the first of its elements that FMI 2.0 does not know.
+        let version = fmi2_model_description::parse_xml(&file, &xml)?
+            .root_element()
+            .attribute("fmiVersion")
+            .unwrap_or("")
+            .to_string();
+        if !version.starts_with("2.") {
             return Err(Error::WrongFmiVersion {
                 name: name.into(),
-                version: description.fmi_version,
+                version,
             });
         }
+        let description = ModelDescription::parse(&file, &xml)?;
         let Some(cs) = &description.co_simulation else {
             return Err(Error::NotCoSimulation { name: name.into() });
         };

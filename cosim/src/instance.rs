@@ -9,7 +9,10 @@ use crate::emergency::{self, Call};
 use crate::error::{Error, Result, system};
 use crate::fmu::Fmu;
 use crate::logging;
-use fmi::fmi2::binding::{Fmi2Binding, fmi2CallbackFunctions, fmi2Component, fmi2FMUstate, fmi2Status};
+use fmi::fmi2::binding::{
+    Fmi2Binding, fmi2CallbackFunctions, fmi2Component, fmi2FMUstate, fmi2Status, fmi2StatusKind_fmi2LastSuccessfulTime,
+    fmi2StatusKind_fmi2Terminated,
+};
 use std::ffi::{CStr, CString, c_char};
 use std::fmt::Debug;
 use std::sync::Arc;
@@ -40,6 +43,8 @@ pub struct FmuInstance {
     terminated: bool,
     failed: bool,
 }
+
+const DISCARD: fmi2Status = 2;
 
 /// The name of a status value, any value.
 fn status_name(status: fmi2Status) -> &'static str {
@@ -305,17 +310,75 @@ impl FmuInstance {
         Ok(())
     }
 
+    /// One step; a step the FMU discards because it asks to end the simulation
+    /// (`fmi2Terminated`) is [`Error::StopRequested`], any other discard a failure.
     #[inline]
     pub fn do_step(&mut self, time: f64, step: f64) -> Result<()> {
-        self.checked_call(
-            Call::DoStep,
+        self.enter(Call::DoStep, time);
+        // SAFETY: checked symbol, live component.
+        let status = unsafe { self.fmu.binding.fmi2DoStep(self.component, time, step, 1) };
+        emergency::leave();
+        if self.log_calls {
+            self.trace_call(
+                format_args!(
+                    "fmi2DoStep(currentCommunicationPoint={time:?}, communicationStepSize={step:?}, noSetFMUStatePriorToCurrentPoint=true)"
+                ),
+                status,
+            );
+        }
+        if status == DISCARD {
+            return self.discarded(time);
+        }
+        self.check(Call::DoStep, time, status)
+    }
+
+    /// FMI 2.0 §4.2.3: after a discarded step the master asks whether the FMU wants the
+    /// simulation to end (`fmi2Terminated`) and where it got to (`fmi2LastSuccessfulTime`,
+    /// else the step's start). An FMU that cannot answer did not ask.
+    #[cold]
+    fn discarded(&mut self, time: f64) -> Result<()> {
+        let mut terminated = 0;
+        let pointer: *mut i32 = &mut terminated;
+        let asked = self.status_query(Call::GetBooleanStatus, time, "fmi2Terminated", |binding, component| {
+            // SAFETY: checked symbol, live component, `pointer` to a local.
+            unsafe { binding.fmi2GetBooleanStatus(component, fmi2StatusKind_fmi2Terminated, pointer) }
+        });
+        if !(asked && terminated != 0) {
+            return self.failure(Call::DoStep, time, DISCARD);
+        }
+        let mut last = f64::NAN;
+        let pointer: *mut f64 = &mut last;
+        let answered = self.status_query(
+            Call::GetRealStatus,
             time,
-            format_args!(
-                "fmi2DoStep(currentCommunicationPoint={time:?}, communicationStepSize={step:?}, noSetFMUStatePriorToCurrentPoint=true)"
-            ),
-            // SAFETY: checked symbol, live component.
-            |binding, component| unsafe { binding.fmi2DoStep(component, time, step, 1) },
-        )
+            "fmi2LastSuccessfulTime",
+            |binding, component| {
+                // SAFETY: checked symbol, live component, `pointer` to a local.
+                unsafe { binding.fmi2GetRealStatus(component, fmi2StatusKind_fmi2LastSuccessfulTime, pointer) }
+            },
+        );
+        Err(Error::StopRequested {
+            instance: self.name.clone(),
+            time: if answered && last.is_finite() { last } else { time },
+        })
+    }
+
+    /// A status query after a discard: whether it answered fmi2OK (a failed query is no
+    /// failure of the run: the discard is reported instead).
+    fn status_query(
+        &mut self,
+        call: Call,
+        time: f64,
+        kind: &str,
+        query: impl FnOnce(&Fmi2Binding, fmi2Component) -> fmi2Status,
+    ) -> bool {
+        self.enter(call, time);
+        let status = query(&self.fmu.binding, self.component);
+        emergency::leave();
+        if self.log_calls {
+            self.trace_call(format_args!("{}({kind})", call.name()), status);
+        }
+        status == 0
     }
 
     /// Terminates once, and only an instance that left Initialization Mode and has not

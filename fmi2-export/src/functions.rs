@@ -518,7 +518,8 @@ pub unsafe extern "C" fn get_boolean_status<M: Model>(
     kind: fmi2StatusKind,
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
-    let answer = |_: &Instance<M>, kind| (kind == FMI2_TERMINATED).then_some(FMI2_FALSE);
+    let answer =
+        |instance: &Instance<M>, kind| (kind == FMI2_TERMINATED).then_some(fmi2Boolean::from(instance.terminated()));
     // SAFETY: the arguments keep this function's contract, which is `status_query`'s.
     unsafe { status_query::<M, _>(component, &CALLS.get_boolean_status, kind, value, answer) }
 }

@@ -42,6 +42,9 @@ pub struct Saved<M: Model> {
     pub start_time: f64,
     pub stop_time: Option<f64>,
     pub dirty: bool,
+    /// The model asked to end the simulation ([`StepError::Terminate`]).
+    #[serde(default)]
+    pub terminated: bool,
 }
 
 pub struct Instance<M: Model> {
@@ -69,6 +72,7 @@ impl<M: Model> Saved<M> {
             start_time: 0.0,
             stop_time: None,
             dirty: true,
+            terminated: false,
         }
     }
 
@@ -129,6 +133,11 @@ impl<M: Model> Instance<M> {
 
     pub fn time(&self) -> f64 {
         self.saved.time
+    }
+
+    /// Whether the model asked to end the simulation (`fmi2Terminated`).
+    pub fn terminated(&self) -> bool {
+        self.saved.terminated
     }
 
     fn phase(&self) -> Phase {
@@ -210,6 +219,11 @@ impl<M: Model> Instance<M> {
             }
             Err(StepError::Discard(message)) => Err(Failure::Discard(message)),
             Err(StepError::Error(message)) => Err(Failure::ModelError(message)),
+            Err(StepError::Terminate(message)) => {
+                self.saved.time = current + step;
+                self.saved.terminated = true;
+                Err(Failure::Discard(message))
+            }
         }
     }
 

@@ -16,6 +16,10 @@ pub enum StepError {
     Discard(String),
     /// The model is in an unusable state (answers `fmi2Error`).
     Error(String),
+    /// The step completed and the model asks the master to end the simulation at its end
+    /// (FMI 2.0 §4.2.3: answers `fmi2Discard`, then `fmi2GetBooleanStatus(fmi2Terminated)`
+    /// answers true and `fmi2GetRealStatus(fmi2LastSuccessfulTime)` the step's end).
+    Terminate(String),
 }
 
 /// A Co-Simulation model. `Clone` and serde give the FMU state functions for free:

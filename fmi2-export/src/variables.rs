@@ -203,13 +203,35 @@ impl<M> Variable<M> {
         of: &'static EnumerationType,
         start: i32,
     ) -> Self {
-        let mut variable = Self::new(
+        Self::new(
             name,
             Causality::Parameter,
             Variability::Fixed,
             Field::Integer(field, start),
         )
-        .range(1.0, of.items.len() as f64);
+        .of_enumeration(of)
+    }
+    /// An Enumeration input of type `of` (discrete): an Integer field whose range is the
+    /// type's values.
+    pub const fn enumeration_input(
+        name: &'static str,
+        field: fn(&mut M) -> &mut i32,
+        of: &'static EnumerationType,
+        start: i32,
+    ) -> Self {
+        Self::integer_input(name, field, start).of_enumeration(of)
+    }
+    /// An Enumeration output of type `of` (discrete), calculated by the model.
+    pub const fn enumeration_output(
+        name: &'static str,
+        field: fn(&mut M) -> &mut i32,
+        of: &'static EnumerationType,
+    ) -> Self {
+        // Its first item until the model computes it: 0 is no value of the type.
+        Self::new(name, Causality::Output, Variability::Discrete, Field::Integer(field, 1)).of_enumeration(of)
+    }
+    const fn of_enumeration(self, of: &'static EnumerationType) -> Self {
+        let mut variable = self.range(1.0, of.items.len() as f64);
         variable.enumeration = Some(of);
         variable
     }
@@ -244,6 +266,12 @@ impl<M> Variable<M> {
     /// Makes a parameter tunable: it may be set between steps.
     pub const fn tunable(mut self) -> Self {
         self.variability = Variability::Tunable;
+        self
+    }
+    /// Makes a Real input or output discrete: it changes only at communication points, so
+    /// a master holds it between them instead of interpolating.
+    pub const fn discrete(mut self) -> Self {
+        self.variability = Variability::Discrete;
         self
     }
     pub const fn unit(mut self, unit: &'static str) -> Self {

@@ -131,6 +131,7 @@ fn discard_and_error_move_the_state_machine() {
     let mut last_time = 0.0;
     let status = unsafe { fmi2GetRealStatus(slave.component, FMI2_LAST_SUCCESSFUL_TIME, &mut last_time) };
     assert_eq!((status, last_time), (FMI2_OK, 0.1));
+    assert_eq!(slave.terminated(), Some(FMI2_FALSE), "a discard is no request to stop");
     assert_eq!(slave.terminate(), FMI2_OK);
 
     let slave = probe(0, 3);

@@ -408,6 +408,22 @@ impl Slave {
         unsafe { (self.api.reset)(self.component) }
     }
 
+    /// `fmi2GetBooleanStatus(fmi2Terminated)`: the answer, `None` unless the call is OK.
+    pub fn terminated(&self) -> Option<fmi2Boolean> {
+        let mut value = FMI2_FALSE;
+        // SAFETY: `self.component` is live until drop; the pointer is to a local.
+        let status = unsafe { (self.api.get_boolean_status)(self.component, FMI2_TERMINATED, &mut value) };
+        (status == FMI2_OK).then_some(value)
+    }
+
+    /// `fmi2GetRealStatus(fmi2LastSuccessfulTime)`: the answer, `None` unless the call is OK.
+    pub fn last_successful_time(&self) -> Option<f64> {
+        let mut value = f64::NAN;
+        // SAFETY: `self.component` is live until drop; the pointer is to a local.
+        let status = unsafe { (self.api.get_real_status)(self.component, FMI2_LAST_SUCCESSFUL_TIME, &mut value) };
+        (status == FMI2_OK).then_some(value)
+    }
+
     pub fn set_real(&self, name: &str, value: f64) -> fmi2Status {
         // SAFETY: `self.component` is live until drop; the pointers are to locals of the lengths passed.
         unsafe { (self.api.set_real)(self.component, &self.vr(name), 1, &value) }

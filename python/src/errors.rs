@@ -66,7 +66,8 @@ pub fn to_py(error: &cosim::Error) -> PyErr {
         | E::Binary { .. }
         | E::Capability { .. }
         | E::Instantiation { .. } => FmuError::new_err(message),
-        E::Fmi { .. } => SimulationError::new_err(message),
+        // A stop request ends a run inside `System::advance`; seen here only from a bare step.
+        E::Fmi { .. } | E::StopRequested { .. } => SimulationError::new_err(message),
         E::Interrupted { .. } => Interrupted::new_err(message),
         E::Io(_) | E::Unpack { .. } => FileError::new_err(message),
     }

@@ -88,7 +88,7 @@ impl Run {
         names.extend(recording.columns.iter().map(|c| c.name.clone()));
         let mut columns = vec![recording.time.clone()];
         columns.extend(recording.values.iter().cloned());
-        Table { names, columns }
+        Table::from_columns(names, columns)
     }
 }
 

@@ -34,11 +34,16 @@ impl InputSources {
             None => Ok(()),
         }
     }
+
+    /// Whether the input with value reference `vr` of `instance` has a source.
+    pub fn holds(&self, instance: usize, vr: u32) -> bool {
+        self.sources.contains_key(&(instance, vr))
+    }
 }
 
 /// Whether a value of `source` may be copied into `destination`.
 fn wire_compatible(source: VarType, destination: VarType) -> bool {
-    source != VarType::String && source.wire() == destination.wire()
+    source.wire() == destination.wire()
 }
 
 /// Every connection of the description, expanded and checked, in the order written.
@@ -101,6 +106,11 @@ fn check(connection: Connection, names: &Names, sources: &mut InputSources) -> R
         return Err(system(format!(
             "{context}: '{to}' is not an input (causality {})",
             input.causality
+        )));
+    }
+    if output.var_type == VarType::String || input.var_type == VarType::String {
+        return Err(system(format!(
+            "{context}: String connections are not supported (cosim moves numbers only)"
         )));
     }
     if !wire_compatible(output.var_type, input.var_type) {
@@ -186,7 +196,7 @@ mod tests {
             (&["a.u -> b.u"], "connection a.u -> b.u: 'a.u' is not an output (causality input)"),
             (&["a.y -> b.k"], "connection a.y -> b.k: 'b.k' is not an input (causality parameter)"),
             (&["a.no -> b.u"], "connection a.no -> b.u: type mismatch: 'a.no' is Integer, 'b.u' is Real"),
-            (&["a.label -> b.u"], "connection a.label -> b.u: type mismatch: 'a.label' is String, 'b.u' is Real"),
+            (&["a.label -> b.u"], "connection a.label -> b.u: String connections are not supported (cosim moves numbers only)"),
             (&["a.y -> b.u", "b.y -> b.u"], "input 'b.u' has two sources: 'a.y' and 'b.y'"),
             (&["a -> b.u"], "connection a -> b.u: connect instance.variable to instance.variable, or instance to instance"),
             (&["a -> b"], "connection a -> b: no output of 'a' has the name of an input of 'b'"),

@@ -8,6 +8,8 @@ use std::path::Path;
 pub struct Table {
     pub names: Vec<String>,
     pub columns: Vec<Vec<f64>>,
+    /// The line (from 1) each row was read from, for messages.
+    pub lines: Vec<usize>,
 }
 
 fn unquote(field: &str) -> String {
@@ -47,6 +49,16 @@ fn parse_number(text: &str) -> Option<f64> {
 }
 
 impl Table {
+    /// A table of columns as a CSV file with a header line and no blank lines holds them.
+    pub fn from_columns(names: Vec<String>, columns: Vec<Vec<f64>>) -> Table {
+        let rows = columns.first().map_or(0, Vec::len);
+        Table {
+            names,
+            columns,
+            lines: (2..rows + 2).collect(),
+        }
+    }
+
     pub fn read(path: &Path) -> Result<Table> {
         Table::parse(&path.display().to_string(), &read_text(path)?)
     }
@@ -74,6 +86,7 @@ impl Table {
             ));
         }
         let mut columns = vec![Vec::new(); names.len()];
+        let mut row_lines = Vec::new();
         let mut last_time: Option<(f64, usize)> = None;
         for (i, line) in lines {
             let values = fields(line);
@@ -100,8 +113,13 @@ impl Table {
                 ));
             }
             last_time = Some((time, i + 1));
+            row_lines.push(i + 1);
         }
-        Ok(Table { names, columns })
+        Ok(Table {
+            names,
+            columns,
+            lines: row_lines,
+        })
     }
 
     pub fn column(&self, name: &str) -> Option<&[f64]> {

@@ -160,6 +160,30 @@ pub enum Shape {
 }
 
 impl Shape {
+    /// The values the shape takes, when they are a few levels (a ramp that rises takes a
+    /// continuum: `None`).
+    pub fn levels(&self) -> Option<Vec<f64>> {
+        match *self {
+            Shape::Constant { value } => Some(vec![value]),
+            Shape::Step { before, after, .. } => Some(vec![before, after]),
+            Shape::Pulse { amplitude, .. } => Some(vec![0.0, amplitude]),
+            Shape::Ramp { slope, offset, .. } => (slope == 0.0).then(|| vec![offset]),
+        }
+    }
+
+    /// The times at which the value jumps (a ramp's kink is no jump).
+    pub fn jumps(&self) -> Vec<f64> {
+        match *self {
+            Shape::Step { time, before, after } if before != after => vec![time],
+            Shape::Pulse {
+                time,
+                duration,
+                amplitude,
+            } if amplitude != 0.0 => vec![time, time + duration],
+            _ => Vec::new(),
+        }
+    }
+
     pub fn at(&self, now: f64) -> f64 {
         match *self {
             Shape::Constant { value } => value,

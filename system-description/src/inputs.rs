@@ -1,17 +1,22 @@
 //! Inputs from outside the system (signals, CSV columns) and the recorded variables.
 
 use crate::SystemDescription;
+use crate::Value;
 use crate::connections::InputSources;
 use crate::error::{Result, system};
 use crate::names::{Names, VariableId, split_name};
 use crate::signals::Source;
-use fmi2_model_description::{Causality, VarType};
+use crate::timing::Timing;
+use crate::values::number_for;
+use fmi2_model_description::{Causality, ScalarVariable, VarType, Variability};
 use std::sync::Arc;
 
 /// An input driven by a signal or a CSV column.
 pub struct ExternalInput {
     pub to: VariableId,
     pub source: Source,
+    /// The source as messages name it (`signal`, `in.csv column a.u`).
+    pub what: String,
 }
 
 /// The signals, then the CSV columns, of a description; each input gets one source.
@@ -23,7 +28,17 @@ pub fn external_inputs(
     let mut inputs = Vec::new();
     for signal in &description.signals {
         let source = Source::Shape(signal.shape.clone());
-        inputs.push(external(names, sources, &signal.to, source, "signal")?);
+        let input = external(names, sources, &signal.to, source, "signal")?;
+        if names.get(input.to).var_type != VarType::Real {
+            let levels = signal.shape.levels().ok_or_else(|| {
+                system(format!(
+                    "signal into {}: a ramp takes values between whole numbers: only a Real input can follow it",
+                    signal.to
+                ))
+            })?;
+            check_members(names, input.to, &levels, |_| format!("signal into {}", signal.to))?;
+        }
+        inputs.push(input);
     }
     let Some(csv) = &description.input_csv else {
         return Ok(inputs);
@@ -36,17 +51,41 @@ pub fn external_inputs(
             Some(instance) => &format!("{instance}.{plain}"),
             None => plain,
         };
-        let variable = names.variable(name, &format!("input file {}", path.display()))?;
+        let id = names.variable(name, &format!("input file {}", path.display()))?;
+        let variable = names.get(id);
+        if variable.var_type != VarType::Real {
+            check_members(names, id, column, |row| {
+                format!("{}: line {}, column {plain}", path.display(), table.lines[row])
+            })?;
+        }
         let source = Source::Table {
             time: time.clone(),
             values: Arc::new(column.clone()),
-            interpolate: names.get(variable).var_type == VarType::Real,
+            interpolate: interpolated(variable),
             cursor: 0,
         };
         let what = format!("{} column {name}", path.display());
         inputs.push(external(names, sources, name, source, &what)?);
     }
     Ok(inputs)
+}
+
+/// Whether a table column into `variable` is interpolated between rows: only a continuous
+/// Real; a discrete Real, Integer, Boolean or Enumeration holds each row's value until the
+/// next row's time, as fmpy and fmusim do.
+pub fn interpolated(variable: &ScalarVariable) -> bool {
+    variable.var_type == VarType::Real && variable.variability == Variability::Continuous
+}
+
+/// Refuses a value that is no member of the input's type (a fraction or an out-of-range
+/// number for an Integer, anything but 0 or 1 for a Boolean, a number that is no item of
+/// an Enumeration), naming where it came from: nothing is rounded or saturated.
+fn check_members(names: &Names, id: VariableId, values: &[f64], place: impl Fn(usize) -> String) -> Result<()> {
+    let (model, variable) = (names.model(id.instance), names.get(id));
+    for (row, value) in values.iter().enumerate() {
+        number_for(model, variable, &Value::Number(*value), &place(row))?;
+    }
+    Ok(())
 }
 
 /// One outside source into the input `name`; `what` names the source in messages.
@@ -70,7 +109,136 @@ fn external(
         return Err(system(format!("{context}: String inputs are not supported")));
     }
     sources.claim(names, to, what)?;
-    Ok(ExternalInput { to, source })
+    Ok(ExternalInput {
+        to,
+        source,
+        what: what.to_string(),
+    })
+}
+
+/// What a user should know about the outside inputs before a run: the inputs of an
+/// instance that the input file drives but leaves out (they keep their start values, as
+/// fmpy warns), and a jump between the communication points of the instance it drives
+/// (the fixed grid delays it to the next point; fmpy would add a point there).
+pub fn warnings(
+    description: &SystemDescription,
+    names: &Names,
+    sources: &InputSources,
+    inputs: &[ExternalInput],
+    timing: &Timing,
+) -> Vec<String> {
+    let mut warnings = Vec::new();
+    if let Some(csv) = &description.input_csv {
+        let mut driven: Vec<usize> = inputs
+            .iter()
+            .filter(|input| matches!(input.source, Source::Table { .. }))
+            .map(|input| input.to.instance)
+            .collect();
+        driven.extend(
+            description
+                .plain_input_instance
+                .iter()
+                .filter_map(|i| names.instance(i, "").ok()),
+        );
+        driven.sort_unstable();
+        driven.dedup();
+        for instance in driven {
+            let left_out: Vec<&str> = names
+                .model(instance)
+                .variables
+                .iter()
+                .filter(|v| v.causality == Causality::Input && !sources.holds(instance, v.value_reference))
+                .map(|v| v.name.as_str())
+                .collect();
+            if !left_out.is_empty() {
+                warnings.push(format!(
+                    "input file {}: no column for input{} {} of '{}': {}",
+                    description.resolve(csv).display(),
+                    if left_out.len() == 1 { "" } else { "s" },
+                    left_out.join(", "),
+                    names.instance_name(instance),
+                    if left_out.len() == 1 {
+                        "it keeps its start value"
+                    } else {
+                        "they keep their start values"
+                    }
+                ));
+            }
+        }
+    }
+    let unrecorded = string_outputs_left_out(&description.record, names);
+    if !unrecorded.is_empty() {
+        warnings.push(format!(
+            "String outputs are not recorded (cosim records numbers only): {}",
+            unrecorded.join(", ")
+        ));
+    }
+    for input in inputs {
+        let period = timing.step_size * description.fmus[input.to.instance].step_multiple as f64;
+        let off_grid = jumps(&input.source)
+            .into_iter()
+            .filter(|t| *t > timing.start_time && *t < timing.stop_time)
+            .find_map(|t| between_points(t, timing.start_time, period).map(|points| (t, points)));
+        if let Some((t, (before, after))) = off_grid {
+            let source = match input.source {
+                Source::Table { .. } => input.what.clone(),
+                Source::Shape(_) => format!("signal into {}", names.qualified(input.to)),
+            };
+            warnings.push(format!(
+                "{source}: the value jumps at t = {t:?}, between the communication points {before:?} and {after:?} of instance '{}': it takes effect at {after:?} (docs/master.md, \"FMUs from other tools\")",
+                names.instance_name(input.to.instance)
+            ));
+        }
+    }
+    warnings
+}
+
+/// The String outputs that recording every output of an instance leaves out.
+fn string_outputs_left_out(record: &[String], names: &Names) -> Vec<String> {
+    let instances: Vec<usize> = match record.is_empty() {
+        true => (0..names.count()).collect(),
+        false => record.iter().filter_map(|r| names.instance(r, "").ok()).collect(),
+    };
+    instances
+        .into_iter()
+        .flat_map(|instance| {
+            names
+                .model(instance)
+                .variables
+                .iter()
+                .enumerate()
+                .filter(|(_, v)| v.causality == Causality::Output && v.var_type == VarType::String)
+                .map(move |(index, _)| names.qualified(VariableId { instance, index }))
+        })
+        .collect()
+}
+
+/// The times at which a source jumps: a shape's steps, a table's repeated times with a
+/// new value, and, where it is held rather than interpolated, each change of value.
+fn jumps(source: &Source) -> Vec<f64> {
+    match source {
+        Source::Shape(shape) => shape.jumps(),
+        Source::Table {
+            time,
+            values,
+            interpolate,
+            ..
+        } => (1..time.len())
+            .filter(|&i| values[i] != values[i - 1] && (!interpolate || time[i] == time[i - 1]))
+            .map(|i| time[i])
+            .collect(),
+    }
+}
+
+/// The communication points around `t` when it falls strictly between two of them.
+fn between_points(t: f64, start: f64, period: f64) -> Option<(f64, f64)> {
+    let count = (t - start) / period;
+    let nearest = count.round();
+    if (count - nearest).abs() <= 1e-9 * nearest.abs().max(1.0) {
+        return None;
+    }
+    let before = count.floor();
+    Some((start + before * period, start + (before + 1.0) * period))
 }
 
 /// The recorded variables: each `instance.variable`, every output of each `instance`, or
@@ -84,7 +252,13 @@ pub fn recorded(record: &[String], names: &Names) -> Result<Vec<VariableId>> {
         if split_name(name).is_none() {
             recorded.extend(names.outputs_of(names.instance(name, "record")?));
         } else {
-            recorded.push(names.variable(name, "record")?);
+            let id = names.variable(name, "record")?;
+            if names.get(id).var_type == VarType::String {
+                return Err(system(format!(
+                    "record: '{name}' is a String variable: cosim records numbers only"
+                )));
+            }
+            recorded.push(id);
         }
     }
     recorded.retain(|id| names.get(*id).var_type != VarType::String);
@@ -173,5 +347,27 @@ mod tests {
             recorded_names(&["c"]).unwrap_err().to_string(),
             "record: no instance named 'c' (instances: a, b)"
         );
+        assert_eq!(
+            recorded_names(&["a.label"]).unwrap_err().to_string(),
+            "record: 'a.label' is a String variable: cosim records numbers only"
+        );
+    }
+
+    #[test]
+    fn string_outputs_left_out_of_the_recording_are_named() {
+        let model = gain();
+        let names = names(&["a", "b"], &model).unwrap();
+        let warned = |fields: &str| {
+            let description = description(fields);
+            let timing = Timing::check(&description).unwrap();
+            warnings(&description, &names, &InputSources::default(), &[], &timing)
+        };
+        let unrecorded = "String outputs are not recorded (cosim records numbers only)";
+        assert_eq!(warned(""), [format!("{unrecorded}: a.label, b.label")]);
+        assert_eq!(
+            warned(r#", "record": ["b", "a.y"]"#),
+            [format!("{unrecorded}: b.label")]
+        );
+        assert!(warned(r#", "record": ["a.y"]"#).is_empty());
     }
 }

@@ -12,6 +12,7 @@ pub mod connections;
 pub mod csv;
 mod description;
 pub mod error;
+pub mod initialization;
 pub mod inputs;
 pub mod names;
 pub mod parameter_file;
@@ -21,6 +22,7 @@ pub mod ssp;
 #[cfg(any(test, feature = "test-models"))]
 pub mod test_models;
 pub mod timing;
+pub mod values;
 
 pub use description::{Algorithm, Base, ConnectionSpec, FmuSpec, Shape, SignalSpec, SystemDescription, Value};
 pub use error::{Error, Result};

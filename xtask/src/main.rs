@@ -45,6 +45,11 @@ const FMUS: &[FmuCrate] = &[
         test_only: false,
     },
     FmuCrate {
+        package: "test-feedthrough",
+        model_identifier: "Feedthrough",
+        test_only: true,
+    },
+    FmuCrate {
         package: "test-gain",
         model_identifier: "Gain",
         test_only: true,

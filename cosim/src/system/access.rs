@@ -5,13 +5,14 @@
 
 use super::System;
 use super::layout::PortSet;
-use super::start_values::{number_for, set_number};
+use super::start_values::set_number;
 use crate::error::{Result, system};
 use crate::instance::FmuInstance;
 use crate::signals::Source;
 use fmi::fmi2::binding::fmi2FMUstate;
 use fmi2_model_description::{Causality, ScalarVariable, VarType, Variability};
 use system_description::Value;
+use system_description::values::number_for;
 
 /// A saved state: one FMU state per instance and the master's values and counters.
 pub(super) struct SavedState {

@@ -77,13 +77,15 @@ impl System {
         for instance in &mut self.instances {
             instance.enter_initialization_mode(start)?;
         }
-        for position in 0..self.order.len() {
-            let instance = self.order[position];
-            if !self.initial_exchange {
+        if self.initial_exchange {
+            self.exchange_initial_values(start)?;
+        } else {
+            for position in 0..self.order.len() {
+                let instance = self.order[position];
                 self.inputs.get_from(&mut self.instances[instance], instance, start)?;
+                self.set_inputs(instance, start)?;
+                self.get_outputs(instance, start)?;
             }
-            self.set_inputs(instance, start)?;
-            self.get_outputs(instance, start)?;
         }
         for instance in &mut self.instances {
             instance.exit_initialization_mode(start)?;
@@ -92,6 +94,41 @@ impl System {
             self.get_outputs(instance, start)?;
         }
         self.initialized = true;
+        Ok(())
+    }
+
+    /// The initial exchange: every output read once (from the start values), then each
+    /// instance in data-flow order ([`system_description::initialization`]) gets its
+    /// inputs set and its outputs read, so every consumer sees its producer's initial
+    /// output; with an algebraic loop the pass is repeated until the outputs settle.
+    fn exchange_initial_values(&mut self, start: f64) -> Result<()> {
+        for instance in 0..self.instances.len() {
+            self.get_outputs(instance, start)?;
+        }
+        for pass in 1..=INITIAL_PASSES {
+            let before = (!self.initial.looped.is_empty()).then(|| self.outputs.clone());
+            for position in 0..self.initial.order.len() {
+                let instance = self.initial.order[position];
+                self.set_inputs(instance, start)?;
+                self.get_outputs(instance, start)?;
+            }
+            match before {
+                Some(before) if !before.same_values(&self.outputs) && pass == INITIAL_PASSES => {
+                    let names: Vec<String> = self
+                        .initial
+                        .looped
+                        .iter()
+                        .map(|&i| format!("'{}'", self.instances[i].name))
+                        .collect();
+                    return Err(system(format!(
+                        "initialization: the algebraic loop through {} does not settle in {INITIAL_PASSES} passes (its connected outputs still change); break it with a delay, or set \"initial_exchange\": false",
+                        names.join(", ")
+                    )));
+                }
+                Some(before) if !before.same_values(&self.outputs) => {}
+                _ => return Ok(()),
+            }
+        }
         Ok(())
     }
 
@@ -173,8 +210,12 @@ impl System {
     /// Ctrl-C or the options' stop flag asks.
     pub fn advance(&mut self, steps: u64, observers: &mut [&mut dyn Observer]) -> Result<bool> {
         let end = self.tick.saturating_add(steps).min(self.timing.steps);
-        while self.tick < end {
-            self.step()?;
+        while self.tick < end && self.ended_at.is_none() {
+            match self.step() {
+                Ok(()) => {}
+                Err(Error::StopRequested { instance, time }) => return self.end_early(&instance, time, observers),
+                Err(error) => return Err(error),
+            }
             if self.tick.is_multiple_of(self.timing.decimation) && self.record(observers)? {
                 return Ok(true);
             }
@@ -188,6 +229,26 @@ impl System {
             }
         }
         Ok(false)
+    }
+
+    /// An instance asked to end the simulation at `time`: its outputs are read there, the
+    /// row at `time` is recorded (the other instances' values as last read) and the run
+    /// ends normally, as fmpy and fmusim end it (docs/master.md, "FMUs from other tools").
+    #[cold]
+    fn end_early(&mut self, instance: &str, time: f64, observers: &mut [&mut dyn Observer]) -> Result<bool> {
+        let index = self
+            .instances
+            .iter()
+            .position(|i| i.name == instance)
+            .expect("the instance that stopped is one of the system's");
+        self.get_outputs(index, time)?;
+        self.ended_at = Some(time);
+        crate::logging::install();
+        log::warn!(
+            "instance '{instance}' asked to stop at t = {time:?} (fmi2Discard with fmi2Terminated): the run ends there"
+        );
+        self.record(observers)?;
+        Ok(true)
     }
 
     /// Terminates every instance and finishes the observers, whatever `result` is (so
@@ -214,7 +275,7 @@ impl System {
 
     /// Whether every base step up to the stop time is done.
     pub fn at_stop_time(&self) -> bool {
-        self.tick >= self.timing.steps
+        self.tick >= self.timing.steps || self.ended_at.is_some()
     }
 
     /// Hands the current row to every observer; whether one of them asks to stop.
@@ -227,6 +288,10 @@ impl System {
         Ok(observers.iter().any(|observer| observer.stop_requested()))
     }
 }
+
+/// Passes of the initial exchange through an algebraic loop before it counts as not
+/// settling: a loop that converges at all does so in far fewer.
+const INITIAL_PASSES: usize = 100;
 
 /// What a run did, for reports and benchmarks.
 #[derive(Clone, Copy, Debug)]

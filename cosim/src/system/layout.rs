@@ -189,6 +189,15 @@ impl PortSet {
         instance.set_boolean(vrs, values, time)
     }
 
+    /// Whether every value equals `other`'s, bit for bit (a NaN equals itself): whether
+    /// an initialization pass changed nothing.
+    pub fn same_values(&self, other: &PortSet) -> bool {
+        let reals = self.real.values.iter().zip(&other.real.values);
+        reals.into_iter().all(|(a, b)| a.to_bits() == b.to_bits())
+            && self.integer.values == other.integer.values
+            && self.boolean.values == other.boolean.values
+    }
+
     /// Get or set calls that move values for all instances at once.
     pub fn calls(&self) -> usize {
         self.real.calls() + self.integer.calls() + self.boolean.calls()
@@ -337,6 +346,7 @@ mod tests {
             .map(|name| ExternalInput {
                 to: names.variable(name, "test").unwrap(),
                 source: Source::Shape(Shape::Constant { value: 2.6 }),
+                what: "signal".into(),
             })
             .collect();
         let recorded: Vec<VariableId> = recorded.iter().map(|r| names.variable(r, "test").unwrap()).collect();

@@ -26,7 +26,7 @@ mod start_values;
 pub use access::StateId;
 pub use algorithm::RunStats;
 pub use layout::{Column, Port, PortSet};
-pub(crate) use start_values::number_for;
+pub(crate) use system_description::values::number_for;
 
 use crate::error::Result;
 use crate::fmu::FmuSet;
@@ -34,6 +34,7 @@ use crate::instance::{FmuInstance, NonFinite};
 use access::SavedState;
 use layout::{External, Layout, Links};
 use system_description::connections::{self, Connection, InputSources};
+use system_description::initialization::{self, InitialOrder};
 use system_description::names::{self, NamedInstance, Names};
 use system_description::timing::Timing;
 use system_description::{Algorithm, SystemDescription, inputs};
@@ -57,6 +58,8 @@ pub struct System {
     algorithm: Algorithm,
     /// Stepping order: declared order for Jacobi, the Gauss-Seidel order otherwise.
     order: Vec<usize>,
+    /// The order of the initial exchange, whatever the algorithm: the data flow's.
+    initial: InitialOrder,
     /// Each instance's step as a multiple of the base step.
     multiples: Vec<u64>,
     timing: Timing,
@@ -86,6 +89,8 @@ pub struct System {
     recording: bool,
     /// States saved by [`System::save_state`], `None` once freed.
     saved: Vec<Option<SavedState>>,
+    /// The time at which an instance asked to end the run ([`crate::error::Error::StopRequested`]).
+    ended_at: Option<f64>,
 }
 
 impl Drop for System {
@@ -116,6 +121,7 @@ impl System {
         let connections = connections::connect(&description.connections, &names, &mut sources)?;
         let externals = inputs::external_inputs(description, &names, &mut sources)?;
         let recorded = inputs::recorded(&description.record, &names)?;
+        let warnings = inputs::warnings(description, &names, &sources, &externals, &timing);
         let layout = Layout::new(&names, &connections, externals, &recorded);
         let order = match description.algorithm {
             Algorithm::Jacobi => (0..names.count()).collect(),
@@ -123,10 +129,15 @@ impl System {
         };
         let instances = start_values::instantiate(&description.fmus, &loaded, &options, timing.start_time)?;
         warn_of_a_long_run(&timing);
+        if !warnings.is_empty() {
+            crate::logging::install();
+            warnings.iter().for_each(|warning| log::warn!("{warning}"));
+        }
         Ok(System {
             instances,
             algorithm: description.algorithm,
             order,
+            initial: initialization::initial_order(&names, &connections),
             multiples: description.fmus.iter().map(|f| f.step_multiple).collect(),
             timing,
             tick: 0,
@@ -143,6 +154,7 @@ impl System {
             stop: options.stop,
             recording: false,
             saved: Vec::new(),
+            ended_at: None,
         })
     }
 
@@ -152,8 +164,9 @@ impl System {
         self.timing.time_at(tick)
     }
 
+    /// The current time: the tick's, or where an instance asked the run to end.
     pub fn time(&self) -> f64 {
-        self.time_at(self.tick)
+        self.ended_at.unwrap_or_else(|| self.time_at(self.tick))
     }
 
     /// Base steps done so far.

@@ -7,7 +7,8 @@ use crate::fmu::Fmu;
 use crate::instance::FmuInstance;
 use fmi2_model_description::{Causality, Initial, ModelDescription, ScalarVariable, VarType};
 use std::sync::Arc;
-use system_description::{FmuSpec, Value};
+use system_description::FmuSpec;
+use system_description::values::number_for;
 
 /// One instance per spec, with its parameters and start values set.
 pub fn instantiate(specs: &[FmuSpec], fmus: &[Arc<Fmu>], options: &Options, time: f64) -> Result<Vec<FmuInstance>> {
@@ -70,59 +71,6 @@ fn start_variable<'a>(model: &'a ModelDescription, fmu: &str, name: &str, contex
     Ok(variable)
 }
 
-/// A description's value as the number the variable's type takes; an Enumeration item
-/// may be given by its name (the items of the variable's type in `model`).
-pub(crate) fn number_for(
-    model: &ModelDescription,
-    variable: &ScalarVariable,
-    value: &Value,
-    context: &str,
-) -> Result<f64> {
-    let bad = |why: &str| system(format!("{context}: {why}"));
-    match (variable.var_type, value) {
-        (VarType::Real, Value::Number(x)) => Ok(*x),
-        (VarType::Integer | VarType::Enumeration, Value::Number(x))
-            if x.fract() == 0.0 && (f64::from(i32::MIN)..=f64::from(i32::MAX)).contains(x) =>
-        {
-            Ok(*x)
-        }
-        (VarType::Integer | VarType::Enumeration, Value::Number(x)) if x.fract() == 0.0 => Err(bad(&format!(
-            "{} is outside the range of an Integer variable ({} to {})",
-            system_description::error::number(*x),
-            i32::MIN,
-            i32::MAX
-        ))),
-        (VarType::Enumeration, Value::Text(name)) => item_value(model, variable, name).map_err(|why| bad(&why)),
-        (VarType::Integer | VarType::Enumeration, _) => Err(bad("an Integer variable needs a whole number")),
-        (VarType::Boolean, Value::Bool(b)) => Ok(f64::from(u8::from(*b))),
-        (VarType::Boolean, Value::Number(x)) if *x == 0.0 || *x == 1.0 => Ok(*x),
-        (VarType::Boolean, _) => Err(bad("a Boolean variable needs true or false")),
-        (VarType::Real, Value::Bool(_)) => Err(bad("a Real variable needs a number, not true/false")),
-        (VarType::Real, Value::Text(text)) => Err(bad(&format!("a Real variable needs a number, not '{text}'"))),
-        (VarType::String, _) => Err(bad("String variables are not supported")),
-    }
-}
-
-/// The value of the item `name` of an Enumeration variable's type, or why there is none.
-fn item_value(model: &ModelDescription, variable: &ScalarVariable, name: &str) -> std::result::Result<f64, String> {
-    let Some(kind) = model.declared_type_of(variable) else {
-        return Err(format!(
-            "'{name}' is not a number, and the variable's type names no items"
-        ));
-    };
-    match kind.items.iter().find(|item| item.name == name) {
-        Some(item) => Ok(f64::from(item.value)),
-        None => {
-            let items: Vec<String> = kind.items.iter().map(|i| format!("{} ({})", i.name, i.value)).collect();
-            Err(format!(
-                "'{name}' is not an item of {} (items: {})",
-                kind.name,
-                items.join(", ")
-            ))
-        }
-    }
-}
-
 /// One value set by the variable's FMI type (outside the stepping loop's ports).
 pub(super) fn set_number(instance: &mut FmuInstance, variable: &ScalarVariable, value: f64, time: f64) -> Result<()> {
     let vr = [variable.value_reference];
@@ -137,51 +85,6 @@ pub(super) fn set_number(instance: &mut FmuInstance, variable: &ScalarVariable, 
 mod tests {
     use super::*;
     use system_description::test_models::{gain, model};
-
-    fn number(name: &str, value: Value) -> Result<f64> {
-        let model = gain();
-        number_for(&model, model.variable(name).unwrap(), &value, "start value")
-    }
-
-    #[test]
-    fn values_must_fit_the_variable_type() {
-        let fitting = [
-            ("u", Value::Number(0.25), 0.25),
-            ("ni", Value::Number(-3.0), -3.0),
-            ("bi", Value::Bool(true), 1.0),
-            ("bi", Value::Number(0.0), 0.0),
-        ];
-        for (name, value, number_set) in fitting {
-            assert_eq!(number(name, value).unwrap(), number_set, "{name}");
-        }
-        let range = "outside the range of an Integer variable (-2147483648 to 2147483647)";
-        let refused = [
-            (
-                "ni",
-                Value::Number(1.5),
-                "an Integer variable needs a whole number".into(),
-            ),
-            ("ni", Value::Number(3e9), format!("3000000000 is {range}")),
-            ("ni", Value::Number(1e300), format!("1e300 is {range}")),
-            (
-                "bi",
-                Value::Number(2.0),
-                "a Boolean variable needs true or false".into(),
-            ),
-            (
-                "u",
-                Value::Bool(true),
-                "a Real variable needs a number, not true/false".into(),
-            ),
-            ("label", Value::Number(1.0), "String variables are not supported".into()),
-        ];
-        for (name, value, message) in refused {
-            assert_eq!(
-                number(name, value).unwrap_err().to_string(),
-                format!("start value: {message}")
-            );
-        }
-    }
 
     #[test]
     fn parameters_and_start_values_go_where_the_standard_allows() {

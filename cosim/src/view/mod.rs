@@ -314,10 +314,10 @@ mod tests {
     use super::*;
 
     fn table(names: &[&str]) -> Table {
-        Table {
-            names: names.iter().map(|n| n.to_string()).collect(),
-            columns: vec![vec![0.0]; names.len()],
-        }
+        Table::from_columns(
+            names.iter().map(|n| n.to_string()).collect(),
+            vec![vec![0.0]; names.len()],
+        )
     }
 
     #[test]
