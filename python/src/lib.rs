@@ -4,6 +4,7 @@
 //! Python shape (docstrings, NumPy arrays, pandas, tqdm, Dask).
 
 mod errors;
+mod gym;
 mod run;
 mod stepper;
 mod study;
@@ -97,6 +98,8 @@ fn _native(module: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::add_to(module)?;
     module.add_class::<run::Run>()?;
     module.add_class::<stepper::NativeSystem>()?;
+    module.add_class::<gym::NativeEnv>()?;
+    module.add_class::<gym::NativeVector>()?;
     module.add_function(wrap_pyfunction!(run::run, module)?)?;
     module.add_function(wrap_pyfunction!(study::sweep, module)?)?;
     module.add("__version__", env!("CARGO_PKG_VERSION"))?;

@@ -91,11 +91,41 @@ pub fn package(settings: &Settings, table: &mut Table) {
             times(package, cli)
         ),
     );
+    gym(settings, table);
     let import = best_of(settings, &["import"], "seconds");
     table.add(
         "python",
         "`import cosim`",
         per(import, "import"),
         "target ≤ 100 ms".into(),
+    );
+}
+
+/// The rows of `cosim.gym`: steps per second, the most of `repeat` runs (100,000 steps,
+/// 3,000 with `--quick`).
+fn gym(settings: &Settings, table: &mut Table) {
+    let steps = (settings.steps * 10).to_string();
+    let runs: Vec<serde_json::Value> = (0..settings.repeat)
+        .map(|_| measure(settings, &["gym", "--steps", &steps]))
+        .collect();
+    let most = |field: &str| runs.iter().filter_map(|run| run[field].as_f64()).fold(0.0, f64::max);
+    let (single, unwrapped, vector, cartpole) = (most("single"), most("unwrapped"), most("vector"), most("cartpole"));
+    let rate = |x: f64| format!("{:.0} k steps/s", x / 1000.0);
+    table.add(
+        "python",
+        "`cosim.gym` env.step(), through `gymnasium.make`",
+        rate(single),
+        format!(
+            "target ≥ 100 k; unwrapped {}; CartPole-v1 through `gymnasium.make` {} ({:.2}×)",
+            rate(unwrapped),
+            rate(cartpole),
+            single / cartpole
+        ),
+    );
+    table.add(
+        "python",
+        "`cosim.gym` vector env, 64 robots, both cores (wall)",
+        format!("{:.2} M robot-steps/s", vector / 1e6),
+        "target ≥ 1 M".into(),
     );
 }

@@ -25,6 +25,14 @@ pub(super) struct SavedState {
     awaiting_first_outputs: bool,
 }
 
+/// A variable of one system resolved and checked by [`System::setter`].
+pub struct Setter {
+    instance: usize,
+    variable: ScalarVariable,
+    /// `set instance.variable`, the start of its error messages.
+    context: String,
+}
+
 /// Which of a system's saved states: valid until [`System::free_state`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct StateId(usize);
@@ -77,6 +85,13 @@ impl System {
     /// Sets an input that nothing in the system drives, or a parameter: any before
     /// [`System::initialize`], a tunable one after. The value must suit the variable's type.
     pub fn set(&mut self, name: &str, value: f64) -> Result<()> {
+        let setter = self.setter(name)?;
+        self.set_with(&setter, value)
+    }
+
+    /// Resolves and checks `instance.variable` once for [`System::set_with`], for a caller
+    /// that sets it at every step (an agent's command): the checks of [`System::set`].
+    pub fn setter(&self, name: &str) -> Result<Setter> {
         let context = format!("set {name}");
         let (position, variable) = self.lookup(name, &context)?;
         let refuse = |why: String| Err(system(format!("{context}: {why}")));
@@ -94,13 +109,23 @@ impl System {
             }
             other => return refuse(format!("only inputs and parameters can be set (causality {other})")),
         }
+        Ok(Setter {
+            instance: position,
+            variable: variable.clone(),
+            context,
+        })
+    }
+
+    /// Sets the variable of a [`Setter`] of this system; allocates nothing unless it fails.
+    pub fn set_with(&mut self, setter: &Setter, value: f64) -> Result<()> {
+        let context = &setter.context;
         if !value.is_finite() {
-            return refuse(format!("{value} is not a finite number"));
+            return Err(system(format!("{context}: {value} is not a finite number")));
         }
-        let model = &self.instances[position].fmu.description;
-        let number = number_for(model, variable, &Value::Number(value), &context)?;
-        let (variable, time) = (variable.clone(), self.time());
-        set_number(&mut self.instances[position], &variable, number, time)
+        let model = &self.instances[setter.instance].fmu.description;
+        let number = number_for(model, &setter.variable, &Value::Number(value), context)?;
+        let time = self.time();
+        set_number(&mut self.instances[setter.instance], &setter.variable, number, time)
     }
 
     /// Saves every instance's FMU state and the master's own (time, exchanged values,

@@ -23,7 +23,7 @@ mod algorithm;
 mod layout;
 mod start_values;
 
-pub use access::StateId;
+pub use access::{Setter, StateId};
 pub use algorithm::RunStats;
 pub use layout::{Column, Port, PortSet};
 pub(crate) use system_description::values::number_for;
