@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="BalancingRobot" guid="{6ee8374f-4a22-93d9-9c10-93018828dea2}" description="Two-wheel self-balancing robot (inverted pendulum on a cart) with DC motors, gear backlash, four downward IR distance sensors and two wheel encoders" generationTool="fmi2-export 0.1.0 (Rust)" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="BalancingRobot" guid="{923d519e-6874-a803-129a-028ed1786858}" description="Two-wheel self-balancing robot (inverted pendulum on a cart) with DC motors, gear backlash, four downward IR distance sensors and two wheel encoders" generationTool="fmi2-export 0.1.0 (Rust)" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="BalancingRobot" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1"/>
@@ -23,6 +23,14 @@
     <Unit name="rad/s/sqrt(s)"/>
     <Unit name="s"/>
   </UnitDefinitions>
+  <TypeDefinitions>
+    <SimpleType name="IrSensorType">
+      <Enumeration>
+        <Item name="gp2d120" value="1" description="Sharp GP2D120 rangefinder: ir_curve_k, ir_curve_v0 (the default)"/>
+        <Item name="line_tracker" value="2" description="VEX Line Tracker 276-2154, a reflectance sensor: distance and floor_reflectivity; ir_peak_distance its best distance (3 mm)"/>
+      </Enumeration>
+    </SimpleType>
+  </TypeDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Model events, such as the robot falling over"/>
     <Category name="logStatusWarning" description="Messages sent with status fmi2Warning"/>
@@ -316,8 +324,8 @@
       <Real start="0.02" unit="s" min="0.0" max="1.0"/>
     </ScalarVariable>
     <!-- index 72 -->
-    <ScalarVariable name="ir_sensor_type" valueReference="71" causality="parameter" variability="fixed" description="IR characteristic: 0 Sharp GP2D120 rangefinder (default), 1 VEX Line Tracker (reflectance: distance and floor_reflectivity; set ir_peak_distance to its best distance, 3 mm)">
-      <Integer start="0" min="0" max="1"/>
+    <ScalarVariable name="ir_sensor_type" valueReference="71" causality="parameter" variability="fixed" description="IR characteristic: gp2d120, the Sharp GP2D120 rangefinder (default), or line_tracker, the VEX Line Tracker (reflectance: distance and floor_reflectivity; set ir_peak_distance to its best distance, 3 mm)">
+      <Enumeration declaredType="IrSensorType" start="1" min="1" max="2"/>
     </ScalarVariable>
     <!-- index 73 -->
     <ScalarVariable name="floor_reflectivity" valueReference="72" causality="parameter" variability="fixed" description="Reflectivity of the floor (0.9: the data sheets' white card); the Line Tracker's reading depends on it">

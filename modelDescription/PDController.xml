@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="PDController" guid="{157a3904-5134-492a-6c5d-fe9cc67698e9}" description="Four-gain PD balancing controller of the IR-sensor self-balancing robot (tilt from 4 IR sensors, position from 2 encoders)" generationTool="fmi2-export 0.1.0 (Rust)" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="PDController" guid="{b36bcdbd-b869-45a8-f657-ffb5ddd63bd3}" description="Four-gain PD balancing controller of the IR-sensor self-balancing robot (tilt from 4 IR sensors, position from 2 encoders)" generationTool="fmi2-export 0.1.0 (Rust)" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="PDController" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1"/>
@@ -44,6 +44,12 @@
         <Item name="ir" value="1" description="The IR angle, at each new IR reading"/>
         <Item name="accelerometer" value="2" description="The accelerometer's angle atan2(f_x, f_z), at every sample"/>
         <Item name="both" value="3" description="Both"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="IrSensorType">
+      <Enumeration>
+        <Item name="gp2d120" value="1" description="Sharp GP2D120 rangefinder: ir_curve_k, ir_curve_v0 (the default)"/>
+        <Item name="line_tracker" value="2" description="VEX Line Tracker 276-2154, a reflectance sensor: distance and floor_reflectivity; ir_peak_distance its best distance (3 mm)"/>
       </Enumeration>
     </SimpleType>
   </TypeDefinitions>
@@ -308,8 +314,8 @@
       <Real start="0.005" unit="V" min="0.0"/>
     </ScalarVariable>
     <!-- index 64 -->
-    <ScalarVariable name="ir_sensor_type" valueReference="63" causality="parameter" variability="fixed" description="IR characteristic to invert: 0 Sharp GP2D120 (ir_curve_k, ir_curve_v0), 1 VEX Line Tracker (ir_peak_distance, floor_reflectivity); must equal the plant's">
-      <Integer start="0" min="0" max="1"/>
+    <ScalarVariable name="ir_sensor_type" valueReference="63" causality="parameter" variability="fixed" description="IR characteristic to invert: gp2d120, the Sharp GP2D120 (ir_curve_k, ir_curve_v0), or line_tracker, the VEX Line Tracker (ir_peak_distance, floor_reflectivity); must equal the plant's">
+      <Enumeration declaredType="IrSensorType" start="1" min="1" max="2"/>
     </ScalarVariable>
     <!-- index 65 -->
     <ScalarVariable name="ir_peak_distance" valueReference="64" causality="parameter" variability="fixed" description="Best distance of the Line Tracker (3 mm); must equal the plant's ir_peak_distance">

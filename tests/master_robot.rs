@@ -29,6 +29,9 @@ fn info_shows_the_robot_interface() {
     assert!(ok, "{err}");
     let line = info_line(&text, "motor_command");
     assert!(line.contains("output") && line.contains("Real"), "{line}");
+    // Enumerations by the names that --param takes.
+    assert!(info_line(&text, "mode").contains(" pd (1) "), "{text}");
+    assert!(info_line(&text, "ir_sensor_type").contains(" gp2d120 (1) "), "{text}");
 }
 
 #[test]
@@ -175,4 +178,66 @@ fn the_default_system_also_runs_from_another_directory() {
     let (ok, _, err) = run_cosim(&["run", "--no-plot", "--stop", "0.01"], &dir);
     assert!(ok, "{err}");
     assert!(dir.join("results.csv").is_file());
+}
+
+#[test]
+fn the_gain_change_scenario_halves_the_rate_gain_from_5_to_8_seconds() {
+    robot_fmus();
+    let path = root().join("systems/robot-gain-change.json");
+    let scenario = cosim::SystemDescription::load(&path).unwrap();
+    let cosim::system_description::Shape::Pulse { offset, amplitude, .. } = scenario.signals[0].shape else {
+        panic!("the scenario's signal is a pulse");
+    };
+    // The offset is the controller's own gain: the scenario halves it, nothing else.
+    let (_, controller) = robot_fmus();
+    let model = cosim::fmu::Fmu::open(Path::new(&controller))
+        .unwrap()
+        .description
+        .clone();
+    let start = model.variable("k_tilt_rate").unwrap().start.clone().unwrap();
+    assert_eq!(offset, start.parse::<f64>().unwrap());
+    assert_eq!(offset + amplitude, offset / 2.0);
+    let mut system = cosim::build(&scenario, cosim::Options::default()).unwrap();
+    let mut memory = cosim::Recording::default();
+    system.run(&mut [&mut memory]).unwrap();
+    let (gain, theta) = (
+        memory.series("controller.k_tilt_rate").unwrap(),
+        memory.series("plant.theta").unwrap(),
+    );
+    let row = |t: f64| memory.time.iter().position(|&x| (x - t).abs() < 1e-9).unwrap();
+    // A row holds the value set for the step that ended there.
+    assert_eq!(
+        [gain[row(5.0)], gain[row(5.001)], gain[row(8.0)], gain[row(8.001)]],
+        [offset, offset / 2.0, offset / 2.0, offset]
+    );
+    let rms = |from: f64, to: f64| {
+        let part = &theta[row(from)..row(to)];
+        (part.iter().map(|x| x * x).sum::<f64>() / part.len() as f64).sqrt()
+    };
+    assert!(
+        rms(5.0, 8.0) > 2.0 * rms(2.0, 5.0),
+        "less damping wobbles more: {} vs {}",
+        rms(5.0, 8.0),
+        rms(2.0, 5.0)
+    );
+    assert_eq!(memory.series("plant.fallen").unwrap().last(), Some(&0.0));
+}
+
+#[test]
+fn a_signal_on_a_fixed_parameter_is_refused_with_the_reason() {
+    robot_fmus();
+    let dir = temp_dir("fixed-signal");
+    let system = dir.join("s.json");
+    let robot = serde_json::to_string(&root().join("systems/robot.json")).unwrap();
+    std::fs::write(
+        &system,
+        format!(r#"{{ "extends": {robot}, "signals": [{{ "to": "plant.m", "kind": "step", "time": 1, "after": 0.3 }}] }}"#),
+    )
+    .unwrap();
+    let (ok, _, stderr) = run_cosim(&["run", system.to_str().unwrap(), "-o", "out.csv"], &dir);
+    assert!(!ok);
+    assert_eq!(
+        stderr.trim_end(),
+        "cosim: error: signal into plant.m: 'plant.m' is a fixed parameter: it keeps its value through a run (only inputs and tunable parameters can follow a signal)"
+    );
 }

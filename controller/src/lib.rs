@@ -44,6 +44,12 @@ type Var = Variable<PdController>;
 /// The plant's defaults for everything that must agree with it (one definition: `robot-physics`).
 const GP2D120: IrSensors = IrSensors::GP2D120;
 
+/// The values of `ir_sensor_type`, as the plant has them (`robot-physics` lists the items).
+pub static IR_SENSOR_TYPE: EnumerationType = EnumerationType {
+    name: robot_physics::sensors::SENSOR_TYPE_NAME,
+    items: robot_physics::sensors::SENSOR_TYPE_ITEMS,
+};
+
 /// The values of the `mode` parameter (docs/controller.md, "Modes").
 pub static CONTROLLER_MODE: EnumerationType = EnumerationType {
     name: "ControllerMode",
@@ -285,9 +291,8 @@ static VARIABLES: &[Var] = &[
         .min(0.0)
         .describe("Noise on each IR output, for the measurement noise of the IR angle; the plant's ir_noise_std"),
     // The IR characteristic, for the counts -> distance inversion (issue 11).
-    Var::integer_parameter("ir_sensor_type", |m| &mut m.settings.sensors.ir_sensor_type, GP2D120.sensor_type)
-        .range(0.0, 1.0)
-        .describe("IR characteristic to invert: 0 Sharp GP2D120 (ir_curve_k, ir_curve_v0), 1 VEX Line Tracker (ir_peak_distance, floor_reflectivity); must equal the plant's"),
+    Var::enumeration_parameter("ir_sensor_type", |m| &mut m.settings.sensors.ir_sensor_type, &IR_SENSOR_TYPE, GP2D120.sensor_type)
+        .describe("IR characteristic to invert: gp2d120, the Sharp GP2D120 (ir_curve_k, ir_curve_v0), or line_tracker, the VEX Line Tracker (ir_peak_distance, floor_reflectivity); must equal the plant's"),
     Var::real_parameter("ir_peak_distance", |m| &mut m.settings.sensors.ir_peak_distance, GP2D120.peak_distance)
         .unit("m")
         .positive()

@@ -1,7 +1,7 @@
 //! `cosim info FMU`: what `fmpy info` shows, from our own reading of the model description.
 
 use crate::fmu::Fmu;
-use fmi2_model_description::{CoSimulationCaps, ModelDescription};
+use fmi2_model_description::{CoSimulationCaps, ModelDescription, ScalarVariable};
 use std::fmt::Write;
 
 pub fn describe(fmu: &Fmu) -> String {
@@ -93,10 +93,24 @@ fn write_variables(text: &mut String, model: &ModelDescription) -> std::fmt::Res
             variable.causality,
             variable.var_type.name(),
             variable.value_reference,
-            variable.start.as_deref().unwrap_or(""),
+            start_text(model, variable),
             model.unit_of(variable).unwrap_or(""),
             variable.description.as_deref().unwrap_or("")
         )?;
     }
     Ok(())
+}
+
+/// A start value as written; an Enumeration's with its item's name (`lqr (3)`), the name
+/// that `--param` and system files take.
+fn start_text(model: &ModelDescription, variable: &ScalarVariable) -> String {
+    let start = variable.start.as_deref().unwrap_or("");
+    let item = model.declared_type_of(variable).and_then(|kind| {
+        let value: i32 = start.parse().ok()?;
+        kind.items.iter().find(|item| item.value == value)
+    });
+    match item {
+        Some(item) => format!("{} ({start})", item.name),
+        None => start.to_string(),
+    }
 }

@@ -268,8 +268,8 @@ fn every_fmu_declares_exactly_the_dependencies_its_model_has() {
         ("ir_back_left", 1200.0),
         ("ir_back_right", 1000.0),
     ];
-    let gp2d120 = [&readings[..], &[("ir_sensor_type", 0.0)]].concat();
-    let line_tracker = [&readings[..], &[("ir_sensor_type", 1.0), ("adc_bits", 12.0)]].concat();
+    let gp2d120 = [&readings[..], &[("ir_sensor_type", 1.0)]].concat();
+    let line_tracker = [&readings[..], &[("ir_sensor_type", 2.0), ("adc_bits", 12.0)]].concat();
     let mismatches = [
         dependency_mismatches::<balancing_robot::BalancingRobot>(&[&plant]),
         dependency_mismatches::<pd_controller::PdController>(&[&gp2d120, &line_tracker]),

@@ -3,7 +3,7 @@
 //! `drive` and `sensors`.
 
 use fmi2_export::variables::format_real;
-use fmi2_export::{DefaultExperiment, Logger, Model, StepError, Variable};
+use fmi2_export::{DefaultExperiment, EnumerationType, Logger, Model, StepError, Variable};
 use robot_physics::drive::{CommandLink, Motor};
 use robot_physics::dynamics::{Pendulum, State};
 use robot_physics::inertial::{Accelerometer, Gyro};
@@ -125,6 +125,12 @@ const TUTORIAL: Pendulum = Pendulum::TUTORIAL;
 const VEX: Motor = Motor::VEX_393;
 const GP2D120: IrSensors = IrSensors::GP2D120;
 const CORTEX: CommandLink = CommandLink::CORTEX_PORTS_2_TO_9;
+
+/// The values of `ir_sensor_type`, as the controller has them (`robot-physics` lists the items).
+pub static IR_SENSOR_TYPE: EnumerationType = EnumerationType {
+    name: robot_physics::sensors::SENSOR_TYPE_NAME,
+    items: robot_physics::sensors::SENSOR_TYPE_ITEMS,
+};
 
 static VARIABLES: &[Var] = &[
     // Inputs.
@@ -497,9 +503,8 @@ static VARIABLES: &[Var] = &[
     .unit("s")
     .range(0.0, 1.0)
     .describe("Time between refreshes of the motor controller's command (VEX Cortex ports 2-9: about 20 ms); 0 follows motor_command at every solver step"),
-    Var::integer_parameter("ir_sensor_type", |m| &mut m.parameters.ir.sensor_type, GP2D120.sensor_type)
-        .range(0.0, 1.0)
-        .describe("IR characteristic: 0 Sharp GP2D120 rangefinder (default), 1 VEX Line Tracker (reflectance: distance and floor_reflectivity; set ir_peak_distance to its best distance, 3 mm)"),
+    Var::enumeration_parameter("ir_sensor_type", |m| &mut m.parameters.ir.sensor_type, &IR_SENSOR_TYPE, GP2D120.sensor_type)
+        .describe("IR characteristic: gp2d120, the Sharp GP2D120 rangefinder (default), or line_tracker, the VEX Line Tracker (reflectance: distance and floor_reflectivity; set ir_peak_distance to its best distance, 3 mm)"),
     Var::real_parameter(
         "floor_reflectivity",
         |m| &mut m.parameters.ir.floor_reflectivity,

@@ -24,16 +24,32 @@ pub struct IrSensors {
     pub adc_bits: i32,
     pub adc_reference_voltage: f64,
     pub noise_std: f64,
-    /// Which characteristic: [`GP2D120_TYPE`] or [`LINE_TRACKER_TYPE`] (an FMI Integer).
+    /// Which characteristic: [`GP2D120_TYPE`] or [`LINE_TRACKER_TYPE`] (an FMI Enumeration).
     pub sensor_type: i32,
     /// Reflectivity of the floor, 0..1 (the Line Tracker's reading depends on it).
     pub floor_reflectivity: f64,
 }
 
 /// `sensor_type` of a Sharp GP2D120 rangefinder (triangulation: reflectivity hardly matters).
-pub const GP2D120_TYPE: i32 = 0;
+pub const GP2D120_TYPE: i32 = 1;
 /// `sensor_type` of a VEX Line Tracker 276-2154 (reflectance: distance and reflectivity).
-pub const LINE_TRACKER_TYPE: i32 = 1;
+pub const LINE_TRACKER_TYPE: i32 = 2;
+
+/// The FMI Enumeration type of `sensor_type` in both FMUs.
+pub const SENSOR_TYPE_NAME: &str = "IrSensorType";
+
+/// The FMI Enumeration items of `sensor_type`, (name, description) of the values 1, 2, in
+/// the order of [`GP2D120_TYPE`] and [`LINE_TRACKER_TYPE`]: one list for both FMUs.
+pub const SENSOR_TYPE_ITEMS: &[(&str, &str)] = &[
+    (
+        "gp2d120",
+        "Sharp GP2D120 rangefinder: ir_curve_k, ir_curve_v0 (the default)",
+    ),
+    (
+        "line_tracker",
+        "VEX Line Tracker 276-2154, a reflectance sensor: distance and floor_reflectivity; ir_peak_distance its best distance (3 mm)",
+    ),
+];
 
 /// The VEX Line Tracker on the Cortex's 5 V input, its output over a surface of
 /// `REFERENCE_REFLECTIVITY`: no reflection reads "dark" (high), the best distance (its

@@ -142,12 +142,15 @@ pub enum Shape {
         before: f64,
         after: f64,
     },
-    /// `amplitude` from `time` for `duration` seconds, 0 otherwise: a push of
-    /// `amplitude * duration` newton-seconds on a force input.
+    /// `offset + amplitude` from `time` for `duration` seconds, `offset` (default 0)
+    /// otherwise: a push of `amplitude * duration` newton-seconds on a force input, or a
+    /// gain changed for a while.
     Pulse {
         time: f64,
         duration: f64,
         amplitude: f64,
+        #[serde(default)]
+        offset: f64,
     },
     /// `offset` until `start`, then `offset + slope * (t - start)`.
     Ramp {
@@ -166,7 +169,7 @@ impl Shape {
         match *self {
             Shape::Constant { value } => Some(vec![value]),
             Shape::Step { before, after, .. } => Some(vec![before, after]),
-            Shape::Pulse { amplitude, .. } => Some(vec![0.0, amplitude]),
+            Shape::Pulse { amplitude, offset, .. } => Some(vec![offset, offset + amplitude]),
             Shape::Ramp { slope, offset, .. } => (slope == 0.0).then(|| vec![offset]),
         }
     }
@@ -179,6 +182,7 @@ impl Shape {
                 time,
                 duration,
                 amplitude,
+                ..
             } if amplitude != 0.0 => vec![time, time + duration],
             _ => Vec::new(),
         }
@@ -198,11 +202,12 @@ impl Shape {
                 time,
                 duration,
                 amplitude,
+                offset,
             } => {
                 if now >= time && now < time + duration {
-                    amplitude
+                    offset + amplitude
                 } else {
-                    0.0
+                    offset
                 }
             }
             Shape::Ramp { start, slope, offset } => {

@@ -99,11 +99,19 @@ fn external(
     let context = format!("{what} into {name}");
     let to = names.variable(name, &context)?;
     let variable = names.get(to);
-    if variable.causality != Causality::Input {
-        return Err(system(format!(
-            "{context}: '{name}' is not an input (causality {})",
-            variable.causality
-        )));
+    match (variable.causality, variable.variability) {
+        // FMI 2.0 lets a master set a tunable parameter between steps (§2.2.7).
+        (Causality::Input, _) | (Causality::Parameter, Variability::Tunable) => {}
+        (Causality::Parameter, variability) => {
+            return Err(system(format!(
+                "{context}: '{name}' is a {variability} parameter: it keeps its value through a run (only inputs and tunable parameters can follow a signal)"
+            )));
+        }
+        (causality, _) => {
+            return Err(system(format!(
+                "{context}: '{name}' is not an input (causality {causality})"
+            )));
+        }
     }
     if variable.var_type == VarType::String {
         return Err(system(format!("{context}: String inputs are not supported")));
@@ -333,6 +341,27 @@ mod tests {
         assert_eq!(
             inputs(&signal("a.q")).unwrap_err().to_string(),
             "signal into a.q: instance 'a' (gain.fmu) has no variable 'q'"
+        );
+    }
+
+    #[test]
+    fn tunable_parameters_take_signals_and_fixed_ones_are_refused_with_the_reason() {
+        let xml = r#"<fmiModelDescription fmiVersion="2.0"><ModelVariables>
+            <ScalarVariable name="gain" valueReference="0" causality="parameter" variability="tunable"><Real start="1"/></ScalarVariable>
+            <ScalarVariable name="mass" valueReference="1" causality="parameter" variability="fixed"><Real start="1"/></ScalarVariable>
+            </ModelVariables></fmiModelDescription>"#;
+        let model = fmi2_model_description::ModelDescription::parse("m.xml", xml).unwrap();
+        let names = names(&["a", "b"], &model).unwrap();
+        let drive = |to: &str| {
+            let fields = format!(r#", "signals": [{{ "to": "{to}", "kind": "step", "time": 0.5, "after": 2 }}]"#);
+            external_inputs(&description(&fields), &names, &mut InputSources::default())
+                .map(|inputs| names.qualified(inputs[0].to))
+                .map_err(|e| e.to_string())
+        };
+        assert_eq!(drive("a.gain"), Ok("a.gain".into()));
+        assert_eq!(
+            drive("a.mass"),
+            Err("signal into a.mass: 'a.mass' is a fixed parameter: it keeps its value through a run (only inputs and tunable parameters can follow a signal)".into())
         );
     }
 

@@ -94,7 +94,18 @@ mod tests {
             time: 1.0,
             duration: 0.5,
             amplitude: 4.0,
+            offset: 0.0,
         };
         assert_eq!([0.9, 1.0, 1.49, 1.5].map(|t| pulse.at(t)), [0.0, 4.0, 4.0, 0.0]);
+        let halved = Shape::Pulse {
+            time: 5.0,
+            duration: 3.0,
+            amplitude: 180.28,
+            offset: -360.56,
+        };
+        assert_eq!(
+            [4.999, 5.0, 7.999, 8.0].map(|t| halved.at(t)),
+            [-360.56, -180.28, -180.28, -360.56]
+        );
     }
 }

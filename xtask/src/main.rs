@@ -219,9 +219,56 @@ fn demo(extra: &[String]) -> Result<()> {
         .args(extra))
 }
 
+/// The Debian packages the build and the tests need (bindgen's libclang, ecos's oneTBB, the
+/// browser tests' Chromium and its driver, the venv), as the README's install line names them.
+const SYSTEM_PACKAGES: &[&str] = &[
+    "libclang-dev",
+    "libtbb12",
+    "chromium",
+    "chromium-driver",
+    "python3-venv",
+];
+
+/// The README's one install line.
+fn install_line() -> String {
+    format!("sudo apt-get install {}", SYSTEM_PACKAGES.join(" "))
+}
+
+/// Before minutes of building: every system package installed, or the line that installs
+/// them. Where `dpkg-query` is missing (not Debian) nothing can be checked, and it says so.
+fn check_system_packages() -> Result<()> {
+    let installed = |package: &str| {
+        Command::new("dpkg-query")
+            .args(["-W", "-f=${Status}", package])
+            .output()
+            .map(|out| String::from_utf8_lossy(&out.stdout).contains("install ok installed"))
+    };
+    if installed("dpkg").is_err() {
+        eprintln!(
+            "xtask: cannot check the system packages (no dpkg-query); the tests need: {}",
+            install_line()
+        );
+        return Ok(());
+    }
+    let missing: Vec<&str> = SYSTEM_PACKAGES
+        .iter()
+        .copied()
+        .filter(|package| !installed(package).unwrap_or(false))
+        .collect();
+    match missing.is_empty() {
+        true => Ok(()),
+        false => Err(format!(
+            "missing system packages: {}; install them with: {}",
+            missing.join(", "),
+            install_line()
+        )),
+    }
+}
+
 /// Every test: pack the FMUs (the tests load the packed files), make the fmpy venv, then
 /// the whole workspace's tests in release mode (the same build as the packed FMUs).
 fn test(extra: &[String]) -> Result<()> {
+    check_system_packages()?;
     package(&[])?;
     run(Command::new(workspace_root().join("scripts/setup-venv.sh")).current_dir(workspace_root()))?;
     // The tests in tests/ run the `cosim` binary of this build.
@@ -305,5 +352,18 @@ fn main() -> ExitCode {
             eprintln!("xtask: {message}");
             ExitCode::FAILURE
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_readme_installs_every_system_package_the_tests_check() {
+        let readme = std::fs::read_to_string(super::workspace_root().join("README.md")).unwrap();
+        assert!(
+            readme.contains(&super::install_line()),
+            "README.md lacks `{}`",
+            super::install_line()
+        );
     }
 }

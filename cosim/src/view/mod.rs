@@ -12,7 +12,8 @@ pub mod sweep;
 
 use crate::csv::Table;
 use crate::error::system;
-use crate::system_description::{FmuSpec, SystemDescription, Value};
+use crate::system_description::values::number_for;
+use crate::system_description::{FmuSpec, SystemDescription};
 use crate::{FmuSet, Result};
 use fmi2_model_description::{Causality, ModelDescription};
 use serde_json::{Map, Value as Json, json};
@@ -190,24 +191,12 @@ fn input_series(
     if let Some(signal) = description.signals.iter().find(|s| s.to == target) {
         return Some((time.iter().map(|&t| signal.shape.at(t)).collect(), "signal"));
     }
+    let model_variable = instance.model.variable(variable)?;
     let start = match instance.spec.start.get(variable) {
-        Some(value) => Some(number(value)),
-        None => instance
-            .model
-            .variable(variable)?
-            .start
-            .as_deref()
-            .and_then(parse_start),
+        Some(value) => number_for(instance.model, model_variable, value, "").ok(),
+        None => model_variable.start.as_deref().and_then(parse_start),
     };
     start.map(|value| (vec![value; time.len()], "start value"))
-}
-
-fn number(value: &Value) -> f64 {
-    match *value {
-        Value::Bool(b) => f64::from(u8::from(b)),
-        Value::Number(x) => x,
-        Value::Text(_) => f64::NAN,
-    }
 }
 
 fn parse_start(text: &str) -> Option<f64> {
@@ -230,11 +219,19 @@ fn parameters(instance: &Instance) -> Json {
     {
         let set = instance.spec.parameters.get(&variable.name);
         let value = set
-            .map(number)
+            .and_then(|value| number_for(instance.model, variable, value, "").ok())
             .or_else(|| variable.start.as_deref().and_then(parse_start));
+        // An Enumeration's value is shown by its item's name, as the system file gives it.
+        let item = instance.model.declared_type_of(variable).and_then(|kind| {
+            let value = value?;
+            kind.items
+                .iter()
+                .find(|item| f64::from(item.value) == value)
+                .map(|item| item.name.clone())
+        });
         out.insert(
             variable.name.clone(),
-            json!({ "value": value, "unit": instance.model.unit_of(variable), "set": set.is_some() }),
+            json!({ "value": value, "item": item, "unit": instance.model.unit_of(variable), "set": set.is_some() }),
         );
     }
     Json::Object(out)
@@ -312,6 +309,32 @@ fn script_safe(json: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_enumeration_parameter_shows_its_item_however_it_was_given() {
+        let xml = r#"<fmiModelDescription fmiVersion="2.0"><TypeDefinitions>
+            <SimpleType name="Mode"><Enumeration><Item name="pd" value="1"/><Item name="lqr" value="3"/></Enumeration></SimpleType>
+            </TypeDefinitions><ModelVariables>
+            <ScalarVariable name="mode" valueReference="0" causality="parameter" variability="fixed"><Enumeration declaredType="Mode" start="1"/></ScalarVariable>
+            <ScalarVariable name="other" valueReference="1" causality="parameter" variability="fixed"><Enumeration declaredType="Mode" start="1"/></ScalarVariable>
+            </ModelVariables></fmiModelDescription>"#;
+        let model = ModelDescription::parse("m.xml", xml).unwrap();
+        let mut spec: FmuSpec = serde_json::from_str(r#"{ "path": "m.fmu", "name": "c" }"#).unwrap();
+        spec.parameters
+            .insert("mode".into(), crate::system_description::Value::Text("lqr".into()));
+        let shown = parameters(&Instance {
+            spec: &spec,
+            model: &model,
+        });
+        assert_eq!(
+            shown["mode"],
+            json!({ "value": 3.0, "item": "lqr", "unit": null, "set": true })
+        );
+        assert_eq!(
+            shown["other"],
+            json!({ "value": 1.0, "item": "pd", "unit": null, "set": false })
+        );
+    }
 
     fn table(names: &[&str]) -> Table {
         Table::from_columns(

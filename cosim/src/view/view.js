@@ -571,7 +571,8 @@
         row.insertCell().textContent = name;
         const cell = row.insertCell();
         cell.className = "value";
-        cell.textContent = entry.value === null ? "?" : String(entry.value);
+        const value = entry.value === null ? "?" : String(entry.value);
+        cell.textContent = entry.item ? `${entry.item} (${value})` : value;
         row.insertCell().textContent = entry.unit || "";
       }
       holder.appendChild(element);
