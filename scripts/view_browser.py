@@ -4,7 +4,9 @@
 Drives Debian's chromium through its chromedriver over the W3C WebDriver protocol, with
 the standard library only (no network: host names resolve nowhere). It does what a
 person would do: load the page, seek, play, click a plot, press keys, and reads back
-`window.robotView.state()` after each move (docs/view.md). It prints one JSON object
+`window.robotView.state()` after each move (docs/view.md); saves the frame as PNG and
+records a second of video (the blobs the page offers); then the ticks the page
+chooses for ranges from 1e-6 to 1e4 wide (`robotView.ticks`). It prints one JSON object
 with those states, the browser's console and the resources the page loaded, and saves two
 screenshots: OUT.png after the seek, OUT-end.png at the last frame. The checks are the
 caller's (tests/view_browser.rs).
@@ -137,9 +139,38 @@ def observe(browser, page, seek, screenshot):
     report["afterForward"] = browser.state()
     browser.press("]")
     report["afterFaster"] = browser.state()
+    report["png"] = export(browser, "#save-png", ".png")
+    browser.script("window.robotView.seekFrame(0);")
+    browser.click("#record")
+    time.sleep(1.0)
+    report["recording"] = browser.state()
+    report["video"] = export(browser, "#record", ".webm")
+    report["ticks"] = [{"range": r, "ticks": browser.script("return window.robotView.ticks(arguments[0], arguments[1]);", *r)}
+                       for r in tick_ranges()]
     report["resources"] = browser.resources()
     report["console"] = browser.console()
     return report
+
+
+def export(browser, button, suffix):
+    """Clicks an export button; what the page offered for download (its blob), once it has."""
+    browser.click(button)
+    for _ in range(100):
+        exported = browser.state().get("exported")
+        if exported and exported["name"].endswith(suffix):
+            return exported
+        time.sleep(0.1)
+    return None
+
+
+def tick_ranges():
+    """Ranges from 1e-6 to 1e4 wide, symmetric, one-sided either way, and off zero."""
+    ranges = []
+    for exponent in range(-6, 5):
+        for mantissa in (1, 1.5, 2.5, 4, 7):
+            span = mantissa * 10.0 ** exponent
+            ranges += [[-span / 2, span / 2], [0, span], [-span, 0], [3.3 * span, 4.3 * span]]
+    return ranges
 
 
 def main():

@@ -231,7 +231,9 @@ fn a_signal_on_a_fixed_parameter_is_refused_with_the_reason() {
     let robot = serde_json::to_string(&root().join("systems/robot.json")).unwrap();
     std::fs::write(
         &system,
-        format!(r#"{{ "extends": {robot}, "signals": [{{ "to": "plant.m", "kind": "step", "time": 1, "after": 0.3 }}] }}"#),
+        format!(
+            r#"{{ "extends": {robot}, "signals": [{{ "to": "plant.m", "kind": "step", "time": 1, "after": 0.3 }}] }}"#
+        ),
     )
     .unwrap();
     let (ok, _, stderr) = run_cosim(&["run", system.to_str().unwrap(), "-o", "out.csv"], &dir);
@@ -240,4 +242,65 @@ fn a_signal_on_a_fixed_parameter_is_refused_with_the_reason() {
         stderr.trim_end(),
         "cosim: error: signal into plant.m: 'plant.m' is a fixed parameter: it keeps its value through a run (only inputs and tunable parameters can follow a signal)"
     );
+}
+
+/// Every text of an SVG, trimmed.
+fn texts(svg: &Path) -> Vec<String> {
+    let svg = std::fs::read_to_string(svg).unwrap();
+    svg.split("<text")
+        .skip(1)
+        .filter_map(|t| Some(t.split_once('>')?.1.split_once("</text>")?.0.trim().to_string()))
+        .collect()
+}
+
+/// The panels of a plot: one "time [s]" axis title each in its SVG.
+fn panels_of(svg: &Path) -> usize {
+    texts(svg).iter().filter(|t| *t == "time [s]").count()
+}
+
+#[test]
+fn the_default_plot_has_the_panels_a_reader_looks_at_and_a_small_png() {
+    let dir = temp_dir("plot-panels");
+    let (ok, _, stderr) = run_cosim(&["run", "-o", "results.csv"], &dir);
+    assert!(ok, "{stderr}");
+    let png = std::fs::read(dir.join("results.png")).unwrap();
+    assert!(png.len() < 500_000, "{} bytes", png.len());
+    let (width, height) = (
+        u32::from_be_bytes(png[16..20].try_into().unwrap()),
+        u32::from_be_bytes(png[20..24].try_into().unwrap()),
+    );
+    assert_eq!(width, 1000, "the resolution of before: 1000 px wide, 260 px a panel");
+    assert!((5 * 260..5 * 260 + 120).contains(&height), "{height}");
+    let svg = texts(&dir.join("results.svg"));
+    assert_eq!(panels_of(&dir.join("results.svg")), 5);
+    for title in [
+        "tilt θ [rad]",
+        "position p [m]",
+        "motor command [VEX counts]",
+        "motor voltage [V]",
+        "IR sensors [ADC counts]",
+    ] {
+        assert!(svg.iter().any(|t| t == title), "{title}: {svg:?}");
+    }
+    // The flat series are in the table under the panels, not drawn.
+    for flat in [
+        "plant.fallen = 0",
+        "controller.calibrating = 0",
+        "controller.position_error_integral = 0",
+        "controller.tilt_error_integral = 0",
+    ] {
+        assert!(svg.iter().any(|t| t == flat), "{flat}: {svg:?}");
+    }
+    let negative_zero = |t: &String| t.starts_with('-') && t.parse::<f64>() == Ok(0.0);
+    assert!(!svg.iter().any(negative_zero), "no negative zero: {svg:?}");
+    let (ok, _, stderr) = run_cosim(&["plot", "results.csv", "--panels", "all", "-o", "all"], &dir);
+    assert!(ok, "{stderr}");
+    let all = panels_of(&dir.join("all.svg"));
+    let csv = std::fs::read_to_string(dir.join("results.csv")).unwrap();
+    let columns = csv.lines().next().unwrap().split(',').count() - 1;
+    assert!(
+        (10..columns - 4).contains(&all),
+        "{all} panels of {columns} columns, 6 constant"
+    );
+    assert!(std::fs::read(dir.join("all.png")).unwrap().len() < 500_000);
 }

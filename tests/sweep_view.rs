@@ -223,7 +223,28 @@ fn a_runs_command_works_as_printed_without_runs_or_best() {
     let command = data["runs"][1]["command"].as_str().unwrap();
     let words: Vec<&str> = command.split(' ').collect();
     assert_eq!(words[..2], ["cosim", "run"], "{command}");
+    assert!(
+        !swept.dir.join("s-runs").exists(),
+        "the command makes the folder it writes to"
+    );
     let (ok, _, stderr) = run_cosim(&words[1..], &swept.dir);
     assert!(ok, "{command}: {stderr}");
     assert!(swept.dir.join("s-runs/run-1.html").is_file());
+}
+
+#[test]
+fn sweep_with_view_writes_the_page_view_sweep_writes() {
+    let swept = swept_study("sweep-view-same-command", &[]);
+    let (ok, _, stderr) = run_cosim(
+        &["sweep", "study.json", "-o", "t.csv", "--jobs", "1", "--view"],
+        &swept.dir,
+    );
+    assert!(ok, "{stderr}");
+    assert!(stderr.contains("wrote the sweep's view t.html"), "{stderr}");
+    let written = std::fs::read_to_string(swept.dir.join("t.html")).unwrap();
+    let (ok, _, stderr) = run_cosim(&["view-sweep", "t.csv", "--study", "study.json"], &swept.dir);
+    assert!(ok, "{stderr}");
+    let again = std::fs::read_to_string(swept.dir.join("t.html")).unwrap();
+    assert_eq!(sweep_page_data(&written), sweep_page_data(&again));
+    assert_eq!(sweep_page_data(&written)["runs"].as_array().unwrap().len(), 12);
 }

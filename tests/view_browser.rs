@@ -6,7 +6,7 @@
 //! (kept under `target/view-browser/` as CI artefacts) are not empty. Without chromium
 //! and chromedriver the tests fail and say how to install them.
 
-use packed_fmu_tests::view::{ViewedRun, robot_run, sweep_page_data, swept_study};
+use packed_fmu_tests::view::{ViewedRun, numbers, robot_run, sweep_page_data, swept_study, swept_study_of};
 use serde_json::Value;
 use std::path::PathBuf;
 use std::process::Command;
@@ -53,7 +53,11 @@ fn browse(script: &str, args: &[&str], name: &str) -> Value {
 }
 
 fn number(state: &Value, key: &str) -> f64 {
-    state[key].as_f64().unwrap_or_else(|| panic!("{key} in {state}"))
+    let value = match key.parse::<usize>() {
+        Ok(index) => &state[index],
+        Err(_) => &state[key],
+    };
+    value.as_f64().unwrap_or_else(|| panic!("{key} in {state}"))
 }
 
 /// An RGB screenshot: width, height, pixels.
@@ -164,6 +168,82 @@ fn the_default_run_plays_seeks_and_is_drawn_to_scale() {
     assert_eq!(number(&report["afterArrowLeft"], "frame"), frames - 2.0);
     assert_eq!(number(&report["afterForward"], "frame"), frames - 1.0);
     assert_eq!(number(&report["afterFaster"], "speed"), 2.0, "] from 1x");
+    // The exports: a PNG of the frame and a WebM of a second of playing.
+    let (png, video) = (&report["png"], &report["video"]);
+    assert_eq!(png["type"].as_str(), Some("image/png"), "{png}");
+    assert_eq!(
+        png["head"],
+        serde_json::json!([137, 80, 78, 71, 13, 10, 26, 10]),
+        "a PNG's signature"
+    );
+    assert!(number(png, "size") > 10_000.0, "{png}");
+    assert_eq!(report["recording"]["recording"].as_bool(), Some(true));
+    assert!(video["type"].as_str().unwrap().starts_with("video/webm"), "{video}");
+    assert_eq!(
+        numbers(&video["head"])[..4],
+        [26.0, 69.0, 223.0, 163.0],
+        "WebM's EBML header 1A 45 DF A3: {video}"
+    );
+    // More than its header: at least the first frame (a loaded machine encodes fewer).
+    assert!(number(video, "size") > 2_000.0, "{video}");
+    // Every plot's axes, the tilt's ±0.04 rad included, have 3 to 7 labelled ticks.
+    for plot in seeked["plots"].as_array().unwrap() {
+        for labels in [&plot["ticks"]["y"], &plot["ticks"]["time"]] {
+            assert_labels(labels, &format!("{plot}"));
+        }
+    }
+    let tilt = &seeked["plots"][0];
+    assert_eq!(tilt["title"].as_str(), Some("tilt θ, rad"));
+    assert!(tilt["ticks"]["y"].as_array().unwrap().len() >= 3, "{tilt}");
+    let ranges = report["ticks"].as_array().unwrap();
+    assert_eq!(ranges.len(), 11 * 5 * 4, "every range was asked for");
+    for entry in ranges {
+        assert_nice_ticks(entry);
+    }
+}
+
+/// 3 to 7 labels, each a number, distinct, equally spaced, none of them "-0".
+fn assert_labels(labels: &Value, context: &str) -> Vec<f64> {
+    let labels: Vec<&str> = labels.as_array().unwrap().iter().map(|l| l.as_str().unwrap()).collect();
+    assert!((3..=7).contains(&labels.len()), "{labels:?}: {context}");
+    let values: Vec<f64> = labels
+        .iter()
+        .map(|l| {
+            l.trim_end_matches(" s")
+                .parse()
+                .unwrap_or_else(|_| panic!("{l:?} is a number: {context}"))
+        })
+        .collect();
+    let step = values[1] - values[0];
+    for (pair, label) in values.windows(2).zip(&labels[1..]) {
+        assert!(((pair[1] - pair[0]) / step - 1.0).abs() < 1e-6, "{labels:?}: {context}");
+        assert!(*label != "-0", "{labels:?}");
+    }
+    values
+}
+
+/// The ticks of one range: 3 to 7 inside it, at the multiples of a step of 1, 2, 2.5 or 5
+/// times a power of ten, each label reading back as its value.
+fn assert_nice_ticks(entry: &Value) {
+    let (low, high) = (number(&entry["range"], "0"), number(&entry["range"], "1"));
+    let ticks = &entry["ticks"];
+    let step = number(ticks, "step");
+    let values = numbers(&ticks["values"]);
+    let mantissa = step / 10f64.powf(step.log10().floor());
+    assert!(
+        [1.0, 2.0, 2.5, 5.0].iter().any(|m| (mantissa - m).abs() < 1e-9),
+        "{step}: {entry}"
+    );
+    let parsed = assert_labels(&ticks["labels"], &entry.to_string());
+    assert_eq!(parsed.len(), values.len());
+    for (value, read) in values.iter().zip(&parsed) {
+        assert!(*value >= low - 1e-9 * step && *value <= high + 1e-9 * step, "{entry}");
+        assert!(
+            ((value / step).round() - value / step).abs() < 1e-6,
+            "a multiple of the step: {entry}"
+        );
+        assert!((read - value).abs() <= 1e-6 * step, "{read} reads as {value}: {entry}");
+    }
 }
 
 #[test]
@@ -208,6 +288,44 @@ fn a_fallen_run_shows_its_tilt_and_looks_fallen() {
     // θ is frozen from the fall on: its largest value is first reached then.
     assert_eq!(end["headline"]["maxAbsThetaAt"].as_f64(), fell_at);
     assert_drawn(&screenshot("fallen-end.png"), end);
+    assert_eq!(
+        end["readout"].as_str(),
+        Some(fall_readout(&run, fell_at.unwrap()).as_str())
+    );
+    assert_eq!(seeked["readout"].as_str(), Some(""), "no readout before the fall");
+}
+
+/// The readout of the run's last row, from the CSV and the plant's and controller's
+/// default parameters (GP2D120 curve, 12-bit ADC at 5 V, command limit 127).
+fn fall_readout(run: &ViewedRun, fell_at: f64) -> String {
+    let last = |name: &str| *run.column(name).last().unwrap();
+    let distance = |counts: f64| {
+        let volts = counts * 5.0 / 4095.0;
+        if volts > 0.055 {
+            0.1038 / (volts - 0.055)
+        } else {
+            f64::INFINITY
+        }
+    };
+    let out: Vec<&str> = ["front_left", "front_right", "back_left", "back_right"]
+        .into_iter()
+        .filter(|side| distance(last(&format!("plant.ir_{side}"))) > 1.0)
+        .collect();
+    assert_eq!(out.len(), 4, "the fallen robot's sensors see past the floor");
+    let command = last("controller.motor_command");
+    let limit = if command.abs() >= 127.0 {
+        ", at its limit ±127"
+    } else {
+        ""
+    };
+    format!(
+        "Fallen at t = {fell_at:.3} s: the robot lies on the floor. IR sensors out of range (beyond 1 m, read as 1 m by \
+         the controller): front left, front right, back left, back right. The controller still runs: estimate {:.4} rad, \
+         command {}{command:.1}{limit}; with every IR sensor out of range, front − back is 0, so the IR tilt is 0 and the \
+         command comes from the controller's other terms (position, speed, integrals, inertial sensors).",
+        last("controller.tilt_estimate"),
+        if command > 0.0 { "+" } else { "" },
+    )
 }
 
 #[test]
@@ -259,7 +377,14 @@ fn a_sweeps_view_draws_every_run_and_its_tooltip_gives_the_command() {
         let (x, y) = (number(p, "x"), number(p, "y"));
         number(b, "left") <= x && x <= number(b, "right") && number(b, "top") <= y && y <= number(b, "bottom")
     };
-    let visible: Vec<&Value> = cells.iter().filter(|c| !covered(&c["probe"])).collect();
+    let ring = &start["defaultPoint"];
+    let on_ring = |p: &Value| {
+        (number(p, "x") - number(ring, "x")).hypot(number(p, "y") - number(ring, "y")) <= number(ring, "radius") + 4.0
+    };
+    let visible: Vec<&Value> = cells
+        .iter()
+        .filter(|c| !covered(&c["probe"]) && !on_ring(&c["probe"]))
+        .collect();
     assert!(
         visible.len() >= cells.len() / 2,
         "{} of {} cells visible",
@@ -269,14 +394,265 @@ fn a_sweeps_view_draws_every_run_and_its_tooltip_gives_the_command() {
     for cell in visible {
         assert_eq!(shot.at(&cell["probe"]), colour(&cell["colour"]), "{cell}");
     }
-    // A click opens the run's view, which --runs 5 wrote.
+    assert_colours(&swept, start, &report["log"]);
+    assert_line_to_scale(&swept, &report["line"]);
+    assert_default_point(start, &["controller.k_tilt", "controller.k_tilt_rate"]);
+    assert_pinned_copied_and_opened(&swept, &report, command);
+}
+
+/// A click pins the tooltip; its button copies the command, which runs as printed (its
+/// folder made anew); its link opens the run's view, which --runs 5 wrote and which links
+/// back to the sweep's page.
+fn assert_pinned_copied_and_opened(swept: &packed_fmu_tests::view::SweptStudy, report: &Value, command: &str) {
+    let pinned = &report["pinned"]["tooltip"];
+    assert_eq!(
+        (pinned["pinned"].as_bool(), pinned["run"].as_f64()),
+        (Some(true), Some(5.0)),
+        "{pinned}"
+    );
+    let copied = &report["copied"];
+    assert_eq!(
+        (copied["text"].as_str(), copied["result"].as_str()),
+        (Some(command), Some("copied")),
+        "{copied}"
+    );
     let opened = &report["opened"];
     assert!(
         opened["url"].as_str().unwrap().ends_with("/s-runs/run-5.html"),
         "{opened}"
     );
     assert!(number(opened, "rows") > 1000.0, "{opened}");
+    assert_eq!(opened["sweepLink"].as_str(), Some("../s.html"));
     assert_eq!(report["openedConsole"], serde_json::json!([]));
+    std::fs::remove_dir_all(swept.dir.join("s-runs")).unwrap();
+    let cosim = packed_fmu_tests::cosim_binary();
+    let path = std::env::join_paths(
+        std::iter::once(cosim.parent().unwrap().to_path_buf())
+            .chain(std::env::split_paths(&std::env::var_os("PATH").unwrap())),
+    )
+    .unwrap();
+    let out = Command::new("sh")
+        .args(["-c", copied["text"].as_str().unwrap()])
+        .env("PATH", path)
+        .current_dir(&swept.dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let rerun = cosim::csv::Table::read(&swept.dir.join("s-runs/run-5.csv")).unwrap_or_else(|e| panic!("{e}"));
+    assert!(rerun.columns[0].len() > 1000);
+    assert!(swept.dir.join("s-runs/run-5.html").is_file());
+}
+
+/// The start value of a parameter in a packed FMU's model description.
+fn start_value(fmu: &str, name: &str) -> f64 {
+    let fmu = cosim::fmu::Fmu::open(&packed_fmu_tests::packed_path(fmu)).unwrap();
+    let variable = fmu.description.variable(name).unwrap_or_else(|| panic!("{name}"));
+    variable.start.as_deref().unwrap().parse().unwrap()
+}
+
+#[test]
+fn two_runs_are_compared_and_the_base_is_magnified() {
+    let first = robot_run("browser-compare-a", &["--stop", "2"]);
+    let second = robot_run(
+        "browser-compare-b",
+        &["--stop", "2", "--param", "controller.k_tilt=-5000"],
+    );
+    let other = second.dir.join("run.csv");
+    let args = [
+        "view",
+        "run.csv",
+        other.to_str().unwrap(),
+        "--param-of",
+        "2:controller.k_tilt=-5000",
+        "-o",
+        "compare.html",
+    ];
+    let (ok, _, stderr) = packed_fmu_tests::master::run_cosim(&args, &first.dir);
+    assert!(ok, "{stderr}");
+    let page = first.dir.join("compare.html");
+    let report = browse(
+        "compare_browser.py",
+        &[page.to_str().unwrap(), "--seek", "1"],
+        "compare",
+    );
+    let (seeked, zoomed) = (&report["afterSeek"], &report["zoomed"]);
+    // The legend names what differs: the tilt gain, the system's default for the first run.
+    let default = start_value("PDController.fmu", "k_tilt");
+    let labels = serde_json::json!([
+        format!("run.csv: controller.k_tilt = {default}"),
+        format!("{}: controller.k_tilt = -5000 (translucent robot)", other.display()),
+    ]);
+    assert_eq!(seeked["runLabels"], labels);
+    // The second robot is drawn at its own θ at the same time.
+    let compared = &seeked["compared"][0];
+    let (time, theta) = (second.column("time"), second.column("plant.theta"));
+    let row = time.iter().rposition(|&t| t <= 1.0).unwrap();
+    assert_eq!(number(compared, "theta"), theta[row], "{compared}");
+    assert_ne!(theta[row], first.column("plant.theta")[row], "the runs differ");
+    // The inset: the base at a larger scale, on the axle, at the body's angle, its sensors
+    // 2·ir_sensor_distance apart and drawn in their colour.
+    let inset = &seeked["inset"];
+    let magnified = number(inset, "pixelsPerMetre") / number(seeked, "pixelsPerMetre");
+    assert!(magnified > 2.5, "{magnified}");
+    assert_eq!(
+        number(&inset["axle"], "x"),
+        number(&inset["centre"], "x"),
+        "the inset follows the robot"
+    );
+    assert!(
+        (number(inset, "bodyAngle") - number(seeked, "theta")).abs() < 1e-9,
+        "{inset}"
+    );
+    let (front, back) = (&inset["sensors"]["front"], &inset["sensors"]["back"]);
+    let apart = (number(front, "x") - number(back, "x")).hypot(number(front, "y") - number(back, "y"));
+    let expected = 2.0 * start_value("BalancingRobot.fmu", "ir_sensor_distance") * number(inset, "pixelsPerMetre");
+    assert!((apart - expected).abs() < 1e-6, "{apart} px, {expected} expected");
+    assert_eq!(inset["backlashShown"].as_bool(), Some(true));
+    let shot = screenshot("compare.png");
+    assert_not_empty(&shot);
+    for sensor in [front, back] {
+        // Inside the sensor's 10 × 8 px box, below the bar drawn through its middle.
+        let probe = serde_json::json!({ "x": number(sensor, "x"), "y": number(sensor, "y") + 3.5 });
+        assert_eq!(shot.at(&probe), colour(&inset["sensorColour"]), "{sensor}");
+    }
+    // Zoomed in twice: twice the pixels per metre, the body still at its angle.
+    assert_eq!(number(zoomed, "zoom"), 2.0);
+    assert!((number(zoomed, "pixelsPerMetre") / number(seeked, "pixelsPerMetre") - 2.0).abs() < 1e-12);
+    assert!(
+        (number(zoomed, "bodyAngle") - number(seeked, "theta")).abs() < 1e-9,
+        "{zoomed}"
+    );
+}
+
+/// The runs that stayed up span the whole ramp (its two ends: the least and the greatest
+/// metric); the fallen ones have their own colour, none of the ramp's; the log scale moves
+/// the colours in between, not the ends.
+fn assert_colours(swept: &packed_fmu_tests::view::SweptStudy, linear: &Value, log: &Value) {
+    let (runs, metric) = (
+        swept.rows.column("run").unwrap(),
+        swept.rows.column("max_tilt").unwrap(),
+    );
+    let stopped = swept.rows.column("stopped_at").unwrap();
+    let up: Vec<usize> = (0..runs.len()).filter(|&r| stopped[r].is_nan()).collect();
+    assert!(
+        up.len() >= 4 && up.len() < runs.len(),
+        "runs that stayed up and that fell"
+    );
+    let least = *up.iter().min_by(|&&a, &&b| metric[a].total_cmp(&metric[b])).unwrap();
+    let most = *up.iter().max_by(|&&a, &&b| metric[a].total_cmp(&metric[b])).unwrap();
+    let scale = &linear["colourScale"];
+    assert_eq!(
+        (number(scale, "min"), number(scale, "max")),
+        (metric[least], metric[most])
+    );
+    assert_eq!(log["colourScale"]["log"].as_bool(), Some(true));
+    let colour_of = |state: &Value, row: usize| {
+        let cells = state["drawnCells"].as_array().unwrap();
+        cells.iter().find(|c| number(c, "run") == runs[row]).unwrap()["colour"].clone()
+    };
+    let fallen = &linear["fallenColour"];
+    for row in 0..runs.len() {
+        let colour = colour_of(linear, row);
+        assert_eq!(
+            colour == *fallen,
+            stopped[row].is_finite(),
+            "run {}: {colour}",
+            runs[row]
+        );
+    }
+    for state in [linear, log] {
+        assert_eq!(colour_of(state, least), "#440154");
+        assert_eq!(colour_of(state, most), "#fde725");
+    }
+    assert!(
+        up.iter().any(|&row| colour_of(linear, row) != colour_of(log, row)),
+        "the log scale moves the colours in between"
+    );
+}
+
+/// A line plot's dots are to scale along x: the gains 0, -2967.3 and -6000 are unevenly
+/// spaced, and so are their dots.
+fn assert_line_to_scale(swept: &packed_fmu_tests::view::SweptStudy, line: &Value) {
+    assert_eq!(line["kind"].as_str(), Some("line"));
+    let (runs, gains) = (
+        swept.rows.column("run").unwrap(),
+        swept.rows.column("controller.k_tilt").unwrap(),
+    );
+    let cells = line["drawnCells"].as_array().unwrap();
+    let x_of = |gain: f64| {
+        let row = (0..runs.len()).find(|&r| gains[r] == gain).unwrap();
+        let cell = cells.iter().find(|c| number(c, "run") == runs[row]).unwrap();
+        number(&cell["centre"], "x")
+    };
+    let share = (x_of(-2967.3) - x_of(-6000.0)) / (x_of(0.0) - x_of(-6000.0));
+    assert!((share - 3032.7 / 6000.0).abs() < 0.002, "{share}");
+    for labels in [&line["ticks"]["x"], &line["ticks"]["y"]] {
+        assert_labels(labels, &line["ticks"].to_string());
+    }
+}
+
+/// The system's default of the parameters drawn is marked: the model description's start
+/// values of the controller's gains.
+fn assert_default_point(state: &Value, names: &[&str]) {
+    let start = |name: &str| start_value("PDController.fmu", name.split_once('.').unwrap().1);
+    let marked = &state["defaultPoint"];
+    let expected: Vec<Value> = names.iter().map(|n| Value::from(start(n))).collect();
+    assert_eq!(marked["values"], Value::Array(expected), "{marked}");
+    assert_eq!(marked["shown"].as_bool(), Some(true), "{marked}");
+}
+
+/// 10 random points of the two gains, 0.3 s each.
+const RANDOM_STUDY: &str = r#"{
+  "system": "SYSTEM",
+  "stop_time": 0.3,
+  "parameters": { "plant.theta0": 0.05 },
+  "design": {
+    "kind": "random", "count": 10, "seed": 4,
+    "parameters": [
+      { "parameter": "controller.k_tilt", "from": -6000, "to": -1000 },
+      { "parameter": "controller.k_tilt_rate", "from": -900, "to": -200 }
+    ]
+  },
+  "metrics": [{ "name": "max_tilt", "kind": "max_abs", "variable": "plant.theta" }]
+}"#;
+
+#[test]
+fn a_random_design_is_a_scatter_of_its_points_to_scale() {
+    let swept = swept_study_of("browser-scatter", RANDOM_STUDY, &[]);
+    let page = swept.dir.join("s.html");
+    let report = browse(
+        "sweep_browser.py",
+        &[page.to_str().unwrap(), "--hover", "-1"],
+        "scatter",
+    );
+    let start = &report["start"];
+    assert_eq!(start["kind"].as_str(), Some("scatter"));
+    let cells = start["drawnCells"].as_array().unwrap();
+    assert_eq!(cells.len(), 10);
+    let runs = swept.rows.column("run").unwrap();
+    // Each axis maps the values linearly: fitted on two runs, every other dot on the line.
+    for (axis, column) in [("x", "controller.k_tilt"), ("y", "controller.k_tilt_rate")] {
+        let values = swept.rows.column(column).unwrap();
+        let at = |run: f64| {
+            let cell = cells.iter().find(|c| number(c, "run") == run).unwrap();
+            number(&cell["centre"], axis)
+        };
+        let (a, b) = (0, 1);
+        let slope = (at(runs[b]) - at(runs[a])) / (values[b] - values[a]);
+        let line = |v: f64| at(runs[a]) + slope * (v - values[a]);
+        for row in 0..runs.len() {
+            assert!(
+                (at(runs[row]) - line(values[row])).abs() < 1.5,
+                "{axis} of run {}",
+                runs[row]
+            );
+        }
+        let ring = &start["defaultPoint"];
+        let default = number(&ring["values"], if axis == "x" { "0" } else { "1" });
+        assert!((number(ring, axis) - line(default)).abs() < 1.5, "{ring}");
+        assert_labels(&start["ticks"][axis], &start["ticks"].to_string());
+    }
+    assert_default_point(start, &["controller.k_tilt", "controller.k_tilt_rate"]);
 }
 
 /// Names that run script if a page puts them in as HTML (each sets `window.pwned` to

@@ -105,6 +105,21 @@ fn parse_non_finite(text: &str) -> std::result::Result<NonFinite, String> {
     }
 }
 
+/// `--panels`: which panels the plot draws.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Panels {
+    Main,
+    All,
+}
+
+fn parse_panels(text: &str) -> std::result::Result<Panels, String> {
+    match text {
+        "main" => Ok(Panels::Main),
+        "all" => Ok(Panels::All),
+        _ => Err(format!("unknown choice '{text}': use main or all")),
+    }
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Run a system (.json, .ssp or .ssd); without a file, the robot closed loop.
@@ -141,6 +156,10 @@ struct RunArgs {
     /// Also write <output>.html, the animated view of the robot (docs/view.md).
     #[arg(long)]
     view: bool,
+    /// The plot's panels: main (a robot run's tilt, position, command, voltage, IR
+    /// counts) or all (every column, one quantity per panel).
+    #[arg(long, value_parser = parse_panels, default_value = "main")]
+    panels: Panels,
     #[command(flatten)]
     timing: Timing,
     /// jacobi or gauss-seidel.
@@ -184,9 +203,13 @@ struct SimulateArgs {
 #[derive(clap::Args)]
 struct PlotArgs {
     csv: PathBuf,
-    /// Columns to plot (comma separated; default: all).
+    /// Columns to plot, one per panel (comma separated; default: the --panels).
     #[arg(long, value_delimiter = ',')]
     vars: Vec<String>,
+    /// Without --vars or --group: main (a robot run's first panels; any other CSV: all)
+    /// or all (every column, one quantity per panel).
+    #[arg(long, value_parser = parse_panels, default_value = "main")]
+    panels: Panels,
     /// A panel holding several columns, comma separated (repeatable).
     #[arg(long)]
     group: Vec<String>,
@@ -197,8 +220,14 @@ struct PlotArgs {
 
 #[derive(clap::Args)]
 struct ViewArgs {
-    /// Results CSV of a robot run.
-    csv: PathBuf,
+    /// Results CSVs of robot runs: the first one's view, compared with the others (their
+    /// lines on its plots, one colour per run; their robots translucent).
+    #[arg(required = true)]
+    csv: Vec<PathBuf>,
+    /// A parameter of the N-th run alone (1 is the first CSV), N:INSTANCE.NAME=VALUE
+    /// (repeatable): what the compared runs were given differently.
+    #[arg(long = "param-of", value_name = "N:INSTANCE.NAME=VALUE")]
+    param_of: Vec<String>,
     /// The system the run came from, for the plant's parameters (default: the robot's).
     #[arg(long)]
     system: Option<PathBuf>,
@@ -230,6 +259,9 @@ struct SweepArgs {
     /// to start, but an FMU that crashes or exits ends the study (docs/sweep.md).
     #[arg(long)]
     no_isolation: bool,
+    /// Also write the sweep's view, <output>.html, as `cosim view-sweep` does (docs/view.md).
+    #[arg(long)]
+    view: bool,
     #[command(flatten)]
     safety: Safety,
 }
@@ -291,10 +323,13 @@ struct ViewSweepArgs {
     output: Option<PathBuf>,
 }
 
-/// Writes `<base>.png` and `<base>.svg` and says so.
-fn plot_next_to(table: &cosim::csv::Table, panels: &[Panel], base: &Path) -> Result<()> {
+/// Writes `<base>.png` and `<base>.svg` and says so: the panels, and the constant
+/// columns of the CSV (`every_constant`) or of the panels in a table.
+fn plot_next_to(table: &cosim::csv::Table, panels: &[Panel], every_constant: bool, base: &Path) -> Result<()> {
     let (svg, png) = (base.with_extension("svg"), base.with_extension("png"));
-    plot::plot(table, panels, &svg, &png)?;
+    let mut constants = plot::constant_columns(table);
+    constants.retain(|(name, _)| every_constant || panels.iter().any(|p| p.columns.contains(name)));
+    plot::plot(table, panels, &constants, &svg, &png)?;
     eprintln!("plotted {} and {}", png.display(), svg.display());
     Ok(())
 }
@@ -345,6 +380,7 @@ fn run(args: RunArgs, options: Options) -> Result<()> {
         no_plot,
         view,
         safety,
+        panels,
         ..
     } = args;
     let mut outputs = vec![output.clone()];
@@ -357,6 +393,7 @@ fn run(args: RunArgs, options: Options) -> Result<()> {
     let mut inputs: Vec<PathBuf> = args_inputs(&description);
     inputs.extend(args_system.iter().cloned());
     refuse_overwrite(&outputs, &inputs)?;
+    create_folder_of(&output)?;
     let fmus = FmuSet::load_with(&description, safety.limits())?;
     let mut system = System::new(&description, &fmus, options)?;
     run_system(&mut system, &output, false)?;
@@ -367,13 +404,22 @@ fn run(args: RunArgs, options: Options) -> Result<()> {
             .iter()
             .map(|c| (c.name.clone(), c.unit.clone()))
             .collect();
-        let panels = plot::panels_per_unit(&table, &units);
-        plot_next_to(&table, &panels, &stem(&output))?;
+        plot_next_to(&table, &chosen_panels(&table, &units, panels), true, &stem(&output))?;
     }
     if view {
         write_view(&output, &description, &fmus, &view::path_beside(&output))?;
     }
     Ok(())
+}
+
+/// Makes the folder an output goes in, so that a command such as a sweep page's
+/// `-o pd-gains-runs/run-17.csv` works as printed.
+fn create_folder_of(output: &Path) -> Result<()> {
+    match output.parent().filter(|folder| !folder.as_os_str().is_empty()) {
+        Some(folder) => std::fs::create_dir_all(folder)
+            .map_err(|e| system(format!("{}: cannot create the folder ({e})", folder.display()))),
+        None => Ok(()),
+    }
 }
 
 /// The files a system reads besides its own: FMUs and its input CSV.
@@ -427,16 +473,48 @@ fn write_view(csv: &Path, description: &SystemDescription, fmus: &FmuSet, output
     Ok(())
 }
 
-/// `cosim view`: the view of a CSV written before, with the system's parameters.
+/// `cosim view`: the view of CSVs written before, each with the system's parameters, the
+/// `--param`s and its own `--param-of`s.
 fn view_csv(args: ViewArgs) -> Result<()> {
-    let settings = parameter_settings(&args.parameter_files, &args.params);
-    let description = described_system(args.system.as_deref(), &settings)?;
-    let fmus = FmuSet::load(&description)?;
-    let output = args.output.unwrap_or_else(|| view::path_beside(&args.csv));
-    let mut inputs = vec![args.csv.clone()];
+    let mut descriptions = Vec::with_capacity(args.csv.len());
+    for run in 1..=args.csv.len() {
+        let mut params = args.params.clone();
+        params.extend(params_of_run(&args.param_of, run, args.csv.len())?);
+        let settings = parameter_settings(&args.parameter_files, &params);
+        descriptions.push(described_system(args.system.as_deref(), &settings)?);
+    }
+    let fmus = FmuSet::load(&descriptions[0])?;
+    let output = args.output.unwrap_or_else(|| view::path_beside(&args.csv[0]));
+    let mut inputs = args.csv.clone();
     inputs.extend(args.system.iter().chain(&args.parameter_files).cloned());
     refuse_overwrite(std::slice::from_ref(&output), &inputs)?;
-    write_view(&args.csv, &description, &fmus, &output)
+    let runs: Vec<(&Path, &SystemDescription)> = args.csv.iter().map(PathBuf::as_path).zip(&descriptions).collect();
+    view::write_compared(&runs, &fmus, &output)?;
+    eprintln!("wrote the view {}", output.display());
+    Ok(())
+}
+
+/// The `--param-of N:INSTANCE.NAME=VALUE` of run `run` (of `runs`), as `--param`s.
+fn params_of_run(param_of: &[String], run: usize, runs: usize) -> Result<Vec<String>> {
+    let mut params = Vec::new();
+    for text in param_of {
+        let parsed = text
+            .split_once(':')
+            .and_then(|(n, p)| Some((n.parse::<usize>().ok()?, p)));
+        match parsed {
+            Some((n, param)) if (1..=runs).contains(&n) => {
+                if n == run {
+                    params.push(param.to_string());
+                }
+            }
+            _ => {
+                return Err(system(format!(
+                    "--param-of {text}: expected N:INSTANCE.NAME=VALUE, N a run from 1 to {runs}"
+                )));
+            }
+        }
+    }
+    Ok(params)
 }
 
 /// `--param name=value` of `cosim simulate` into the parameters or the start values.
@@ -517,6 +595,12 @@ fn simulate(args: SimulateArgs, options: Options) -> Result<()> {
     run_system(&mut system, &output, true)
 }
 
+/// The `--panels` of a CSV: a robot run's main ones (any other CSV's: all), or all.
+fn chosen_panels(table: &cosim::csv::Table, units: &[(String, Option<String>)], panels: Panels) -> Vec<Panel> {
+    let main = (panels == Panels::Main).then(|| plot::main_panels(table)).flatten();
+    main.unwrap_or_else(|| plot::panels_per_quantity(table, units))
+}
+
 /// `cosim plot`: chosen columns one per panel, or groups of columns per panel.
 fn plot_csv(args: PlotArgs) -> Result<()> {
     let PlotArgs {
@@ -524,6 +608,7 @@ fn plot_csv(args: PlotArgs) -> Result<()> {
         vars,
         group,
         output,
+        panels,
     } = args;
     let table = cosim::csv::Table::read(&csv)?;
     for name in vars
@@ -535,7 +620,11 @@ fn plot_csv(args: PlotArgs) -> Result<()> {
             return Err(system(format!("{}: no column '{}'", csv.display(), name.trim())));
         }
     }
-    let panels: Vec<Panel> = if group.is_empty() {
+    let chosen = vars.is_empty() && group.is_empty();
+    let panels: Vec<Panel> = if chosen {
+        let units: Vec<(String, Option<String>)> = table.names.iter().skip(1).map(|n| (n.clone(), None)).collect();
+        chosen_panels(&table, &units, panels)
+    } else if group.is_empty() {
         plot::panels_per_column(&table, &vars, 16)
     } else {
         group
@@ -546,7 +635,7 @@ fn plot_csv(args: PlotArgs) -> Result<()> {
             })
             .collect()
     };
-    plot_next_to(&table, &panels, &output.unwrap_or_else(|| stem(&csv)))
+    plot_next_to(&table, &panels, chosen, &output.unwrap_or_else(|| stem(&csv)))
 }
 
 /// `cosim sweep`: every run of a study (or of one shard) on `--jobs` threads, rows in run
@@ -590,6 +679,10 @@ fn sweep(args: SweepArgs, options: Options) -> Result<()> {
         )));
     }
     finished?;
+    if args.view {
+        let sweep = view::sweep::Sweep::read(&output, &study)?;
+        write_sweep_view(&sweep, &sweep.choose(None, None, None)?, &view::path_beside(&output))?;
+    }
     let seconds = started.elapsed().as_secs_f64();
     let report = format!(
         "{} runs ({} to {}) of {} on {jobs} thread{} in {seconds:.3} s ({:.1} runs/s); wrote {}\n{}",
@@ -643,11 +736,6 @@ fn view_sweep(args: ViewSweepArgs, options: Options) -> Result<()> {
     let sweep = view::sweep::Sweep::read(&args.csv, &study)?;
     let chosen = sweep.choose(args.metric.as_deref(), args.x.as_deref(), args.y.as_deref())?;
     let page = args.output.unwrap_or_else(|| view::path_beside(&args.csv));
-    // Made whether or not a run is asked for: every command the page shows writes into it.
-    let runs = view::sweep::run_csv(&page, 0);
-    let folder = runs.parent().unwrap_or(Path::new("."));
-    std::fs::create_dir_all(folder)
-        .map_err(|e| system(format!("{}: cannot create the folder ({e})", folder.display())))?;
     for index in sweep.selected(&args.runs, args.best)? {
         let arguments = view::sweep::rerun_arguments(&study, &page, index);
         eprintln!("run {index}: {}", view::sweep::shell_line(&arguments));
@@ -656,7 +744,12 @@ fn view_sweep(args: ViewSweepArgs, options: Options) -> Result<()> {
             run(run_args, options.clone())?;
         }
     }
-    sweep.write(&chosen, &page)?;
+    write_sweep_view(&sweep, &chosen, &page)
+}
+
+/// Writes the sweep's page and says where.
+fn write_sweep_view(sweep: &view::sweep::Sweep, chosen: &view::sweep::Chosen, page: &Path) -> Result<()> {
+    sweep.write(chosen, page)?;
     eprintln!("wrote the sweep's view {}", page.display());
     Ok(())
 }

@@ -113,9 +113,14 @@ pub struct SweptStudy {
 /// `cosim sweep study.json -o s.csv`, then `cosim view-sweep s.csv --study study.json ARGS`,
 /// in a fresh folder named `name`.
 pub fn swept_study(name: &str, args: &[&str]) -> SweptStudy {
+    swept_study_of(name, SWEEP_STUDY, args)
+}
+
+/// [`swept_study`] of another study: its JSON with `SYSTEM` for the robot system's path.
+pub fn swept_study_of(name: &str, study: &str, args: &[&str]) -> SweptStudy {
     let dir = temp_dir(name);
     let system = crate::root().join("systems/robot.json");
-    let study = SWEEP_STUDY.replace("SYSTEM", &system.display().to_string());
+    let study = study.replace("SYSTEM", &system.display().to_string());
     std::fs::write(dir.join("study.json"), study).unwrap();
     let (ok, _, stderr) = run_cosim(&["sweep", "study.json", "-o", "s.csv", "--jobs", "1"], &dir);
     assert!(ok, "{stderr}");

@@ -302,6 +302,24 @@ impl Study {
         values
     }
 
+    /// Whether the design's points fill a grid of their values (a grid, or no design):
+    /// the sweep's page draws a heat map of those, a scatter of the others.
+    pub fn is_grid(&self) -> bool {
+        matches!(self.points, Points::Grid(_) | Points::Single)
+    }
+
+    /// A varied parameter's value in the base system, before the study varies it: the
+    /// system's (or the study's fixed parameters'), else the model description's start.
+    pub fn base_value(&self, varied: &Varied) -> Option<f64> {
+        let spec = &self.description.fmus[varied.instance];
+        let model = &self.fmus.get(&spec.path)?.description;
+        let variable = model.variable(&varied.parameter)?;
+        match spec.parameters.get(&varied.parameter) {
+            Some(value) => crate::system::number_for(model, variable, value, "").ok(),
+            None => variable.start.as_deref().and_then(crate::view::parse_start),
+        }
+    }
+
     /// The system of one run: the base with its varied values set.
     pub fn description_of(&self, values: &[f64]) -> SystemDescription {
         let mut description = self.description.clone();

@@ -25,6 +25,8 @@ const STYLE: &str = include_str!("view.css");
 const SCRIPT: &str = include_str!("view.js");
 /// The style both pages share, before each page's own.
 const PAGE_STYLE: &str = include_str!("page.css");
+/// The script both pages share (the axes' ticks), before each page's own.
+const PAGE_SCRIPT: &str = include_str!("axis.js");
 
 /// Rows drawn at most; a longer run is decimated with its peaks kept.
 pub const MAX_ROWS: usize = 4000;
@@ -67,13 +69,37 @@ pub fn path_beside(csv: &Path) -> PathBuf {
 /// Writes the view of the run in `csv`, made from `description` with the FMUs `fmus`, to
 /// `output`.
 pub fn write(csv: &Path, description: &SystemDescription, fmus: &FmuSet, output: &Path) -> Result<()> {
-    let html = page(&Table::read(csv)?, csv, description, fmus)?;
+    write_compared(&[(csv, description)], fmus, output)
+}
+
+/// Writes the view of the first run compared with the others (`cosim view a.csv b.csv`):
+/// each run's CSV with the system it ran, to `output`.
+pub fn write_compared(runs: &[(&Path, &SystemDescription)], fmus: &FmuSet, output: &Path) -> Result<()> {
+    let mut data = Vec::with_capacity(runs.len());
+    for (csv, description) in runs {
+        data.push(page_data(&Table::read(csv)?, csv, description, fmus)?);
+    }
+    let mut first = data.remove(0);
+    if !data.is_empty() {
+        first["compare"] = Json::Array(data);
+    }
+    let html = fill(TEMPLATE, STYLE, SCRIPT, &first);
     std::fs::write(output, html).map_err(|e| system(format!("{}: cannot write the view ({e})", output.display())))?;
     Ok(())
 }
 
 /// The page of a run already read (from a file, or a run kept in memory): `csv` names it.
 pub fn page(table: &Table, csv: &Path, description: &SystemDescription, fmus: &FmuSet) -> Result<String> {
+    Ok(fill(
+        TEMPLATE,
+        STYLE,
+        SCRIPT,
+        &page_data(table, csv, description, fmus)?,
+    ))
+}
+
+/// The page's data of one run.
+fn page_data(table: &Table, csv: &Path, description: &SystemDescription, fmus: &FmuSet) -> Result<Json> {
     let instances: Vec<Instance> = description
         .fmus
         .iter()
@@ -85,12 +111,11 @@ pub fn page(table: &Table, csv: &Path, description: &SystemDescription, fmus: &F
             })
         })
         .collect();
-    let data = run_data(table, csv, description, &instances)?;
-    Ok(fill(TEMPLATE, STYLE, SCRIPT, &data))
+    run_data(table, csv, description, &instances)
 }
 
 /// The instance that has `variable` columns for every name in `variables`, other than `not`.
-fn instance_with<'t>(table: &'t Table, variables: &[&str], not: Option<&str>) -> Option<&'t str> {
+pub(crate) fn instance_with<'t>(table: &'t Table, variables: &[&str], not: Option<&str>) -> Option<&'t str> {
     table.names.iter().find_map(|name| {
         let (instance, variable) = name.split_once('.')?;
         let complete = variables
@@ -163,6 +188,7 @@ fn run_data(table: &Table, csv: &Path, description: &SystemDescription, instance
     let shown: BTreeMap<&str, Vec<f64>> = series.iter().map(|(role, values)| (*role, pick(values))).collect();
     Ok(json!({
         "title": csv.display().to_string(),
+        "sweepPage": sweep::page_of_run(csv),
         "plant": plant,
         "controller": controller,
         "rows": time.len(),
@@ -199,7 +225,8 @@ fn input_series(
     start.map(|value| (vec![value; time.len()], "start value"))
 }
 
-fn parse_start(text: &str) -> Option<f64> {
+/// A model description's start value as a number.
+pub(crate) fn parse_start(text: &str) -> Option<f64> {
     match text {
         "true" => Some(1.0),
         "false" => Some(0.0),
@@ -288,7 +315,7 @@ fn fill(template: &str, style: &str, script: &str, data: &Json) -> String {
     let data = script_safe(&data.to_string());
     template
         .replace("/*{{style}}*/", &format!("{PAGE_STYLE}{style}"))
-        .replace("/*{{script}}*/", script)
+        .replace("/*{{script}}*/", &format!("{PAGE_SCRIPT}{script}"))
         .replace("/*{{data}}*/", &data)
 }
 

@@ -11,9 +11,14 @@
   const NO_VALUE = "#c8c8c8";
   const FAILED = "#8c8c8c";
   const FELL = "#d02010";
+  // Runs that fell are not on the colour scale: their own pale red, crossed out.
+  const FELL_FILL = "#f3c4bd";
   // A viridis-like ramp, the same stops as `cosim plot-sweep`.
   const STOPS = [[68, 1, 84], [59, 82, 139], [33, 145, 140], [94, 201, 98], [253, 231, 37]];
-  const view = { metric: data.metric, x: data.x, y: data.y, cells: [], scale: null, hovered: null };
+  const view = {
+    metric: data.metric, x: data.x, y: data.y, log: false, cells: [], scale: null, kind: null,
+    hovered: null, pinned: false, copied: null, defaultPoint: null,
+  };
 
   function ramp(u) {
     const scaled = Math.min(Math.max(u, 0), 1) * 4;
@@ -49,6 +54,18 @@
 
   const column = (name) => data.runs.map((r) => r.values[data.varied.indexOf(name)]);
   const metricOf = (run) => run.metrics[data.metrics.indexOf(view.metric)];
+  /** A run on the colour scale: it neither failed nor stopped early (fell). */
+  const stayedUp = (run) => run.error === null && run.stoppedAt === null;
+  const defaultOf = (name) => (data.defaults[data.varied.indexOf(name)] ?? null);
+
+  /** Pixels of a value along a to-scale axis over the values' range (5 % either side). */
+  function linearAxis(values, from, to) {
+    let [lo, hi] = extent(values.filter((v) => v !== null));
+    if (!(hi > lo)) { lo = Number.isFinite(lo) ? lo - 0.5 : 0; hi = lo + 1; }
+    const pad = 0.05 * (hi - lo);
+    [lo, hi] = [lo - pad, hi + pad];
+    return { lo, hi, at: (v) => from + (v - lo) / (hi - lo) * (to - from) };
+  }
 
   // ---- the cells: where each run is drawn ------------------------------------------------
   function cellsOfHeatMap(box) {
@@ -73,32 +90,55 @@
         cells.push({ run, left: box.left + group.ix * w + k * width, top: box.top + box.height - (group.iy + 1) * h, width, height: h });
       });
     }
-    return { cells, xs, ys };
+    // The default between the levels it falls among, as the levels are evenly spaced.
+    const place = (levels, v) => {
+      if (v === null || v < levels[0] || v > levels[levels.length - 1]) return null;
+      const i = Math.min(levels.findIndex((l) => l >= v), levels.length - 1);
+      return i === 0 ? 0.5 : i - 0.5 + (v - levels[i - 1]) / (levels[i] - levels[i - 1]);
+    };
+    const [dx, dy] = [place(xs, defaultOf(view.x)), place(ys, defaultOf(view.y))];
+    const defaultAt = dx === null || dy === null ? null : { x: box.left + dx * w, y: box.top + box.height - dy * h };
+    return { cells, xs, ys, defaultAt };
   }
 
-  function cellsOfLine(box, lo, hi) {
-    const xs = levels(column(view.x));
-    const xAt = positions(xs);
-    const xColumn = data.varied.indexOf(view.x);
-    const w = box.width / xs.length;
-    const cells = data.runs.map((run) => {
-      const ix = xAt.get(run.values[xColumn]);
-      const value = metricOf(run);
-      const u = value === null ? 0 : (value - lo) / (hi - lo);
-      const cx = box.left + (ix + 0.5) * w;
-      const cy = value === null ? box.top + box.height - 6 : box.top + box.height * (1 - u);
+  /** A dot per run: to scale along x, and along y (scatter) or by the metric (line). */
+  function cellsOfDots(box, yValues) {
+    const xAxis = linearAxis(column(view.x), box.left, box.left + box.width);
+    const yAxis = linearAxis(yValues, box.top + box.height, box.top);
+    const cells = data.runs.map((run, i) => {
+      const [cx, v] = [xAxis.at(run.values[data.varied.indexOf(view.x)]), yValues[i]];
+      const cy = v === null ? box.top + box.height - 6 : yAxis.at(v);
       return { run, left: cx - 6, top: cy - 6, width: 12, height: 12 };
     });
-    return { cells, xs };
+    const [dx, dy] = [defaultOf(view.x), view.y ? defaultOf(view.y) : null];
+    const inside = (v, a) => v !== null && v >= a.lo && v <= a.hi;
+    let defaultAt = null;
+    if (inside(dx, xAxis) && (!view.y || inside(dy, yAxis))) {
+      defaultAt = { x: xAxis.at(dx), y: view.y ? yAxis.at(dy) : null };
+    }
+    return { cells, xAxis, yAxis, defaultAt };
+  }
+
+  // ---- the colour scale ------------------------------------------------------------------
+  /** The scale over the runs that stayed up; log when asked and every value is positive. */
+  function colourScale() {
+    const values = data.runs.filter(stayedUp).map(metricOf).filter((v) => v !== null);
+    let [lo, hi] = extent(values);
+    if (!(hi > lo)) { lo = values.length ? lo - 0.5 : 0; hi = lo + 1; }
+    const canLog = values.length > 0 && lo > 0;
+    const log = view.log && canLog;
+    const f = log ? Math.log10 : (v) => v;
+    return { min: lo, max: hi, log, canLog, unit: (v) => (f(v) - f(lo)) / (f(hi) - f(lo)) };
+  }
+
+  function colourOf(run, scale) {
+    if (run.error !== null) return FAILED;
+    if (!stayedUp(run)) return FELL_FILL;
+    const value = metricOf(run);
+    return value === null ? NO_VALUE : ramp(scale.unit(value));
   }
 
   // ---- drawing ---------------------------------------------------------------------------
-  function colourOf(run, lo, hi) {
-    const value = metricOf(run);
-    if (run.error !== null) return FAILED;
-    return value === null ? NO_VALUE : ramp((value - lo) / (hi - lo));
-  }
-
   function drawCell(ctx, cell, round) {
     ctx.fillStyle = cell.colour;
     if (round) {
@@ -140,38 +180,48 @@
     }
   }
 
-  function drawAxes(ctx, box, xs, ys, lo, hi) {
-    ctx.fillStyle = "#222222";
-    ctx.font = "12px sans-serif";
+  /** The labels of a heat map's levels, every one where there is room. */
+  function drawLevels(ctx, box, xs, ys) {
     ctx.textAlign = "center";
     const every = Math.ceil(xs.length / 12);
     xs.forEach((v, i) => {
       if (i % every === 0) ctx.fillText(short(v), box.left + (i + 0.5) * box.width / xs.length, box.top + box.height + 16);
     });
-    ctx.fillText(view.x, box.left + box.width / 2, box.top + box.height + 40);
     ctx.textAlign = "right";
-    if (ys) {
-      const everyY = Math.ceil(ys.length / 16);
-      ys.forEach((v, i) => {
-        if (i % everyY === 0) ctx.fillText(short(v), box.left - 6, box.top + box.height - (i + 0.5) * box.height / ys.length + 4);
-      });
-    } else {
-      for (let k = 0; k <= 4; k++) {
-        ctx.fillText(short(lo + (hi - lo) * k / 4), box.left - 6, box.top + box.height * (1 - k / 4) + 4);
-      }
-    }
+    const everyY = Math.ceil(ys.length / 16);
+    ys.forEach((v, i) => {
+      if (i % everyY === 0) ctx.fillText(short(v), box.left - 6, box.top + box.height - (i + 0.5) * box.height / ys.length + 4);
+    });
+  }
+
+  /** The ticks of to-scale axes (docs/view.md, "Ticks"). */
+  function drawScales(ctx, box, laid) {
+    ctx.textAlign = "center";
+    const xTicks = axis.ticks(laid.xAxis.lo, laid.xAxis.hi);
+    xTicks.values.forEach((v, i) => ctx.fillText(xTicks.labels[i], laid.xAxis.at(v), box.top + box.height + 16));
+    ctx.textAlign = "right";
+    const yTicks = axis.ticks(laid.yAxis.lo, laid.yAxis.hi);
+    yTicks.values.forEach((v, i) => ctx.fillText(yTicks.labels[i], box.left - 6, laid.yAxis.at(v) + 4));
+    view.ticks = { x: xTicks.labels, y: yTicks.labels };
+  }
+
+  function drawAxes(ctx, box, laid) {
+    ctx.fillStyle = "#222222";
+    ctx.font = "12px sans-serif";
+    if (view.kind === "heat map") drawLevels(ctx, box, laid.xs, laid.ys); else drawScales(ctx, box, laid);
+    ctx.textAlign = "center";
+    ctx.fillText(view.x, box.left + box.width / 2, box.top + box.height + 40);
     ctx.save();
     ctx.translate(18, box.top + box.height / 2);
     ctx.rotate(-Math.PI / 2);
-    ctx.textAlign = "center";
-    ctx.fillText(ys ? view.y : view.metric, 0, 0);
+    ctx.fillText(view.y || view.metric, 0, 0);
     ctx.restore();
     ctx.strokeStyle = "#888888";
     ctx.lineWidth = 1;
     ctx.strokeRect(box.left - 0.5, box.top - 0.5, box.width + 1, box.height + 1);
   }
 
-  function drawColourBar(ctx, box, lo, hi) {
+  function drawColourBar(ctx, box, scale) {
     const left = box.left + box.width + 24;
     const steps = 64;
     for (let i = 0; i < steps; i++) {
@@ -180,15 +230,16 @@
     }
     ctx.fillStyle = "#222222";
     ctx.textAlign = "left";
+    const at = (u) => (scale.log ? scale.min * (scale.max / scale.min) ** u : scale.min + (scale.max - scale.min) * u);
     for (let k = 0; k <= 4; k++) {
-      ctx.fillText(short(lo + (hi - lo) * k / 4), left + 24, box.top + box.height * (1 - k / 4) + 4);
+      ctx.fillText(short(at(k / 4)), left + 24, box.top + box.height * (1 - k / 4) + 4);
     }
     ctx.save();
     ctx.translate(left + 92, box.top + box.height / 2);
     ctx.rotate(Math.PI / 2);
     ctx.textAlign = "center";
     ctx.textBaseline = "middle";
-    ctx.fillText(view.metric, 0, 0);
+    ctx.fillText(`${view.metric}${scale.log ? " (log)" : ""}, runs that stayed up`, 0, 0);
     ctx.restore();
   }
 
@@ -212,6 +263,26 @@
     ctx.stroke();
   }
 
+  /** The system's default point: a ring (a vertical line on a line plot). */
+  function drawDefault(ctx, box, at) {
+    view.defaultPoint = at;
+    if (at === null) return;
+    ctx.lineWidth = 2;
+    for (const [colour, width] of [["#ffffff", 5], ["#111111", 2]]) {
+      ctx.strokeStyle = colour;
+      ctx.lineWidth = width;
+      ctx.beginPath();
+      if (at.y === null) {
+        ctx.moveTo(at.x, box.top);
+        ctx.lineTo(at.x, box.top + box.height);
+      } else {
+        ctx.arc(at.x, at.y, DEFAULT_RADIUS, 0, 2 * Math.PI);
+      }
+      ctx.stroke();
+    }
+  }
+  const DEFAULT_RADIUS = 8;
+
   function draw() {
     const ratio = window.devicePixelRatio || 1;
     const width = canvas.clientWidth;
@@ -223,18 +294,29 @@
     ctx.fillStyle = "#ffffff";
     ctx.fillRect(0, 0, width, height);
     const box = { left: MARGIN.left, top: MARGIN.top, width: width - MARGIN.left - MARGIN.right, height: height - MARGIN.top - MARGIN.bottom };
-    const values = data.runs.map(metricOf).filter((v) => v !== null);
-    let [lo, hi] = extent(values);
-    if (!(hi > lo)) { lo = values.length ? lo - 0.5 : 0; hi = lo + 1; }
-    view.scale = { min: lo, max: hi };
-    const laid = view.y ? cellsOfHeatMap(box) : cellsOfLine(box, lo, hi);
+    const scale = colourScale();
+    view.scale = scale;
+    document.getElementById("log").disabled = !scale.canLog;
+    view.kind = !view.y ? "line" : data.grid ? "heat map" : "scatter";
+    const laid = view.kind === "heat map" ? cellsOfHeatMap(box)
+      : cellsOfDots(box, view.y ? column(view.y) : data.runs.map(metricOf));
     view.cells = laid.cells;
-    for (const cell of view.cells) cell.colour = colourOf(cell.run, lo, hi);
-    if (!view.y) drawMeans(ctx, view.cells);
-    for (const cell of view.cells) drawCell(ctx, cell, !view.y);
-    drawAxes(ctx, box, laid.xs, laid.ys, lo, hi);
-    drawColourBar(ctx, box, lo, hi);
+    view.ticks = null;
+    for (const cell of view.cells) cell.colour = colourOf(cell.run, scale);
+    if (view.kind === "line") drawMeans(ctx, view.cells);
+    for (const cell of view.cells) drawCell(ctx, cell, view.kind !== "heat map");
+    drawAxes(ctx, box, laid);
+    drawColourBar(ctx, box, scale);
+    drawDefault(ctx, box, laid.defaultAt);
     drawHeadline();
+    drawKey();
+  }
+
+  /** The key under the map: what the default point is. */
+  function drawKey() {
+    const named = [view.x, view.y].filter((n) => n).map((n) => `${n} = ${short(defaultOf(n))}`);
+    const where = view.defaultPoint === null ? "outside the drawn range" : "the black ring";
+    document.getElementById("default-key").textContent = `The system's default (${named.join(", ")}): ${where}.`;
   }
 
   // ---- the headline and the menus --------------------------------------------------------
@@ -273,11 +355,17 @@
     view.x = x;
     view.y = y === x ? null : y;
     document.getElementById("y").value = view.y || "";
-    hideTooltip();
+    hideTooltip(true);
     draw();
   }
 
-  // ---- hover and click -------------------------------------------------------------------
+  function setLog(log) {
+    view.log = log;
+    document.getElementById("log").checked = log;
+    draw();
+  }
+
+  // ---- hover, pin, copy ------------------------------------------------------------------
   function cellAt(event) {
     const rect = canvas.getBoundingClientRect();
     const x = event.clientX - rect.left;
@@ -296,14 +384,57 @@
     return tr;
   }
 
-  function showTooltip(cell, event) {
+  /** Copies the run's command: the clipboard API, else the selection's copy command. */
+  function copyCommand(run, button) {
+    const done = (result) => {
+      view.copied = { run: run.run, text: run.command, result };
+      button.textContent = result === "copied" ? "Copied" : "Not copied: select the command";
+    };
+    const fallback = () => {
+      const area = document.createElement("textarea");
+      area.value = run.command;
+      document.body.appendChild(area);
+      area.select();
+      const copied = document.execCommand("copy");
+      area.remove();
+      done(copied ? "copied" : "failed");
+    };
+    if (navigator.clipboard && window.isSecureContext) {
+      navigator.clipboard.writeText(run.command).then(() => done("copied"), fallback);
+    } else {
+      fallback();
+    }
+  }
+
+  /** What a pinned tooltip adds: the copy button and the link to the view. */
+  function pinnedActions(run) {
+    const actions = document.createElement("div");
+    actions.className = "actions";
+    const button = document.createElement("button");
+    button.id = "copy";
+    button.textContent = "Copy command";
+    button.addEventListener("click", (event) => {
+      event.stopPropagation();
+      copyCommand(run, button);
+    });
+    actions.appendChild(button);
+    if (run.viewed) {
+      const open = document.createElement("a");
+      open.id = "open";
+      open.href = run.href;
+      open.textContent = "Open the view";
+      actions.appendChild(open);
+    }
+    return actions;
+  }
+
+  function showTooltip(cell, event, pinned) {
     const run = cell.run;
     const title = document.createElement("strong");
     title.textContent = `run ${run.run}`;
     const table = document.createElement("table");
     data.varied.forEach((name, i) => table.appendChild(row(name, short(run.values[i]), name === view.x || name === view.y)));
     data.metrics.forEach((name, i) => table.appendChild(row(name, run.metrics[i] === null ? "–" : String(run.metrics[i]), name === view.metric)));
-    const parts = [title, table];
     const note = document.createElement("div");
     if (run.stoppedAt !== null) {
       note.className = "fell";
@@ -311,31 +442,44 @@
     }
     if (run.error !== null) note.textContent = `failed: ${run.error}`;
     const link = document.createElement("div");
-    link.textContent = run.viewed ? `view: ${run.href} (click)` : `view: ${run.href}, not written yet: run`;
+    link.textContent = run.viewed ? `view: ${run.href}` : `view: ${run.href}, not written yet: run`;
     const command = document.createElement("code");
     command.textContent = run.command;
-    tooltip.replaceChildren(...parts, note, link, command);
+    const hint = document.createElement("div");
+    hint.className = "hint";
+    hint.textContent = pinned ? "Esc or a click elsewhere: unpin" : "click: pin, to copy the command or open the view";
+    const parts = [title, table, note, link, command];
+    tooltip.replaceChildren(...parts, ...(pinned ? [pinnedActions(run)] : []), hint);
     tooltip.hidden = false;
+    tooltip.classList.toggle("pinned", pinned);
     const stage = document.getElementById("stage").getBoundingClientRect();
     const x = event.clientX - stage.left + 16;
     tooltip.style.left = `${Math.min(x, stage.width - tooltip.offsetWidth - 4)}px`;
     tooltip.style.top = `${event.clientY - stage.top + 16}px`;
     view.hovered = run.run;
+    view.pinned = pinned;
   }
 
-  function hideTooltip() {
+  /** Hides the tooltip; a pinned one only when asked (`unpin`). */
+  function hideTooltip(unpin) {
+    if (view.pinned && !unpin) return;
     tooltip.hidden = true;
     view.hovered = null;
+    view.pinned = false;
   }
 
   canvas.addEventListener("mousemove", (event) => {
+    if (view.pinned) return;
     const cell = cellAt(event);
-    if (cell) showTooltip(cell, event); else hideTooltip();
+    if (cell) showTooltip(cell, event, false); else hideTooltip(false);
   });
-  canvas.addEventListener("mouseleave", hideTooltip);
+  canvas.addEventListener("mouseleave", () => hideTooltip(false));
   canvas.addEventListener("click", (event) => {
     const cell = cellAt(event);
-    if (cell) window.location.href = cell.run.href;
+    if (cell) showTooltip(cell, event, true); else hideTooltip(true);
+  });
+  document.addEventListener("keydown", (event) => {
+    if (event.key === "Escape") hideTooltip(true);
   });
   window.addEventListener("resize", draw);
 
@@ -343,6 +487,7 @@
   fillMenu("metric", data.metrics, view.metric, false);
   fillMenu("x", data.varied, view.x, false);
   fillMenu("y", data.varied, view.y, true);
+  document.getElementById("log").addEventListener("change", (event) => setLog(event.target.checked));
   draw();
 
   // ---- the test hook (docs/view.md) ------------------------------------------------------
@@ -352,19 +497,31 @@
   }
 
   function tooltipState() {
-    if (tooltip.hidden) return { shown: false, run: null };
+    if (tooltip.hidden) return { shown: false, run: null, pinned: false };
     const box = tooltip.getBoundingClientRect();
     return {
-      shown: true, run: view.hovered, text: tooltip.textContent, command: tooltip.querySelector("code").textContent,
+      shown: true, run: view.hovered, pinned: view.pinned, text: tooltip.textContent,
+      command: tooltip.querySelector("code").textContent,
       box: { left: box.left, top: box.top, right: box.right, bottom: box.bottom },
     };
   }
 
+  function defaultState() {
+    const at = view.defaultPoint;
+    const values = [view.x, view.y].filter((n) => n).map(defaultOf);
+    if (at === null) return { values, shown: false };
+    const rect = canvas.getBoundingClientRect();
+    return { values, shown: true, x: rect.left + at.x, y: at.y === null ? null : rect.top + at.y, radius: DEFAULT_RADIUS };
+  }
+
   window.sweepView = {
     state() {
+      const scale = view.scale;
       return {
-        metric: view.metric, x: view.x, y: view.y, kind: view.y ? "heat map" : "line",
-        runs: data.runs.length, cells: view.cells.length, colourScale: view.scale,
+        metric: view.metric, x: view.x, y: view.y, kind: view.kind,
+        runs: data.runs.length, cells: view.cells.length,
+        colourScale: { min: scale.min, max: scale.max, log: scale.log, canLog: scale.canLog },
+        fallenColour: FELL_FILL, ticks: view.ticks, defaultPoint: defaultState(), copied: view.copied,
         drawnCells: view.cells.map((c) => ({
           run: c.run.run, colour: c.colour, href: c.run.href, command: c.run.command,
           fallen: c.run.stoppedAt !== null, viewed: c.run.viewed,
@@ -375,6 +532,6 @@
         tooltip: tooltipState(),
       };
     },
-    show,
+    show, setLog,
   };
 })();

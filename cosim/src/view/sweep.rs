@@ -197,6 +197,8 @@ impl<'a> Sweep<'a> {
                 "goal": if b.goal == Goal::Min { "min" } else { "max" },
             })),
             "stopWhen": study.stop_when.as_ref().map(|c| &c.variable),
+            "grid": study.is_grid(),
+            "defaults": study.varied.iter().map(|v| study.base_value(v)).collect::<Vec<_>>(),
             "studyRuns": study.runs(),
             "runs": runs,
         })
@@ -226,6 +228,16 @@ fn error_texts(csv: &Path) -> Vec<Option<String>> {
 /// The folder of the run views of `page`: `<page stem>-runs`, beside it.
 fn runs_dir_name(page: &Path) -> String {
     format!("{}-runs", page.file_stem().unwrap_or_default().to_string_lossy())
+}
+
+/// The sweep page a run's CSV belongs to, relative to the run's view: `../NAME.html` for
+/// `NAME-runs/run-N.csv` (where `view-sweep` puts it), else none.
+pub fn page_of_run(csv: &Path) -> Option<String> {
+    let folder = csv.parent()?.file_name()?.to_str()?;
+    let stem = csv.file_stem()?.to_str()?;
+    let run = stem.strip_prefix("run-")?;
+    let name = folder.strip_suffix("-runs").filter(|n| !n.is_empty())?;
+    (!run.is_empty() && run.bytes().all(|b| b.is_ascii_digit())).then(|| format!("../{name}.html"))
 }
 
 /// Where run `run`'s CSV (and its view, `.html`) goes.
@@ -277,5 +289,8 @@ mod tests {
         let page = Path::new("out/pd-gains.html");
         assert_eq!(run_csv(page, 17), Path::new("out/pd-gains-runs/run-17.csv"));
         assert_eq!(runs_dir_name(page), "pd-gains-runs");
+        assert_eq!(page_of_run(&run_csv(page, 17)).as_deref(), Some("../pd-gains.html"));
+        assert_eq!(page_of_run(Path::new("out/results.csv")), None);
+        assert_eq!(page_of_run(Path::new("-runs/run-1.csv")), None);
     }
 }
