@@ -1,7 +1,8 @@
 //! `PDController`: the four-gain PD balancing controller of the paper (Fig. 5) as an
 //! FMI 2.0 Co-Simulation FMU. The algorithm is in [`algorithm`], the derivation of the
-//! default gains in [`design`]; this file holds the variable table and the FMI glue
-//! (sampling on a fixed grid inside `fmi2DoStep`).
+//! default gains in [`design`]; this file holds the variable table and the model's step
+//! (sampling on a fixed grid inside `fmi2DoStep`). This crate exports no FMI symbol: the
+//! FMU's library is `controller/fmi2`.
 
 pub mod algorithm;
 pub mod design;
@@ -385,9 +386,9 @@ impl Model for PdController {
     }
 }
 
-fmi2_export::export_fmu!(
-    PdController,
-    r#"<h2>What it does</h2>
+/// The prose of the FMU's `documentation/index.html`, which the export crate
+/// (`controller/fmi2`) hands to the layer with the table.
+pub const DOCUMENTATION: &str = r#"<h2>What it does</h2>
 <p>The controller of <i>Practical implementation of a self-balancing robot using infrared sensors</i>
 (Aubakir, Kappassov, Saudabayev, Shintemirov) in discrete time: the tilt signal
 <code>d = mean(front) - mean(back)</code> of the four IR rangefinders (ADC counts converted to metres
@@ -430,5 +431,4 @@ sensor figures). <code>tilt_measurement</code> picks the measured angle: the IR 
 the accelerometer's atan2(f_x, f_z), or both. Connect the plant's <code>gyro</code>,
 <code>accelerometer_x</code> and <code>accelerometer_z</code>; plot <code>tilt_estimate</code> against the
 plant's <code>theta</code>. With <code>pd</code> and a fused estimator the law reads d = 2a tan(theta_hat) and
-d' = 2a theta_hat'/cos^2(theta_hat).</p>"#
-);
+d' = 2a theta_hat'/cos^2(theta_hat).</p>"#;

@@ -4,7 +4,8 @@
 //!
 //! The equations live in the `robot-physics` crate (cart-pendulum, motors and backlash, IR
 //! rangefinders, encoders, noise), re-exported here; [`model`] holds the variable table and
-//! the solver loop; the FMI functions come from the shared `fmi2-export` layer.
+//! the solver loop. This crate exports no FMI symbol: the FMU's library is `fmu/fmi2`, the
+//! shared `fmi2-export` layer around this model.
 
 pub mod model;
 
@@ -12,4 +13,6 @@ pub use robot_physics::{drive, dynamics, robot, sensors};
 
 pub use model::BalancingRobot;
 
-fmi2_export::export_fmu!(BalancingRobot, include_str!("documentation.html"));
+/// The prose of the FMU's `documentation/index.html`, which the export crate
+/// (`fmu/fmi2`) hands to the layer with the table.
+pub const DOCUMENTATION: &str = include_str!("documentation.html");

@@ -35,27 +35,27 @@ struct FmuCrate {
 
 const FMUS: &[FmuCrate] = &[
     FmuCrate {
-        package: "balancing-robot",
+        package: "balancing-robot-fmi2",
         model_identifier: "BalancingRobot",
         test_only: false,
     },
     FmuCrate {
-        package: "pd-controller",
+        package: "pd-controller-fmi2",
         model_identifier: "PDController",
         test_only: false,
     },
     FmuCrate {
-        package: "test-feedthrough",
+        package: "test-feedthrough-fmi2",
         model_identifier: "Feedthrough",
         test_only: true,
     },
     FmuCrate {
-        package: "test-gain",
+        package: "test-gain-fmi2",
         model_identifier: "Gain",
         test_only: true,
     },
     FmuCrate {
-        package: "test-integrator",
+        package: "test-integrator-fmi2",
         model_identifier: "Integrator",
         test_only: true,
     },

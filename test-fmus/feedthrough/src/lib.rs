@@ -109,10 +109,9 @@ impl Model for Feedthrough {
     }
 }
 
-fmi2_export::export_fmu!(
-    Feedthrough,
-    "<p>Test FMU: each output is its input held during the last step; <code>stop_at</code> asks the master to stop.</p>"
-);
+/// The prose of the FMU's `documentation/index.html`, which the export crate
+/// (`test-fmus/feedthrough/fmi2`) hands to the layer with the table.
+pub const DOCUMENTATION: &str = "<p>Test FMU: each output is its input held during the last step; <code>stop_at</code> asks the master to stop.</p>";
 
 #[cfg(test)]
 mod tests {

@@ -99,10 +99,9 @@ fn overflow_check(output: f64) -> Result<(), String> {
     }
 }
 
-fmi2_export::export_fmu!(
-    Gain,
-    "<p>Test FMU: <code>y(t+h) = k*u(t)</code>, Integer and Boolean copies.</p>"
-);
+/// The prose of the FMU's `documentation/index.html`, which the export crate
+/// (`test-fmus/gain/fmi2`) hands to the layer with the table.
+pub const DOCUMENTATION: &str = "<p>Test FMU: <code>y(t+h) = k*u(t)</code>, Integer and Boolean copies.</p>";
 
 #[cfg(test)]
 mod tests {

@@ -56,10 +56,9 @@ impl Model for Integrator {
     }
 }
 
-fmi2_export::export_fmu!(
-    Integrator,
-    "<p>Test FMU: forward Euler <code>x(t+h) = x(t) + h*u(t)</code>.</p>"
-);
+/// The prose of the FMU's `documentation/index.html`, which the export crate
+/// (`test-fmus/integrator/fmi2`) hands to the layer with the table.
+pub const DOCUMENTATION: &str = "<p>Test FMU: forward Euler <code>x(t+h) = x(t) + h*u(t)</code>.</p>";
 
 #[cfg(test)]
 mod tests {
