@@ -8,8 +8,7 @@
 use crate::estimator::{Estimator, EstimatorKind, EstimatorSettings, InertialReadings, SampleInputs};
 use crate::mode_defaults::{DEFAULT_LQR_GAINS, DEFAULT_PID_GAINS};
 use crate::modes::{Integrals, Mode, PidGains, StateGains, TiltEstimate, estimated_state, saturate};
-use robot_physics::robot::{ENCODER_COUNTS_PER_REV, WHEEL_RADIUS};
-use robot_physics::sensors::{IrSensors, LINE_TRACKER_TYPE};
+pub use crate::sensor_model::SensorModel;
 use serde::{Deserialize, Serialize};
 
 /// The measurements of one sample, raw as the plant delivers them.
@@ -21,87 +20,6 @@ pub struct Readings {
     pub encoders: [i32; 2],
     /// Gyro and accelerometer (read by the estimators other than `ir`).
     pub inertial: InertialReadings,
-}
-
-/// What converts raw counts to metres; must agree with the plant (see docs/controller.md).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct SensorModel {
-    /// Wheel radius r, m.
-    pub wheel_radius: f64,
-    /// Encoder ticks per wheel revolution.
-    pub encoder_counts_per_rev: i32,
-    /// GP2D120-class curve V = k/d + v0: k in V·m, v0 in V.
-    pub ir_curve_k: f64,
-    pub ir_curve_v0: f64,
-    pub adc_bits: i32,
-    pub adc_reference_voltage: f64,
-    /// The longest distance the inverse curve returns (for voltages at or below v0), m.
-    pub ir_max_distance: f64,
-    /// Horizontal distance a of the IR sensors from the axle (only for the tilt angle), m.
-    pub ir_sensor_distance: f64,
-    /// The characteristic to invert (`robot_physics::sensors::GP2D120_TYPE` or
-    /// `LINE_TRACKER_TYPE`), and the Line Tracker's best distance (m) and floor reflectivity.
-    pub ir_sensor_type: i32,
-    pub ir_peak_distance: f64,
-    pub floor_reflectivity: f64,
-}
-
-impl Default for SensorModel {
-    fn default() -> Self {
-        // The plant's defaults, from the one place they are defined.
-        let ir = IrSensors::GP2D120;
-        SensorModel {
-            wheel_radius: WHEEL_RADIUS,
-            encoder_counts_per_rev: ENCODER_COUNTS_PER_REV,
-            ir_curve_k: ir.curve_k,
-            ir_curve_v0: ir.curve_v0,
-            adc_bits: ir.adc_bits,
-            adc_reference_voltage: ir.adc_reference_voltage,
-            ir_max_distance: 1.0,
-            ir_sensor_distance: ir.distance_from_axle,
-            ir_sensor_type: ir.sensor_type,
-            ir_peak_distance: ir.peak_distance,
-            floor_reflectivity: ir.floor_reflectivity,
-        }
-    }
-}
-
-impl SensorModel {
-    /// Inverse of the sensor characteristic: ADC counts → voltage → distance (m).
-    /// GP2D120: voltages at or below v0 + k/d_max (no echo, or a very far floor) read d_max.
-    /// Line Tracker: its far branch (`IrSensors::line_tracker_distance`).
-    pub fn ir_distance(&self, counts: i32) -> f64 {
-        let full = ((1i64 << self.adc_bits) - 1) as f64;
-        let voltage = f64::from(counts) / full * self.adc_reference_voltage;
-        if self.ir_sensor_type == LINE_TRACKER_TYPE {
-            let sensor = IrSensors {
-                sensor_type: LINE_TRACKER_TYPE,
-                peak_distance: self.ir_peak_distance,
-                floor_reflectivity: self.floor_reflectivity,
-                ..IrSensors::GP2D120
-            };
-            return sensor.line_tracker_distance(voltage, self.ir_max_distance);
-        }
-        let above = (voltage - self.ir_curve_v0).max(self.ir_curve_k / self.ir_max_distance);
-        self.ir_curve_k / above
-    }
-
-    /// Eq. (1) before calibration: mean(front) − mean(back), m.
-    pub fn raw_tilt(&self, ir: [i32; 4]) -> f64 {
-        let [fl, fr, bl, br] = ir.map(|c| self.ir_distance(c));
-        0.5 * (fl + fr) - 0.5 * (bl + br)
-    }
-
-    /// The tilt angle that a tilt signal d means: atan(d / 2a), rad.
-    pub fn tilt_angle(&self, tilt: f64) -> f64 {
-        (tilt / (2.0 * self.ir_sensor_distance)).atan()
-    }
-
-    /// Distance travelled from the start: mean of the two encoders × 2πr / counts, m.
-    pub fn position(&self, encoders: [i32; 2]) -> f64 {
-        let ticks = 0.5 * (f64::from(encoders[0]) + f64::from(encoders[1]));
-        ticks * std::f64::consts::TAU * self.wheel_radius / f64::from(self.encoder_counts_per_rev)
-    }
 }
 
 /// The filtered differentiator, eq. (2) of the paper in its usual sign:
@@ -364,6 +282,7 @@ impl Controller {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use robot_physics::sensors::IrSensors;
 
     /// Counts that the plant's own sensor model gives for distance d (no noise).
     fn counts_for(distance: f64) -> i32 {

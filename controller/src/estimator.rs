@@ -10,21 +10,11 @@
 //! (f_x = p̈·cosθ − h·θ̈ + g·sinθ), which its variance below does not count: on a robot that
 //! drives back and forth the IR angle is the better reference (docs/controller.md).
 
-use crate::algorithm::SensorModel;
 use crate::modes::TiltEstimate;
+use crate::sensor_model::SensorModel;
 use robot_physics::inertial::{Accelerometer, Gyro, sampled_noise_std};
 use robot_physics::sensors::IrSensors;
 use serde::{Deserialize, Serialize};
-
-impl TiltEstimate {
-    /// The tilt signals (d, d') that this estimate means for the paper's PD law:
-    /// d = 2a·tanθ̂, d' = 2a·θ̂̇/cos²θ̂ (the inverse of `TiltEstimate::from_ir`).
-    pub fn as_ir_signals(&self, ir_sensor_distance: f64) -> (f64, f64) {
-        let two_a = 2.0 * ir_sensor_distance;
-        let cos = self.angle.cos();
-        (two_a * self.angle.tan(), two_a * self.rate / (cos * cos))
-    }
-}
 
 /// Which estimator (the `estimator` parameter's values, in this order: 1, 2, 3).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -48,6 +48,14 @@ impl TiltEstimate {
             rate: tilt_rate * two_a / (two_a * two_a + tilt * tilt),
         }
     }
+
+    /// The tilt signals (d, d') that this estimate means for the paper's PD law:
+    /// d = 2a·tanθ̂, d' = 2a·θ̂̇/cos²θ̂ (the inverse of [`TiltEstimate::from_ir`]).
+    pub fn as_ir_signals(&self, ir_sensor_distance: f64) -> (f64, f64) {
+        let two_a = 2.0 * ir_sensor_distance;
+        let cos = self.angle.cos();
+        (two_a * self.angle.tan(), two_a * self.rate / (cos * cos))
+    }
 }
 
 /// The estimated state (p̂, θ̂, ṗ̂, θ̂̇) from the wheel signals and the tilt estimate:

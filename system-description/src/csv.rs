@@ -40,14 +40,6 @@ pub fn fields(line: &str) -> Vec<String> {
     out
 }
 
-fn parse_number(text: &str) -> Option<f64> {
-    match text.to_ascii_lowercase().as_str() {
-        "true" => Some(1.0),
-        "false" => Some(0.0),
-        t => t.parse().ok(),
-    }
-}
-
 impl Table {
     /// A table of columns as a CSV file with a header line and no blank lines holds them.
     pub fn from_columns(names: Vec<String>, columns: Vec<Vec<f64>>) -> Table {
@@ -98,8 +90,8 @@ impl Table {
                 ));
             }
             for (c, value) in values.iter().enumerate() {
-                let number =
-                    parse_number(value).ok_or_else(|| bad(i + 1, c + 1, format!("\"{value}\" is not a number")))?;
+                let number = crate::values::number_text(value)
+                    .ok_or_else(|| bad(i + 1, c + 1, format!("\"{value}\" is not a number")))?;
                 columns[c].push(number);
             }
             let time = columns[0][columns[0].len() - 1];

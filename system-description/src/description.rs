@@ -4,7 +4,7 @@
 //! Plain data, `Clone + Send`: a parallel sweep builds one system per worker
 //! from one description, changing parameters in each copy.
 
-use crate::error::{Error, Result, file_error, system};
+use crate::error::{Result, file_error, parse_json, system};
 use crate::read::{SYSTEM_FILE, read_capped};
 use crate::ssp::SspArchive;
 use serde::Deserialize;
@@ -234,12 +234,7 @@ pub enum Base {
 
 impl SystemDescription {
     pub fn from_json(file: &str, text: &str, base: Base) -> Result<SystemDescription> {
-        let mut description: SystemDescription = serde_json::from_str(text).map_err(|e| Error::Parse {
-            file: file.into(),
-            line: e.line(),
-            column: e.column(),
-            message: e.to_string(),
-        })?;
+        let mut description: SystemDescription = parse_json(file, text)?;
         description.base = base;
         description.apply_parameter_files()?;
         Ok(description)
@@ -250,7 +245,7 @@ impl SystemDescription {
         let file = path.display().to_string();
         let text = read_capped(path, SYSTEM_FILE)?;
         let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        let value = parse_json(&file, &text)?;
+        let value: serde_json::Value = parse_json(&file, &text)?;
         if value.get("extends").is_none() {
             return SystemDescription::from_json(&file, &text, Base::Dir(dir));
         }
@@ -288,15 +283,6 @@ impl SystemDescription {
             _ => PathBuf::from(file),
         }
     }
-}
-
-fn parse_json(file: &str, text: &str) -> Result<serde_json::Value> {
-    serde_json::from_str(text).map_err(|e| Error::Parse {
-        file: file.into(),
-        line: e.line(),
-        column: e.column(),
-        message: e.to_string(),
-    })
 }
 
 /// How deep `extends` may chain before it is taken for a cycle.

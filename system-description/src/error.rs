@@ -34,6 +34,17 @@ impl From<fmi2_model_description::ParseError> for Error {
     }
 }
 
+/// A JSON file's contents (a system, a parameter file, a study), or the parse error with
+/// its line and column: the one mapping from serde_json's errors.
+pub fn parse_json<T: serde::de::DeserializeOwned>(file: &str, text: &str) -> Result<T> {
+    serde_json::from_str(text).map_err(|e| Error::Parse {
+        file: file.into(),
+        line: e.line(),
+        column: e.column(),
+        message: e.to_string(),
+    })
+}
+
 /// A system-description error; the message names the culprit.
 pub fn system(message: impl Into<String>) -> Error {
     Error::System(message.into())

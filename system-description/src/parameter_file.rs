@@ -8,7 +8,7 @@
 //! ```
 
 use crate::description::{SystemDescription, Value};
-use crate::error::{Error, Result, file_error};
+use crate::error::{Result, file_error, parse_json};
 use crate::read::{PARAMETER_FILE, read_capped};
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -31,12 +31,7 @@ impl ParameterFile {
     pub fn load(path: &Path) -> Result<ParameterFile> {
         let file = path.display().to_string();
         let text = read_capped(path, PARAMETER_FILE)?;
-        let mut parameters: ParameterFile = serde_json::from_str(&text).map_err(|e| Error::Parse {
-            file: file.clone(),
-            line: e.line(),
-            column: e.column(),
-            message: e.to_string(),
-        })?;
+        let mut parameters: ParameterFile = parse_json(&file, &text)?;
         parameters.file = file;
         Ok(parameters)
     }

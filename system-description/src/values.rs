@@ -37,6 +37,17 @@ pub fn number_for(model: &ModelDescription, variable: &ScalarVariable, value: &V
     }
 }
 
+/// A number as a CSV field or a model description's start value writes it: `true` and
+/// `false` (any case) are 1 and 0. (A value typed on the command line or in a file keeps
+/// its kind instead: `cosim::settings::parse_value`.)
+pub fn number_text(text: &str) -> Option<f64> {
+    match text.to_ascii_lowercase().as_str() {
+        "true" => Some(1.0),
+        "false" => Some(0.0),
+        t => t.parse().ok(),
+    }
+}
+
 /// The items of an Enumeration variable's type as a message lists them.
 fn items_text(kind: &fmi2_model_description::SimpleType) -> String {
     let items: Vec<String> = kind.items.iter().map(|i| format!("{} ({})", i.name, i.value)).collect();

@@ -202,12 +202,7 @@ impl Study {
     /// `system` path is relative to.
     pub fn from_json(file: &str, text: &str, dir: &Path, limits: Limits) -> Result<Study> {
         let file = file.to_string();
-        let study: StudyFile = serde_json::from_str(text).map_err(|e| system_description::Error::Parse {
-            file: file.clone(),
-            line: e.line(),
-            column: e.column(),
-            message: e.to_string(),
-        })?;
+        let study: StudyFile = system_description::error::parse_json(&file, text)?;
         let base = dir.join(&study.system);
         let mut description = SystemDescription::load(&base)?;
         let run_arguments = run_arguments(&base, &study);
@@ -316,7 +311,10 @@ impl Study {
         let variable = model.variable(&varied.parameter)?;
         match spec.parameters.get(&varied.parameter) {
             Some(value) => crate::system::number_for(model, variable, value, "").ok(),
-            None => variable.start.as_deref().and_then(crate::view::parse_start),
+            None => variable
+                .start
+                .as_deref()
+                .and_then(system_description::values::number_text),
         }
     }
 

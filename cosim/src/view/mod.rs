@@ -12,7 +12,7 @@ pub mod sweep;
 
 use crate::csv::Table;
 use crate::error::system;
-use crate::system_description::values::number_for;
+use crate::system_description::values::{number_for, number_text};
 use crate::system_description::{FmuSpec, SystemDescription};
 use crate::{FmuSet, Result};
 use fmi2_model_description::{Causality, ModelDescription};
@@ -220,18 +220,9 @@ fn input_series(
     let model_variable = instance.model.variable(variable)?;
     let start = match instance.spec.start.get(variable) {
         Some(value) => number_for(instance.model, model_variable, value, "").ok(),
-        None => model_variable.start.as_deref().and_then(parse_start),
+        None => model_variable.start.as_deref().and_then(number_text),
     };
     start.map(|value| (vec![value; time.len()], "start value"))
-}
-
-/// A model description's start value as a number.
-pub(crate) fn parse_start(text: &str) -> Option<f64> {
-    match text {
-        "true" => Some(1.0),
-        "false" => Some(0.0),
-        t => t.parse().ok(),
-    }
 }
 
 /// Every parameter of an instance as the run used it: name → {value, unit, set}, `set`
@@ -247,7 +238,7 @@ fn parameters(instance: &Instance) -> Json {
         let set = instance.spec.parameters.get(&variable.name);
         let value = set
             .and_then(|value| number_for(instance.model, variable, value, "").ok())
-            .or_else(|| variable.start.as_deref().and_then(parse_start));
+            .or_else(|| variable.start.as_deref().and_then(number_text));
         // An Enumeration's value is shown by its item's name, as the system file gives it.
         let item = instance.model.declared_type_of(variable).and_then(|kind| {
             let value = value?;
