@@ -227,3 +227,252 @@ pub fn documentation<M: Model>(prose_html: &str) -> String {
     .unwrap();
     html
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::logger::Logger;
+    use crate::model::StepError;
+    use serde::{Deserialize, Serialize};
+
+    /// The published FNV-1a 64-bit test vectors (offset basis 0xcbf29ce484222325).
+    #[test]
+    fn fnv1a_matches_the_reference_vectors() {
+        let basis = 0xcbf2_9ce4_8422_2325;
+        assert_eq!(fnv1a(b"", basis), 0xcbf2_9ce4_8422_2325);
+        assert_eq!(fnv1a(b"a", basis), 0xaf63_dc4c_8601_ec8c);
+        assert_eq!(fnv1a(b"foobar", basis), 0x8594_4171_f739_67e8);
+    }
+
+    #[derive(Clone, Default, Serialize, Deserialize)]
+    struct Fields {
+        gain: f64,
+        count: i32,
+        on: bool,
+    }
+
+    /// A model whose only content is its identifier and table, one type per table.
+    macro_rules! table_model {
+        ($model:ident, $id:literal, [$($row:expr),* $(,)?]) => {
+            #[derive(Clone, Default, Serialize, Deserialize)]
+            struct $model(Fields);
+            impl Model for $model {
+                const MODEL_IDENTIFIER: &'static str = $id;
+                const DESCRIPTION: &'static str = "a table for the GUID";
+                fn variables() -> &'static [Variable<Self>] {
+                    // The rows name `V`, the row type of this model.
+                    type V = Variable<$model>;
+                    static TABLE: &[Variable<$model>] = &[$($row),*];
+                    TABLE
+                }
+                fn initialize(&mut self, _start_time: f64) {}
+                fn do_step(&mut self, _time: f64, _step: f64, _logger: &Logger) -> Result<(), StepError> {
+                    Ok(())
+                }
+            }
+        };
+    }
+
+    // Test data: each table is Base's with one change, so the duplicate scan pairs them.
+    table_model!(
+        Base,
+        "M",
+        [
+            V::real_parameter("gain", |m| &mut m.0.gain, 1.0)
+                .unit("1")
+                .describe("a gain"),
+            V::integer_output("count", |m| &mut m.0.count)
+                .describe("a count")
+                .initial_dependencies(&[]),
+        ]
+    );
+    table_model!(
+        OtherProse,
+        "M",
+        [
+            V::real_parameter("gain", |m| &mut m.0.gain, 1.0)
+                .unit("1")
+                .describe("the gain, reworded"),
+            V::integer_output("count", |m| &mut m.0.count)
+                .describe("how many")
+                .initial_dependencies(&[]),
+        ]
+    );
+    table_model!(
+        OtherIdentifier,
+        "N",
+        [
+            V::real_parameter("gain", |m| &mut m.0.gain, 1.0)
+                .unit("1")
+                .describe("a gain"),
+            V::integer_output("count", |m| &mut m.0.count)
+                .describe("a count")
+                .initial_dependencies(&[]),
+        ]
+    );
+    table_model!(
+        OtherName,
+        "M",
+        [
+            V::real_parameter("gain2", |m| &mut m.0.gain, 1.0)
+                .unit("1")
+                .describe("a gain"),
+            V::integer_output("count", |m| &mut m.0.count)
+                .describe("a count")
+                .initial_dependencies(&[]),
+        ]
+    );
+    table_model!(
+        OtherStart,
+        "M",
+        [
+            V::real_parameter("gain", |m| &mut m.0.gain, 2.0)
+                .unit("1")
+                .describe("a gain"),
+            V::integer_output("count", |m| &mut m.0.count)
+                .describe("a count")
+                .initial_dependencies(&[]),
+        ]
+    );
+    table_model!(
+        OtherVariability,
+        "M",
+        [
+            V::real_parameter("gain", |m| &mut m.0.gain, 1.0)
+                .unit("1")
+                .describe("a gain")
+                .tunable(),
+            V::integer_output("count", |m| &mut m.0.count)
+                .describe("a count")
+                .initial_dependencies(&[]),
+        ]
+    );
+    table_model!(
+        OtherCausality,
+        "M",
+        [
+            V::real_parameter("gain", |m| &mut m.0.gain, 1.0)
+                .unit("1")
+                .describe("a gain"),
+            V::integer_input("count", |m| &mut m.0.count, 0).describe("a count"),
+        ]
+    );
+    table_model!(
+        OtherType,
+        "M",
+        [
+            V::real_parameter("gain", |m| &mut m.0.gain, 1.0)
+                .unit("1")
+                .describe("a gain"),
+            V::boolean_output("count", |m| &mut m.0.on)
+                .describe("a count")
+                .initial_dependencies(&[]),
+        ]
+    );
+    table_model!(
+        OtherOrder,
+        "M",
+        [
+            V::integer_output("count", |m| &mut m.0.count)
+                .describe("a count")
+                .initial_dependencies(&[]),
+            V::real_parameter("gain", |m| &mut m.0.gain, 1.0)
+                .unit("1")
+                .describe("a gain"),
+        ]
+    );
+    table_model!(
+        OneMoreRow,
+        "M",
+        [
+            V::real_parameter("gain", |m| &mut m.0.gain, 1.0)
+                .unit("1")
+                .describe("a gain"),
+            V::integer_output("count", |m| &mut m.0.count)
+                .describe("a count")
+                .initial_dependencies(&[]),
+            V::real_parameter("offset", |m| &mut m.0.gain, 0.0)
+                .unit("1")
+                .describe("an offset"),
+        ]
+    );
+
+    static MODES: crate::variables::EnumerationType = crate::variables::EnumerationType {
+        name: "Modes",
+        items: &[("off", "off"), ("on", "on")],
+    };
+    table_model!(
+        Ranged,
+        "R",
+        [
+            V::enumeration_parameter("mode", |m| &mut m.0.count, &MODES, 2).describe("a mode"),
+            V::real_parameter("gain", |m| &mut m.0.gain, 1.0)
+                .unit("1")
+                .range(-2.0, 3.5)
+                .describe("a gain")
+        ]
+    );
+
+    /// FMI 2.0 §2.2.7: an Enumeration variable names its type (`declaredType`) and takes
+    /// the values 1..n of its items; a declared range is written as min and max.
+    #[test]
+    fn a_row_declares_its_type_and_its_range() {
+        let rows = description::<Ranged>().variables;
+        let declared = |row: &ScalarVariable| {
+            (
+                row.declared_type.clone(),
+                row.min.clone(),
+                row.max.clone(),
+                row.start.clone(),
+            )
+        };
+        let text = |s: &str| Some(s.to_string());
+        assert_eq!(declared(&rows[0]), (text("Modes"), text("1"), text("2"), text("2")));
+        assert_eq!(declared(&rows[1]), (None, text("-2.0"), text("3.5"), text("1.0")));
+    }
+
+    /// The five groups of `{8-4-4-4-12}` lowercase hex digits.
+    fn groups(guid: &str) -> Vec<&str> {
+        let inner = guid
+            .strip_prefix('{')
+            .and_then(|g| g.strip_suffix('}'))
+            .unwrap_or_else(|| panic!("{guid}: not in braces"));
+        let groups: Vec<&str> = inner.split('-').collect();
+        let lengths: Vec<usize> = groups.iter().map(|g| g.len()).collect();
+        assert_eq!(lengths, [8, 4, 4, 4, 12], "{guid}");
+        assert!(
+            inner
+                .chars()
+                .all(|c| c == '-' || c.is_ascii_digit() || ('a'..='f').contains(&c)),
+            "{guid}"
+        );
+        groups
+    }
+
+    /// The GUID is a hash of the interface: the same for the same identifier and table
+    /// (descriptions are prose, no part of it), and different in every group of digits when
+    /// anything a tool binds to changes: the identifier, a row's name, type, causality,
+    /// variability, start value, its value reference (the order) or the number of rows.
+    #[test]
+    fn the_guid_changes_with_the_interface_and_only_with_it() {
+        let base = guid::<Base>();
+        assert_eq!(groups(&base).len(), 5);
+        assert_eq!(guid::<Base>(), base, "the same table, the same GUID");
+        assert_eq!(guid::<OtherProse>(), base, "descriptions are no part of the interface");
+        let changed = [
+            ("identifier", guid::<OtherIdentifier>()),
+            ("name", guid::<OtherName>()),
+            ("start", guid::<OtherStart>()),
+            ("variability", guid::<OtherVariability>()),
+            ("causality", guid::<OtherCausality>()),
+            ("type", guid::<OtherType>()),
+            ("order", guid::<OtherOrder>()),
+            ("rows", guid::<OneMoreRow>()),
+        ];
+        for (what, other) in &changed {
+            for (position, (a, b)) in groups(&base).iter().zip(groups(other)).enumerate() {
+                assert_ne!(*a, b, "{what} changed but group {position} did not: {base} {other}");
+            }
+        }
+    }
+}

@@ -6,7 +6,8 @@ use fmi2_export::{Logger, Model, StepError, Variable};
 use fmi2_testing::{Api, Slave};
 use serde::{Deserialize, Serialize};
 
-/// Counts steps; `fail_at` makes the step with that number panic (1), discard (2) or fail (3).
+/// Counts steps; `fail_at` makes the step with that number panic (1), discard (2), fail (3)
+/// or complete and ask to stop (4).
 #[derive(Clone, Default, Serialize, Deserialize)]
 struct Probe {
     steps: i32,
@@ -22,7 +23,7 @@ static VARIABLES: &[Var] = &[
         .initial_dependencies(&[]),
     Var::integer_parameter("fail_at", |m| &mut m.fail_at, -1).describe("Step that fails"),
     Var::integer_parameter("failure", |m| &mut m.failure, 1)
-        .describe("1 panic, 2 discard, 3 error")
+        .describe("1 panic, 2 discard, 3 error, 4 terminate")
         .tunable(),
     Var::real_parameter("period", |m| &mut m.period, 1.0)
         .unit("s")
@@ -50,6 +51,10 @@ impl Model for Probe {
             match self.failure {
                 1 => panic!("probe panics at step {} with 100% certainty", self.steps),
                 2 => return Err(StepError::Discard("probe discards".into())),
+                4 => {
+                    self.steps += 1;
+                    return Err(StepError::Terminate("probe asks to stop".into()));
+                }
                 _ => return Err(StepError::Error("probe fails".into())),
             }
         }
@@ -141,6 +146,19 @@ fn discard_and_error_move_the_state_machine() {
     assert_eq!(slave.reset(), FMI2_OK, "reset leaves the Error state");
 }
 
+/// FMI 2.0 §4.2.3: a model that asks to stop completes its step, answers fmi2Discard, and
+/// the master reads fmi2Terminated true and the step's end as the last successful time.
+#[test]
+fn a_request_to_stop_ends_the_step_at_its_end() {
+    let slave = probe(2, 4);
+    assert_eq!((slave.step(0.0, 0.25), slave.step(0.25, 0.25)), (FMI2_OK, FMI2_OK));
+    assert_eq!(slave.step(0.5, 0.25), FMI2_DISCARD);
+    assert_eq!(slave.last_message(), "fmi2DoStep: probe asks to stop");
+    assert_eq!(slave.terminated(), Some(FMI2_TRUE));
+    assert_eq!(slave.last_successful_time(), Some(0.75));
+    assert_eq!(slave.integer("steps"), 3);
+}
+
 #[test]
 fn tunable_parameters_change_between_steps_fixed_ones_do_not() {
     let slave = probe(5, 2);
@@ -221,6 +239,29 @@ fn model_description_is_well_formed_and_consistent() {
         "the XML reads back as the value written"
     );
     assert_eq!(read.variables[2].variability, fmi2_export::Variability::Tunable);
+    // What the layer offers, as the standard's capability flags: variable steps, FMU states
+    // got, set and serialized, no memory callbacks; nothing else.
+    let caps = read.co_simulation.as_ref().expect("a Co-Simulation FMU");
+    let offered = fmi2_model_description::CoSimulationCaps {
+        model_identifier: "Probe".into(),
+        can_handle_variable_step: true,
+        can_not_use_memory_management_functions: true,
+        can_get_and_set_state: true,
+        can_serialize_state: true,
+        ..Default::default()
+    };
+    assert_eq!(caps, &offered);
+    // The row of `period` as declared: description, start, unit, min (positive: 0).
+    let period = &read.variables[3];
+    assert_eq!(
+        (
+            period.description.as_deref(),
+            period.start.as_deref(),
+            period.unit.as_deref()
+        ),
+        (Some("A strictly positive parameter"), Some("1.0"), Some("s"))
+    );
+    assert_eq!((period.min.as_deref(), period.max.as_deref()), (Some("0.0"), None));
 }
 
 #[test]
@@ -256,6 +297,151 @@ fn table_problems_names_the_rows_that_break_a_rule() {
             "variable name zero appears twice",
             "Real variable zero has no unit",
         ]
+    );
+}
+
+static EMPTY: fmi2_export::EnumerationType = fmi2_export::EnumerationType {
+    name: "Empty",
+    items: &[],
+};
+
+/// One row for each rule of the validator, each breaking it and no other, so that every
+/// message appears once, in table order.
+fn a_table_with_every_problem() -> Vec<Var> {
+    let mut continuous_integer = Var::integer_input("count", |m| &mut m.steps, 0).describe("an Integer input");
+    continuous_integer.variability = fmi2_export::Variability::Continuous;
+    vec![
+        Var::real_parameter("", |m| &mut m.period, 1.0)
+            .unit("s")
+            .describe("no name"),
+        Var::real_parameter("undocumented", |m| &mut m.period, 1.0).unit("s"),
+        Var::real_parameter("gain", |m| &mut m.period, 1.0).describe("no unit"),
+        Var::integer_parameter("n", |m| &mut m.steps, 1)
+            .unit("1")
+            .describe("a unit on an Integer"),
+        Var::integer_parameter("n", |m| &mut m.steps, 1).describe("the same name again"),
+        Var::real_parameter("low", |m| &mut m.period, -1.0)
+            .unit("s")
+            .min(0.0)
+            .describe("starts below its minimum"),
+        Var::enumeration_parameter("mode", |m| &mut m.failure, &EMPTY, 0).describe("a type without items"),
+        Var::real_parameter("rate", |m| &mut m.period, 1.0)
+            .unit("1/s")
+            .discrete()
+            .describe("a discrete parameter"),
+        continuous_integer,
+        Var::integer_output("silent", |m| &mut m.steps).describe("declares no initial dependencies"),
+        Var::real_input("u", |m| &mut m.period, 0.0)
+            .unit("1")
+            .describe("an input with dependencies")
+            .initial_dependencies(&["gain"]),
+        Var::integer_output("y", |m| &mut m.steps)
+            .describe("bad dependencies")
+            .initial_dependencies(&["u", "missing", "silent", "u"]),
+    ]
+}
+
+#[test]
+fn table_problems_names_every_kind_of_problem() {
+    assert_eq!(
+        fmi2_export::table_problems(&a_table_with_every_problem()),
+        [
+            "variable 0 () needs a name and a description",
+            "variable 1 (undocumented) needs a name and a description",
+            "Real variable gain has no unit",
+            "variable n: only Real variables carry a unit in FMI 2.0",
+            "variable name n appears twice",
+            "start value of low lies outside its range",
+            "variable mode: its Enumeration type has no items",
+            "start value of mode lies outside its range",
+            "variable rate: Parameter with Discrete is not allowed",
+            "variable count: Input with Continuous is not allowed",
+            "output silent declares no initial dependencies (.initial_dependencies(&[]) if it depends on none)",
+            "variable u: only outputs declare initial dependencies",
+            "output y depends on missing, which is not in the table",
+            "output y depends on silent, which is neither an input nor a parameter",
+            "output y names u twice among its initial dependencies",
+        ]
+    );
+}
+
+/// Every refusal of `fmi2DoStep` by the layer, word for word: each answers fmi2Error,
+/// leaves the instance as it was (no step taken) and a correct step still works after it.
+#[test]
+fn every_do_step_refusal_names_its_reason() {
+    let slave = Api::in_process::<Probe>().instantiate("refusals");
+    assert_eq!(slave.setup(0.0, Some(0.75)), FMI2_OK);
+    assert_eq!(
+        slave.refused_step(0.0, 0.25),
+        "fmi2DoStep: illegal call sequence: not allowed in state Instantiated"
+    );
+    assert_eq!(slave.enter_init(), FMI2_OK);
+    assert_eq!(
+        slave.refused_step(0.0, 0.25),
+        "fmi2DoStep: illegal call sequence: not allowed in state InitializationMode"
+    );
+    assert_eq!(slave.exit_init(), FMI2_OK);
+    for (step, shown) in [(0.0, "0"), (-0.25, "-0.25"), (f64::NAN, "NaN"), (f64::INFINITY, "inf")] {
+        assert_eq!(
+            slave.refused_step(0.0, step),
+            format!("fmi2DoStep: communicationStepSize must be positive and finite, got {shown}")
+        );
+    }
+    assert_eq!(
+        slave.refused_step(0.25, 0.25),
+        "fmi2DoStep: currentCommunicationPoint 0.25 does not match the FMU's time 0.0"
+    );
+    assert_eq!(slave.step(0.0, 0.25), FMI2_OK);
+    assert_eq!(
+        slave.refused_step(0.0, 0.25),
+        "fmi2DoStep: currentCommunicationPoint 0.0 does not match the FMU's time 0.25"
+    );
+    assert_eq!(
+        slave.refused_step(0.25, 0.75),
+        "fmi2DoStep: a step to 1.0 goes past the stopTime 0.75 given to fmi2SetupExperiment"
+    );
+    assert_eq!(slave.integer("steps"), 1, "a refused step takes no step");
+    assert_eq!((slave.step(0.25, 0.25), slave.step(0.5, 0.25)), (FMI2_OK, FMI2_OK));
+    assert_eq!(
+        slave.refused_step(0.75, 0.25),
+        "fmi2DoStep: a step to 1.0 goes past the stopTime 0.75 given to fmi2SetupExperiment"
+    );
+    assert_eq!(slave.terminate(), FMI2_OK);
+    assert_eq!(
+        slave.refused_step(0.75, 0.25),
+        "fmi2DoStep: illegal call sequence: not allowed in state Terminated"
+    );
+}
+
+/// Masters add step sizes in floating point: 0.1 + 0.1 + 0.1 is 0.30000000000000004, a
+/// step within rounding of the FMU's time is taken, and a step that ends within rounding
+/// of stopTime does not go past it. A difference of one in a million is no rounding.
+#[test]
+fn communication_points_match_within_rounding() {
+    let slave = Api::in_process::<Probe>().instantiate("rounding");
+    assert_eq!(slave.setup(0.0, Some(0.3)), FMI2_OK);
+    assert_eq!((slave.enter_init(), slave.exit_init()), (FMI2_OK, FMI2_OK));
+    let mut time = 0.0;
+    for _ in 0..3 {
+        assert_eq!(slave.step(time, 0.1), FMI2_OK, "{:?}", slave.take_log());
+        time += 0.1;
+    }
+    assert_eq!(time, 0.30000000000000004);
+    assert_eq!(slave.integer("steps"), 3);
+    // Near 0 the tolerance is absolute (1e-9 s), at large times relative (1e-9 of the time).
+    let slave = probe(-1, 1);
+    assert_eq!(slave.step(5e-10, 0.25), FMI2_OK, "{:?}", slave.take_log());
+    let slave = Api::in_process::<Probe>().instantiate("late");
+    assert_eq!(slave.setup(1000.0, Some(1002.0)), FMI2_OK);
+    assert_eq!((slave.enter_init(), slave.exit_init()), (FMI2_OK, FMI2_OK));
+    assert_eq!(slave.step(1000.0 + 5e-7, 1.0), FMI2_OK, "{:?}", slave.take_log());
+    assert_eq!(slave.step(1001.0, 1.0 + 5e-7), FMI2_OK, "within rounding of stopTime");
+    let slave = probe(-1, 1);
+    assert_eq!(slave.step(0.0, 0.1), FMI2_OK);
+    assert_eq!(slave.step(0.1 + 1e-12, 0.1), FMI2_OK, "{:?}", slave.take_log());
+    assert_eq!(
+        slave.refused_step(0.2 + 1e-6, 0.1),
+        "fmi2DoStep: currentCommunicationPoint 0.200001 does not match the FMU's time 0.20000000000100002"
     );
 }
 

@@ -153,6 +153,30 @@ mod tests {
         assert!(gap_rate < 0.0);
     }
 
+    /// With the gap open the motor side spins freely at its no-load speed and the wheel at
+    /// its own: the gap (motor angle − wheel angle) grows at their difference, whatever way
+    /// the wheel turns. 3.6 V gives 3.6 / 0.6875 = 5.2363636 rad/s of free motor speed.
+    #[test]
+    fn an_open_gap_moves_at_the_motor_speed_minus_the_wheel_speed() {
+        let m = vex();
+        let free = 5.236_363_636_363_636;
+        for (omega, expected) in [(3.0, free - 3.0), (-2.0, free + 2.0), (8.0, free - 8.0)] {
+            let (torque, gap_rate) = m.drive(false, 3.6, omega);
+            assert_eq!(torque, 0.0, "ω = {omega}");
+            assert!((gap_rate - expected).abs() < 1e-12, "ω = {omega}: {gap_rate}");
+        }
+        // No voltage: the motor side stands still and a wheel rolling at 4 rad/s opens the
+        // gap backwards at 4 rad/s; the teeth meet at the back wall and drive (brake) it.
+        let (_, gap_rate) = m.drive(m.engaged(0.0, 0.0, 4.0), 0.0, 4.0);
+        assert!((gap_rate + 4.0).abs() < 1e-12, "{gap_rate}");
+        assert!(m.engaged(-0.02, 0.0, 4.0) && !m.engaged(0.02, 0.0, 4.0));
+        // A wheel faster than the free motor side runs ahead: at the forward wall the teeth part.
+        assert!(!m.engaged(0.02, 3.6, 8.0) && m.engaged(-0.02, 3.6, 8.0));
+        // Engaged, the torque falls with the wheel speed by back-EMF: k_t/R·(V − k_e·ω).
+        let (torque, _) = m.drive(true, 3.6, 3.0);
+        assert!((torque - 0.348 / 1.5 * (3.6 - 0.6875 * 3.0)).abs() < 1e-12, "{torque}");
+    }
+
     #[test]
     fn robotc_commands_are_truncated_towards_zero() {
         let link = CommandLink::CORTEX_PORTS_2_TO_9;

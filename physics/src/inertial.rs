@@ -214,4 +214,21 @@ mod tests {
         // Saturated at ±2 g.
         assert_eq!(accelerometer.measured(30.0, 0.0, 1e-3), 2.0 * STANDARD_GRAVITY);
     }
+
+    /// The noise of one axis is its density over the Nyquist band: 50 µg/√Hz at 1 kHz is
+    /// 50e-6·9.80665·√500 = 0.010964168 m/s² per standard normal unit; at 250 Hz half
+    /// that (√500/√125 = 2), 0.005482084.
+    #[test]
+    fn accelerometer_noise_is_its_density_over_the_nyquist_band() {
+        let accelerometer = Accelerometer::VEX_LIS344ALH;
+        let one_sigma = 0.010_964_168;
+        let noisy = accelerometer.measured(1.0, 2.0, 1e-3);
+        assert!((noisy - (1.0 + 2.0 * one_sigma)).abs() < 1e-9, "{noisy}");
+        let noisy = accelerometer.measured(-3.0, -1.5, 4e-3);
+        assert!((noisy - (-3.0 - 1.5 * one_sigma / 2.0)).abs() < 1e-9, "{noisy}");
+        // Noise on a reading near full scale saturates with it.
+        let full = 2.0 * STANDARD_GRAVITY;
+        assert_eq!(accelerometer.measured(full - 0.01, 3.0, 1e-3), full);
+        assert_eq!(accelerometer.measured(-full + 0.01, -3.0, 1e-3), -full);
+    }
 }

@@ -185,4 +185,23 @@ mod tests {
         // One count is 7.2/84 V: 2·0.348/1.5·(7.2/84) = 0.03977 N·m on the body at rest.
         assert!(b[2] > 0.0 && b[3] > 0.0, "{b:?}");
     }
+
+    /// The state matrix belongs to the robot, not to the input: with the gears in contact,
+    /// A is the same whether u is the motor command, a force on the base or a push at the
+    /// centre of mass. A push on the body also turns it, so its B is the force's plus a
+    /// tilt term: the same p̈ and θ̈ columns cannot both match.
+    #[test]
+    fn every_input_sees_the_same_state_matrix() {
+        let (a, _) = Robot::DEFAULT.linearize(Input::MotorCommand);
+        let (a_force, b_force) = Robot::DEFAULT.linearize(Input::ExternalForce);
+        let (a_push, b_push) = Robot::DEFAULT.linearize(Input::Push);
+        for (i, row) in a.iter().enumerate() {
+            for (j, value) in row.iter().enumerate() {
+                assert!((a_force[i][j] - value).abs() < 1e-6, "force A[{i}][{j}] {a_force:?}");
+                assert!((a_push[i][j] - value).abs() < 1e-6, "push A[{i}][{j}] {a_push:?}");
+            }
+        }
+        assert!(b_push[2] != 0.0 && b_push[3] != 0.0, "{b_push:?}");
+        assert!((b_push[3] - b_force[3]).abs() > 1e-3, "{b_push:?} {b_force:?}");
+    }
 }

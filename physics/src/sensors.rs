@@ -301,6 +301,30 @@ mod tests {
         assert_eq!(s.line_tracker_distance(0.1, 1.0), 0.003);
     }
 
+    /// Beyond `max_distance` the far branch reads `max_distance`; within it, the distance.
+    /// At 2 cm over the 90 % floor: 3.7 − 3.4·(3/20)² = 3.6235 V; over 45 %: 3.7 − 1.7·0.0225 = 3.66175 V.
+    #[test]
+    fn line_tracker_distance_is_cut_off_at_its_range() {
+        let white = IrSensors {
+            sensor_type: LINE_TRACKER_TYPE,
+            peak_distance: 0.003,
+            ..gp2d120()
+        };
+        let grey = IrSensors {
+            floor_reflectivity: 0.45,
+            ..white
+        };
+        for (s, volts) in [(white, 3.6235), (grey, 3.66175)] {
+            assert!((s.voltage(0.02) - volts).abs() < 1e-12);
+            assert!((s.line_tracker_distance(volts, 0.05) - 0.02).abs() < 1e-12);
+            assert!((s.line_tracker_distance(volts, 0.021) - 0.02).abs() < 1e-12);
+            assert_eq!(s.line_tracker_distance(volts, 0.019), 0.019);
+            assert_eq!(s.line_tracker_distance(volts, 0.01), 0.01);
+            // Darker than dark (noise) reads as far as the range goes.
+            assert_eq!(s.line_tracker_distance(3.9, 0.01), 0.01);
+        }
+    }
+
     #[test]
     fn adc_quantisation_worked_by_hand() {
         let s = gp2d120();
@@ -338,5 +362,105 @@ mod tests {
         // Another stream of the same seed is another sequence.
         let mut stream = Noise::stream(7, 1);
         assert!(samples.iter().take(100).all(|&x| x != stream.gaussian()));
+    }
+
+    /// The generator is the published one: the state of seed 0 is SplitMix64's first four
+    /// outputs from 0, and xoshiro256++ from the state (1, 2, 3, 4) gives the reference
+    /// outputs of its authors' C code (the test vector of the `rand_xoshiro` crate).
+    #[test]
+    fn the_generator_matches_the_reference_vectors() {
+        assert_eq!(
+            Noise::new(0).s,
+            [
+                0xe220_a839_7b1d_cdaf,
+                0x6e78_9e6a_a1b9_65f4,
+                0x06c4_5d18_8009_454f,
+                0xf88b_b8a8_724c_81ec
+            ]
+        );
+        let mut noise = Noise {
+            s: [1, 2, 3, 4],
+            spare: None,
+        };
+        let outputs: Vec<u64> = (0..10).map(|_| noise.next_u64()).collect();
+        assert_eq!(
+            outputs,
+            [
+                41943041,
+                58720359,
+                3588806011781223,
+                3591011842654386,
+                9228616714210784205,
+                9973669472204895162,
+                14011001112246962877,
+                12406186145184390807,
+                15849039046786891736,
+                10450023813501588000
+            ]
+        );
+    }
+
+    /// The first samples of seeded streams, computed apart (Python, from the reference
+    /// algorithms): SplitMix64 seeded with stream << 32 | seed as u32, xoshiro256++, then
+    /// Box–Muller on ((x >> 11) + 1) / 2^53, cosine first, the sine kept for the next call.
+    #[test]
+    fn the_first_samples_of_seeded_streams_are_pinned() {
+        let cases: [(i32, u32, [f64; 4]); 3] = [
+            (
+                7,
+                0,
+                [
+                    1.130864961772839,
+                    2.123422851180662,
+                    -0.7309773798159509,
+                    0.35975622255487133,
+                ],
+            ),
+            (
+                7,
+                1,
+                [
+                    -1.0671941273380037,
+                    -0.13300612344853607,
+                    -0.7098849502754279,
+                    0.6762456045835431,
+                ],
+            ),
+            (
+                -1,
+                0,
+                [
+                    -0.1402334771837813,
+                    0.9550767622015035,
+                    0.0935713797276895,
+                    0.4435578710526354,
+                ],
+            ),
+        ];
+        for (seed, stream, expected) in cases {
+            let mut noise = Noise::stream(seed, stream);
+            for (i, want) in expected.into_iter().enumerate() {
+                let got = noise.gaussian();
+                assert!(
+                    (got - want).abs() < 1e-14,
+                    "seed {seed} stream {stream} sample {i}: {got}"
+                );
+            }
+        }
+    }
+
+    /// Box–Muller takes ln u, so u lies in (0, 1]: ((x >> 11) + 1) / 2^53, exact in f64;
+    /// an output of 0 (state (0, 1, 0, 0)) reads 2^-53, not 0. Seed 7's first three,
+    /// computed apart in exact arithmetic.
+    #[test]
+    fn uniform_samples_lie_in_zero_to_one_excluding_zero() {
+        let mut zero = Noise {
+            s: [0, 1, 0, 0],
+            spare: None,
+        };
+        assert_eq!(zero.uniform(), 1.0 / (1u64 << 53) as f64);
+        let mut noise = Noise::new(7);
+        let first: Vec<f64> = (0..3).map(|_| noise.uniform()).collect();
+        assert_eq!(first, [0.05536043647833322, 0.17211585444811783, 0.7175761283586595]);
     }
 }

@@ -168,6 +168,26 @@ mod tests {
         assert_eq!(table.column("b"), Some(&[1.0, 0.0][..]));
     }
 
+    /// RFC 4180: a comma inside double quotes belongs to the field, a doubled quote is one
+    /// quote; names written by `header_field` read back as they were.
+    #[test]
+    fn a_quoted_comma_stays_inside_its_field() {
+        let table = Table::parse("x.csv", "time,\"a,b\",\"say \"\"hi\"\"\"\n0,1,2\n").unwrap();
+        assert_eq!(table.names, ["time", "a,b", "say \"hi\""]);
+        assert_eq!(table.column("a,b"), Some(&[1.0][..]));
+        assert_eq!(table.column("say \"hi\""), Some(&[2.0][..]));
+        assert_eq!(fields(" 1 , \",\" ,2"), ["1", ",", "2"]);
+        // Only a field that opens and closes with a quote is quoted: a trailing one is text.
+        assert_eq!(fields("time,5\""), ["time", "5\""]);
+        for name in ["a,b", "x \"y\"", "plain", "p.theta"] {
+            assert_eq!(fields(&format!("time,{}", header_field(name))), ["time", name]);
+        }
+        assert_eq!(
+            (header_field("a,b"), header_field("p.theta")),
+            ("\"a,b\"".into(), "p.theta".into())
+        );
+    }
+
     #[test]
     fn errors_carry_the_position() {
         let error = Table::parse("x.csv", "time,u\n0,1\n1,oops\n").unwrap_err().to_string();

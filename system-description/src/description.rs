@@ -451,6 +451,95 @@ mod tests {
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
+    /// Three files, each in its own folder: the grandparent's paths are rebased through the
+    /// parent's folder to the child's, and every level's parameters, connections and fields
+    /// merge with the nearer file winning.
+    #[test]
+    fn a_three_file_extends_chain_merges_every_level() {
+        let dir = std::env::temp_dir().join(format!("system-description-chain-{}", std::process::id()));
+        write(
+            &dir.join("lib/robot/grand.json"),
+            r#"{ "fmus": [{ "path": "fmu/a.fmu", "name": "a", "parameters": { "k": 1, "m": 2, "n": 3 } }],
+                 "connections": ["a.y -> a.u"], "stop_time": 1, "step_size": 0.1, "input_csv": "in.csv" }"#,
+        );
+        write(
+            &dir.join("lib/parent.json"),
+            r#"{ "extends": "robot/grand.json", "fmus": [{ "name": "a", "parameters": { "m": 20 } }],
+                 "connections": ["a.y -> a.v"], "stop_time": 2 }"#,
+        );
+        write(
+            &dir.join("child.json"),
+            r#"{ "extends": "lib/parent.json", "fmus": [{ "name": "a", "parameters": { "n": 300 } }],
+                 "connections": ["a.y -> a.w"] }"#,
+        );
+        let description = SystemDescription::from_json_file(&dir.join("child.json")).unwrap();
+        assert_eq!(description.fmus.len(), 1);
+        assert_eq!(description.fmus[0].path, "lib/robot/fmu/a.fmu");
+        assert_eq!(description.input_csv.as_deref(), Some("lib/robot/in.csv"));
+        let parameters = &description.fmus[0].parameters;
+        assert_eq!(
+            [&parameters["k"], &parameters["m"], &parameters["n"]],
+            [&Value::Number(1.0), &Value::Number(20.0), &Value::Number(300.0)]
+        );
+        let connections: Vec<(String, String)> = description.connections.iter().map(|c| c.ends().unwrap()).collect();
+        let to: Vec<&str> = connections.iter().map(|(_, to)| to.as_str()).collect();
+        assert_eq!(to, ["a.u", "a.v", "a.w"]);
+        assert_eq!((description.stop_time, description.step_size), (2.0, 0.1));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// `MAX_EXTENDS` extends in a row are accepted; one more is taken for a cycle.
+    #[test]
+    fn the_extends_chain_may_be_as_deep_as_the_limit() {
+        let dir = std::env::temp_dir().join(format!("system-description-depth-{}", std::process::id()));
+        let chain = |links: usize| {
+            write(
+                &dir.join(format!("f{links}.json")),
+                r#"{ "fmus": [], "stop_time": 4, "step_size": 0.5 }"#,
+            );
+            for i in 0..links {
+                write(
+                    &dir.join(format!("f{i}.json")),
+                    &format!(r#"{{ "extends": "f{}.json" }}"#, i + 1),
+                );
+            }
+            let result = SystemDescription::from_json_file(&dir.join("f0.json"));
+            std::fs::remove_dir_all(&dir).unwrap();
+            result
+        };
+        assert_eq!(chain(MAX_EXTENDS).unwrap().stop_time, 4.0);
+        let error = chain(MAX_EXTENDS + 1).unwrap_err().to_string();
+        assert!(
+            error.ends_with("\"extends\" chains more than 8 files (a cycle?)"),
+            "{error}"
+        );
+    }
+
+    /// Lexical: `.` dropped, `..` cancels the folder before it (a leading one stays), an
+    /// absolute path is left alone; `rebase_paths` applies it to the FMUs and the input CSV.
+    #[test]
+    fn paths_are_rebased_lexically() {
+        for (dir, path, expected) in [
+            (".", "a.fmu", "a.fmu"),
+            ("lib", "./a.fmu", "lib/a.fmu"),
+            ("lib", "../fmu/a.fmu", "fmu/a.fmu"),
+            ("lib/sub", "../../a.fmu", "a.fmu"),
+            ("..", "a.fmu", "../a.fmu"),
+            ("lib", "/abs/a.fmu", "/abs/a.fmu"),
+        ] {
+            assert_eq!(rebase(Path::new(dir), path), expected, "{dir} + {path}");
+        }
+        let mut description: SystemDescription = serde_json::from_str(
+            r#"{ "fmus": [{ "path": "a.fmu", "name": "a" }, { "path": "/abs/b.fmu", "name": "b" }],
+                 "input_csv": "in.csv", "stop_time": 1, "step_size": 0.1 }"#,
+        )
+        .unwrap();
+        description.rebase_paths(Path::new("systems"));
+        let paths: Vec<&str> = description.fmus.iter().map(|f| f.path.as_str()).collect();
+        assert_eq!(paths, ["systems/a.fmu", "/abs/b.fmu"]);
+        assert_eq!(description.input_csv.as_deref(), Some("systems/in.csv"));
+    }
+
     #[test]
     fn connections_are_written_two_ways() {
         let text = ConnectionSpec::Text(" a.y ->b.u ".into());

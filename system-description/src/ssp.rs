@@ -304,6 +304,9 @@ mod tests {
   <ssv:Parameters>
     <ssv:Parameter name="a.k"><ssv:Real value="2.5"/></ssv:Parameter>
     <ssv:Parameter name="a.on"><ssv:Boolean value="true"/></ssv:Parameter>
+    <ssv:Parameter name="a.off"><ssv:Boolean value="false"/></ssv:Parameter>
+    <ssv:Parameter name="a.one"><ssv:Boolean value="1"/></ssv:Parameter>
+    <ssv:Parameter name="a.zero"><ssv:Boolean value="0"/></ssv:Parameter>
   </ssv:Parameters>
 </ssv:ParameterSet>"#;
 
@@ -326,7 +329,20 @@ mod tests {
         let names: Vec<&str> = description.fmus.iter().map(|f| f.name.as_str()).collect();
         assert_eq!(names, ["a", "b"]);
         assert_eq!(description.fmus[0].parameters["k"], Value::Number(2.5));
-        assert_eq!(description.fmus[0].parameters["on"], Value::Bool(true));
+        // xs:boolean, as SSP's Boolean: "true" and "1" are true, "false" and "0" false.
+        let booleans: Vec<&Value> = ["on", "off", "one", "zero"]
+            .iter()
+            .map(|name| &description.fmus[0].parameters[*name])
+            .collect();
+        assert_eq!(
+            booleans,
+            [
+                &Value::Bool(true),
+                &Value::Bool(false),
+                &Value::Bool(true),
+                &Value::Bool(false)
+            ]
+        );
         assert_eq!(
             description.connections[0].ends().unwrap(),
             ("a.y".to_string(), "b.u".to_string())

@@ -17,8 +17,12 @@
 //!   (`agreement.rs`).
 //! - `bench`: `package`, the venv, `cosim`, then the benchmark suite (`cosim/benches/speed`),
 //!   which prints one table (docs/performance.md); `--quick` for a smoke run.
+//! - `mutants`: cargo-mutants (pinned, installed when missing) over the core crates, each
+//!   against the tests of every package that exercises it, then a summary table
+//!   (`mutants.rs`, docs/testing.md); `--in-diff BASE` for what a change touches.
 
 mod agreement;
+mod mutants;
 mod ssp;
 
 use std::io::Write;
@@ -330,7 +334,9 @@ const USAGE: &str = "usage: cargo xtask <task>
   test [ARGS...]      package, create the fmpy venv, run every test (cargo test ARGS)
   golden              package, then regenerate tests/golden/*.csv (cosim run systems/golden/*.json)
   agreement           package, run every installed FMI tool against cosim, write docs/agreement.md
-  bench [--quick] [--repeat N]  package, then the benchmark suite: one table (docs/performance.md)";
+  bench [--quick] [--repeat N]  package, then the benchmark suite: one table (docs/performance.md)
+  mutants [--crate NAME]... [--in-diff BASE] [--shard K/N] [--budget-minutes M] [--timeout S] [-- ARGS]
+                      cargo-mutants over the core crates, a summary table (docs/testing.md)";
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -341,6 +347,7 @@ fn main() -> ExitCode {
         Some("golden") => golden(),
         Some("agreement") => agreement::agreement(&args[1..]),
         Some("bench") => bench(&args[1..]),
+        Some("mutants") => mutants::mutants(&args[1..]),
         _ => {
             eprintln!("{USAGE}");
             return ExitCode::from(2);

@@ -1,0 +1,280 @@
+//! `cargo xtask mutants`: mutation testing of the core crates with cargo-mutants
+//! (docs/testing.md). Each crate's mutants run against the tests of every package that
+//! exercises it, not its own tests alone: cargo-mutants' `--test-package` takes that list.
+//! The runs are in place (`--in-place`: the build reuses this workspace's `target/`, one
+//! mutant at a time), in the release profile the tests are built in anyway.
+
+use crate::{Result, cargo, run, target_dir, workspace_root};
+use std::path::Path;
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+/// The cargo-mutants release the scores in docs/testing.md were measured with.
+pub const CARGO_MUTANTS_VERSION: &str = "27.1.0";
+
+/// A crate whose mutants are tested, and the packages whose tests can catch them.
+struct Group {
+    package: &'static str,
+    test_packages: &'static [&'static str],
+}
+
+/// The FMU crates test the physics and the export layer through their FMI functions
+/// (`fmi2-testing` also compares every FMU's generated description with the checked-in
+/// one); the master's own tests load the system files and model descriptions.
+const GROUPS: &[Group] = &[
+    Group {
+        package: "robot-physics",
+        test_packages: &["robot-physics", "balancing-robot", "pd-controller"],
+    },
+    Group {
+        package: "fmi2-export",
+        test_packages: &["fmi2-export", "fmi2-testing", "balancing-robot", "pd-controller"],
+    },
+    Group {
+        package: "sample-grid",
+        test_packages: &["sample-grid", "balancing-robot", "pd-controller", "system-description"],
+    },
+    Group {
+        package: "system-description",
+        test_packages: &["system-description", "cosim"],
+    },
+    Group {
+        package: "fmi2-model-description",
+        test_packages: &["fmi2-model-description", "fmi2-export", "system-description"],
+    },
+];
+
+/// What `cargo xtask mutants` was asked for.
+#[derive(Debug, Default)]
+struct Options {
+    crates: Vec<String>,
+    /// Only the mutants in lines this diff touches (`git diff BASE...HEAD`).
+    in_diff: Option<String>,
+    shard: Option<String>,
+    /// Groups start only while the budget lasts (a started group runs to its end).
+    budget: Duration,
+    /// Seconds a build or test of one mutant may take before it counts as a timeout.
+    timeout: u64,
+    /// Passed to cargo-mutants as they are (after `--`).
+    extra: Vec<String>,
+}
+
+fn parse(args: &[String]) -> Result<Options> {
+    let mut options = Options {
+        budget: Duration::from_secs(60 * 60),
+        timeout: 300,
+        ..Options::default()
+    };
+    let mut args = args.iter().peekable();
+    while let Some(arg) = args.next() {
+        if arg == "--in-diff" {
+            // The base is optional: `main` unless a ref follows.
+            let base = args.next_if(|next| !next.starts_with('-'));
+            options.in_diff = Some(base.map_or("main".to_string(), String::clone));
+            continue;
+        }
+        let mut value = |name: &str| args.next().cloned().ok_or(format!("{name} needs a value"));
+        match arg.as_str() {
+            "--crate" => options.crates.push(value("--crate")?),
+            "--shard" => options.shard = Some(value("--shard")?),
+            "--budget-minutes" => {
+                let minutes: u64 = value("--budget-minutes")?
+                    .parse()
+                    .map_err(|e| format!("--budget-minutes: {e}"))?;
+                options.budget = Duration::from_secs(60 * minutes);
+            }
+            "--timeout" => options.timeout = value("--timeout")?.parse().map_err(|e| format!("--timeout: {e}"))?,
+            "--" => options.extra = args.by_ref().cloned().collect(),
+            other => return Err(format!("unknown option {other}\n{USAGE}")),
+        }
+    }
+    if let Some(unknown) = options.crates.iter().find(|c| !GROUPS.iter().any(|g| g.package == *c)) {
+        let known: Vec<&str> = GROUPS.iter().map(|g| g.package).collect();
+        return Err(format!("no mutation group for {unknown}; known: {known:?}"));
+    }
+    Ok(options)
+}
+
+const USAGE: &str = "cargo xtask mutants [--crate NAME]... [--in-diff [BASE]] [--shard K/N] [--budget-minutes M] [--timeout S] [-- CARGO-MUTANTS-ARGS]";
+
+/// cargo-mutants at the pinned version, installed from crates.io when missing or another.
+fn ensure_cargo_mutants() -> Result<()> {
+    let version = cargo().args(["mutants", "--version"]).output();
+    let wanted = format!("cargo-mutants {CARGO_MUTANTS_VERSION}");
+    if version.is_ok_and(|out| String::from_utf8_lossy(&out.stdout).trim() == wanted) {
+        return Ok(());
+    }
+    run(cargo().args(["install", "--locked", &format!("cargo-mutants@{CARGO_MUTANTS_VERSION}")]))
+}
+
+/// The diff a change makes against `base` (from their merge base), written for `--in-diff`.
+fn write_diff(base: &str, path: &Path) -> Result<()> {
+    let out = Command::new("git")
+        .args(["diff", &format!("{base}...HEAD"), "--", "*.rs"])
+        .current_dir(workspace_root())
+        .output()
+        .map_err(|e| format!("cannot run git diff: {e}"))?;
+    if !out.status.success() {
+        return Err(format!(
+            "git diff {base}...HEAD: {}",
+            String::from_utf8_lossy(&out.stderr)
+        ));
+    }
+    std::fs::write(path, &out.stdout).map_err(|e| format!("writing {}: {e}", path.display()))
+}
+
+/// One group's cargo-mutants run; its results land in `out/mutants.out`. Surviving mutants
+/// are no failure here: the summary counts them.
+fn run_group(group: &Group, options: &Options, diff: Option<&Path>, out: &Path) -> Result<()> {
+    let mut command = cargo();
+    command
+        .args(["mutants", "--in-place", "--profile", "release", "--no-shuffle"])
+        .args(["-p", group.package, "--test-package", &group.test_packages.join(",")])
+        .args(["--timeout", &options.timeout.to_string()])
+        .arg("--output")
+        .arg(out);
+    if let Some(diff) = diff {
+        command.arg("--in-diff").arg(diff);
+    }
+    if let Some(shard) = &options.shard {
+        command.args(["--shard", shard]);
+    }
+    command.args(&options.extra);
+    let status = command
+        .status()
+        .map_err(|e| format!("cannot start cargo mutants: {e}"))?;
+    // cargo-mutants exits 2 for missed mutants, 3 for timeouts: outcomes, not errors.
+    match status.code() {
+        Some(0 | 2 | 3) => Ok(()),
+        _ => Err(format!("cargo mutants for {} failed with {status}", group.package)),
+    }
+}
+
+/// Caught, missed, timeout, unviable: the lines of cargo-mutants' outcome lists.
+fn counts(out: &Path) -> [usize; 4] {
+    ["caught", "missed", "timeout", "unviable"].map(|name| {
+        std::fs::read_to_string(out.join("mutants.out").join(format!("{name}.txt")))
+            .map(|text| text.lines().filter(|l| !l.trim().is_empty()).count())
+            .unwrap_or(0)
+    })
+}
+
+/// The summary table: per crate the outcomes and the score, caught of caught + missed +
+/// timeout (unviable mutants do not compile, so no test could see them).
+fn summary(rows: &[(&str, Option<[usize; 4]>)]) -> String {
+    let mut text =
+        String::from("| crate | caught | missed | timeout | unviable | score |\n|---|---|---|---|---|---|\n");
+    for (package, counts) in rows {
+        let line = match counts {
+            None => format!("| {package} | not run: the budget was spent |  |  |  |  |\n"),
+            Some([caught, missed, timeout, unviable]) => {
+                let viable = caught + missed + timeout;
+                let score = match viable {
+                    0 => "-".to_string(),
+                    _ => format!("{:.0} %", 100.0 * *caught as f64 / viable as f64),
+                };
+                format!("| {package} | {caught} | {missed} | {timeout} | {unviable} | {score} |\n")
+            }
+        };
+        text.push_str(&line);
+    }
+    text
+}
+
+/// `cargo xtask mutants`: every group (or those named), one after another, then the table.
+/// With `--in-diff` it fails when a mutant of the change survived or timed out, so that it
+/// can gate a change; a full run reports (its survivors are explained in docs/testing.md).
+pub fn mutants(args: &[String]) -> Result<()> {
+    let options = parse(args)?;
+    ensure_cargo_mutants()?;
+    let root = target_dir().join("mutants");
+    std::fs::create_dir_all(&root).map_err(|e| format!("{}: {e}", root.display()))?;
+    let diff = match &options.in_diff {
+        Some(base) => {
+            let path = root.join("change.diff");
+            write_diff(base, &path)?;
+            Some(path)
+        }
+        None => None,
+    };
+    let started = Instant::now();
+    let mut rows = Vec::new();
+    for group in GROUPS
+        .iter()
+        .filter(|g| options.crates.is_empty() || options.crates.iter().any(|c| c == g.package))
+    {
+        if started.elapsed() > options.budget {
+            rows.push((group.package, None));
+            continue;
+        }
+        let out = root.join(group.package);
+        let _ = std::fs::remove_dir_all(out.join("mutants.out"));
+        run_group(group, &options, diff.as_deref(), &out)?;
+        rows.push((group.package, Some(counts(&out))));
+    }
+    let table = summary(&rows);
+    println!("{table}");
+    let surviving: usize = rows
+        .iter()
+        .filter_map(|(_, c)| *c)
+        .map(|[_, missed, timeout, _]| missed + timeout)
+        .sum();
+    match surviving {
+        0 => Ok(()),
+        _ if options.in_diff.is_none() => Ok(()),
+        n => Err(format!(
+            "{n} mutants survived (lists in {}/<crate>/mutants.out/missed.txt and timeout.txt)",
+            root.display()
+        )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_summary_scores_caught_of_the_viable_mutants() {
+        let table = summary(&[("a", Some([45, 4, 1, 7])), ("b", Some([0, 0, 0, 3])), ("c", None)]);
+        assert_eq!(
+            table.lines().skip(2).collect::<Vec<_>>(),
+            [
+                "| a | 45 | 4 | 1 | 7 | 90 % |",
+                "| b | 0 | 0 | 0 | 3 | - |",
+                "| c | not run: the budget was spent |  |  |  |  |"
+            ]
+        );
+    }
+
+    /// Each group tests its own crate, and names only packages of this workspace.
+    #[test]
+    fn every_group_names_workspace_packages_and_tests_itself() {
+        let manifests: String = [
+            "physics",
+            "fmu",
+            "controller",
+            "fmi2-export",
+            "fmi2-testing",
+            "sample-grid",
+        ]
+        .iter()
+        .chain(&["system-description", "cosim", "fmi2-model-description"])
+        .map(|dir| std::fs::read_to_string(workspace_root().join(dir).join("Cargo.toml")).unwrap())
+        .collect();
+        for group in GROUPS {
+            assert!(group.test_packages.contains(&group.package), "{}", group.package);
+            for package in group.test_packages {
+                assert!(manifests.contains(&format!("name = \"{package}\"")), "{package}");
+            }
+        }
+        let args = |list: &[&str]| list.iter().map(|a| a.to_string()).collect::<Vec<_>>();
+        assert_eq!(parse(&args(&["--in-diff"])).unwrap().in_diff.as_deref(), Some("main"));
+        let options = parse(&args(&["--in-diff", "v1", "--shard", "1/4"])).unwrap();
+        assert_eq!(
+            (options.in_diff.as_deref(), options.shard.as_deref()),
+            (Some("v1"), Some("1/4"))
+        );
+        let error = parse(&["--crate".into(), "nope".into()]).unwrap_err();
+        assert!(error.starts_with("no mutation group for nope"), "{error}");
+    }
+}
