@@ -105,12 +105,12 @@ fn write_variables(text: &mut String, model: &ModelDescription) -> std::fmt::Res
 /// that `--param` and system files take.
 fn start_text(model: &ModelDescription, variable: &ScalarVariable) -> String {
     let start = variable.start.as_deref().unwrap_or("");
-    let item = model.declared_type_of(variable).and_then(|kind| {
-        let value: i32 = start.parse().ok()?;
-        kind.items.iter().find(|item| item.value == value)
-    });
+    let item = start
+        .parse()
+        .ok()
+        .and_then(|value| system_description::values::item_name(model, variable, value));
     match item {
-        Some(item) => format!("{} ({start})", item.name),
+        Some(name) => format!("{name} ({start})"),
         None => start.to_string(),
     }
 }

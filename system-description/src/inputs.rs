@@ -83,7 +83,10 @@ pub fn interpolated(variable: &ScalarVariable) -> bool {
 fn check_members(names: &Names, id: VariableId, values: &[f64], place: impl Fn(usize) -> String) -> Result<()> {
     let (model, variable) = (names.model(id.instance), names.get(id));
     for (row, value) in values.iter().enumerate() {
-        number_for(model, variable, &Value::Number(*value), &place(row))?;
+        // The place is written only for the refusal, not for each of a long file's rows.
+        if number_for(model, variable, &Value::Number(*value), "").is_err() {
+            number_for(model, variable, &Value::Number(*value), &place(row))?;
+        }
     }
     Ok(())
 }

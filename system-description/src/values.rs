@@ -71,18 +71,26 @@ fn item_value(model: &ModelDescription, variable: &ScalarVariable, name: &str) -
     }
 }
 
+/// The name of the Enumeration item whose value is `value`, when `variable` is of a type
+/// that lists it: how a value is shown wherever the tool prints one.
+pub fn item_name<'a>(model: &'a ModelDescription, variable: &ScalarVariable, value: f64) -> Option<&'a str> {
+    let kind = model.declared_type_of(variable)?;
+    kind.items
+        .iter()
+        .find(|item| f64::from(item.value) == value)
+        .map(|item| item.name.as_str())
+}
+
 /// A whole number for an Enumeration: one of its type's item values (any Integer when the
 /// type lists none).
 fn item_of(model: &ModelDescription, variable: &ScalarVariable, value: f64) -> std::result::Result<f64, String> {
     match model.declared_type_of(variable) {
-        Some(kind) if !kind.items.is_empty() && !kind.items.iter().any(|item| f64::from(item.value) == value) => {
-            Err(format!(
-                "{} is not an item of {} (items: {})",
-                crate::error::number(value),
-                kind.name,
-                items_text(kind)
-            ))
-        }
+        Some(kind) if !kind.items.is_empty() && item_name(model, variable, value).is_none() => Err(format!(
+            "{} is not an item of {} (items: {})",
+            crate::error::number(value),
+            kind.name,
+            items_text(kind)
+        )),
         _ if (f64::from(i32::MIN)..=f64::from(i32::MAX)).contains(&value) => Ok(value),
         _ => Err(format!(
             "{} is outside the range of an Integer variable",

@@ -12,7 +12,7 @@ pub mod sweep;
 
 use crate::csv::Table;
 use crate::error::system;
-use crate::system_description::values::{number_for, number_text};
+use crate::system_description::values::{item_name, number_for, number_text};
 use crate::system_description::{FmuSpec, SystemDescription};
 use crate::{FmuSet, Result};
 use fmi2_model_description::{Causality, ModelDescription};
@@ -240,13 +240,7 @@ fn parameters(instance: &Instance) -> Json {
             .and_then(|value| number_for(instance.model, variable, value, "").ok())
             .or_else(|| variable.start.as_deref().and_then(number_text));
         // An Enumeration's value is shown by its item's name, as the system file gives it.
-        let item = instance.model.declared_type_of(variable).and_then(|kind| {
-            let value = value?;
-            kind.items
-                .iter()
-                .find(|item| f64::from(item.value) == value)
-                .map(|item| item.name.clone())
-        });
+        let item = value.and_then(|value| item_name(instance.model, variable, value));
         out.insert(
             variable.name.clone(),
             json!({ "value": value, "item": item, "unit": instance.model.unit_of(variable), "set": set.is_some() }),
