@@ -101,13 +101,9 @@ pub fn set_instance_parameter(description: &mut SystemDescription, param: &str) 
     let (instance, name) = key.split_once('.').ok_or_else(|| bad("expected instance.name=value"))?;
     let value =
         parse_value(value).ok_or_else(|| bad(&format!("'{value}' is not a number, true/false or an item name")))?;
-    let names: Vec<&str> = description.fmus.iter().map(|f| f.name.as_str()).collect();
-    let known = names.join(", ");
     let fmu = description
-        .fmus
-        .iter_mut()
-        .find(|f| f.name == instance)
-        .ok_or_else(|| bad(&format!("no instance '{instance}' (instances: {known})")))?;
+        .instance_mut(instance)
+        .map_err(|known| bad(&format!("no instance '{instance}' (instances: {known})")))?;
     fmu.parameters.insert(name.to_string(), value);
     Ok(())
 }

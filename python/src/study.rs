@@ -5,7 +5,7 @@ use crate::errors::{IntoPy, to_py};
 use crate::wait::off_the_gil;
 use cosim::Options;
 use cosim::interrupt::StopFlag;
-use cosim::sweep::output::{header, one_line};
+use cosim::sweep::output::{Columns, Field, one_line};
 use cosim::sweep::worker::{Isolation, WorkerCommand};
 use cosim::sweep::{Outcome, Study};
 use cosim::unpack::Limits;
@@ -40,26 +40,19 @@ pub enum Column {
 
 /// The outcomes as the CSV's columns, named.
 fn columns(study: &Study, outcomes: &[Outcome]) -> Vec<(String, Column)> {
-    let names = header(study);
-    let stop_column = usize::from(study.stop_when.is_some());
-    let numbers = names.len() - 2;
-    let mut columns = vec![Column::Runs(outcomes.iter().map(|o| o.run).collect())];
-    for index in 0..numbers {
-        let value = |outcome: &Outcome| {
-            let (values, metrics) = (outcome.values.len(), outcome.metrics.len());
-            let found = match index {
-                i if i < values => Some(outcome.values[i]),
-                i if i < values + metrics => outcome.metrics[i - values],
-                _ => outcome.stopped_at,
-            };
-            found.unwrap_or(f64::NAN)
-        };
-        columns.push(Column::Numbers(outcomes.iter().map(value).collect()));
-    }
-    debug_assert_eq!(numbers, study.varied.len() + study.metrics.len() + stop_column);
-    let errors = outcomes.iter().map(|o| o.error.as_deref().map(one_line)).collect();
-    columns.push(Column::Errors(errors));
-    names.into_iter().zip(columns).collect()
+    let columns = Columns::of(study);
+    let column = |index: usize| match columns.field(index) {
+        Field::Run => Column::Runs(outcomes.iter().map(|o| o.run).collect()),
+        Field::Error => Column::Errors(outcomes.iter().map(|o| o.error.as_deref().map(one_line)).collect()),
+        _ => Column::Numbers(
+            outcomes
+                .iter()
+                .map(|o| columns.number(index, o).unwrap_or(f64::NAN))
+                .collect(),
+        ),
+    };
+    let named = columns.names().iter().enumerate();
+    named.map(|(index, name)| (name.clone(), column(index))).collect()
 }
 
 /// Runs a study (or one shard, `i/n`) on `jobs` threads, each in a worker process when

@@ -9,6 +9,7 @@ use pd_controller::algorithm::Gains;
 use pd_controller::design::{ClosedLoop, Law, LinearPlant};
 use robot_physics::Robot;
 use std::collections::BTreeMap;
+use system_description::values::number_for;
 use system_description::{ParameterFile, Value};
 
 /// The instance names of the robot's system (`systems/robot.json`).
@@ -104,6 +105,7 @@ impl Setup {
 /// A model with its table's start values, then `values` (name → value and the file that
 /// set it) set through its rows, then its own rules between parameters checked.
 fn configured<M: Model>(instance: &str, values: &BTreeMap<String, (Value, String)>) -> Result<M, String> {
+    let description = fmi2_export::xml::description::<M>();
     let mut model = M::default();
     for row in M::variables() {
         row.apply_start(&mut model);
@@ -117,26 +119,10 @@ fn configured<M: Model>(instance: &str, values: &BTreeMap<String, (Value, String
         if row.causality != Causality::Parameter {
             return Err(format!("{culprit}: not a parameter (causality {})", row.causality));
         }
-        let number = match (value, row.var_type()) {
-            (Value::Bool(flag), VarType::Boolean) => f64::from(u8::from(*flag)),
-            (Value::Number(x), VarType::Real) => *x,
-            (Value::Number(x), VarType::Integer | VarType::Enumeration) if x.fract() == 0.0 => *x,
-            (Value::Text(item), VarType::Enumeration) => {
-                let kind = row
-                    .enumeration
-                    .ok_or_else(|| format!("{culprit}: the variable has no items"))?;
-                let names: Vec<&str> = kind.items.iter().map(|item| item.0).collect();
-                let value = kind.value_of(item).ok_or_else(|| {
-                    format!(
-                        "{culprit}: '{item}' is not an item of {} (items: {})",
-                        kind.name,
-                        names.join(", ")
-                    )
-                })?;
-                f64::from(value)
-            }
-            (_, wanted) => return Err(format!("{culprit}: {value:?} does not fit a {wanted} variable")),
-        };
+        let variable = description
+            .variable(name)
+            .expect("the model description is generated from the same table");
+        let number = number_for(&description, variable, value, &culprit).map_err(|e| e.to_string())?;
         if let Some(problem) = row.value_problem(number).filter(|_| row.var_type() != VarType::Boolean) {
             let why = match problem {
                 ValueProblem::NotFinite => "not a finite number".to_string(),
@@ -196,7 +182,15 @@ mod tests {
             ),
             (
                 r#"{"parameters": {"controller": {"mode": 1.5}}}"#,
-                "set.json: controller.mode: Number(1.5) does not fit a Enumeration variable",
+                "set.json: controller.mode: an Integer variable needs a whole number",
+            ),
+            (
+                r#"{"parameters": {"controller": {"mode": "fast"}}}"#,
+                "set.json: controller.mode: 'fast' is not an item of ControllerMode (items: pd (1), pid (2), lqr (3))",
+            ),
+            (
+                r#"{"parameters": {"plant": {"m": true}}}"#,
+                "set.json: plant.m: a Real variable needs a number, not true/false",
             ),
         ];
         for (text, message) in refused {

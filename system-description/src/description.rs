@@ -233,6 +233,14 @@ pub enum Base {
 }
 
 impl SystemDescription {
+    /// The instance named `name`, or the names of every instance (`a, b`) for the refusal.
+    pub fn instance_mut(&mut self, name: &str) -> std::result::Result<&mut FmuSpec, String> {
+        match self.fmus.iter().position(|f| f.name == name) {
+            Some(index) => Ok(&mut self.fmus[index]),
+            None => Err(self.fmus.iter().map(|f| f.name.as_str()).collect::<Vec<_>>().join(", ")),
+        }
+    }
+
     pub fn from_json(file: &str, text: &str, base: Base) -> Result<SystemDescription> {
         let mut description: SystemDescription = parse_json(file, text)?;
         description.base = base;

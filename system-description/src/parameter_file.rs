@@ -40,22 +40,12 @@ impl ParameterFile {
     /// system checks later that each name is a parameter of its FMU.
     pub fn apply(&self, description: &mut SystemDescription) -> Result<()> {
         for (instance, values) in &self.parameters {
-            let known = description
-                .fmus
-                .iter()
-                .map(|f| f.name.as_str())
-                .collect::<Vec<_>>()
-                .join(", ");
-            let fmu = description
-                .fmus
-                .iter_mut()
-                .find(|f| &f.name == instance)
-                .ok_or_else(|| {
-                    file_error(
-                        &self.file,
-                        format!("no instance '{instance}' in the system (instances: {known})"),
-                    )
-                })?;
+            let fmu = description.instance_mut(instance).map_err(|known| {
+                file_error(
+                    &self.file,
+                    format!("no instance '{instance}' in the system (instances: {known})"),
+                )
+            })?;
             fmu.parameters
                 .extend(values.iter().map(|(k, v)| (k.clone(), v.clone())));
         }

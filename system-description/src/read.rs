@@ -18,45 +18,28 @@ pub struct Cap {
     pub what: &'static str,
 }
 
-const MIB: u64 = 1 << 20;
+impl Cap {
+    const fn mib(mib: u64, what: &'static str) -> Cap {
+        Cap { bytes: mib << 20, what }
+    }
+}
 
 /// A JSON system file, and each file it `extends` (a study's `system` too).
-pub const SYSTEM_FILE: Cap = Cap {
-    bytes: 16 * MIB,
-    what: "a system file",
-};
+pub const SYSTEM_FILE: Cap = Cap::mib(16, "a system file");
 /// A parameter file (`--params`, `"parameter_files"`, an SSP's `.ssv`).
-pub const PARAMETER_FILE: Cap = Cap {
-    bytes: 16 * MIB,
-    what: "a parameter file",
-};
+pub const PARAMETER_FILE: Cap = Cap::mib(16, "a parameter file");
 /// A study file (`cosim sweep`).
-pub const STUDY_FILE: Cap = Cap {
-    bytes: 16 * MIB,
-    what: "a study file",
-};
+pub const STUDY_FILE: Cap = Cap::mib(16, "a study file");
 /// `SystemStructure.ssd`, in an SSP or alone.
-pub const SSD: Cap = Cap {
-    bytes: 64 * MIB,
-    what: "a SystemStructure.ssd",
-};
+pub const SSD: Cap = Cap::mib(64, "a SystemStructure.ssd");
 /// `modelDescription.xml` inside an FMU: the robot's are 40 kB; one of 100,000 variables
 /// is about 30 MB.
-pub const MODEL_DESCRIPTION: Cap = Cap {
-    bytes: 64 * MIB,
-    what: "a modelDescription.xml",
-};
+pub const MODEL_DESCRIPTION: Cap = Cap::mib(64, "a modelDescription.xml");
 /// An SSP archive, read into memory with its FMUs (each inflated under `--max-entry-mib`).
-pub const SSP_FILE: Cap = Cap {
-    bytes: 4096 * MIB,
-    what: "an SSP archive",
-};
+pub const SSP_FILE: Cap = Cap::mib(4096, "an SSP archive");
 /// A CSV file read back: an input CSV, a run's results (`cosim view`, `plot`), a sweep's
 /// rows. A run of 10⁶ rows of 100 columns is about 2 GB.
-pub const CSV_FILE: Cap = Cap {
-    bytes: 4096 * MIB,
-    what: "a CSV file",
-};
+pub const CSV_FILE: Cap = Cap::mib(4096, "a CSV file");
 
 /// The text of the file at `path`, if it is a regular file within `cap`; a UTF-8
 /// byte-order mark at its start is dropped (editors on Windows write one).

@@ -110,19 +110,49 @@ pub enum Kind {
     },
 }
 
-/// The kinds' names in the study file, in the order the docs list them.
-pub const KINDS: [&str; 10] = [
-    "max_abs",
-    "rms",
-    "mean",
-    "min",
-    "max",
-    "final",
-    "any",
-    "first_time",
-    "fraction",
-    "settling_time",
-];
+/// A kind as a study file names it, before its figures (condition, band) are checked.
+///
+/// Not a serde-tagged enum on purpose: serde's refusal of an unknown variant cannot name the
+/// metric it belongs to, and "metric 'rms_tilt': unknown kind 'rsm' (kinds: …)" is the
+/// message users see (docs/sweep.md). [`KindName::ALL`] is the one list of the names.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum KindName {
+    MaxAbs,
+    Rms,
+    Mean,
+    Min,
+    Max,
+    Final,
+    Any,
+    FirstTime,
+    Fraction,
+    SettlingTime,
+}
+
+impl KindName {
+    /// Every kind with its name in the study file, in the order the docs list them.
+    pub const ALL: [(&str, KindName); 10] = [
+        ("max_abs", KindName::MaxAbs),
+        ("rms", KindName::Rms),
+        ("mean", KindName::Mean),
+        ("min", KindName::Min),
+        ("max", KindName::Max),
+        ("final", KindName::Final),
+        ("any", KindName::Any),
+        ("first_time", KindName::FirstTime),
+        ("fraction", KindName::Fraction),
+        ("settling_time", KindName::SettlingTime),
+    ];
+
+    /// The kind a study file's `"kind"` names, or the list of names for the refusal.
+    pub fn parse(name: &str) -> std::result::Result<KindName, String> {
+        Self::ALL
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, kind)| *kind)
+            .ok_or_else(|| Self::ALL.map(|(n, _)| n).join(", "))
+    }
+}
 
 /// A checked metric: its column name, what it computes, on which variable, when.
 #[derive(Clone, Debug, PartialEq)]

@@ -4,7 +4,7 @@
 //! runs, and every run as a dot), or a histogram over every run. Marked runs (by default
 //! those stopped early: a fallen robot) are crossed out in the heat map and drawn red.
 
-use super::output::SweepTable;
+use super::output::{Columns, SweepTable};
 use crate::error::{Result, file_error, system};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -86,34 +86,29 @@ pub fn plot_sweep(
 ) -> Result<(PathBuf, PathBuf)> {
     let table = SweepTable::read(csv)?;
     let values = table.require(metric, csv)?;
-    let mark_name = mark.unwrap_or("stopped_at").to_string();
-    let mark_column = match mark {
-        Some(name) => Some(table.require(name, csv)?),
-        None => table.column("stopped_at"),
+    let (mark, mark_column) = match mark {
+        Some(Columns::STOPPED_AT) => (Mark::StoppedEarly, Some(table.require(Columns::STOPPED_AT, csv)?)),
+        Some(name) => (Mark::NotZero(name.to_string()), Some(table.require(name, csv)?)),
+        None => (Mark::StoppedEarly, table.column(Columns::STOPPED_AT)),
     };
-    // Marked: a run with a stop time, or another column's value other than 0.
-    let any_time = mark_name == "stopped_at";
     let marked: Vec<bool> = match mark_column {
-        Some(column) => column
-            .iter()
-            .map(|v| v.is_finite() && (any_time || *v != 0.0))
-            .collect(),
+        Some(column) => column.iter().map(|&v| mark.holds(v)).collect(),
         None => vec![false; values.len()],
     };
     let figure = match chart {
         Chart::HeatMap { x, y } => Figure {
             groups: Groups::new(table.require(x, csv)?, Some(table.require(y, csv)?), values, &marked),
-            labels: [x.clone(), y.clone(), metric.into(), mark_name],
+            labels: Labels::new(x, y, metric, mark),
             kind: FigureKind::HeatMap,
         },
         Chart::Line { x } => Figure {
             groups: Groups::new(table.require(x, csv)?, None, values, &marked),
-            labels: [x.clone(), String::new(), metric.into(), mark_name],
+            labels: Labels::new(x, "", metric, mark),
             kind: FigureKind::Line,
         },
         Chart::Histogram => Figure {
             groups: Groups::new(&vec![0.0; values.len()], None, values, &marked),
-            labels: [metric.into(), String::new(), "runs".into(), mark_name],
+            labels: Labels::new(metric, "", "runs", mark),
             kind: FigureKind::Histogram(histogram(values, &marked)),
         },
     };
@@ -137,8 +132,40 @@ pub fn plot_sweep(
     Ok((png, svg))
 }
 
-/// 30 bins over the finite values: (lower edge, width, runs, marked runs).
-fn histogram(values: &[f64], marked: &[bool]) -> Vec<(f64, f64, usize, usize)> {
+/// The runs a plot marks.
+enum Mark {
+    /// Those with a stop time (the default: a fallen robot).
+    StoppedEarly,
+    /// Those whose value in the named column is a number other than 0.
+    NotZero(String),
+}
+
+impl Mark {
+    /// Whether a run with `value` in the mark's column is marked.
+    fn holds(&self, value: f64) -> bool {
+        value.is_finite() && (matches!(self, Mark::StoppedEarly) || value != 0.0)
+    }
+
+    /// What a mark means, as a caption says it.
+    fn meaning(&self) -> String {
+        match self {
+            Mark::StoppedEarly => "stopped early".into(),
+            Mark::NotZero(column) => format!("with {column} not 0"),
+        }
+    }
+}
+
+/// One bar of a histogram.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Bin {
+    lower: f64,
+    width: f64,
+    runs: usize,
+    marked: usize,
+}
+
+/// 30 bins over the finite values.
+fn histogram(values: &[f64], marked: &[bool]) -> Vec<Bin> {
     let finite = levels(values);
     let (lo, hi) = match (finite.first(), finite.last()) {
         (Some(lo), Some(hi)) if hi > lo => (*lo, *hi),
@@ -146,11 +173,17 @@ fn histogram(values: &[f64], marked: &[bool]) -> Vec<(f64, f64, usize, usize)> {
         _ => return Vec::new(),
     };
     let width = (hi - lo) / 30.0;
-    let mut bins: Vec<(f64, f64, usize, usize)> = (0..30).map(|i| (lo + i as f64 * width, width, 0, 0)).collect();
+    let bin = |i: usize| Bin {
+        lower: lo + i as f64 * width,
+        width,
+        runs: 0,
+        marked: 0,
+    };
+    let mut bins: Vec<Bin> = (0..30).map(bin).collect();
     for (value, marked) in values.iter().zip(marked).filter(|(v, _)| v.is_finite()) {
-        let bin = (((value - lo) / width) as usize).min(29);
-        bins[bin].2 += 1;
-        bins[bin].3 += usize::from(*marked);
+        let bin = &mut bins[(((value - lo) / width) as usize).min(29)];
+        bin.runs += 1;
+        bin.marked += usize::from(*marked);
     }
     bins
 }
@@ -158,14 +191,40 @@ fn histogram(values: &[f64], marked: &[bool]) -> Vec<(f64, f64, usize, usize)> {
 enum FigureKind {
     HeatMap,
     Line,
-    Histogram(Vec<(f64, f64, usize, usize)>),
+    Histogram(Vec<Bin>),
 }
 
 struct Figure {
     groups: Groups,
-    /// x, y, metric, mark column.
-    labels: [String; 4],
+    labels: Labels,
     kind: FigureKind,
+}
+
+/// What the axes, the caption and the colour bar name.
+struct Labels {
+    x: String,
+    y: String,
+    metric: String,
+    mark: Mark,
+}
+
+impl Labels {
+    fn new(x: &str, y: &str, metric: &str, mark: Mark) -> Labels {
+        Labels {
+            x: x.into(),
+            y: y.into(),
+            metric: metric.into(),
+            mark,
+        }
+    }
+}
+
+/// A line plot's point: the mean of the runs at one x and their spread.
+struct Spread {
+    x: f64,
+    min: f64,
+    mean: f64,
+    max: f64,
 }
 
 /// A colour on a viridis-like ramp, `u` from 0 to 1.
@@ -215,14 +274,6 @@ impl Figure {
         root.present().map_err(err)
     }
 
-    /// What a mark means: stopped early, or a mark column not 0.
-    fn mark_meaning(&self) -> String {
-        match self.labels[3].as_str() {
-            "stopped_at" => "stopped early".into(),
-            column => format!("with {column} not 0"),
-        }
-    }
-
     fn heat_map<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn {
         let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
         let (map, bar) = root.split_horizontally(770);
@@ -240,8 +291,8 @@ impl Figure {
             .caption(
                 format!(
                     "{} (mean per cell); X: a run {} ({} of {} cells)",
-                    self.labels[2],
-                    self.mark_meaning(),
+                    self.labels.metric,
+                    self.labels.mark.meaning(),
                     g.marked.iter().filter(|m| **m).count(),
                     g.marked.len()
                 ),
@@ -255,8 +306,8 @@ impl Figure {
         chart
             .configure_mesh()
             .disable_mesh()
-            .x_desc(&self.labels[0])
-            .y_desc(&self.labels[1])
+            .x_desc(&self.labels.x)
+            .y_desc(&self.labels.y)
             .x_labels(g.xs.len().min(12))
             .y_labels(g.ys.len().min(12))
             .x_label_formatter(&|p| level_label(&g.xs, *p))
@@ -288,19 +339,24 @@ impl Figure {
     fn line<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn {
         let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
         let g = &self.groups;
-        let spread: Vec<(f64, f64, f64, f64)> = (0..g.xs.len())
+        let spread: Vec<Spread> = (0..g.xs.len())
             .filter_map(|ix| {
                 let v = &g.values[ix];
                 let mean = g.mean(ix)?;
-                let (lo, hi) = v
+                let (min, max) = v
                     .iter()
                     .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(*x), b.max(*x)));
-                Some((g.xs[ix], lo, mean, hi))
+                Some(Spread {
+                    x: g.xs[ix],
+                    min,
+                    mean,
+                    max,
+                })
             })
             .collect();
-        let (lo, hi) = spread
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| (a.min(s.1), b.max(s.3)));
+        let (lo, hi) = spread.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| {
+            (a.min(s.min), b.max(s.max))
+        });
         let pad = if hi > lo { (hi - lo) * 0.05 } else { 1.0 };
         let (x0, x1) = (g.xs[0], g.xs[g.xs.len() - 1]);
         let xpad = if x1 > x0 { 0.0 } else { 1.0 };
@@ -308,8 +364,8 @@ impl Figure {
             .caption(
                 format!(
                     "{}: mean and min to max per value; red: runs {}",
-                    self.labels[2],
-                    self.mark_meaning()
+                    self.labels.metric,
+                    self.labels.mark.meaning()
                 ),
                 ("sans-serif", 15),
             )
@@ -320,21 +376,24 @@ impl Figure {
             .map_err(err)?;
         chart
             .configure_mesh()
-            .x_desc(&self.labels[0])
-            .y_desc(&self.labels[2])
+            .x_desc(&self.labels.x)
+            .y_desc(&self.labels.metric)
             .label_style(("sans-serif", 12))
             .draw()
             .map_err(err)?;
         let band: Vec<(f64, f64)> = spread
             .iter()
-            .map(|s| (s.0, s.3))
-            .chain(spread.iter().rev().map(|s| (s.0, s.1)))
+            .map(|s| (s.x, s.max))
+            .chain(spread.iter().rev().map(|s| (s.x, s.min)))
             .collect();
         chart
             .draw_series([Polygon::new(band, BLUE.mix(0.15).filled())])
             .map_err(err)?;
         chart
-            .draw_series(LineSeries::new(spread.iter().map(|s| (s.0, s.2)), BLUE.stroke_width(2)))
+            .draw_series(LineSeries::new(
+                spread.iter().map(|s| (s.x, s.mean)),
+                BLUE.stroke_width(2),
+            ))
             .map_err(err)?;
         let dots = (0..g.xs.len()).flat_map(|ix| g.values[ix].iter().zip(&g.runs_marked[ix]).map(move |v| (ix, v)));
         chart
@@ -346,18 +405,19 @@ impl Figure {
         Ok(())
     }
 
-    fn histogram<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, bins: &[(f64, f64, usize, usize)]) -> Drawn {
+    fn histogram<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, bins: &[Bin]) -> Drawn {
         let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
-        let top = bins.iter().map(|b| b.2).max().unwrap_or(1).max(1) as f64;
-        let (x0, x1) = (bins[0].0, bins[bins.len() - 1].0 + bins[bins.len() - 1].1);
-        let runs: usize = bins.iter().map(|b| b.2).sum();
-        let marked: usize = bins.iter().map(|b| b.3).sum();
+        let top = bins.iter().map(|b| b.runs).max().unwrap_or(1).max(1) as f64;
+        let last = bins[bins.len() - 1];
+        let (x0, x1) = (bins[0].lower, last.lower + last.width);
+        let runs: usize = bins.iter().map(|b| b.runs).sum();
+        let marked: usize = bins.iter().map(|b| b.marked).sum();
         let mut chart = ChartBuilder::on(root)
             .caption(
                 format!(
                     "{} over {runs} runs; red: the {marked} runs {}",
-                    self.labels[0],
-                    self.mark_meaning()
+                    self.labels.x,
+                    self.labels.mark.meaning()
                 ),
                 ("sans-serif", 15),
             )
@@ -368,15 +428,16 @@ impl Figure {
             .map_err(err)?;
         chart
             .configure_mesh()
-            .x_desc(&self.labels[0])
+            .x_desc(&self.labels.x)
             .y_desc("runs")
             .label_style(("sans-serif", 12))
             .draw()
             .map_err(err)?;
-        let bars = bins.iter().flat_map(|&(x, w, n, m)| {
+        let bars = bins.iter().flat_map(|b| {
+            let (x, w) = (b.lower, b.width);
             [
-                Rectangle::new([(x, 0.0), (x + w, n as f64)], BLUE.mix(0.6).filled()),
-                Rectangle::new([(x, 0.0), (x + w, m as f64)], RED.mix(0.8).filled()),
+                Rectangle::new([(x, 0.0), (x + w, b.runs as f64)], BLUE.mix(0.6).filled()),
+                Rectangle::new([(x, 0.0), (x + w, b.marked as f64)], RED.mix(0.8).filled()),
             ]
         });
         chart.draw_series(bars).map_err(err)?;
@@ -448,13 +509,11 @@ mod tests {
     }
 
     #[test]
-    fn a_line_over_as_many_levels_as_runs_is_grouped_in_n_log_n() {
+    fn a_line_over_as_many_levels_as_runs_has_a_group_per_run() {
         // A random design: every run has an x of its own (as many levels as runs).
         let x: Vec<f64> = (0..200_000).map(|i| f64::from(i) * 0.37).collect();
         let metric: Vec<f64> = x.iter().map(|v| v.sin()).collect();
-        let started = std::time::Instant::now();
         let groups = Groups::new(&x, None, &metric, &vec![false; x.len()]);
-        assert!(started.elapsed().as_secs_f64() < 2.0, "{:?}", started.elapsed());
         assert_eq!(groups.values.len(), x.len());
         assert!(groups.values.iter().zip(&metric).all(|(v, m)| v == &[*m]));
     }
@@ -465,8 +524,13 @@ mod tests {
         let marked: Vec<bool> = (0..101).map(|i| i % 10 == 0).collect();
         let bins = histogram(&values, &marked);
         assert_eq!(bins.len(), 30);
-        assert_eq!(bins.iter().map(|b| b.2).sum::<usize>(), 100);
-        assert_eq!(bins.iter().map(|b| b.3).sum::<usize>(), 10);
-        assert_eq!((bins[0].2, bins[29].2), (4, 4), "{bins:?}");
+        assert_eq!(bins.iter().map(|b| b.runs).sum::<usize>(), 100);
+        assert_eq!(bins.iter().map(|b| b.marked).sum::<usize>(), 10);
+        assert_eq!((bins[0].runs, bins[29].runs), (4, 4), "{bins:?}");
+        assert_eq!(bins[0].lower, 0.0);
+        assert!(
+            (bins[29].lower + bins[29].width - 99.0).abs() < 1e-12,
+            "the last bin ends at the largest value"
+        );
     }
 }

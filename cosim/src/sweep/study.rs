@@ -3,7 +3,7 @@
 //! descriptions before any run, each message naming the file and the culprit.
 
 use super::design::{self, Points, Range, Scale};
-use super::metrics::{Condition, KINDS, Kind, Metric};
+use super::metrics::{Condition, Kind, KindName, Metric};
 use crate::error::{Result, file_error};
 use crate::fmu::FmuSet;
 use crate::unpack::Limits;
@@ -674,7 +674,7 @@ impl Check<'_> {
         }
         let mut metrics: Vec<Metric> = Vec::with_capacity(files.len());
         for file in files {
-            let taken = ["run", "stopped_at", "error"].contains(&file.name.as_str())
+            let taken = crate::sweep::output::Columns::OWN.contains(&file.name.as_str())
                 || varied.iter().any(|v| v.name == file.name);
             if file.name.chars().any(char::is_control) {
                 return Err(self.error(format!(
@@ -703,29 +703,25 @@ impl Check<'_> {
             let text = file.when.as_deref().ok_or_else(|| needs("a condition (\"when\")"))?;
             self.condition(text, &context)
         };
-        let kind = match file.kind.as_str() {
-            "max_abs" => Kind::MaxAbs,
-            "rms" => Kind::Rms,
-            "mean" => Kind::Mean,
-            "min" => Kind::Min,
-            "max" => Kind::Max,
-            "final" => Kind::Final,
-            "any" => Kind::Any(when()?),
-            "first_time" => Kind::FirstTime(when()?),
-            "fraction" => Kind::Fraction(when()?),
-            "settling_time" => match file.band {
+        let name = KindName::parse(&file.kind)
+            .map_err(|kinds| self.error(format!("{context}: unknown kind '{}' (kinds: {kinds})", file.kind)))?;
+        let kind = match name {
+            KindName::MaxAbs => Kind::MaxAbs,
+            KindName::Rms => Kind::Rms,
+            KindName::Mean => Kind::Mean,
+            KindName::Min => Kind::Min,
+            KindName::Max => Kind::Max,
+            KindName::Final => Kind::Final,
+            KindName::Any => Kind::Any(when()?),
+            KindName::FirstTime => Kind::FirstTime(when()?),
+            KindName::Fraction => Kind::Fraction(when()?),
+            KindName::SettlingTime => match file.band {
                 Some(band) if band > 0.0 && file.target.is_finite() => Kind::SettlingTime {
                     target: file.target,
                     band,
                 },
                 _ => return Err(needs("a band > 0 (and a finite target)")),
             },
-            other => {
-                return Err(self.error(format!(
-                    "{context}: unknown kind '{other}' (kinds: {})",
-                    KINDS.join(", ")
-                )));
-            }
         };
         let variable = match &kind {
             Kind::Any(c) | Kind::FirstTime(c) | Kind::Fraction(c) => c.variable.clone(),

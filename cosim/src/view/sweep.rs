@@ -8,7 +8,7 @@ use super::fill;
 use crate::Result;
 use crate::error::{file_error, system};
 use crate::sweep::Study;
-use crate::sweep::output::{SweepTable, header};
+use crate::sweep::output::{Columns, Field, SweepTable};
 use crate::sweep::study::Goal;
 use serde_json::{Value as Json, json};
 use std::path::{Path, PathBuf};
@@ -22,6 +22,7 @@ const SCRIPT: &str = include_str!("sweep.js");
 pub struct Sweep<'a> {
     csv: &'a Path,
     study: &'a Study,
+    columns: Columns,
     table: SweepTable,
     /// The run index of each row.
     runs: Vec<usize>,
@@ -30,15 +31,15 @@ pub struct Sweep<'a> {
 impl<'a> Sweep<'a> {
     pub fn read(csv: &'a Path, study: &'a Study) -> Result<Sweep<'a>> {
         let table = SweepTable::read(csv)?;
-        let expected = header(study);
-        if table.names != expected {
+        let columns = Columns::of(study);
+        if table.names != columns.names() {
             return Err(file_error(
                 csv,
                 format!(
                     "not the output of {}: its columns are {}; the study writes {}",
                     study.file,
                     table.names.join(", "),
-                    expected.join(", ")
+                    columns.names().join(", ")
                 ),
             ));
         }
@@ -58,7 +59,7 @@ impl<'a> Sweep<'a> {
             }
             let values = study.values(run);
             for (column, (varied, value)) in study.varied.iter().zip(&values).enumerate() {
-                let written = table.columns[1 + column][row];
+                let written = table.columns[columns.varied(column)][row];
                 if written.to_bits() != value.to_bits() {
                     return Err(file_error(
                         csv,
@@ -76,6 +77,7 @@ impl<'a> Sweep<'a> {
         Ok(Sweep {
             csv,
             study,
+            columns,
             table,
             runs,
         })
@@ -143,7 +145,7 @@ impl<'a> Sweep<'a> {
                     self.study.file
                 )));
             };
-            let values = &self.table.columns[1 + self.study.varied.len() + best.metric];
+            let values = &self.table.columns[self.columns.metric(best.metric)];
             let mut ranked: Vec<usize> = (0..self.runs.len()).filter(|&row| values[row].is_finite()).collect();
             ranked.sort_by(|&a, &b| match best.goal {
                 Goal::Min => values[a].total_cmp(&values[b]),
@@ -165,19 +167,28 @@ impl<'a> Sweep<'a> {
     fn data(&self, chosen: &Chosen, page: &Path) -> Json {
         let study = self.study;
         let number = |x: f64| x.is_finite().then_some(x);
-        let first_metric = 1 + study.varied.len();
-        let stopped = self.table.column("stopped_at");
-        let errors = error_texts(self.csv);
         let runs: Vec<Json> = (0..self.runs.len())
             .map(|row| {
                 let run = self.runs[row];
-                let column = |c: usize| number(self.table.columns[c][row]);
+                let mut values = Vec::with_capacity(study.varied.len());
+                let mut metrics = Vec::with_capacity(study.metrics.len());
+                let (mut stopped_at, mut error) = (None, None);
+                for column in 1..self.columns.names().len() {
+                    let x = number(self.table.columns[column][row]);
+                    match self.columns.field(column) {
+                        Field::Run => {}
+                        Field::Varied(_) => values.push(x),
+                        Field::Metric(_) => metrics.push(x),
+                        Field::StoppedAt => stopped_at = x,
+                        Field::Error => error = Some(self.table.text(column, row)).filter(|e| !e.is_empty()),
+                    }
+                }
                 json!({
                     "run": run,
-                    "values": (1..first_metric).map(column).collect::<Vec<_>>(),
-                    "metrics": (first_metric..first_metric + study.metrics.len()).map(column).collect::<Vec<_>>(),
-                    "stoppedAt": stopped.and_then(|s| number(s[row])),
-                    "error": errors.get(row).cloned().flatten(),
+                    "values": values,
+                    "metrics": metrics,
+                    "stoppedAt": stopped_at,
+                    "error": error,
                     "href": format!("{}/run-{run}.html", runs_dir_name(page)),
                     "command": shell_line(&rerun_arguments(study, page, run)),
                     "viewed": run_csv(page, run).with_extension("html").exists(),
@@ -210,19 +221,6 @@ pub struct Chosen {
     pub metric: String,
     pub x: String,
     pub y: Option<String>,
-}
-
-/// The `error` field of each row (the last column, quoted text), or nothing.
-fn error_texts(csv: &Path) -> Vec<Option<String>> {
-    let text = std::fs::read_to_string(csv).unwrap_or_default();
-    text.lines()
-        .filter(|l| !l.trim().is_empty())
-        .skip(1)
-        .map(|line| {
-            let fields = crate::csv::fields(line);
-            fields.last().filter(|e| !e.is_empty()).cloned()
-        })
-        .collect()
 }
 
 /// The folder of the run views of `page`: `<page stem>-runs`, beside it.
