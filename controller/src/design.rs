@@ -124,6 +124,42 @@ pub enum Law {
     State(StateLaw),
 }
 
+impl Law {
+    /// `matrix` without the rows and columns of the integrals (position, tilt: at `states`)
+    /// whose gain is 0: they feed nothing, and would add an eigenvalue of their own.
+    pub fn without_unused_integrals(&self, matrix: DMatrix<f64>, states: [usize; 2]) -> DMatrix<f64> {
+        let gains = match self {
+            Law::Fig5(_) => [0.0, 0.0],
+            Law::State(law) => [law.ki_position, law.ki_tilt],
+        };
+        let unused: Vec<usize> = states
+            .into_iter()
+            .zip(gains)
+            .filter(|(_, gain)| *gain == 0.0)
+            .map(|(index, _)| index)
+            .collect();
+        matrix.remove_rows_at(&unused).remove_columns_at(&unused)
+    }
+
+    /// The law the controller runs with `settings`: its `mode` with that mode's gains.
+    pub fn of(settings: &crate::algorithm::Settings) -> Law {
+        let (lqr, pid) = (settings.lqr, settings.pid);
+        match crate::modes::Mode::from_value(settings.mode) {
+            crate::modes::Mode::Pd => Law::Fig5(settings.gains),
+            crate::modes::Mode::Lqr => Law::State(StateLaw {
+                k: [lqr.k_position, lqr.k_tilt, lqr.k_speed, lqr.k_tilt_rate],
+                ki_position: 0.0,
+                ki_tilt: 0.0,
+            }),
+            crate::modes::Mode::Pid => Law::State(StateLaw {
+                k: [pid.kp_position, pid.kp_tilt, pid.kd_position, pid.kd_tilt],
+                ki_position: pid.ki_position,
+                ki_tilt: pid.ki_tilt,
+            }),
+        }
+    }
+}
+
 /// The sampled closed loop of plant, sensors and controller, linearised: the one model of
 /// the loop, for the `pd` defaults here and for `cargo robot design`'s `lqr`/`pid` check.
 #[derive(Clone, Copy, Debug)]
@@ -281,17 +317,8 @@ impl ClosedLoop {
             let motor_takes = sample.is_multiple_of(refresh);
             phi = &matrices[usize::from(ir_arrives)][usize::from(motor_takes)] * phi;
         }
-        let integral_gains = match self.law {
-            Law::Fig5(_) => [0.0, 0.0],
-            Law::State(law) => [law.ki_position, law.ki_tilt],
-        };
-        let unused: Vec<usize> = [POSITION_INTEGRAL, TILT_INTEGRAL]
-            .into_iter()
-            .zip(integral_gains)
-            .filter(|(_, gain)| *gain == 0.0)
-            .map(|(index, _)| index)
-            .collect();
-        phi.remove_rows_at(&unused).remove_columns_at(&unused)
+        self.law
+            .without_unused_integrals(phi, [POSITION_INTEGRAL, TILT_INTEGRAL])
     }
 
     /// Largest |eigenvalue| of the monodromy matrix: < 1 means the sampled loop is stable.

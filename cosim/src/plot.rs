@@ -119,7 +119,8 @@ pub fn constant_columns(table: &Table) -> Vec<(String, f64)> {
         .collect()
 }
 
-pub(crate) fn font_ready() {
+/// Registers the bundled font as "sans-serif" once (every plot of the kit draws with it).
+pub fn font_ready() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
         let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular());
@@ -305,7 +306,7 @@ pub fn plot(table: &Table, panels: &[Panel], constants: &[(String, f64)], svg: &
 }
 
 /// Writes RGB pixels (what `BitMapBackend::with_buffer` drew) as a PNG file.
-pub(crate) fn write_png(pixels: &[u8], (width, height): (u32, u32), png: &Path) -> Result<()> {
+pub fn write_png(pixels: &[u8], (width, height): (u32, u32), png: &Path) -> Result<()> {
     let fail = |file: &Path, message: String| file_error(file, message);
     let file = std::fs::File::create(png).map_err(|e| fail(png, e.to_string()))?;
     let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), width, height);

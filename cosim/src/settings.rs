@@ -92,8 +92,9 @@ pub fn parse_value(text: &str) -> Option<Value> {
     }
 }
 
-/// Applies `instance.name=value` to the system description.
-pub fn set_instance_parameter(description: &mut SystemDescription, param: &str) -> Result<()> {
+/// `instance.name=value` as `--param` takes it: the instance, the name and the value (the
+/// design tool reads its `--param` here too).
+pub fn parse_param(param: &str) -> Result<(&str, &str, Value)> {
     let bad = |why: &str| system(format!("--param {param}: {why}"));
     let (key, value) = param
         .split_once('=')
@@ -101,6 +102,13 @@ pub fn set_instance_parameter(description: &mut SystemDescription, param: &str) 
     let (instance, name) = key.split_once('.').ok_or_else(|| bad("expected instance.name=value"))?;
     let value =
         parse_value(value).ok_or_else(|| bad(&format!("'{value}' is not a number, true/false or an item name")))?;
+    Ok((instance, name, value))
+}
+
+/// Applies `instance.name=value` to the system description.
+pub fn set_instance_parameter(description: &mut SystemDescription, param: &str) -> Result<()> {
+    let bad = |why: &str| system(format!("--param {param}: {why}"));
+    let (instance, name, value) = parse_param(param)?;
     let fmu = description
         .instance_mut(instance)
         .map_err(|known| bad(&format!("no instance '{instance}' (instances: {known})")))?;

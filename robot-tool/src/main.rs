@@ -1,9 +1,12 @@
-//! `robot design`: LQR gains for the robot from its own model (run as `cargo robot design`).
+//! `robot design`: LQR gains for the robot from its own model; `robot analyze`: the poles,
+//! margins and frequency response of the loop of given gains (docs/analyze.md).
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use robot_physics::robot::Input;
+use robot_tool::analysis::{Analysis, report};
+use robot_tool::analyze::Time;
 use robot_tool::design::{DEFAULT_WEIGHTS, Weights, design};
-use robot_tool::output::{defaults_source, parameter_file, report};
+use robot_tool::output::{defaults_source, parameter_file};
 use robot_tool::setup::Setup;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -28,6 +31,10 @@ enum Command {
     /// discrete LQR gains with their closed-loop poles, and the lqr/pid gains of the
     /// controller checked in the sampled loop; write them as a parameter file.
     Design(DesignArgs),
+    /// The loop of the given gains: the closed-loop poles of the sampled loop, its gain,
+    /// phase, delay and latency margins, and the Bode and Nyquist plots of the loop broken
+    /// at the plant input (PNG and SVG).
+    Analyze(AnalyzeArgs),
 }
 
 #[derive(Args)]
@@ -90,11 +97,7 @@ impl DesignArgs {
 
     /// The plant and controller figures, and the input the design is for.
     fn setup(&self) -> Result<(Setup, Input), String> {
-        let files = self
-            .params
-            .iter()
-            .map(|path| ParameterFile::load(path).map_err(|e| e.to_string()))
-            .collect::<Result<Vec<_>, _>>()?;
+        let files = load_parameter_files(&self.params)?;
         let mut setup = Setup::load(&files)?;
         if let Some(period) = self.period {
             if !(period.is_finite() && period > 0.0) {
@@ -130,7 +133,7 @@ impl DesignArgs {
             "IR held {} samples and {} samples late, motor refreshed every {}, one-step delay, alpha filters",
             closed_loop.ir_hold, closed_loop.ir_latency, closed_loop.motor_refresh
         );
-        print!("{}", report(&designed, &input_name, &sampling));
+        print!("{}", robot_tool::output::report(&designed, &input_name, &sampling));
         let modes = designed.modes.as_ref();
         if self.defaults {
             let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../controller/src/mode_defaults.rs");
@@ -156,12 +159,85 @@ impl DesignArgs {
     }
 }
 
+#[derive(Args)]
+struct AnalyzeArgs {
+    /// Parameter files (cosim's format) over the FMUs' defaults; later files win.
+    #[arg(long = "params", value_name = "FILE")]
+    params: Vec<PathBuf>,
+    /// One parameter over the files, as `cosim run --param` takes it (controller.k_tilt=-3000).
+    #[arg(long = "param", value_name = "INSTANCE.NAME=VALUE")]
+    param: Vec<String>,
+    /// The continuous textbook loop (ideal sensors, no delay) instead of the sampled one.
+    #[arg(long)]
+    continuous: bool,
+    /// The plots go to STEM.png and STEM.svg.
+    #[arg(long, short, value_name = "STEM", default_value = "analysis")]
+    output: PathBuf,
+    /// Also write the poles, margins and crossings (and the continuous model) as JSON.
+    #[arg(long, value_name = "FILE")]
+    json: Option<PathBuf>,
+}
+
+impl AnalyzeArgs {
+    fn run(&self) -> Result<(), String> {
+        let mut files = load_parameter_files(&self.params)?;
+        for param in &self.param {
+            files.push(parameter_of(param)?);
+        }
+        let setup = Setup::load(&files)?;
+        let time = if self.continuous {
+            Time::Continuous
+        } else {
+            Time::Sampled
+        };
+        let analysis = Analysis::of(&setup, time)?;
+        print!("{}", report(&analysis, &setup));
+        if let Some(estimator) = setup.unmodelled_estimator {
+            eprintln!(
+                "robot analyze: note: the loop models the paper's IR tilt; this controller's estimator is {estimator}"
+            );
+        }
+        for warning in analysis.warnings() {
+            eprintln!("robot analyze: warning: {warning}");
+        }
+        let (png, svg) = robot_tool::loop_plot::write(&analysis, &self.output)?;
+        println!("wrote {} and {}", png.display(), svg.display());
+        if let Some(path) = &self.json {
+            let text = serde_json::to_string_pretty(&robot_tool::analysis::json(&analysis)).expect("numbers and text");
+            std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+            println!("wrote {}", path.display());
+        }
+        Ok(())
+    }
+}
+
+fn load_parameter_files(paths: &[PathBuf]) -> Result<Vec<ParameterFile>, String> {
+    paths
+        .iter()
+        .map(|path| ParameterFile::load(path).map_err(|e| e.to_string()))
+        .collect()
+}
+
+/// `instance.name=value` as a parameter file of one value, named `--param` in messages.
+fn parameter_of(param: &str) -> Result<ParameterFile, String> {
+    let (instance, name, value) = cosim::settings::parse_param(param).map_err(|e| e.to_string())?;
+    let values = std::collections::BTreeMap::from([(name.to_string(), value)]);
+    Ok(ParameterFile {
+        description: None,
+        parameters: std::collections::BTreeMap::from([(instance.to_string(), values)]),
+        file: "--param".into(),
+    })
+}
+
 fn main() -> ExitCode {
-    let Command::Design(args) = Cli::parse().command;
-    match args.run() {
+    let (command, result) = match Cli::parse().command {
+        Command::Design(args) => ("design", args.run()),
+        Command::Analyze(args) => ("analyze", args.run()),
+    };
+    match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(message) => {
-            eprintln!("robot design: {message}");
+            eprintln!("robot {command}: {message}");
             ExitCode::FAILURE
         }
     }

@@ -4,9 +4,9 @@
 
 use balancing_robot::BalancingRobot;
 use fmi2_export::{Causality, Field, Model, ValueProblem, VarType};
-use pd_controller::PdController;
 use pd_controller::algorithm::Gains;
 use pd_controller::design::{ClosedLoop, Law, LinearPlant};
+use pd_controller::{CONTROLLER_MODE, PdController, TILT_ESTIMATOR};
 use robot_physics::Robot;
 use std::collections::BTreeMap;
 use system_description::values::number_for;
@@ -34,6 +34,13 @@ pub struct Setup {
     pub alpha: f64,
     /// The controller's `pd` gains (Fig. 5).
     pub pd_gains: Gains,
+    /// The law of the controller's `mode`, with that mode's gains.
+    pub law: Law,
+    /// The name of the controller's `mode`.
+    pub mode: &'static str,
+    /// The controller's `estimator` when it is not the paper's IR tilt, which the linear
+    /// loop models (then an analysis says so).
+    pub unmodelled_estimator: Option<&'static str>,
 }
 
 impl Setup {
@@ -71,6 +78,11 @@ impl Setup {
             sample_period: controller.settings.sample_period,
             alpha: controller.settings.alpha,
             pd_gains: controller.settings.gains,
+            law: Law::of(&controller.settings),
+            mode: CONTROLLER_MODE.name_of(controller.settings.mode).unwrap_or("pd"),
+            unmodelled_estimator: TILT_ESTIMATOR
+                .name_of(controller.settings.estimator.kind)
+                .filter(|name| *name != "ir"),
         })
     }
 

@@ -79,3 +79,94 @@ fn bad_options_and_files_are_refused_with_the_culprit() {
         "continuous LQR: the Hamiltonian has an eigenvalue on the imaginary axis (is every unstable or marginal mode weighted in Q?)",
     );
 }
+
+/// `robot analyze ARGS -o DIR/analysis`: (status, stdout, stderr).
+fn analyze(dir: &std::path::Path, args: &[&str]) -> (Option<i32>, String, String) {
+    let out = robot(&[&["analyze", "-o", dir.join("analysis").to_str().unwrap()], args].concat());
+    let text = |bytes: Vec<u8>| String::from_utf8(bytes).unwrap();
+    (out.status.code(), text(out.stdout), text(out.stderr))
+}
+
+fn scratch(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("robot-analyze-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn analyze_prints_the_poles_and_margins_warns_and_writes_the_plots() {
+    let dir = scratch("defaults");
+    let (status, report, warnings) = analyze(&dir, &[]);
+    assert_eq!(status, Some(0), "{warnings}");
+    for part in [
+        "pd loop sampled at T = 0.001 s: IR held 38 samples and 38 samples late, motor refreshed every 20",
+        "closed loop: stable (spectral radius 0.65",
+        "gain margin up (exact, periodic loop): ×1.23",
+        "gain margin down (exact, periodic loop): ×0.79",
+        "latency margin (exact): ",
+        "phase margin: ",
+        "delay margin: ",
+    ] {
+        assert!(report.contains(part), "{part:?} missing from\n{report}");
+    }
+    assert!(
+        warnings.contains("robot analyze: warning: gain margin ×1.23"),
+        "{warnings}"
+    );
+    let png = std::fs::read(dir.join("analysis.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    let svg = std::fs::read_to_string(dir.join("analysis.svg")).unwrap();
+    assert!(svg.contains("frequency (Hz)") && svg.contains("Nyquist"));
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn analyze_reports_an_unstable_loop_by_its_poles_and_gives_no_margins() {
+    let dir = scratch("unstable");
+    let (status, report, warnings) = analyze(&dir, &["--param", "controller.k_tilt=0"]);
+    assert_eq!(status, Some(0), "{warnings}");
+    assert!(
+        report.contains("closed loop: UNSTABLE (spectral radius 2.4"),
+        "{report}"
+    );
+    assert!(report.contains("unstable poles: 1.75") && report.contains("margins: none (the closed loop is unstable)"));
+    assert!(!report.contains("gain margin"), "{report}");
+    assert_eq!(
+        warnings,
+        "robot analyze: warning: the closed loop is unstable: no margins\n"
+    );
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn analyze_refuses_bad_gains_and_parameters_by_name() {
+    let dir = scratch("refused");
+    for (param, message) in [
+        (
+            "controller.k_tilt=nan",
+            "--param: controller.k_tilt: NaN is refused: not a finite number",
+        ),
+        (
+            "controller.k_tilt=inf",
+            "--param: controller.k_tilt: inf is refused: not a finite number",
+        ),
+        (
+            "controller.k_tlt=1",
+            "--param: controller.k_tlt: PDController has no variable 'k_tlt'",
+        ),
+        ("k_tilt=1", "--param k_tilt=1: expected instance.name=value"),
+        (
+            "robot.m=1",
+            "--param: no instance 'robot' in the robot's system (instances: plant, controller)",
+        ),
+        (
+            "plant.m=-1",
+            "--param: plant.m: -1 is refused: allowed range is [0.0, -]",
+        ),
+    ] {
+        let (status, report, stderr) = analyze(&dir, &["--param", param]);
+        assert_eq!((status, report.as_str()), (Some(1), ""), "{param}");
+        assert_eq!(stderr, format!("robot analyze: {message}\n"));
+    }
+    std::fs::remove_dir_all(dir).unwrap();
+}

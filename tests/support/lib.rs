@@ -32,15 +32,21 @@ pub fn packed_path(relative: &str) -> PathBuf {
 /// The `cosim` binary of the same build as this test (`target/<profile>/cosim`), which
 /// `cargo xtask test` builds before the tests run.
 pub fn cosim_binary() -> PathBuf {
+    tool_binary("cosim")
+}
+
+/// A binary of the workspace from the same build as this test (`target/<profile>/NAME`:
+/// `cosim`, or `robot`, which `cargo xtask package` builds).
+pub fn tool_binary(name: &str) -> PathBuf {
     let test = std::env::current_exe().expect("the test knows its path");
     let profile_dir = test
         .parent()
         .and_then(|deps| deps.parent())
         .expect("tests run from target/<profile>/deps");
-    let binary = profile_dir.join("cosim");
+    let binary = profile_dir.join(name);
     assert!(
         binary.is_file(),
-        "{} not found: build it with `cargo build --release -p cosim` (cargo xtask test does)",
+        "{} not found: build it with `cargo xtask package` (cargo xtask test does)",
         binary.display()
     );
     binary

@@ -4,7 +4,8 @@
 //!   (test FMUs to `target/fmu/test/`). The `modelDescription.xml` and
 //!   `documentation/index.html` inside are read out of the built library itself, so the
 //!   Rust variable table is their only source; the copy in `modelDescription/` is
-//!   rewritten too, and each FMU crate's tests fail if it drifts from the table.
+//!   rewritten too, and each FMU crate's tests fail if it drifts from the table. With no
+//!   FMU named it builds the tools too: `target/release/cosim` and `target/release/robot`.
 //! - `run`: `package`, then the default closed-loop simulation (`cosim run`).
 //! - `test`: `package`, the Python venv with fmpy (`scripts/setup-venv.sh`), then every test
 //!   (`cargo test --workspace --release`), then the Python package installed into the venv
@@ -150,6 +151,11 @@ fn package(only: &[String]) -> Result<()> {
     for fmu in &selected {
         build.args(["-p", fmu.package]);
     }
+    // The tools beside the FMUs, in the same build: `cosim` (the tests in tests/ run it too)
+    // and the design tool `robot` (README: `target/release/robot analyze`).
+    if only.is_empty() {
+        build.args(["-p", "cosim", "-p", "robot-tool"]);
+    }
     run(&mut build)?;
     let out = target_dir().join("fmu");
     std::fs::create_dir_all(out.join("test")).map_err(|e| e.to_string())?;
@@ -275,8 +281,6 @@ fn test(extra: &[String]) -> Result<()> {
     check_system_packages()?;
     package(&[])?;
     run(Command::new(workspace_root().join("scripts/setup-venv.sh")).current_dir(workspace_root()))?;
-    // The tests in tests/ run the `cosim` binary of this build.
-    run(cargo().args(["build", "--release", "--quiet", "-p", "cosim"]))?;
     run(cargo()
         .args([
             "test",
