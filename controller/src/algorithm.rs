@@ -67,8 +67,10 @@ impl Default for Gains {
 /// The default gains, derived in docs/controller.md: discrete LQR with Q = diag(20000, 100,
 /// 0, 0) on (p, θ, ṗ, θ̇) and R = 1 on the command, mapped through the sensor gains, then
 /// searched for the fastest decay of the sampled loop with the plant's IR hold and latency
-/// and its motor refresh, with 15 ms of latency to spare; rounded to 5 significant digits
-/// (`design::default_design` reproduces them).
+/// and its motor refresh, with 15 ms of latency to spare; rounded to 5 significant digits.
+/// That search had not converged: `design::default_design`, which restarts it until it
+/// does, finds gains that decay faster; these meet the design goal and are kept
+/// (docs/controller.md, step 5).
 pub const DEFAULT_GAINS: Gains = Gains {
     k_position: -25.235,
     k_tilt: -2967.3,

@@ -17,6 +17,7 @@
 //!    `pid` defaults of `cargo robot design` go through the same search).
 
 use crate::algorithm::Gains;
+use crate::riccati::{NoSolution, dare};
 use nalgebra::{DMatrix, DVector, Matrix4, Vector4};
 use robot_physics::Robot;
 use robot_physics::robot::Input;
@@ -57,36 +58,43 @@ impl LinearPlant {
         self.robot.wheel_radius
     }
 
-    /// Zero-order-hold discretisation at `period`: the exponential of [[A, B], [0, 0]]·T.
+    /// Zero-order-hold discretisation at `period` ([`zoh`]).
     pub fn discrete(&self, period: f64) -> (Matrix4<f64>, Vector4<f64>) {
         let (state_matrix, input_vector) = self.continuous();
-        let mut augmented = DMatrix::zeros(5, 5);
-        augmented.view_mut((0, 0), (4, 4)).copy_from(&(state_matrix * period));
-        augmented.view_mut((0, 4), (4, 1)).copy_from(&(input_vector * period));
-        let exponential = augmented.exp();
-        (
-            exponential.fixed_view::<4, 4>(0, 0).into_owned(),
-            exponential.fixed_view::<4, 1>(0, 4).into_owned(),
-        )
+        let (ad, bd) = zoh(
+            &DMatrix::from_column_slice(4, 4, state_matrix.as_slice()),
+            &DMatrix::from_column_slice(4, 1, input_vector.as_slice()),
+            period,
+        );
+        (Matrix4::from_fn(|i, j| ad[(i, j)]), Vector4::from_fn(|i, _| bd[i]))
     }
 }
 
-/// Discrete LQR: the K of u = −K x minimising Σ xᵀQx + R u², by iterating the Riccati
-/// difference equation to its fixed point.
-pub fn lqr(ad: &Matrix4<f64>, bd: &Vector4<f64>, q: &Matrix4<f64>, r: f64) -> Vector4<f64> {
-    let mut cost = *q;
-    for _ in 0..200_000 {
-        let input_cost = bd.transpose() * cost;
-        let gain = (input_cost * ad) / (r + (input_cost * bd)[0]);
-        let next = q + ad.transpose() * cost * ad - ad.transpose() * cost * bd * gain;
-        let change = (next - cost).abs().max() / next.abs().max();
-        cost = next;
-        if change < 1e-13 {
-            break;
-        }
-    }
-    let input_cost = bd.transpose() * cost;
-    ((input_cost * ad) / (r + (input_cost * bd)[0])).transpose()
+/// Zero-order hold over `period`: the exponential of [[A, B], [0, 0]]·T. The one
+/// discretisation of the kit (the documented design, `robot design`, `robot analyze`).
+pub fn zoh(a: &DMatrix<f64>, b: &DMatrix<f64>, period: f64) -> (DMatrix<f64>, DMatrix<f64>) {
+    let (n, m) = (a.nrows(), b.ncols());
+    let mut block = DMatrix::zeros(n + m, n + m);
+    block.view_mut((0, 0), (n, n)).copy_from(&(a * period));
+    block.view_mut((0, n), (n, m)).copy_from(&(b * period));
+    let exponential = block.exp();
+    (
+        exponential.view((0, 0), (n, n)).into_owned(),
+        exponential.view((0, n), (n, m)).into_owned(),
+    )
+}
+
+/// Discrete LQR: the K of u = −K x minimising Σ xᵀQx + R u², from the stabilising solution
+/// of the discrete Riccati equation ([`dare`]); an error when there is none.
+pub fn lqr(ad: &Matrix4<f64>, bd: &Vector4<f64>, q: &Matrix4<f64>, r: f64) -> Result<Vector4<f64>, NoSolution> {
+    let dynamic = |m: &Matrix4<f64>| DMatrix::from_column_slice(4, 4, m.as_slice());
+    let solution = dare(
+        &dynamic(ad),
+        &DMatrix::from_column_slice(4, 1, bd.as_slice()),
+        &dynamic(q),
+        &DMatrix::from_element(1, 1, r),
+    )?;
+    Ok(Vector4::from_fn(|i, _| solution.gain[(0, i)]))
 }
 
 /// The gains of Fig. 5 that realise u = −K x through the sensor gains
@@ -417,16 +425,16 @@ fn nelder_mead_iteration<const N: usize>(simplex: &mut [([f64; N], f64)], cost: 
 /// on the command (counts²), at T = 1 ms, for the plant's defaults.
 pub fn documented_design() -> (LinearPlant, Vector4<f64>, Gains) {
     let plant = LinearPlant::default();
-    let (k, gains) = lqr_design(&plant);
+    let (k, gains) = lqr_design(&plant).expect("the default plant is stabilisable");
     (plant, k, gains)
 }
 
 /// The documented LQR weights for any plant: K and its Fig. 5 gains.
-pub fn lqr_design(plant: &LinearPlant) -> (Vector4<f64>, Gains) {
+pub fn lqr_design(plant: &LinearPlant) -> Result<(Vector4<f64>, Gains), NoSolution> {
     let (ad, bd) = plant.discrete(1e-3);
     let q = Matrix4::from_diagonal(&Vector4::new(20000.0, 100.0, 0.0, 0.0));
-    let k = lqr(&ad, &bd, &q, 1.0);
-    (k, fig5_gains(&k, plant))
+    let k = lqr(&ad, &bd, &q, 1.0)?;
+    Ok((k, fig5_gains(&k, plant)))
 }
 
 /// Latency the default design keeps in reserve beyond the plant's, in samples (ms).
@@ -457,9 +465,29 @@ pub fn retune<const N: usize>(realistic: &ClosedLoop, start: [f64; N], law: impl
     )
 }
 
-/// The default gains: the LQR gains of [`documented_design`] as Fig. 5 gains, [`retune`]d.
-pub fn default_design(plant: LinearPlant, alpha: f64) -> (ClosedLoop, Gains) {
-    let (_, lqr_gains) = lqr_design(&plant);
+/// Nelder–Mead restarted from its best point, with a fresh simplex, until a restart gains
+/// less than 1e-9 (at most 8 restarts). On the non-smooth worst-decay cost one run stalls
+/// where rounding puts it: 2e-9 of change in its start moved one run's answer by a factor 4
+/// in k_position. Restarted, starts that differ by 1e-9 end at the same gains to 1e-5.
+fn converge<const N: usize>(cost: impl Fn(&[f64; N]) -> f64, start: [f64; N]) -> [f64; N] {
+    let mut best = (start, cost(&start));
+    for _ in 0..8 {
+        let next = minimise(&cost, best.0, SEARCH_ITERATIONS);
+        let next_cost = cost(&next);
+        if next_cost >= best.1 - 1e-9 {
+            break;
+        }
+        best = (next, next_cost);
+    }
+    best.0
+}
+
+/// The gains the documented derivation reaches: the LQR gains of [`documented_design`] as
+/// Fig. 5 gains, [`retune`]d, then [`converge`]d on the three loops of the second search.
+/// (The shipped `DEFAULT_GAINS` are an earlier, unconverged result of the same search; see
+/// docs/controller.md.)
+pub fn default_design(plant: LinearPlant, alpha: f64) -> Result<(ClosedLoop, Gains), NoSolution> {
+    let (_, lqr_gains) = lqr_design(&plant)?;
     let realistic = ClosedLoop::realistic(plant, Law::Fig5(lqr_gains), alpha);
     let to_gains = |vector: &[f64; 4]| Gains {
         k_position: vector[0],
@@ -474,14 +502,21 @@ pub fn default_design(plant: LinearPlant, alpha: f64) -> (ClosedLoop, Gains) {
         lqr_gains.k_tilt_rate,
         lqr_gains.k_speed,
     ];
-    let gains = to_gains(&retune(&realistic, start, |vector| Law::Fig5(to_gains(vector))));
-    (
+    let searched = retune(&realistic, start, |vector| Law::Fig5(to_gains(vector)));
+    let reserve = ClosedLoop {
+        ir_latency: realistic.ir_latency + LATENCY_RESERVE,
+        ..realistic
+    };
+    let loops = [realistic, realistic.ideal(), reserve];
+    let converged = converge(|vector| worst_decay(&loops, |_| Law::Fig5(to_gains(vector))), searched);
+    let gains = to_gains(&converged);
+    Ok((
         ClosedLoop {
             law: Law::Fig5(gains),
             ..realistic
         },
         gains,
-    )
+    ))
 }
 
 /// The sampled-loop margin: spectral radius of the monodromy matrix and decay rate for
@@ -570,25 +605,42 @@ mod tests {
         }
     }
 
+    /// The shipped gains are tested by what they do, not by the digits a Nelder–Mead search
+    /// reaches: in the three loops the search weighs (realistic, ideal, with the latency
+    /// reserve) they meet the design goal, a worst decay faster than −1 1/s, and the
+    /// converged derivation does at least as well.
     #[test]
-    fn documented_derivation_gives_the_default_gains() {
+    fn documented_derivation_meets_the_design_goal_and_the_defaults_do_too() {
         let (_, k, lqr_gains) = documented_design();
-        let (_, g) = default_design(LinearPlant::default(), DEFAULT_ALPHA);
+        let (realistic, g) = default_design(LinearPlant::default(), DEFAULT_ALPHA).unwrap();
         println!("K = {:?}, LQR gains = {lqr_gains:?}, searched = {g:?}", k.as_slice());
+        let reserve = ClosedLoop {
+            ir_latency: realistic.ir_latency + LATENCY_RESERVE,
+            ..realistic
+        };
+        let loops = [realistic, realistic.ideal(), reserve];
+        let derived = worst_decay(&loops, |_| Law::Fig5(g));
+        let shipped = worst_decay(&loops, |_| Law::Fig5(DEFAULT_GAINS));
+        println!("worst decay: derived {derived} 1/s, shipped {shipped} 1/s");
+        assert!(
+            shipped < -1.0,
+            "the shipped gains decay at {shipped} 1/s in the worst loop"
+        );
+        assert!(derived <= shipped, "derived {derived} 1/s, shipped {shipped} 1/s");
         let d = DEFAULT_GAINS;
-        for (derived, default) in [
-            (g.k_position, d.k_position),
-            (g.k_tilt, d.k_tilt),
-            (g.k_tilt_rate, d.k_tilt_rate),
-            (g.k_speed, d.k_speed),
-        ] {
-            assert!(
-                (derived - default).abs() < 1e-4 * default.abs(),
-                "derived {derived}, default {default}"
-            );
+        // Signs (docs/controller.md): k_position, k_tilt, k_tilt_rate < 0 < k_speed, both sets.
+        for gains in [d, g] {
+            assert!(gains.k_position < 0.0 && gains.k_tilt < 0.0 && gains.k_tilt_rate < 0.0 && gains.k_speed > 0.0);
         }
-        // Signs (docs/controller.md): k_position, k_tilt, k_tilt_rate < 0 < k_speed.
-        assert!(d.k_position < 0.0 && d.k_tilt < 0.0 && d.k_tilt_rate < 0.0 && d.k_speed > 0.0);
+    }
+
+    #[test]
+    fn an_lqr_of_a_plant_it_cannot_stabilise_is_an_error() {
+        let mut plant = LinearPlant::default();
+        plant.robot.motor.battery_voltage = 0.0;
+        let (ad, bd) = plant.discrete(1e-3);
+        let q = Matrix4::from_diagonal(&Vector4::new(20000.0, 100.0, 0.0, 0.0));
+        assert!(lqr(&ad, &bd, &q, 1.0).is_err(), "no input reaches the unstable tilt");
     }
 
     #[test]

@@ -9,6 +9,7 @@ pub mod design;
 pub mod estimator;
 pub mod mode_defaults;
 pub mod modes;
+pub mod riccati;
 pub mod sensor_model;
 
 use algorithm::{Controller, Readings, Settings};

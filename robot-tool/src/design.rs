@@ -5,11 +5,11 @@
 //! the one model of the loop: IR hold and latency, motor refresh, filters, one-step delay),
 //! and the search that retunes the `lqr`/`pid` laws for that loop.
 
-use crate::riccati::{Solution, care, dare};
 use crate::setup::Setup;
 use nalgebra::{Complex, DMatrix};
-use pd_controller::design::{ClosedLoop, Law, StateLaw, retune};
+use pd_controller::design::{ClosedLoop, Law, StateLaw, retune, zoh};
 use pd_controller::modes::{PidGains, StateGains};
+use pd_controller::riccati::{Solution, care, dare};
 use robot_physics::robot::Input;
 
 /// The weights: Q = diag(q) on (p, θ, ṗ, θ̇), R on the input, and, for the `pid` mode's
@@ -73,19 +73,6 @@ pub struct Design {
     pub discrete: Solution,
     /// Only for the motor command (u in counts): the gains the controller FMU takes.
     pub modes: Option<ModeGains>,
-}
-
-/// Zero-order hold over `period`: the exponential of [[A, B], [0, 0]]·T.
-pub fn zoh(a: &DMatrix<f64>, b: &DMatrix<f64>, period: f64) -> (DMatrix<f64>, DMatrix<f64>) {
-    let (n, m) = (a.nrows(), b.ncols());
-    let mut block = DMatrix::zeros(n + m, n + m);
-    block.view_mut((0, 0), (n, n)).copy_from(&(a * period));
-    block.view_mut((0, n), (n, m)).copy_from(&(b * period));
-    let exponential = block.exp();
-    (
-        exponential.view((0, 0), (n, n)).into_owned(),
-        exponential.view((0, n), (n, m)).into_owned(),
-    )
 }
 
 /// Poles sorted by real part, then imaginary part.

@@ -63,9 +63,12 @@ struct DesignArgs {
     /// Write the gains as a parameter file for `cosim run --params`.
     #[arg(long, short)]
     output: Option<PathBuf>,
+    /// Write A, B, Q, R and each LQR's Riccati solution and gain as JSON.
+    #[arg(long, value_name = "FILE")]
+    json: Option<PathBuf>,
     /// Design for the default robot and rewrite controller/src/mode_defaults.rs (the
     /// start values of the lqr and pid gains).
-    #[arg(long, conflicts_with_all = ["params", "motor_off", "q", "r", "integral_weight", "period", "output"])]
+    #[arg(long, conflicts_with_all = ["params", "motor_off", "q", "r", "integral_weight", "period", "output", "json"])]
     defaults: bool,
 }
 
@@ -134,6 +137,11 @@ impl DesignArgs {
             closed_loop.ir_hold, closed_loop.ir_latency, closed_loop.motor_refresh
         );
         print!("{}", robot_tool::output::report(&designed, &input_name, &sampling));
+        if let Some(path) = &self.json {
+            let json = robot_tool::output::design_json(&designed, &weights.q, weights.r);
+            std::fs::write(path, serde_json::to_string_pretty(&json).expect("numbers"))
+                .map_err(|e| format!("{}: {e}", path.display()))?;
+        }
         let modes = designed.modes.as_ref();
         if self.defaults {
             let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../controller/src/mode_defaults.rs");

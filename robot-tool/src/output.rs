@@ -1,11 +1,29 @@
 //! What `cargo robot design` prints and writes: the report, the parameter file of the gains
 //! (the format of `cosim run --params`), and the source of the controller's mode defaults.
 
-use crate::design::{Check, Design, ModeGains, poles, zoh};
+use crate::design::{Check, Design, ModeGains, poles};
 use nalgebra::{Complex, DMatrix};
 use pd_controller::CONTROLLER_MODE;
+use pd_controller::design::zoh;
 use pd_controller::modes::{PidGains, StateGains};
 use std::fmt::Write;
+
+/// The design as JSON, for a check from outside (`scripts/riccati_check.py`): A, B, Q, R,
+/// the period, and each LQR's X and K (the discrete one with its Ad, Bd), matrices as rows.
+pub fn design_json(design: &Design, q: &[f64; 4], r: f64) -> serde_json::Value {
+    let rows = |m: &DMatrix<f64>| -> Vec<Vec<f64>> { m.row_iter().map(|row| row.iter().copied().collect()).collect() };
+    let (ad, bd) = zoh(&design.a, &design.b, design.period);
+    let q = DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(q));
+    serde_json::json!({
+        "A": rows(&design.a),
+        "B": rows(&design.b),
+        "Q": rows(&q),
+        "R": [[r]],
+        "period": design.period,
+        "continuous": {"X": rows(&design.continuous.cost), "K": rows(&design.continuous.gain)},
+        "discrete": {"Ad": rows(&ad), "Bd": rows(&bd), "X": rows(&design.discrete.cost), "K": rows(&design.discrete.gain)},
+    })
+}
 
 fn matrix_text(matrix: &DMatrix<f64>) -> String {
     let mut text = String::new();

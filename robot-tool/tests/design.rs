@@ -3,12 +3,14 @@
 
 use nalgebra::DMatrix;
 use pd_controller::PdController;
+use pd_controller::mode_defaults::{DEFAULT_LQR_GAINS, DEFAULT_PID_GAINS};
+use pd_controller::riccati::{care_residual, dare_residual};
 use robot_physics::robot::Input;
-use robot_tool::design::{DEFAULT_WEIGHTS, Design, Weights, design, poles};
-use robot_tool::output::{defaults_source, lqr_pairs, parameter_file, pid_pairs, rounded};
-use robot_tool::riccati::{care_residual, dare_residual};
+use robot_tool::design::{Check, DEFAULT_WEIGHTS, Design, Weights, design, poles};
+use robot_tool::output::{lqr_pairs, parameter_file, pid_pairs, rounded};
 use robot_tool::setup::Setup;
 use std::sync::OnceLock;
+use system_description::ParameterFile;
 
 fn tutorial() -> Design {
     let mut setup = Setup::load(&[]).unwrap();
@@ -58,7 +60,7 @@ fn riccati_residuals_are_below_1e_9_relative() {
         let q = DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(&weights));
         let continuous = care_residual(&design.a, &design.b, &q, &r, &design.continuous.cost);
         assert!(continuous <= 1e-9, "continuous residual {continuous}");
-        let (ad, bd) = robot_tool::design::zoh(&design.a, &design.b, design.period);
+        let (ad, bd) = pd_controller::design::zoh(&design.a, &design.b, design.period);
         let discrete = dare_residual(&ad, &bd, &q, &r, &design.discrete.cost);
         assert!(discrete <= 1e-9, "discrete residual {discrete}");
         // The residual test can fail: a perturbed X is far from a solution.
@@ -88,19 +90,33 @@ fn the_retuned_laws_are_stable_in_the_sampled_loop_where_the_designed_ones_are_n
     }
 }
 
-/// The lqr and pid start values of the controller's table are what `cargo robot design
-/// --defaults` computes for the default robot now (so the two cannot drift).
+/// The controller's lqr and pid defaults (its table's start values) are tested by what they
+/// do, as the pd defaults are, not by the digits a Nelder–Mead search reaches (which move
+/// with rounding: a change of 2e-10 in the discrete K moved `robot design`'s lqr k_tilt_rate
+/// from 41.0 to 29.4). In the sampled loop of the default robot each is stable, decays
+/// faster than −0.5 1/s, and at least as fast as the gains the design finds now.
 #[test]
-fn the_controllers_mode_defaults_are_the_designed_gains() {
+fn the_controllers_mode_defaults_are_stable_and_as_fast_as_the_design() {
     let modes = default_design().modes.clone().unwrap();
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../controller/src/mode_defaults.rs");
-    let file = std::fs::read_to_string(path).unwrap();
-    assert!(
-        file == defaults_source(&modes),
-        "{path} is stale: run `cargo robot design --defaults`"
-    );
-    let lqr = lqr_pairs(&modes.lqr).map(|(name, gain)| (format!("lqr_{name}"), gain));
-    let pid = pid_pairs(&modes.pid).map(|(name, gain)| (format!("pid_{name}"), gain));
+    for (mode, designed) in [("lqr", modes.lqr_check), ("pid", modes.pid_check)] {
+        let mut file: ParameterFile =
+            serde_json::from_str(&format!(r#"{{"parameters": {{"controller": {{"mode": "{mode}"}}}}}}"#)).unwrap();
+        file.file = "mode.json".into();
+        let setup = Setup::load(&[file]).unwrap();
+        let shipped = Check::of(&setup.closed_loop(setup.law));
+        println!("{mode}: shipped {shipped:?}, designed now {designed:?}");
+        assert!(
+            shipped.spectral_radius < 1.0 && shipped.decay_rate < -0.5,
+            "{mode}: {shipped:?}"
+        );
+        assert!(
+            shipped.decay_rate <= designed.decay_rate,
+            "{mode}: shipped {shipped:?}, designed {designed:?}"
+        );
+    }
+    // And the table's start values are the constants of controller/src/mode_defaults.rs.
+    let lqr = lqr_pairs(&DEFAULT_LQR_GAINS).map(|(name, gain)| (format!("lqr_{name}"), gain));
+    let pid = pid_pairs(&DEFAULT_PID_GAINS).map(|(name, gain)| (format!("pid_{name}"), gain));
     let description = fmi2_export::xml::description::<PdController>();
     for (name, gain) in lqr.iter().chain(&pid) {
         let start: f64 = description
@@ -111,10 +127,7 @@ fn the_controllers_mode_defaults_are_the_designed_gains() {
             .unwrap()
             .parse()
             .unwrap();
-        assert!(
-            (start - gain).abs() <= 1e-5 * gain.abs(),
-            "{name}: table {start}, designed {gain}"
-        );
+        assert_eq!(start, *gain, "{name}");
     }
 }
 

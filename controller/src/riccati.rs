@@ -1,4 +1,5 @@
-//! Algebraic Riccati equations of the LQR, solved here (no control library).
+//! Algebraic Riccati equations of the LQR, solved here (no control library): the one
+//! solver of the kit, for the controller's documented design and `robot design` alike.
 //!
 //! - Continuous ([`care`]): AᵀX + XA − XBR⁻¹BᵀX + Q = 0. The matrix sign function of the
 //!   Hamiltonian (Newton iteration with determinant scaling) gives the stabilising
@@ -6,14 +7,16 @@
 //!   relative residual stops falling below [`RESIDUAL_GOAL`].
 //! - Discrete ([`dare`]): X = AᵀXA − AᵀXB(R + BᵀXB)⁻¹BᵀXA + Q, by the structure-preserving
 //!   doubling algorithm (quadratic convergence; stops when X changes by less than 1e-15
-//!   relative).
+//!   relative), then Hewer's Newton steps (one Stein equation each) while the relative
+//!   residual falls and is above [`RESIDUAL_GOAL`]: at T = 1 ms X has a condition number
+//!   near 1e9, and the doubling alone leaves a residual of 1e-12.
 //!
 //! Both return the gain K of u = −K·x and the relative residual of their equation:
 //! ‖residual‖_F / (sum of the norms of the equation's terms).
 
 use nalgebra::DMatrix;
 
-/// The relative residual the continuous refinement aims at (the tests want ≤ 1e-9).
+/// The relative residual the refinements aim at (the tests want ≤ 1e-9).
 pub const RESIDUAL_GOAL: f64 = 1e-13;
 
 /// A Riccati solution: X, the LQR gain K (u = −K·x), and the relative residual.
@@ -73,14 +76,25 @@ fn sign(matrix: &DMatrix<f64>) -> Result<DMatrix<f64>, NoSolution> {
 
 /// X of the Lyapunov equation Aᵀ X + X A = −M, through the Kronecker form (small n).
 fn lyapunov(a: &DMatrix<f64>, m: &DMatrix<f64>) -> Result<DMatrix<f64>, NoSolution> {
-    let n = a.nrows();
-    let identity = DMatrix::<f64>::identity(n, n);
+    let identity = DMatrix::<f64>::identity(a.nrows(), a.nrows());
     let operator = identity.kronecker(&a.transpose()) + a.transpose().kronecker(&identity);
-    let right = DMatrix::from_column_slice(n * n, 1, (-m).as_slice());
+    kronecker_solution(operator, &-m, "the Lyapunov equation of a Newton step")
+}
+
+/// X of the Stein equation X = AᵀXA + M, through the Kronecker form (small n).
+fn stein(a: &DMatrix<f64>, m: &DMatrix<f64>) -> Result<DMatrix<f64>, NoSolution> {
+    let n = a.nrows();
+    let operator = DMatrix::<f64>::identity(n * n, n * n) - a.transpose().kronecker(&a.transpose());
+    kronecker_solution(operator, m, "the Stein equation of a Newton step")
+}
+
+/// The symmetric X with `operator`·vec(X) = vec(`right`).
+fn kronecker_solution(operator: DMatrix<f64>, right: &DMatrix<f64>, what: &str) -> Result<DMatrix<f64>, NoSolution> {
+    let n = right.nrows();
     let solution = operator
         .lu()
-        .solve(&right)
-        .ok_or_else(|| NoSolution("the Lyapunov equation of a Newton step is singular".into()))?;
+        .solve(&DMatrix::from_column_slice(n * n, 1, right.as_slice()))
+        .ok_or_else(|| NoSolution(format!("{what} is singular")))?;
     let x = DMatrix::from_column_slice(n, n, solution.as_slice());
     Ok((&x + x.transpose()) * 0.5)
 }
@@ -176,9 +190,25 @@ pub fn dare(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f6
             "the doubling did not converge (is (A, B) stabilisable?)".into(),
         ));
     }
-    let x = (&h_k + h_k.transpose()) * 0.5;
-    let gain = invert(r + b.transpose() * &x * b, "R + BᵀXB")? * b.transpose() * &x * a;
-    let residual = dare_residual(a, b, q, r, &x);
+    let mut x = (&h_k + h_k.transpose()) * 0.5;
+    let gain_of = |x: &DMatrix<f64>| -> Result<DMatrix<f64>, NoSolution> {
+        Ok(invert(r + b.transpose() * x * b, "R + BᵀXB")? * b.transpose() * x * a)
+    };
+    let mut residual = dare_residual(a, b, q, r, &x);
+    // Hewer's Newton steps: each solves X = (A − BK)ᵀX(A − BK) + Q + KᵀRK.
+    for _ in 0..20 {
+        if residual <= RESIDUAL_GOAL {
+            break;
+        }
+        let k = gain_of(&x)?;
+        let next = stein(&(a - b * &k), &(q + k.transpose() * r * &k))?;
+        let next_residual = dare_residual(a, b, q, r, &next);
+        if next_residual >= residual {
+            break;
+        }
+        (x, residual) = (next, next_residual);
+    }
+    let gain = gain_of(&x)?;
     if (a - b * &gain)
         .complex_eigenvalues()
         .iter()
