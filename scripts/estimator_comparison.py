@@ -9,7 +9,8 @@ period of the oscillation against backlash width and IR update period.
     python scripts/estimator_comparison.py           print the tables
     python scripts/estimator_comparison.py --write   put them into docs/estimators.md and
                                                      draw docs/oscillation.png
-    python scripts/estimator_comparison.py --check   exit 1 if docs/estimators.md differs
+    python scripts/estimator_comparison.py --check   exit 1 if docs/estimators.md or
+                                                     docs/oscillation.png differs
 
 Only the standard library: the plot is drawn by `cosim plot`.
 """
@@ -192,8 +193,9 @@ def tables():
     return text
 
 
-def plot():
-    """θ(t) for the ideal loop, backlash only, IR hold only and both (docs/oscillation.png)."""
+def plot(stem=ROOT / "docs" / "oscillation"):
+    """θ(t) for the ideal loop, backlash only, IR hold only and both (docs/oscillation.png,
+    or STEM.png)."""
     backlash, ir_period = plant_default("backlash"), plant_default("ir_update_period")
     cases = {
         "ideal": (0.0, 0.0),
@@ -214,11 +216,11 @@ def plot():
                 writer.writerow([row["time"]] + [runs[name][index]["plant.theta"] for name in cases])
         columns = ",".join(f"theta_{name}" for name in cases)
         subprocess.run(
-            [str(COSIM), "plot", str(merged), "--group", columns, "-o", str(ROOT / "docs" / "oscillation")],
+            [str(COSIM), "plot", str(merged), "--group", columns, "-o", str(stem)],
             check=True,
             capture_output=True,
         )
-    (ROOT / "docs" / "oscillation.svg").unlink(missing_ok=True)
+    Path(f"{stem}.svg").unlink(missing_ok=True)
 
 
 def documented():
@@ -231,6 +233,10 @@ def main():
     if "--check" in sys.argv:
         if fresh != documented():
             sys.exit(f"docs/estimators.md differs from scripts/estimator_comparison.py:\n{fresh}")
+        with tempfile.TemporaryDirectory() as folder:
+            plot(Path(folder) / "oscillation")
+            if (Path(folder) / "oscillation.png").read_bytes() != (ROOT / "docs" / "oscillation.png").read_bytes():
+                sys.exit("docs/oscillation.png is not the picture a fresh run draws")
     elif "--write" in sys.argv:
         text = DOC.read_text()
         DOC.write_text(text[: text.index(BEGIN) + len(BEGIN)] + fresh + text[text.index(END):])

@@ -78,8 +78,9 @@ fn reference_step_of_half_a_metre_is_reached() {
     assert!((last.p - 0.5).abs() < 0.05, "p = {} m at {} s", last.p, last.t);
 }
 
-/// The default loop's push limit is 0.078 N·s (docs/controller.md, measured by
-/// scripts/fidelity_tables.py); 0.07 N·s is recovered.
+/// The default loop's push limit is a distribution over seeds, push times and directions
+/// (docs/controller.md, measured by scripts/fidelity_tables.py), all of it above 0.07 N·s:
+/// 0.07 N·s is recovered.
 #[test]
 fn a_push_of_0_07_newton_seconds_is_recovered() {
     let (trace, reference) = pushed(|t| if (10.0..10.1).contains(&t) { 0.7 } else { 0.0 }, 25.0);

@@ -56,16 +56,19 @@ fn pid_removes_the_position_offset_of_a_constant_load_that_pd_leaves() {
     assert!(pid.abs() < 0.01, "pid removes it: {pid} m");
 }
 
-/// docs/controller.md's mode table is what `scripts/mode_comparison.py` measures now
-/// (regenerate with `--write docs/controller.md`).
+/// docs/controller.md's mode table and docs/modes.svg are what `scripts/mode_comparison.py`
+/// measures and draws now (regenerate with `cargo xtask docs`).
 #[test]
 fn the_mode_table_in_the_docs_is_the_scripts_output() {
     use packed_fmu_tests::{cosim_binary, cross_tool::python, root};
     packed_fmu_tests::packed_path("PDController.fmu");
+    let folder = packed_fmu_tests::cross_tool::scratch("mode-comparison");
     let out = std::process::Command::new(python())
         .arg(root().join("scripts/mode_comparison.py"))
         .arg("--cosim")
         .arg(cosim_binary())
+        .arg("--plot")
+        .arg(folder.join("modes"))
         .output()
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
@@ -79,7 +82,12 @@ fn the_mode_table_in_the_docs_is_the_scripts_output() {
         .expect("docs/controller.md has the mode-comparison markers");
     assert!(
         table == measured,
-        "docs/controller.md's mode table is stale: run `.venv/bin/python scripts/mode_comparison.py --cosim target/release/cosim --write docs/controller.md`\ndocs:\n{table}\nmeasured:\n{measured}"
+        "docs/controller.md's mode table is stale: run `cargo xtask docs`\ndocs:\n{table}\nmeasured:\n{measured}"
+    );
+    let drawn = std::fs::read(folder.join("modes.svg")).unwrap();
+    assert!(
+        drawn == std::fs::read(root().join("docs/modes.svg")).unwrap(),
+        "docs/modes.svg is not the picture a fresh run draws: run `cargo xtask docs`"
     );
     // Every mode of the enumeration has its row, and each survives the default sensors.
     for mode in ["`pd`", "`pid`", "`lqr`"] {

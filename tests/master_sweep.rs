@@ -344,6 +344,70 @@ fn a_metric_or_field_with_a_typo_is_refused_before_any_run_naming_the_culprit() 
     );
 }
 
+/// A signal's field is varied like a parameter, named by the input the signal drives (the
+/// push's time and amplitude in examples/push-limit*.json): each row is the `cosim run`
+/// that the run's command (the sweep page's tooltip) makes with `--param`; a field the
+/// signal's kind lacks is refused before any run.
+#[test]
+fn a_design_varies_a_signals_fields_as_the_run_command_sets_them() {
+    let dir = scratch("sweep-signal");
+    let study = format!(
+        r#"{{ "system": "{}", "stop_time": 6.0,
+  "design": {{ "kind": "grid", "parameters": [
+    {{ "parameter": "plant.disturbance_force.time", "values": [4.0, 5.0] }},
+    {{ "parameter": "plant.disturbance_force.amplitude", "values": [0.3, -20.0] }} ] }},
+  "metrics": [{{ "name": "fell_at", "kind": "first_time", "when": "plant.fallen" }}],
+  "stop_when": "plant.fallen" }}"#,
+        root().join("systems/robot-push.json").display()
+    );
+    std::fs::write(dir.join("push.json"), &study).unwrap();
+    sweep(&dir, &["push.json", "-o", "push.csv"]);
+    let rows = SweepTable::read(&dir.join("push.csv")).unwrap();
+    let fell_at = rows.column("fell_at").unwrap();
+    // 0.3 N for 0.1 s is recovered; 20 N backwards (2 N·s) tips it over within 0.5 s.
+    assert!(fell_at[0].is_nan() && fell_at[2].is_nan(), "{fell_at:?}");
+    assert!(
+        (4.0..4.5).contains(&fell_at[1]) && (5.0..5.5).contains(&fell_at[3]),
+        "{fell_at:?}"
+    );
+    let loaded = Study::load(&dir.join("push.json"), Limits::default()).unwrap();
+    for index in [1, 3] {
+        let arguments = loaded.run_command(index);
+        assert!(
+            arguments.iter().any(|a| a.starts_with("plant.disturbance_force.time=")),
+            "{arguments:?}"
+        );
+        let csv = dir.join(format!("run{index}.csv"));
+        run(cosim_command()
+            .arg("run")
+            .args(&arguments)
+            .args(["--no-plot", "-o"])
+            .arg(&csv)
+            .current_dir(&dir));
+        let text = std::fs::read_to_string(&csv).unwrap();
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let fallen = header.iter().position(|h| *h == "plant.fallen").unwrap();
+        let first = lines
+            .map(|line| line.split(',').collect::<Vec<_>>())
+            .find(|row| row[fallen].parse::<f64>().unwrap() != 0.0)
+            .map(|row| row[0].parse::<f64>().unwrap());
+        assert_eq!(first, Some(fell_at[index]), "run {index}: {arguments:?}");
+    }
+    std::fs::write(dir.join("typo.json"), study.replace(".amplitude", ".amplitud")).unwrap();
+    let refused = Study::load(&dir.join("typo.json"), Limits::default())
+        .err()
+        .unwrap()
+        .to_string();
+    assert_eq!(
+        refused,
+        format!(
+            "{}: design: parameter 'plant.disturbance_force.amplitud': the pulse signal into plant.disturbance_force has no field 'amplitud' (fields: time, duration, amplitude, offset)",
+            dir.join("typo.json").display()
+        )
+    );
+}
+
 #[test]
 fn a_refused_study_writes_no_output_and_says_why() {
     let dir = scratch("sweep-refused");

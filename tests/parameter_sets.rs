@@ -1,10 +1,9 @@
 //! The shipped parameter sets (`systems/params/`): each balances in the closed loop with
 //! every effect on; the VEX-like gains are stable with the design's latency reserve on the
-//! VEX-like plant; the
-//! tutorial set restates the FMUs' defaults; the docs' wobble and push tables are the
-//! output of `scripts/fidelity_tables.py`.
+//! VEX-like plant; the tutorial set restates the FMUs' defaults; the docs' wobble and push
+//! tables are what `scripts/fidelity_tables.py` measures with the studies of examples/.
 
-use packed_fmu_tests::cross_tool::{python, scratch};
+use packed_fmu_tests::cross_tool::{run_or_report, scratch, script};
 use packed_fmu_tests::{cosim_binary, cosim_command, root};
 use pd_controller::algorithm::DEFAULT_ALPHA;
 use pd_controller::algorithm::Gains;
@@ -127,25 +126,16 @@ fn the_vex_like_gains_are_stable_with_the_reserve_on_the_vex_like_plant() {
     assert!(derived <= shipped, "derived {derived} 1/s, shipped {shipped} 1/s");
 }
 
+/// The wobble table (docs/tutorial.md) and the push limits (docs/controller.md, README.md)
+/// are what `scripts/fidelity_tables.py` measures now with the studies of examples/.
 #[test]
 fn fidelity_tables_in_the_docs_are_the_scripts() {
-    let output = std::process::Command::new(python())
-        .arg(root().join("scripts/fidelity_tables.py"))
-        .arg("--cosim")
-        .arg(cosim_binary())
-        .output()
-        .unwrap();
-    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
-    let tables = String::from_utf8(output.stdout).unwrap();
-    let docs = ["docs/tutorial.md", "docs/controller.md"]
-        .map(|doc| std::fs::read_to_string(root().join(doc)).unwrap())
-        .concat();
-    for table in tables.split("\n\n").map(str::trim).filter(|table| !table.is_empty()) {
-        assert!(
-            docs.contains(table),
-            "the docs should contain, as scripts/fidelity_tables.py prints it:\n{table}"
-        );
-    }
+    let mut check = script("fidelity_tables.py");
+    check.arg("--check").env("COSIM", cosim_binary());
+    run_or_report(
+        &mut check,
+        "the wobble or push tables are out of date: run `cargo xtask docs` (scripts/fidelity_tables.py --write) and review the diff",
+    );
 }
 
 #[test]

@@ -59,9 +59,22 @@ fn view_of_a_csv_is_the_page_its_run_wrote() {
 #[test]
 fn a_reference_not_recorded_is_the_systems_signal() {
     let scenario = packed_fmu_tests::root().join("systems/robot-scenario.json");
-    let run = robot_run("view-scenario", &[scenario.to_str().unwrap(), "--stop", "6"]);
+    // The scenario records what the tutorial points at on its page, the estimate too.
+    let whole = robot_run("view-scenario-whole", &[scenario.to_str().unwrap(), "--stop", "1"]);
+    assert_eq!(page_data(&whole.html)["missingColumns"], serde_json::json!([]));
+    // Recording the plant, the command, tilt and position only: not the estimate.
+    let dir = packed_fmu_tests::cross_tool::scratch("view-scenario-system");
+    let system = dir.join("scenario.json");
+    let record = [
+        "plant",
+        "controller.motor_command",
+        "controller.tilt",
+        "controller.position",
+    ];
+    let text = serde_json::json!({ "extends": scenario, "record": record }).to_string();
+    std::fs::write(&system, text).unwrap();
+    let run = robot_run("view-scenario", &[system.to_str().unwrap(), "--stop", "6"]);
     let data = page_data(&run.html);
-    // The scenario records the plant, the command, tilt and position: not the estimate.
     assert_eq!(
         data["missingColumns"],
         serde_json::json!(["controller.tilt_estimate or controller.tilt_angle"])

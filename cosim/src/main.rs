@@ -170,7 +170,8 @@ struct RunArgs {
     #[arg(long)]
     no_initial_exchange: bool,
     /// A parameter of one instance, instance.name=value (repeatable), e.g.
-    /// plant.theta0=0.1 or controller.k_tilt=-5000.
+    /// plant.theta0=0.1 or controller.k_tilt=-5000; or a field of the signal into an input,
+    /// instance.input.field=value, e.g. plant.disturbance_force.time=12.
     #[arg(long = "param", value_name = "INSTANCE.NAME=VALUE")]
     params: Vec<String>,
     /// A parameter file (JSON: {"parameters": {"instance": {"name": value}}}) applied over

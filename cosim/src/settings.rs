@@ -34,6 +34,7 @@ impl Settings {
         for file in &self.parameter_files {
             ParameterFile::load(file)?.apply(description)?;
         }
+        description.signals.extend(self.signals.iter().cloned());
         for param in &self.params {
             set_instance_parameter(description, param)?;
         }
@@ -59,7 +60,6 @@ impl Settings {
         if let Some(record) = &self.record {
             description.record = record.clone();
         }
-        description.signals.extend(self.signals.iter().cloned());
         Ok(())
     }
 }
@@ -105,9 +105,22 @@ pub fn parse_param(param: &str) -> Result<(&str, &str, Value)> {
     Ok((instance, name, value))
 }
 
-/// Applies `instance.name=value` to the system description.
+/// Applies `instance.name=value` to the system description, or `instance.input.field=value`
+/// to the field of the signal into `instance.input` (its `time`, `amplitude`, ...).
 pub fn set_instance_parameter(description: &mut SystemDescription, param: &str) -> Result<()> {
     let bad = |why: &str| system(format!("--param {param}: {why}"));
+    let (key, value) = param
+        .split_once('=')
+        .ok_or_else(|| bad("expected instance.name=value"))?;
+    if let Some((signal, field)) = description.signal_field(key).map_err(|why| bad(&why))? {
+        let Some(Value::Number(number)) = parse_value(value) else {
+            return Err(bad(&format!("'{value}' is not a number (a signal's {field})")));
+        };
+        if let Some(slot) = description.signals[signal].shape.field_mut(field) {
+            *slot = number;
+        }
+        return Ok(());
+    }
     let (instance, name, value) = parse_param(param)?;
     let fmu = description
         .instance_mut(instance)
@@ -152,6 +165,41 @@ mod tests {
         );
         assert!(!description.initial_exchange);
         assert_eq!(description.record, ["plant.theta"]);
+    }
+
+    #[test]
+    fn a_signals_field_is_set_like_a_parameter() {
+        let mut description = robot();
+        let push =
+            r#"{ "to": "plant.disturbance_force", "kind": "pulse", "time": 10, "duration": 0.1, "amplitude": 0.5 }"#;
+        let settings = Settings {
+            params: vec![
+                "plant.disturbance_force.time=12.5".into(),
+                "plant.disturbance_force.amplitude=-0.8".into(),
+            ],
+            signals: vec![serde_json::from_str(push).unwrap()],
+            ..Settings::default()
+        };
+        settings.apply(&mut description).unwrap();
+        let shape = &description.signals[0].shape;
+        assert_eq!(
+            (shape.field("time"), shape.field("amplitude"), shape.field("duration")),
+            (Some(12.5), Some(-0.8), Some(0.1))
+        );
+        assert!(description.fmus[0].parameters.is_empty(), "no parameter of that name");
+        let error = |param: &str| {
+            set_instance_parameter(&mut description.clone(), param)
+                .unwrap_err()
+                .to_string()
+        };
+        assert_eq!(
+            error("plant.disturbance_force.size=1"),
+            "--param plant.disturbance_force.size=1: the pulse signal into plant.disturbance_force has no field 'size' (fields: time, duration, amplitude, offset)"
+        );
+        assert_eq!(
+            error("plant.disturbance_force.time=late"),
+            "--param plant.disturbance_force.time=late: 'late' is not a number (a signal's time)"
+        );
     }
 
     #[test]

@@ -188,6 +188,37 @@ impl Shape {
         }
     }
 
+    /// The kind's name and its numeric fields, as a system file writes them.
+    pub fn fields(&self) -> (&'static str, &'static [&'static str]) {
+        match self {
+            Shape::Constant { .. } => ("constant", &["value"]),
+            Shape::Step { .. } => ("step", &["time", "before", "after"]),
+            Shape::Pulse { .. } => ("pulse", &["time", "duration", "amplitude", "offset"]),
+            Shape::Ramp { .. } => ("ramp", &["start", "slope", "offset"]),
+        }
+    }
+
+    /// The numeric field `name`, to change it; `None` if the kind has no field of that name.
+    pub fn field_mut(&mut self, name: &str) -> Option<&mut f64> {
+        match (self, name) {
+            (Shape::Constant { value }, "value") => Some(value),
+            (Shape::Step { time, .. } | Shape::Pulse { time, .. }, "time") => Some(time),
+            (Shape::Step { before, .. }, "before") => Some(before),
+            (Shape::Step { after, .. }, "after") => Some(after),
+            (Shape::Pulse { duration, .. }, "duration") => Some(duration),
+            (Shape::Pulse { amplitude, .. }, "amplitude") => Some(amplitude),
+            (Shape::Pulse { offset, .. } | Shape::Ramp { offset, .. }, "offset") => Some(offset),
+            (Shape::Ramp { start, .. }, "start") => Some(start),
+            (Shape::Ramp { slope, .. }, "slope") => Some(slope),
+            _ => None,
+        }
+    }
+
+    /// The numeric field `name`, if the kind has one of that name.
+    pub fn field(&self, name: &str) -> Option<f64> {
+        self.clone().field_mut(name).copied()
+    }
+
     pub fn at(&self, now: f64) -> f64 {
         match *self {
             Shape::Constant { value } => value,
@@ -246,6 +277,27 @@ impl SystemDescription {
         description.base = base;
         description.apply_parameter_files()?;
         Ok(description)
+    }
+
+    /// The signal field that `instance.input.field` names (the field of the signal into
+    /// `instance.input`, set like a parameter: `--param plant.disturbance_force.time=12`):
+    /// the signal's index and the field. `Ok(None)` when no signal drives `instance.input`
+    /// (the name is a variable's); the reason when that signal's kind has no such field.
+    pub fn signal_field(&self, qualified: &str) -> std::result::Result<Option<(usize, &'static str)>, String> {
+        let Some((to, field)) = qualified.rsplit_once('.') else {
+            return Ok(None);
+        };
+        let Some(index) = self.signals.iter().position(|signal| signal.to.trim() == to) else {
+            return Ok(None);
+        };
+        let (kind, fields) = self.signals[index].shape.fields();
+        match fields.iter().find(|known| **known == field) {
+            Some(known) => Ok(Some((index, known))),
+            None => Err(format!(
+                "the {kind} signal into {to} has no field '{field}' (fields: {})",
+                fields.join(", ")
+            )),
+        }
     }
 
     /// Reads a JSON system file, with the file it `extends` (if any) merged in.
@@ -557,5 +609,46 @@ mod tests {
             to: "b".into(),
         };
         assert_eq!(pair.ends().unwrap(), ("a".to_string(), "b".to_string()));
+    }
+
+    #[test]
+    fn a_signals_field_is_named_by_the_input_it_drives() {
+        let mut description: SystemDescription = serde_json::from_str(
+            r#"{ "fmus": [{ "path": "a.fmu", "name": "a" }], "stop_time": 1, "step_size": 0.1,
+                 "signals": [{ "to": "a.u", "kind": "step", "time": 0.5, "after": 2 },
+                             { "to": "a.f", "kind": "pulse", "time": 0.2, "duration": 0.1, "amplitude": 3 }] }"#,
+        )
+        .unwrap();
+        assert_eq!(description.signal_field("a.f.amplitude"), Ok(Some((1, "amplitude"))));
+        assert_eq!(description.signal_field("a.u.time"), Ok(Some((0, "time"))));
+        assert_eq!(description.signal_field("a.k"), Ok(None), "a variable's name");
+        assert_eq!(description.signal_field("a.v.time"), Ok(None), "no signal into a.v");
+        assert_eq!(
+            description.signal_field("a.f.amplitud"),
+            Err("the pulse signal into a.f has no field 'amplitud' (fields: time, duration, amplitude, offset)".into())
+        );
+        *description.signals[1].shape.field_mut("time").unwrap() = 0.7;
+        let pulse = &description.signals[1].shape;
+        assert_eq!((pulse.field("time"), pulse.field("after")), (Some(0.7), None));
+        assert_eq!((pulse.at(0.65), pulse.at(0.75), pulse.at(0.85)), (0.0, 3.0, 0.0));
+        for (shape, fields) in [
+            (r#"{ "kind": "constant", "value": 1 }"#, vec!["value"]),
+            (
+                r#"{ "kind": "step", "time": 1, "after": 2 }"#,
+                vec!["time", "before", "after"],
+            ),
+            (r#"{ "kind": "ramp", "slope": 1 }"#, vec!["start", "slope", "offset"]),
+        ] {
+            let mut shape: Shape = serde_json::from_str(shape).unwrap();
+            for (n, field) in fields.iter().enumerate() {
+                *shape.field_mut(field).unwrap() = n as f64 + 10.0;
+            }
+            let read: Vec<Option<f64>> = fields.iter().map(|field| shape.field(field)).collect();
+            assert_eq!(
+                read,
+                (0..fields.len()).map(|n| Some(n as f64 + 10.0)).collect::<Vec<_>>()
+            );
+            assert_eq!(shape.fields().1, fields.as_slice());
+        }
     }
 }

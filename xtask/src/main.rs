@@ -18,6 +18,9 @@
 //!   (`agreement.rs`).
 //! - `bench`: `package`, the venv, `cosim`, then the benchmark suite (`cosim/benches/speed`),
 //!   which prints one table (docs/performance.md); `--quick` for a smoke run.
+//! - `docs`: `package`, `cosim`, then every script that writes numbers or pictures of the
+//!   docs from runs, with `--write` (docs/testing.md, "Numbers in the docs"); the tests
+//!   check that the docs hold what fresh runs give.
 //! - `mutants`: cargo-mutants (pinned, installed when missing) over the core crates, each
 //!   against the tests of every package that exercises it, then a summary table
 //!   (`mutants.rs`, docs/testing.md); `--in-diff BASE` for what a change touches.
@@ -229,6 +232,41 @@ fn demo(extra: &[String]) -> Result<()> {
         .args(extra))
 }
 
+/// The scripts that write the docs' numbers, tables and pictures from runs, and their
+/// arguments: each puts its blocks between `<!-- NAME: begin -->` and `<!-- NAME: end -->`,
+/// and a test of tests/ fails while a doc differs from a fresh run (docs/testing.md).
+const DOC_SCRIPTS: &[(&str, &[&str])] = &[
+    ("fidelity_tables.py", &["--write"]),
+    ("tutorial_numbers.py", &["--write"]),
+    ("sweep_numbers.py", &["--write"]),
+    (
+        "mode_comparison.py",
+        &["--write", "docs/controller.md", "--plot", "docs/modes"],
+    ),
+    ("estimator_comparison.py", &["--write"]),
+];
+
+/// Every number of the docs that comes from a run, rewritten from fresh runs of this build
+/// (after a change of the model: then review the diff). The scripts need only `python3`.
+fn docs() -> Result<()> {
+    package(&[])?;
+    run(cargo().args(["build", "--release", "--quiet", "-p", "cosim"]))?;
+    let cosim = target_dir().join("release").join("cosim");
+    for (script, arguments) in DOC_SCRIPTS {
+        println!("xtask: scripts/{script} {}", arguments.join(" "));
+        run(Command::new("python3")
+            .arg(workspace_root().join("scripts").join(script))
+            .args(*arguments)
+            .args(["--cosim".as_ref(), cosim.as_os_str()])
+            .env("COSIM", &cosim)
+            .current_dir(workspace_root()))?;
+    }
+    // `--plot docs/modes` draws a PNG beside the SVG that docs/controller.md shows.
+    let _ = std::fs::remove_file(workspace_root().join("docs/modes.png"));
+    println!("xtask: the docs hold what this build gives; review `git diff`");
+    Ok(())
+}
+
 /// The Debian packages the build and the tests need (bindgen's libclang, ecos's oneTBB, the
 /// browser tests' Chromium and its driver, the venv), as the README's install line names them.
 const SYSTEM_PACKAGES: &[&str] = &[
@@ -338,6 +376,7 @@ const USAGE: &str = "usage: cargo xtask <task>
   test [ARGS...]      package, create the fmpy venv, run every test (cargo test ARGS)
   golden              package, then regenerate tests/golden/*.csv (cosim run systems/golden/*.json)
   agreement           package, run every installed FMI tool against cosim, write docs/agreement.md
+  docs                package, then rewrite every number, table and picture of the docs that comes from a run
   bench [--quick] [--repeat N]  package, then the benchmark suite: one table (docs/performance.md)
   mutants [--crate NAME]... [--in-diff BASE] [--shard K/N] [--budget-minutes M] [--timeout S] [-- ARGS]
                       cargo-mutants over the core crates, a summary table (docs/testing.md)";
@@ -350,6 +389,7 @@ fn main() -> ExitCode {
         Some("test") => test(&args[1..]),
         Some("golden") => golden(),
         Some("agreement") => agreement::agreement(&args[1..]),
+        Some("docs") => docs(),
         Some("bench") => bench(&args[1..]),
         Some("mutants") => mutants::mutants(&args[1..]),
         _ => {

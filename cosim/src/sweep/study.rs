@@ -155,12 +155,20 @@ struct BestFile {
     goal: Goal,
 }
 
-/// A varied parameter: its column name, and where it goes in the description.
+/// A varied parameter (or a signal's field): its column name, and where it goes in the
+/// description.
 #[derive(Clone, Debug)]
 pub struct Varied {
     pub name: String,
-    instance: usize,
-    parameter: String,
+    target: Target,
+}
+
+#[derive(Clone, Debug)]
+enum Target {
+    /// A parameter of an instance.
+    Parameter { instance: usize, parameter: String },
+    /// A field of a signal of the base system (`instance.input.field`): its time, its amplitude, ...
+    Signal { signal: usize, field: &'static str },
 }
 
 /// The metric that picks the best run in the summary.
@@ -218,6 +226,7 @@ impl Study {
         let check = Check {
             file: &file,
             names: Names::new(named.collect())?,
+            description: &description,
         };
         let fixed = check.fixed_parameters(&study.parameters)?;
         let (mut varied, points) = check.design(study.design.as_ref())?;
@@ -247,8 +256,8 @@ impl Study {
             .transpose()?;
         let best = study.best.as_ref().map(|best| check.best(best, &metrics)).transpose()?;
         drop(check);
-        for (instance, name, value) in fixed {
-            description.fmus[instance].parameters.insert(name, value);
+        for (target, value) in fixed {
+            set(&mut description, &target, value);
         }
         description.record = recorded(&metrics, stop_when.as_ref());
         Ok(Study {
@@ -306,10 +315,14 @@ impl Study {
     /// A varied parameter's value in the base system, before the study varies it: the
     /// system's (or the study's fixed parameters'), else the model description's start.
     pub fn base_value(&self, varied: &Varied) -> Option<f64> {
-        let spec = &self.description.fmus[varied.instance];
+        let (instance, parameter) = match &varied.target {
+            Target::Parameter { instance, parameter } => (*instance, parameter),
+            Target::Signal { signal, field } => return self.description.signals[*signal].shape.field(field),
+        };
+        let spec = &self.description.fmus[instance];
         let model = &self.fmus.get(&spec.path)?.description;
-        let variable = model.variable(&varied.parameter)?;
-        match spec.parameters.get(&varied.parameter) {
+        let variable = model.variable(parameter)?;
+        match spec.parameters.get(parameter) {
             Some(value) => crate::system::number_for(model, variable, value, "").ok(),
             None => variable
                 .start
@@ -322,11 +335,24 @@ impl Study {
     pub fn description_of(&self, values: &[f64]) -> SystemDescription {
         let mut description = self.description.clone();
         for (varied, value) in self.varied.iter().zip(values) {
-            description.fmus[varied.instance]
-                .parameters
-                .insert(varied.parameter.clone(), Value::Number(*value));
+            set(&mut description, &varied.target, Value::Number(*value));
         }
         description
+    }
+}
+
+/// Sets a parameter, or a signal's field (a number: checked at load).
+fn set(description: &mut SystemDescription, target: &Target, value: Value) {
+    match (target, value) {
+        (Target::Parameter { instance, parameter }, value) => {
+            description.fmus[*instance].parameters.insert(parameter.clone(), value);
+        }
+        (Target::Signal { signal, field }, Value::Number(x)) => {
+            if let Some(slot) = description.signals[*signal].shape.field_mut(field) {
+                *slot = x;
+            }
+        }
+        (Target::Signal { .. }, _) => unreachable!("a signal's field takes a number: checked at load"),
     }
 }
 
@@ -387,6 +413,8 @@ fn recorded(metrics: &[Metric], stop_when: Option<&Condition>) -> Vec<String> {
 struct Check<'a> {
     file: &'a str,
     names: Names<'a>,
+    /// The base system, for its signals.
+    description: &'a SystemDescription,
 }
 
 impl Check<'_> {
@@ -408,10 +436,43 @@ impl Check<'_> {
         }
         let varied = Varied {
             name: qualified.to_string(),
-            instance: id.instance,
-            parameter: variable.name.clone(),
+            target: Target::Parameter {
+                instance: id.instance,
+                parameter: variable.name.clone(),
+            },
         };
         Ok((varied, variable))
+    }
+
+    /// What a design or the fixed parameters may set: a parameter `instance.name`, or the
+    /// field of the base system's signal into `instance.input` (`instance.input.field`,
+    /// no variable).
+    fn settable(&self, qualified: &str, context: &str) -> Result<(Varied, Option<&ScalarVariable>)> {
+        match self.description.signal_field(qualified) {
+            Ok(Some((signal, field))) => Ok((
+                Varied {
+                    name: qualified.to_string(),
+                    target: Target::Signal { signal, field },
+                },
+                None,
+            )),
+            Ok(None) => self
+                .parameter(qualified, context)
+                .map(|(varied, variable)| (varied, Some(variable))),
+            Err(why) => Err(self.error(format!("{context}: parameter '{qualified}': {why}"))),
+        }
+    }
+
+    /// A value of a parameter (of its type, within its range) or of a signal's field (a
+    /// finite number).
+    fn settable_value(&self, variable: Option<&ScalarVariable>, qualified: &str, value: &Value) -> Result<f64> {
+        match (variable, value) {
+            (Some(variable), _) => self.value(variable, qualified, value),
+            (None, Value::Number(x)) if x.is_finite() => Ok(*x),
+            (None, _) => Err(self.error(format!(
+                "parameter '{qualified}': a signal's field takes a finite number"
+            ))),
+        }
     }
 
     /// A value the variable takes: of its type, within its min and max.
@@ -441,12 +502,12 @@ impl Check<'_> {
         Ok(x)
     }
 
-    fn fixed_parameters(&self, parameters: &BTreeMap<String, Value>) -> Result<Vec<(usize, String, Value)>> {
+    fn fixed_parameters(&self, parameters: &BTreeMap<String, Value>) -> Result<Vec<(Target, Value)>> {
         let mut fixed = Vec::new();
         for (qualified, value) in parameters {
-            let (target, variable) = self.parameter(qualified, "parameters")?;
-            self.value(variable, qualified, value)?;
-            fixed.push((target.instance, target.parameter, value.clone()));
+            let (varied, variable) = self.settable(qualified, "parameters")?;
+            self.settable_value(variable, qualified, value)?;
+            fixed.push((varied.target, value.clone()));
         }
         Ok(fixed)
     }
@@ -471,7 +532,7 @@ impl Check<'_> {
         let mut varied = Vec::with_capacity(names.len());
         let mut checked = Vec::with_capacity(names.len());
         for (position, name) in names.iter().enumerate() {
-            let (target, variable) = self.parameter(name, "design")?;
+            let (target, variable) = self.settable(name, "design")?;
             checked.push(self.checked_values(&raw, position, variable, name)?);
             varied.push(target);
         }
@@ -502,24 +563,24 @@ impl Check<'_> {
         })
     }
 
-    /// The values of parameter `position`, each checked against its variable: a grid's
-    /// axis, a list's column, or a sample's two ends (rounded for an Integer parameter,
-    /// whose samples are rounded to the nearest whole number).
+    /// The values of parameter `position`, each checked against its variable (a signal's
+    /// field has none): a grid's axis, a list's column, or a sample's two ends (rounded
+    /// for an Integer parameter, whose samples are rounded to the nearest whole number).
     fn checked_values(
         &self,
         raw: &RawDesign,
         position: usize,
-        variable: &ScalarVariable,
+        variable: Option<&ScalarVariable>,
         name: &str,
     ) -> Result<Checked> {
-        let check = |value: &Value| self.value(variable, name, value);
+        let check = |value: &Value| self.settable_value(variable, name, value);
         Ok(match raw {
             RawDesign::Axes(axes) => Checked::Values(axes[position].iter().map(check).collect::<Result<_>>()?),
             RawDesign::Points(points) => {
                 Checked::Values(points.iter().map(|p| check(&p[position])).collect::<Result<_>>()?)
             }
             RawDesign::Ranges(ranges) => {
-                let whole = variable.var_type != VarType::Real;
+                let whole = variable.is_some_and(|variable| variable.var_type != VarType::Real);
                 let range = ranges[position];
                 for end in [range.from, range.to] {
                     check(&Value::Number(if whole { end.round() } else { end }))?;
@@ -783,21 +844,27 @@ mod tests {
     use super::*;
     use system_description::test_models::{gain, names};
 
+    /// A system of one instance `a` with a pulse into `a.u`.
+    fn description() -> SystemDescription {
+        SystemDescription::from_json(
+            "s.json",
+            r#"{ "fmus": [{ "path": "gain.fmu", "name": "a" }], "stop_time": 1, "step_size": 0.1,
+                 "signals": [{ "to": "a.u", "kind": "pulse", "time": 0.5, "duration": 0.1, "amplitude": 2 }] }"#,
+            Default::default(),
+        )
+        .unwrap()
+    }
+
     #[test]
     fn a_metric_name_is_one_line() {
-        let model = gain();
+        let (model, description) = (gain(), description());
         let check = Check {
             file: "s.json",
             names: names(&["a"], &model).unwrap(),
+            description: &description,
         };
         let files: Vec<MetricFile> =
             serde_json::from_str(r#"[{ "name": "max\ny", "kind": "final", "variable": "a.y" }]"#).unwrap();
-        let description = SystemDescription::from_json(
-            "s.json",
-            r#"{ "fmus": [], "stop_time": 1, "step_size": 0.1 }"#,
-            Default::default(),
-        )
-        .unwrap();
         assert_eq!(
             check.metrics(&files, &description, &[]).unwrap_err().to_string(),
             "s.json: metric 'max\\ny': the name contains a control character (a column name is one line)"
@@ -806,15 +873,46 @@ mod tests {
 
     #[test]
     fn metrics_read_numbers_only() {
-        let model = gain();
+        let (model, description) = (gain(), description());
         let check = Check {
             file: "s.json",
             names: names(&["a"], &model).unwrap(),
+            description: &description,
         };
         assert!(check.number_variable("a.y", "metric 'm'").is_ok());
         assert_eq!(
             check.number_variable("a.label", "metric 'm'").unwrap_err().to_string(),
             "s.json: metric 'm': 'a.label' is a String variable, not a number"
         );
+    }
+
+    #[test]
+    fn a_design_sets_parameters_and_the_fields_of_signals() {
+        let (model, mut base) = (gain(), description());
+        let check = Check {
+            file: "s.json",
+            names: names(&["a"], &model).unwrap(),
+            description: &base,
+        };
+        let (push, variable) = check.settable("a.u.amplitude", "design").unwrap();
+        assert!(variable.is_none(), "a signal's field has no variable");
+        let (gain, variable) = check.settable("a.k", "design").unwrap();
+        assert_eq!(variable.map(|v| v.name.as_str()), Some("k"));
+        assert_eq!(
+            check.settable("a.u.size", "design").unwrap_err().to_string(),
+            "s.json: design: parameter 'a.u.size': the pulse signal into a.u has no field 'size' (fields: time, duration, amplitude, offset)"
+        );
+        assert_eq!(
+            check
+                .settable_value(None, "a.u.time", &Value::Bool(true))
+                .unwrap_err()
+                .to_string(),
+            "s.json: parameter 'a.u.time': a signal's field takes a finite number"
+        );
+        drop(check);
+        set(&mut base, &push.target, Value::Number(-3.0));
+        set(&mut base, &gain.target, Value::Number(0.0));
+        assert_eq!(base.signals[0].shape.field("amplitude"), Some(-3.0));
+        assert_eq!(base.fmus[0].parameters["k"], Value::Number(0.0));
     }
 }
