@@ -283,7 +283,7 @@
     </ScalarVariable>
     <!-- index 56 -->
     <ScalarVariable name="gyro_sensitivity" valueReference="55" causality="parameter" variability="fixed" description="Nominal gyro output per rad/s; the plant's gyro_sensitivity">
-      <Real start="0.09523131512869412" unit="V.s/rad" min="1e-9"/>
+      <Real start="0.09523131512869412" unit="V.s/rad" min="0.0"/>
     </ScalarVariable>
     <!-- index 57 -->
     <ScalarVariable name="gyro_zero_rate_voltage" valueReference="56" causality="parameter" variability="fixed" description="Nominal gyro output at zero rate; the plant's gyro_zero_rate_voltage">
@@ -299,7 +299,7 @@
     </ScalarVariable>
     <!-- index 60 -->
     <ScalarVariable name="accelerometer_sensitivity" valueReference="59" causality="parameter" variability="fixed" description="Accelerometer output per m/s2; the plant's accelerometer_sensitivity">
-      <Real start="0.10197162129779283" unit="V.s2/m" min="1e-9"/>
+      <Real start="0.10197162129779283" unit="V.s2/m" min="0.0"/>
     </ScalarVariable>
     <!-- index 61 -->
     <ScalarVariable name="accelerometer_zero_g_voltage" valueReference="60" causality="parameter" variability="fixed" description="Accelerometer output at zero specific force; the plant's accelerometer_zero_g_voltage">

@@ -265,7 +265,7 @@ static VARIABLES: &[Var] = &[
         .describe("Standard deviation of the gyro bias before the first measurement (kalman): the plant's default offset"),
     Var::real_parameter("gyro_sensitivity", |m| &mut m.settings.estimator.model.gyro_sensitivity, INERTIAL.gyro_sensitivity)
         .unit("V.s/rad")
-        .min(1e-9)
+        .positive()
         .describe("Nominal gyro output per rad/s; the plant's gyro_sensitivity"),
     Var::real_parameter("gyro_zero_rate_voltage", |m| &mut m.settings.estimator.model.gyro_zero_rate_voltage, INERTIAL.gyro_zero_rate_voltage)
         .unit("V")
@@ -280,7 +280,7 @@ static VARIABLES: &[Var] = &[
         .describe("Gyro bias random walk, for the kalman process noise; the plant's gyro_bias_walk"),
     Var::real_parameter("accelerometer_sensitivity", |m| &mut m.settings.estimator.model.accelerometer_sensitivity, INERTIAL.accelerometer_sensitivity)
         .unit("V.s2/m")
-        .min(1e-9)
+        .positive()
         .describe("Accelerometer output per m/s2; the plant's accelerometer_sensitivity"),
     Var::real_parameter("accelerometer_zero_g_voltage", |m| &mut m.settings.estimator.model.accelerometer_zero_g_voltage, INERTIAL.accelerometer_zero_g_voltage)
         .unit("V")

@@ -53,6 +53,7 @@ impl SensorModel {
     /// Inverse of the sensor characteristic: ADC counts → voltage → distance (m).
     /// GP2D120: voltages at or below v0 + k/d_max (no echo, or a very far floor) read d_max.
     /// Line Tracker: its far branch (`IrSensors::line_tracker_distance`).
+    #[inline]
     pub fn ir_distance(&self, counts: i32) -> f64 {
         let full = ((1i64 << self.adc_bits) - 1) as f64;
         let voltage = f64::from(counts) / full * self.adc_reference_voltage;
@@ -71,8 +72,9 @@ impl SensorModel {
 
     /// Eq. (1) before calibration: mean(front) − mean(back), m.
     pub fn raw_tilt(&self, ir: [i32; 4]) -> f64 {
-        let [fl, fr, bl, br] = ir.map(|c| self.ir_distance(c));
-        0.5 * (fl + fr) - 0.5 * (bl + br)
+        let [fl, fr, bl, br] = ir;
+        let d = |counts| self.ir_distance(counts);
+        0.5 * (d(fl) + d(fr)) - 0.5 * (d(bl) + d(br))
     }
 
     /// The tilt angle that a tilt signal d means: atan(d / 2a), rad.

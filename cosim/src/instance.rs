@@ -483,7 +483,8 @@ impl FmuInstance {
     #[inline]
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64], time: f64) -> Result<()> {
         self.exchange(Call::GetReal, Fmi2Binding::fmi2GetReal, vrs, &mut *values, time)?;
-        if values.iter().all(|v| v.is_finite()) {
+        // Without an early exit, so that the check of n values vectorizes.
+        if values.iter().fold(true, |finite, v| finite & v.is_finite()) {
             return Ok(());
         }
         self.non_finite_output(vrs, values, time)

@@ -50,6 +50,71 @@ pub struct Saved<M: Model> {
 pub struct Instance<M: Model> {
     pub logger: Logger,
     pub saved: Saved<M>,
+    /// The value references of the last get and set of each type that passed their checks.
+    checked: CheckedSets<M>,
+}
+
+/// Whether a call gets or sets values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Direction {
+    Get,
+    Set,
+}
+
+/// The value references of one call that passed the checks that depend on them alone
+/// (that each exists and has the call's type; for a set, that it may be set in `phase`),
+/// and their rows. A master sends the same sets every step: a call with the same value
+/// references (and, for a set, in the same phase) needs only the checks of its values.
+struct CheckedSet<M: 'static> {
+    vrs: Vec<fmi2ValueReference>,
+    rows: Vec<&'static Variable<M>>,
+    phase: Phase,
+}
+
+impl<M> Default for CheckedSet<M> {
+    fn default() -> Self {
+        CheckedSet {
+            vrs: Vec::new(),
+            rows: Vec::new(),
+            phase: Phase::BeforeInitialization,
+        }
+    }
+}
+
+/// One [`CheckedSet`] per direction and FMI type (Real, Integer, Boolean).
+struct CheckedSets<M: 'static> {
+    sets: [[CheckedSet<M>; 3]; 2],
+}
+
+impl<M> Default for CheckedSets<M> {
+    fn default() -> Self {
+        CheckedSets {
+            sets: Default::default(),
+        }
+    }
+}
+
+impl<M> CheckedSets<M> {
+    fn of<K: ValueKind>(&mut self, direction: Direction) -> &mut CheckedSet<M> {
+        &mut self.sets[direction as usize][K::SLOT]
+    }
+}
+
+impl<M> CheckedSet<M> {
+    /// The rows of `vrs` if they were checked for `phase` (gets hold in every phase).
+    fn rows(&self, vrs: &[fmi2ValueReference], phase: Phase, direction: Direction) -> Option<&[&'static Variable<M>]> {
+        (self.vrs == vrs && (direction == Direction::Get || self.phase == phase)).then_some(&self.rows[..])
+    }
+
+    /// Remembers `vrs` and their rows as checked in `phase` (no allocation once the
+    /// vectors have grown to the call's size).
+    fn remember(&mut self, vrs: &[fmi2ValueReference], rows: impl Iterator<Item = &'static Variable<M>>, phase: Phase) {
+        self.vrs.clear();
+        self.vrs.extend_from_slice(vrs);
+        self.rows.clear();
+        self.rows.extend(rows);
+        self.phase = phase;
+    }
 }
 
 /// Relative tolerance on communication points: masters accumulate time in floating point.
@@ -124,6 +189,7 @@ impl<M: Model> Instance<M> {
         Instance {
             logger,
             saved: Saved::fresh(),
+            checked: CheckedSets::default(),
         }
     }
 
@@ -260,11 +326,26 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
+    /// Reads all values or, if a value reference is refused, none. The checks of the
+    /// value references are made once for a set the master repeats ([`CheckedSet`]).
     pub fn get_values<K: ValueKind>(&mut self, vrs: &[fmi2ValueReference], values: &mut [K::Value]) -> CallResult {
         self.refresh_before_get()?;
-        for (vr, value) in vrs.iter().zip(values) {
-            let variable = self.variable(*vr, K::TYPE)?;
-            if let Some(current) = K::get(&variable.field, &mut self.saved.model) {
+        let phase = self.phase();
+        if self
+            .checked
+            .of::<K>(Direction::Get)
+            .rows(vrs, phase, Direction::Get)
+            .is_none()
+        {
+            for vr in vrs {
+                self.variable(*vr, K::TYPE)?;
+            }
+            let rows = vrs.iter().map(|vr| &M::variables()[*vr as usize]);
+            self.checked.of::<K>(Direction::Get).remember(vrs, rows, phase);
+        }
+        let rows = &self.checked.sets[Direction::Get as usize][K::SLOT].rows;
+        for (row, value) in rows.iter().zip(values) {
+            if let Some(current) = K::get(&row.field, &mut self.saved.model) {
                 *value = current;
             }
         }
@@ -279,32 +360,60 @@ impl<M: Model> Instance<M> {
                 variable.name, variable.causality, variable.variability, self.saved.state
             )));
         }
+        Self::check_value(variable, value)
+    }
+
+    /// Checks that `value` fits the row of `variable` (finite, in range).
+    #[inline]
+    fn check_value(variable: &Variable<M>, value: f64) -> Result<(), Failure> {
+        match variable.value_problem(value) {
+            None => Ok(()),
+            Some(problem) => Err(Self::refused_value(variable, value, problem)),
+        }
+    }
+
+    #[cold]
+    fn refused_value(variable: &Variable<M>, value: f64, problem: ValueProblem) -> Failure {
         let name = variable.name;
-        let message = match variable.value_problem(value) {
-            None => return Ok(()),
-            Some(ValueProblem::NotFinite) => {
+        let message = match problem {
+            ValueProblem::NotFinite => {
                 format!("variable \"{name}\" cannot be set to {value}: not a finite number")
             }
-            Some(ValueProblem::OutOfRange) => format!(
+            ValueProblem::OutOfRange => format!(
                 "variable \"{name}\" cannot be set to {}: {}",
                 format_real(value),
                 variable.range_text()
             ),
-            Some(ValueProblem::NotPositive) => format!(
+            ValueProblem::NotPositive => format!(
                 "variable \"{name}\" cannot be set to {}: it must be greater than 0",
                 format_real(value)
             ),
         };
-        Err(Failure::Refused(message))
+        Failure::Refused(message)
     }
 
-    /// Sets all values or, if one is refused, none.
+    /// Sets all values or, if one is refused, none. For a set of value references the
+    /// master repeats, only the values are checked again ([`CheckedSet`]): the first
+    /// refusal, and its message, are those of the full check.
     pub fn set_values<K: ValueKind>(&mut self, vrs: &[fmi2ValueReference], values: &[K::Value]) -> CallResult {
-        for (vr, value) in vrs.iter().zip(values) {
-            self.check_set(self.variable(*vr, K::TYPE)?, K::number(*value))?;
+        let phase = self.phase();
+        match self.checked.of::<K>(Direction::Set).rows(vrs, phase, Direction::Set) {
+            Some(rows) => {
+                for (row, value) in rows.iter().zip(values) {
+                    Self::check_value(row, K::number(*value))?;
+                }
+            }
+            None => {
+                for (vr, value) in vrs.iter().zip(values) {
+                    self.check_set(self.variable(*vr, K::TYPE)?, K::number(*value))?;
+                }
+                let rows = vrs.iter().map(|vr| &M::variables()[*vr as usize]);
+                self.checked.of::<K>(Direction::Set).remember(vrs, rows, phase);
+            }
         }
-        for (vr, value) in vrs.iter().zip(values) {
-            K::set(&M::variables()[*vr as usize].field, &mut self.saved.model, *value);
+        let rows = &self.checked.sets[Direction::Set as usize][K::SLOT].rows;
+        for (row, value) in rows.iter().zip(values) {
+            K::set(&row.field, &mut self.saved.model, *value);
         }
         self.saved.dirty = true;
         Ok(FMI2_OK)

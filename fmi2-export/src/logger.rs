@@ -53,6 +53,7 @@ impl Logger {
         Ok(())
     }
 
+    #[inline]
     fn category_on(&self, category: &str) -> bool {
         self.logging_on
             && LOG_CATEGORIES
@@ -62,6 +63,7 @@ impl Logger {
     }
 
     /// Model events: sent only when logging is on for `logEvents`.
+    #[inline]
     pub fn event(&self, message: &str) {
         if self.category_on("logEvents") {
             self.send(FMI2_OK, "logEvents", message);
@@ -69,6 +71,7 @@ impl Logger {
     }
 
     /// A call trace line: sent only when logging is on for `logCalls`.
+    #[inline]
     pub fn call(&self, message: impl FnOnce() -> String) {
         if self.category_on("logCalls") {
             self.send(FMI2_OK, "logCalls", &message());

@@ -22,6 +22,7 @@ thread_local! {
 /// library would leak.
 static PREVIOUS: OnceLock<Hook> = OnceLock::new();
 
+#[inline]
 fn install() {
     static INSTALL: Once = Once::new();
     INSTALL.call_once(|| {
@@ -39,8 +40,12 @@ fn install() {
 /// `catch_unwind(body)`, with a panic of `body` kept off the host's stderr.
 pub(crate) fn catch_quietly<T>(body: impl FnOnce() -> T) -> std::thread::Result<T> {
     install();
-    let outer = IN_CALL.with(|flag| flag.replace(true));
-    let result = catch_unwind(AssertUnwindSafe(body));
-    IN_CALL.with(|flag| flag.set(outer));
-    result
+    // One look-up of the thread's flag for both ends of the call (in a loaded library
+    // each look-up of a thread-local is a call into the dynamic linker).
+    IN_CALL.with(|flag| {
+        let outer = flag.replace(true);
+        let result = catch_unwind(AssertUnwindSafe(body));
+        flag.set(outer);
+        result
+    })
 }

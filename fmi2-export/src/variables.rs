@@ -20,6 +20,8 @@ pub enum Field<M> {
 pub trait ValueKind {
     type Value: Copy + std::fmt::Debug;
     const TYPE: VarType;
+    /// The position of this kind among Real, Integer, Boolean.
+    const SLOT: usize;
     /// The value `field` holds in `model`; `None` if the field is of another type.
     fn get<M>(field: &Field<M>, model: &mut M) -> Option<Self::Value>;
     /// Writes `value` into `model` if `field` is of this type.
@@ -39,10 +41,11 @@ pub enum BooleanKind {}
 /// becomes the C value (`to_c`), the C value the model's (`from_c`), and a number for the
 /// range checks.
 macro_rules! value_kind {
-    ($kind:ident, $variant:ident, $value:ty, to_c: $to_c:path, from_c: $from_c:path, number: $number:path) => {
+    ($kind:ident, $variant:ident, $slot:literal, $value:ty, to_c: $to_c:path, from_c: $from_c:path, number: $number:path) => {
         impl ValueKind for $kind {
             type Value = $value;
             const TYPE: VarType = VarType::$variant;
+            const SLOT: usize = $slot;
             fn get<M>(field: &Field<M>, model: &mut M) -> Option<$value> {
                 if let Field::$variant(access, _) = field {
                     Some($to_c(*access(model)))
@@ -72,9 +75,9 @@ fn no_range(_: i32) -> f64 {
     0.0
 }
 
-value_kind!(RealKind, Real, f64, to_c: identity, from_c: identity, number: identity);
-value_kind!(IntegerKind, Integer, i32, to_c: identity, from_c: identity, number: f64::from);
-value_kind!(BooleanKind, Boolean, i32, to_c: i32::from, from_c: is_true, number: no_range);
+value_kind!(RealKind, Real, 0, f64, to_c: identity, from_c: identity, number: identity);
+value_kind!(IntegerKind, Integer, 1, i32, to_c: identity, from_c: identity, number: f64::from);
+value_kind!(BooleanKind, Boolean, 2, i32, to_c: i32::from, from_c: is_true, number: no_range);
 
 /// An FMI Enumeration type (`<SimpleType>` with `<Item>`s): named values 1, 2, … in the
 /// order of `items`. A variable of this type is an Integer in the model and on the wire
@@ -348,6 +351,7 @@ impl<M> Variable<M> {
     }
 
     /// What is wrong with `value` for this row, if anything (Booleans pass as 0).
+    #[inline]
     pub fn value_problem(&self, value: f64) -> Option<ValueProblem> {
         if !value.is_finite() {
             Some(ValueProblem::NotFinite)

@@ -171,6 +171,62 @@ fn tunable_parameters_change_between_steps_fixed_ones_do_not() {
     assert!(slave.last_message().contains("fail_at"));
 }
 
+/// A master sends the same value references every step: the layer checks them once
+/// (existence, type, whether settable in the phase) and each value every time. A repeated
+/// set is refused exactly as a first one, and a refused call changes nothing.
+#[test]
+fn a_repeated_set_of_value_references_is_checked_as_the_first() {
+    let slave = Api::in_process::<Probe>().instantiate("repeated");
+    let (set_real, get_integer) = (slave.api.set_real, slave.api.get_integer);
+    let [steps, fail_at, period] = ["steps", "fail_at", "period"].map(|name| slave.vr(name));
+    // SAFETY (every call below): the component is live, the arrays hold the lengths passed.
+    let set =
+        |vrs: &[u32], values: &[f64]| unsafe { set_real(slave.component, vrs.as_ptr(), vrs.len(), values.as_ptr()) };
+    assert_eq!(set(&[period], &[2.0]), FMI2_OK, "before initialization");
+    assert_eq!(slave.setup(0.0, None), FMI2_OK);
+    assert_eq!(slave.enter_init(), FMI2_OK);
+    for _ in 0..3 {
+        assert_eq!(set(&[period, period], &[2.0, 3.0]), FMI2_OK);
+    }
+    for _ in 0..2 {
+        assert_eq!(set(&[period, period], &[4.0, 0.0]), FMI2_ERROR);
+        assert_eq!(
+            slave.last_message(),
+            "fmi2SetReal: variable \"period\" cannot be set to 0.0: it must be greater than 0"
+        );
+        assert_eq!(set(&[period, period], &[f64::NAN, 1.0]), FMI2_ERROR);
+        assert_eq!(
+            slave.last_message(),
+            "fmi2SetReal: variable \"period\" cannot be set to NaN: not a finite number"
+        );
+    }
+    assert_eq!(slave.real("period"), 3.0, "a refused set changes nothing");
+    // The same value references of another type, and one that does not exist.
+    assert_eq!(set(&[period, fail_at], &[1.0, 1.0]), FMI2_ERROR);
+    assert_eq!(
+        slave.last_message(),
+        "fmi2SetReal: value reference 1 is the Integer variable \"fail_at\", not a Real variable"
+    );
+    let mut values = [7; 2];
+    for _ in 0..2 {
+        let status = unsafe { get_integer(slave.component, [steps, 99].as_ptr(), 2, values.as_mut_ptr()) };
+        assert_eq!(status, FMI2_ERROR);
+        assert_eq!(
+            slave.last_message(),
+            "fmi2GetInteger: value reference 99 does not exist"
+        );
+        assert_eq!(values, [7, 7], "a refused get writes nothing");
+    }
+    // Checked in Initialization Mode, the same set is checked again after it.
+    assert_eq!(set(&[period], &[2.0]), FMI2_OK);
+    assert_eq!(slave.exit_init(), FMI2_OK);
+    assert_eq!(set(&[period], &[2.0]), FMI2_ERROR);
+    assert_eq!(
+        slave.last_message(),
+        "fmi2SetReal: variable \"period\" (Parameter, Fixed) cannot be set in state StepComplete"
+    );
+}
+
 #[test]
 fn row_rules_are_checked_at_set_time_and_when_a_state_is_restored() {
     let slave = Api::in_process::<Probe>().instantiate("rules");

@@ -7,6 +7,7 @@
 //! the solver loop. This crate exports no FMI symbol: the FMU's library is `fmu/fmi2`, the
 //! shared `fmi2-export` layer around this model.
 
+mod events;
 pub mod model;
 
 pub use robot_physics::{drive, dynamics, robot, sensors};

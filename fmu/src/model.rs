@@ -2,11 +2,12 @@
 //! the solver loop inside a communication step. The equations live in `dynamics`,
 //! `drive` and `sensors`.
 
+use crate::events::{DueTimes, EVENT_KINDS, Event, Schedule, StepClock, Timed};
 use fmi2_export::variables::format_real;
 use fmi2_export::{DefaultExperiment, EnumerationType, Logger, Model, StepError, Variable};
 use robot_physics::drive::{CommandLink, Motor};
 use robot_physics::dynamics::{Pendulum, State};
-use robot_physics::inertial::{Accelerometer, Gyro};
+use robot_physics::inertial::{Accelerometer, Gyro, GyroNoise};
 use robot_physics::robot::{
     Drive, ENCODER_COUNTS_PER_REV, IR_LATENCY, IR_UPDATE_PERIOD, Robot, TIP_OVER_ANGLE, WHEEL_RADIUS,
 };
@@ -88,6 +89,55 @@ pub struct Internal {
     /// The command the motor controller holds, and the index of its next refresh.
     held_command: f64,
     next_refresh: u64,
+    /// What follows from the values above and the parameters, kept to save work; not part
+    /// of the FMU state (a restored state works it out again).
+    #[serde(skip)]
+    cache: Cache,
+}
+
+/// Values the solver loop would otherwise work out again and again, each from the FMU
+/// state alone, so that dropping them changes no result.
+#[derive(Clone, Debug, Default)]
+struct Cache {
+    /// The time of each kind's next event.
+    schedule: Schedule,
+    /// The inertial sensors' noise figures at their period.
+    inertial_noise: Option<InertialNoise>,
+    /// The slope the last inertial reading computed, which the next solver step starts
+    /// from when state and drive are still the same.
+    slope: Option<Slope>,
+}
+
+/// The per-reading noise figures of the gyro and the accelerometer.
+#[derive(Clone, Copy, Debug)]
+struct InertialNoise {
+    gyro: GyroNoise,
+    accelerometer_std: f64,
+}
+
+/// `Robot::derivative` at one state and drive.
+#[derive(Clone, Copy, Debug)]
+struct Slope {
+    state: State,
+    drive: Drive,
+    derivative: (State, f64, f64),
+}
+
+/// Whether two drives are the same, bit for bit (so that a cached slope is exactly the one
+/// the derivative would give).
+fn same_drive(one: &Drive, other: &Drive) -> bool {
+    one.engaged == other.engaged
+        && [one.voltage, one.external_force, one.push]
+            .iter()
+            .zip([other.voltage, other.external_force, other.push])
+            .all(|(a, b)| a.to_bits() == b.to_bits())
+}
+
+fn same_state(one: &State, other: &State) -> bool {
+    one.as_array()
+        .iter()
+        .zip(other.as_array())
+        .all(|(a, b)| a.to_bits() == b.to_bits())
 }
 
 /// The inertial sensors' own noise stream, the gyro's wandering bias and their sample index.
@@ -146,76 +196,16 @@ static VARIABLES: &[Var] = &[
     // Sensor outputs.
     Var::integer_output("ir_front_left", |m| &mut m.outputs.ir[0])
         .describe("Front left IR rangefinder, ADC counts")
-        .initial_dependencies(&[
-            "theta0",
-            "wheel_radius",
-            "ir_sensor_distance",
-            "ir_sensor_height",
-            "ir_curve_k",
-            "ir_curve_v0",
-            "ir_peak_distance",
-            "ir_noise_std",
-            "noise_seed",
-            "adc_bits",
-            "adc_reference_voltage",
-            "ir_offset_front_left",
-            "ir_sensor_type",
-            "floor_reflectivity",
-        ]),
+        .initial_dependencies(&IR_DEPENDENCIES[0]),
     Var::integer_output("ir_front_right", |m| &mut m.outputs.ir[1])
         .describe("Front right IR rangefinder, ADC counts")
-        .initial_dependencies(&[
-            "theta0",
-            "wheel_radius",
-            "ir_sensor_distance",
-            "ir_sensor_height",
-            "ir_curve_k",
-            "ir_curve_v0",
-            "ir_peak_distance",
-            "ir_noise_std",
-            "noise_seed",
-            "adc_bits",
-            "adc_reference_voltage",
-            "ir_offset_front_right",
-            "ir_sensor_type",
-            "floor_reflectivity",
-        ]),
+        .initial_dependencies(&IR_DEPENDENCIES[1]),
     Var::integer_output("ir_back_left", |m| &mut m.outputs.ir[2])
         .describe("Back left IR rangefinder, ADC counts")
-        .initial_dependencies(&[
-            "theta0",
-            "wheel_radius",
-            "ir_sensor_distance",
-            "ir_sensor_height",
-            "ir_curve_k",
-            "ir_curve_v0",
-            "ir_peak_distance",
-            "ir_noise_std",
-            "noise_seed",
-            "adc_bits",
-            "adc_reference_voltage",
-            "ir_offset_back_left",
-            "ir_sensor_type",
-            "floor_reflectivity",
-        ]),
+        .initial_dependencies(&IR_DEPENDENCIES[2]),
     Var::integer_output("ir_back_right", |m| &mut m.outputs.ir[3])
         .describe("Back right IR rangefinder, ADC counts")
-        .initial_dependencies(&[
-            "theta0",
-            "wheel_radius",
-            "ir_sensor_distance",
-            "ir_sensor_height",
-            "ir_curve_k",
-            "ir_curve_v0",
-            "ir_peak_distance",
-            "ir_noise_std",
-            "noise_seed",
-            "adc_bits",
-            "adc_reference_voltage",
-            "ir_offset_back_right",
-            "ir_sensor_type",
-            "floor_reflectivity",
-        ]),
+        .initial_dependencies(&IR_DEPENDENCIES[3]),
     Var::integer_output("encoder_left", |m| &mut m.outputs.encoder_left)
         .describe("Left wheel encoder ticks since the start, positive driving towards +p")
         .initial_dependencies(&[]),
@@ -515,6 +505,34 @@ static VARIABLES: &[Var] = &[
     .describe("Reflectivity of the floor (0.9: the data sheets' white card); the Line Tracker's reading depends on it"),
 ];
 
+/// What each IR reading at the start depends on, in the order FL, FR, BL, BR of the
+/// outputs: the same thirteen names and the sensor's own mounting offset.
+static IR_DEPENDENCIES: [[&str; 14]; 4] = [
+    ir_dependencies("ir_offset_front_left"),
+    ir_dependencies("ir_offset_front_right"),
+    ir_dependencies("ir_offset_back_left"),
+    ir_dependencies("ir_offset_back_right"),
+];
+
+const fn ir_dependencies(offset: &'static str) -> [&'static str; 14] {
+    [
+        "theta0",
+        "wheel_radius",
+        "ir_sensor_distance",
+        "ir_sensor_height",
+        "ir_curve_k",
+        "ir_curve_v0",
+        "ir_peak_distance",
+        "ir_noise_std",
+        "noise_seed",
+        "adc_bits",
+        "adc_reference_voltage",
+        "ir_sensor_type",
+        "floor_reflectivity",
+        offset,
+    ]
+}
+
 /// What the gyro reads at the start depends on (observed by perturbation,
 /// `fmi2-testing/tests/dependencies.rs`: saturation does not show at the probed rates).
 const GYRO_DEPENDENCIES: &[&str] = &[
@@ -590,11 +608,6 @@ const MAX_SUBSTEPS_PER_DO_STEP: u32 = 1_000_000;
 /// means at every solver step).
 const MIN_EVENT_PERIOD: f64 = 1e-6;
 
-/// Kinds of event in the solver loop, each at most `MAX_SUBSTEPS_PER_DO_STEP` times per
-/// step: solver steps, IR readings, their publications, inertial readings, motor command
-/// refreshes.
-const EVENT_KINDS: u32 = 5;
-
 impl BalancingRobot {
     fn sample_period(&self) -> f64 {
         if self.parameters.ir_update_period > 0.0 {
@@ -602,12 +615,6 @@ impl BalancingRobot {
         } else {
             self.parameters.solver_step
         }
-    }
-
-    /// The grid of the motor controller's command refreshes; none when it follows every step.
-    fn refresh_grid(&self) -> Option<SampleGrid> {
-        let period = self.parameters.command_link.update_period;
-        (period > 0.0).then(|| SampleGrid::new(0.0, period))
     }
 
     /// The command the motors act on now.
@@ -636,7 +643,10 @@ impl BalancingRobot {
         let (state, gap) = (self.internal.state, self.internal.gap);
         let drive = self.drive();
         let voltage = drive.voltage;
-        let (k1, g1, force) = robot.derivative(&state, &drive);
+        let (k1, g1, force) = match self.internal.cache.slope.take() {
+            Some(slope) if same_state(&slope.state, &state) && same_drive(&slope.drive, &drive) => slope.derivative,
+            _ => robot.derivative(&state, &drive),
+        };
         let (k2, g2, _) = robot.derivative(&state.plus(&k1, step / 2.0), &drive);
         let (k3, g3, _) = robot.derivative(&state.plus(&k2, step / 2.0), &drive);
         let (k4, g4, _) = robot.derivative(&state.plus(&k3, step), &drive);
@@ -680,35 +690,58 @@ impl BalancingRobot {
     /// accelerations (zero once the body lies on the floor). The bias walks first, so the
     /// reading at the start has the bias gyro_bias0.
     fn sample_inertial(&mut self) {
-        let (period, state) = (self.inertial_period(), self.internal.state);
+        let state = self.internal.state;
+        let noise = self.inertial_noise();
         let InertialParameters {
             gyro, accelerometer, ..
         } = self.parameters.inertial;
         let (adc_bits, reference) = (self.parameters.ir.adc_bits, self.parameters.ir.adc_reference_voltage);
         let sensors = &mut self.internal.inertial;
         if sensors.next_sample > 0 {
-            sensors.gyro_bias = gyro.walked_bias(sensors.gyro_bias, sensors.noise.gaussian(), period);
+            sensors.gyro_bias = gyro.walked_bias_with(sensors.gyro_bias, sensors.noise.gaussian(), &noise.gyro);
         }
-        let rate = gyro.measured_rate(state.theta_dot, sensors.gyro_bias, sensors.noise.gaussian(), period);
+        let rate = gyro.measured_rate_with(
+            state.theta_dot,
+            sensors.gyro_bias,
+            sensors.noise.gaussian(),
+            &noise.gyro,
+        );
+        let sin_cos = state.theta.sin_cos();
         let accelerations = if self.outputs.fallen {
             (0.0, 0.0)
         } else {
-            let slope = self.parameters.robot.derivative(&state, &self.drive()).0;
-            (slope.p_dot, slope.theta_dot)
+            // The next solver step starts from this slope if nothing changes before it.
+            let drive = self.drive();
+            let derivative = self.parameters.robot.derivative_with_sin_cos(&state, &drive, sin_cos);
+            self.internal.cache.slope = Some(Slope {
+                state,
+                drive,
+                derivative,
+            });
+            (derivative.0.p_dot, derivative.0.theta_dot)
         };
         let gravity = self.parameters.robot.pendulum.gravity;
-        let force = accelerometer.specific_force(&state, accelerations, gravity);
+        let force = accelerometer.specific_force_with_sin_cos(&state, accelerations, gravity, sin_cos);
         let sensors = &mut self.internal.inertial;
         self.outputs.gyro = gyro.counts(rate, adc_bits, reference);
         self.outputs.accelerometer = force.map(|axis| {
             accelerometer.counts(
-                accelerometer.measured(axis, sensors.noise.gaussian(), period),
+                accelerometer.measured_with(axis, sensors.noise.gaussian(), noise.accelerometer_std),
                 adc_bits,
                 reference,
             )
         });
         self.outputs.gyro_bias = sensors.gyro_bias;
         sensors.next_sample += 1;
+    }
+
+    /// The inertial sensors' noise figures at their period, worked out at the first reading.
+    fn inertial_noise(&mut self) -> InertialNoise {
+        let (period, inertial) = (self.inertial_period(), &self.parameters.inertial);
+        *self.internal.cache.inertial_noise.get_or_insert_with(|| InertialNoise {
+            gyro: inertial.gyro.noise(period),
+            accelerometer_std: inertial.accelerometer.noise_std(period),
+        })
     }
 
     /// Freezes the body on the floor once it has tipped over.
@@ -757,13 +790,57 @@ impl BalancingRobot {
         (slots > 0).then(|| &mut self.internal.pending[(sample % slots) as usize])
     }
 
-    /// When the oldest reading in flight is due at the outputs (offset from the start).
-    fn next_publication_time(&self, sample_grid: &SampleGrid) -> f64 {
-        if self.internal.next_publication < self.internal.next_sample {
-            sample_grid.point(self.internal.next_publication as i64) + self.parameters.ir_latency
-        } else {
-            f64::INFINITY
+    /// The time of each timed event due next, as `clock` takes it: offsets from the start,
+    /// each worked out once when its index advances ([`Schedule`]).
+    fn due_times(&mut self, clock: &StepClock) -> DueTimes {
+        let (ir_period, inertial_period) = (self.sample_period(), self.inertial_period());
+        let latency = self.parameters.ir_latency;
+        let refresh_period = self.parameters.command_link.update_period;
+        let internal = &mut self.internal;
+        let schedule = &mut internal.cache.schedule;
+        let on = |period: f64| move |index: i64| SampleGrid::new(0.0, period).point(index);
+        DueTimes {
+            ir_sample: schedule.time(Timed::IrSample, internal.next_sample, clock, on(ir_period)),
+            inertial_sample: schedule.time(
+                Timed::InertialSample,
+                internal.inertial.next_sample,
+                clock,
+                on(inertial_period),
+            ),
+            // The oldest reading in flight, if any, at its sampling time + ir_latency.
+            publication: if internal.next_publication < internal.next_sample {
+                schedule.time(Timed::Publication, internal.next_publication, clock, |index| {
+                    on(ir_period)(index) + latency
+                })
+            } else {
+                f64::INFINITY
+            },
+            // None when the motor controller follows every step.
+            refresh: if refresh_period > 0.0 {
+                schedule.time(Timed::Refresh, internal.next_refresh, clock, on(refresh_period))
+            } else {
+                f64::INFINITY
+            },
         }
+    }
+
+    /// The solver grid and the tolerance of a step ending at `end` (times offset from the
+    /// start, so that the same run takes the same solver steps whatever its start time),
+    /// and the finest period of its events.
+    fn step_clock(&self, end: f64) -> Result<(StepClock, f64), StepError> {
+        let solver = SampleGrid::new(0.0, self.parameters.solver_step);
+        let refresh = self.parameters.command_link.update_period;
+        let finest_period = [
+            self.sample_period(),
+            self.inertial_period(),
+            if refresh > 0.0 { refresh } else { f64::INFINITY },
+        ]
+        .into_iter()
+        .fold(solver.period, f64::min);
+        let epsilon = SampleGrid::new(0.0, finest_period)
+            .tolerance_at(end)
+            .map_err(|unresolvable| StepError::Error(unresolvable.to_string()))?;
+        Ok((StepClock { solver, epsilon }, finest_period))
     }
 
     fn update_outputs(&mut self) {
@@ -887,6 +964,7 @@ impl Model for BalancingRobot {
             next_publication: 0,
             held_command: 0.0,
             next_refresh: 0,
+            cache: Cache::default(),
         };
         self.internal.wheel_angle0 = self.wheel_angle(&self.parameters.initial);
         self.outputs.fallen = false;
@@ -902,64 +980,28 @@ impl Model for BalancingRobot {
 
     fn do_step(&mut self, time: f64, step: f64, logger: &Logger) -> Result<(), StepError> {
         let start = self.internal.start_time;
-        // Times are offsets from the start, so that the same run takes the same solver steps
-        // whatever its start time.
-        let solver_grid = SampleGrid::new(0.0, self.parameters.solver_step);
-        let sample_grid = SampleGrid::new(0.0, self.sample_period());
-        let inertial_grid = SampleGrid::new(0.0, self.inertial_period());
-        let refresh_grid = self.refresh_grid();
-        let finest_period = [
-            sample_grid.period,
-            inertial_grid.period,
-            refresh_grid.map_or(f64::INFINITY, |grid| grid.period),
-        ]
-        .into_iter()
-        .fold(solver_grid.period, f64::min);
-        let epsilon = SampleGrid::new(0.0, finest_period)
-            .tolerance_at(time + step)
-            .map_err(|unresolvable| StepError::Error(unresolvable.to_string()))?;
+        let (clock, finest_period) = self.step_clock(time + step)?;
         if step > f64::from(MAX_SUBSTEPS_PER_DO_STEP) * finest_period {
             return Err(self.too_many_substeps(time, step));
         }
-        // Times within epsilon of a solver grid point are taken as that point, so that every
-        // master's chopping of time (accumulated or not) gives the same solver steps.
-        let snap = |time: f64| solver_grid.snap(time, epsilon);
-        let (mut now, end) = (snap(time - start), snap(time + step - start));
+        // Times within epsilon of a solver grid point are taken as that point.
+        let (mut now, end) = (clock.snap(time - start), clock.snap(time + step - start));
         for _ in 0..EVENT_KINDS * MAX_SUBSTEPS_PER_DO_STEP {
-            let next_sample = snap(sample_grid.point(self.internal.next_sample as i64));
-            if next_sample - now <= epsilon {
-                self.sample_sensors();
-                continue;
+            let due = self.due_times(&clock);
+            match Event::next(&due, now, end, &clock) {
+                Event::IrSample => self.sample_sensors(),
+                Event::InertialSample => self.sample_inertial(),
+                Event::Publication => self.publish_reading(),
+                Event::End => return self.finish_step(start + end),
+                Event::Refresh => self.refresh_command(),
+                Event::Integrate(target) => {
+                    if !self.outputs.fallen {
+                        self.integrate(target - now);
+                        self.check_fallen(start + target, logger);
+                    }
+                    now = target;
+                }
             }
-            let next_inertial = snap(inertial_grid.point(self.internal.inertial.next_sample as i64));
-            if next_inertial - now <= epsilon {
-                self.sample_inertial();
-                continue;
-            }
-            let next_publication = snap(self.next_publication_time(&sample_grid));
-            if next_publication - now <= epsilon {
-                self.publish_reading();
-                continue;
-            }
-            if end - now <= epsilon {
-                return self.finish_step(start + end);
-            }
-            // A refresh at the step's start takes the command set for this step.
-            let next_refresh = refresh_grid.map_or(f64::INFINITY, |grid| {
-                snap(grid.point(self.internal.next_refresh as i64))
-            });
-            if next_refresh - now <= epsilon {
-                self.refresh_command();
-                continue;
-            }
-            let target = [next_sample, next_inertial, next_publication, next_refresh]
-                .into_iter()
-                .fold(end.min(solver_grid.next_point_after(now, epsilon)), f64::min);
-            if !self.outputs.fallen {
-                self.integrate(target - now);
-                self.check_fallen(start + target, logger);
-            }
-            now = target;
         }
         Err(self.too_many_substeps(time, step))
     }

@@ -63,6 +63,11 @@ impl Pendulum {
 
     /// The accelerations (p̈, θ̈) from the 2×2 mass matrix, solved in closed form.
     pub fn accelerations(&self, s: &State, f: &Forces) -> (f64, f64) {
+        self.accelerations_with_sin_cos(s, f, s.theta.sin_cos())
+    }
+
+    /// [`Pendulum::accelerations`] with `(sin θ, cos θ)` of the state already known.
+    pub fn accelerations_with_sin_cos(&self, s: &State, f: &Forces, (sin, cos): (f64, f64)) -> (f64, f64) {
         let Pendulum {
             base_mass: big_m,
             body_mass: m,
@@ -71,7 +76,6 @@ impl Pendulum {
             friction: b,
             gravity: g,
         } = *self;
-        let (sin, cos) = s.theta.sin_cos();
         let a11 = big_m + m;
         let a12 = -m * l * cos;
         let a22 = j + m * l * l;
@@ -82,7 +86,12 @@ impl Pendulum {
     }
 
     pub fn derivative(&self, s: &State, f: &Forces) -> State {
-        let (p_ddot, theta_ddot) = self.accelerations(s, f);
+        self.derivative_with_sin_cos(s, f, s.theta.sin_cos())
+    }
+
+    /// [`Pendulum::derivative`] with `(sin θ, cos θ)` of the state already known.
+    pub fn derivative_with_sin_cos(&self, s: &State, f: &Forces, sin_cos: (f64, f64)) -> State {
+        let (p_ddot, theta_ddot) = self.accelerations_with_sin_cos(s, f, sin_cos);
         State {
             p: s.p_dot,
             theta: s.theta_dot,

@@ -60,16 +60,34 @@ impl Gyro {
         zero_rate_voltage: 1.5 * 1.511,
     };
 
+    /// The noise figures of one reading every `period` seconds.
+    pub fn noise(&self, period: f64) -> GyroNoise {
+        GyroNoise {
+            rate_std: sampled_noise_std(self.noise_density, period),
+            bias_step_std: self.bias_walk * period.sqrt(),
+        }
+    }
+
     /// The rate the sensing element reports for a true `rate`, with the current `bias` and a
     /// standard normal sample `white` of the sample period `period`, saturated.
     pub fn measured_rate(&self, rate: f64, bias: f64, white: f64, period: f64) -> f64 {
-        let noisy = self.scale * rate + bias + sampled_noise_std(self.noise_density, period) * white;
+        self.measured_rate_with(rate, bias, white, &self.noise(period))
+    }
+
+    /// [`Gyro::measured_rate`] with the noise figures of the period worked out.
+    pub fn measured_rate_with(&self, rate: f64, bias: f64, white: f64, noise: &GyroNoise) -> f64 {
+        let noisy = self.scale * rate + bias + noise.rate_std * white;
         noisy.clamp(-self.full_scale, self.full_scale)
     }
 
     /// The bias after `period` seconds of random walk from `bias`, with a standard normal `step`.
     pub fn walked_bias(&self, bias: f64, step: f64, period: f64) -> f64 {
-        bias + self.bias_walk * period.sqrt() * step
+        self.walked_bias_with(bias, step, &self.noise(period))
+    }
+
+    /// [`Gyro::walked_bias`] with the noise figures of the period worked out.
+    pub fn walked_bias_with(&self, bias: f64, step: f64, noise: &GyroNoise) -> f64 {
+        bias + noise.bias_step_std * step
     }
 
     /// ADC counts of the output for a measured rate.
@@ -80,6 +98,14 @@ impl Gyro {
             reference,
         )
     }
+}
+
+/// The per-reading standard deviations of a gyro read every period: of its white rate
+/// noise and of one step of its bias walk. Constant for a run, so worked out once.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct GyroNoise {
+    pub rate_std: f64,
+    pub bias_step_std: f64,
 }
 
 /// A two-axis analog accelerometer mounted on the body. Specific forces in m/s².
@@ -115,8 +141,18 @@ impl Accelerometer {
     /// (p − h·sinθ, h·cosθ): f_x = p̈·cosθ − h·θ̈ + g·sinθ and
     /// f_z = −p̈·sinθ − h·θ̇² + g·cosθ (the centripetal term points at the axle).
     pub fn specific_force(&self, s: &State, accelerations: (f64, f64), g: f64) -> [f64; 2] {
+        self.specific_force_with_sin_cos(s, accelerations, g, s.theta.sin_cos())
+    }
+
+    /// [`Accelerometer::specific_force`] with `(sin θ, cos θ)` of the state already known.
+    pub fn specific_force_with_sin_cos(
+        &self,
+        s: &State,
+        accelerations: (f64, f64),
+        g: f64,
+        (sin, cos): (f64, f64),
+    ) -> [f64; 2] {
         let (p_ddot, theta_ddot) = accelerations;
-        let (sin, cos) = s.theta.sin_cos();
         let h = self.height;
         [
             p_ddot * cos - h * theta_ddot + g * sin,
@@ -126,7 +162,17 @@ impl Accelerometer {
 
     /// One axis as measured: `force` plus noise (`white`, standard normal), saturated.
     pub fn measured(&self, force: f64, white: f64, period: f64) -> f64 {
-        (force + sampled_noise_std(self.noise_density, period) * white).clamp(-self.full_scale, self.full_scale)
+        self.measured_with(force, white, self.noise_std(period))
+    }
+
+    /// The per-reading standard deviation of the noise on each axis, read every `period` s.
+    pub fn noise_std(&self, period: f64) -> f64 {
+        sampled_noise_std(self.noise_density, period)
+    }
+
+    /// [`Accelerometer::measured`] with the noise's standard deviation worked out.
+    pub fn measured_with(&self, force: f64, white: f64, noise_std: f64) -> f64 {
+        (force + noise_std * white).clamp(-self.full_scale, self.full_scale)
     }
 
     /// ADC counts of one axis's output for a measured specific force.

@@ -61,6 +61,12 @@ impl Robot {
 
     /// Derivative of the state, rate of the backlash gap, and the motors' force on the base.
     pub fn derivative(&self, s: &State, drive: &Drive) -> (State, f64, f64) {
+        self.derivative_with_sin_cos(s, drive, s.theta.sin_cos())
+    }
+
+    /// [`Robot::derivative`] with `(sin θ, cos θ)` of the state already known (a sensor
+    /// that reads the same state needs them too).
+    pub fn derivative_with_sin_cos(&self, s: &State, drive: &Drive, sin_cos: (f64, f64)) -> (State, f64, f64) {
         let (torque, gap_rate) = if self.motor_enabled {
             self.motor
                 .drive(drive.engaged, drive.voltage, self.relative_wheel_speed(s))
@@ -73,7 +79,11 @@ impl Robot {
             body_torque: MOTORS * torque,
             push: drive.push,
         };
-        (self.pendulum.derivative(s, &forces), gap_rate, motor_force)
+        (
+            self.pendulum.derivative_with_sin_cos(s, &forces, sin_cos),
+            gap_rate,
+            motor_force,
+        )
     }
 
     /// Jacobian (A, B) at the upright origin, by central differences of [`Robot::derivative`]

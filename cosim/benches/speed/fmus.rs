@@ -17,39 +17,71 @@ use std::path::Path;
 /// (4 × 10), the drive's voltage and contact (3 divisions, 3) and the backlash gap (1
 /// division, 9).
 const RK4: Work = Work {
-    transcendental: 4.0,
+    sin_cos: 4.0,
     divisions: 24.0,
     arithmetic: 227.0,
+    ..Work::NONE
 };
 
-/// Per fmi2DoStep of 1 ms besides its one RK4 step: the encoder count (2 divisions, 6).
-/// The IR reading every 38 ms is left out.
+/// Per fmi2DoStep of 1 ms besides its one RK4 step, with every effect on (recounted for
+/// issue 23):
+/// - the encoder count: 2 divisions, 6;
+/// - the gyro and accelerometer reading (every 1 ms): four Gaussian samples, i.e. two
+///   Box–Muller pairs, each 1 ln, 1 sqrt, 1 sin_cos and 34 operations (two xoshiro256++
+///   draws of 11 integer operations and their conversion, 8 floating-point); the bias
+///   walk and the rate (8), the specific force (11: its sin_cos and the accelerations
+///   are the RK4 step's first derivative, shared), the two axes' noise and clamp (8),
+///   the three ADC conversions (3 divisions, 15): 2 ln, 2 sqrt, 2 sin_cos, 3 divisions,
+///   110 operations;
+/// - the events: the step's tolerance, the two snapped ends and the next solver point
+///   (3 divisions, 22); the IR reading every 38 ms and the refresh every 20 ms are left out.
 const DO_STEP_EXTRA: Work = Work {
-    transcendental: 0.0,
-    divisions: 2.0,
-    arithmetic: 6.0,
+    sin_cos: 2.0,
+    ln: 2.0,
+    sqrt: 2.0,
+    divisions: 2.0 + 3.0 + 3.0,
+    arithmetic: 6.0 + 110.0 + 22.0,
+    ..Work::NONE
 };
 
-/// One sample of the controller (controller/src/algorithm.rs `sample`): four IR
-/// distances (3 divisions and 3 each), the tilt (5), the position (1 division, 4), two
-/// differentiators (1 division and 5 each), the control law (9), the tilt angle (1
-/// division, 1 and an atan).
+/// One sample of the controller (controller/src/algorithm.rs `sample`) with the default
+/// estimator (`ir`, which takes the IR angle as it is): four IR distances (3 divisions and
+/// 3 each), the tilt (5), the position (1 division, 4), two differentiators (1 division and
+/// 5 each), the control law (9), the tilt angle (1 division, 1 and an atan); and the
+/// sample count of its fmi2DoStep (the tolerance and the index reached: 1 division, 9).
 const SAMPLE: Work = Work {
-    transcendental: 1.0,
-    divisions: 16.0,
-    arithmetic: 41.0,
+    atan: 1.0,
+    divisions: 17.0,
+    arithmetic: 50.0,
+    ..Work::NONE
 };
 
 struct Work {
-    transcendental: f64,
+    sin_cos: f64,
+    atan: f64,
+    ln: f64,
+    sqrt: f64,
     divisions: f64,
     arithmetic: f64,
+}
+
+impl Work {
+    const NONE: Work = Work {
+        sin_cos: 0.0,
+        atan: 0.0,
+        ln: 0.0,
+        sqrt: 0.0,
+        divisions: 0.0,
+        arithmetic: 0.0,
+    };
 }
 
 /// Seconds per operation at this machine's throughput.
 struct Rates {
     sin_cos: f64,
     atan: f64,
+    ln: f64,
+    sqrt: f64,
     division: f64,
     arithmetic: f64,
 }
@@ -87,6 +119,8 @@ impl Rates {
                 })
             }),
             atan: settings.best(|| throughput(1.0, f64::atan)),
+            ln: settings.best(|| throughput(1.0, f64::ln)),
+            sqrt: settings.best(|| throughput(1.0, f64::sqrt)),
             division: settings.best(|| throughput(1.0, |x| 1.5 / x)),
             arithmetic: settings.best(|| {
                 throughput(12.0, |x| {
@@ -96,8 +130,13 @@ impl Rates {
         }
     }
 
-    fn limit(&self, work: &Work, transcendental: f64) -> f64 {
-        work.transcendental * transcendental + work.divisions * self.division + work.arithmetic * self.arithmetic
+    fn limit(&self, work: &Work) -> f64 {
+        work.sin_cos * self.sin_cos
+            + work.atan * self.atan
+            + work.ln * self.ln
+            + work.sqrt * self.sqrt
+            + work.divisions * self.division
+            + work.arithmetic * self.arithmetic
     }
 }
 
@@ -137,14 +176,14 @@ pub fn costs(settings: &Settings, table: &mut Table) {
     let one = plant_cost(settings, &plant, STEP);
     let ten = plant_cost(settings, &plant, STEP / 10.0);
     let rk4 = (ten - one) / 9.0;
-    let rk4_limit = rates.limit(&RK4, rates.sin_cos);
-    let step_limit = rk4_limit + rates.limit(&DO_STEP_EXTRA, 0.0);
+    let rk4_limit = rates.limit(&RK4);
+    let step_limit = rk4_limit + rates.limit(&DO_STEP_EXTRA);
     table.add(
         "plant",
         "fmi2DoStep of 1 ms (1 RK4 step)",
         per(one, "step"),
         format!(
-            "{} the limit {} (target ≤ 2×)",
+            "{} the limit {} (target ≤ 1.5×)",
             times(one, step_limit),
             per(step_limit, "step")
         ),
@@ -157,13 +196,13 @@ pub fn costs(settings: &Settings, table: &mut Table) {
     );
     let controller = open("target/fmu/PDController.fmu");
     let sample = settings.best(|| do_step_cost(&Raw::new(&controller, "controller", &[]), settings.steps));
-    let sample_limit = rates.limit(&SAMPLE, rates.atan);
+    let sample_limit = rates.limit(&SAMPLE);
     table.add(
         "controller",
         "one sample (fmi2DoStep of 1 ms)",
         per(sample, "sample"),
         format!(
-            "{} the limit {}",
+            "{} the limit {} (target ≤ 2×)",
             times(sample, sample_limit),
             per(sample_limit, "sample")
         ),
@@ -171,9 +210,15 @@ pub fn costs(settings: &Settings, table: &mut Table) {
     table.add(
         "machine",
         "throughput",
-        format!("sin_cos {:.1} ns, atan {:.1} ns", rates.sin_cos * 1e9, rates.atan * 1e9),
         format!(
-            "division {:.2} ns, add or mul {:.2} ns",
+            "sin_cos {:.1} ns, atan {:.1} ns, ln {:.1} ns",
+            rates.sin_cos * 1e9,
+            rates.atan * 1e9,
+            rates.ln * 1e9
+        ),
+        format!(
+            "sqrt {:.2} ns, division {:.2} ns, add or mul {:.2} ns",
+            rates.sqrt * 1e9,
             rates.division * 1e9,
             rates.arithmetic * 1e9
         ),
