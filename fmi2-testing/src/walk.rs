@@ -35,12 +35,12 @@ pub fn random_call_sequences(api: &Api, seed: u64, sequences: usize, calls: usiz
         };
         for call in 0..calls {
             let pick = draws.next();
-            let began = std::time::Instant::now();
+            let began = thread_cpu_time();
             let status = walk.call(pick, &mut stats);
-            if began.elapsed() > CALL_TIME_LIMIT {
+            let spent = thread_cpu_time() - began;
+            if spent > CALL_CPU_LIMIT {
                 return Err(format!(
-                    "sequence {sequence}, call {call} (draw {pick:#x}) took {:?}",
-                    began.elapsed()
+                    "sequence {sequence}, call {call} (draw {pick:#x}) took {spent:.3} s of CPU time"
                 ));
             }
             match status {
@@ -74,8 +74,19 @@ pub fn walk_sequences() -> usize {
         .unwrap_or(10_000)
 }
 
-/// The longest one call may take: a slower one counts as a hang.
-const CALL_TIME_LIMIT: std::time::Duration = std::time::Duration::from_secs(2);
+/// The most CPU time one call may take, s: a call that works longer counts as a hang. CPU
+/// time of this thread, not the wall clock: on a loaded machine a long random step waits
+/// for a core (one failure under a load of 6 was that), which is not a hang.
+const CALL_CPU_LIMIT: f64 = 2.0;
+
+/// The CPU time this thread has used, s.
+fn thread_cpu_time() -> f64 {
+    let mut now = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: `now` is a valid, writable timespec for the call's duration.
+    let status = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut now) };
+    assert_eq!(status, 0, "clock_gettime(CLOCK_THREAD_CPUTIME_ID)");
+    now.tv_sec as f64 + now.tv_nsec as f64 * 1e-9
+}
 
 /// Marsaglia's xorshift64: the same seed gives the same walk.
 struct XorShift(u64);
