@@ -3,7 +3,7 @@
 //! and its exact gain margins of the sampled loop against closed-loop `cosim` runs of the
 //! FMUs with the battery voltage (the plant-input gain) 10 % inside and outside each margin.
 
-use packed_fmu_tests::cross_tool::{python, scratch};
+use packed_fmu_tests::cross_tool::{run_or_report, scratch, script};
 use packed_fmu_tests::{cosim_command, root, tool_binary};
 use std::path::Path;
 use std::process::Command;
@@ -11,18 +11,11 @@ use std::process::Command;
 /// Runs `robot analyze ARGS --json` in `dir`; the JSON it writes.
 fn analyze(dir: &Path, args: &[&str]) -> serde_json::Value {
     let json = dir.join("analysis.json");
-    let out = Command::new(tool_binary("robot"))
-        .arg("analyze")
-        .args(args)
-        .args([
-            "-o",
-            dir.join("analysis").to_str().unwrap(),
-            "--json",
-            json.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let stem = dir.join("analysis");
+    let mut robot = Command::new(tool_binary("robot"));
+    robot.arg("analyze").args(args);
+    robot.args(["-o", stem.to_str().unwrap(), "--json", json.to_str().unwrap()]);
+    run_or_report(&mut robot, "robot analyze");
     serde_json::from_str(&std::fs::read_to_string(json).unwrap()).unwrap()
 }
 
@@ -32,17 +25,7 @@ fn the_continuous_margins_are_python_controls_in_every_mode() {
         let dir = scratch(&format!("margins-{mode}"));
         let param = format!("controller.mode={mode}");
         analyze(&dir, &["--continuous", "--param", &param]);
-        let out = Command::new(python())
-            .arg(root().join("scripts/margins_check.py"))
-            .arg(dir.join("analysis.json"))
-            .output()
-            .unwrap();
-        let report = String::from_utf8_lossy(&out.stdout);
-        assert!(
-            out.status.success(),
-            "{mode}:\n{report}{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        let report = run_or_report(script("margins_check.py").arg(dir.join("analysis.json")), mode);
         assert!(
             report.matches(": ok").count() >= 4,
             "{mode}: too few crossings compared\n{report}"
@@ -54,8 +37,8 @@ fn the_continuous_margins_are_python_controls_in_every_mode() {
 /// without IR noise or backlash (the margin is the linear loop's), and whether it fell.
 fn late_wobble(dir: &Path, battery: f64) -> (f64, bool) {
     let csv = dir.join(format!("battery-{battery}.csv"));
-    let out = cosim_command()
-        .arg("run")
+    let mut run = cosim_command();
+    run.arg("run")
         .arg(root().join("systems/robot.json"))
         .args(["--stop", "20", "--no-plot", "-o", csv.to_str().unwrap()])
         .args(["--param", &format!("plant.battery_voltage={battery}")])
@@ -66,10 +49,8 @@ fn late_wobble(dir: &Path, battery: f64) -> (f64, bool) {
             "plant.ir_noise_std=0",
             "--param",
             "plant.backlash=0",
-        ])
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        ]);
+    run_or_report(&mut run, "cosim run");
     let table = cosim::csv::Table::read(&csv).unwrap();
     let (time, theta, fallen) = (
         table.column("time").unwrap(),

@@ -3,7 +3,7 @@
 //! zero-order hold and both Riccati solutions and gains against scipy
 //! (scripts/riccati_check.py), each to a relative 1e-9.
 
-use packed_fmu_tests::cross_tool::{python, scratch};
+use packed_fmu_tests::cross_tool::{run_or_report, scratch, script};
 use packed_fmu_tests::{root, tool_binary};
 use std::process::Command;
 
@@ -18,25 +18,10 @@ fn zoh_and_both_riccati_solutions_are_scipys() {
     ];
     for (name, args) in sets {
         let json = dir.join(format!("{name}.json"));
-        let out = Command::new(tool_binary("robot"))
-            .current_dir(root())
-            .arg("design")
-            .args(&args)
-            .args(["--json", json.to_str().unwrap()])
-            .output()
-            .unwrap();
-        assert!(out.status.success(), "{name}: {}", String::from_utf8_lossy(&out.stderr));
-        let check = Command::new(python())
-            .arg(root().join("scripts/riccati_check.py"))
-            .arg(&json)
-            .output()
-            .unwrap();
-        let report = String::from_utf8_lossy(&check.stdout);
-        assert!(
-            check.status.success(),
-            "{name}:\n{report}{}",
-            String::from_utf8_lossy(&check.stderr)
-        );
+        let mut robot = Command::new(tool_binary("robot"));
+        robot.current_dir(root()).arg("design").args(&args);
+        run_or_report(robot.args(["--json", json.to_str().unwrap()]), name);
+        let report = run_or_report(script("riccati_check.py").arg(&json), name);
         assert_eq!(report.matches(" ok").count(), 6, "{name}:\n{report}");
     }
 }

@@ -54,7 +54,7 @@ impl Analysis {
             Time::Continuous => 1000.0,
         };
         let frequencies = log_frequencies(0.01, top, 2000);
-        let response = frequencies.iter().map(|&f| open_loop.at(f)).collect();
+        let response: Vec<C64> = frequencies.iter().map(|&f| open_loop.at(f)).collect();
         let sampled = time == Time::Sampled && stable;
         Ok(Analysis {
             open_loop,
@@ -71,7 +71,7 @@ impl Analysis {
                 None
             },
             margins: if stable {
-                margins(|f| open_loop.at(f), &frequencies)
+                margins(|f| open_loop.at(f), &frequencies, &response)
             } else {
                 Margins::default()
             },
@@ -132,21 +132,22 @@ fn poles(closed_loop: &ClosedLoop, time: Time) -> (Vec<C64>, bool) {
             .copied()
             .collect(),
     };
-    let instability = |z: &C64| match time {
-        Time::Sampled => z.norm(),
-        Time::Continuous => z.re,
-    };
-    poles.sort_by(|a, b| instability(b).total_cmp(&instability(a)));
+    poles.sort_by(|a, b| instability(b, time).total_cmp(&instability(a, time)));
     let stable = poles.iter().all(|z| is_stable(z, time));
     (poles, stable)
 }
 
+/// How far a pole lies outside the stable region: |z| − 1 (sampled) or Re s (continuous).
+fn instability(pole: &C64, time: Time) -> f64 {
+    match time {
+        Time::Sampled => pole.norm() - 1.0,
+        Time::Continuous => pole.re,
+    }
+}
+
 /// Inside the unit circle (sampled) or in the left half-plane (continuous).
 fn is_stable(pole: &C64, time: Time) -> bool {
-    match time {
-        Time::Sampled => pole.norm() < 1.0,
-        Time::Continuous => pole.re < 0.0,
-    }
+    instability(pole, time) < 0.0
 }
 
 fn complex_text(z: &C64) -> String {

@@ -242,13 +242,13 @@ fn root(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
     0.5 * (lo + hi)
 }
 
-/// The crossings of `response` (L at a frequency in Hz) on `frequencies`, each refined by
-/// bisection on the response itself (not interpolated between grid points).
-pub fn margins(response: impl Fn(f64) -> C64, frequencies: &[f64]) -> Margins {
+/// The crossings of `response` (L at a frequency in Hz) between the points of `frequencies`,
+/// where its values are `values` (computed once by the caller, who keeps them for the
+/// plots), each refined by bisection on the response itself (not interpolated).
+pub fn margins(response: impl Fn(f64) -> C64, frequencies: &[f64], values: &[C64]) -> Margins {
     let mut margins = Margins::default();
-    for pair in frequencies.windows(2) {
-        let (lo, hi) = (pair[0], pair[1]);
-        let (a, b) = (response(lo), response(hi));
+    for (pair, ends) in frequencies.windows(2).zip(values.windows(2)) {
+        let (lo, hi, a, b) = (pair[0], pair[1], ends[0], ends[1]);
         if a.im.signum() != b.im.signum() && a.im.is_finite() && b.im.is_finite() {
             let frequency = root(|f| response(f).im, lo, hi);
             let value = response(frequency);
@@ -371,7 +371,9 @@ mod tests {
             closed_loop: ideal,
             time: Time::Sampled,
         };
-        let response = margins(|f| open_loop.at(f), &log_frequencies(0.01, 499.0, 3000));
+        let frequencies = log_frequencies(0.01, 499.0, 3000);
+        let values: Vec<C64> = frequencies.iter().map(|&f| open_loop.at(f)).collect();
+        let response = margins(|f| open_loop.at(f), &frequencies, &values);
         for (exact, from_response) in [(lower, response.gain_lower()), (upper, response.gain_upper())] {
             match (exact, from_response) {
                 (Some(exact), Some(crossing)) => assert!(
@@ -411,7 +413,9 @@ mod tests {
         // L = k/(s+1)³: −180° at ω = √3 where |L| = k/8; |L| = 1 at ω = √(k^(2/3) − 1).
         let k = 4.0;
         let response = |f: f64| C64::new(k, 0.0) / (C64::new(1.0, std::f64::consts::TAU * f)).powu(3);
-        let found = margins(response, &log_frequencies(0.01, 10.0, 500));
+        let frequencies = log_frequencies(0.01, 10.0, 500);
+        let values: Vec<C64> = frequencies.iter().map(|&f| response(f)).collect();
+        let found = margins(response, &frequencies, &values);
         let hz = |omega: f64| omega / std::f64::consts::TAU;
         let gain = found.gain_upper().unwrap();
         assert!((gain.frequency - hz(3f64.sqrt())).abs() < 1e-12 && (gain.value - 2.0).abs() < 1e-12);

@@ -46,7 +46,7 @@ fn draw<DB: DrawingBackend>(analysis: &Analysis, root: DrawingArea<DB, Shift>) -
     )?;
     let phase_marks: Vec<f64> = analysis.margins.phase().iter().map(|c| c.frequency).collect();
     let reference = degrees.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    // The −180° line nearest the curve's start (phase is unwrapped, so it may sit at −180 + 360k).
+    // The phase is unwrapped: the −180° + 360k line just below its highest value.
     let line = -180.0 + 360.0 * ((reference + 180.0) / 360.0).floor();
     bode_panel(&phase, "arg L (°)", range, f, &degrees, line, &phase_marks)?;
     nyquist_panel(&nyquist, &analysis.response)?;
