@@ -11,6 +11,10 @@ compare_results.py's comparison decides: exact (every output of every common row
 or not. A closed loop also fails when the robot falls in the tool's run (`plant.fallen`
 ever 1). Semantics: docs/cross-tool.md.
 
+The `-fmi3` cases run the tool on the FMI 3.0 builds (target/fmu/fmi3/) and compare it with
+`cosim` on the FMI 2.0 ones: the same model behind either export layer, so the same rows.
+Tools that cannot import FMI 3.0 are listed with why (FMI3_NOT_RUN).
+
     .venv/bin/python scripts/agreement.py --cosim target/release/cosim --fmu-dir target/fmu \\
         [--case ecos-loop ...] [--markdown docs/agreement.md] [--work DIR]
 
@@ -102,6 +106,16 @@ CASES = [
     tool_jacobi_loop("ecos-loop", "ecos", "run_ecos.py", "{ssp}",
                      "Jacobi (models step on worker threads, then the connections copy outputs to inputs); one "
                      "exchange at initialization; time accumulated (≤ 1.0e-12 s off k·h)"),
+    Case("ecos-loop-fmi3", "ecos", "loop", ["run_ecos.py", "loop", "{ssp3}"], loop_cosim("{ssp}", "jacobi"),
+         "ecos-loop on the SSP of the FMI 3.0 pair (ecos skips the Enumeration parameters, which the SSP does not set); "
+         "cosim on the FMI 2.0 pair"),
+    Case("fmpy-plant-fmi3", "fmpy", "plant", ["fmu_alone.py", "{plant3}", "--input", "{input}"],
+         PLANT_COSIM, "the FMI 3.0 plant under `fmpy.simulate_fmu` (FMU3Slave), as fmpy-plant; cosim on the FMI 2.0 plant"),
+    Case("fmpy-loop-gauss-seidel-fmi3", "fmpy", "loop",
+         ["closed_loop.py", "{ssp3}", "--algorithm", "gauss-seidel"],
+         loop_cosim("{ssp}", "gauss-seidel"),
+         "the FMI 3.0 pair as FMU3Slaves in cosim's own Gauss-Seidel order (times into fmi3EnterInitializationMode); "
+         "cosim on the FMI 2.0 pair"),
     tool_plant("container-plant", "FMU container", "run_container.py",
                "the plant alone in a container, inputs exposed, run by `fmpy.simulate_fmu`"),
     Case("container-loop-jacobi", "FMU container", "loop",
@@ -113,6 +127,14 @@ CASES = [
          ["run_container.py", "loop", "{system}", "--algorithm", "gauss-seidel"],
          loop_cosim("{system}", "gauss-seidel"),
          "`sequential` schedule in the system's order, plant then controller (Gauss-Seidel); run by `fmpy.simulate_fmu`"),
+]
+
+
+# The tools here that cannot import FMI 3.0 FMUs, and why (checked with their releases in the venv).
+FMI3_NOT_RUN = [
+    ("libcosim", "libcosim 0.11 imports FMI 1.0 and 2.0 only (its FMI 3.0 import is not released)"),
+    ("FMU container", "fmu-manipulation-toolbox 2.0 builds containers of FMI 2.0 FMUs only"),
+    ("fmpy.ssp", "fmpy's SSP simulation instantiates FMI 2.0 slaves only (fmpy.ssp.simulation uses FMU2Slave)"),
 ]
 
 
@@ -140,12 +162,14 @@ def prepare(work, fmu_dir, stop, step):
     places = dict(
         plant=os.path.join(fmu_dir, "BalancingRobot.fmu"),
         ssp=os.path.join(fmu_dir, "BalancingRobotSystem.ssp"),
+        plant3=os.path.join(fmu_dir, "fmi3", "BalancingRobot.fmu"),
+        ssp3=os.path.join(fmu_dir, "fmi3", "BalancingRobotSystem.ssp"),
         input=os.path.join(work, "plant_in.csv"),
         system=os.path.join(work, "robot.json"),
         stop=repr(stop),
         step=repr(step),
     )
-    for key in ("plant", "ssp"):
+    for key in ("plant", "ssp", "plant3", "ssp3"):
         if not os.path.exists(places[key]):
             raise SystemExit("%s is missing: run `cargo xtask package` first" % places[key])
     run([sys.executable, os.path.join(HERE, "input_profile.py"), "--stop", repr(stop), "--step", repr(step), "--output", places["input"]],
@@ -268,6 +292,8 @@ def markdown(rows, not_run, stop, step):
         )
     lines += ["", "## Not run", ""]
     lines += ["- %s: %s" % (tool, why) for tool, why in not_run] if not_run else ["Every tool ran."]
+    lines += ["", "## Not run on FMI 3.0", ""]
+    lines += ["- %s: %s" % (tool, why) for tool, why in FMI3_NOT_RUN]
     return "\n".join(lines) + "\n"
 
 

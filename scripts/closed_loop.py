@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Runs a system of FMUs with fmpy's FMU2Slave in the exact call order of `cosim run`.
+"""Runs a system of FMUs with fmpy's FMU2Slave (FMU3Slave for an FMI 3.0 FMU) in the exact
+call order of `cosim run`.
 
 An independent re-implementation of the master's fixed-step algorithms (src/algorithm.rs,
 docs/master.md), so that `cosim run` and fmpy can be compared to the last bit:
@@ -18,6 +19,9 @@ docs/master.md), so that `cosim run` and fmpy can be compared to the last bit:
   outputs of all. Gauss-Seidel: for every instance in order set inputs, fmi2DoStep, read
   its outputs at once (later instances see them in the same step).
 - per instance and type one get/set call, value references sorted ascending.
+- an FMI 3.0 FMU as cosim calls it (docs/master.md, "FMI 3.0 FMUs"): its start and stop
+  time go to fmi3EnterInitializationMode, Float64/Int32/Boolean travel as Real/Integer/
+  Boolean, an Enumeration parameter is set with fmi3SetInt64.
 
 The system is a cosim system JSON (the subset: fmus with path, name, parameters, start;
 connections "a.x -> b.y", "a -> b" or {from, to}; start_time, stop_time, step_size,
@@ -43,12 +47,20 @@ import zipfile
 import fmpy
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi3 import FMU3Slave
 
 import resultcsv
 import toolrun
 
 SSD = "{http://ssp-standard.org/SSP1/SystemStructureDescription}"
-WIRE = {"Real": "Real", "Integer": "Integer", "Enumeration": "Integer", "Boolean": "Boolean"}
+WIRE = {
+    "Real": "Real",
+    "Float64": "Real",
+    "Integer": "Integer",
+    "Int32": "Integer",
+    "Enumeration": "Integer",
+    "Boolean": "Boolean",
+}
 
 
 class Instance:
@@ -57,13 +69,17 @@ class Instance:
         self.md = read_model_description(path)
         self.variables = {v.name: v for v in self.md.modelVariables}
         self.unzipdir = extract(path)
-        self.fmu = FMU2Slave(
+        self.fmi3 = self.md.fmiVersion.startswith("3.")
+        self.fmu = (FMU3Slave if self.fmi3 else FMU2Slave)(
             guid=self.md.guid,
             unzipDirectory=self.unzipdir,
             modelIdentifier=self.md.coSimulation.modelIdentifier,
             instanceName=name,
         )
         self.fmu.instantiate(loggingOn=False)
+        names = ("Float64", "Int32") if self.fmi3 else ("Real", "Integer")
+        self.get = dict(zip(("Real", "Integer"), (getattr(self.fmu, "get" + n) for n in names)))
+        self.put = dict(zip(("Real", "Integer"), (getattr(self.fmu, "set" + n) for n in names)))
         for values in (parameters, start):
             for key in sorted(values):
                 self.set_one(self.variable(key), values[key])
@@ -81,11 +97,19 @@ class Instance:
         vr = [variable.valueReference]
         wire = WIRE[variable.type]
         if wire == "Real":
-            self.fmu.setReal(vr, [float(value)])
+            self.put["Real"](vr, [float(value)])
+        elif self.fmi3 and variable.type == "Enumeration":
+            self.fmu.setInt64(vr, [int(value)])
         elif wire == "Integer":
-            self.fmu.setInteger(vr, [int(value)])
+            self.put["Integer"](vr, [int(value)])
         else:
             self.fmu.setBoolean(vr, [bool(value)])
+
+    def enter_initialization_mode(self, start, stop):
+        if self.fmi3:
+            self.fmu.enterInitializationMode(startTime=start, stopTime=stop)
+        else:
+            self.fmu.enterInitializationMode()
 
     def set_inputs(self):
         for wire, entries in self.set_lists.items():
@@ -94,9 +118,9 @@ class Instance:
             vrs = [vr for vr, _, _ in entries]
             values = [source.values.get(out, 0) for _, _, (source, out) in entries]
             if wire == "Real":
-                self.fmu.setReal(vrs, [float(v) for v in values])
+                self.put["Real"](vrs, [float(v) for v in values])
             elif wire == "Integer":
-                self.fmu.setInteger(vrs, [int(v) for v in values])
+                self.put["Integer"](vrs, [int(v) for v in values])
             else:
                 self.fmu.setBoolean(vrs, [bool(v) for v in values])
 
@@ -105,10 +129,8 @@ class Instance:
             if not entries:
                 continue
             vrs = [vr for vr, _ in entries]
-            if wire == "Real":
-                got = self.fmu.getReal(vrs)
-            elif wire == "Integer":
-                got = self.fmu.getInteger(vrs)
+            if wire in self.get:
+                got = self.get[wire](vrs)
             else:
                 got = [1 if b else 0 for b in self.fmu.getBoolean(vrs)]
             for (_, name), value in zip(entries, got):
@@ -279,9 +301,10 @@ def run(system, algorithm, output):
         return [resultcsv.grid_time(start, h, k)] + [i.values[v] for i, v in recorded]
 
     for inst in instances:
-        inst.fmu.setupExperiment(startTime=start, stopTime=stop)
+        if not inst.fmi3:
+            inst.fmu.setupExperiment(startTime=start, stopTime=stop)
     for inst in instances:
-        inst.fmu.enterInitializationMode()
+        inst.enter_initialization_mode(start, stop)
     for inst in instances:
         inst.get_outputs()
     init_order, looped = initial_order(instances, pairs)

@@ -53,6 +53,8 @@ class Recorder(SimulationListener):
             "Integer": simulation.get_integer,
             "Boolean": lambda name: int(simulation.get_bool(name)),
         }
+        # FMI 3.0's names of the same types (ecos imports either version).
+        getters.update(Float64=getters["Real"], Int32=getters["Integer"])
         self.reads, self.columns = [], []
         for instance, fmu in components:
             for name, kind, _ in toolrun.outputs(fmu):

@@ -26,7 +26,11 @@ fn assert_agree(what: &str, reference: &Path, result: &Path, args: &[&str]) {
 
 /// The default closed loop of `cosim run` as a system file with absolute FMU paths.
 fn robot_system(dir: &Path, extra_plant_parameters: &str) -> PathBuf {
-    let fmus = fmu_dir();
+    robot_system_of(dir, &fmu_dir(), extra_plant_parameters)
+}
+
+/// The default closed loop over the FMUs in `fmus` (`target/fmu` or `target/fmu/fmi3`).
+fn robot_system_of(dir: &Path, fmus: &Path, extra_plant_parameters: &str) -> PathBuf {
     let path = |name: &str| serde_json::to_string(&fmus.join(name).display().to_string()).unwrap();
     let text = format!(
         r#"{{
@@ -57,6 +61,50 @@ fn fmpy_validate_finds_no_problems_in_either_fmu() {
             .arg(fmu_dir().join(fmu)));
         assert!(out.contains("No problems found"), "fmpy validate {fmu}:\n{out}");
     }
+}
+
+/// FMI 3.0: `fmpy validate` (its schema and its rules for 3.0) on every FMI 3.0 FMU.
+#[test]
+fn fmpy_validate_finds_no_problems_in_the_fmi3_fmus() {
+    for fmu in [
+        "BalancingRobot.fmu",
+        "PDController.fmu",
+        "test/Gain.fmu",
+        "test/Integrator.fmu",
+        "test/Feedthrough.fmu",
+    ] {
+        let out = run(Command::new(python())
+            .args(["-m", "fmpy.cli", "validate"])
+            .arg(fmu_dir().join("fmi3").join(fmu)));
+        assert!(out.contains("No problems found"), "fmpy validate fmi3/{fmu}:\n{out}");
+    }
+}
+
+/// `fmpy.simulate_fmu` of the FMI 3.0 plant alone gives, with the same inputs and step,
+/// the FMI 2.0 plant's results bit for bit: the same result file, byte for byte.
+#[test]
+fn plant_alone_fmpy_simulates_the_fmi3_plant_as_the_fmi2_one_bit_for_bit() {
+    let dir = scratch("plant_alone_fmi3");
+    let input = dir.join("plant_in.csv");
+    run(script("input_profile.py").args(["--stop", "5", "--output"]).arg(&input));
+    let simulate = |fmu: PathBuf, name: &str| {
+        let csv = dir.join(name);
+        run(script("fmu_alone.py")
+            .arg(&fmu)
+            .arg("--input")
+            .arg(&input)
+            .args(["--stop", "5", "--step", "0.001", "--output"])
+            .arg(&csv));
+        std::fs::read_to_string(&csv).unwrap()
+    };
+    let fmi2 = simulate(fmu_dir().join("BalancingRobot.fmu"), "fmi2.csv");
+    let fmi3 = simulate(fmu_dir().join("fmi3/BalancingRobot.fmu"), "fmi3.csv");
+    assert_eq!(fmi2.lines().count(), 5002, "{}", &fmi2[..200.min(fmi2.len())]);
+    assert!(
+        fmi3 == fmi2,
+        "the FMI 3.0 plant's results differ from the FMI 2.0 plant's (see {})",
+        dir.display()
+    );
 }
 
 #[test]
@@ -118,6 +166,41 @@ fn closed_loop_jacobi_fmpy_loop_and_cosim_agree() {
 #[test]
 fn closed_loop_gauss_seidel_fmpy_loop_and_cosim_agree() {
     closed_loop_agrees("gauss-seidel");
+}
+
+/// fmpy's FMU3Slave drives the FMI 3.0 pair through the same loop as FMU2Slave drives the
+/// FMI 2.0 pair: the same result file, byte for byte; and cosim on the FMI 3.0 SSP agrees
+/// with fmpy on it within the band of the FMI 2.0 loop.
+#[test]
+fn the_fmi3_pair_under_the_fmpy_loop_is_the_fmi2_pair_bit_for_bit() {
+    let dir = scratch("closed_loop_fmi3");
+    let loop_csv = |fmus: PathBuf, name: &str| {
+        let system = robot_system_of(&dir.join(name), &fmus, "");
+        let csv = dir.join(format!("{name}.csv"));
+        run(script("closed_loop.py").arg(&system).arg("--output").arg(&csv));
+        std::fs::read_to_string(&csv).unwrap()
+    };
+    std::fs::create_dir_all(dir.join("fmi2")).unwrap();
+    std::fs::create_dir_all(dir.join("fmi3")).unwrap();
+    let fmi2 = loop_csv(fmu_dir(), "fmi2");
+    let fmi3 = loop_csv(fmu_dir().join("fmi3"), "fmi3");
+    assert_eq!(fmi2.lines().count(), 10002, "{}", &fmi2[..200.min(fmi2.len())]);
+    assert!(
+        fmi3 == fmi2,
+        "fmpy's FMI 3.0 loop differs from its FMI 2.0 loop (see {})",
+        dir.display()
+    );
+    let ssp = fmu_dir().join("fmi3/BalancingRobotSystem.ssp");
+    let fmpy = dir.join("fmpy-ssp.csv");
+    run(script("closed_loop.py").arg(&ssp).arg("--output").arg(&fmpy));
+    let ours = dir.join("cosim-ssp.csv");
+    run(cosim().arg("run").arg(&ssp).args(["--no-plot", "--output"]).arg(&ours));
+    assert_agree(
+        "fmi3/BalancingRobotSystem.ssp, gauss-seidel: fmpy FMU3Slave loop vs cosim run",
+        &fmpy,
+        &ours,
+        &["--atol", "1e-9"],
+    );
 }
 
 #[test]

@@ -211,7 +211,7 @@ fn an_fmi_1_0_fmu_is_refused_as_such() {
     assert_eq!(
         stderr.trim_end(),
         format!(
-            "cosim: error: {}: FMI version 1.0 is not supported (only FMI 2.0)",
+            "cosim: error: {}: FMI version 1.0 is not supported (only FMI 2.0 and 3.0)",
             fmu.display()
         )
     );

@@ -71,16 +71,36 @@ fn corrupt_fmu_is_named() {
 fn wrong_fmi_version_model_exchange_and_missing_binary_are_refused() {
     let dir = temp_dir("kinds");
     let xml = gain_model_description();
-    let path = dir.join("v3.fmu");
+    let path = dir.join("v4.fmu");
     write_zip(
         &path,
         &[(
             "modelDescription.xml",
-            xml.replace("fmiVersion=\"2.0\"", "fmiVersion=\"3.0\"").as_bytes(),
+            xml.replace("fmiVersion=\"2.0\"", "fmiVersion=\"4.0\"").as_bytes(),
         )],
     );
     let error = open_error(&path);
-    assert_mentions(&error, &["v3.fmu: FMI version 3.0 is not supported"]);
+    assert_mentions(
+        &error,
+        &["v4.fmu: FMI version 4.0 is not supported (only FMI 2.0 and 3.0)"],
+    );
+    // An FMI 3.0 FMU's library is looked for under the platform tuple of FMI 3.0.
+    let path = dir.join("v3.fmu");
+    write_zip(
+        &path,
+        &[
+            (
+                "modelDescription.xml",
+                xml.replace("fmiVersion=\"2.0\"", "fmiVersion=\"3.0\"").as_bytes(),
+            ),
+            ("binaries/linux64/Gain.so", b""),
+        ],
+    );
+    let error = open_error(&path);
+    assert_mentions(
+        &error,
+        &["v3.fmu: the FMU has no binary for this platform: binaries/x86_64-linux/Gain.so is missing"],
+    );
 
     let path = dir.join("me.fmu");
     let me = xml

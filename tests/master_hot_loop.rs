@@ -46,16 +46,23 @@ const LOOP: &str = r#"{
 }"#;
 
 /// Both algorithms, with and without the initial exchange (without it, the slow `i`
-/// feeds `g` only from tick 2 on: the counted steps cover the first-steps path too).
+/// feeds `g` only from tick 2 on: the counted steps cover the first-steps path too), over
+/// the FMI 2.0 and the FMI 3.0 builds of the test FMUs (FMI 3.0's Booleans are converted
+/// to C `bool` in the instance).
 #[test]
 fn stepping_does_not_allocate() {
-    for (algorithm, initial_exchange) in [
-        ("jacobi", true),
-        ("gauss-seidel", true),
-        ("jacobi", false),
-        ("gauss-seidel", false),
+    let fmi3 = LOOP
+        .replace("{gain}", &fmu("fmi3/test/Gain.fmu"))
+        .replace("{integrator}", &fmu("fmi3/test/Integrator.fmu"));
+    for (system, algorithm, initial_exchange) in [
+        (LOOP, "jacobi", true),
+        (LOOP, "gauss-seidel", true),
+        (LOOP, "jacobi", false),
+        (LOOP, "gauss-seidel", false),
+        (&fmi3, "jacobi", true),
+        (&fmi3, "gauss-seidel", false),
     ] {
-        let mut looped = description(&LOOP.replace("ALGORITHM", algorithm));
+        let mut looped = description(&system.replace("ALGORITHM", algorithm));
         looped.initial_exchange = initial_exchange;
         let mut system = cosim::build(&looped, cosim::Options::default()).unwrap();
         system.initialize().unwrap();

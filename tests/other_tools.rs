@@ -53,6 +53,12 @@ fn ecos_runs_the_ssp_exactly_as_cosim_jacobi() {
     agrees("ecos-loop");
 }
 
+/// ecos on the SSP of the FMI 3.0 pair, against cosim on the FMI 2.0 pair: exact.
+#[test]
+fn ecos_runs_the_fmi3_ssp_exactly_as_cosim_jacobi_on_the_fmi2_pair() {
+    agrees("ecos-loop-fmi3");
+}
+
 #[test]
 fn a_container_of_the_plant_runs_exactly_as_cosim_simulate() {
     agrees("container-plant");

@@ -11,13 +11,14 @@
 //! kept per thread (a sweep steps runs on several): a crash or `exit()` names the call of
 //! the thread it happened on, a hang the call that does not return.
 
+use crate::fmu::FmiVersion;
 use std::ffi::{CStr, CString, c_char};
 use std::fmt::Write as _;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, AtomicI32, AtomicPtr, AtomicU8, AtomicU64, AtomicUsize, Ordering::Relaxed};
 use std::time::Duration;
 
-/// The FMI calls the master makes, as [`enter`] stores them.
+/// The FMI calls the master makes, as [`enter`] stores them, whichever the version.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(u8)]
 pub enum Call {
@@ -40,34 +41,58 @@ pub enum Call {
     FreeFmuState,
     GetBooleanStatus,
     GetRealStatus,
+    /// FMI 3.0's Enumeration get and set (FMI 2.0 exchanges them as Integer).
+    GetInt64,
+    SetInt64,
 }
 
-const CALL_NAMES: [&str; 19] = [
-    "fmi2Instantiate",
-    "fmi2SetDebugLogging",
-    "fmi2SetupExperiment",
-    "fmi2EnterInitializationMode",
-    "fmi2ExitInitializationMode",
-    "fmi2DoStep",
-    "fmi2Terminate",
-    "fmi2GetReal",
-    "fmi2GetInteger",
-    "fmi2GetBoolean",
-    "fmi2SetReal",
-    "fmi2SetInteger",
-    "fmi2SetBoolean",
-    "fmi2GetVersion",
-    "fmi2GetFMUstate",
-    "fmi2SetFMUstate",
-    "fmi2FreeFMUstate",
-    "fmi2GetBooleanStatus",
-    "fmi2GetRealStatus",
+/// Each call's name in FMI 2.0 and in FMI 3.0. FMI 3.0 has no experiment setup (its
+/// fmi3EnterInitializationMode takes the times) and no status queries (fmi3DoStep
+/// answers them): those rows name the call that does their job.
+const CALL_NAMES: [[&str; 2]; 21] = [
+    ["fmi2Instantiate", "fmi3InstantiateCoSimulation"],
+    ["fmi2SetDebugLogging", "fmi3SetDebugLogging"],
+    ["fmi2SetupExperiment", "fmi3EnterInitializationMode"],
+    ["fmi2EnterInitializationMode", "fmi3EnterInitializationMode"],
+    ["fmi2ExitInitializationMode", "fmi3ExitInitializationMode"],
+    ["fmi2DoStep", "fmi3DoStep"],
+    ["fmi2Terminate", "fmi3Terminate"],
+    ["fmi2GetReal", "fmi3GetFloat64"],
+    ["fmi2GetInteger", "fmi3GetInt32"],
+    ["fmi2GetBoolean", "fmi3GetBoolean"],
+    ["fmi2SetReal", "fmi3SetFloat64"],
+    ["fmi2SetInteger", "fmi3SetInt32"],
+    ["fmi2SetBoolean", "fmi3SetBoolean"],
+    ["fmi2GetVersion", "fmi3GetVersion"],
+    ["fmi2GetFMUstate", "fmi3GetFMUState"],
+    ["fmi2SetFMUstate", "fmi3SetFMUState"],
+    ["fmi2FreeFMUstate", "fmi3FreeFMUState"],
+    ["fmi2GetBooleanStatus", "fmi3DoStep"],
+    ["fmi2GetRealStatus", "fmi3DoStep"],
+    ["fmi2GetInteger", "fmi3GetInt64"],
+    ["fmi2SetInteger", "fmi3SetInt64"],
 ];
 
 impl Call {
-    pub const fn name(self) -> &'static str {
-        CALL_NAMES[self as usize]
+    /// The function's name in the FMI version of the FMU it is made to.
+    pub const fn name(self, version: FmiVersion) -> &'static str {
+        CALL_NAMES[self as usize][version as usize]
     }
+
+    /// What [`enter`] stores: the call and the version in one byte.
+    const fn code(self, version: FmiVersion) -> u8 {
+        self as u8 + (version as u8) * CALL_NAMES.len() as u8
+    }
+}
+
+/// The name of the call that [`Call::code`] stored.
+fn name_of_code(code: u8) -> &'static str {
+    let (call, version) = (code as usize % CALL_NAMES.len(), code as usize / CALL_NAMES.len());
+    CALL_NAMES
+        .get(call)
+        .and_then(|names| names.get(version))
+        .copied()
+        .unwrap_or("?")
 }
 
 /// One thread's FMI activity: the call in progress, a count of calls (so the monitor sees
@@ -122,10 +147,10 @@ fn own_slot() -> usize {
 
 /// Notes the FMI call about to be made (the instance name must outlive the call).
 #[inline(always)]
-pub fn enter(instance: &CStr, call: Call, time: f64) {
+pub fn enter(instance: &CStr, call: Call, version: FmiVersion, time: f64) {
     let activity = &ACTIVITY[own_slot()];
     activity.instance.store(instance.as_ptr().cast_mut(), Relaxed);
-    activity.call.store(call as u8, Relaxed);
+    activity.call.store(call.code(version), Relaxed);
     activity.time.store(time.to_bits(), Relaxed);
     activity
         .calls
@@ -256,10 +281,7 @@ fn die_in(slot: usize, what: &str) -> ! {
     };
     let activity = &ACTIVITY[slot];
     let instance = activity.instance.load(Relaxed);
-    let call = CALL_NAMES
-        .get(activity.call.load(Relaxed) as usize)
-        .copied()
-        .unwrap_or("?");
+    let call = name_of_code(activity.call.load(Relaxed));
     let time = f64::from_bits(activity.time.load(Relaxed));
     let _ = if instance.is_null() || activity.call.load(Relaxed) == NO_CALL {
         write!(line, "cosim: error: {what}")

@@ -8,7 +8,7 @@ pub enum Error {
     FmuNotFound { path: PathBuf },
     #[error("{name}: not a valid FMU: {reason}")]
     CorruptFmu { name: String, reason: String },
-    #[error("{name}: FMI version {version} is not supported (only FMI 2.0)")]
+    #[error("{name}: FMI version {version} is not supported (only FMI 2.0 and 3.0)")]
     WrongFmiVersion { name: String, version: String },
     #[error("{name}: the FMU offers no Co-Simulation interface (Model Exchange only)")]
     NotCoSimulation { name: String },

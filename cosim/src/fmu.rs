@@ -7,32 +7,83 @@
 //! by construction. `Fmu` is `Send + Sync`, so a parallel sweep loads each FMU once and
 //! every worker instantiates its own.
 //!
-//! The library is loaded by libloading into the `fmi` crate's bindings (`Fmi2Binding`,
-//! from `fmi-sys`); the crate's own import is not used: it unpacks without bounds, and its
-//! binding panics on the first call of a missing symbol.
+//! The library is loaded by libloading into the `fmi` crate's bindings (`Fmi2Binding` or
+//! `Fmi3Binding`, from `fmi-sys`); the crate's own import is not used: it unpacks without
+//! bounds, and its binding panics on the first call of a missing symbol. An FMI 3.0
+//! description is read into the same [`ModelDescription`] as a 2.0 one
+//! ([`ModelDescription::parse_fmi3`]): past this file and [`crate::instance`], the master
+//! does not know which version an FMU implements.
 
 use crate::error::{Error, Result, file_error, system};
 use crate::system_description::read::{MODEL_DESCRIPTION, read_entry_capped};
 use crate::system_description::{Base, FmuSpec, SystemDescription};
 use crate::unpack::{Limits, Unpacked};
 use fmi::fmi2::binding::Fmi2Binding;
+use fmi::fmi3::binding::Fmi3Binding;
 use fmi2_model_description::{ModelDescription, ScalarVariable};
 use std::collections::HashMap;
 use std::io::Cursor;
 use std::path::Path;
 use std::sync::Arc;
 
+/// The FMI version an FMU implements: the API its instances are called through.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FmiVersion {
+    Fmi2,
+    Fmi3,
+}
+
+impl FmiVersion {
+    /// The version a description's `fmiVersion` names, if the master imports it.
+    fn of(fmi_version: &str) -> Option<FmiVersion> {
+        if fmi_version.starts_with("2.") {
+            Some(FmiVersion::Fmi2)
+        } else if fmi_version.starts_with("3.") {
+            Some(FmiVersion::Fmi3)
+        } else {
+            None
+        }
+    }
+
+    /// The folder of `binaries/` that holds this platform's library (FMI 2.0 §2.1: `linux64`;
+    /// FMI 3.0 §2.5.1.4: the platform tuple).
+    pub fn binary_folder(self) -> &'static str {
+        match self {
+            FmiVersion::Fmi2 => "linux64",
+            FmiVersion::Fmi3 => "x86_64-linux",
+        }
+    }
+
+    /// The standard's own name of the version, as messages show it.
+    pub fn name(self) -> &'static str {
+        match self {
+            FmiVersion::Fmi2 => "FMI 2.0",
+            FmiVersion::Fmi3 => "FMI 3.0",
+        }
+    }
+}
+
+/// The FMU's library, loaded into the bindings of its version.
+#[expect(
+    clippy::large_enum_variant,
+    reason = "one per FMU, inside its Arc; boxing would add an indirection to every call"
+)]
+pub(crate) enum Binding {
+    Fmi2(Fmi2Binding),
+    Fmi3(Fmi3Binding),
+}
+
 pub struct Fmu {
     /// The name used in messages: the path, or `ssp!resources/x.fmu`.
     pub name: String,
     pub description: ModelDescription,
+    pub version: FmiVersion,
     // Field order matters: the library is unloaded before its folder is removed.
-    pub(crate) binding: Fmi2Binding,
+    pub(crate) binding: Binding,
     unpacked: Unpacked,
 }
 
-/// Every function of FMI 2.0 Co-Simulation (the common ones and the CS ones): the standard
-/// requires a binary to export them all, and the master calls through them unchecked.
+/// The names of `$symbol`s that `$binding` lacks.
 macro_rules! missing_symbols {
     ($binding:expr, $($symbol:ident),* $(,)?) => {{
         let mut missing: Vec<&'static str> = Vec::new();
@@ -41,7 +92,9 @@ macro_rules! missing_symbols {
     }};
 }
 
-fn missing_symbols(binding: &Fmi2Binding) -> Vec<&'static str> {
+/// Every function of FMI 2.0 Co-Simulation (the common ones and the CS ones): the standard
+/// requires a binary to export them all, and the master calls through them unchecked.
+fn missing_fmi2_symbols(binding: &Fmi2Binding) -> Vec<&'static str> {
     missing_symbols!(
         binding,
         fmi2GetTypesPlatform,
@@ -78,6 +131,34 @@ fn missing_symbols(binding: &Fmi2Binding) -> Vec<&'static str> {
         fmi2GetIntegerStatus,
         fmi2GetBooleanStatus,
         fmi2GetStringStatus,
+    )
+}
+
+/// The FMI 3.0 functions the master calls: it calls through them unchecked. (The
+/// standard asks a binary for every function, Model Exchange's too; the master does not
+/// refuse a Co-Simulation FMU for lacking those it never calls.)
+fn missing_fmi3_symbols(binding: &Fmi3Binding) -> Vec<&'static str> {
+    missing_symbols!(
+        binding,
+        fmi3GetVersion,
+        fmi3SetDebugLogging,
+        fmi3InstantiateCoSimulation,
+        fmi3FreeInstance,
+        fmi3EnterInitializationMode,
+        fmi3ExitInitializationMode,
+        fmi3Terminate,
+        fmi3GetFloat64,
+        fmi3GetInt32,
+        fmi3GetInt64,
+        fmi3GetBoolean,
+        fmi3SetFloat64,
+        fmi3SetInt32,
+        fmi3SetInt64,
+        fmi3SetBoolean,
+        fmi3GetFMUState,
+        fmi3SetFMUState,
+        fmi3FreeFMUState,
+        fmi3DoStep,
     )
 }
 
@@ -132,20 +213,23 @@ impl Fmu {
         )
         .map_err(|e| corrupt(format!("cannot read modelDescription.xml ({e})")))?;
         let file = format!("{name}!modelDescription.xml");
-        // The version first: an FMI 1.0 or 3.0 description is refused as such, not for
-        // the first of its elements that FMI 2.0 does not know.
-        let version = fmi2_model_description::parse_xml(&file, &xml)?
+        // The version first: an FMI 1.0 description is refused as such, not for the
+        // first of its elements that FMI 2.0 does not know.
+        let fmi_version = fmi2_model_description::parse_xml(&file, &xml)?
             .root_element()
             .attribute("fmiVersion")
             .unwrap_or("")
             .to_string();
-        if !version.starts_with("2.") {
+        let Some(version) = FmiVersion::of(&fmi_version) else {
             return Err(Error::WrongFmiVersion {
                 name: name.into(),
-                version,
+                version: fmi_version,
             });
-        }
-        let description = ModelDescription::parse(&file, &xml)?;
+        };
+        let description = match version {
+            FmiVersion::Fmi2 => ModelDescription::parse(&file, &xml)?,
+            FmiVersion::Fmi3 => ModelDescription::parse_fmi3(&file, &xml)?,
+        };
         let Some(cs) = &description.co_simulation else {
             return Err(Error::NotCoSimulation { name: name.into() });
         };
@@ -161,7 +245,7 @@ impl Fmu {
                 cs.model_identifier
             )));
         }
-        let binary = format!("binaries/linux64/{}.so", cs.model_identifier);
+        let binary = format!("binaries/{}/{}.so", version.binary_folder(), cs.model_identifier);
         if archive.by_name(&binary).is_err() {
             return Err(Error::NoBinary {
                 name: name.into(),
@@ -175,7 +259,7 @@ impl Fmu {
                 reason,
             },
         })?;
-        let binding = load_binding(&unpacked.path().join(&binary)).map_err(|reason| Error::Binary {
+        let binding = load_binding(version, &unpacked.path().join(&binary)).map_err(|reason| Error::Binary {
             name: name.into(),
             binary,
             reason,
@@ -183,6 +267,7 @@ impl Fmu {
         Ok(Fmu {
             name: name.into(),
             description,
+            version,
             binding,
             unpacked,
         })
@@ -205,12 +290,24 @@ impl Fmu {
     }
 }
 
-/// Loads the library and checks that it exports every FMI function.
-fn load_binding(path: &Path) -> std::result::Result<Fmi2Binding, String> {
-    // SAFETY: loading runs the library's initialisers: that is what importing an FMU
-    // means; the file is the FMU's own binary, inside its unpacked folder.
-    let binding = unsafe { Fmi2Binding::new(path) }.map_err(|e| format!("cannot be loaded: {e}"))?;
-    let missing = missing_symbols(&binding);
+/// Loads the library and checks that it exports every FMI function the master calls.
+fn load_binding(version: FmiVersion, path: &Path) -> std::result::Result<Binding, String> {
+    let cannot = |e: libloading::Error| format!("cannot be loaded: {e}");
+    let (binding, missing) = match version {
+        FmiVersion::Fmi2 => {
+            // SAFETY: loading runs the library's initialisers: that is what importing an
+            // FMU means; the file is the FMU's own binary, inside its unpacked folder.
+            let binding = unsafe { Fmi2Binding::new(path) }.map_err(cannot)?;
+            let missing = missing_fmi2_symbols(&binding);
+            (Binding::Fmi2(binding), missing)
+        }
+        FmiVersion::Fmi3 => {
+            // SAFETY: as for FMI 2.0 above.
+            let binding = unsafe { Fmi3Binding::new(path) }.map_err(cannot)?;
+            let missing = missing_fmi3_symbols(&binding);
+            (Binding::Fmi3(binding), missing)
+        }
+    };
     if missing.is_empty() {
         Ok(binding)
     } else {

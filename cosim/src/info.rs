@@ -1,7 +1,7 @@
 //! `cosim info FMU`: what `fmpy info` shows, from our own reading of the model description.
 
-use crate::fmu::Fmu;
-use fmi2_model_description::{CoSimulationCaps, ModelDescription, ScalarVariable};
+use crate::fmu::{FmiVersion, Fmu};
+use fmi2_model_description::{CoSimulationCaps, ModelDescription, ScalarVariable, VarType};
 use std::fmt::Write;
 
 pub fn describe(fmu: &Fmu) -> String {
@@ -30,7 +30,7 @@ fn model_info(text: &mut String, fmu: &Fmu) -> std::fmt::Result {
         "  Generation Tool {}",
         model.generation_tool.as_deref().unwrap_or("")
     )?;
-    writeln!(text, "  Platforms       linux64")?;
+    writeln!(text, "  Platforms       {}", fmu.version.binary_folder())?;
     if let Some(experiment) = model.default_experiment {
         let time = |value: Option<f64>| value.map_or("-".to_string(), |x| format!("{x:?}"));
         writeln!(
@@ -48,7 +48,7 @@ fn model_info(text: &mut String, fmu: &Fmu) -> std::fmt::Result {
         let names: Vec<&str> = model.log_categories.iter().map(|c| c.name.as_str()).collect();
         writeln!(text, "\nLog Categories\n\n  {}", names.join(", "))?;
     }
-    write_variables(text, model)
+    write_variables(text, model, fmu.version)
 }
 
 fn write_capabilities(text: &mut String, capabilities: &CoSimulationCaps) -> std::fmt::Result {
@@ -78,7 +78,17 @@ fn write_capabilities(text: &mut String, capabilities: &CoSimulationCaps) -> std
     Ok(())
 }
 
-fn write_variables(text: &mut String, model: &ModelDescription) -> std::fmt::Result {
+/// The name of a variable's type in its FMU's version (an FMI 3.0 description's types
+/// are read as the FMI 2.0 ones they travel as).
+fn type_name(var_type: VarType, version: FmiVersion) -> &'static str {
+    match (version, var_type) {
+        (FmiVersion::Fmi3, VarType::Real) => "Float64",
+        (FmiVersion::Fmi3, VarType::Integer) => "Int32",
+        _ => var_type.name(),
+    }
+}
+
+fn write_variables(text: &mut String, model: &ModelDescription, version: FmiVersion) -> std::fmt::Result {
     writeln!(text, "\nVariables (input, output, parameter)\n")?;
     writeln!(
         text,
@@ -91,7 +101,7 @@ fn write_variables(text: &mut String, model: &ModelDescription) -> std::fmt::Res
             "  {:<24} {:<11} {:<11} {:>5} {:<12} {:<8} {}",
             variable.name,
             variable.causality,
-            variable.var_type.name(),
+            type_name(variable.var_type, version),
             variable.value_reference,
             start_text(model, variable),
             model.unit_of(variable).unwrap_or(""),

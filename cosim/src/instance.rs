@@ -4,16 +4,22 @@
 //! by value reference, each status turned into our error (instance, call, time, the FMU's
 //! last log message), the optional `--log-fmi-calls` trace, and non-finite Reals caught.
 //! No allocation on the success path.
+//!
+//! An FMI 3.0 FMU is called through its own functions with the same meaning
+//! ([`crate::emergency::Call`] names each in both versions): `fmi3EnterInitializationMode`
+//! takes the experiment's times, `fmi3DoStep` says itself whether the FMU asks to stop,
+//! Booleans travel as C `bool`, and Enumerations through `fmi3Get/SetInt64` (FMI 2.0
+//! exchanges them as Integer).
 
 use crate::emergency::{self, Call};
 use crate::error::{Error, Result, system};
-use crate::fmu::Fmu;
+use crate::fmu::{Binding, FmiVersion, Fmu};
 use crate::logging;
 use fmi::fmi2::binding::{
-    Fmi2Binding, fmi2CallbackFunctions, fmi2Component, fmi2FMUstate, fmi2Status, fmi2StatusKind_fmi2LastSuccessfulTime,
-    fmi2StatusKind_fmi2Terminated,
+    fmi2CallbackFunctions, fmi2Status, fmi2StatusKind_fmi2LastSuccessfulTime, fmi2StatusKind_fmi2Terminated,
 };
-use std::ffi::{CStr, CString, c_char};
+use fmi2_model_description::VarType;
+use std::ffi::{CStr, CString, c_char, c_void};
 use std::fmt::Debug;
 use std::sync::Arc;
 
@@ -31,23 +37,36 @@ pub struct FmuInstance {
     pub name: String,
     /// The name as handed to the FMU, and back to the logger as the component environment.
     c_name: CString,
-    component: fmi2Component,
-    /// The FMU keeps a pointer to these for the instance's lifetime.
-    _callbacks: Box<fmi2CallbackFunctions>,
+    /// The `fmi2Component` or `fmi3Instance`.
+    component: *mut c_void,
+    /// FMI 2.0: the FMU keeps a pointer to these for the instance's lifetime.
+    _callbacks: Option<Box<fmi2CallbackFunctions>>,
     pub fmu: Arc<Fmu>,
     pub log_calls: bool,
     non_finite: NonFinite,
     /// Value references already warned about (non-finite output).
     warned: Vec<u32>,
+    /// FMI 3.0: the start and stop time, which `fmi3EnterInitializationMode` takes.
+    experiment: (f64, Option<f64>),
+    /// FMI 3.0: the value references of the Enumeration variables, sorted.
+    enumerations: Vec<u32>,
+    /// FMI 3.0: Booleans as the C `bool`s it exchanges, kept so a call does not allocate.
+    booleans: Vec<bool>,
     initialized: bool,
     terminated: bool,
     failed: bool,
 }
 
-const DISCARD: fmi2Status = 2;
+/// A status of either version: both are C `unsigned int` with the same values.
+type Status = fmi2Status;
+
+/// An FMU state of either version: both are `void*`.
+pub(crate) type FmuState = *mut c_void;
+
+const DISCARD: Status = 2;
 
 /// The name of a status value, any value.
-fn status_name(status: fmi2Status) -> &'static str {
+fn status_name(status: Status) -> &'static str {
     match status {
         0 => "OK",
         1 => "Warning",
@@ -85,37 +104,94 @@ unsafe fn returned_text(text: *const c_char) -> String {
     }
 }
 
+/// A text for the FMU, refused when it holds a NUL.
+fn c_text(text: &str, what: impl FnOnce() -> String) -> Result<CString> {
+    CString::new(text).map_err(|_| system(format!("{} contains NUL", what())))
+}
+
+/// What instantiation hands on to the instance: the component and the FMI 2.0 callbacks.
+type Instantiated = (*mut c_void, Option<Box<fmi2CallbackFunctions>>);
+
+/// `fmi2Instantiate` with our callbacks; the component environment is the instance name.
+fn instantiate_fmi2(fmu: &Fmu, c_name: &CString, logging_on: bool) -> Result<Instantiated> {
+    let Binding::Fmi2(binding) = &fmu.binding else {
+        unreachable!("called for FMI 2.0 FMUs only")
+    };
+    let callbacks = Box::new(fmi2CallbackFunctions {
+        logger: Some(logging::cosim_fmu_logger),
+        allocateMemory: Some(libc::calloc),
+        freeMemory: Some(libc::free),
+        stepFinished: None,
+        componentEnvironment: c_name.as_ptr().cast_mut().cast(),
+    });
+    let guid = c_text(&fmu.description.guid, || format!("{}: the guid", fmu.name))?;
+    let resources = c_text(&resource_uri(fmu.folder()), || format!("{}: the folder name", fmu.name))?;
+    // SAFETY: the binding's symbols were checked at load; the strings live through the
+    // call, and the callbacks (boxed, so they do not move) as long as the instance.
+    let component = unsafe {
+        binding.fmi2Instantiate(
+            c_name.as_ptr(),
+            fmi::fmi2::binding::fmi2Type_fmi2CoSimulation,
+            guid.as_ptr(),
+            resources.as_ptr(),
+            &*callbacks,
+            0,
+            logging_on as i32,
+        )
+    };
+    Ok((component, Some(callbacks)))
+}
+
+/// `fmi3InstantiateCoSimulation` without event mode or early return: the master steps
+/// from communication point to communication point, as with FMI 2.0. The instance
+/// environment is the instance name, for our logger.
+fn instantiate_fmi3(fmu: &Fmu, c_name: &CString, logging_on: bool) -> Result<Instantiated> {
+    let Binding::Fmi3(binding) = &fmu.binding else {
+        unreachable!("called for FMI 3.0 FMUs only")
+    };
+    let token = c_text(&fmu.description.guid, || {
+        format!("{}: the instantiation token", fmu.name)
+    })?;
+    // FMI 3.0 §2.3.1: an absolute path with a trailing separator, not a URI.
+    let mut resources = fmu.folder().join("resources").into_os_string();
+    resources.push("/");
+    let resources = c_text(&resources.to_string_lossy(), || {
+        format!("{}: the folder name", fmu.name)
+    })?;
+    // SAFETY: the binding's symbols were checked at load; the strings live through the
+    // call; the instance environment is the instance's name, which outlives it.
+    let component = unsafe {
+        binding.fmi3InstantiateCoSimulation(
+            c_name.as_ptr(),
+            token.as_ptr(),
+            resources.as_ptr(),
+            false,
+            logging_on,
+            false,
+            false,
+            std::ptr::null(),
+            0,
+            c_name.as_ptr().cast_mut().cast(),
+            Some(logging::cosim_fmi3_logger),
+            None,
+        )
+    };
+    Ok((component, None))
+}
+
 impl FmuInstance {
     pub fn new(fmu: Arc<Fmu>, name: &str, logging_on: bool, log_calls: bool) -> Result<FmuInstance> {
         logging::install();
         logging::forget(name);
-        let c_name = CString::new(name).map_err(|_| system(format!("instance name '{name}' contains NUL")))?;
-        let callbacks = Box::new(fmi2CallbackFunctions {
-            logger: Some(logging::cosim_fmu_logger),
-            allocateMemory: Some(libc::calloc),
-            freeMemory: Some(libc::free),
-            stepFinished: None,
-            componentEnvironment: c_name.as_ptr().cast_mut().cast(),
-        });
-        let guid = CString::new(fmu.description.guid.as_str())
-            .map_err(|_| system(format!("{}: the guid contains NUL", fmu.name)))?;
-        let resources = CString::new(resource_uri(fmu.folder()))
-            .map_err(|_| system(format!("{}: the folder name contains NUL", fmu.name)))?;
-        emergency::enter(&c_name, Call::Instantiate, f64::NAN);
-        // SAFETY: the binding's symbols were checked at load; the strings live through the
-        // call, and the callbacks (boxed, so they do not move) as long as the instance.
-        let component = unsafe {
-            fmu.binding.fmi2Instantiate(
-                c_name.as_ptr(),
-                fmi::fmi2::binding::fmi2Type_fmi2CoSimulation,
-                guid.as_ptr(),
-                resources.as_ptr(),
-                &*callbacks,
-                0,
-                logging_on as i32,
-            )
+        let c_name = c_text(name, || format!("instance name '{name}'"))?;
+        let version = fmu.version;
+        emergency::enter(&c_name, Call::Instantiate, version, f64::NAN);
+        let instantiated = match version {
+            FmiVersion::Fmi2 => instantiate_fmi2(&fmu, &c_name, logging_on),
+            FmiVersion::Fmi3 => instantiate_fmi3(&fmu, &c_name, logging_on),
         };
         emergency::leave();
+        let (component, callbacks) = instantiated?;
         if component.is_null() {
             return Err(Error::Instantiation {
                 instance: name.into(),
@@ -124,10 +200,17 @@ impl FmuInstance {
             });
         }
         if log_calls {
-            eprintln!(
-                "[{name}] fmi2Instantiate(instanceName=\"{name}\", fmuType=fmi2CoSimulation, loggingOn={logging_on}) -> OK"
-            );
+            let what = match version {
+                FmiVersion::Fmi2 => "fmuType=fmi2CoSimulation, ",
+                FmiVersion::Fmi3 => "",
+            };
+            let call = Call::Instantiate.name(version);
+            eprintln!("[{name}] {call}(instanceName=\"{name}\", {what}loggingOn={logging_on}) -> OK");
         }
+        let enumerations = match version {
+            FmiVersion::Fmi2 => Vec::new(),
+            FmiVersion::Fmi3 => enumeration_references(&fmu),
+        };
         let instance = FmuInstance {
             name: name.into(),
             c_name,
@@ -137,6 +220,9 @@ impl FmuInstance {
             log_calls,
             non_finite: NonFinite::Warn,
             warned: Vec::new(),
+            experiment: (0.0, None),
+            enumerations,
+            booleans: Vec::new(),
             initialized: false,
             terminated: false,
             failed: false,
@@ -150,31 +236,39 @@ impl FmuInstance {
         self.non_finite = non_finite;
     }
 
-    /// The version and platform strings: a mismatch means the binary is not the FMU described.
+    /// The version (and FMI 2.0's platform) strings: a mismatch means the binary is not
+    /// the FMU described.
     fn check_binary(&self) -> Result<()> {
-        emergency::enter(&self.c_name, Call::GetVersion, f64::NAN);
+        self.enter(Call::GetVersion, f64::NAN);
         // SAFETY: checked symbols without arguments; the strings they return are read at once.
         let (version, platform) = unsafe {
-            (
-                returned_text(self.fmu.binding.fmi2GetVersion()),
-                returned_text(self.fmu.binding.fmi2GetTypesPlatform()),
-            )
+            match &self.fmu.binding {
+                Binding::Fmi2(binding) => (
+                    returned_text(binding.fmi2GetVersion()),
+                    returned_text(binding.fmi2GetTypesPlatform()),
+                ),
+                Binding::Fmi3(binding) => (returned_text(binding.fmi3GetVersion()), String::new()),
+            }
         };
         emergency::leave();
-        if !version.starts_with("2.") || platform != "default" {
-            return Err(Error::Capability {
-                name: self.fmu.name.clone(),
-                capability: format!(
-                    "the binary reports fmi2GetVersion \"{version}\" and fmi2GetTypesPlatform \"{platform}\" (expected 2.x and default)"
-                ),
-            });
-        }
-        Ok(())
+        let problem = match self.fmu.version {
+            FmiVersion::Fmi2 if !version.starts_with("2.") || platform != "default" => format!(
+                "the binary reports fmi2GetVersion \"{version}\" and fmi2GetTypesPlatform \"{platform}\" (expected 2.x and default)"
+            ),
+            FmiVersion::Fmi3 if !version.starts_with("3.") => {
+                format!("the binary reports fmi3GetVersion \"{version}\" (expected 3.x)")
+            }
+            _ => return Ok(()),
+        };
+        Err(Error::Capability {
+            name: self.fmu.name.clone(),
+            capability: problem,
+        })
     }
 
     /// Turns a status into our error; OK and Warning are fine, anything else fails.
     #[inline(always)]
-    fn check(&mut self, call: Call, time: f64, status: fmi2Status) -> Result<()> {
+    fn check(&mut self, call: Call, time: f64, status: Status) -> Result<()> {
         if status <= 1 {
             return Ok(());
         }
@@ -182,9 +276,9 @@ impl FmuInstance {
     }
 
     #[cold]
-    fn failure(&mut self, call: Call, time: f64, status: fmi2Status) -> Result<()> {
+    fn failure(&mut self, call: Call, time: f64, status: Status) -> Result<()> {
         self.failed = true;
-        let call = call.name();
+        let call = call.name(self.fmu.version);
         let message = if status == 5 {
             Some("asynchronous steps are not supported".into())
         } else {
@@ -212,13 +306,13 @@ impl FmuInstance {
     /// Notes the call for the emergency paths (a crash or hang names it).
     #[inline(always)]
     fn enter(&self, call: Call, time: f64) {
-        emergency::enter(&self.c_name, call, time);
+        emergency::enter(&self.c_name, call, self.fmu.version, time);
     }
 
     /// A get or set call's result: traced with its values under `--log-fmi-calls`, checked.
     /// Always inlined: it is on the stepping loop's path, six times per instance and step.
     #[inline(always)]
-    fn traced(&mut self, call: Call, vrs: &[u32], values: &dyn Debug, time: f64, status: fmi2Status) -> Result<()> {
+    fn traced(&mut self, call: Call, vrs: &[u32], values: &dyn Debug, time: f64, status: Status) -> Result<()> {
         if self.log_calls {
             self.trace(call, vrs, values, status);
         }
@@ -226,17 +320,17 @@ impl FmuInstance {
     }
 
     #[cold]
-    fn trace(&self, call: Call, vrs: &[u32], values: &dyn Debug, status: fmi2Status) {
+    fn trace(&self, call: Call, vrs: &[u32], values: &dyn Debug, status: Status) {
         eprintln!(
             "[{}] {}(vr={vrs:?}, value={values:?}) -> {}",
             self.name,
-            call.name(),
+            call.name(self.fmu.version),
             status_name(status)
         );
     }
 
     #[cold]
-    fn trace_call(&self, call: std::fmt::Arguments, status: fmi2Status) {
+    fn trace_call(&self, call: std::fmt::Arguments, status: Status) {
         eprintln!("[{}] {call} -> {}", self.name, status_name(status));
     }
 
@@ -248,7 +342,7 @@ impl FmuInstance {
         call: Call,
         time: f64,
         traced: std::fmt::Arguments,
-        fmi: impl FnOnce(&Fmi2Binding, fmi2Component) -> fmi2Status,
+        fmi: impl FnOnce(&Binding, *mut c_void) -> Status,
     ) -> Result<()> {
         self.enter(call, time);
         let status = fmi(&self.fmu.binding, self.component);
@@ -262,18 +356,30 @@ impl FmuInstance {
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<()> {
         let texts: Vec<CString> = categories.iter().filter_map(|c| CString::new(*c).ok()).collect();
         let mut pointers: Vec<*const c_char> = texts.iter().map(|c| c.as_ptr()).collect();
+        let call = Call::SetDebugLogging.name(self.fmu.version);
         self.checked_call(
             Call::SetDebugLogging,
             f64::NAN,
-            format_args!("fmi2SetDebugLogging(loggingOn={on}, categories={categories:?})"),
+            format_args!("{call}(loggingOn={on}, categories={categories:?})"),
             // SAFETY: checked symbol, live component; the category strings outlive the call.
             |binding, component| unsafe {
-                binding.fmi2SetDebugLogging(component, on as i32, pointers.len(), pointers.as_mut_ptr())
+                match binding {
+                    Binding::Fmi2(b) => {
+                        b.fmi2SetDebugLogging(component, on as i32, pointers.len(), pointers.as_mut_ptr())
+                    }
+                    Binding::Fmi3(b) => b.fmi3SetDebugLogging(component, on, pointers.len(), pointers.as_ptr()),
+                }
             },
         )
     }
 
+    /// The experiment's times: `fmi2SetupExperiment`, or kept for FMI 3.0's
+    /// `fmi3EnterInitializationMode`, which takes them.
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<()> {
+        let Binding::Fmi2(_) = self.fmu.binding else {
+            self.experiment = (start, stop);
+            return Ok(());
+        };
         let (stop_defined, stop) = (stop.is_some(), stop.unwrap_or(0.0));
         self.checked_call(
             Call::SetupExperiment,
@@ -283,53 +389,109 @@ impl FmuInstance {
             ),
             // SAFETY: checked symbol, live component.
             |binding, component| unsafe {
-                binding.fmi2SetupExperiment(component, 0, 0.0, start, stop_defined as i32, stop)
+                match binding {
+                    Binding::Fmi2(b) => b.fmi2SetupExperiment(component, 0, 0.0, start, stop_defined as i32, stop),
+                    Binding::Fmi3(_) => unreachable!("FMI 3.0 has no experiment setup"),
+                }
             },
         )
     }
 
     pub fn enter_initialization_mode(&mut self, time: f64) -> Result<()> {
+        let (start, stop) = self.experiment;
+        let (stop_defined, stop) = (stop.is_some(), stop.unwrap_or(0.0));
+        let arguments = match self.fmu.version {
+            FmiVersion::Fmi2 => String::new(),
+            FmiVersion::Fmi3 => format!(
+                "toleranceDefined=false, startTime={start:?}, stopTimeDefined={stop_defined}, stopTime={stop:?}"
+            ),
+        };
+        let call = Call::EnterInitializationMode.name(self.fmu.version);
         self.checked_call(
             Call::EnterInitializationMode,
             time,
-            format_args!("fmi2EnterInitializationMode()"),
+            format_args!("{call}({arguments})"),
             // SAFETY: checked symbol, live component.
-            |binding, component| unsafe { binding.fmi2EnterInitializationMode(component) },
+            |binding, component| unsafe {
+                match binding {
+                    Binding::Fmi2(b) => b.fmi2EnterInitializationMode(component),
+                    Binding::Fmi3(b) => b.fmi3EnterInitializationMode(component, false, 0.0, start, stop_defined, stop),
+                }
+            },
         )
     }
 
     pub fn exit_initialization_mode(&mut self, time: f64) -> Result<()> {
+        let call = Call::ExitInitializationMode.name(self.fmu.version);
         self.checked_call(
             Call::ExitInitializationMode,
             time,
-            format_args!("fmi2ExitInitializationMode()"),
+            format_args!("{call}()"),
             // SAFETY: checked symbol, live component.
-            |binding, component| unsafe { binding.fmi2ExitInitializationMode(component) },
+            |binding, component| unsafe {
+                match binding {
+                    Binding::Fmi2(b) => b.fmi2ExitInitializationMode(component),
+                    Binding::Fmi3(b) => b.fmi3ExitInitializationMode(component),
+                }
+            },
         )?;
         self.initialized = true;
         Ok(())
     }
 
-    /// One step; a step the FMU discards because it asks to end the simulation
-    /// (`fmi2Terminated`) is [`Error::StopRequested`], any other discard a failure.
+    /// One step; a step after which the FMU asks to end the simulation (FMI 2.0: a
+    /// discard with `fmi2Terminated`; FMI 3.0: `terminateSimulation`) is
+    /// [`Error::StopRequested`], any other discard a failure.
     #[inline]
     pub fn do_step(&mut self, time: f64, step: f64) -> Result<()> {
+        let mut reply = StepReply::default();
         self.enter(Call::DoStep, time);
-        // SAFETY: checked symbol, live component.
-        let status = unsafe { self.fmu.binding.fmi2DoStep(self.component, time, step, 1) };
+        // SAFETY: checked symbol, live component; the reply's fields outlive the call.
+        let status = unsafe {
+            match &self.fmu.binding {
+                Binding::Fmi2(b) => b.fmi2DoStep(self.component, time, step, 1),
+                Binding::Fmi3(b) => b.fmi3DoStep(
+                    self.component,
+                    time,
+                    step,
+                    true,
+                    &mut reply.event_handling_needed,
+                    &mut reply.terminate_simulation,
+                    &mut reply.early_return,
+                    &mut reply.last_successful_time,
+                ),
+            }
+        };
         emergency::leave();
         if self.log_calls {
-            self.trace_call(
-                format_args!(
-                    "fmi2DoStep(currentCommunicationPoint={time:?}, communicationStepSize={step:?}, noSetFMUStatePriorToCurrentPoint=true)"
-                ),
-                status,
-            );
+            self.trace_step(time, step, &reply, status);
         }
-        if status == DISCARD {
-            return self.discarded(time);
+        match self.fmu.version {
+            FmiVersion::Fmi2 if status == DISCARD => self.discarded(time),
+            FmiVersion::Fmi3 if reply.terminate_simulation && status <= DISCARD => Err(Error::StopRequested {
+                instance: self.name.clone(),
+                time: reply.stopped_at(time),
+            }),
+            _ => self.check(Call::DoStep, time, status),
         }
-        self.check(Call::DoStep, time, status)
+    }
+
+    #[cold]
+    fn trace_step(&self, time: f64, step: f64, reply: &StepReply, status: Status) {
+        let call = Call::DoStep.name(self.fmu.version);
+        let replied = match self.fmu.version {
+            FmiVersion::Fmi2 => String::new(),
+            FmiVersion::Fmi3 => format!(
+                " (terminateSimulation={}, lastSuccessfulTime={:?})",
+                reply.terminate_simulation, reply.last_successful_time
+            ),
+        };
+        self.trace_call(
+            format_args!(
+                "{call}(currentCommunicationPoint={time:?}, communicationStepSize={step:?}, noSetFMUStatePriorToCurrentPoint=true){replied}"
+            ),
+            status,
+        );
     }
 
     /// FMI 2.0 §4.2.3: after a discarded step the master asks whether the FMU wants the
@@ -337,9 +499,10 @@ impl FmuInstance {
     /// else the step's start). An FMU that cannot answer did not ask.
     #[cold]
     fn discarded(&mut self, time: f64) -> Result<()> {
+        let component = self.component;
         let mut terminated = 0;
         let pointer: *mut i32 = &mut terminated;
-        let asked = self.status_query(Call::GetBooleanStatus, time, "fmi2Terminated", |binding, component| {
+        let asked = self.status_query(Call::GetBooleanStatus, time, "fmi2Terminated", |binding| {
             // SAFETY: checked symbol, live component, `pointer` to a local.
             unsafe { binding.fmi2GetBooleanStatus(component, fmi2StatusKind_fmi2Terminated, pointer) }
         });
@@ -348,35 +511,33 @@ impl FmuInstance {
         }
         let mut last = f64::NAN;
         let pointer: *mut f64 = &mut last;
-        let answered = self.status_query(
-            Call::GetRealStatus,
-            time,
-            "fmi2LastSuccessfulTime",
-            |binding, component| {
-                // SAFETY: checked symbol, live component, `pointer` to a local.
-                unsafe { binding.fmi2GetRealStatus(component, fmi2StatusKind_fmi2LastSuccessfulTime, pointer) }
-            },
-        );
+        let answered = self.status_query(Call::GetRealStatus, time, "fmi2LastSuccessfulTime", |binding| {
+            // SAFETY: checked symbol, live component, `pointer` to a local.
+            unsafe { binding.fmi2GetRealStatus(component, fmi2StatusKind_fmi2LastSuccessfulTime, pointer) }
+        });
         Err(Error::StopRequested {
             instance: self.name.clone(),
             time: if answered && last.is_finite() { last } else { time },
         })
     }
 
-    /// A status query after a discard: whether it answered fmi2OK (a failed query is no
-    /// failure of the run: the discard is reported instead).
+    /// An FMI 2.0 status query after a discard: whether it answered fmi2OK (a failed
+    /// query is no failure of the run: the discard is reported instead).
     fn status_query(
         &mut self,
         call: Call,
         time: f64,
         kind: &str,
-        query: impl FnOnce(&Fmi2Binding, fmi2Component) -> fmi2Status,
+        query: impl FnOnce(&fmi::fmi2::binding::Fmi2Binding) -> Status,
     ) -> bool {
+        let Binding::Fmi2(binding) = &self.fmu.binding else {
+            unreachable!("FMI 3.0's fmi3DoStep answers these itself")
+        };
         self.enter(call, time);
-        let status = query(&self.fmu.binding, self.component);
+        let status = query(binding);
         emergency::leave();
         if self.log_calls {
-            self.trace_call(format_args!("{}({kind})", call.name()), status);
+            self.trace_call(format_args!("{}({kind})", call.name(FmiVersion::Fmi2)), status);
         }
         status == 0
     }
@@ -388,52 +549,76 @@ impl FmuInstance {
             return Ok(());
         }
         self.terminated = true;
+        let call = Call::Terminate.name(self.fmu.version);
         self.checked_call(
             Call::Terminate,
             time,
-            format_args!("fmi2Terminate()"),
+            format_args!("{call}()"),
             // SAFETY: checked symbol, live component.
-            |binding, component| unsafe { binding.fmi2Terminate(component) },
+            |binding, component| unsafe {
+                match binding {
+                    Binding::Fmi2(b) => b.fmi2Terminate(component),
+                    Binding::Fmi3(b) => b.fmi3Terminate(component),
+                }
+            },
         )
     }
 
     /// Saves the instance's state into `state` (a new one when it is NULL, else that one
     /// overwritten, as the standard allows); refused when the FMU says it cannot.
-    pub(crate) fn get_fmu_state(&mut self, state: &mut fmi2FMUstate, time: f64) -> Result<()> {
+    pub(crate) fn get_fmu_state(&mut self, state: &mut FmuState, time: f64) -> Result<()> {
         self.can_save_state()?;
-        let pointer: *mut fmi2FMUstate = state;
+        let pointer: *mut FmuState = state;
+        let call = Call::GetFmuState.name(self.fmu.version);
         self.checked_call(
             Call::GetFmuState,
             time,
-            format_args!("fmi2GetFMUstate()"),
-            // SAFETY: checked symbol, live component; `pointer` is a live fmi2FMUstate slot.
-            |binding, component| unsafe { binding.fmi2GetFMUstate(component, pointer) },
+            format_args!("{call}()"),
+            // SAFETY: checked symbol, live component; `pointer` is a live FMU state slot.
+            |binding, component| unsafe {
+                match binding {
+                    Binding::Fmi2(b) => b.fmi2GetFMUstate(component, pointer),
+                    Binding::Fmi3(b) => b.fmi3GetFMUState(component, pointer),
+                }
+            },
         )
     }
 
     /// Restores a state this instance saved.
-    pub(crate) fn set_fmu_state(&mut self, state: fmi2FMUstate, time: f64) -> Result<()> {
+    pub(crate) fn set_fmu_state(&mut self, state: FmuState, time: f64) -> Result<()> {
+        let call = Call::SetFmuState.name(self.fmu.version);
         self.checked_call(
             Call::SetFmuState,
             time,
-            format_args!("fmi2SetFMUstate()"),
+            format_args!("{call}()"),
             // SAFETY: checked symbol, live component; `state` came from this instance.
-            |binding, component| unsafe { binding.fmi2SetFMUstate(component, state) },
+            |binding, component| unsafe {
+                match binding {
+                    Binding::Fmi2(b) => b.fmi2SetFMUstate(component, state),
+                    Binding::Fmi3(b) => b.fmi3SetFMUState(component, state),
+                }
+            },
         )
     }
 
     /// Frees a state this instance saved; `state` is NULL afterwards.
-    pub(crate) fn free_fmu_state(&mut self, state: &mut fmi2FMUstate) -> Result<()> {
+    pub(crate) fn free_fmu_state(&mut self, state: &mut FmuState) -> Result<()> {
         if state.is_null() {
             return Ok(());
         }
-        let pointer: *mut fmi2FMUstate = state;
+        let pointer: *mut FmuState = state;
+        let call = Call::FreeFmuState.name(self.fmu.version);
         self.checked_call(
             Call::FreeFmuState,
             f64::NAN,
-            format_args!("fmi2FreeFMUstate()"),
+            format_args!("{call}()"),
             // SAFETY: checked symbol, live component; the state came from this instance.
-            |binding, component| unsafe { binding.fmi2FreeFMUstate(component, pointer) },
+            |binding, component| unsafe {
+                match binding {
+                    Binding::Fmi2(b) => b.fmi2FreeFMUstate(component, pointer),
+                    Binding::Fmi3(b) => b.fmi3FreeFMUState(component, pointer),
+                }
+            },
         )
     }
 
@@ -450,8 +635,12 @@ impl FmuInstance {
         Err(Error::Capability {
             name: self.fmu.name.clone(),
             capability: format!(
-                "instance '{}': the FMU cannot save its state (canGetAndSetFMUstate is not true)",
-                self.name
+                "instance '{}': the FMU cannot save its state ({} is not true)",
+                self.name,
+                match self.fmu.version {
+                    FmiVersion::Fmi2 => "canGetAndSetFMUstate",
+                    FmiVersion::Fmi3 => "canGetAndSetFMUState",
+                }
             ),
         })
     }
@@ -482,7 +671,7 @@ impl FmuInstance {
 
     #[inline]
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64], time: f64) -> Result<()> {
-        self.exchange(Call::GetReal, Fmi2Binding::fmi2GetReal, vrs, &mut *values, time)?;
+        self.exchange(Call::GetReal, get_float64, vrs, &mut *values, time)?;
         // Without an early exit, so that the check of n values vectorizes.
         if values.iter().fold(true, |finite, v| finite & v.is_finite()) {
             return Ok(());
@@ -502,8 +691,9 @@ impl FmuInstance {
                 .find(|v| v.value_reference == vr && v.causality == fmi2_model_description::Causality::Output)
                 .map_or_else(|| format!("value reference {vr}"), |v| v.name.clone());
             let what = format!(
-                "instance '{}': fmi2GetReal returned {value:?} for '{variable}' {}",
+                "instance '{}': {} returned {value:?} for '{variable}' {}",
                 self.name,
+                Call::GetReal.name(self.fmu.version),
                 crate::error::at_time(time)
             );
             match self.non_finite {
@@ -518,35 +708,184 @@ impl FmuInstance {
         Ok(())
     }
 
+    /// Whether an FMI 3.0 Integer call holds an Enumeration, which needs fmi3Get/SetInt64.
+    #[inline(always)]
+    fn holds_enumeration(&self, vrs: &[u32]) -> bool {
+        !self.enumerations.is_empty() && vrs.iter().any(|vr| self.enumerations.binary_search(vr).is_ok())
+    }
+
+    /// Integer and Enumeration values; an FMI 3.0 call that holds an Enumeration goes
+    /// value by value (Enumerations are parameters: no stepping loop sends them).
     #[inline]
     pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32], time: f64) -> Result<()> {
-        self.exchange(Call::GetInteger, Fmi2Binding::fmi2GetInteger, vrs, values, time)
+        if !self.holds_enumeration(vrs) {
+            return self.exchange(Call::GetInteger, get_int32, vrs, values, time);
+        }
+        for (vr, value) in vrs.iter().zip(values) {
+            let vr = std::slice::from_ref(vr);
+            if !self.holds_enumeration(vr) {
+                self.exchange(Call::GetInteger, get_int32, vr, std::slice::from_mut(value), time)?;
+                continue;
+            }
+            let mut wide = [0_i64];
+            self.exchange(Call::GetInt64, get_int64, vr, &mut wide[..], time)?;
+            *value = i32::try_from(wide[0]).map_err(|_| {
+                system(format!(
+                    "instance '{}': fmi3GetInt64 returned {} for the Enumeration of value reference {}, beyond the 32-bit range the master exchanges {}",
+                    self.name,
+                    wide[0],
+                    vr[0],
+                    crate::error::at_time(time)
+                ))
+            })?;
+        }
+        Ok(())
     }
 
     #[inline]
     pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [i32], time: f64) -> Result<()> {
-        self.exchange(Call::GetBoolean, Fmi2Binding::fmi2GetBoolean, vrs, values, time)
+        if self.fmu.version == FmiVersion::Fmi2 {
+            return self.exchange(Call::GetBoolean, get_fmi2_boolean, vrs, values, time);
+        }
+        let mut booleans = std::mem::take(&mut self.booleans);
+        booleans.clear();
+        booleans.resize(vrs.len(), false);
+        let result = self.exchange(Call::GetBoolean, get_fmi3_boolean, vrs, &mut booleans[..], time);
+        for (value, &boolean) in values.iter_mut().zip(&booleans) {
+            *value = boolean as i32;
+        }
+        self.booleans = booleans;
+        result
     }
 
     #[inline]
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64], time: f64) -> Result<()> {
-        self.exchange(Call::SetReal, Fmi2Binding::fmi2SetReal, vrs, values, time)
+        self.exchange(Call::SetReal, set_float64, vrs, values, time)
     }
 
+    /// As [`FmuInstance::get_integer`].
     #[inline]
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32], time: f64) -> Result<()> {
-        self.exchange(Call::SetInteger, Fmi2Binding::fmi2SetInteger, vrs, values, time)
+        if !self.holds_enumeration(vrs) {
+            return self.exchange(Call::SetInteger, set_int32, vrs, values, time);
+        }
+        for (vr, value) in vrs.iter().zip(values) {
+            let vr = std::slice::from_ref(vr);
+            if self.holds_enumeration(vr) {
+                self.exchange(Call::SetInt64, set_int64, vr, &[i64::from(*value)][..], time)?;
+            } else {
+                self.exchange(Call::SetInteger, set_int32, vr, std::slice::from_ref(value), time)?;
+            }
+        }
+        Ok(())
     }
 
     #[inline]
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[i32], time: f64) -> Result<()> {
-        self.exchange(Call::SetBoolean, Fmi2Binding::fmi2SetBoolean, vrs, values, time)
+        if self.fmu.version == FmiVersion::Fmi2 {
+            return self.exchange(Call::SetBoolean, set_fmi2_boolean, vrs, values, time);
+        }
+        let mut booleans = std::mem::take(&mut self.booleans);
+        booleans.clear();
+        booleans.extend(values.iter().map(|&value| value != 0));
+        let result = self.exchange(Call::SetBoolean, set_fmi3_boolean, vrs, &booleans[..], time);
+        self.booleans = booleans;
+        result
     }
 }
 
-/// The signature every get and set function of the binding shares; `P` points at the
-/// values (`*mut` for a get, `*const` for a set).
-type ValuesFn<P> = unsafe fn(&Fmi2Binding, fmi2Component, *const u32, usize, P) -> fmi2Status;
+/// The value references of an FMI 3.0 FMU's Enumeration variables, sorted.
+fn enumeration_references(fmu: &Fmu) -> Vec<u32> {
+    let mut references: Vec<u32> = (fmu.description.variables.iter())
+        .filter(|v| v.var_type == VarType::Enumeration)
+        .map(|v| v.value_reference)
+        .collect();
+    references.sort_unstable();
+    references.dedup();
+    references
+}
+
+/// What `fmi3DoStep` answers besides its status (FMI 2.0 answers none of it).
+struct StepReply {
+    /// Meaningful only in event mode, which the master does not ask for.
+    event_handling_needed: bool,
+    terminate_simulation: bool,
+    /// Never true: the master does not allow early returns.
+    early_return: bool,
+    last_successful_time: f64,
+}
+
+impl Default for StepReply {
+    fn default() -> Self {
+        StepReply {
+            event_handling_needed: false,
+            terminate_simulation: false,
+            early_return: false,
+            last_successful_time: f64::NAN,
+        }
+    }
+}
+
+impl StepReply {
+    /// Where the FMU got to when it asks to stop: its last successful time, else the step's start.
+    fn stopped_at(&self, time: f64) -> f64 {
+        if self.last_successful_time.is_finite() {
+            self.last_successful_time
+        } else {
+            time
+        }
+    }
+}
+
+/// The signature every get and set function of both versions is called through; `P`
+/// points at the values (`*mut` for a get, `*const` for a set).
+type ValuesFn<P> = unsafe fn(&Binding, *mut c_void, *const u32, usize, P) -> Status;
+
+/// A [`ValuesFn`] over the functions of both versions that exchange the same C type, or
+/// (with `only`) over one version's function.
+macro_rules! values_fn {
+    ($name:ident: $pointer:ty = $fmi2:ident | $fmi3:ident) => {
+        /// # Safety
+        /// A live instance of the binding; `vrs` and `values` hold `n` elements.
+        unsafe fn $name(binding: &Binding, instance: *mut c_void, vrs: *const u32, n: usize, values: $pointer) -> Status {
+            // SAFETY: as the caller guarantees.
+            unsafe {
+                match binding {
+                    Binding::Fmi2(b) => b.$fmi2(instance, vrs, n, values),
+                    Binding::Fmi3(b) => b.$fmi3(instance, vrs, n, values, n),
+                }
+            }
+        }
+    };
+    ($name:ident: $pointer:ty = only Fmi2 $function:ident) => {
+        values_fn!(@only $name: $pointer = Fmi2 $function(vrs, n, values));
+    };
+    ($name:ident: $pointer:ty = only Fmi3 $function:ident) => {
+        values_fn!(@only $name: $pointer = Fmi3 $function(vrs, n, values, n));
+    };
+    (@only $name:ident: $pointer:ty = $version:ident $function:ident($vrs:ident, $n:ident, $values:ident $(, $count:ident)?)) => {
+        /// # Safety
+        /// A live instance of the binding; `vrs` and `values` hold `n` elements.
+        unsafe fn $name(binding: &Binding, instance: *mut c_void, $vrs: *const u32, $n: usize, $values: $pointer) -> Status {
+            let Binding::$version(b) = binding else {
+                unreachable!("{} is called on {:?} FMUs only", stringify!($function), FmiVersion::$version)
+            };
+            // SAFETY: as the caller guarantees.
+            unsafe { b.$function(instance, $vrs, $n, $values $(, $count)?) }
+        }
+    };
+}
+
+values_fn!(get_float64: *mut f64 = fmi2GetReal | fmi3GetFloat64);
+values_fn!(set_float64: *const f64 = fmi2SetReal | fmi3SetFloat64);
+values_fn!(get_int32: *mut i32 = fmi2GetInteger | fmi3GetInt32);
+values_fn!(set_int32: *const i32 = fmi2SetInteger | fmi3SetInt32);
+values_fn!(get_int64: *mut i64 = only Fmi3 fmi3GetInt64);
+values_fn!(set_int64: *const i64 = only Fmi3 fmi3SetInt64);
+values_fn!(get_fmi2_boolean: *mut i32 = only Fmi2 fmi2GetBoolean);
+values_fn!(set_fmi2_boolean: *const i32 = only Fmi2 fmi2SetBoolean);
+values_fn!(get_fmi3_boolean: *mut bool = only Fmi3 fmi3GetBoolean);
+values_fn!(set_fmi3_boolean: *const bool = only Fmi3 fmi3SetBoolean);
 
 /// The values of a get call (the FMU writes them) or a set call (it reads them).
 trait CallValues: Debug {
@@ -578,10 +917,19 @@ impl<T: Debug> CallValues for &[T] {
 impl Drop for FmuInstance {
     fn drop(&mut self) {
         if self.log_calls {
-            eprintln!("[{}] fmi2FreeInstance()", self.name);
+            let version = match self.fmu.version {
+                FmiVersion::Fmi2 => 2,
+                FmiVersion::Fmi3 => 3,
+            };
+            eprintln!("[{}] fmi{version}FreeInstance()", self.name);
         }
         // SAFETY: checked symbol; the component is live and freed once, here.
-        unsafe { self.fmu.binding.fmi2FreeInstance(self.component) };
+        unsafe {
+            match &self.fmu.binding {
+                Binding::Fmi2(b) => b.fmi2FreeInstance(self.component),
+                Binding::Fmi3(b) => b.fmi3FreeInstance(self.component),
+            }
+        };
         emergency::forget_instance(&self.c_name);
     }
 }

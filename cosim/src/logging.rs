@@ -90,6 +90,34 @@ unsafe extern "C" {
     );
 }
 
+/// The `fmi3LogMessageCallback` given to every FMI 3.0 instance: the message comes
+/// formatted, and the instance environment is the instance's name (`FmuInstance::new`).
+/// Never unwinds into the FMU.
+///
+/// # Safety
+/// Called by the FMU with NULL or NUL-terminated strings, as FMI 3.0 requires.
+pub unsafe extern "C" fn cosim_fmi3_logger(
+    environment: *mut c_void,
+    status: fmi2Status,
+    category: *const c_char,
+    message: *const c_char,
+) {
+    let length = if message.is_null() {
+        0
+    } else {
+        // SAFETY: `message` is NUL-terminated, as FMI 3.0 requires.
+        unsafe { CStr::from_ptr(message) }.to_bytes().len()
+    };
+    cosim_fmu_message(
+        environment,
+        std::ptr::null(),
+        status as c_int,
+        category,
+        message,
+        length,
+    );
+}
+
 /// A C string from an FMU, or `None` for NULL; invalid UTF-8 decoded lossily.
 ///
 /// # Safety
@@ -110,6 +138,9 @@ fn level(status: c_int) -> (log::Level, Option<c_int>) {
         other => (log::Level::Warn, Some(other)),
     }
 }
+
+/// The bytes of a message shown, its NUL included (`COSIM_MESSAGE_CAPACITY` in `fmu_logger.c`).
+const MESSAGE_CAPACITY: usize = 4096;
 
 /// Called by `cosim_fmu_logger` with the formatted (possibly cut) message and its full
 /// length. Never unwinds into the FMU.
@@ -135,7 +166,13 @@ extern "C" fn cosim_fmu_message(
         };
         let name = name.unwrap_or("?".into());
         let mut message = message.map_or_else(|| "(NULL message)".to_string(), |m| m.into_owned());
-        if length >= 4096 {
+        if length >= MESSAGE_CAPACITY {
+            // FMI 2.0's messages come cut already (`fmu_logger.c`); FMI 3.0's come whole.
+            let mut end = MESSAGE_CAPACITY - 1;
+            while !message.is_char_boundary(end.min(message.len())) {
+                end -= 1;
+            }
+            message.truncate(end);
             message.push_str(&format!(" [... cut: {length} bytes in all]"));
         }
         if category.is_none() {

@@ -525,9 +525,13 @@ fn sort_simulate_params(fmu: &Fmu, params: &[String]) -> Result<(BTreeMap<String
         let (key, value) = param
             .split_once('=')
             .ok_or_else(|| system(format!("--param {param}: expected name=value")))?;
-        let variable = fmu
-            .variable(key)
-            .ok_or_else(|| system(format!("--param {param}: {} has no variable '{key}'", fmu.name)))?;
+        let variable = fmu.variable(key).ok_or_else(|| {
+            system(format!(
+                "--param {param}: {} {}",
+                fmu.name,
+                fmu.description.missing_variable(key)
+            ))
+        })?;
         let value = parse_value(value).ok_or_else(|| {
             system(format!(
                 "--param {param}: '{value}' is not a number, true/false or an item name"

@@ -1,10 +1,15 @@
 //! The FMU state handlers: a state is a boxed copy of the instance's [`Saved`] value,
 //! tagged with its model; serialized, it is JSON headed by the GUID.
+//!
+//! Each operation is a function of the instance ([`save`], [`restore`], [`free`],
+//! [`serialized_size`], [`serialize_into`], [`deserialize_from`]) with C pointers for its
+//! results; the FMI 2.0 handlers below and the FMI 3.0 layer's run them under their own
+//! call's state check. Both versions pass a state as `void*` and bytes as `char`-sized
+//! units.
 
-use crate::functions::{slice, slice_mut, with_instance};
-use crate::instance::{Failure, Instance, Saved};
+use crate::functions::{slice, slice_mut};
+use crate::instance::{CallResult, Failure, Instance, Saved};
 use crate::model::Model;
-use crate::surface::CALLS;
 use crate::types::*;
 use crate::xml::guid;
 
@@ -65,56 +70,49 @@ unsafe fn drop_state<M: Model>(state: fmi2FMUstate) -> Result<(), Failure> {
     Ok(())
 }
 
+/// `GetFMUState`: a new state, or the tool's old one overwritten.
+///
 /// # Safety
-/// `component` from `instantiate::<M>`; `state` writable, `*state` NULL or a state.
-pub unsafe extern "C" fn get_fmu_state<M: Model>(component: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    let body = |instance: &mut Instance<M>| {
-        // SAFETY: a non-NULL `state` is writable (this function's contract).
-        let state = unsafe { writable(state, "state") }?;
-        if state.is_null() {
-            *state = new_state(instance.saved.clone());
-        } else {
-            // SAFETY: a non-NULL `*state` is a state of this layer (this function's contract).
-            unsafe { tagged_state::<M>(*state) }?.saved = instance.saved.clone();
-        }
-        Ok(FMI2_OK)
-    };
-    // SAFETY: `component` comes from `instantiate::<M>` (this function's contract).
-    unsafe { with_instance::<M>(component, &CALLS.get_fmu_state, body) }
+/// `state` NULL or writable, `*state` NULL or a state of this layer.
+pub unsafe fn save<M: Model>(instance: &Instance<M>, state: *mut fmi2FMUstate) -> CallResult {
+    // SAFETY: a non-NULL `state` is writable (this function's contract).
+    let state = unsafe { writable(state, "state") }?;
+    if state.is_null() {
+        *state = new_state(instance.saved.clone());
+    } else {
+        // SAFETY: a non-NULL `*state` is a state of this layer (this function's contract).
+        unsafe { tagged_state::<M>(*state) }?.saved = instance.saved.clone();
+    }
+    Ok(FMI2_OK)
 }
 
+/// `SetFMUState`: the instance as the state holds it, once the state passes the checks.
+///
 /// # Safety
-/// `component` from `instantiate::<M>`; `state` NULL or a state of this layer.
-pub unsafe extern "C" fn set_fmu_state<M: Model>(component: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
-    let body = |instance: &mut Instance<M>| {
-        // SAFETY: `state` is NULL or a state of this layer (this function's contract).
-        let mut saved = unsafe { tagged_state::<M>(state) }?.saved.clone();
-        saved.check_restored()?;
-        instance.saved = saved;
-        Ok(FMI2_OK)
-    };
-    // SAFETY: `component` comes from `instantiate::<M>` (this function's contract).
-    unsafe { with_instance::<M>(component, &CALLS.set_fmu_state, body) }
+/// `state` NULL or a state of this layer.
+pub unsafe fn restore<M: Model>(instance: &mut Instance<M>, state: fmi2FMUstate) -> CallResult {
+    // SAFETY: `state` is NULL or a state of this layer (this function's contract).
+    let mut saved = unsafe { tagged_state::<M>(state) }?.saved.clone();
+    saved.check_restored()?;
+    instance.saved = saved;
+    Ok(FMI2_OK)
 }
 
+/// `FreeFMUState`: frees `*state` and sets it to NULL; NULL or a NULL state is no error.
+///
 /// # Safety
-/// `component` from `instantiate::<M>`; `state` NULL or pointing to NULL or a state of
-/// this layer, which is invalid afterwards.
-pub unsafe extern "C" fn free_fmu_state<M: Model>(component: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    let body = |_: &mut Instance<M>| {
-        // SAFETY: a non-NULL `state` is writable (this function's contract).
-        let Some(state) = (unsafe { state.as_mut() }) else {
-            return Ok(FMI2_OK);
-        };
-        if !state.is_null() {
-            // SAFETY: `*state` is a state of this layer (this function's contract).
-            unsafe { drop_state::<M>(*state) }?;
-            *state = std::ptr::null_mut();
-        }
-        Ok(FMI2_OK)
+/// `state` NULL or pointing to NULL or a state of this layer, which is invalid afterwards.
+pub unsafe fn free<M: Model>(state: *mut fmi2FMUstate) -> CallResult {
+    // SAFETY: a non-NULL `state` is writable (this function's contract).
+    let Some(state) = (unsafe { state.as_mut() }) else {
+        return Ok(FMI2_OK);
     };
-    // SAFETY: `component` comes from `instantiate::<M>` (this function's contract).
-    unsafe { with_instance::<M>(component, &CALLS.free_fmu_state, body) }
+    if !state.is_null() {
+        // SAFETY: `*state` is a state of this layer (this function's contract).
+        unsafe { drop_state::<M>(*state) }?;
+        *state = std::ptr::null_mut();
+    }
+    Ok(FMI2_OK)
 }
 
 /// The serialized form: the GUID first, so a state of another model or build is refused.
@@ -139,81 +137,156 @@ unsafe fn serialize<M: Model>(state: fmi2FMUstate) -> Result<Vec<u8>, Failure> {
     .map_err(|error| Failure::Refused(format!("cannot serialize the FMU state: {error}")))
 }
 
+/// `SerializedFMUStateSize`.
+///
 /// # Safety
-/// `component` from `instantiate::<M>`; `state` a state of this layer; `size` writable.
-pub unsafe extern "C" fn serialized_fmu_state_size<M: Model>(
-    component: fmi2Component,
-    state: fmi2FMUstate,
-    size: *mut usize,
-) -> fmi2Status {
-    let body = |_: &mut Instance<M>| {
-        // SAFETY: a non-NULL `size` is writable (this function's contract).
-        let size = unsafe { writable(size, "size") }?;
-        // SAFETY: `state` is a state of this layer (this function's contract).
-        *size = unsafe { serialize::<M>(state) }?.len();
-        Ok(FMI2_OK)
-    };
-    // SAFETY: `component` comes from `instantiate::<M>` (this function's contract).
-    unsafe { with_instance::<M>(component, &CALLS.serialized_fmu_state_size, body) }
+/// `state` a state of this layer; `size` NULL or writable.
+pub unsafe fn serialized_size<M: Model>(state: fmi2FMUstate, size: *mut usize) -> CallResult {
+    // SAFETY: a non-NULL `size` is writable (this function's contract).
+    let size = unsafe { writable(size, "size") }?;
+    // SAFETY: `state` is a state of this layer (this function's contract).
+    *size = unsafe { serialize::<M>(state) }?.len();
+    Ok(FMI2_OK)
 }
 
+/// `SerializeFMUState`: the bytes into a buffer of `size` bytes.
+///
 /// # Safety
-/// `component` from `instantiate::<M>`; `state` a state of this layer; `bytes` writable
-/// for `size` bytes.
-pub unsafe extern "C" fn serialize_fmu_state<M: Model>(
-    component: fmi2Component,
-    state: fmi2FMUstate,
-    bytes: *mut fmi2Byte,
-    size: usize,
-) -> fmi2Status {
-    let body = |_: &mut Instance<M>| {
-        // SAFETY: `state` is a state of this layer (this function's contract).
-        let data = unsafe { serialize::<M>(state) }?;
-        if data.len() > size {
-            return Err(Failure::Refused(format!(
-                "buffer of {size} bytes is too small: {} needed",
-                data.len()
-            )));
-        }
-        // SAFETY: `bytes` is writable for `size >= data.len()` bytes (this function's contract).
-        unsafe { slice_mut(bytes.cast::<u8>(), data.len()) }?.copy_from_slice(&data);
-        Ok(FMI2_OK)
-    };
-    // SAFETY: `component` comes from `instantiate::<M>` (this function's contract).
-    unsafe { with_instance::<M>(component, &CALLS.serialize_fmu_state, body) }
+/// `state` a state of this layer; `bytes` writable for `size` bytes.
+pub unsafe fn serialize_into<M: Model>(state: fmi2FMUstate, bytes: *mut u8, size: usize) -> CallResult {
+    // SAFETY: `state` is a state of this layer (this function's contract).
+    let data = unsafe { serialize::<M>(state) }?;
+    if data.len() > size {
+        return Err(Failure::Refused(format!(
+            "buffer of {size} bytes is too small: {} needed",
+            data.len()
+        )));
+    }
+    // SAFETY: `bytes` is writable for `size >= data.len()` bytes (this function's contract).
+    unsafe { slice_mut(bytes, data.len()) }?.copy_from_slice(&data);
+    Ok(FMI2_OK)
 }
 
+/// `DeSerializeFMUState`: a state from bytes of this model and build, checked as a restored
+/// one; it replaces `*state` if that is a state already.
+///
 /// # Safety
-/// `component` from `instantiate::<M>`; `bytes` readable for `size` bytes; `state`
-/// writable, `*state` NULL or a state of this layer (which is then replaced).
-pub unsafe extern "C" fn deserialize_fmu_state<M: Model>(
-    component: fmi2Component,
-    bytes: *const fmi2Byte,
+/// `bytes` readable for `size` bytes; `state` NULL or writable, `*state` NULL or a state of
+/// this layer.
+pub unsafe fn deserialize_from<M: Model>(
+    instance: &Instance<M>,
+    bytes: *const u8,
     size: usize,
     state: *mut fmi2FMUstate,
-) -> fmi2Status {
-    let body = |_: &mut Instance<M>| {
-        // SAFETY: a non-NULL `state` is writable (this function's contract).
-        let state = unsafe { writable(state, "state") }?;
-        // SAFETY: `bytes` is readable for `size` bytes (this function's contract).
-        let data = unsafe { slice(bytes.cast::<u8>(), size) }?;
-        let mut parsed: Serialized<M> = serde_json::from_slice(data)
-            .map_err(|error| Failure::Refused(format!("not a serialized state of {}: {error}", M::MODEL_IDENTIFIER)))?;
-        if parsed.guid != guid::<M>() {
-            return Err(Failure::Refused(format!(
-                "serialized state has GUID {}, this FMU is {}",
-                parsed.guid,
-                guid::<M>()
-            )));
-        }
-        parsed.saved.check_restored()?;
-        if !state.is_null() {
-            // SAFETY: a non-NULL `*state` is a state of this layer (this function's contract).
-            unsafe { drop_state::<M>(*state) }?;
-        }
-        *state = new_state(parsed.saved);
-        Ok(FMI2_OK)
-    };
-    // SAFETY: `component` comes from `instantiate::<M>` (this function's contract).
-    unsafe { with_instance::<M>(component, &CALLS.deserialize_fmu_state, body) }
+) -> CallResult {
+    // SAFETY: a non-NULL `state` is writable (this function's contract).
+    let state = unsafe { writable(state, "state") }?;
+    // SAFETY: `bytes` is readable for `size` bytes (this function's contract).
+    let data = unsafe { slice(bytes, size) }?;
+    let mut parsed: Serialized<M> = serde_json::from_slice(data)
+        .map_err(|error| Failure::Refused(format!("not a serialized state of {}: {error}", M::MODEL_IDENTIFIER)))?;
+    if parsed.guid != guid::<M>() {
+        return Err(Failure::Refused(format!(
+            "serialized state has {token} {}, this FMU is {}",
+            parsed.guid,
+            guid::<M>(),
+            token = instance.dialect.token_name
+        )));
+    }
+    parsed.saved.check_restored()?;
+    if !state.is_null() {
+        // SAFETY: a non-NULL `*state` is a state of this layer (this function's contract).
+        unsafe { drop_state::<M>(*state) }?;
+    }
+    *state = new_state(parsed.saved);
+    Ok(FMI2_OK)
 }
+
+/// The six FMU state handlers of a layer, `extern "C"` with its C types, each running one
+/// operation of this module under its row's state check (`$calls`, the layer's table).
+/// Both layers expand it: FMI 2.0 and 3.0 pass the same pointers under other names.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! fmu_state_handlers {
+    ($component:ty, $state:ty, $byte:ty, $status:ty, $calls:path) => {
+        /// # Safety
+        /// `component` an instance of this layer; `state` writable, `*state` NULL or a state.
+        pub unsafe extern "C" fn get_fmu_state<M: $crate::Model>(component: $component, state: *mut $state) -> $status {
+            // SAFETY: `state` keeps `save`'s contract (this function's).
+            let body = |instance: &mut $crate::Instance<M>| unsafe { $crate::fmu_state::save(instance, state) };
+            // SAFETY: `component` is an instance of this layer (this function's contract).
+            unsafe { $crate::functions::with_instance::<M>(component, &$calls.get_fmu_state, body) }
+        }
+
+        /// # Safety
+        /// `component` an instance of this layer; `state` NULL or a state of this layer.
+        pub unsafe extern "C" fn set_fmu_state<M: $crate::Model>(component: $component, state: $state) -> $status {
+            // SAFETY: `state` keeps `restore`'s contract (this function's).
+            let body = |instance: &mut $crate::Instance<M>| unsafe { $crate::fmu_state::restore(instance, state) };
+            // SAFETY: `component` is an instance of this layer (this function's contract).
+            unsafe { $crate::functions::with_instance::<M>(component, &$calls.set_fmu_state, body) }
+        }
+
+        /// # Safety
+        /// `component` an instance of this layer; `state` NULL or pointing to NULL or a
+        /// state of this layer, which is invalid afterwards.
+        pub unsafe extern "C" fn free_fmu_state<M: $crate::Model>(
+            component: $component,
+            state: *mut $state,
+        ) -> $status {
+            // SAFETY: `state` keeps `free`'s contract (this function's).
+            let body = |_: &mut $crate::Instance<M>| unsafe { $crate::fmu_state::free::<M>(state) };
+            // SAFETY: `component` is an instance of this layer (this function's contract).
+            unsafe { $crate::functions::with_instance::<M>(component, &$calls.free_fmu_state, body) }
+        }
+
+        /// # Safety
+        /// `component` an instance of this layer; `state` a state of this layer; `size` writable.
+        pub unsafe extern "C" fn serialized_fmu_state_size<M: $crate::Model>(
+            component: $component,
+            state: $state,
+            size: *mut usize,
+        ) -> $status {
+            // SAFETY: the arguments keep `serialized_size`'s contract (this function's).
+            let body = |_: &mut $crate::Instance<M>| unsafe { $crate::fmu_state::serialized_size::<M>(state, size) };
+            // SAFETY: `component` is an instance of this layer (this function's contract).
+            unsafe { $crate::functions::with_instance::<M>(component, &$calls.serialized_fmu_state_size, body) }
+        }
+
+        /// # Safety
+        /// `component` an instance of this layer; `state` a state of this layer; `bytes`
+        /// writable for `size` bytes.
+        pub unsafe extern "C" fn serialize_fmu_state<M: $crate::Model>(
+            component: $component,
+            state: $state,
+            bytes: *mut $byte,
+            size: usize,
+        ) -> $status {
+            // SAFETY: the arguments keep `serialize_into`'s contract (this function's).
+            let body = |_: &mut $crate::Instance<M>| unsafe {
+                $crate::fmu_state::serialize_into::<M>(state, bytes.cast(), size)
+            };
+            // SAFETY: `component` is an instance of this layer (this function's contract).
+            unsafe { $crate::functions::with_instance::<M>(component, &$calls.serialize_fmu_state, body) }
+        }
+
+        /// # Safety
+        /// `component` an instance of this layer; `bytes` readable for `size` bytes; `state`
+        /// writable, `*state` NULL or a state of this layer (which is then replaced).
+        pub unsafe extern "C" fn deserialize_fmu_state<M: $crate::Model>(
+            component: $component,
+            bytes: *const $byte,
+            size: usize,
+            state: *mut $state,
+        ) -> $status {
+            // SAFETY: the arguments keep `deserialize_from`'s contract (this function's).
+            let body = |instance: &mut $crate::Instance<M>| unsafe {
+                $crate::fmu_state::deserialize_from(instance, bytes.cast(), size, state)
+            };
+            // SAFETY: `component` is an instance of this layer (this function's contract).
+            unsafe { $crate::functions::with_instance::<M>(component, &$calls.deserialize_fmu_state, body) }
+        }
+    };
+}
+
+fmu_state_handlers!(fmi2Component, fmi2FMUstate, fmi2Byte, fmi2Status, crate::surface::CALLS);

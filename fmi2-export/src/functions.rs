@@ -8,7 +8,7 @@
 //! and prints nothing on the host's stderr: [`quiet_panic`](crate::quiet_panic)), and logs
 //! why it refused a call.
 
-use crate::instance::{CallResult, Failure, Instance};
+use crate::instance::{CallResult, Dialect, FMI2, Failure, Instance};
 use crate::logger::{Logger, read_cstr};
 use crate::model::Model;
 use crate::quiet_panic::catch_quietly;
@@ -29,11 +29,13 @@ fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
         .unwrap_or_else(|| "unknown panic".into())
 }
 
-/// Runs `body` on the instance behind `component` if `call` is allowed in its state.
+/// Runs `body` on the instance behind `component` if `call` is allowed in its state. The
+/// FMI 3.0 layer runs its calls through it too: both versions number their statuses alike.
 ///
 /// # Safety
-/// `component` must be NULL or a pointer returned by `instantiate::<M>` and not yet freed.
-pub(crate) unsafe fn with_instance<M: Model>(
+/// `component` must be NULL or a pointer to a live `Instance<M>` (made by `instantiate::<M>`
+/// or the FMI 3.0 layer's instantiate) and not yet freed.
+pub unsafe fn with_instance<M: Model>(
     component: fmi2Component,
     call: &Call,
     body: impl FnOnce(&mut Instance<M>) -> CallResult,
@@ -50,8 +52,8 @@ pub(crate) unsafe fn with_instance<M: Model>(
         instance.logger.status(
             FMI2_ERROR,
             &format!(
-                "{function}: illegal call sequence: not allowed in state {:?}",
-                instance.state()
+                "{function}: illegal call sequence: not allowed in state {}",
+                instance.state_name()
             ),
         );
         return FMI2_ERROR;
@@ -87,7 +89,7 @@ pub(crate) unsafe fn with_instance<M: Model>(
 ///
 /// # Safety
 /// A non-NULL `pointer` must point to `length` readable elements.
-pub(crate) unsafe fn slice<'a, T>(pointer: *const T, length: usize) -> Result<&'a [T], Failure> {
+pub unsafe fn slice<'a, T>(pointer: *const T, length: usize) -> Result<&'a [T], Failure> {
     if length == 0 {
         Ok(&[])
     } else if pointer.is_null() {
@@ -100,7 +102,7 @@ pub(crate) unsafe fn slice<'a, T>(pointer: *const T, length: usize) -> Result<&'
 
 /// # Safety
 /// A non-NULL `pointer` must point to `length` writable elements.
-pub(crate) unsafe fn slice_mut<'a, T>(pointer: *mut T, length: usize) -> Result<&'a mut [T], Failure> {
+pub unsafe fn slice_mut<'a, T>(pointer: *mut T, length: usize) -> Result<&'a mut [T], Failure> {
     if length == 0 {
         Ok(&mut [])
     } else if pointer.is_null() {
@@ -148,46 +150,75 @@ pub unsafe extern "C" fn instantiate<M: Model>(
             )
         };
         let logger = Logger::new(&callbacks, name.as_deref().unwrap_or(""), logging_on != FMI2_FALSE);
-        let refuse = |message: String| {
-            logger.status(FMI2_ERROR, &format!("{}: {message}", CALLS.instantiate.name));
-            std::ptr::null_mut()
-        };
+        let call = CALLS.instantiate.name;
         if name.is_none() {
-            return refuse("instanceName is NULL".into());
+            return refuse_instance(&logger, call, "instanceName is NULL");
         }
         if fmu_type != FMI2_CO_SIMULATION {
-            return refuse(format!(
+            let why = format!(
                 "{} implements Co-Simulation only (fmuType {fmu_type})",
                 M::MODEL_IDENTIFIER
-            ));
+            );
+            return refuse_instance(&logger, call, &why);
         }
-        let expected = guid::<M>();
-        if given_guid.as_deref() != Some(expected.as_str()) {
-            return refuse(format!(
-                "GUID {} does not match this FMU's {expected}: the modelDescription.xml belongs to another build",
-                given_guid.as_deref().unwrap_or("NULL")
-            ));
-        }
-        logger.call(|| {
+        let trace = || {
             format!(
-                "fmi2Instantiate(fmuResourceLocation=\"{}\")",
+                "{call}(fmuResourceLocation=\"{}\")",
                 location.as_deref().unwrap_or("NULL")
             )
-        });
-        Box::into_raw(Box::new(Instance::<M>::new(logger))).cast()
+        };
+        admit::<M>(logger, call, given_guid.as_deref(), &FMI2, trace)
     });
     result.unwrap_or(std::ptr::null_mut())
+}
+
+/// Logs why `call` made no instance; NULL.
+pub fn refuse_instance(logger: &Logger, call: &str, why: &str) -> fmi2Component {
+    logger.status(FMI2_ERROR, &format!("{call}: {why}"));
+    std::ptr::null_mut()
+}
+
+/// The last check of both versions' instantiate, the model-description hash (FMI 2.0
+/// GUID, FMI 3.0 instantiation token, the same hash), then the new instance: boxed, its
+/// pointer the component the tool holds.
+pub fn admit<M: Model>(
+    logger: Logger,
+    call: &str,
+    given: Option<&str>,
+    dialect: &'static Dialect,
+    trace: impl FnOnce() -> String,
+) -> fmi2Component {
+    let expected = guid::<M>();
+    if given != Some(expected.as_str()) {
+        let why = format!(
+            "{} {} does not match this FMU's {expected}: the modelDescription.xml belongs to another build",
+            dialect.token_name,
+            given.unwrap_or("NULL")
+        );
+        return refuse_instance(&logger, call, &why);
+    }
+    logger.call(trace);
+    Box::into_raw(Box::new(Instance::<M>::with_dialect(logger, dialect))).cast()
 }
 
 /// # Safety
 /// `component` must be NULL or come from `instantiate::<M>`; it is invalid afterwards.
 pub unsafe extern "C" fn free_instance<M: Model>(component: fmi2Component) {
+    // SAFETY: this function's contract is `drop_instance`'s.
+    unsafe { drop_instance::<M>(component, CALLS.free_instance.name) }
+}
+
+/// Frees an instance of either version's layer; NULL is no instance.
+///
+/// # Safety
+/// `component` must be NULL or a live `Instance<M>` of this layer; it is invalid afterwards.
+pub unsafe fn drop_instance<M: Model>(component: fmi2Component, call: &str) {
     if component.is_null() {
         return;
     }
-    // SAFETY: `instantiate::<M>` made it with `Box::into_raw`; the tool frees it once.
+    // SAFETY: the instance was made with `Box::into_raw` (`admit`); the tool frees it once.
     let instance = unsafe { Box::from_raw(component.cast::<Instance<M>>()) };
-    instance.logger.call(|| format!("{}()", CALLS.free_instance.name));
+    instance.logger.call(|| format!("{call}()"));
     let _ = catch_quietly(|| drop(instance));
 }
 
@@ -199,24 +230,38 @@ pub unsafe extern "C" fn set_debug_logging<M: Model>(
     ncategories: usize,
     categories: *const fmi2String,
 ) -> fmi2Status {
-    let body = |instance: &mut Instance<M>| {
-        // SAFETY: `categories` holds `ncategories` pointers (FMI contract).
-        let pointers = unsafe { slice(categories, ncategories) }?;
-        let mut names = Vec::with_capacity(pointers.len());
-        for &pointer in pointers {
-            // SAFETY: each category is NULL or NUL-terminated (FMI contract).
-            let name = unsafe { read_cstr(pointer) }.ok_or(Failure::Refused("NULL category".into()))?;
-            names.push(name.into_owned());
-        }
-        let names: Vec<&str> = names.iter().map(String::as_str).collect();
-        instance
-            .logger
-            .set_debug_logging(logging_on != FMI2_FALSE, &names)
-            .map_err(Failure::Refused)?;
-        Ok(FMI2_OK)
+    // SAFETY: `categories` keeps `debug_logging`'s contract (this function's).
+    let body = |instance: &mut Instance<M>| unsafe {
+        debug_logging(instance, logging_on != FMI2_FALSE, ncategories, categories)
     };
     // SAFETY: `component` comes from `instantiate::<M>` (this function's contract).
     unsafe { with_instance::<M>(component, &CALLS.set_debug_logging, body) }
+}
+
+/// `SetDebugLogging` of both versions: logging on or off for the named categories (none: all).
+///
+/// # Safety
+/// `categories` NULL or an array of `ncategories` pointers, each NULL or NUL-terminated.
+pub unsafe fn debug_logging<M: Model>(
+    instance: &mut Instance<M>,
+    logging_on: bool,
+    ncategories: usize,
+    categories: *const fmi2String,
+) -> CallResult {
+    // SAFETY: `categories` holds `ncategories` pointers (this function's contract).
+    let pointers = unsafe { slice(categories, ncategories) }?;
+    let mut names = Vec::with_capacity(pointers.len());
+    for &pointer in pointers {
+        // SAFETY: each category is NULL or NUL-terminated (this function's contract).
+        let name = unsafe { read_cstr(pointer) }.ok_or(Failure::Refused("NULL category".into()))?;
+        names.push(name.into_owned());
+    }
+    let names: Vec<&str> = names.iter().map(String::as_str).collect();
+    instance
+        .logger
+        .set_debug_logging(logging_on, &names)
+        .map_err(Failure::Refused)?;
+    Ok(FMI2_OK)
 }
 
 /// # Safety

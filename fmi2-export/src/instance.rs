@@ -3,7 +3,7 @@
 use crate::logger::Logger;
 use crate::model::{Model, StepError};
 use crate::types::*;
-use crate::variables::{Phase, ValueKind, ValueProblem, VarType, Variable, format_real};
+use crate::variables::{KIND_SLOTS, Phase, ValueKind, ValueProblem, VarType, Variable, format_real};
 use serde::{Deserialize, Serialize};
 
 /// The Co-Simulation states of FMI 2.0 (§4.2.4). `StepInProgress` never occurs: every
@@ -18,6 +18,35 @@ pub enum State {
     Error,
     Fatal,
 }
+
+/// What the messages of the shared state machine say differently in each FMI version.
+pub struct Dialect {
+    /// The name of each [`State`], in the order of its variants: FMI 3.0 calls
+    /// `StepComplete` Step Mode and `StepFailed` Step Discarded.
+    pub state_names: [&'static str; 7],
+    /// The call that gave the stop time a step may not pass.
+    pub stop_time_call: &'static str,
+    /// What the model-description hash is called (FMI 2.0 GUID, FMI 3.0 instantiation token).
+    pub token_name: &'static str,
+    /// A variable type's name in the documentation (FMI 3.0 says Float64 for Real).
+    pub type_name: fn(VarType) -> &'static str,
+}
+
+/// FMI 2.0's words: the states' own names.
+pub const FMI2: Dialect = Dialect {
+    state_names: [
+        "Instantiated",
+        "InitializationMode",
+        "StepComplete",
+        "StepFailed",
+        "Terminated",
+        "Error",
+        "Fatal",
+    ],
+    stop_time_call: "fmi2SetupExperiment",
+    token_name: "GUID",
+    type_name: VarType::name,
+};
 
 /// How a call failed, which decides the status returned and the state afterwards.
 #[derive(Debug)]
@@ -50,6 +79,8 @@ pub struct Saved<M: Model> {
 pub struct Instance<M: Model> {
     pub logger: Logger,
     pub saved: Saved<M>,
+    /// The FMI version's words in messages.
+    pub dialect: &'static Dialect,
     /// The value references of the last get and set of each type that passed their checks.
     checked: CheckedSets<M>,
 }
@@ -81,9 +112,9 @@ impl<M> Default for CheckedSet<M> {
     }
 }
 
-/// One [`CheckedSet`] per direction and FMI type (Real, Integer, Boolean).
+/// One [`CheckedSet`] per direction and value kind (FMI 2.0: Real, Integer, Boolean).
 struct CheckedSets<M: 'static> {
-    sets: [[CheckedSet<M>; 3]; 2],
+    sets: [[CheckedSet<M>; KIND_SLOTS]; 2],
 }
 
 impl<M> Default for CheckedSets<M> {
@@ -184,17 +215,36 @@ impl<M: Model> Saved<M> {
     }
 }
 
+/// How a step that passed its checks ended.
+#[derive(Debug, PartialEq, Eq)]
+pub enum Stepped {
+    Completed,
+    /// The model completed the step and asks to end the simulation ([`StepError::Terminate`]).
+    Terminated(String),
+}
+
 impl<M: Model> Instance<M> {
     pub fn new(logger: Logger) -> Self {
+        Self::with_dialect(logger, &FMI2)
+    }
+
+    /// An instance whose messages use `dialect`'s words.
+    pub fn with_dialect(logger: Logger, dialect: &'static Dialect) -> Self {
         Instance {
             logger,
             saved: Saved::fresh(),
+            dialect,
             checked: CheckedSets::default(),
         }
     }
 
     pub fn state(&self) -> State {
         self.saved.state
+    }
+
+    /// The current state as the instance's FMI version names it.
+    pub fn state_name(&self) -> &'static str {
+        self.dialect.state_names[self.saved.state as usize]
     }
 
     pub fn time(&self) -> f64 {
@@ -256,6 +306,15 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn do_step(&mut self, current: f64, step: f64) -> CallResult {
+        match self.step(current, step)? {
+            Stepped::Completed => Ok(FMI2_OK),
+            // FMI 2.0 §4.2.3: fmi2Discard, then fmi2Terminated answers true.
+            Stepped::Terminated(message) => Err(Failure::Discard(message)),
+        }
+    }
+
+    /// Checks a step's arguments and takes it: the part of `DoStep` both FMI versions share.
+    pub fn step(&mut self, current: f64, step: f64) -> Result<Stepped, Failure> {
         if !(step.is_finite() && step > 0.0) {
             return Err(Failure::Refused(format!(
                 "communicationStepSize must be positive and finite, got {step}"
@@ -273,22 +332,23 @@ impl<M: Model> Instance<M> {
             && !times_match(current + step, stop)
         {
             return Err(Failure::Refused(format!(
-                "a step to {} goes past the stopTime {} given to fmi2SetupExperiment",
+                "a step to {} goes past the stopTime {} given to {}",
                 format_real(current + step),
-                format_real(stop)
+                format_real(stop),
+                self.dialect.stop_time_call
             )));
         }
         match self.saved.model.do_step(current, step, &self.logger) {
             Ok(()) => {
                 self.saved.time = current + step;
-                Ok(FMI2_OK)
+                Ok(Stepped::Completed)
             }
             Err(StepError::Discard(message)) => Err(Failure::Discard(message)),
             Err(StepError::Error(message)) => Err(Failure::ModelError(message)),
             Err(StepError::Terminate(message)) => {
                 self.saved.time = current + step;
                 self.saved.terminated = true;
-                Err(Failure::Discard(message))
+                Ok(Stepped::Terminated(message))
             }
         }
     }
@@ -303,16 +363,16 @@ impl<M: Model> Instance<M> {
         Ok(FMI2_OK)
     }
 
-    fn variable(&self, vr: fmi2ValueReference, wanted: VarType) -> Result<&'static Variable<M>, Failure> {
+    fn variable<K: ValueKind>(&self, vr: fmi2ValueReference) -> Result<&'static Variable<M>, Failure> {
         let variable = M::variables()
             .get(vr as usize)
             .ok_or_else(|| Failure::Refused(format!("value reference {vr} does not exist")))?;
-        if variable.var_type().wire() != wanted {
+        if !K::carries(variable.var_type()) {
             return Err(Failure::Refused(format!(
                 "value reference {vr} is the {} variable \"{}\", not a {} variable",
-                variable.var_type().name(),
+                K::type_name(variable.var_type()),
                 variable.name,
-                wanted.name()
+                K::NAME
             )));
         }
         Ok(variable)
@@ -338,7 +398,7 @@ impl<M: Model> Instance<M> {
             .is_none()
         {
             for vr in vrs {
-                self.variable(*vr, K::TYPE)?;
+                self.variable::<K>(*vr)?;
             }
             let rows = vrs.iter().map(|vr| &M::variables()[*vr as usize]);
             self.checked.of::<K>(Direction::Get).remember(vrs, rows, phase);
@@ -356,8 +416,11 @@ impl<M: Model> Instance<M> {
     fn check_set(&self, variable: &Variable<M>, value: f64) -> Result<(), Failure> {
         if !variable.settable_in(self.phase()) {
             return Err(Failure::Refused(format!(
-                "variable \"{}\" ({:?}, {:?}) cannot be set in state {:?}",
-                variable.name, variable.causality, variable.variability, self.saved.state
+                "variable \"{}\" ({:?}, {:?}) cannot be set in state {}",
+                variable.name,
+                variable.causality,
+                variable.variability,
+                self.state_name()
             )));
         }
         Self::check_value(variable, value)
@@ -405,7 +468,7 @@ impl<M: Model> Instance<M> {
             }
             None => {
                 for (vr, value) in vrs.iter().zip(values) {
-                    self.check_set(self.variable(*vr, K::TYPE)?, K::number(*value))?;
+                    self.check_set(self.variable::<K>(*vr)?, K::number(*value))?;
                 }
                 let rows = vrs.iter().map(|vr| &M::variables()[*vr as usize]);
                 self.checked.of::<K>(Direction::Set).remember(vrs, rows, phase);

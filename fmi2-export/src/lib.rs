@@ -16,18 +16,19 @@
 //! allowed states and its handler in [`functions`]. Tests call the same handlers through
 //! the dev crate `fmi2-testing`, which the shipped libraries do not link.
 
-mod fmu_state;
+pub mod fmu_state;
 pub mod functions;
 pub mod instance;
 pub mod logger;
 pub mod model;
-mod quiet_panic;
+#[doc(hidden)]
+pub mod quiet_panic;
 pub mod surface;
 pub mod types;
 pub mod variables;
 pub mod xml;
 
-pub use instance::{Instance, State};
+pub use instance::{Dialect, Instance, State};
 pub use logger::Logger;
 pub use model::{DefaultExperiment, Model, StepError};
 pub use variables::{

@@ -1,7 +1,7 @@
 //! Messages from the FMU to the importing tool, through its `fmi2CallbackLogger`.
 
 use crate::types::*;
-use std::ffi::{CStr, CString};
+use std::ffi::{CStr, CString, c_char, c_uint, c_void};
 
 /// Log categories this layer offers (`<LogCategories>`), with their descriptions.
 pub const LOG_CATEGORIES: [(&str, &str); 4] = [
@@ -14,9 +14,23 @@ pub const LOG_CATEGORIES: [(&str, &str); 4] = [
     ("logCalls", "Every FMI function call with its arguments"),
 ];
 
+/// FMI 3.0's `fmi3LogMessageCallback(instanceEnvironment, status, category, message)`:
+/// not variadic and without the instance name, which the environment stands for. Declared
+/// here so that one [`Logger`], which every model's `do_step` receives, serves both layers.
+pub type LogMessageCallback = Option<unsafe extern "C" fn(*mut c_void, c_uint, *const c_char, *const c_char)>;
+
+/// The tool's callback, as the FMI version of the instance calls it. Both versions number
+/// the statuses OK, Warning, Discard, Error, Fatal alike (0 to 4), so a status passes
+/// through unchanged.
+#[derive(Clone, Copy)]
+enum Callback {
+    Fmi2(fmi2CallbackLogger),
+    Fmi3(LogMessageCallback),
+}
+
 /// The copied callbacks and the logging settings of one instance.
 pub struct Logger {
-    callback: fmi2CallbackLogger,
+    callback: Callback,
     environment: fmi2ComponentEnvironment,
     instance_name: CString,
     logging_on: bool,
@@ -31,8 +45,24 @@ unsafe impl Send for Logger {}
 impl Logger {
     pub fn new(callbacks: &fmi2CallbackFunctions, instance_name: &str, logging_on: bool) -> Self {
         Logger {
-            callback: callbacks.logger,
+            callback: Callback::Fmi2(callbacks.logger),
             environment: callbacks.componentEnvironment,
+            instance_name: to_cstring(instance_name),
+            logging_on,
+            enabled: [true; LOG_CATEGORIES.len()],
+        }
+    }
+
+    /// The logger of an FMI 3.0 instance: `logMessage` with `instanceEnvironment`.
+    pub fn fmi3(
+        log_message: LogMessageCallback,
+        environment: *mut c_void,
+        instance_name: &str,
+        logging_on: bool,
+    ) -> Self {
+        Logger {
+            callback: Callback::Fmi3(log_message),
+            environment,
             instance_name: to_cstring(instance_name),
             logging_on,
             enabled: [true; LOG_CATEGORIES.len()],
@@ -89,19 +119,25 @@ impl Logger {
     }
 
     fn send(&self, status: fmi2Status, category: &str, message: &str) {
-        let Some(callback) = self.callback else { return };
         let category = to_cstring(category);
         let message = to_cstring(message);
-        // "%s" keeps a '%' in the message from being read as a format directive.
-        unsafe {
-            callback(
-                self.environment,
-                self.instance_name.as_ptr(),
-                status,
-                category.as_ptr(),
-                c"%s".as_ptr(),
-                message.as_ptr(),
-            )
+        match self.callback {
+            // "%s" keeps a '%' in the message from being read as a format directive.
+            Callback::Fmi2(Some(callback)) => unsafe {
+                callback(
+                    self.environment,
+                    self.instance_name.as_ptr(),
+                    status,
+                    category.as_ptr(),
+                    c"%s".as_ptr(),
+                    message.as_ptr(),
+                )
+            },
+            // SAFETY: the tool's callback, with the environment it gave for it.
+            Callback::Fmi3(Some(callback)) => unsafe {
+                callback(self.environment, status, category.as_ptr(), message.as_ptr())
+            },
+            Callback::Fmi2(None) | Callback::Fmi3(None) => {}
         }
     }
 }

@@ -38,7 +38,7 @@ fn install() {
 }
 
 /// `catch_unwind(body)`, with a panic of `body` kept off the host's stderr.
-pub(crate) fn catch_quietly<T>(body: impl FnOnce() -> T) -> std::thread::Result<T> {
+pub fn catch_quietly<T>(body: impl FnOnce() -> T) -> std::thread::Result<T> {
     install();
     // One look-up of the thread's flag for both ends of the call (in a loaded library
     // each look-up of a thread-local is a call into the dynamic linker).

@@ -107,6 +107,13 @@ pub struct Call {
 pub struct StateSet([bool; 6]);
 
 impl StateSet {
+    /// The states marked `true`, in the column order Instantiated, InitializationMode,
+    /// StepComplete, StepFailed, Terminated, Error (the FMI 3.0 layer's table has the
+    /// same six columns under its own names).
+    pub const fn new(columns: [bool; 6]) -> Self {
+        StateSet(columns)
+    }
+
     pub fn contains(&self, state: State) -> bool {
         let column = match state {
             State::Instantiated => 0,

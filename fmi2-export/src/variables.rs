@@ -16,11 +16,15 @@ pub enum Field<M> {
     Boolean(fn(&mut M) -> &mut bool, bool),
 }
 
-/// One FMI value type as `fmi2Get…`/`fmi2Set…` pass it, and its access through a [`Field`].
+/// One FMI value type as `fmi2Get…`/`fmi2Set…` (or, in the FMI 3.0 layer, `fmi3Get…`/
+/// `fmi3Set…`) pass it, and its access through a [`Field`].
 pub trait ValueKind {
     type Value: Copy + std::fmt::Debug;
     const TYPE: VarType;
-    /// The position of this kind among Real, Integer, Boolean.
+    /// The type as the call names it in messages ("not a Real variable").
+    const NAME: &'static str;
+    /// The position of this kind among the kinds of one layer (FMI 2.0: Real, Integer,
+    /// Boolean; FMI 3.0 adds Int64), below [`KIND_SLOTS`].
     const SLOT: usize;
     /// The value `field` holds in `model`; `None` if the field is of another type.
     fn get<M>(field: &Field<M>, model: &mut M) -> Option<Self::Value>;
@@ -28,7 +32,19 @@ pub trait ValueKind {
     fn set<M>(field: &Field<M>, model: &mut M, value: Self::Value);
     /// The value as a number for the range checks (Booleans: 0, they have no range).
     fn number(value: Self::Value) -> f64;
+    /// Whether a variable of `var_type` is read and written through this kind: in FMI 2.0
+    /// an Enumeration travels as an Integer.
+    fn carries(var_type: VarType) -> bool {
+        var_type.wire() == Self::TYPE
+    }
+    /// A variable's type as this kind's FMI version names it in messages.
+    fn type_name(var_type: VarType) -> &'static str {
+        var_type.name()
+    }
 }
+
+/// How many kinds a layer may have: the size of the instance's cache of checked sets.
+pub const KIND_SLOTS: usize = 4;
 
 /// `fmi2Real`.
 pub enum RealKind {}
@@ -39,28 +55,32 @@ pub enum BooleanKind {}
 
 /// One [`ValueKind`]: the [`Field`] variant it reads and writes, and how the model's value
 /// becomes the C value (`to_c`), the C value the model's (`from_c`), and a number for the
-/// range checks.
+/// range checks. Exported for the FMI 3.0 layer, whose kinds differ in their C types.
+#[doc(hidden)]
+#[macro_export]
 macro_rules! value_kind {
-    ($kind:ident, $variant:ident, $slot:literal, $value:ty, to_c: $to_c:path, from_c: $from_c:path, number: $number:path) => {
-        impl ValueKind for $kind {
+    ($kind:ident, $variant:ident, $var_type:ident, $name:literal, $slot:literal, $value:ty, to_c: $to_c:path, from_c: $from_c:path, number: $number:path $(, $extra:item)*) => {
+        impl $crate::variables::ValueKind for $kind {
             type Value = $value;
-            const TYPE: VarType = VarType::$variant;
+            const TYPE: $crate::VarType = $crate::VarType::$var_type;
+            const NAME: &'static str = $name;
             const SLOT: usize = $slot;
-            fn get<M>(field: &Field<M>, model: &mut M) -> Option<$value> {
-                if let Field::$variant(access, _) = field {
+            fn get<M>(field: &$crate::Field<M>, model: &mut M) -> Option<$value> {
+                if let $crate::Field::$variant(access, _) = field {
                     Some($to_c(*access(model)))
                 } else {
                     None
                 }
             }
-            fn set<M>(field: &Field<M>, model: &mut M, value: $value) {
-                if let Field::$variant(access, _) = field {
+            fn set<M>(field: &$crate::Field<M>, model: &mut M, value: $value) {
+                if let $crate::Field::$variant(access, _) = field {
                     *access(model) = $from_c(value);
                 }
             }
             fn number(value: $value) -> f64 {
                 $number(value)
             }
+            $($extra)*
         }
     };
 }
@@ -75,9 +95,9 @@ fn no_range(_: i32) -> f64 {
     0.0
 }
 
-value_kind!(RealKind, Real, 0, f64, to_c: identity, from_c: identity, number: identity);
-value_kind!(IntegerKind, Integer, 1, i32, to_c: identity, from_c: identity, number: f64::from);
-value_kind!(BooleanKind, Boolean, 2, i32, to_c: i32::from, from_c: is_true, number: no_range);
+value_kind!(RealKind, Real, Real, "Real", 0, f64, to_c: identity, from_c: identity, number: identity);
+value_kind!(IntegerKind, Integer, Integer, "Integer", 1, i32, to_c: identity, from_c: identity, number: f64::from);
+value_kind!(BooleanKind, Boolean, Boolean, "Boolean", 2, i32, to_c: i32::from, from_c: is_true, number: no_range);
 
 /// An FMI Enumeration type (`<SimpleType>` with `<Item>`s): named values 1, 2, … in the
 /// order of `items`. A variable of this type is an Integer in the model and on the wire

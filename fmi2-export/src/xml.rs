@@ -1,5 +1,6 @@
 //! `modelDescription.xml` and `documentation/index.html`, generated from the variable table.
 
+use crate::instance::{Dialect, FMI2};
 use crate::logger::LOG_CATEGORIES;
 use crate::model::Model;
 use crate::variables::{Causality, VarType, Variable, format_real};
@@ -163,6 +164,7 @@ pub fn description<M: Model>() -> ModelDescription {
         default_experiment: Some(M::DEFAULT_EXPERIMENT),
         variables: (0..).zip(variables).map(|(vr, v)| scalar_variable(vr, v)).collect(),
         model_structure: model_structure(variables),
+        unsupported: Vec::new(),
     }
 }
 
@@ -172,9 +174,9 @@ pub fn model_description<M: Model>() -> String {
 }
 
 /// The type column of the documentation: an Enumeration with its values.
-fn type_text<M>(v: &Variable<M>) -> String {
+fn type_text<M>(v: &Variable<M>, dialect: &Dialect) -> String {
     let Some(of) = v.enumeration else {
-        return v.var_type().name().into();
+        return (dialect.type_name)(v.var_type()).into();
     };
     let values: Vec<String> = (1..)
         .zip(of.items)
@@ -185,6 +187,12 @@ fn type_text<M>(v: &Variable<M>) -> String {
 
 /// `documentation/index.html`: the model's own prose (HTML) followed by its variable table.
 pub fn documentation<M: Model>(prose_html: &str) -> String {
+    documentation_in::<M>(prose_html, &FMI2)
+}
+
+/// The documentation in the words of `dialect`'s FMI version (its type names and the name
+/// of the hash), for the FMI 3.0 layer.
+pub fn documentation_in<M: Model>(prose_html: &str, dialect: &Dialect) -> String {
     let mut html = String::new();
     let h = &mut html;
     writeln!(
@@ -212,7 +220,7 @@ pub fn documentation<M: Model>(prose_html: &str) -> String {
             escape(v.name),
             v.causality.name(),
             v.variability.name(),
-            type_text(v),
+            type_text(v, dialect),
             if v.has_start() { v.start_text() } else { String::new() },
             v.unit.map(escape).unwrap_or_default(),
             escape(v.description)
@@ -221,7 +229,8 @@ pub fn documentation<M: Model>(prose_html: &str) -> String {
     }
     writeln!(
         h,
-        "</table>\n<p>Generated from the model's variable table, GUID <code>{}</code>.</p>\n</body></html>",
+        "</table>\n<p>Generated from the model's variable table, {} <code>{}</code>.</p>\n</body></html>",
+        dialect.token_name,
         guid::<M>()
     )
     .unwrap();

@@ -2,66 +2,8 @@
 //! fmi2Discard, and the signatures are the standard's.
 
 use fmi2_export::types::*;
-use fmi2_export::{Logger, Model, StepError, Variable};
 use fmi2_testing::{Api, Slave};
-use serde::{Deserialize, Serialize};
-
-/// Counts steps; `fail_at` makes the step with that number panic (1), discard (2), fail (3)
-/// or complete and ask to stop (4).
-#[derive(Clone, Default, Serialize, Deserialize)]
-struct Probe {
-    steps: i32,
-    fail_at: i32,
-    failure: i32,
-    period: f64,
-}
-
-type Var = Variable<Probe>;
-static VARIABLES: &[Var] = &[
-    Var::integer_output("steps", |m| &mut m.steps)
-        .describe("Steps taken")
-        .initial_dependencies(&[]),
-    Var::integer_parameter("fail_at", |m| &mut m.fail_at, -1).describe("Step that fails"),
-    Var::integer_parameter("failure", |m| &mut m.failure, 1)
-        .describe("1 panic, 2 discard, 3 error, 4 terminate")
-        .tunable(),
-    Var::real_parameter("period", |m| &mut m.period, 1.0)
-        .unit("s")
-        .positive()
-        .describe("A strictly positive parameter"),
-];
-
-impl Model for Probe {
-    const MODEL_IDENTIFIER: &'static str = "Probe";
-    const DESCRIPTION: &'static str = "Test model";
-    fn variables() -> &'static [Variable<Self>] {
-        VARIABLES
-    }
-    fn validate(&self) -> Result<(), String> {
-        if self.steps < 0 {
-            return Err(format!("steps = {} is negative", self.steps));
-        }
-        Ok(())
-    }
-    fn initialize(&mut self, _start_time: f64) {
-        self.steps = 0;
-    }
-    fn do_step(&mut self, _time: f64, _step: f64, _logger: &Logger) -> Result<(), StepError> {
-        if self.steps == self.fail_at {
-            match self.failure {
-                1 => panic!("probe panics at step {} with 100% certainty", self.steps),
-                2 => return Err(StepError::Discard("probe discards".into())),
-                4 => {
-                    self.steps += 1;
-                    return Err(StepError::Terminate("probe asks to stop".into()));
-                }
-                _ => return Err(StepError::Error("probe fails".into())),
-            }
-        }
-        self.steps += 1;
-        Ok(())
-    }
-}
+use test_probe::{Probe, VARIABLES, Var};
 
 fmi2_export::export_fmu!(Probe, "<p>probe</p>");
 
@@ -105,24 +47,10 @@ fn panics_inside_and_outside_a_call() {
 
 #[test]
 fn a_caught_panic_prints_nothing_on_the_hosts_stderr() {
-    let out = std::process::Command::new(std::env::current_exe().unwrap())
-        .args([
-            "--ignored",
-            "--exact",
-            "panics_inside_and_outside_a_call",
-            "--nocapture",
-        ])
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "{stderr}");
-    assert!(
-        !stderr.contains("100% certainty"),
-        "the FMU's panic reached stderr:\n{stderr}"
-    );
-    assert!(
-        stderr.contains("a panic outside any FMI call"),
-        "other panics must still print:\n{stderr}"
+    fmi2_testing::assert_caught_panics_stay_off_stderr(
+        "panics_inside_and_outside_a_call",
+        "100% certainty",
+        "a panic outside any FMI call",
     );
 }
 

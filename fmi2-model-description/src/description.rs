@@ -22,6 +22,17 @@ pub struct ModelDescription {
     pub default_experiment: Option<DefaultExperiment>,
     pub variables: Vec<ScalarVariable>,
     pub model_structure: ModelStructure,
+    /// Variables of an FMI 3.0 description that the master cannot exchange (other types,
+    /// arrays, structural parameters), kept so that a reference to one says why.
+    pub unsupported: Vec<UnsupportedVariable>,
+}
+
+/// A variable left out of [`ModelDescription::variables`], and why.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UnsupportedVariable {
+    pub name: String,
+    /// What it is, as a message continues "… is …": e.g. "a Float32 variable".
+    pub kind: String,
 }
 
 /// `<ModelExchange>`: only its identifier (the master refuses Model Exchange-only FMUs).
@@ -166,6 +177,18 @@ impl ScalarVariable {
 impl ModelDescription {
     pub fn variable(&self, name: &str) -> Option<&ScalarVariable> {
         self.variables.iter().find(|v| v.name == name)
+    }
+
+    /// Why `name` is not among the variables, as a message continues "instance 'a' (x.fmu) …":
+    /// "has no variable 'z'", or what the variable is and that cosim cannot exchange it.
+    pub fn missing_variable(&self, name: &str) -> String {
+        match self.unsupported.iter().find(|v| v.name == name) {
+            Some(variable) => format!(
+                "has variable '{name}', {}, which cosim does not support (it exchanges scalar Float64, Int32, Boolean and Enumeration variables)",
+                variable.kind
+            ),
+            None => format!("has no variable '{name}'"),
+        }
     }
 
     /// The declared type of a variable, if it names one of the type definitions.

@@ -59,42 +59,51 @@ pub fn at_node(file: &str, text: &str, node: Node, message: impl Into<String>) -
 }
 
 /// One document being read: its name and text, for the positions in errors.
-struct Reader<'a> {
-    file: &'a str,
-    text: &'a str,
+pub(crate) struct Reader<'a> {
+    pub(crate) file: &'a str,
+    pub(crate) text: &'a str,
 }
 
 /// An attribute as an owned string.
-fn owned(node: Node, name: &str) -> Option<String> {
+pub(crate) fn owned(node: Node, name: &str) -> Option<String> {
     node.attribute(name).map(str::to_string)
 }
 
-fn flag(node: Node, name: &str) -> bool {
+pub(crate) fn flag(node: Node, name: &str) -> bool {
     node.attribute(name) == Some("true")
 }
 
-fn number<T: std::str::FromStr>(node: Node, name: &str) -> Option<T> {
+pub(crate) fn number<T: std::str::FromStr>(node: Node, name: &str) -> Option<T> {
     node.attribute(name).and_then(|v| v.parse().ok())
 }
 
 /// The first child element called `name`.
-fn child<'a, 'input>(node: Node<'a, 'input>, name: &str) -> Option<Node<'a, 'input>> {
+pub(crate) fn child<'a, 'input>(node: Node<'a, 'input>, name: &str) -> Option<Node<'a, 'input>> {
     node.children().find(|n| n.has_tag_name(name))
 }
 
 /// The child elements called `name` of `node`, none if there is no `node`.
-fn elements<'a, 'input>(node: Option<Node<'a, 'input>>, name: &'a str) -> impl Iterator<Item = Node<'a, 'input>> {
+pub(crate) fn elements<'a, 'input>(
+    node: Option<Node<'a, 'input>>,
+    name: &'a str,
+) -> impl Iterator<Item = Node<'a, 'input>> {
     node.into_iter()
         .flat_map(move |n| n.children().filter(move |c| c.has_tag_name(name)))
 }
 
 impl Reader<'_> {
-    fn error(&self, node: Node, message: impl Into<String>) -> ParseError {
+    pub(crate) fn error(&self, node: Node, message: impl Into<String>) -> ParseError {
         at_node(self.file, self.text, node, message)
     }
 
     /// Attribute `name` of variable `variable`, one word of a fixed list; `None` when missing.
-    fn word<T>(&self, node: Node, variable: &str, name: &str, parse: fn(&str) -> Option<T>) -> Result<Option<T>> {
+    pub(crate) fn word<T>(
+        &self,
+        node: Node,
+        variable: &str,
+        name: &str,
+        parse: fn(&str) -> Option<T>,
+    ) -> Result<Option<T>> {
         node.attribute(name)
             .map(|value| {
                 parse(value).ok_or_else(|| self.error(node, format!("variable {variable}: unknown {name} \"{value}\"")))
@@ -162,6 +171,12 @@ impl Reader<'_> {
         let tag = element.tag_name().name();
         let var_type =
             VarType::parse(tag).ok_or_else(|| self.error(element, format!("type {name}: unknown type <{tag}>")))?;
+        self.simple_type_of(name, var_type, element).map(Some)
+    }
+
+    /// The type `name` that `element` (FMI 2.0's `<Real>`…, FMI 3.0's `<Float64Type>`…)
+    /// defines: its unit and its `<Item>`s.
+    pub(crate) fn simple_type_of(&self, name: &str, var_type: VarType, element: Node) -> Result<SimpleType> {
         let items = elements(Some(element), "Item")
             .map(|item| {
                 let (Some(item_name), Some(value)) = (item.attribute("name"), number(item, "value")) else {
@@ -177,12 +192,12 @@ impl Reader<'_> {
                 })
             })
             .collect::<Result<_>>()?;
-        Ok(Some(SimpleType {
+        Ok(SimpleType {
             name: name.into(),
             var_type,
             unit: owned(element, "unit"),
             items,
-        }))
+        })
     }
 }
 
@@ -203,7 +218,7 @@ fn co_simulation(cs: Node) -> CoSimulationCaps {
 }
 
 /// The named `<Category>`s, wherever they are (as the reader before this crate did).
-fn log_categories(root: Node) -> Vec<LogCategory> {
+pub(crate) fn log_categories(root: Node) -> Vec<LogCategory> {
     root.descendants()
         .filter(|n| n.has_tag_name("Category"))
         .filter_map(|n| {
@@ -215,7 +230,16 @@ fn log_categories(root: Node) -> Vec<LogCategory> {
         .collect()
 }
 
-fn default_experiment(node: Node) -> DefaultExperiment {
+/// The `<Unit>`s of `<UnitDefinitions>` (the same element in FMI 2.0 and 3.0).
+pub(crate) fn unit_definitions(root: Node) -> Vec<Unit> {
+    elements(child(root, "UnitDefinitions"), "Unit")
+        .map(|unit| Unit {
+            name: unit.attribute("name").unwrap_or("").to_string(),
+        })
+        .collect()
+}
+
+pub(crate) fn default_experiment(node: Node) -> DefaultExperiment {
     DefaultExperiment {
         start_time: number(node, "startTime"),
         stop_time: number(node, "stopTime"),
@@ -247,11 +271,7 @@ impl ModelDescription {
                 model_identifier: me.attribute("modelIdentifier").unwrap_or("").to_string(),
             }),
             co_simulation: child(root, "CoSimulation").map(co_simulation),
-            unit_definitions: elements(child(root, "UnitDefinitions"), "Unit")
-                .map(|unit| Unit {
-                    name: unit.attribute("name").unwrap_or("").to_string(),
-                })
-                .collect(),
+            unit_definitions: unit_definitions(root),
             // Wherever they are, as the reader before this crate did.
             type_definitions: root
                 .descendants()
@@ -268,6 +288,7 @@ impl ModelDescription {
                 derivatives: reader.unknowns(structure, "Derivatives")?,
                 initial_unknowns: reader.unknowns(structure, "InitialUnknowns")?,
             },
+            unsupported: Vec::new(),
         })
     }
 }

@@ -10,14 +10,12 @@ use fmi2_export::Model;
 use fmi2_export::types::*;
 use fmi2_model_description::ModelDescription;
 use std::collections::HashMap;
-use std::ffi::{CStr, CString, c_char};
-use std::sync::Mutex;
+use std::ffi::{CString, c_char};
 
-mod walk;
+pub mod log;
+pub mod walk;
+pub use log::{ExportText, Log, LogLine, exported_text};
 pub use walk::{WalkStats, random_call_sequences, walk_sequences};
-
-/// The signature of `fmi2exportModelDescription` (not part of FMI).
-type ExportText = unsafe extern "C" fn(*mut u8, usize) -> usize;
 
 macro_rules! api {
     ([] $($name:ident: $typedef:ident = $handler:ident [$($mark:tt)*] ($($argument:ident: $type:ty),*) $(-> $return:ty)?;)*) => {
@@ -79,6 +77,21 @@ pub fn load_cycles() -> usize {
         .unwrap_or(1_000)
 }
 
+/// Runs this test binary's ignored test `child` in a process of its own, which panics once
+/// inside an FMI call (its message holds `inside`) and once outside any (`outside`): the
+/// caught panic must not reach the host's stderr, the other one must still print. Both
+/// layers' tests of their quiet panics run through it.
+pub fn assert_caught_panics_stay_off_stderr(child: &str, inside: &str, outside: &str) {
+    let out = std::process::Command::new(std::env::current_exe().unwrap())
+        .args(["--ignored", "--exact", child, "--nocapture"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(!stderr.contains(inside), "the FMU's panic reached stderr:\n{stderr}");
+    assert!(stderr.contains(outside), "other panics must still print:\n{stderr}");
+}
+
 /// A packed `.fmu`, unzipped into a temporary directory with its library loaded.
 pub struct PackedFmu {
     pub api: Api,
@@ -87,25 +100,36 @@ pub struct PackedFmu {
     pub dir: std::path::PathBuf,
 }
 
+/// `target/fmu/<relative>` of this workspace, or the error that says how to make it.
+pub fn packed_file(relative: &str) -> Result<std::path::PathBuf, String> {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../target/fmu/{relative}"));
+    if !path.exists() {
+        return Err(format!("{} not found: run `cargo xtask package` first", path.display()));
+    }
+    Ok(path)
+}
+
+/// Unzips an archive into a fresh temporary directory of this process (`tag` names the
+/// caller), which the caller removes.
+pub fn unpack(path: &std::path::Path, tag: &str) -> Result<std::path::PathBuf, String> {
+    static UNPACKED: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let number = UNPACKED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let dir = std::env::temp_dir().join(format!("{tag}-{}-{number}", std::process::id()));
+    let file = std::fs::File::open(path).map_err(|error| format!("{}: {error}", path.display()))?;
+    zip::ZipArchive::new(file)
+        .and_then(|mut archive| archive.extract(&dir))
+        .map_err(|error| format!("{}: {error}", path.display()))?;
+    Ok(dir)
+}
+
 impl PackedFmu {
     /// Opens `target/fmu/<model_identifier>.fmu` of this workspace.
     pub fn open_packed(model_identifier: &str) -> Result<PackedFmu, String> {
-        let path =
-            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../target/fmu/{model_identifier}.fmu"));
-        if !path.exists() {
-            return Err(format!("{} not found: run `cargo xtask package` first", path.display()));
-        }
-        PackedFmu::open(&path, model_identifier)
+        PackedFmu::open(&packed_file(&format!("{model_identifier}.fmu"))?, model_identifier)
     }
 
     pub fn open(path: &std::path::Path, model_identifier: &str) -> Result<PackedFmu, String> {
-        static UNPACKED: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
-        let number = UNPACKED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        let dir = std::env::temp_dir().join(format!("fmi2-export-test-{}-{number}", std::process::id()));
-        let file = std::fs::File::open(path).map_err(|error| format!("{}: {error}", path.display()))?;
-        zip::ZipArchive::new(file)
-            .and_then(|mut archive| archive.extract(&dir))
-            .map_err(|error| format!("{}: {error}", path.display()))?;
+        let dir = unpack(path, "fmi2-export-test")?;
         let binary = dir.join(format!("binaries/linux64/{model_identifier}.so"));
         // SAFETY: an FMU library runs no code when loaded (it has no initializers).
         let library =
@@ -150,14 +174,6 @@ impl Drop for PackedFmu {
     }
 }
 
-/// One message the FMU sent to the logger.
-#[derive(Clone, Debug)]
-pub struct LogLine {
-    pub status: fmi2Status,
-    pub category: String,
-    pub message: String,
-}
-
 type SixArgumentLogger =
     unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, *const c_char);
 
@@ -172,22 +188,9 @@ unsafe extern "C" fn collect_log(
     _format: fmi2String,
     message: *const c_char,
 ) {
-    // SAFETY: the environment is the `Mutex` a `Slave` owns (see `instantiate_with`),
-    // alive as long as the instance that logs.
-    let lines = unsafe { &*env.cast::<Mutex<Vec<LogLine>>>() };
-    let text = |pointer: *const c_char| {
-        if pointer.is_null() {
-            String::new()
-        } else {
-            // SAFETY: the layer sends NUL-terminated strings.
-            unsafe { CStr::from_ptr(pointer) }.to_string_lossy().into_owned()
-        }
-    };
-    lines.lock().unwrap().push(LogLine {
-        status,
-        category: text(category),
-        message: text(message),
-    });
+    // SAFETY: the environment is the `Log` a `Slave` owns (see `instantiate_with`), alive
+    // as long as the instance that logs; the layer sends NUL-terminated strings.
+    unsafe { (*env.cast::<Log>()).push(status, category, message) }
 }
 
 /// An FMU state pointer; the test frees it with `Slave::free_state`.
@@ -198,7 +201,7 @@ pub struct FmuState(pub fmi2FMUstate);
 pub struct Slave {
     pub api: Api,
     pub component: fmi2Component,
-    log: Box<Mutex<Vec<LogLine>>>,
+    log: Box<Log>,
     /// Held, never read: the instance keeps pointers into it until it is freed.
     _callbacks: Box<fmi2CallbackFunctions>,
     value_references: HashMap<String, fmi2ValueReference>,
@@ -225,13 +228,7 @@ pub fn value_references(model_description: &str) -> HashMap<String, fmi2ValueRef
 impl Api {
     /// The modelDescription.xml the library generates.
     pub fn model_description_text(&self) -> String {
-        // SAFETY: a NULL buffer only asks for the size.
-        let needed = unsafe { (self.model_description)(std::ptr::null_mut(), 0) };
-        let mut buffer = vec![0u8; needed];
-        // SAFETY: the buffer has the `needed` bytes.
-        unsafe { (self.model_description)(buffer.as_mut_ptr(), needed) };
-        buffer.pop();
-        String::from_utf8(buffer).expect("UTF-8 model description")
+        exported_text(self.model_description)
     }
 
     /// The GUID written in the library's model description.
@@ -241,7 +238,7 @@ impl Api {
 
     /// Instantiates a Co-Simulation slave; `None` if the FMU refused (see `log`).
     pub fn instantiate_with(&self, name: &str, guid: &str, logging_on: bool) -> (Option<Slave>, Vec<LogLine>) {
-        let log: Box<Mutex<Vec<LogLine>>> = Box::default();
+        let log: Box<Log> = Box::default();
         let logger: unsafe extern "C" fn(
             fmi2ComponentEnvironment,
             fmi2String,
@@ -273,7 +270,7 @@ impl Api {
                 logging_on as fmi2Boolean,
             )
         };
-        let lines = log.lock().unwrap().clone();
+        let lines = log.lines();
         if component.is_null() {
             return (None, lines);
         }
@@ -307,17 +304,12 @@ impl Slave {
 
     /// All log lines so far, and forgets them.
     pub fn take_log(&self) -> Vec<LogLine> {
-        std::mem::take(&mut *self.log.lock().unwrap())
+        self.log.take()
     }
 
     /// The last message logged, for error assertions.
     pub fn last_message(&self) -> String {
-        self.log
-            .lock()
-            .unwrap()
-            .last()
-            .map(|l| l.message.clone())
-            .unwrap_or_default()
+        self.log.last_message()
     }
 
     /// `fmi2SetDebugLogging` with the given categories (empty: all).

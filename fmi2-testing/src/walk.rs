@@ -15,7 +15,7 @@ pub struct WalkStats {
 /// Random FMI call sequences against one FMU: `sequences` instances, `calls` calls each,
 /// drawn from every function with good and bad arguments (wrong states, wrong, backwards
 /// and large times, NaN, unknown value references, corrupt and tampered FMU states).
-/// Every answer must be a status a sound FMU may give, within [`CALL_TIME_LIMIT`];
+/// Every answer must be a status a sound FMU may give, within [`CALL_CPU_LIMIT`];
 /// `fmi2Fatal` (a panic caught at the C ABI here), a slower call or anything else fails.
 /// Returns what the walk achieved, so a caller can check it got somewhere.
 pub fn random_call_sequences(api: &Api, seed: u64, sequences: usize, calls: usize) -> Result<WalkStats, String> {
@@ -24,19 +24,45 @@ pub fn random_call_sequences(api: &Api, seed: u64, sequences: usize, calls: usiz
         .iter()
         .map(|v| v.value_reference)
         .collect();
+    walk(seed, sequences, calls, |sequence| Walk {
+        slave: api.instantiate(&format!("random {sequence}")),
+        value_references: &value_references,
+        time: 0.0,
+        saved: SavedStates::default(),
+    })
+}
+
+/// One instance on a random walk, for [`walk`]: the FMI 2.0 and the FMI 3.0 walkers differ
+/// in the calls they make, not in how a walk is driven and judged.
+pub trait Walker {
+    /// One call chosen by `pick`, and its status (FMI 2.0 and 3.0 number OK to Fatal
+    /// alike, 0 to 4).
+    fn call(&mut self, pick: u64, stats: &mut WalkStats) -> u32;
+    /// The last line logged since the previous call, and forgets the lines.
+    fn take_last_log(&mut self) -> Option<String>;
+    /// The standard's name of a status.
+    fn status_name(status: u32) -> &'static str;
+    /// Frees the FMU states saved on the way; an error names what failed.
+    fn free_saved(&mut self) -> Result<(), String>;
+}
+
+/// Drives `sequences` walkers (`start(sequence)` makes each) through `calls` calls drawn
+/// from `seed`, and judges every answer: OK, Warning, Discard and Error are what a sound
+/// FMU may answer; Fatal, another status or a call over [`CALL_CPU_LIMIT`] fails the walk.
+pub fn walk<W: Walker>(
+    seed: u64,
+    sequences: usize,
+    calls: usize,
+    mut start: impl FnMut(usize) -> W,
+) -> Result<WalkStats, String> {
     let mut draws = XorShift(seed | 1);
     let mut stats = WalkStats::default();
     for sequence in 0..sequences {
-        let mut walk = Walk {
-            slave: api.instantiate(&format!("random {sequence}")),
-            value_references: &value_references,
-            time: 0.0,
-            saved: Vec::new(),
-        };
+        let mut walker = start(sequence);
         for call in 0..calls {
             let pick = draws.next();
             let began = thread_cpu_time();
-            let status = walk.call(pick, &mut stats);
+            let status = walker.call(pick, &mut stats);
             let spent = thread_cpu_time() - began;
             if spent > CALL_CPU_LIMIT {
                 return Err(format!(
@@ -49,18 +75,14 @@ pub fn random_call_sequences(api: &Api, seed: u64, sequences: usize, calls: usiz
                 other => {
                     return Err(format!(
                         "sequence {sequence}, call {call} (draw {pick:#x}) answered {}: {:?}",
-                        status_name(other),
-                        walk.slave.take_log().last()
+                        W::status_name(other),
+                        walker.take_last_log()
                     ));
                 }
             }
-            walk.slave.take_log();
+            walker.take_last_log();
         }
-        for (state, _) in walk.saved.drain(..) {
-            if walk.slave.free_state(state) != FMI2_OK {
-                return Err(format!("sequence {sequence}: fmi2FreeFMUstate failed"));
-            }
-        }
+        walker.free_saved().map_err(|e| format!("sequence {sequence}: {e}"))?;
     }
     Ok(stats)
 }
@@ -77,7 +99,7 @@ pub fn walk_sequences() -> usize {
 /// The most CPU time one call may take, s: a call that works longer counts as a hang. CPU
 /// time of this thread, not the wall clock: on a loaded machine a long random step waits
 /// for a core (one failure under a load of 6 was that), which is not a hang.
-const CALL_CPU_LIMIT: f64 = 2.0;
+pub const CALL_CPU_LIMIT: f64 = 2.0;
 
 /// The CPU time this thread has used, s.
 fn thread_cpu_time() -> f64 {
@@ -100,22 +122,22 @@ impl XorShift {
     }
 }
 
-const REALS: [f64; 9] = [0.0, 1.0, -1.0, 0.1, 127.0, -1e9, 1e300, f64::NAN, f64::INFINITY];
-const INTEGERS: [i32; 8] = [0, 1, -1, 12, 360, 5000, i32::MAX, i32::MIN];
-const STEP_SIZES: [f64; 9] = [0.001, 0.01, 0.002, 0.0, -0.001, 1e-13, f64::NAN, 1e4, 1e300];
-const START_TIMES: [f64; 6] = [0.5, 0.5, 1e7, 1e8, 1e10, 1e300];
+pub const REALS: [f64; 9] = [0.0, 1.0, -1.0, 0.1, 127.0, -1e9, 1e300, f64::NAN, f64::INFINITY];
+pub const INTEGERS: [i32; 8] = [0, 1, -1, 12, 360, 5000, i32::MAX, i32::MIN];
+pub const STEP_SIZES: [f64; 9] = [0.001, 0.01, 0.002, 0.0, -0.001, 1e-13, f64::NAN, 1e4, 1e300];
+pub const START_TIMES: [f64; 6] = [0.5, 0.5, 1e7, 1e8, 1e10, 1e300];
 /// Numbers written over one number of a serialized FMU state.
-const TAMPERED: [&str; 6] = ["1e300", "-1", "0", "1e-300", "-1e300", "4294967296"];
+pub const TAMPERED: [&str; 6] = ["1e300", "-1", "0", "1e-300", "-1e300", "4294967296"];
 
 /// One instance on its walk: the time it should be at and the states saved on the way.
 struct Walk<'a> {
     slave: Slave,
     value_references: &'a [fmi2ValueReference],
     time: f64,
-    saved: Vec<(FmuState, f64)>,
+    saved: SavedStates<FmuState>,
 }
 
-impl Walk<'_> {
+impl Walker for Walk<'_> {
     /// One call chosen by `pick`, weighted so that a walk often gets through
     /// initialization and steps.
     fn call(&mut self, pick: u64, stats: &mut WalkStats) -> fmi2Status {
@@ -126,8 +148,8 @@ impl Walk<'_> {
             5..=11 => self.step(pick, stats),
             12..=16 => self.get_or_set(pick),
             17 => self.end(pick),
-            18 | 19 => self.save_or_restore(pick),
-            20 => self.serialize_round_trip(pick),
+            18 | 19 => self.saved.save_or_restore(&self.slave, pick, &mut self.time),
+            20 => self.saved.serialize_round_trip(&self.slave, pick, &mut self.time),
             _ => {
                 let categories: &[&str] = match pick % 3 {
                     0 => &[],
@@ -139,6 +161,20 @@ impl Walk<'_> {
         }
     }
 
+    fn take_last_log(&mut self) -> Option<String> {
+        self.slave.take_log().pop().map(|line| format!("{line:?}"))
+    }
+
+    fn status_name(status: u32) -> &'static str {
+        status_name(status)
+    }
+
+    fn free_saved(&mut self) -> Result<(), String> {
+        self.saved.free_all(&self.slave, "fmi2FreeFMUstate")
+    }
+}
+
+impl Walk<'_> {
     fn setup(&mut self, pick: u64) -> fmi2Status {
         let start = START_TIMES[(pick >> 12) as usize % START_TIMES.len()];
         let status = self.slave.setup(start, (pick % 3 == 0).then_some(start + 2.0));
@@ -201,21 +237,43 @@ impl Walk<'_> {
             _ => unsafe { (self.slave.api.cancel_step)(self.slave.component) },
         }
     }
+}
 
-    fn save_or_restore(&mut self, pick: u64) -> fmi2Status {
-        if self.saved.is_empty() || pick % 2 == 0 {
-            let mut state = std::ptr::null_mut();
-            // SAFETY: the component is live; `state` is a local NULL state pointer.
-            let status = unsafe { (self.slave.api.get_fmu_state)(self.slave.component, &mut state) };
-            if status == FMI2_OK {
-                self.saved.push((FmuState(state), self.time));
+/// The FMU-state calls of an instance under test, for the walks' save, restore and
+/// serialize draws (FMI 2.0's and FMI 3.0's take the same arguments).
+pub trait StateCalls {
+    type State;
+    /// Gets a new FMU state: the status, and the state when it is OK.
+    fn save(&self) -> (u32, Option<Self::State>);
+    fn restore(&self, state: &Self::State) -> u32;
+    fn free(&self, state: Self::State) -> u32;
+    fn serialize(&self, state: &Self::State) -> Vec<u8>;
+    fn deserialize(&self, bytes: &[u8]) -> Result<Self::State, u32>;
+}
+
+/// The FMU states a walk saved, each with the time the instance was at.
+pub struct SavedStates<S>(Vec<(S, f64)>);
+
+impl<S> Default for SavedStates<S> {
+    fn default() -> Self {
+        SavedStates(Vec::new())
+    }
+}
+
+impl<S> SavedStates<S> {
+    /// Saves a new state, or restores a saved one (and the walk's `time` with it).
+    pub fn save_or_restore(&mut self, calls: &impl StateCalls<State = S>, pick: u64, time: &mut f64) -> u32 {
+        if self.0.is_empty() || pick % 2 == 0 {
+            let (status, state) = calls.save();
+            if let Some(state) = state {
+                self.0.push((state, *time));
             }
             status
         } else {
-            let (state, at) = &self.saved[pick as usize % self.saved.len()];
-            let status = self.slave.set_state(state);
+            let (state, at) = &self.0[pick as usize % self.0.len()];
+            let status = calls.restore(state);
             if status == FMI2_OK {
-                self.time = *at;
+                *time = *at;
             }
             status
         }
@@ -223,12 +281,12 @@ impl Walk<'_> {
 
     /// Serializes the last saved state and reads it back, now and then truncated or with
     /// one number tampered with.
-    fn serialize_round_trip(&mut self, pick: u64) -> fmi2Status {
-        let Some((state, at)) = self.saved.last() else {
+    pub fn serialize_round_trip(&mut self, calls: &impl StateCalls<State = S>, pick: u64, time: &mut f64) -> u32 {
+        let Some((state, at)) = self.0.last() else {
             return FMI2_OK;
         };
         let at = *at;
-        let mut bytes = self.slave.serialize(state);
+        let mut bytes = calls.serialize(state);
         let cut = bytes.len() * ((pick >> 40) as usize % 4) / 4;
         let tampered = pick % 4 == 1;
         match pick % 4 {
@@ -236,17 +294,49 @@ impl Walk<'_> {
             1 => bytes = tamper(&bytes, pick),
             _ => {}
         }
-        let copy = match self.slave.deserialize(&bytes) {
+        let copy = match calls.deserialize(&bytes) {
             Ok(copy) => copy,
             Err(status) => return status,
         };
         // A tampered state that got in is restored at once, so the next calls run on it.
-        let status = if tampered { self.slave.set_state(&copy) } else { FMI2_OK };
+        let status = if tampered { calls.restore(&copy) } else { FMI2_OK };
         if status == FMI2_OK && tampered {
-            self.time = at;
+            *time = at;
         }
-        self.saved.push((copy, at));
+        self.0.push((copy, at));
         status
+    }
+
+    /// Frees every saved state; `what` names the free function for the error.
+    pub fn free_all(&mut self, calls: &impl StateCalls<State = S>, what: &str) -> Result<(), String> {
+        for (state, _) in self.0.drain(..) {
+            if calls.free(state) != FMI2_OK {
+                return Err(format!("{what} failed"));
+            }
+        }
+        Ok(())
+    }
+}
+
+impl StateCalls for Slave {
+    type State = FmuState;
+    fn save(&self) -> (u32, Option<FmuState>) {
+        let mut state = std::ptr::null_mut();
+        // SAFETY: the component is live; `state` is a local NULL state pointer.
+        let status = unsafe { (self.api.get_fmu_state)(self.component, &mut state) };
+        (status, (status == FMI2_OK).then_some(FmuState(state)))
+    }
+    fn restore(&self, state: &FmuState) -> u32 {
+        self.set_state(state)
+    }
+    fn free(&self, state: FmuState) -> u32 {
+        self.free_state(state)
+    }
+    fn serialize(&self, state: &FmuState) -> Vec<u8> {
+        Slave::serialize(self, state)
+    }
+    fn deserialize(&self, bytes: &[u8]) -> Result<FmuState, u32> {
+        Slave::deserialize(self, bytes)
     }
 }
 

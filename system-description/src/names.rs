@@ -83,9 +83,9 @@ impl<'a> Names<'a> {
         let instance = self.instance(instance_name, context)?;
         self.find(instance, variable).ok_or_else(|| {
             system(format!(
-                "{context}: instance '{instance_name}' ({}) has no variable '{}'",
+                "{context}: instance '{instance_name}' ({}) {}",
                 self.instances[instance].fmu,
-                shown(variable)
+                self.instances[instance].model.missing_variable(&shown(variable))
             ))
         })
     }
@@ -162,6 +162,20 @@ mod tests {
             "record: instance 'a' (gain.fmu) has no variable 'z\\u{1b}[2J'"
         );
         assert_eq!(error("a\r"), "record: \"a\\r\" is not of the form instance.variable");
+    }
+
+    #[test]
+    fn a_variable_the_master_cannot_exchange_is_named_with_the_reason() {
+        let mut model = gain();
+        model.unsupported.push(fmi2_model_description::UnsupportedVariable {
+            name: "f".into(),
+            kind: "a Float32 variable".into(),
+        });
+        let names = names(&["a"], &model).unwrap();
+        assert_eq!(
+            names.variable("a.f", "connection").unwrap_err().to_string(),
+            "connection: instance 'a' (gain.fmu) has variable 'f', a Float32 variable, which cosim does not support (it exchanges scalar Float64, Int32, Boolean and Enumeration variables)"
+        );
     }
 
     #[test]

@@ -1,7 +1,9 @@
 //! `cargo xtask <task>`: the project's build tasks, in Rust so they run wherever cargo does.
 //!
 //! - `package`: builds every FMU crate in release mode and writes `target/fmu/<id>.fmu`
-//!   (test FMUs to `target/fmu/test/`). The `modelDescription.xml` and
+//!   (test FMUs to `target/fmu/test/`), and the FMI 3.0 twins to `target/fmu/fmi3/<id>.fmu`
+//!   (`target/fmu/fmi3/test/`; the library in `binaries/x86_64-linux/`, the checked-in copy
+//!   in `modelDescription/fmi3/`). The `modelDescription.xml` and
 //!   `documentation/index.html` inside are read out of the built library itself, so the
 //!   Rust variable table is their only source; the copy in `modelDescription/` is
 //!   rewritten too, and each FMU crate's tests fail if it drifts from the table. With no
@@ -11,7 +13,8 @@
 //!   (`cargo test --workspace --release`), then the Python package installed into the venv
 //!   (`pip install ./python`), type-checked, and its tests (`pytest python/tests`).
 //! - `package` also writes `target/fmu/BalancingRobotSystem.ssp` (SSP 1.0, `ssp.rs`), the
-//!   system of `systems/robot.json`.
+//!   system of `systems/robot.json`, and `target/fmu/fmi3/BalancingRobotSystem.ssp`, the
+//!   same system over the FMI 3.0 pair.
 //! - `golden`: `package`, then regenerates the golden results `tests/golden/*.csv` with
 //!   `cosim run systems/golden/<name>.json` (docs/cross-tool.md).
 //! - `agreement`: every installed FMI tool against `cosim`, written to `docs/agreement.md`
@@ -33,44 +36,125 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
+/// The FMI version an FMU crate exports.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Fmi {
+    V2,
+    V3,
+}
+
+impl Fmi {
+    /// The prefix of the library's packaging functions (`fmi2exportModelDescription`).
+    fn prefix(self) -> &'static str {
+        match self {
+            Fmi::V2 => "fmi2",
+            Fmi::V3 => "fmi3",
+        }
+    }
+
+    /// Where its packed FMUs go: `target/fmu/` (FMI 2.0, as ever) or `target/fmu/fmi3/`.
+    fn out_dir(self) -> PathBuf {
+        match self {
+            Fmi::V2 => target_dir().join("fmu"),
+            Fmi::V3 => target_dir().join("fmu").join("fmi3"),
+        }
+    }
+
+    /// The platform folder of `binaries/`: FMI 2.0's `linux64`, FMI 3.0's platform tuple.
+    fn platform(self) -> &'static str {
+        match self {
+            Fmi::V2 => "linux64",
+            Fmi::V3 => "x86_64-linux",
+        }
+    }
+
+    /// The checked-in model descriptions: `modelDescription/` and `modelDescription/fmi3/`.
+    fn checked_in_dir(self) -> PathBuf {
+        match self {
+            Fmi::V2 => workspace_root().join("modelDescription"),
+            Fmi::V3 => workspace_root().join("modelDescription").join("fmi3"),
+        }
+    }
+}
+
 /// An FMU built from a crate of this workspace.
 struct FmuCrate {
     package: &'static str,
     model_identifier: &'static str,
-    /// Test FMUs go to `target/fmu/test/` and have no checked-in model description.
+    /// Test FMUs go to `target/fmu/test/` (`target/fmu/fmi3/test/`) and have no checked-in
+    /// model description.
     test_only: bool,
+    fmi: Fmi,
 }
 
+/// Every FMU, in both FMI versions (the same model crate behind each export layer); the
+/// misbehaving test FMU implements FMI 2.0 by hand.
 const FMUS: &[FmuCrate] = &[
     FmuCrate {
         package: "balancing-robot-fmi2",
         model_identifier: "BalancingRobot",
         test_only: false,
+        fmi: Fmi::V2,
     },
     FmuCrate {
         package: "pd-controller-fmi2",
         model_identifier: "PDController",
         test_only: false,
+        fmi: Fmi::V2,
     },
     FmuCrate {
         package: "test-feedthrough-fmi2",
         model_identifier: "Feedthrough",
         test_only: true,
+        fmi: Fmi::V2,
     },
     FmuCrate {
         package: "test-gain-fmi2",
         model_identifier: "Gain",
         test_only: true,
+        fmi: Fmi::V2,
     },
     FmuCrate {
         package: "test-integrator-fmi2",
         model_identifier: "Integrator",
         test_only: true,
+        fmi: Fmi::V2,
+    },
+    FmuCrate {
+        package: "balancing-robot-fmi3",
+        model_identifier: "BalancingRobot",
+        test_only: false,
+        fmi: Fmi::V3,
+    },
+    FmuCrate {
+        package: "pd-controller-fmi3",
+        model_identifier: "PDController",
+        test_only: false,
+        fmi: Fmi::V3,
+    },
+    FmuCrate {
+        package: "test-feedthrough-fmi3",
+        model_identifier: "Feedthrough",
+        test_only: true,
+        fmi: Fmi::V3,
+    },
+    FmuCrate {
+        package: "test-gain-fmi3",
+        model_identifier: "Gain",
+        test_only: true,
+        fmi: Fmi::V3,
+    },
+    FmuCrate {
+        package: "test-integrator-fmi3",
+        model_identifier: "Integrator",
+        test_only: true,
+        fmi: Fmi::V3,
     },
     FmuCrate {
         package: "test-misbehaving",
         model_identifier: "Misbehaving",
         test_only: true,
+        fmi: Fmi::V2,
     },
 ];
 
@@ -126,7 +210,10 @@ fn write_fmu(path: &Path, library: &Path, fmu: &FmuCrate, model_description: &st
         .unix_permissions(0o644);
     let entries: [(String, &[u8]); 3] = [
         ("modelDescription.xml".into(), model_description.as_bytes()),
-        (format!("binaries/linux64/{}.so", fmu.model_identifier), &binary),
+        (
+            format!("binaries/{}/{}.so", fmu.fmi.platform(), fmu.model_identifier),
+            &binary,
+        ),
         ("documentation/index.html".into(), documentation.as_bytes()),
     ];
     for (name, data) in entries {
@@ -137,7 +224,7 @@ fn write_fmu(path: &Path, library: &Path, fmu: &FmuCrate, model_description: &st
     Ok(())
 }
 
-/// Packs the FMUs named in `only` (model identifiers), or all of them.
+/// Packs the FMUs named in `only` (model identifiers), or all of them, in both FMI versions.
 fn package(only: &[String]) -> Result<()> {
     let selected: Vec<&FmuCrate> = FMUS
         .iter()
@@ -160,32 +247,43 @@ fn package(only: &[String]) -> Result<()> {
         build.args(["-p", "cosim", "-p", "robot-tool"]);
     }
     run(&mut build)?;
-    let out = target_dir().join("fmu");
-    std::fs::create_dir_all(out.join("test")).map_err(|e| e.to_string())?;
     for fmu in selected {
-        let library = target_dir()
-            .join("release")
-            .join(format!("lib{}.so", fmu.package.replace('-', "_")));
-        let loaded =
-            unsafe { libloading::Library::new(&library) }.map_err(|e| format!("loading {}: {e}", library.display()))?;
-        let model_description = read_text(&loaded, b"fmi2exportModelDescription")?;
-        let documentation = read_text(&loaded, b"fmi2exportDocumentation")?;
-        let path = if fmu.test_only {
-            out.join("test").join(format!("{}.fmu", fmu.model_identifier))
-        } else {
-            let checked_in = workspace_root()
-                .join("modelDescription")
-                .join(format!("{}.xml", fmu.model_identifier));
-            std::fs::write(&checked_in, &model_description).map_err(|e| e.to_string())?;
-            out.join(format!("{}.fmu", fmu.model_identifier))
-        };
-        write_fmu(&path, &library, fmu, &model_description, &documentation)?;
-        println!("packed {}", path.display());
+        pack(fmu)?;
     }
     let robot = workspace_root().join("systems").join("robot.json");
-    if let Some(ssp) = ssp::write_robot_system(&robot, &out)? {
+    if let Some(ssp) = ssp::write_robot_system(&robot, &Fmi::V2.out_dir())? {
         println!("packed {}", ssp.display());
     }
+    if let Some(ssp) = ssp::write_robot_system_fmi3(&robot, &Fmi::V3.out_dir())? {
+        println!("packed {}", ssp.display());
+    }
+    Ok(())
+}
+
+/// Packs one built FMU crate: its library, and the model description and documentation
+/// the library writes; a shipped FMU's model description is also checked in.
+fn pack(fmu: &FmuCrate) -> Result<()> {
+    let out = fmu.fmi.out_dir();
+    std::fs::create_dir_all(out.join("test")).map_err(|e| e.to_string())?;
+    let library = target_dir()
+        .join("release")
+        .join(format!("lib{}.so", fmu.package.replace('-', "_")));
+    let loaded =
+        unsafe { libloading::Library::new(&library) }.map_err(|e| format!("loading {}: {e}", library.display()))?;
+    let prefix = fmu.fmi.prefix();
+    let model_description = read_text(&loaded, format!("{prefix}exportModelDescription").as_bytes())?;
+    let documentation = read_text(&loaded, format!("{prefix}exportDocumentation").as_bytes())?;
+    let path = if fmu.test_only {
+        out.join("test").join(format!("{}.fmu", fmu.model_identifier))
+    } else {
+        let dir = fmu.fmi.checked_in_dir();
+        std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
+        let checked_in = dir.join(format!("{}.xml", fmu.model_identifier));
+        std::fs::write(&checked_in, &model_description).map_err(|e| e.to_string())?;
+        out.join(format!("{}.fmu", fmu.model_identifier))
+    };
+    write_fmu(&path, &library, fmu, &model_description, &documentation)?;
+    println!("packed {}", path.display());
     Ok(())
 }
 

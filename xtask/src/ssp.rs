@@ -158,12 +158,26 @@ fn components(description: &SystemDescription) -> Result<Option<Vec<Component>>,
 /// Writes `<fmu_dir>/BalancingRobotSystem.ssp` for the system file `system` once its
 /// packed FMUs exist; `None` while one is missing.
 pub fn write_robot_system(system: &Path, fmu_dir: &Path) -> Result<Option<PathBuf>, String> {
+    write_system(system, fmu_dir, None)
+}
+
+/// The same system over the FMI 3.0 FMUs of `fmi3_dir`, written there: the SSD is the FMI
+/// 2.0 system's (the two versions' FMUs have the same variables, value references and
+/// types, and SSP 1.0 names connector types as FMI 2.0 does), the archive holds the FMI 3.0
+/// FMU of each component under the same name.
+pub fn write_robot_system_fmi3(system: &Path, fmi3_dir: &Path) -> Result<Option<PathBuf>, String> {
+    write_system(system, fmi3_dir, Some(fmi3_dir))
+}
+
+/// Writes `<out_dir>/BalancingRobotSystem.ssp`; each component's FMU comes from the system
+/// file, or, with `fmus_from`, the FMU of the same file name there.
+fn write_system(system: &Path, out_dir: &Path, fmus_from: Option<&Path>) -> Result<Option<PathBuf>, String> {
     let description = SystemDescription::from_json_file(system).map_err(|e| e.to_string())?;
     let Some(components) = components(&description)? else {
         return Ok(None);
     };
     let ssd = system_structure(&description, &components, &connections(&description, &components)?);
-    let path = fmu_dir.join(format!("{SYSTEM_NAME}.ssp"));
+    let path = out_dir.join(format!("{SYSTEM_NAME}.ssp"));
     let io = |e: std::io::Error| format!("writing {}: {e}", path.display());
     let mut zip = zip::ZipWriter::new(std::fs::File::create(&path).map_err(io)?);
     let deflated = zip::write::SimpleFileOptions::default()
@@ -175,7 +189,14 @@ pub fn write_robot_system(system: &Path, fmu_dir: &Path) -> Result<Option<PathBu
         .map_err(|e| e.to_string())?;
     zip.write_all(ssd.as_bytes()).map_err(io)?;
     for component in &components {
-        let data = std::fs::read(&component.fmu).map_err(|e| format!("{}: {e}", component.fmu.display()))?;
+        let fmu = match (fmus_from, component.fmu.file_name()) {
+            (Some(dir), Some(name)) => dir.join(name),
+            _ => component.fmu.clone(),
+        };
+        if !fmu.is_file() {
+            return Ok(None);
+        }
+        let data = std::fs::read(&fmu).map_err(|e| format!("{}: {e}", fmu.display()))?;
         zip.start_file(format!("resources/{}.fmu", component.model_identifier()), stored)
             .map_err(|e| e.to_string())?;
         zip.write_all(&data).map_err(io)?;

@@ -3,7 +3,7 @@
 
 use crate::raw::{Raw, vr};
 use crate::tools::{loop_per_step, process_seconds, python};
-use crate::{CHAIN, SSP, STEP, Settings, Table, per, seconds, times};
+use crate::{CHAIN, SSP, SSP_FMI3, STEP, Settings, Table, per, seconds, times};
 use cosim::system_description::{Algorithm, SystemDescription};
 use cosim::{FmuSet, Options, System};
 use std::ffi::OsString;
@@ -96,8 +96,8 @@ pub fn chain(settings: &Settings, table: &mut Table) {
     }
 }
 
-/// The robot's closed loop from the SSP: the loop alone, then the whole process with a
-/// CSV of every step.
+/// The robot's closed loop from the SSP: the loop alone (the FMI 2.0 and the FMI 3.0
+/// pair), then the whole process with a CSV of every step.
 pub fn robot(settings: &Settings, table: &mut Table) {
     let (description, fmus) = load(SSP, settings);
     let cosim = settings.best(|| cosim_per_step(&description, &fmus));
@@ -106,6 +106,14 @@ pub fn robot(settings: &Settings, table: &mut Table) {
         "cosim",
         per(cosim, "step"),
         "loop only, no recording".into(),
+    );
+    let (description, fmus) = load(SSP_FMI3, settings);
+    let fmi3 = settings.best(|| cosim_per_step(&description, &fmus));
+    table.add(
+        "robot loop",
+        "cosim, the FMI 3.0 pair",
+        per(fmi3, "step"),
+        format!("{} the FMI 2.0 pair (target ≤ 1.1×)", times(fmi3, cosim)),
     );
     for (tool, name) in TOOLS {
         let cost = loop_per_step(settings, tool, SSP);

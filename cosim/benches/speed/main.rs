@@ -35,6 +35,8 @@ pub struct Settings {
 
 pub const STEP: f64 = 1e-3;
 pub const SSP: &str = "target/fmu/BalancingRobotSystem.ssp";
+/// The same system of the FMI 3.0 FMUs.
+pub const SSP_FMI3: &str = "target/fmu/fmi3/BalancingRobotSystem.ssp";
 pub const CHAIN: &str = "cosim/benches/speed/chain.json";
 
 impl Settings {

@@ -8,15 +8,15 @@ use super::layout::PortSet;
 use super::start_values::set_number;
 use crate::error::{Result, system};
 use crate::instance::FmuInstance;
+use crate::instance::FmuState;
 use crate::signals::Source;
-use fmi::fmi2::binding::fmi2FMUstate;
 use fmi2_model_description::{Causality, ScalarVariable, VarType, Variability};
 use system_description::Value;
 use system_description::values::number_for;
 
 /// A saved state: one FMU state per instance and the master's values and counters.
 pub(super) struct SavedState {
-    fmu_states: Vec<fmi2FMUstate>,
+    fmu_states: Vec<FmuState>,
     tick: u64,
     outputs: PortSet,
     inputs: PortSet,
@@ -53,8 +53,9 @@ impl System {
         let fmu = &self.instances[position].fmu;
         let found = fmu.description.variable(variable).ok_or_else(|| {
             system(format!(
-                "{context}: instance '{instance}' ({}) has no variable '{variable}'",
-                fmu.name
+                "{context}: instance '{instance}' ({}) {}",
+                fmu.name,
+                fmu.description.missing_variable(variable)
             ))
         })?;
         if found.var_type == VarType::String {
@@ -134,7 +135,7 @@ impl System {
         let time = self.time();
         let mut fmu_states = Vec::with_capacity(self.instances.len());
         for instance in &mut self.instances {
-            let mut state: fmi2FMUstate = std::ptr::null_mut();
+            let mut state: FmuState = std::ptr::null_mut();
             if let Err(error) = instance.get_fmu_state(&mut state, time) {
                 self.free_fmu_states(&mut fmu_states);
                 return Err(error);
@@ -186,7 +187,7 @@ impl System {
     }
 
     /// Frees FMU states, one per instance in order (errors are logged: nothing to undo).
-    fn free_fmu_states(&mut self, states: &mut [fmi2FMUstate]) {
+    fn free_fmu_states(&mut self, states: &mut [FmuState]) {
         for (instance, state) in self.instances.iter_mut().zip(states) {
             if let Err(error) = instance.free_fmu_state(state) {
                 log::warn!("{error}");

@@ -244,9 +244,11 @@ impl System {
         self.get_outputs(index, time)?;
         self.ended_at = Some(time);
         crate::logging::install();
-        log::warn!(
-            "instance '{instance}' asked to stop at t = {time:?} (fmi2Discard with fmi2Terminated): the run ends there"
-        );
+        let how = match self.instances[index].fmu.version {
+            crate::fmu::FmiVersion::Fmi2 => "fmi2Discard with fmi2Terminated",
+            crate::fmu::FmiVersion::Fmi3 => "fmi3DoStep's terminateSimulation",
+        };
+        log::warn!("instance '{instance}' asked to stop at t = {time:?} ({how}): the run ends there");
         self.record(observers)?;
         Ok(true)
     }

@@ -40,7 +40,7 @@ pub fn instantiate(specs: &[FmuSpec], fmus: &[Arc<Fmu>], options: &Options, time
 fn lookup<'a>(model: &'a ModelDescription, fmu: &str, name: &str, context: &str) -> Result<&'a ScalarVariable> {
     model
         .variable(name)
-        .ok_or_else(|| system(format!("{context}: {fmu} has no variable '{name}'")))
+        .ok_or_else(|| system(format!("{context}: {fmu} {}", model.missing_variable(name))))
 }
 
 /// The variable `name` if it is a parameter.

@@ -1,0 +1,278 @@
+//! The master imports FMI 3.0 Co-Simulation FMUs as it imports FMI 2.0 ones. The FMI 3.0
+//! builds of the robot (`target/fmu/fmi3/`, from `cargo xtask package`) are the same
+//! models behind another export layer, so every run here must equal the FMI 2.0 run bit
+//! for bit: the pair, a system that mixes the versions, the SSP, and the hardware effects
+//! whose parameters are Enumerations (FMI 3.0 exchanges them through fmi3Get/SetInt64)
+//! and Booleans (C `bool` in FMI 3.0).
+
+use packed_fmu_tests::master::*;
+use std::path::Path;
+
+const FMI2_PLANT: &str = "BalancingRobot.fmu";
+const FMI2_CONTROLLER: &str = "PDController.fmu";
+const FMI3_PLANT: &str = "fmi3/BalancingRobot.fmu";
+const FMI3_CONTROLLER: &str = "fmi3/PDController.fmu";
+
+/// `systems/robot.json` with these FMUs, written into `dir`.
+fn robot_system(dir: &Path, plant: &str, controller: &str) -> String {
+    let text = std::fs::read_to_string(root().join("systems/robot.json")).unwrap();
+    let text = text
+        .replace("../target/fmu/BalancingRobot.fmu", &fmu(plant))
+        .replace("../target/fmu/PDController.fmu", &fmu(controller));
+    assert!(text.contains(&fmu(plant)) && text.contains(&fmu(controller)), "{text}");
+    let path = dir.join(format!(
+        "{}-{}.json",
+        plant.replace('/', "_"),
+        controller.replace('/', "_")
+    ));
+    std::fs::write(&path, text).unwrap();
+    path.display().to_string()
+}
+
+/// The CSV of `cosim run` of the robot with these FMUs and extra arguments.
+fn run_robot(name: &str, plant: &str, controller: &str, extra: &[&str]) -> String {
+    let dir = temp_dir(name);
+    let system = robot_system(&dir, plant, controller);
+    let csv = dir.join("results.csv");
+    let args = [
+        &["run", &system, "-o", csv.to_str().unwrap(), "--no-plot", "--stop", "3"][..],
+        extra,
+    ]
+    .concat();
+    let (ok, _, stderr) = run_cosim(&args, &root());
+    assert!(ok, "{plant} + {controller}: {stderr}");
+    std::fs::read_to_string(&csv).unwrap()
+}
+
+#[test]
+fn the_fmi3_pair_runs_bit_for_bit_as_the_fmi2_pair() {
+    let fmi2 = run_robot("fmi2-pair", FMI2_PLANT, FMI2_CONTROLLER, &[]);
+    let fmi3 = run_robot("fmi3-pair", FMI3_PLANT, FMI3_CONTROLLER, &[]);
+    assert_eq!(fmi2.lines().count(), 3002);
+    assert!(fmi2 == fmi3, "the FMI 3.0 pair's CSV differs from the FMI 2.0 pair's");
+}
+
+#[test]
+fn a_system_may_mix_the_versions() {
+    let fmi2 = run_robot("mixed-reference", FMI2_PLANT, FMI2_CONTROLLER, &[]);
+    for (plant, controller) in [(FMI3_PLANT, FMI2_CONTROLLER), (FMI2_PLANT, FMI3_CONTROLLER)] {
+        let mixed = run_robot("mixed", plant, controller, &[]);
+        assert!(mixed == fmi2, "{plant} + {controller} differs from the FMI 2.0 pair");
+    }
+}
+
+#[test]
+fn enumeration_and_boolean_parameters_cross_as_fmi3_types() {
+    // vex-hardware.json sets three Enumerations; the Boolean is the plant's motor_coast.
+    let extra = [
+        "--params",
+        "systems/params/vex-hardware.json",
+        "--param",
+        "plant.motor_coast=true",
+    ];
+    let fmi2 = run_robot("hardware-fmi2", FMI2_PLANT, FMI2_CONTROLLER, &extra);
+    let fmi3 = run_robot("hardware-fmi3", FMI3_PLANT, FMI3_CONTROLLER, &extra);
+    let default = run_robot("hardware-default", FMI2_PLANT, FMI2_CONTROLLER, &[]);
+    assert!(fmi2 != default, "the parameters change the run");
+    assert!(
+        fmi2 == fmi3,
+        "with Enumeration and Boolean parameters, FMI 3.0 differs from FMI 2.0"
+    );
+}
+
+#[test]
+fn the_call_log_names_the_fmi3_functions_and_their_arguments() {
+    let dir = temp_dir("fmi3-calls");
+    let system = robot_system(&dir, FMI3_PLANT, FMI2_CONTROLLER);
+    let csv = dir.join("calls.csv");
+    let args = [
+        "run",
+        &system,
+        "--stop",
+        "0.002",
+        "--no-plot",
+        "-o",
+        csv.to_str().unwrap(),
+        "--log-fmi-calls",
+        "--param",
+        "plant.motor_curve=table",
+    ];
+    let (ok, _, stderr) = run_cosim(&args, &root());
+    assert!(ok, "{stderr}");
+    for expected in [
+        "[plant] fmi3InstantiateCoSimulation(instanceName=\"plant\", loggingOn=false) -> OK",
+        "[plant] fmi3EnterInitializationMode(toleranceDefined=false, startTime=0.0, stopTimeDefined=true, stopTime=0.002) -> OK",
+        "[plant] fmi3DoStep(currentCommunicationPoint=0.0, communicationStepSize=0.001, noSetFMUStatePriorToCurrentPoint=true) (terminateSimulation=false, lastSuccessfulTime=0.001) -> OK",
+        "[plant] fmi3SetInt64(vr=",
+        "[plant] fmi3GetFloat64(vr=",
+        "[plant] fmi3GetInt32(vr=",
+        "[plant] fmi3FreeInstance()",
+        "[controller] fmi2Instantiate(instanceName=\"controller\", fmuType=fmi2CoSimulation, loggingOn=false) -> OK",
+        "[controller] fmi2SetupExperiment(",
+    ] {
+        assert!(stderr.contains(expected), "no '{expected}' in\n{stderr}");
+    }
+    assert!(!stderr.contains("[plant] fmi2"), "{stderr}");
+}
+
+#[test]
+fn info_names_the_version_and_the_platform() {
+    let (ok, text, err) = run_cosim(&["info", &fmu(FMI3_PLANT)], &root());
+    assert!(ok, "{err}");
+    assert!(text.contains("  FMI Version     3.0\n"), "{text}");
+    assert!(text.contains("  Platforms       x86_64-linux\n"), "{text}");
+    let (ok, fmi2, err) = run_cosim(&["info", &fmu(FMI2_PLANT)], &root());
+    assert!(ok, "{err}");
+    // The same variables in the same words, with FMI 3.0's type names and its
+    // independent variable (FMI 3.0 requires one, FMI 2.0 does not).
+    let variables = |text: &str| text.split_once("\nVariables").unwrap().1.to_string();
+    let fmi3_as_fmi2 = variables(&text)
+        .lines()
+        .filter(|line| !line.trim_start().starts_with("time "))
+        .map(|line| {
+            line.replacen(" Float64 ", " Real    ", 1)
+                .replacen(" Int32   ", " Integer ", 1)
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    assert!(
+        text.contains("  theta                    output      Float64"),
+        "{text}"
+    );
+    assert!(
+        text.contains("  time                     independent Float64"),
+        "{text}"
+    );
+    assert_eq!(fmi3_as_fmi2 + "\n", variables(&fmi2));
+}
+
+#[test]
+fn the_ssp_of_the_fmi3_pair_runs_as_the_fmi2_ssp() {
+    let dir = temp_dir("fmi3-ssp");
+    let run = |ssp: &str, name: &str| {
+        let csv = dir.join(name);
+        let args = ["run", ssp, "-o", csv.to_str().unwrap(), "--no-plot", "--stop", "2"];
+        let (ok, _, stderr) = run_cosim(&args, &root());
+        assert!(ok, "{ssp}: {stderr}");
+        std::fs::read_to_string(csv).unwrap()
+    };
+    let fmi2 = run(&fmu("BalancingRobotSystem.ssp"), "fmi2.csv");
+    let fmi3 = run(&fmu("fmi3/BalancingRobotSystem.ssp"), "fmi3.csv");
+    assert_eq!(fmi2.lines().count(), 2002);
+    assert!(fmi2 == fmi3, "the FMI 3.0 SSP's run differs from the FMI 2.0 SSP's");
+}
+
+/// FMI 3.0's `terminateSimulation` ends the run where FMI 2.0's discard with
+/// `fmi2Terminated` does: the Feedthrough test FMU asks to stop at `stop_at`, in both builds.
+#[test]
+fn an_fmi3_request_to_stop_ends_the_run_as_the_fmi2_one_does() {
+    let run = |relative: &str| {
+        let args = [
+            "simulate",
+            &fmu(relative),
+            "--stop",
+            "1",
+            "--step",
+            "0.1",
+            "--param",
+            "stop_at=0.5",
+        ];
+        let outcome = cosim_in_fresh_tmpdir(&relative.replace('/', "-"), &args);
+        assert_eq!(outcome.code, Some(0), "{relative}: {}", outcome.stderr);
+        assert!(outcome.left_behind.is_empty(), "{:?}", outcome.left_behind);
+        outcome
+    };
+    let (fmi2, fmi3) = (run("test/Feedthrough.fmu"), run("fmi3/test/Feedthrough.fmu"));
+    assert_eq!(
+        row_times(&fmi3.csv),
+        ["0.0", "0.1", "0.2", "0.30000000000000004", "0.4", "0.5"]
+    );
+    assert!(fmi2.csv == fmi3.csv, "FMI 2.0:\n{}\nFMI 3.0:\n{}", fmi2.csv, fmi3.csv);
+    assert!(
+        fmi3.stderr.contains(
+            "WARN: instance 'Feedthrough' asked to stop at t = 0.5 (fmi3DoStep's terminateSimulation): the run ends there"
+        ),
+        "{}",
+        fmi3.stderr
+    );
+}
+
+/// Two Gains chained by every wire type (Float64, Int32, Boolean) with a signal in front:
+/// the FMI 3.0 build and the FMI 2.0 build give the same rows.
+#[test]
+fn every_wire_type_crosses_between_fmi3_instances_as_between_fmi2_ones() {
+    let run = |gain: &str| {
+        let json = format!(
+            r#"{{ "fmus": [
+                  {{ "path": "{0}", "name": "a", "parameters": {{ "k": 2.5 }}, "start": {{ "ni": 7, "bi": true }} }},
+                  {{ "path": "{0}", "name": "b", "parameters": {{ "k": -1 }} }} ],
+                "connections": ["a.y -> b.u", "a.no -> b.ni", "a.bo -> b.bi"],
+                "signals": [{{ "to": "a.u", "kind": "ramp", "slope": 1 }}],
+                "stop_time": 0.5, "step_size": 0.1, "algorithm": "jacobi" }}"#,
+            fmu(gain)
+        );
+        let (_, memory) = run(&json);
+        memory
+    };
+    let (fmi2, fmi3) = (run("test/Gain.fmu"), run("fmi3/test/Gain.fmu"));
+    assert_eq!(fmi2.time.len(), 6);
+    let csv = |recording: &cosim::Recording| {
+        let mut bytes = Vec::new();
+        recording.write_csv(&mut bytes, false).unwrap();
+        String::from_utf8(bytes).unwrap()
+    };
+    assert!(
+        csv(&fmi2) == csv(&fmi3),
+        "FMI 2.0:\n{}\nFMI 3.0:\n{}",
+        csv(&fmi2),
+        csv(&fmi3)
+    );
+    let last = |name: &str| *fmi3.series(name).unwrap().last().unwrap();
+    assert_eq!(
+        (last("b.no"), last("b.bo")),
+        (7.0, 1.0),
+        "Int32 and Boolean went through"
+    );
+}
+
+/// A variable of a type the master does not exchange is named, with the reason, when a
+/// system refers to it: here a Float32 output added to the FMI 3.0 Gain's description.
+#[test]
+fn an_fmi3_variable_of_another_type_is_refused_by_name() {
+    let dir = temp_dir("fmi3-float32");
+    let original = std::fs::read(fmu("fmi3/test/Gain.fmu")).unwrap();
+    let mut archive = zip::ZipArchive::new(std::io::Cursor::new(original)).unwrap();
+    let mut entries: Vec<(String, Vec<u8>)> = Vec::new();
+    for index in 0..archive.len() {
+        let mut entry = archive.by_index(index).unwrap();
+        let mut bytes = Vec::new();
+        std::io::Read::read_to_end(&mut entry, &mut bytes).unwrap();
+        entries.push((entry.name().to_string(), bytes));
+    }
+    for (name, bytes) in &mut entries {
+        if name == "modelDescription.xml" {
+            let xml = String::from_utf8(bytes.clone()).unwrap().replace(
+                "  </ModelVariables>",
+                r#"    <Float32 name="f32" valueReference="99" causality="output" variability="continuous"/>
+  </ModelVariables>"#,
+            );
+            *bytes = xml.into_bytes();
+        }
+    }
+    let path = dir.join("Gain32.fmu");
+    let borrowed: Vec<(&str, &[u8])> = entries.iter().map(|(n, b)| (n.as_str(), b.as_slice())).collect();
+    system_description::test_models::write_zip(&path, &borrowed);
+    let json = format!(
+        r#"{{ "fmus": [{{ "path": "{0}", "name": "a" }}, {{ "path": "{0}", "name": "b" }}],
+            "connections": ["a.f32 -> b.u"], "stop_time": 0.1, "step_size": 0.1 }}"#,
+        path.display()
+    );
+    let error = error_of(&json);
+    assert!(
+        error.ends_with(&format!(
+            "instance 'a' ({}) has variable 'f32', a Float32 variable, which cosim does not support (it exchanges scalar Float64, Int32, Boolean and Enumeration variables)",
+            path.display()
+        )),
+        "{error}"
+    );
+}
