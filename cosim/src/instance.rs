@@ -48,8 +48,8 @@ pub struct FmuInstance {
     warned: Vec<u32>,
     /// FMI 3.0: the start and stop time, which `fmi3EnterInitializationMode` takes.
     experiment: (f64, Option<f64>),
-    /// FMI 3.0: the value references of the Enumeration variables, sorted.
-    enumerations: Vec<u32>,
+    /// FMI 3.0: the value references of the Enumeration variables.
+    enumerations: EnumerationReferences,
     /// FMI 3.0: Booleans as the C `bool`s it exchanges, kept so a call does not allocate.
     booleans: Vec<bool>,
     initialized: bool,
@@ -208,8 +208,8 @@ impl FmuInstance {
             eprintln!("[{name}] {call}(instanceName=\"{name}\", {what}loggingOn={logging_on}) -> OK");
         }
         let enumerations = match version {
-            FmiVersion::Fmi2 => Vec::new(),
-            FmiVersion::Fmi3 => enumeration_references(&fmu),
+            FmiVersion::Fmi2 => EnumerationReferences::None,
+            FmiVersion::Fmi3 => EnumerationReferences::of(&fmu),
         };
         let instance = FmuInstance {
             name: name.into(),
@@ -711,7 +711,7 @@ impl FmuInstance {
     /// Whether an FMI 3.0 Integer call holds an Enumeration, which needs fmi3Get/SetInt64.
     #[inline(always)]
     fn holds_enumeration(&self, vrs: &[u32]) -> bool {
-        !self.enumerations.is_empty() && vrs.iter().any(|vr| self.enumerations.binary_search(vr).is_ok())
+        self.enumerations.any(vrs)
     }
 
     /// Integer and Enumeration values; an FMI 3.0 call that holds an Enumeration goes
@@ -747,13 +747,27 @@ impl FmuInstance {
         if self.fmu.version == FmiVersion::Fmi2 {
             return self.exchange(Call::GetBoolean, get_fmi2_boolean, vrs, values, time);
         }
+        self.with_booleans(vrs.len(), |instance, booleans| {
+            let result = instance.exchange(Call::GetBoolean, get_fmi3_boolean, vrs, &mut *booleans, time);
+            for (value, &boolean) in values.iter_mut().zip(&*booleans) {
+                *value = boolean as i32;
+            }
+            result
+        })
+    }
+
+    /// Lends `exchange` `n` C `bool`s for an FMI 3.0 Boolean call: on the stack when there
+    /// are few (every call of the stepping loop), else the instance's reused vector.
+    #[inline(always)]
+    fn with_booleans<T>(&mut self, n: usize, exchange: impl FnOnce(&mut Self, &mut [bool]) -> T) -> T {
+        const ON_THE_STACK: usize = 32;
+        if n <= ON_THE_STACK {
+            return exchange(self, &mut [false; ON_THE_STACK][..n]);
+        }
         let mut booleans = std::mem::take(&mut self.booleans);
         booleans.clear();
-        booleans.resize(vrs.len(), false);
-        let result = self.exchange(Call::GetBoolean, get_fmi3_boolean, vrs, &mut booleans[..], time);
-        for (value, &boolean) in values.iter_mut().zip(&booleans) {
-            *value = boolean as i32;
-        }
+        booleans.resize(n, false);
+        let result = exchange(self, &mut booleans);
         self.booleans = booleans;
         result
     }
@@ -785,24 +799,65 @@ impl FmuInstance {
         if self.fmu.version == FmiVersion::Fmi2 {
             return self.exchange(Call::SetBoolean, set_fmi2_boolean, vrs, values, time);
         }
-        let mut booleans = std::mem::take(&mut self.booleans);
-        booleans.clear();
-        booleans.extend(values.iter().map(|&value| value != 0));
-        let result = self.exchange(Call::SetBoolean, set_fmi3_boolean, vrs, &booleans[..], time);
-        self.booleans = booleans;
-        result
+        self.with_booleans(vrs.len(), |instance, booleans| {
+            for (boolean, &value) in booleans.iter_mut().zip(values) {
+                *boolean = value != 0;
+            }
+            instance.exchange(Call::SetBoolean, set_fmi3_boolean, vrs, &*booleans, time)
+        })
     }
 }
 
 /// The value references of an FMI 3.0 FMU's Enumeration variables, sorted.
-fn enumeration_references(fmu: &Fmu) -> Vec<u32> {
-    let mut references: Vec<u32> = (fmu.description.variables.iter())
-        .filter(|v| v.var_type == VarType::Enumeration)
-        .map(|v| v.value_reference)
-        .collect();
-    references.sort_unstable();
-    references.dedup();
-    references
+/// The value references of an FMI 3.0 FMU's Enumerations, which need fmi3Get/SetInt64.
+/// Asked of every Integer call in the stepping loop, so one bit per value reference when
+/// they are small (the usual case: a load and a test per value reference), else sorted.
+enum EnumerationReferences {
+    None,
+    Bits(Vec<u64>),
+    Sorted(Vec<u32>),
+}
+
+impl EnumerationReferences {
+    /// Value references up to this many bits are kept as bits (128 KiB at the most).
+    const MOST_BITS: u32 = 1 << 20;
+
+    fn of(fmu: &Fmu) -> EnumerationReferences {
+        Self::from_references(
+            (fmu.description.variables.iter())
+                .filter(|v| v.var_type == VarType::Enumeration)
+                .map(|v| v.value_reference)
+                .collect(),
+        )
+    }
+
+    fn from_references(mut references: Vec<u32>) -> EnumerationReferences {
+        references.sort_unstable();
+        references.dedup();
+        match references.last() {
+            None => EnumerationReferences::None,
+            Some(&last) if last < Self::MOST_BITS => {
+                let mut bits = vec![0_u64; last as usize / 64 + 1];
+                for vr in references {
+                    bits[vr as usize / 64] |= 1 << (vr % 64);
+                }
+                EnumerationReferences::Bits(bits)
+            }
+            Some(_) => EnumerationReferences::Sorted(references),
+        }
+    }
+
+    #[inline(always)]
+    fn any(&self, vrs: &[u32]) -> bool {
+        match self {
+            EnumerationReferences::None => false,
+            EnumerationReferences::Bits(bits) => vrs.iter().any(|&vr| {
+                bits.get(vr as usize / 64)
+                    .is_some_and(|word| word & (1 << (vr % 64)) != 0)
+            }),
+            EnumerationReferences::Sorted(sorted) => vrs.iter().any(|vr| sorted.binary_search(vr).is_ok()),
+        }
+    }
 }
 
 /// What `fmi3DoStep` answers besides its status (FMI 2.0 answers none of it).
@@ -931,5 +986,29 @@ impl Drop for FmuInstance {
             }
         };
         emergency::forget_instance(&self.c_name);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::EnumerationReferences;
+
+    /// Small value references as bits, large ones sorted: both find exactly the
+    /// Enumerations among a call's value references.
+    #[test]
+    fn enumerations_are_found_among_a_calls_value_references() {
+        let small = EnumerationReferences::from_references(vec![70, 3, 64]);
+        let large = EnumerationReferences::from_references(vec![3, 1 << 30, 64, 70]);
+        assert!(matches!(small, EnumerationReferences::Bits(_)));
+        assert!(matches!(large, EnumerationReferences::Sorted(_)));
+        for references in [&small, &large] {
+            assert!(references.any(&[0, 1, 3]));
+            assert!(references.any(&[64]) && references.any(&[5, 70]));
+            assert!(!references.any(&[0, 1, 2, 4, 63, 65, 71, 1 << 20, u32::MAX]));
+            assert!(!references.any(&[]));
+        }
+        assert!(large.any(&[1 << 30]) && !small.any(&[1 << 30]));
+        let none = EnumerationReferences::from_references(Vec::new());
+        assert!(matches!(none, EnumerationReferences::None) && !none.any(&[0, 3]));
     }
 }
