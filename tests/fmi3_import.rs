@@ -235,6 +235,51 @@ fn every_wire_type_crosses_between_fmi3_instances_as_between_fmi2_ones() {
     );
 }
 
+/// An Enumeration connected beside an Integer between two FMI 3.0 Feedthroughs: the
+/// stepping loop's Integer calls hold an Enumeration, so they go value by value, the
+/// Enumeration through fmi3Get/SetInt64 and the Integer through fmi3Get/SetInt32; the rows
+/// are the FMI 2.0 build's.
+#[test]
+fn a_connected_enumeration_crosses_between_fmi3_instances_through_int64() {
+    let dir = temp_dir("fmi3-enumeration");
+    let run = |feedthrough: &str| {
+        let json = format!(
+            r#"{{ "fmus": [
+                  {{ "path": "{0}", "name": "a", "start": {{ "choice_in": "three", "integer_in": 5 }} }},
+                  {{ "path": "{0}", "name": "b" }} ],
+                "connections": ["a.choice_out -> b.choice_in", "a.integer_out -> b.integer_in"],
+                "record": ["b.choice_out", "b.integer_out"],
+                "stop_time": 0.3, "step_size": 0.1, "algorithm": "gauss-seidel" }}"#,
+            fmu(feedthrough)
+        );
+        let name = feedthrough.replace('/', "_");
+        let (system, csv) = (dir.join(format!("{name}.json")), dir.join(format!("{name}.csv")));
+        std::fs::write(&system, json).unwrap();
+        let args = [
+            "run",
+            system.to_str().unwrap(),
+            "-o",
+            csv.to_str().unwrap(),
+            "--no-plot",
+            "--log-fmi-calls",
+        ];
+        let (ok, _, stderr) = run_cosim(&args, &root());
+        assert!(ok, "{feedthrough}: {stderr}");
+        (std::fs::read_to_string(csv).unwrap(), stderr)
+    };
+    let ((fmi2, _), (fmi3, calls)) = (run("test/Feedthrough.fmu"), run("fmi3/test/Feedthrough.fmu"));
+    assert!(fmi2 == fmi3, "FMI 2.0:\n{fmi2}\nFMI 3.0:\n{fmi3}");
+    assert!(fmi3.lines().last().unwrap().ends_with(",3,5"), "{fmi3}");
+    for call in [
+        "[b] fmi3SetInt64(vr=[",
+        "[b] fmi3SetInt32(vr=[",
+        "[a] fmi3GetInt64(vr=[",
+        "[a] fmi3GetInt32(vr=[",
+    ] {
+        assert!(calls.contains(call), "no {call} in:\n{calls}");
+    }
+}
+
 /// A variable of a type the master does not exchange is named, with the reason, when a
 /// system refers to it: here a Float32 output added to the FMI 3.0 Gain's description.
 #[test]

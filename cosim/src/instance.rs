@@ -718,7 +718,21 @@ impl FmuInstance {
     /// value by value (Enumerations are parameters: no stepping loop sends them).
     #[inline]
     pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32], time: f64) -> Result<()> {
-        if !self.holds_enumeration(vrs) {
+        let holds_enumeration = self.holds_enumeration(vrs);
+        self.get_integer_laid_out(vrs, values, time, holds_enumeration)
+    }
+
+    /// [`FmuInstance::get_integer`] for a caller that knows whether `vrs` holds an
+    /// Enumeration (the system's layout, once for the whole run).
+    #[inline]
+    pub fn get_integer_laid_out(
+        &mut self,
+        vrs: &[u32],
+        values: &mut [i32],
+        time: f64,
+        holds_enumeration: bool,
+    ) -> Result<()> {
+        if !holds_enumeration || self.fmu.version == FmiVersion::Fmi2 {
             return self.exchange(Call::GetInteger, get_int32, vrs, values, time);
         }
         for (vr, value) in vrs.iter().zip(values) {
@@ -780,7 +794,21 @@ impl FmuInstance {
     /// As [`FmuInstance::get_integer`].
     #[inline]
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32], time: f64) -> Result<()> {
-        if !self.holds_enumeration(vrs) {
+        let holds_enumeration = self.holds_enumeration(vrs);
+        self.set_integer_laid_out(vrs, values, time, holds_enumeration)
+    }
+
+    /// [`FmuInstance::set_integer`] for a caller that knows whether `vrs` holds an
+    /// Enumeration.
+    #[inline]
+    pub fn set_integer_laid_out(
+        &mut self,
+        vrs: &[u32],
+        values: &[i32],
+        time: f64,
+        holds_enumeration: bool,
+    ) -> Result<()> {
+        if !holds_enumeration || self.fmu.version == FmiVersion::Fmi2 {
             return self.exchange(Call::SetInteger, set_int32, vrs, values, time);
         }
         for (vr, value) in vrs.iter().zip(values) {

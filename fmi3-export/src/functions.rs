@@ -195,14 +195,20 @@ instance_call!(terminate);
 instance_call!(reset);
 
 /// Every variable here is a scalar: `nValues` must equal `nValueReferences`.
+#[inline]
 fn scalars(nvr: usize, nvalues: usize) -> Result<(), Failure> {
     if nvr == nvalues {
         Ok(())
     } else {
-        Err(Failure::Refused(format!(
-            "nValues {nvalues} differs from nValueReferences {nvr}: every variable of this FMU is a scalar"
-        )))
+        Err(not_scalars(nvr, nvalues))
     }
+}
+
+#[cold]
+fn not_scalars(nvr: usize, nvalues: usize) -> Failure {
+    Failure::Refused(format!(
+        "nValues {nvalues} differs from nValueReferences {nvr}: every variable of this FMU is a scalar"
+    ))
 }
 
 /// The requested `Float64` values with `time` among them: the table's values in one get
@@ -382,6 +388,7 @@ impl StepResults<'_> {
 
 /// # Safety
 /// Each pointer NULL or valid for a write.
+#[inline]
 unsafe fn step_results<'a>(
     event_handling_needed: *mut fmi3Boolean,
     terminate_simulation: *mut fmi3Boolean,

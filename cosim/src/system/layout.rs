@@ -106,6 +106,9 @@ pub struct PortSet {
     real: Values<f64>,
     integer: Values<i32>,
     boolean: Values<i32>,
+    /// Per instance, whether its Integer ports hold an Enumeration: known here once, so
+    /// that the stepping loop's FMI 3.0 calls need not ask (see `FmuInstance::set_integer`).
+    integer_holds_enumeration: Vec<bool>,
     positions: HashMap<(usize, VarType, u32), usize>,
 }
 
@@ -113,15 +116,18 @@ impl PortSet {
     /// Ports for these variables (duplicates share one), sorted per instance and type.
     fn new(names: &Names, variables: impl IntoIterator<Item = VariableId>) -> PortSet {
         let mut per_instance = vec![BTreeSet::new(); names.count()];
+        let mut integer_holds_enumeration = vec![false; names.count()];
         for id in variables {
             let variable = names.get(id);
             per_instance[id.instance].insert((variable.var_type.wire(), variable.value_reference));
+            integer_holds_enumeration[id.instance] |= variable.var_type == VarType::Enumeration;
         }
         let mut positions = HashMap::new();
         PortSet {
             real: Values::lay_out(VarType::Real, &per_instance, &mut positions),
             integer: Values::lay_out(VarType::Integer, &per_instance, &mut positions),
             boolean: Values::lay_out(VarType::Boolean, &per_instance, &mut positions),
+            integer_holds_enumeration,
             positions,
         }
     }
@@ -173,7 +179,7 @@ impl PortSet {
         let (vrs, values) = self.real.of_mut(position);
         instance.get_real(vrs, values, time)?;
         let (vrs, values) = self.integer.of_mut(position);
-        instance.get_integer(vrs, values, time)?;
+        instance.get_integer_laid_out(vrs, values, time, self.integer_holds_enumeration[position])?;
         let (vrs, values) = self.boolean.of_mut(position);
         instance.get_boolean(vrs, values, time)
     }
@@ -184,7 +190,7 @@ impl PortSet {
         let (vrs, values) = self.real.of(position);
         instance.set_real(vrs, values, time)?;
         let (vrs, values) = self.integer.of(position);
-        instance.set_integer(vrs, values, time)?;
+        instance.set_integer_laid_out(vrs, values, time, self.integer_holds_enumeration[position])?;
         let (vrs, values) = self.boolean.of(position);
         instance.set_boolean(vrs, values, time)
     }
