@@ -89,10 +89,12 @@ def gym_rates(steps):
     started = time.perf_counter()
     for _ in range(steps // 64):
         vector.step(actions)
+    # Taken here: the dict below runs the single envs first, which must not count.
+    vector_rate = (steps // 64) * 64 / (time.perf_counter() - started)
     return {
         "single": stepped(made, 127, steps),
         "unwrapped": stepped(made.unwrapped, 127, steps),
-        "vector": (steps // 64) * 64 / (time.perf_counter() - started),
+        "vector": vector_rate,
         "cartpole": stepped(gymnasium.make("CartPole-v1"), 1, steps),
     }
 

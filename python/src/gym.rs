@@ -15,7 +15,10 @@ use cosim::system_description::SystemDescription;
 use cosim::{FmuSet, Observer, Options, Recording, System};
 use pyo3::prelude::*;
 use pyo3::types::PyByteArray;
+use std::sync::atomic::Ordering::SeqCst;
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize};
 use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError};
+use std::time::{Duration, Instant};
 
 /// The variable the agent's command sets.
 const COMMAND: &str = "plant.motor_command";
@@ -332,10 +335,6 @@ struct Chunk {
     outcomes: Vec<Outcome>,
     /// The first robot that failed in this step, with the error.
     failure: Option<(usize, cosim::Error)>,
-    /// Steps asked of the chunk's worker and steps it finished; `quit` ends it.
-    asked: u64,
-    done: u64,
-    quit: bool,
 }
 
 impl Chunk {
@@ -362,35 +361,77 @@ impl Chunk {
     }
 }
 
-/// A chunk and the condition its worker waits on.
+/// A chunk and the handshake with its worker: steps asked and steps done, counted, and a
+/// condition to sleep on when a wait is long (`sleepers` counts who sleeps on it, so that
+/// a signal with nobody asleep costs no system call). Every access is `SeqCst`: a waiter
+/// counts itself and then reads the counts, a signaller writes the counts and then reads
+/// `sleepers`, and one of the two sees the other's write.
 struct Shared {
     chunk: Mutex<Chunk>,
+    asked: AtomicU64,
+    done: AtomicU64,
+    quit: AtomicBool,
+    sleepers: AtomicUsize,
+    park: Mutex<()>,
     wake: Condvar,
+}
+
+/// How long a wait spins before it sleeps. A chunk's step takes tens of µs, and so does
+/// waking a sleeping thread: sleeping at every step made two threads slower than one
+/// (docs/performance.md). Between an agent's steps longer than this, the worker sleeps.
+const SPIN: Duration = Duration::from_micros(200);
+
+impl Shared {
+    /// Returns once `ready` holds: spinning first, then asleep until [`Shared::signal`].
+    fn wait_until(&self, ready: impl Fn(&Shared) -> bool) {
+        let started = Instant::now();
+        while !ready(self) {
+            if started.elapsed() > SPIN {
+                let mut parked = lock(&self.park);
+                self.sleepers.fetch_add(1, SeqCst);
+                while !ready(self) {
+                    parked = self.wake.wait(parked).unwrap_or_else(PoisonError::into_inner);
+                }
+                self.sleepers.fetch_sub(1, SeqCst);
+                return;
+            }
+            std::hint::spin_loop();
+        }
+    }
+
+    /// Wakes a sleeping waiter. Taking `park` first means a waiter that saw the old counts
+    /// is asleep on `wake` by now, so it cannot miss this.
+    fn signal(&self) {
+        if self.sleepers.load(SeqCst) > 0 {
+            drop(lock(&self.park));
+            self.wake.notify_all();
+        }
+    }
 }
 
 /// The worker of a chunk: waits for a step, steps the chunk's robots, says it is done.
 fn work(shared: &Shared, reading: Reading) {
-    let mut chunk = lock(&shared.chunk);
+    let mut seen = 0;
     loop {
-        chunk = shared
-            .wake
-            .wait_while(chunk, |c| c.asked == c.done && !c.quit)
-            .unwrap_or_else(PoisonError::into_inner);
-        if chunk.quit {
+        shared.wait_until(|s| s.asked.load(SeqCst) != seen || s.quit.load(SeqCst));
+        if shared.quit.load(SeqCst) {
             return;
         }
+        seen = shared.asked.load(SeqCst);
+        let mut chunk = lock(&shared.chunk);
         let stepped = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| chunk.step_all(reading)));
         if stepped.is_err() {
             let first = chunk.first;
             chunk.failure = Some((first, system("a robot's step panicked")));
         }
-        chunk.done = chunk.asked;
-        shared.wake.notify_all();
+        drop(chunk);
+        shared.done.store(seen, SeqCst);
+        shared.signal();
     }
 }
 
 /// The robots of a vector env on threads: chunk 0 on the calling thread, every other on a
-/// worker thread of its own that sleeps between steps.
+/// worker thread of its own that waits between steps ([`Shared::wait_until`]).
 struct Gang {
     chunks: Vec<Arc<Shared>>,
     workers: Vec<std::thread::JoinHandle<()>>,
@@ -411,12 +452,14 @@ impl Gang {
                 observations: vec![0.0; count * reading.observed],
                 outcomes: vec![Outcome::default(); count],
                 failure: None,
-                asked: 0,
-                done: 0,
-                quit: false,
             };
             chunks.push(Arc::new(Shared {
                 chunk: Mutex::new(chunk),
+                asked: AtomicU64::new(0),
+                done: AtomicU64::new(0),
+                quit: AtomicBool::new(false),
+                sleepers: AtomicUsize::new(0),
+                park: Mutex::new(()),
                 wake: Condvar::new(),
             }));
         }
@@ -444,18 +487,12 @@ impl Gang {
     /// Steps every chunk (the workers' and this thread's) and waits for all of them.
     fn step(&self, reading: Reading) {
         for shared in &self.chunks[1..] {
-            lock(&shared.chunk).asked += 1;
-            shared.wake.notify_all();
+            shared.asked.fetch_add(1, SeqCst);
+            shared.signal();
         }
         lock(&self.chunks[0].chunk).step_all(reading);
         for shared in &self.chunks[1..] {
-            let chunk = lock(&shared.chunk);
-            drop(
-                shared
-                    .wake
-                    .wait_while(chunk, |c| c.done != c.asked)
-                    .unwrap_or_else(PoisonError::into_inner),
-            );
+            shared.wait_until(|s| s.done.load(SeqCst) == s.asked.load(SeqCst));
         }
     }
 }
@@ -463,8 +500,8 @@ impl Gang {
 impl Drop for Gang {
     fn drop(&mut self) {
         for shared in &self.chunks[1..] {
-            lock(&shared.chunk).quit = true;
-            shared.wake.notify_all();
+            shared.quit.store(true, SeqCst);
+            shared.signal();
         }
         for worker in self.workers.drain(..) {
             let _ = worker.join();
