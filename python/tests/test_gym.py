@@ -154,6 +154,10 @@ def test_frames_show_the_robot_and_human_mode_writes_the_view(tmp_path):
 
 def test_a_linear_policy_learned_with_numpy_balances():
     policy = cg.train_linear_policy(seed=0)
-    env = cg.BalancingRobotEnv(action="continuous", true_state=True, time_limit=5.0)
-    observations, _, fallen, _ = episode(env, policy, seed=123)
-    assert not fallen and np.abs(observations[:, cg.COLUMNS.index("plant.theta")]).max() < 0.3
+    env = cg.BalancingRobotEnv(action="continuous", true_state=True)
+    for seed in (123, 2024):
+        observations, _, fallen, _ = episode(env, policy, seed=seed)
+        assert len(observations) == 10_001, "a whole episode of the default 10 s"
+        assert not fallen and np.abs(observations[:, cg.COLUMNS.index("plant.theta")]).max() < 0.3
+    with pytest.raises(ValueError, match="weights: 18 values are needed"):
+        cg.LinearPolicy(np.zeros(9), 0.0, policy.center, policy.scale)

@@ -15,4 +15,4 @@ def test_the_notebook_runs(tmp_path):
     assert shown and shown[0]["data"]["text/html"].startswith("<iframe srcdoc="), "the run's view inline"
     printed = "".join(o.get("text", "") for o in outputs if o.output_type == "stream")
     assert "gain pairs balance" in printed and "fallen at t = " in printed
-    assert "learned policy: still up after 5 s" in printed
+    assert "learned policy: still up after 10 s" in printed

@@ -70,29 +70,51 @@ class PDPolicy:
 
 
 class LinearPolicy:
-    """command = clip(weights · (sensors - center) / scale + bias, ±127), over the nine
-    sensor counts of the observation."""
+    """command = clip(weights · features + bias, ±127), the features the nine sensor counts
+    of the observation, centred and scaled, and their change since the previous step
+    (the speeds no count shows: a law on the counts alone has no damping of the cart's
+    drift). ``weights`` has 18 entries, the counts' then the changes'. Call
+    :meth:`reset` at the start of each episode; its first step sees no change."""
 
     def __init__(self, weights: npt.NDArray[np.float64], bias: float, center: npt.NDArray[np.float64],
                  scale: npt.NDArray[np.float64], discrete: bool = False) -> None:
         self.weights, self.bias = np.asarray(weights, dtype=np.float64), float(bias)
+        if self.weights.shape != (2 * len(SENSORS),):
+            raise ValueError("weights: %d values are needed (the counts' then their changes'), not %s"
+                             % (2 * len(SENSORS), self.weights.shape))
         self.center, self.scale, self.discrete = center, scale, discrete
+        self._previous: Optional[npt.NDArray[np.float64]] = None
+
+    def reset(self) -> None:
+        """Forgets the previous step's counts: a new episode starts."""
+        self._previous = None
 
     def __call__(self, observation: npt.NDArray[np.float64]) -> Any:
-        features = (observation[:len(SENSORS)] - self.center) / self.scale
+        sensors = np.asarray(observation[:len(SENSORS)], dtype=np.float64)
+        features = _features(sensors, sensors if self._previous is None else self._previous, self.center, self.scale)
+        self._previous = sensors.copy()
         command = float(np.clip(self.weights @ features + self.bias, -COMMAND_LIMIT, COMMAND_LIMIT))
         return _action(command, self.discrete)
+
+
+def _features(sensors: npt.NDArray[np.float64], previous: npt.NDArray[np.float64], center: npt.NDArray[np.float64],
+              scale: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+    """The linear policy's features of one robot (1-D) or of many (one row each)."""
+    return np.concatenate([(sensors - center) / scale, sensors - previous], axis=-1)
 
 
 def _returns(envs: BalancingRobotVectorEnv, candidates: npt.NDArray[np.float64], center: npt.NDArray[np.float64],
              scale: npt.NDArray[np.float64], seed: int) -> npt.NDArray[np.float64]:
     """Each candidate's return over one episode of its own robot."""
     observations, _ = envs.reset(seed=seed)
+    previous = observations[:, :len(SENSORS)].copy()
     weights, bias = candidates[:, :-1], candidates[:, -1]
     total = np.zeros(len(candidates))
     alive = np.ones(len(candidates), dtype=np.bool_)
     while alive.any():
-        features = (observations[:, :len(SENSORS)] - center) / scale
+        sensors = observations[:, :len(SENSORS)]
+        features = _features(sensors, previous, center, scale)
+        previous = sensors.copy()
         commands = np.clip(np.einsum("ij,ij->i", weights, features) + bias, -COMMAND_LIMIT, COMMAND_LIMIT)
         observations, rewards, terminated, truncated, _ = envs.step(commands[:, None])
         total += np.where(alive, rewards, 0.0)
@@ -100,7 +122,7 @@ def _returns(envs: BalancingRobotVectorEnv, candidates: npt.NDArray[np.float64],
     return total
 
 
-def train_linear_policy(*, iterations: int = 15, population: int = 48, elite: int = 8, episode_time: float = 5.0,
+def train_linear_policy(*, iterations: int = 25, population: int = 48, elite: int = 8, episode_time: float = 10.0,
                         seed: int = 0, threads: Optional[int] = None, **keywords: Any) -> LinearPolicy:
     """A :class:`LinearPolicy` found by the cross-entropy method with numpy alone: each
     iteration draws ``population`` weight vectors from a Gaussian, runs one episode of
@@ -112,7 +134,7 @@ def train_linear_policy(*, iterations: int = 15, population: int = 48, elite: in
     upright, _ = envs.reset(seed=seed, options={"params": {"plant.theta0": 0.0}})
     center = np.median(upright[:, :len(SENSORS)], axis=0)
     scale = np.maximum(upright[:, :len(SENSORS)].std(axis=0), 1.0)
-    mean, std = np.zeros(len(SENSORS) + 1), np.full(len(SENSORS) + 1, 5.0)
+    mean, std = np.zeros(2 * len(SENSORS) + 1), np.full(2 * len(SENSORS) + 1, 5.0)
     for iteration in range(iterations):
         candidates = mean + std * rng.standard_normal((population, len(mean)))
         best = candidates[np.argsort(_returns(envs, candidates, center, scale, seed + 1 + iteration))[-elite:]]
