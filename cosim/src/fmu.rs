@@ -212,40 +212,8 @@ impl Fmu {
             MODEL_DESCRIPTION,
         )
         .map_err(|e| corrupt(format!("cannot read modelDescription.xml ({e})")))?;
-        let file = format!("{name}!modelDescription.xml");
-        // The version first: an FMI 1.0 description is refused as such, not for the
-        // first of its elements that FMI 2.0 does not know.
-        let fmi_version = fmi2_model_description::parse_xml(&file, &xml)?
-            .root_element()
-            .attribute("fmiVersion")
-            .unwrap_or("")
-            .to_string();
-        let Some(version) = FmiVersion::of(&fmi_version) else {
-            return Err(Error::WrongFmiVersion {
-                name: name.into(),
-                version: fmi_version,
-            });
-        };
-        let description = match version {
-            FmiVersion::Fmi2 => ModelDescription::parse(&file, &xml)?,
-            FmiVersion::Fmi3 => ModelDescription::parse_fmi3(&file, &xml)?,
-        };
-        let Some(cs) = &description.co_simulation else {
-            return Err(Error::NotCoSimulation { name: name.into() });
-        };
-        if cs.needs_execution_tool {
-            return Err(Error::Capability {
-                name: name.into(),
-                capability: "needsExecutionTool is not supported".into(),
-            });
-        }
-        if !plain_identifier(&cs.model_identifier) {
-            return Err(corrupt(format!(
-                "modelIdentifier '{}' is not a plain identifier (letters, digits, '_')",
-                cs.model_identifier
-            )));
-        }
-        let binary = format!("binaries/{}/{}.so", version.binary_folder(), cs.model_identifier);
+        let (version, description) = read_description(name, &xml)?;
+        let binary = co_simulation_binary(name, version, &description)?;
         if archive.by_name(&binary).is_err() {
             return Err(Error::NoBinary {
                 name: name.into(),
@@ -288,6 +256,57 @@ impl Fmu {
     pub fn variable(&self, name: &str) -> Option<&ScalarVariable> {
         self.description.variable(name)
     }
+}
+
+/// The FMI version and the model description of an FMU's `modelDescription.xml`. The
+/// version first: an FMI 1.0 description is refused as such, not for the first of its
+/// elements that FMI 2.0 does not know.
+fn read_description(name: &str, xml: &str) -> Result<(FmiVersion, ModelDescription)> {
+    let file = format!("{name}!modelDescription.xml");
+    let fmi_version = fmi2_model_description::parse_xml(&file, xml)?
+        .root_element()
+        .attribute("fmiVersion")
+        .unwrap_or("")
+        .to_string();
+    let Some(version) = FmiVersion::of(&fmi_version) else {
+        return Err(Error::WrongFmiVersion {
+            name: name.into(),
+            version: fmi_version,
+        });
+    };
+    let description = match version {
+        FmiVersion::Fmi2 => ModelDescription::parse(&file, xml)?,
+        FmiVersion::Fmi3 => ModelDescription::parse_fmi3(&file, xml)?,
+    };
+    Ok((version, description))
+}
+
+/// The archive path of the Co-Simulation binary the description names, once the
+/// description is one the master can run.
+fn co_simulation_binary(name: &str, version: FmiVersion, description: &ModelDescription) -> Result<String> {
+    let Some(cs) = &description.co_simulation else {
+        return Err(Error::NotCoSimulation { name: name.into() });
+    };
+    if cs.needs_execution_tool {
+        return Err(Error::Capability {
+            name: name.into(),
+            capability: "needsExecutionTool is not supported".into(),
+        });
+    }
+    if !plain_identifier(&cs.model_identifier) {
+        return Err(Error::CorruptFmu {
+            name: name.into(),
+            reason: format!(
+                "modelIdentifier '{}' is not a plain identifier (letters, digits, '_')",
+                cs.model_identifier
+            ),
+        });
+    }
+    Ok(format!(
+        "binaries/{}/{}.so",
+        version.binary_folder(),
+        cs.model_identifier
+    ))
 }
 
 /// Loads the library and checks that it exports every FMI function the master calls.
