@@ -28,7 +28,7 @@ const DESCRIPTION: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
     <String name="label" valueReference="5" causality="parameter" variability="fixed"><Start value="abc"/></String>
     <Enumeration name="mode" valueReference="6" causality="parameter" variability="tunable" declaredType="Mode" start="2"/>
     <Float32 name="f32" valueReference="8" causality="input" start="0"/>
-    <Float64 name="u" valueReference="9" causality="input" start="0"/>
+    <Float64 name="u" valueReference="9" causality="input" start="0" description="the input" unit="m" min="-1" max="1.5"/>
     <Float64 name="vector" valueReference="10" causality="output"><Dimension start="3"/></Float64>
     <UInt64 name="n" valueReference="11" causality="structuralParameter" variability="fixed" start="3"/>
     <Int32 name="size" valueReference="12" causality="structuralParameter" variability="fixed" start="3"/>
@@ -96,6 +96,17 @@ fn exchanged_types_map_to_the_2_0_ones_with_their_attributes() {
     let items = &description.declared_type_of(mode).unwrap().items;
     assert_eq!((items[1].name.as_str(), items[1].value), ("on", 2));
     assert_eq!(description.variable("time").unwrap().causality, Causality::Independent);
+    let u = description.variable("u").unwrap();
+    assert_eq!(
+        (
+            u.description.as_deref(),
+            u.unit.as_deref(),
+            u.min.as_deref(),
+            u.max.as_deref()
+        ),
+        (Some("the input"), Some("m"), Some("-1"), Some("1.5")),
+        "a row's own attributes, as FMI 2.0 reads them from <Real>"
+    );
 }
 
 #[test]
@@ -165,8 +176,8 @@ fn errors_say_where_the_file_is_wrong() {
     assert_eq!(error.message, "variable count: missing or bad valueReference");
     assert_eq!((error.file.as_str(), error.line), ("sample.xml", 21));
     let bad_causality = DESCRIPTION.replace(
-        r#"causality="input" start="0"/>"#,
-        r#"causality="sideways" start="0"/>"#,
+        r#"name="u" valueReference="9" causality="input""#,
+        r#"name="u" valueReference="9" causality="sideways""#,
     );
     let error = ModelDescription::parse_fmi3("sample.xml", &bad_causality).unwrap_err();
     assert_eq!(error.message, "variable u: unknown causality \"sideways\"");
