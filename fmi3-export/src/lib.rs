@@ -46,15 +46,17 @@ pub const FMI3: Dialect = Dialect {
 
 /// The FMI 2.0 layer's table problems, and the one rule FMI 3.0 adds: no row may have the
 /// value reference of `time`, [`TIME_VALUE_REFERENCE`].
-pub fn table_problems<M: fmi2_export::Model>() -> Vec<String> {
-    let mut problems = fmi2_export::table_problems(M::variables());
-    if M::variables().len() > TIME_VALUE_REFERENCE as usize {
-        problems.push(format!(
-            "{} rows: value reference {TIME_VALUE_REFERENCE} is the FMI 3.0 time variable's",
-            M::variables().len()
-        ));
-    }
+pub fn table_problems<M>(variables: &[fmi2_export::Variable<M>]) -> Vec<String> {
+    let mut problems = fmi2_export::table_problems(variables);
+    problems.extend(time_reference_problem(variables.len()));
     problems
+}
+
+/// A table of `rows` rows gives its rows the value references 0 to `rows` − 1: more than
+/// [`TIME_VALUE_REFERENCE`] rows would give one `time`'s.
+fn time_reference_problem(rows: usize) -> Option<String> {
+    (rows > TIME_VALUE_REFERENCE as usize)
+        .then(|| format!("{rows} rows: value reference {TIME_VALUE_REFERENCE} is the FMI 3.0 time variable's"))
 }
 
 /// `documentation/index.html` in FMI 3.0's words (type names, instantiation token).
@@ -91,4 +93,24 @@ macro_rules! export_fmu {
         }
         pub use fmi3_exports::*;
     };
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{TIME_VALUE_REFERENCE, time_reference_problem};
+
+    #[test]
+    fn only_a_table_that_reaches_times_value_reference_is_a_problem() {
+        let most = TIME_VALUE_REFERENCE as usize;
+        assert_eq!(time_reference_problem(0), None);
+        assert_eq!(
+            time_reference_problem(most),
+            None,
+            "the last row has value reference 999999"
+        );
+        assert_eq!(
+            time_reference_problem(most + 1).as_deref(),
+            Some("1000001 rows: value reference 1000000 is the FMI 3.0 time variable's")
+        );
+    }
 }

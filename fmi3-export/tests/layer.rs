@@ -694,3 +694,81 @@ fn random_call_sequences_report_a_panic_as_fatal() {
     let error = fmi3_testing::random_call_sequences(&api(), 7, 200, 300).expect_err("Probe panics somewhere");
     assert!(error.contains("fmi3Fatal"), "{error}");
 }
+
+/// The rest of the description as written: the default experiment, `time`'s unit (the
+/// table's time unit, `s`, since a row uses it), a Real row's bounds written as reals and
+/// an Integer's as integers, and a table's problems passed on from the FMI 2.0 checks.
+#[test]
+fn the_description_writes_the_experiment_the_time_unit_and_the_bounds_by_type() {
+    let text = api().model_description_text();
+    assert!(
+        text.contains(r#"<DefaultExperiment startTime="0.0" stopTime="1.0" stepSize="0.1"/>"#),
+        "{text}"
+    );
+    assert!(
+        text.contains(r#"<Float64 name="time" valueReference="1000000" description="Simulation time" causality="independent" variability="continuous" unit="s"/>"#),
+        "{text}"
+    );
+    let period = text.lines().find(|l| l.contains(r#"name="period""#)).unwrap();
+    assert!(period.contains(r#"min="0.0""#), "{period}");
+    let mode = text.lines().find(|l| l.contains(r#"name="mode""#)).unwrap();
+    assert!(mode.contains(r#"min="1" max="2""#), "{mode}");
+    assert_eq!(fmi3_export::table_problems(test_probe::VARIABLES), Vec::<String>::new());
+    let undocumented = [test_probe::Var::real_parameter("gain", |m| &mut m.period, 1.0).unit("1")];
+    assert_eq!(
+        fmi3_export::table_problems(&undocumented),
+        fmi2_export::table_problems(&undocumented),
+        "the FMI 2.0 checks' findings"
+    );
+    assert!(!fmi3_export::table_problems(&undocumented).is_empty());
+}
+
+/// `time` has the unit `s` only where a row uses it (a unit must be declared in
+/// `<UnitDefinitions>`): the Integrator's rows have `1` and `1/s`, not `s`.
+#[test]
+fn time_has_no_unit_where_no_row_uses_seconds() {
+    let text = fmi3_export::model_description::<test_integrator::Integrator>();
+    let time = text.lines().find(|l| l.contains(r#"name="time""#)).unwrap();
+    assert!(!time.contains("unit="), "{time}");
+    assert!(!text.contains(r#"<Unit name="s"/>"#), "{text}");
+}
+
+/// An Enumeration type used by two rows is declared once: the Feedthrough test FMU's
+/// `choice_in` and `choice_out`.
+#[test]
+fn an_enumeration_type_of_two_rows_is_declared_once() {
+    let text = fmi3_export::model_description::<test_feedthrough::Feedthrough>();
+    assert_eq!(text.matches("<EnumerationType ").count(), 1, "{text}");
+    assert_eq!(text.matches(r#"declaredType=""#).count(), 2, "{text}");
+}
+
+/// The documentation in FMI 3.0's words: the prose, the token's name and the FMI 3.0 type
+/// names of the rows.
+#[test]
+fn the_documentation_speaks_fmi_3() {
+    let html = fmi3_export::documentation::<Probe>("<p>the probe's prose</p>");
+    assert!(html.contains("<p>the probe's prose</p>"), "{html}");
+    assert!(html.contains("instantiationToken"), "{html}");
+    assert!(
+        html.contains("<td>Float64</td>") && html.contains("<td>Int32</td>"),
+        "{html}"
+    );
+    assert!(!html.contains("<td>Real</td>") && !html.contains("guid"), "{html}");
+}
+
+/// Every status by the standard's name, for log messages.
+#[test]
+fn statuses_are_named_as_the_standard_names_them() {
+    let names = [FMI3_OK, FMI3_WARNING, FMI3_DISCARD, FMI3_ERROR, FMI3_FATAL, 9].map(status_name);
+    assert_eq!(
+        names,
+        [
+            "fmi3OK",
+            "fmi3Warning",
+            "fmi3Discard",
+            "fmi3Error",
+            "fmi3Fatal",
+            "unknown status"
+        ]
+    );
+}

@@ -9,7 +9,7 @@ use fmi3_export::{TIME_VALUE_REFERENCE, model_description, table_problems};
 /// The problems of one model; `shipped` models also have a checked-in model description.
 fn problems<M: Model>(shipped: bool) -> Vec<String> {
     let id = M::MODEL_IDENTIFIER;
-    let mut problems: Vec<String> = table_problems::<M>()
+    let mut problems: Vec<String> = table_problems(M::variables())
         .into_iter()
         .map(|p| format!("{id}: {p}"))
         .collect();
