@@ -179,6 +179,23 @@ mod tests {
         assert!(SampleGrid::new(0.0, 1.0).tolerance_at(1e10).is_ok());
     }
 
+    /// A tolerance must span eight float spacings: one of exactly eight is served, one a
+    /// hair narrower is refused.
+    #[test]
+    fn a_tolerance_of_exactly_eight_spacings_is_enough() {
+        let time = 1e6;
+        let eight = 8.0 * spacing(time);
+        let period = eight / MAX_TOLERANCE;
+        let grid = SampleGrid::new(0.0, period);
+        assert_eq!(
+            grid.tolerance_at(time),
+            Ok(eight),
+            "MAX_TOLERANCE periods, exactly eight spacings"
+        );
+        let narrower = SampleGrid::new(0.0, f64::from_bits(period.to_bits() - 1));
+        assert!(narrower.tolerance_at(time).is_err());
+    }
+
     #[test]
     fn large_times_reach_and_pass_their_grid_points() {
         let start = 1e8;
