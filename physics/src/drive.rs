@@ -336,6 +336,29 @@ mod tests {
         assert!(m.torque(&full, free).abs() < 1e-12);
     }
 
+    /// Viscous friction alone (no Coulomb part) still slows the free motor: its torque
+    /// k_t/R·(V − k_e·ω) meets b·ω below the frictionless V/k_e.
+    #[test]
+    fn viscous_friction_alone_lowers_the_free_speed() {
+        let m = Motor {
+            viscous_friction: 0.002,
+            ..vex()
+        };
+        let free = m.free_speed(&source(3.6)).unwrap();
+        assert!((m.torque(&source(3.6), free) - 0.002 * free).abs() < 1e-12, "{free}");
+        assert!(free < 3.6 / 0.6875 - 0.01, "{free}");
+    }
+
+    /// After a solver step the gap is kept inside the play: ±half the backlash.
+    #[test]
+    fn a_gap_beyond_the_play_is_clamped_to_its_edge() {
+        let m = vex();
+        assert_eq!(m.clamp_gap(0.05), 0.02);
+        assert_eq!(m.clamp_gap(-0.05), -0.02);
+        assert_eq!(m.clamp_gap(0.015), 0.015);
+        assert_eq!(m.clamp_gap(-0.015), -0.015);
+    }
+
     #[test]
     fn backlash_passes_no_torque_until_the_gap_closes() {
         let m = vex();
