@@ -22,6 +22,7 @@ use fmi2_export::instance::{Failure, Stepped};
 use fmi2_export::logger::read_cstr;
 use fmi2_export::quiet_panic::catch_quietly;
 use fmi2_export::surface::Call;
+use fmi2_export::variables::ValueKind;
 use fmi2_export::{Instance, Logger, Model};
 
 pub use crate::fmu_state::{
@@ -232,38 +233,31 @@ fn get_with_time<M: Model>(
     Ok(())
 }
 
-/// `fmi3GetFloat64`: the table's Float64 variables and the independent variable `time`.
-///
-/// # Safety
-/// `instance` from `instantiate_co_simulation::<M>`; `vr` of `nvr`, `values` of `nvalues` elements.
-pub unsafe extern "C" fn get_float64<M: Model>(
-    instance: fmi3Instance,
-    vr: *const fmi3ValueReference,
-    nvr: usize,
-    values: *mut fmi3Float64,
-    nvalues: usize,
-) -> fmi3Status {
-    let call = &CALLS.get_float64;
-    let body = |instance: &mut Instance<M>| {
-        scalars(nvr, nvalues)?;
-        // SAFETY: both arrays hold `nvr` elements (this function's contract).
-        let (vr, values) = unsafe { (slice(vr, nvr)?, slice_mut(values, nvr)?) };
-        if vr.contains(&TIME_VALUE_REFERENCE) {
-            get_with_time(instance, vr, values)?;
-        } else {
-            instance.get_values::<Float64Kind>(vr, values)?;
-        }
-        instance
-            .logger
-            .call(|| format!("{}(vr={vr:?}) -> {values:?}", call.name));
-        Ok(FMI3_OK)
-    };
-    // SAFETY: `instance` comes from `instantiate_co_simulation::<M>` (this function's contract).
-    unsafe { with_instance::<M>(instance, call, body) }
+/// A getter's read: the table's values of kind `K`.
+fn read<M: Model, K: ValueKind>(
+    instance: &mut Instance<M>,
+    vr: &[fmi3ValueReference],
+    values: &mut [K::Value],
+) -> Result<(), Failure> {
+    instance.get_values::<K>(vr, values).map(drop)
+}
+
+/// `fmi3GetFloat64`'s read: the table's Float64 variables and the independent variable
+/// `time`.
+fn read_float64<M: Model>(
+    instance: &mut Instance<M>,
+    vr: &[fmi3ValueReference],
+    values: &mut [f64],
+) -> Result<(), Failure> {
+    if vr.contains(&TIME_VALUE_REFERENCE) {
+        get_with_time(instance, vr, values)
+    } else {
+        read::<M, Float64Kind>(instance, vr, values)
+    }
 }
 
 macro_rules! getter {
-    ($handler:ident, $type:ty, $kind:ty) => {
+    ($handler:ident, $type:ty, $read:expr) => {
         /// # Safety
         /// `instance` from `instantiate_co_simulation::<M>`; `vr` of `nvr`, `values` of `nvalues` elements.
         pub unsafe extern "C" fn $handler<M: Model>(
@@ -278,7 +272,7 @@ macro_rules! getter {
                 scalars(nvr, nvalues)?;
                 // SAFETY: both arrays hold `nvr` elements (this function's contract).
                 let (vr, values) = unsafe { (slice(vr, nvr)?, slice_mut(values, nvr)?) };
-                instance.get_values::<$kind>(vr, values)?;
+                $read(instance, vr, values)?;
                 instance
                     .logger
                     .call(|| format!("{}(vr={vr:?}) -> {values:?}", call.name));
@@ -317,9 +311,10 @@ macro_rules! setter {
     };
 }
 
-getter!(get_int32, fmi3Int32, Int32Kind);
-getter!(get_int64, fmi3Int64, Int64Kind);
-getter!(get_boolean, fmi3Boolean, BooleanKind);
+getter!(get_float64, fmi3Float64, read_float64::<M>);
+getter!(get_int32, fmi3Int32, read::<M, Int32Kind>);
+getter!(get_int64, fmi3Int64, read::<M, Int64Kind>);
+getter!(get_boolean, fmi3Boolean, read::<M, BooleanKind>);
 setter!(set_float64, fmi3Float64, Float64Kind);
 setter!(set_int32, fmi3Int32, Int32Kind);
 setter!(set_int64, fmi3Int64, Int64Kind);
