@@ -116,6 +116,12 @@ CASES = [
          loop_cosim("{ssp}", "gauss-seidel"),
          "the FMI 3.0 pair as FMU3Slaves in cosim's own Gauss-Seidel order (times into fmi3EnterInitializationMode); "
          "cosim on the FMI 2.0 pair"),
+    Case("fmpy-loop-clocked-fmi3", "fmpy", "loop",
+         ["closed_loop.py", "{system3clocked}", "--algorithm", "gauss-seidel"],
+         loop_cosim("{system}", "gauss-seidel"),
+         "the FMI 3.0 plant and the clocked FMI 3.0 controller as FMU3Slaves in cosim's own Gauss-Seidel order, the "
+         "controller's ticks in Event Mode (fmi3SetClock, fmi3UpdateDiscreteStates; docs/master.md); cosim on the "
+         "FMI 2.0 pair of `systems/robot.json`"),
     tool_plant("container-plant", "FMU container", "run_container.py",
                "the plant alone in a container, inputs exposed, run by `fmpy.simulate_fmu`"),
     Case("container-loop-jacobi", "FMU container", "loop",
@@ -166,6 +172,7 @@ def prepare(work, fmu_dir, stop, step):
         ssp3=os.path.join(fmu_dir, "fmi3", "BalancingRobotSystem.ssp"),
         input=os.path.join(work, "plant_in.csv"),
         system=os.path.join(work, "robot.json"),
+        system3clocked=os.path.join(work, "robot-fmi3-clocked.json"),
         stop=repr(stop),
         step=repr(step),
     )
@@ -179,6 +186,13 @@ def prepare(work, fmu_dir, stop, step):
     for fmu in system["fmus"]:
         fmu["path"] = os.path.join(fmu_dir, os.path.basename(fmu["path"]))
     with open(places["system"], "w") as out:
+        json.dump(system, out, indent=1)
+    # The same system with the FMI 3.0 plant and the clocked FMI 3.0 controller.
+    for fmu in system["fmus"]:
+        name = os.path.basename(fmu["path"])
+        clocked = os.path.join("fmi3", "clocked") if name == "PDController.fmu" else "fmi3"
+        fmu["path"] = os.path.join(fmu_dir, clocked, name)
+    with open(places["system3clocked"], "w") as out:
         json.dump(system, out, indent=1)
     return places
 

@@ -22,6 +22,14 @@ docs/master.md), so that `cosim run` and fmpy can be compared to the last bit:
 - an FMI 3.0 FMU as cosim calls it (docs/master.md, "FMI 3.0 FMUs"): its start and stop
   time go to fmi3EnterInitializationMode, Float64/Int32/Boolean travel as Real/Integer/
   Boolean, an Enumeration parameter is set with fmi3SetInt64.
+- an FMI 3.0 FMU with a periodic input clock as cosim runs it (docs/master.md, "Clocked
+  FMI 3.0 FMUs"): instantiated with eventModeUsed; its clock's interval and shift read in
+  Initialization Mode (fmi3GetIntervalDecimal, fmi3GetShiftDecimal) unless written in the
+  model description; after fmi3ExitInitializationMode fmi3UpdateDiscreteStates and
+  fmi3EnterStepMode (a tick at the start time first); in a step its inputs are only
+  copied, and at the end of a step that reaches a tick: fmi3EnterEventMode, fmi3SetClock,
+  the copied inputs set, fmi3UpdateDiscreteStates, its outputs read, fmi3EnterStepMode.
+  Between ticks its outputs hold.
 
 The system is a cosim system JSON (the subset: fmus with path, name, parameters, start;
 connections "a.x -> b.y", "a -> b" or {from, to}; start_time, stop_time, step_size,
@@ -47,7 +55,7 @@ import zipfile
 import fmpy
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
-from fmpy.fmi3 import FMU3Slave
+from fmpy.fmi3 import FMU3Slave, fmi3Float64, fmi3IntervalQualifier, fmi3ValueReference
 
 import resultcsv
 import toolrun
@@ -76,7 +84,14 @@ class Instance:
             modelIdentifier=self.md.coSimulation.modelIdentifier,
             instanceName=name,
         )
-        self.fmu.instantiate(loggingOn=False)
+        clocks = [v for v in self.md.modelVariables if v.type == "Clock"] if self.fmi3 else []
+        self.clock = clocks[0] if clocks else None
+        self.ticks = None  # (first, every) in steps, once initialized
+        self.held = {}  # wire type -> the input values copied at the step's start
+        if self.clock is not None:
+            self.fmu.instantiate(loggingOn=False, eventModeUsed=True)
+        else:
+            self.fmu.instantiate(loggingOn=False)
         names = ("Float64", "Int32") if self.fmi3 else ("Real", "Integer")
         self.get = dict(zip(("Real", "Integer"), (getattr(self.fmu, "get" + n) for n in names)))
         self.put = dict(zip(("Real", "Integer"), (getattr(self.fmu, "set" + n) for n in names)))
@@ -111,12 +126,22 @@ class Instance:
         else:
             self.fmu.enterInitializationMode()
 
+    def copy_inputs(self):
+        self.held = {
+            wire: [source.values.get(out, 0) for _, _, (source, out) in entries]
+            for wire, entries in self.set_lists.items()
+        }
+
     def set_inputs(self):
+        self.copy_inputs()
+        self.set_held()
+
+    def set_held(self):
         for wire, entries in self.set_lists.items():
             if not entries:
                 continue
             vrs = [vr for vr, _, _ in entries]
-            values = [source.values.get(out, 0) for _, _, (source, out) in entries]
+            values = self.held[wire]
             if wire == "Real":
                 self.put["Real"](vrs, [float(v) for v in values])
             elif wire == "Integer":
@@ -135,6 +160,48 @@ class Instance:
                 got = [1 if b else 0 for b in self.fmu.getBoolean(vrs)]
             for (_, name), value in zip(entries, got):
                 self.values[name] = value
+
+    def schedule(self, h):
+        """The clock's first tick and distance in steps of h, from the model description or
+        (fixed without intervalDecimal) from the FMU in Initialization Mode."""
+        if self.clock.intervalDecimal is not None:
+            interval, shift = float(self.clock.intervalDecimal), float(self.clock.shiftDecimal or 0.0)
+        else:
+            vr = (fmi3ValueReference * 1)(self.clock.valueReference)
+            intervals, qualifiers, shifts = (fmi3Float64 * 1)(), (fmi3IntervalQualifier * 1)(), (fmi3Float64 * 1)()
+            self.fmu.getIntervalDecimal(vr, intervals, qualifiers)
+            self.fmu.getShiftDecimal(vr, shifts)
+            interval, shift = intervals[0], shifts[0]
+        every, first = round(interval / h), round(shift / h)
+        if every <= 0 or abs(every * h - interval) > 1e-9 * interval or abs(first * h - shift) > 1e-9 * max(h, shift):
+            raise SystemExit("instance '%s': the clock does not tick on communication points" % self.name)
+        self.ticks = (first, every)
+
+    def ticks_at(self, k):
+        first, every = self.ticks
+        return k >= first and (k - first) % every == 0
+
+    def tick_in_event_mode(self):
+        self.fmu.setClock([self.clock.valueReference], [True])
+        self.set_held()
+        while self.fmu.updateDiscreteStates()[0]:
+            pass
+        self.get_outputs()
+
+    def after_step(self, k):
+        if self.clock is None:
+            self.get_outputs()
+        elif self.ticks_at(k):
+            self.fmu.enterEventMode()
+            self.tick_in_event_mode()
+            self.fmu.enterStepMode()
+
+    def leave_initial_event_mode(self):
+        if self.ticks_at(0):
+            self.tick_in_event_mode()
+        else:
+            self.fmu.updateDiscreteStates()
+        self.fmu.enterStepMode()
 
     def free(self):
         self.fmu.terminate()
@@ -315,25 +382,31 @@ def run(system, algorithm, output):
             inst.get_outputs()
         if not looped or before == [inst.values for inst in instances]:
             break
+    clocked = [inst for inst in instances if inst.clock is not None]
+    for inst in clocked:
+        inst.schedule(h)
     for inst in instances:
         inst.fmu.exitInitializationMode()
+    for inst in clocked:
+        inst.leave_initial_event_mode()
     for inst in instances:
-        inst.get_outputs()
+        if inst.clock is None:
+            inst.get_outputs()
     rows = [row(0)]
     loop_start = time.perf_counter()
     for k in range(steps):
         t = resultcsv.grid_time(start, h, k)
         if algorithm == "jacobi":
             for inst in order:
-                inst.set_inputs()
+                inst.copy_inputs() if inst.clock is not None else inst.set_inputs()
                 inst.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
             for inst in order:
-                inst.get_outputs()
+                inst.after_step(k + 1)
         else:
             for inst in order:
-                inst.set_inputs()
+                inst.copy_inputs() if inst.clock is not None else inst.set_inputs()
                 inst.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
-                inst.get_outputs()
+                inst.after_step(k + 1)
         if (k + 1) % decimation == 0:
             rows.append(row(k + 1))
     seconds = time.perf_counter() - loop_start

@@ -69,6 +69,7 @@ fn fmpy_validate_finds_no_problems_in_the_fmi3_fmus() {
     for fmu in [
         "BalancingRobot.fmu",
         "PDController.fmu",
+        "clocked/PDController.fmu",
         "test/Gain.fmu",
         "test/Integrator.fmu",
         "test/Feedthrough.fmu",
@@ -198,6 +199,56 @@ fn the_fmi3_pair_under_the_fmpy_loop_is_the_fmi2_pair_bit_for_bit() {
     assert_agree(
         "fmi3/BalancingRobotSystem.ssp, gauss-seidel: fmpy FMU3Slave loop vs cosim run",
         &fmpy,
+        &ours,
+        &["--atol", "1e-9"],
+    );
+}
+
+/// fmpy's FMU3Slave runs the clocked controller's ticks as the master does (its loop's own
+/// implementation of docs/master.md, "Clocked FMI 3.0 FMUs": Event Mode, fmi3SetClock,
+/// fmi3UpdateDiscreteStates at each tick): the plain pair's file byte for byte, with a
+/// sample every fourth step, and `cosim run` agrees with it.
+#[test]
+fn the_clocked_controller_under_the_fmpy_loop_is_the_plain_one_bit_for_bit() {
+    let dir = scratch("closed_loop_clocked");
+    let plain_system = robot_system_of(&dir, &fmu_dir().join("fmi3"), "");
+    let text = std::fs::read_to_string(&plain_system).unwrap();
+    let plain_controller = fmu_dir().join("fmi3").join("PDController.fmu").display().to_string();
+    let clocked_controller = fmu_dir().join("fmi3/clocked/PDController.fmu").display().to_string();
+    assert!(text.contains(&plain_controller), "{text}");
+    let clocked_system = dir.join("clocked.json");
+    std::fs::write(&clocked_system, text.replace(&plain_controller, &clocked_controller)).unwrap();
+    let fmpy_loop = |system: &Path, name: &str| {
+        let csv = dir.join(format!("{name}.csv"));
+        run(script("closed_loop.py")
+            .arg(system)
+            .args(["--param", "controller.sample_period=0.004", "--stop", "4", "--output"])
+            .arg(&csv));
+        csv
+    };
+    let plain = fmpy_loop(&plain_system, "plain");
+    let clocked = fmpy_loop(&clocked_system, "clocked");
+    assert!(
+        std::fs::read(&plain).unwrap() == std::fs::read(&clocked).unwrap(),
+        "fmpy's loop: the clocked controller differs from the plain one (see {})",
+        dir.display()
+    );
+    let ours = dir.join("cosim.csv");
+    run(cosim()
+        .arg("run")
+        .arg(&clocked_system)
+        .args([
+            "--no-plot",
+            "--param",
+            "controller.sample_period=0.004",
+            "--stop",
+            "4",
+            "--output",
+        ])
+        .arg(&ours));
+    assert_agree(
+        "clocked controller, gauss-seidel: fmpy FMU3Slave loop with Event Mode vs cosim run",
+        &clocked,
         &ours,
         &["--atol", "1e-9"],
     );

@@ -321,3 +321,139 @@ fn an_fmi3_variable_of_another_type_is_refused_by_name() {
         "{error}"
     );
 }
+
+const FMI3_CLOCKED_CONTROLLER: &str = "fmi3/clocked/PDController.fmu";
+
+/// The clocked controller (its sample an FMI 3.0 input clock, run by the master in Event
+/// Mode at the ends of the steps that reach its ticks) gives the plain controller's run
+/// bit for bit whenever its period is a whole number of steps: under both algorithms, with
+/// a period of one and of four steps, and beside the FMI 2.0 plant too.
+#[test]
+fn the_clocked_controller_runs_bit_for_bit_as_the_plain_one() {
+    let mut runs = Vec::new();
+    for algorithm in ["gauss-seidel", "jacobi"] {
+        for period in ["0.001", "0.004"] {
+            let parameter = format!("controller.sample_period={period}");
+            let extra = ["--algorithm", algorithm, "--param", &parameter];
+            let plain = run_robot("plain-controller", FMI3_PLANT, FMI3_CONTROLLER, &extra);
+            let clocked = run_robot("clocked-controller", FMI3_PLANT, FMI3_CLOCKED_CONTROLLER, &extra);
+            assert!(
+                clocked == plain,
+                "{algorithm}, sample_period {period}: the clocked controller differs from the plain one"
+            );
+            runs.push(plain);
+        }
+    }
+    assert!(
+        runs[0] != runs[1] && runs[0] != runs[2],
+        "the period and the algorithm change the run"
+    );
+    let mixed = run_robot("clocked-mixed", FMI2_PLANT, FMI3_CLOCKED_CONTROLLER, &[]);
+    assert!(
+        mixed == runs[0],
+        "beside the FMI 2.0 plant the clocked controller differs"
+    );
+}
+
+/// A tick between communication points cannot be run at the end of a step: refused by
+/// name before the first step, with the times.
+#[test]
+fn a_clock_that_ticks_between_communication_points_is_refused() {
+    let dir = temp_dir("clock-off-grid");
+    let system = robot_system(&dir, FMI3_PLANT, FMI3_CLOCKED_CONTROLLER);
+    let args = [
+        "run",
+        &system,
+        "--no-plot",
+        "--stop",
+        "0.1",
+        "--param",
+        "controller.sample_period=0.0015",
+    ];
+    let (ok, _, stderr) = run_cosim(&args, &root());
+    assert!(!ok);
+    assert!(
+        stderr.contains(
+            "instance 'controller': clock 'sample' ticks every 0.0015 s from 0.0015 s after the start, not on the instance's communication points (every 0.001 s): choose a step that divides its interval and shift"
+        ),
+        "{stderr}"
+    );
+}
+
+/// The calls of a clocked instance: Event Mode only for it, the clock's timing asked in
+/// Initialization Mode, no input set between ticks, and at a tick the standard's sequence.
+#[test]
+fn the_call_log_shows_the_clocked_controllers_ticks() {
+    let dir = temp_dir("clocked-calls");
+    let system = robot_system(&dir, FMI3_PLANT, FMI3_CLOCKED_CONTROLLER);
+    let csv = dir.join("calls.csv");
+    let args = [
+        "run",
+        &system,
+        "--stop",
+        "0.003",
+        "--no-plot",
+        "-o",
+        csv.to_str().unwrap(),
+        "--log-fmi-calls",
+        "--param",
+        "controller.sample_period=0.002",
+    ];
+    let (ok, _, stderr) = run_cosim(&args, &root());
+    assert!(ok, "{stderr}");
+    let calls: Vec<&str> = stderr
+        .lines()
+        .filter(|line| line.starts_with("[controller]"))
+        .map(|line| line.split('(').next().unwrap_or(line))
+        .filter(|call| !call.contains("Get") && !call.contains("Set"))
+        .collect();
+    let expected = [
+        "fmi3InstantiateCoSimulation",
+        "fmi3EnterInitializationMode",
+        "fmi3ExitInitializationMode",
+        "fmi3UpdateDiscreteStates",
+        "fmi3EnterStepMode",
+        "fmi3DoStep",
+        "fmi3DoStep",
+        "fmi3EnterEventMode",
+        "fmi3UpdateDiscreteStates",
+        "fmi3EnterStepMode",
+        "fmi3DoStep",
+        "fmi3Terminate",
+        "fmi3FreeInstance",
+    ]
+    .map(|call| format!("[controller] {call}"));
+    assert_eq!(calls, expected, "{stderr}");
+    let tick = stderr
+        .lines()
+        .skip_while(|line| !line.starts_with("[controller] fmi3EnterEventMode"))
+        .take_while(|line| !line.starts_with("[controller] fmi3EnterStepMode"))
+        .map(|line| line.split('(').next().unwrap_or(line))
+        .collect::<Vec<_>>();
+    // The connected inputs are the plant's Int32 readings; the outputs Float64 and Boolean.
+    let sequence = [
+        "fmi3EnterEventMode",
+        "fmi3SetClock",
+        "fmi3SetInt32",
+        "fmi3UpdateDiscreteStates",
+        "fmi3GetFloat64",
+        "fmi3GetBoolean",
+    ]
+    .map(|call| format!("[controller] {call}"));
+    assert_eq!(tick, sequence);
+    assert!(stderr.contains("[controller] fmi3GetIntervalDecimal(vr=[1000001]) -> OK"));
+    assert!(stderr.contains("[controller] fmi3GetShiftDecimal(vr=[1000001]) -> OK"));
+    assert!(!stderr.contains("[plant] fmi3EnterEventMode"), "the plant has no clock");
+}
+
+#[test]
+fn info_lists_the_clock() {
+    let (ok, text, err) = run_cosim(&["info", &fmu(FMI3_CLOCKED_CONTROLLER)], &root());
+    assert!(ok, "{err}");
+    assert!(
+        text.contains(
+            "Clocks\n\n  sample (value reference 1000001): input fixed, interval given in Initialization Mode, shift given in Initialization Mode, clocks 23 variables"
+        ),
+        "{text}"
+    );
+}

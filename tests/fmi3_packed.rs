@@ -15,7 +15,7 @@ fn packed(relative: &str, model_identifier: &str) -> PackedFmu {
 /// platform tuple.
 #[test]
 fn each_archive_holds_its_librarys_model_description_and_documentation() {
-    let fmus: [(&str, &str, Api); 5] = [
+    let fmus: [(&str, &str, Api); 6] = [
         (
             "BalancingRobot.fmu",
             "BalancingRobot",
@@ -25,6 +25,11 @@ fn each_archive_holds_its_librarys_model_description_and_documentation() {
             "PDController.fmu",
             "PDController",
             Api::in_process::<pd_controller::PdController>(),
+        ),
+        (
+            "clocked/PDController.fmu",
+            "PDController",
+            Api::in_process::<fmi2_export::Clocked<pd_controller::PdController>>(),
         ),
         ("test/Gain.fmu", "Gain", Api::in_process::<test_gain::Gain>()),
         (

@@ -101,3 +101,10 @@ fn fmutool_check_finds_no_problem_in_either_fmu() {
         assert!(complaints.is_empty(), "fmutool -check {fmu} complains:\n{text}");
     }
 }
+
+/// fmpy's FMU3Slave with the clocked controller's ticks in Event Mode, exactly as cosim runs
+/// the plain FMI 2.0 pair.
+#[test]
+fn fmpy_runs_the_clocked_fmi3_controller_exactly_as_cosim_runs_the_fmi2_pair() {
+    agrees("fmpy-loop-clocked-fmi3");
+}

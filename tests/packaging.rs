@@ -78,6 +78,7 @@ fn each_fmi3_library_exports_exactly_the_fmi3_and_packaging_functions() {
     for (fmu, model_identifier) in [
         ("fmi3/BalancingRobot.fmu", "BalancingRobot"),
         ("fmi3/PDController.fmu", "PDController"),
+        ("fmi3/clocked/PDController.fmu", "PDController"),
         ("fmi3/test/Gain.fmu", "Gain"),
         ("fmi3/test/Integrator.fmu", "Integrator"),
         ("fmi3/test/Feedthrough.fmu", "Feedthrough"),

@@ -44,12 +44,20 @@ pub enum Call {
     /// FMI 3.0's Enumeration get and set (FMI 2.0 exchanges them as Integer).
     GetInt64,
     SetInt64,
+    /// FMI 3.0's Event Mode, for an FMU with an input clock (FMI 2.0 has none).
+    EnterEventMode,
+    SetClock,
+    UpdateDiscreteStates,
+    EnterStepMode,
+    GetIntervalDecimal,
+    GetShiftDecimal,
 }
 
 /// Each call's name in FMI 2.0 and in FMI 3.0. FMI 3.0 has no experiment setup (its
 /// fmi3EnterInitializationMode takes the times) and no status queries (fmi3DoStep
-/// answers them): those rows name the call that does their job.
-const CALL_NAMES: [[&str; 2]; 21] = [
+/// answers them): those rows name the call that does their job. FMI 2.0 has no Event Mode:
+/// its rows name the FMI 3.0 calls, which are made to FMI 3.0 FMUs only.
+const CALL_NAMES: [[&str; 2]; 27] = [
     ["fmi2Instantiate", "fmi3InstantiateCoSimulation"],
     ["fmi2SetDebugLogging", "fmi3SetDebugLogging"],
     ["fmi2SetupExperiment", "fmi3EnterInitializationMode"],
@@ -71,6 +79,12 @@ const CALL_NAMES: [[&str; 2]; 21] = [
     ["fmi2GetRealStatus", "fmi3DoStep"],
     ["fmi2GetInteger", "fmi3GetInt64"],
     ["fmi2SetInteger", "fmi3SetInt64"],
+    ["fmi3EnterEventMode", "fmi3EnterEventMode"],
+    ["fmi3SetClock", "fmi3SetClock"],
+    ["fmi3UpdateDiscreteStates", "fmi3UpdateDiscreteStates"],
+    ["fmi3EnterStepMode", "fmi3EnterStepMode"],
+    ["fmi3GetIntervalDecimal", "fmi3GetIntervalDecimal"],
+    ["fmi3GetShiftDecimal", "fmi3GetShiftDecimal"],
 ];
 
 impl Call {

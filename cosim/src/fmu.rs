@@ -162,6 +162,19 @@ fn missing_fmi3_symbols(binding: &Fmi3Binding) -> Vec<&'static str> {
     )
 }
 
+/// The Event Mode functions the master calls for an FMU with a clock.
+fn missing_event_mode_symbols(binding: &Fmi3Binding) -> Vec<&'static str> {
+    missing_symbols!(
+        binding,
+        fmi3EnterEventMode,
+        fmi3SetClock,
+        fmi3UpdateDiscreteStates,
+        fmi3EnterStepMode,
+        fmi3GetIntervalDecimal,
+        fmi3GetShiftDecimal,
+    )
+}
+
 /// A model identifier names a file in `binaries/linux64/`: no path, nothing but a C name.
 fn plain_identifier(identifier: &str) -> bool {
     let mut chars = identifier.chars();
@@ -227,11 +240,13 @@ impl Fmu {
                 reason,
             },
         })?;
-        let binding = load_binding(version, &unpacked.path().join(&binary)).map_err(|reason| Error::Binary {
-            name: name.into(),
-            binary,
-            reason,
-        })?;
+        let clocked = !description.clocks.is_empty();
+        let binding =
+            load_binding(version, &unpacked.path().join(&binary), clocked).map_err(|reason| Error::Binary {
+                name: name.into(),
+                binary,
+                reason,
+            })?;
         Ok(Fmu {
             name: name.into(),
             description,
@@ -310,7 +325,7 @@ fn co_simulation_binary(name: &str, version: FmiVersion, description: &ModelDesc
 }
 
 /// Loads the library and checks that it exports every FMI function the master calls.
-fn load_binding(version: FmiVersion, path: &Path) -> std::result::Result<Binding, String> {
+fn load_binding(version: FmiVersion, path: &Path, clocked: bool) -> std::result::Result<Binding, String> {
     let cannot = |e: libloading::Error| format!("cannot be loaded: {e}");
     let (binding, missing) = match version {
         FmiVersion::Fmi2 => {
@@ -323,7 +338,10 @@ fn load_binding(version: FmiVersion, path: &Path) -> std::result::Result<Binding
         FmiVersion::Fmi3 => {
             // SAFETY: as for FMI 2.0 above.
             let binding = unsafe { Fmi3Binding::new(path) }.map_err(cannot)?;
-            let missing = missing_fmi3_symbols(&binding);
+            let mut missing = missing_fmi3_symbols(&binding);
+            if clocked {
+                missing.extend(missing_event_mode_symbols(&binding));
+            }
             (Binding::Fmi3(binding), missing)
         }
     };

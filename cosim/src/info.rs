@@ -48,7 +48,38 @@ fn model_info(text: &mut String, fmu: &Fmu) -> std::fmt::Result {
         let names: Vec<&str> = model.log_categories.iter().map(|c| c.name.as_str()).collect();
         writeln!(text, "\nLog Categories\n\n  {}", names.join(", "))?;
     }
+    write_clocks(text, model)?;
     write_variables(text, model, fmu.version)
+}
+
+/// FMI 3.0's clocks: how each ticks and how many variables it clocks.
+fn write_clocks(text: &mut String, model: &ModelDescription) -> std::fmt::Result {
+    if model.clocks.is_empty() {
+        return Ok(());
+    }
+    writeln!(text, "\nClocks\n")?;
+    for clock in &model.clocks {
+        let seconds = |value: Option<f64>, unknown: &str| value.map_or(unknown.to_string(), |x| format!("{x:?} s"));
+        writeln!(
+            text,
+            "  {} (value reference {}): {} {}, interval {}, shift {}, clocks {} variables",
+            clock.name,
+            clock.value_reference,
+            clock.causality,
+            clock.interval_variability,
+            seconds(clock.interval, "given in Initialization Mode"),
+            seconds(
+                clock.shift,
+                if clock.interval.is_some() {
+                    "0.0 s"
+                } else {
+                    "given in Initialization Mode"
+                }
+            ),
+            clock.clocked.len()
+        )?;
+    }
+    Ok(())
 }
 
 fn write_capabilities(text: &mut String, capabilities: &CoSimulationCaps) -> std::fmt::Result {

@@ -23,6 +23,8 @@ use std::ffi::{CStr, CString, c_char, c_void};
 use std::fmt::Debug;
 use std::sync::Arc;
 
+mod events;
+
 /// What a non-finite Real output answered with fmi2OK does (`--non-finite`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum NonFinite {
@@ -142,8 +144,9 @@ fn instantiate_fmi2(fmu: &Fmu, c_name: &CString, logging_on: bool) -> Result<Ins
     Ok((component, Some(callbacks)))
 }
 
-/// `fmi3InstantiateCoSimulation` without event mode or early return: the master steps
-/// from communication point to communication point, as with FMI 2.0. The instance
+/// `fmi3InstantiateCoSimulation` without early return: the master steps from
+/// communication point to communication point, as with FMI 2.0. Event Mode only for an
+/// FMU with a clock, whose ticks the master runs in it ([`events`]). The instance
 /// environment is the instance name, for our logger.
 fn instantiate_fmi3(fmu: &Fmu, c_name: &CString, logging_on: bool) -> Result<Instantiated> {
     let Binding::Fmi3(binding) = &fmu.binding else {
@@ -167,7 +170,7 @@ fn instantiate_fmi3(fmu: &Fmu, c_name: &CString, logging_on: bool) -> Result<Ins
             resources.as_ptr(),
             false,
             logging_on,
-            false,
+            !fmu.description.clocks.is_empty(),
             false,
             std::ptr::null(),
             0,

@@ -7,7 +7,8 @@ use crate::variables::{KIND_SLOTS, Phase, ValueKind, ValueProblem, VarType, Vari
 use serde::{Deserialize, Serialize};
 
 /// The Co-Simulation states of FMI 2.0 (§4.2.4). `StepInProgress` never occurs: every
-/// step here runs to its end inside `fmi2DoStep`.
+/// step here runs to its end inside `fmi2DoStep`. `EventMode` is FMI 3.0's, entered only
+/// by the FMI 3.0 layer's clocked FMUs ([`crate::model::Clocked`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum State {
     Instantiated,
@@ -17,13 +18,14 @@ pub enum State {
     Terminated,
     Error,
     Fatal,
+    EventMode,
 }
 
 /// What the messages of the shared state machine say differently in each FMI version.
 pub struct Dialect {
     /// The name of each [`State`], in the order of its variants: FMI 3.0 calls
     /// `StepComplete` Step Mode and `StepFailed` Step Discarded.
-    pub state_names: [&'static str; 7],
+    pub state_names: [&'static str; 8],
     /// The call that gave the stop time a step may not pass.
     pub stop_time_call: &'static str,
     /// What the model-description hash is called (FMI 2.0 GUID, FMI 3.0 instantiation token).
@@ -42,6 +44,8 @@ pub const FMI2: Dialect = Dialect {
         "Terminated",
         "Error",
         "Fatal",
+        // Never entered through the FMI 2.0 layer.
+        "EventMode",
     ],
     stop_time_call: "fmi2SetupExperiment",
     token_name: "GUID",
@@ -74,6 +78,10 @@ pub struct Saved<M: Model> {
     /// The model asked to end the simulation ([`StepError::Terminate`]).
     #[serde(default)]
     pub terminated: bool,
+    /// FMI 3.0 clocked models: the importer activated the clock in this Event Mode, and
+    /// its tick has not run yet.
+    #[serde(default)]
+    pub clock_active: bool,
 }
 
 pub struct Instance<M: Model> {
@@ -169,6 +177,7 @@ impl<M: Model> Saved<M> {
             stop_time: None,
             dirty: true,
             terminated: false,
+            clock_active: false,
         }
     }
 

@@ -30,7 +30,7 @@ pub mod xml;
 
 pub use instance::{Dialect, Instance, State};
 pub use logger::Logger;
-pub use model::{DefaultExperiment, Model, StepError};
+pub use model::{Clocked, DefaultExperiment, Model, SampleClock, Sampled, StepError};
 pub use variables::{
     Causality, EnumerationType, Field, Phase, ValueProblem, VarType, Variability, Variable, table_problems,
 };

@@ -3,7 +3,7 @@
 
 use crate::logger::Logger;
 use crate::variables::Variable;
-use serde::{Serialize, de::DeserializeOwned};
+use serde::{Deserialize, Serialize, de::DeserializeOwned};
 
 /// The values a tool shows as the default experiment: the model-description type itself.
 pub use fmi2_model_description::DefaultExperiment;
@@ -30,6 +30,9 @@ pub trait Model: Clone + Default + Send + Serialize + DeserializeOwned + 'static
     const DESCRIPTION: &'static str;
     /// One second in steps of 0.1 s unless the model proposes its own, enough for a test model.
     const DEFAULT_EXPERIMENT: DefaultExperiment = DefaultExperiment::from_zero(1.0, 0.1);
+    /// The input clock whose ticks run the model's samples: only [`Clocked`] models have
+    /// one (the FMI 3.0 layer then offers Event Mode and declares the clock).
+    const CLOCK: Option<SampleClock<Self>> = None;
 
     /// The variable table; value references are the positions in it.
     fn variables() -> &'static [Variable<Self>];
@@ -46,4 +49,79 @@ pub trait Model: Clone + Default + Send + Serialize + DeserializeOwned + 'static
 
     /// Advances the model from `time` to `time + step` and updates the outputs.
     fn do_step(&mut self, time: f64, step: f64, logger: &Logger) -> Result<(), StepError>;
+}
+
+/// A periodic input clock (FMI 3.0 `<Clock intervalVariability="fixed">`) whose every tick
+/// runs one sample of the model; the importer learns its interval and first tick from the
+/// model in Initialization Mode, since they follow a parameter.
+pub struct SampleClock<M> {
+    pub name: &'static str,
+    pub description: &'static str,
+    /// The time between ticks, and from the start time to the first tick.
+    pub period: fn(&M) -> f64,
+    /// Runs the sample of a tick, on the inputs set so far.
+    pub tick: fn(&mut M, &Logger) -> Result<(), StepError>,
+}
+
+/// A discrete-time model whose samples an importer may run at the ticks of an input clock
+/// instead of the model running them inside its steps: [`Clocked`] is that variant.
+pub trait Sampled: Model {
+    const CLOCK_NAME: &'static str;
+    const CLOCK_DESCRIPTION: &'static str;
+    /// The model's own variable table, for the clocked variant (the same rows: the
+    /// table is written once, for both types).
+    fn clocked_variables() -> &'static [Variable<Clocked<Self>>];
+    /// The time between samples; the first falls one period after the start time.
+    fn sample_period(&self) -> f64;
+    /// Runs one sample, as the model's own step would at its next grid point.
+    fn sample(&mut self, logger: &Logger) -> Result<(), StepError>;
+}
+
+/// The clocked variant of a [`Sampled`] model: the same variables and equations, but its
+/// samples run only at the ticks of [`Model::CLOCK`] (in FMI 3.0 Event Mode); a step only
+/// advances time. Its FMU state is the model's own JSON.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(transparent)]
+pub struct Clocked<M>(pub M);
+
+impl<M> std::ops::Deref for Clocked<M> {
+    type Target = M;
+    fn deref(&self) -> &M {
+        &self.0
+    }
+}
+
+impl<M> std::ops::DerefMut for Clocked<M> {
+    fn deref_mut(&mut self) -> &mut M {
+        &mut self.0
+    }
+}
+
+impl<M: Sampled> Model for Clocked<M> {
+    const MODEL_IDENTIFIER: &'static str = M::MODEL_IDENTIFIER;
+    const DESCRIPTION: &'static str = M::DESCRIPTION;
+    const DEFAULT_EXPERIMENT: DefaultExperiment = M::DEFAULT_EXPERIMENT;
+    const CLOCK: Option<SampleClock<Self>> = Some(SampleClock {
+        name: M::CLOCK_NAME,
+        description: M::CLOCK_DESCRIPTION,
+        period: |clocked| clocked.0.sample_period(),
+        tick: |clocked, logger| clocked.0.sample(logger),
+    });
+
+    fn variables() -> &'static [Variable<Self>] {
+        M::clocked_variables()
+    }
+
+    fn validate(&self) -> Result<(), String> {
+        self.0.validate()
+    }
+
+    fn initialize(&mut self, start_time: f64) {
+        self.0.initialize(start_time);
+    }
+
+    /// Samples run at the clock's ticks, not in steps.
+    fn do_step(&mut self, _time: f64, _step: f64, _logger: &Logger) -> Result<(), StepError> {
+        Ok(())
+    }
 }

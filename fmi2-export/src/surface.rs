@@ -104,13 +104,14 @@ pub struct Call {
 
 /// The states a function may be called in, in the table's column order.
 #[derive(Clone, Copy, Debug)]
-pub struct StateSet([bool; 6]);
+pub struct StateSet([bool; 7]);
 
 impl StateSet {
     /// The states marked `true`, in the column order Instantiated, InitializationMode,
     /// StepComplete, StepFailed, Terminated, Error (the FMI 3.0 layer's table has the
-    /// same six columns under its own names).
-    pub const fn new(columns: [bool; 6]) -> Self {
+    /// same six columns under its own names), then Event Mode, which only the FMI 3.0
+    /// layer's clocked FMUs enter.
+    pub const fn new(columns: [bool; 7]) -> Self {
         StateSet(columns)
     }
 
@@ -122,6 +123,7 @@ impl StateSet {
             State::StepFailed => 3,
             State::Terminated => 4,
             State::Error => 5,
+            State::EventMode => 6,
             State::Fatal => return false,
         };
         self.0[column]
@@ -139,7 +141,7 @@ macro_rules! calls {
         pub const CALLS: Calls = Calls {
             $($handler: Call {
                 name: stringify!($name),
-                allowed: StateSet([$(allowed!($mark)),*]),
+                allowed: StateSet([$(allowed!($mark),)* false]),
             },)*
         };
     };

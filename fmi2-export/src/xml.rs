@@ -32,6 +32,10 @@ pub fn guid<M: Model>() -> String {
         )
         .unwrap();
     }
+    // A clocked variant is another interface over the same rows.
+    if let Some(clock) = &M::CLOCK {
+        write!(text, "|clock:{}", clock.name).unwrap();
+    }
     let a = fnv1a(text.as_bytes(), 0xcbf2_9ce4_8422_2325);
     let b = fnv1a(text.as_bytes(), 0x6c62_272e_07bb_0142);
     format!(
@@ -165,6 +169,7 @@ pub fn description<M: Model>() -> ModelDescription {
         variables: (0..).zip(variables).map(|(vr, v)| scalar_variable(vr, v)).collect(),
         model_structure: model_structure(variables),
         unsupported: Vec::new(),
+        clocks: Vec::new(),
     }
 }
 

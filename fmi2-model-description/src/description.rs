@@ -25,6 +25,25 @@ pub struct ModelDescription {
     /// Variables of an FMI 3.0 description that the master cannot exchange (other types,
     /// arrays, structural parameters), kept so that a reference to one says why.
     pub unsupported: Vec<UnsupportedVariable>,
+    /// FMI 3.0's `<Clock>` variables (also listed in `unsupported`: a clock is activated,
+    /// not exchanged), with the variables each clocks.
+    pub clocks: Vec<Clock>,
+}
+
+/// An FMI 3.0 `<Clock>`, as written.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Clock {
+    pub name: String,
+    pub value_reference: u32,
+    pub causality: Causality,
+    /// `constant`, `fixed`, `tunable`, `changing`, `countdown` or `triggered`.
+    pub interval_variability: String,
+    /// `intervalDecimal`, s.
+    pub interval: Option<f64>,
+    /// `shiftDecimal`, s (FMI 3.0's default is 0).
+    pub shift: Option<f64>,
+    /// The value references of the variables whose `clocks` attribute names this clock.
+    pub clocked: Vec<u32>,
 }
 
 /// A variable left out of [`ModelDescription::variables`], and why.

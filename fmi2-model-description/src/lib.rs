@@ -14,8 +14,8 @@ mod read_fmi3;
 mod write;
 
 pub use description::{
-    CoSimulationCaps, DefaultExperiment, EnumerationItem, LogCategory, ModelDescription, ModelExchange, ModelStructure,
-    ScalarVariable, SimpleType, Unit, Unknown, UnsupportedVariable,
+    Clock, CoSimulationCaps, DefaultExperiment, EnumerationItem, LogCategory, ModelDescription, ModelExchange,
+    ModelStructure, ScalarVariable, SimpleType, Unit, Unknown, UnsupportedVariable,
 };
 pub use enums::{Causality, Initial, VarType, Variability};
 pub use read::{ParseError, at_node, parse_xml};

@@ -289,6 +289,7 @@ impl ModelDescription {
                 initial_unknowns: reader.unknowns(structure, "InitialUnknowns")?,
             },
             unsupported: Vec::new(),
+            clocks: Vec::new(),
         })
     }
 }

@@ -189,6 +189,54 @@ fn co_simulation(cs: Node) -> CoSimulationCaps {
     }
 }
 
+/// The variable elements of `<ModelVariables>`.
+fn model_variables_of<'a, 'input: 'a>(root: Node<'a, 'input>) -> Vec<Node<'a, 'input>> {
+    child(root, "ModelVariables")
+        .into_iter()
+        .flat_map(|list| list.children())
+        .filter(|n| TYPE_ELEMENTS.contains(&n.tag_name().name()))
+        .collect()
+}
+
+impl Reader<'_> {
+    /// The `<Clock>`s among `variables`, each with the value references that name it in
+    /// their `clocks` attribute.
+    fn clocks(&self, variables: &[Node]) -> Result<Vec<Clock>> {
+        let mut clocks = Vec::new();
+        for &element in variables.iter().filter(|n| n.has_tag_name("Clock")) {
+            let name = element.attribute("name").unwrap_or_default();
+            let value_reference = number(element, "valueReference")
+                .ok_or_else(|| self.error(element, format!("clock {name}: missing or bad valueReference")))?;
+            let decimal = |attribute: &str| {
+                element
+                    .attribute(attribute)
+                    .map(|text| {
+                        text.trim().parse::<f64>().map_err(|_| {
+                            self.error(element, format!("clock {name}: {attribute} \"{text}\" is not a number"))
+                        })
+                    })
+                    .transpose()
+            };
+            let clocked = variables.iter().filter(|v| {
+                v.attribute("clocks")
+                    .is_some_and(|list| list.split_whitespace().any(|c| c.parse() == Ok(value_reference)))
+            });
+            clocks.push(Clock {
+                name: name.into(),
+                value_reference,
+                causality: self
+                    .word(element, name, "causality", Causality::parse)?
+                    .unwrap_or_default(),
+                interval_variability: element.attribute("intervalVariability").unwrap_or_default().into(),
+                interval: decimal("intervalDecimal")?,
+                shift: decimal("shiftDecimal")?,
+                clocked: clocked.filter_map(|&v| number(v, "valueReference")).collect(),
+            });
+        }
+        Ok(clocks)
+    }
+}
+
 impl ModelDescription {
     /// Reads an FMI 3.0 `text` into the values of a 2.0 description (see the module's
     /// mapping); `file` names it in errors.
@@ -200,10 +248,7 @@ impl ModelDescription {
             return Err(reader.error(root, "the root element is not <fmiModelDescription>"));
         }
         let (mut variables, mut unsupported) = (Vec::new(), Vec::new());
-        let model_variables = child(root, "ModelVariables")
-            .into_iter()
-            .flat_map(|list| list.children());
-        for element in model_variables.filter(|n| TYPE_ELEMENTS.contains(&n.tag_name().name())) {
+        for element in model_variables_of(root) {
             match reader.variable_fmi3(element)? {
                 Read::Exchanged(read) => variables.extend(read),
                 Read::Unsupported(variable) => unsupported.push(variable),
@@ -236,6 +281,7 @@ impl ModelDescription {
                 derivatives: reader.unknowns_fmi3(structure, "ContinuousStateDerivative", &variables)?,
                 initial_unknowns: reader.unknowns_fmi3(structure, "InitialUnknown", &variables)?,
             },
+            clocks: reader.clocks(&model_variables_of(root))?,
             variables,
             unsupported,
         })

@@ -182,3 +182,62 @@ fn errors_say_where_the_file_is_wrong() {
     let error = ModelDescription::parse_fmi3("sample.xml", &bad_causality).unwrap_err();
     assert_eq!(error.message, "variable u: unknown causality \"sideways\"");
 }
+
+/// `<Clock>`s: each with its attributes as written and the variables whose `clocks`
+/// attribute names it (a variable may name several); a clock stays out of the exchanged
+/// variables, named when referred to.
+#[test]
+fn clocks_read_with_the_variables_they_clock() {
+    let text = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="3.0" modelName="Clocked" instantiationToken="{t}">
+  <CoSimulation modelIdentifier="Clocked" hasEventMode="true"/>
+  <ModelVariables>
+    <Int32 name="in" valueReference="1" causality="input" variability="discrete" clocks="20" start="0"/>
+    <Float64 name="out" valueReference="2" causality="output" variability="discrete" clocks="21 20"/>
+    <Float64 name="free" valueReference="3" causality="output"/>
+    <Clock name="fast" valueReference="20" causality="input" intervalVariability="constant" intervalDecimal="0.01" shiftDecimal="0.005"/>
+    <Clock name="slow" valueReference="21" causality="input" intervalVariability="fixed"/>
+    <Clock name="bad" valueReference="22" causality="input" intervalVariability="constant" intervalDecimal="soon"/>
+  </ModelVariables>
+</fmiModelDescription>
+"#;
+    let error = ModelDescription::parse_fmi3("clocked.xml", text)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        error.contains("clock bad: intervalDecimal \"soon\" is not a number"),
+        "{error}"
+    );
+    let description = ModelDescription::parse_fmi3("clocked.xml", &text.replace("\"soon\"", "\"1\"")).unwrap();
+    type Read<'a> = (&'a str, u32, &'a str, Option<f64>, Option<f64>, &'a [u32]);
+    let clocks: Vec<Read> = description
+        .clocks
+        .iter()
+        .map(|c| {
+            assert_eq!(c.causality, Causality::Input);
+            (
+                c.name.as_str(),
+                c.value_reference,
+                c.interval_variability.as_str(),
+                c.interval,
+                c.shift,
+                &c.clocked[..],
+            )
+        })
+        .collect();
+    assert_eq!(
+        clocks,
+        [
+            ("fast", 20, "constant", Some(0.01), Some(0.005), &[1, 2][..]),
+            ("slow", 21, "fixed", None, None, &[2][..]),
+            ("bad", 22, "constant", Some(1.0), None, &[][..]),
+        ]
+    );
+    assert!(description.variables.iter().all(|v| v.name != "fast"));
+    assert!(
+        description
+            .unsupported
+            .iter()
+            .any(|v| v.name == "fast" && v.kind == "a Clock variable")
+    );
+}

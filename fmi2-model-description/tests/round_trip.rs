@@ -99,6 +99,7 @@ fn everything() -> ModelDescription {
         variables: every_kind_of_variable(),
         model_structure: every_kind_of_unknown(),
         unsupported: Vec::new(),
+        clocks: Vec::new(),
     }
 }
 

@@ -18,7 +18,7 @@ use crate::{FMI3, documentation};
 use fmi2_export::functions::{
     admit, copy_text, debug_logging, drop_instance, refuse_instance, slice, slice_mut, with_instance,
 };
-use fmi2_export::instance::{Failure, Stepped};
+use fmi2_export::instance::{Failure, State, Stepped};
 use fmi2_export::logger::read_cstr;
 use fmi2_export::quiet_panic::catch_quietly;
 use fmi2_export::surface::Call;
@@ -49,9 +49,10 @@ pub unsafe extern "C" fn set_debug_logging<M: Model>(
     unsafe { with_instance::<M>(instance, &CALLS.set_debug_logging, body) }
 }
 
-/// `fmi3InstantiateCoSimulation`. Event Mode and early return may be asked for: the FMU
-/// has no events, so it never enters Event Mode, and no step returns early. The resource
-/// path may be NULL (these FMUs read no resources).
+/// `fmi3InstantiateCoSimulation`. Event Mode and early return may be asked for: a model
+/// without a clock has no events, so it never enters Event Mode, and no step returns early.
+/// A clocked model needs Event Mode (FMI 3.0: an FMU with clocks requires
+/// `eventModeUsed`). The resource path may be NULL (these FMUs read no resources).
 ///
 /// # Safety
 /// Pointer arguments as in the FMI 3.0 standard.
@@ -77,6 +78,15 @@ pub unsafe extern "C" fn instantiate_co_simulation<M: Model>(
         let call = CALLS.instantiate_co_simulation.name;
         if name.is_none() {
             return refuse_instance(&logger, call, "instanceName is NULL");
+        }
+        if let Some(clock) = &M::CLOCK
+            && !event_mode_used
+        {
+            let why = format!(
+                "eventModeUsed is false, but this FMU's samples run at the ticks of its input clock \"{}\", which need Event Mode (FMI 3.0: an FMU with clocks requires eventModeUsed = true)",
+                clock.name
+            );
+            return refuse_instance(&logger, call, &why);
         }
         let trace = || {
             format!(
@@ -191,7 +201,25 @@ macro_rules! instance_call {
     };
 }
 
-instance_call!(exit_initialization_mode);
+/// `fmi3ExitInitializationMode`: Step Mode, or for a clocked model Event Mode (FMI 3.0 with
+/// `eventModeUsed`), where the importer runs the ticks due at the start time.
+///
+/// # Safety
+/// `instance` from `instantiate_co_simulation::<M>`.
+pub unsafe extern "C" fn exit_initialization_mode<M: Model>(instance: fmi3Instance) -> fmi3Status {
+    let call = &CALLS.exit_initialization_mode;
+    let body = |instance: &mut Instance<M>| {
+        instance.logger.call(|| format!("{}()", call.name));
+        let status = instance.exit_initialization_mode()?;
+        if M::CLOCK.is_some() {
+            instance.saved.state = State::EventMode;
+        }
+        Ok(status)
+    };
+    // SAFETY: `instance` comes from `instantiate_co_simulation::<M>` (this function's contract).
+    unsafe { with_instance::<M>(instance, call, body) }
+}
+
 instance_call!(terminate);
 instance_call!(reset);
 
@@ -467,6 +495,20 @@ pub unsafe fn refuse<M: Model>(instance: fmi3Instance, call: &Call, why: &str) -
     unsafe { with_instance::<M>(instance, call, body) }
 }
 
+/// A refused function's reason for model `M`: the clocked model's own (`clocked`, if the
+/// row has one) or the common one.
+pub fn reason<M: Model>(why: &'static str, clocked: &[&'static str]) -> &'static str {
+    match (&M::CLOCK, clocked) {
+        (Some(_), [clocked_why]) => clocked_why,
+        _ => why,
+    }
+}
+
+/// The first of `reasons`: a row's clocked reason if it has one (for the test caller's list).
+pub const fn first(reasons: &[&'static str]) -> &'static str {
+    reasons[0]
+}
+
 /// The handlers of the table's `refused` rows, one per function, named after it.
 pub mod refused {
     use super::*;
@@ -474,7 +516,8 @@ pub mod refused {
     macro_rules! refused_handlers {
         ([]
          offered { $($offered:tt)* }
-         refused { $($name:ident: $typedef:ident = $why:literal (instance: fmi3Instance $(, $argument:ident: $type:ty)*) -> $return:ty;)* }) => {
+         refused { $($name:ident: $typedef:ident = $why:literal $(/ $clocked_why:literal)? (instance: fmi3Instance $(, $argument:ident: $type:ty)*) -> $return:ty;)* }
+         clocked { $($clocked:tt)* }) => {
             $(
                 /// Answers `fmi3Error`: the reason is logged.
                 ///
@@ -484,7 +527,7 @@ pub mod refused {
                 pub unsafe extern "C" fn $name<M: Model>(instance: fmi3Instance $(, $argument: $type)*) -> $return {
                     $(let _ = $argument;)*
                     // SAFETY: `instance` keeps `refuse`'s contract (this function's).
-                    unsafe { refuse::<M>(instance, &CALLS.$name, $why) }
+                    unsafe { refuse::<M>(instance, &CALLS.$name, reason::<M>($why, &[$($clocked_why)?])) }
                 }
             )*
         };

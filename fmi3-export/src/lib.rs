@@ -16,6 +16,7 @@
 //! surface ([`surface`]), its handlers ([`functions`]) and the 3.0 model description
 //! ([`xml`]). docs/fmi3.md has the mapping decisions.
 
+pub mod clocks;
 mod fmu_state;
 pub mod functions;
 pub mod surface;
@@ -24,7 +25,7 @@ pub mod variables;
 pub mod xml;
 
 use fmi2_export::instance::Dialect;
-pub use xml::{TIME_VALUE_REFERENCE, model_description};
+pub use xml::{CLOCK_VALUE_REFERENCE, TIME_VALUE_REFERENCE, model_description};
 
 /// FMI 3.0's words in the shared state machine's messages: the Co-Simulation states of
 /// FMI 3.0 (Step Mode, and Step Discarded as the Reference FMUs call the state after
@@ -38,6 +39,7 @@ pub const FMI3: Dialect = Dialect {
         "Terminated",
         "Error",
         "Fatal",
+        "EventMode",
     ],
     stop_time_call: "fmi3EnterInitializationMode",
     token_name: "instantiationToken",

@@ -19,6 +19,16 @@ use std::fmt::Write;
 /// signed 32-bit integer or size a lookup by the largest one.
 pub const TIME_VALUE_REFERENCE: u32 = 1_000_000;
 
+/// The value reference of a clocked model's input clock ([`fmi2_export::Model::CLOCK`]):
+/// like `time`'s, fixed above every row.
+pub const CLOCK_VALUE_REFERENCE: u32 = TIME_VALUE_REFERENCE + 1;
+
+/// Whether a row of a clocked model is one of its clock's variables: its inputs and outputs
+/// are read and computed at the ticks.
+fn clocked<M: Model>(v: &Variable<M>) -> bool {
+    M::CLOCK.is_some() && matches!(v.causality, Causality::Input | Causality::Output)
+}
+
 /// ` name="value"` for each attribute that has a value, escaped.
 fn attributes(pairs: &[(&str, Option<String>)]) -> String {
     pairs
@@ -35,8 +45,9 @@ fn element_name(var_type: VarType) -> &'static str {
     }
 }
 
-/// A row of the table as its FMI 3.0 variable element.
-fn variable_element<M>(value_reference: u32, v: &Variable<M>) -> String {
+/// A row of the table as its FMI 3.0 variable element; a clocked variable is `discrete`
+/// (FMI 3.0 allows no other for it) and names its clock.
+fn variable_element<M: Model>(value_reference: u32, v: &Variable<M>) -> String {
     let bound = |b: f64| {
         if v.var_type() == VarType::Real {
             format_real(b)
@@ -51,7 +62,11 @@ fn variable_element<M>(value_reference: u32, v: &Variable<M>) -> String {
         ("valueReference", Some(value_reference.to_string())),
         ("description", text(v.description)),
         ("causality", text(v.causality.name())),
-        ("variability", text(v.variability.name())),
+        (
+            "variability",
+            text(if clocked(v) { "discrete" } else { v.variability.name() }),
+        ),
+        ("clocks", clocked(v).then(|| CLOCK_VALUE_REFERENCE.to_string())),
         ("declaredType", v.enumeration.map(|of| of.name.to_string())),
         ("unit", v.unit.map(String::from)),
         ("min", v.min.map(bound)),
@@ -61,8 +76,8 @@ fn variable_element<M>(value_reference: u32, v: &Variable<M>) -> String {
     format!("    <{element}{attributes}/>\n")
 }
 
-/// The capabilities: what the FMI 2.0 layer offers, in FMI 3.0's attributes. No Event Mode,
-/// no early return, no derivatives of any kind.
+/// The capabilities: what the FMI 2.0 layer offers, in FMI 3.0's attributes. Event Mode
+/// only for a clocked model; no early return, no derivatives of any kind.
 fn co_simulation<M: Model>() -> String {
     let yes = |name: &'static str| (name, Some("true".to_string()));
     let no = |name: &'static str| (name, Some("false".to_string()));
@@ -75,7 +90,7 @@ fn co_simulation<M: Model>() -> String {
         no("providesDirectionalDerivatives"),
         no("providesAdjointDerivatives"),
         no("providesPerElementDependencies"),
-        no("hasEventMode"),
+        ("hasEventMode", Some(M::CLOCK.is_some().to_string())),
         no("providesIntermediateUpdate"),
         no("mightReturnEarlyFromDoStep"),
         no("providesEvaluateDiscreteStates"),
@@ -144,14 +159,28 @@ fn default_experiment<M: Model>() -> String {
 /// `<ModelStructure>`, with the FMI 2.0 layer's reasoning: during stepping no output depends
 /// directly on an input (`dependencies=""`: no algebraic loop through this FMU); in
 /// Initialization Mode each output depends on the inputs and parameters its row declares,
-/// by value reference.
-fn model_structure<M>(variables: &[Variable<M>]) -> String {
+/// by value reference. A clocked output is computed at its clock's tick from the inputs
+/// set in that Event Mode: it depends on the clock and on every input, and is not listed
+/// as an initial unknown.
+fn model_structure<M: Model>(variables: &[Variable<M>]) -> String {
     let outputs = (0..).zip(variables).filter(|(_, v)| v.causality == Causality::Output);
     let mut out = String::from("  <ModelStructure>\n");
+    let at_ticks = M::CLOCK.is_some().then(|| {
+        let inputs = (0..).zip(variables).filter(|(_, v)| v.causality == Causality::Input);
+        let vrs = std::iter::once(CLOCK_VALUE_REFERENCE).chain(inputs.map(|(vr, _): (u32, _)| vr));
+        vrs.map(|vr| vr.to_string()).collect::<Vec<_>>().join(" ")
+    });
     for (vr, _) in outputs.clone() {
-        writeln!(out, "    <Output valueReference=\"{vr}\" dependencies=\"\"/>").unwrap();
+        let dependencies = at_ticks.as_deref().unwrap_or("");
+        writeln!(
+            out,
+            "    <Output valueReference=\"{vr}\" dependencies=\"{dependencies}\"/>"
+        )
+        .unwrap();
     }
-    for (vr, v) in outputs {
+    // A clocked output is an InitialUnknown only if the FMU says it initializes it, which
+    // FMI 3.0 leaves optional; fmpy's validation wants none.
+    for (vr, v) in outputs.filter(|(_, v)| !clocked(v)) {
         let dependencies = v.initial_dependencies.map(|names| {
             let vrs: Vec<String> = (0..)
                 .zip(variables)
@@ -201,8 +230,26 @@ pub fn model_description<M: Model>() -> String {
     for (vr, v) in (0..).zip(variables) {
         out.push_str(&variable_element(vr, v));
     }
+    if let Some(clock) = &M::CLOCK {
+        out.push_str(&clock_element(clock.name, clock.description));
+    }
     out.push_str("  </ModelVariables>\n");
     out.push_str(&model_structure(variables));
     out.push_str("</fmiModelDescription>\n");
     out
+}
+
+/// A clocked model's input clock: periodic, its interval and first tick known only once the
+/// parameters are (`fixed` without `intervalDecimal`: the importer asks
+/// `fmi3GetIntervalDecimal` and `fmi3GetShiftDecimal` in Initialization Mode).
+fn clock_element(name: &str, description: &str) -> String {
+    let clock = attributes(&[
+        ("name", Some(name.into())),
+        ("valueReference", Some(CLOCK_VALUE_REFERENCE.to_string())),
+        ("description", Some(description.into())),
+        ("causality", Some("input".into())),
+        ("variability", Some("discrete".into())),
+        ("intervalVariability", Some("fixed".into())),
+    ]);
+    format!("    <Clock{clock}/>\n")
 }

@@ -39,7 +39,7 @@ fn a_panic_becomes_fatal_and_never_unwinds_into_c() {
     assert_eq!(instance.reset(), FMI3_FATAL);
     // SAFETY: the instance is live.
     assert_eq!(
-        unsafe { (instance.api.fmi3EnterEventMode)(instance.instance) },
+        unsafe { (instance.api.enter_event_mode)(instance.instance) },
         FMI3_FATAL
     );
 }
@@ -422,10 +422,16 @@ zero!(usize = 0, u32 = 0, f64 = 0.0, bool = false);
 macro_rules! call_refused {
     ([$instance:ident $messages:ident]
      offered { $($offered:tt)* }
-     refused { $($name:ident: $typedef:ident = $why:literal (instance: fmi3Instance $(, $argument:ident: $type:ty)*) -> $return:ty;)* }) => {
+     refused { $($name:ident: $typedef:ident = $why:literal $(/ $clocked_why:literal)? (instance: fmi3Instance $(, $argument:ident: $type:ty)*) -> $return:ty;)* }
+     clocked { $($clocked:ident: $clocked_typedef:ident = $clocked_handler:ident $unclocked_why:literal [$($clocked_mark:tt)*] (instance: fmi3Instance $(, $clocked_argument:ident: $clocked_type:ty)*) -> $clocked_return:ty;)* }) => {
         $(
             // SAFETY: a refused function reads only the instance.
             let status = unsafe { ($instance.api.$name)($instance.instance $(, <$type as Zero>::zero())*) };
+            $messages.push((status, $instance.last_message()));
+        )*
+        $(
+            // SAFETY: for a model without a clock these read only the instance.
+            let status = unsafe { ($instance.api.$clocked_handler)($instance.instance $(, <$clocked_type as Zero>::zero())*) };
             $messages.push((status, $instance.last_message()));
         )*
     };
@@ -443,6 +449,7 @@ fn every_refused_function_answers_error_and_says_why() {
         fmi3_export::fmi3_functions!(call_refused instance messages);
         let expected: Vec<(fmi3Status, String)> = REFUSED
             .iter()
+            .chain(fmi3_export::surface::UNCLOCKED_REFUSALS)
             .map(|(name, why)| (FMI3_ERROR, format!("{name}: not supported: {why}")))
             .collect();
         assert_eq!(messages, expected);
@@ -552,9 +559,11 @@ fn the_state_machine_refuses_calls_out_of_order() {
 macro_rules! assign_to_fmi_sys_typedefs {
     ([]
      offered { $($name:ident: $typedef:ident = $handler:ident [$($mark:tt)*] ($($argument:ident: $type:ty),*) $(-> $return:ty)?;)* }
-     refused { $($refused:ident: $refused_typedef:ident = $why:literal ($($refused_argument:ident: $refused_type:ty),*) -> $refused_return:ty;)* }) => {
+     refused { $($refused:ident: $refused_typedef:ident = $why:literal $(/ $clocked_why:literal)? ($($refused_argument:ident: $refused_type:ty),*) -> $refused_return:ty;)* }
+     clocked { $($clocked:ident: $clocked_typedef:ident = $clocked_handler:ident $unclocked_why:literal [$($clocked_mark:tt)*] ($($clocked_argument:ident: $clocked_type:ty),*) -> $clocked_return:ty;)* }) => {
         $(let _: fmi_sys::fmi3::$typedef = Some($name);)*
         $(let _: fmi_sys::fmi3::$refused_typedef = Some($refused);)*
+        $(let _: fmi_sys::fmi3::$clocked_typedef = Some($clocked);)*
     };
 }
 
@@ -567,8 +576,9 @@ fn exported_signatures_match_fmi_sys() {
 macro_rules! names_and_typedefs {
     ([]
      offered { $($name:ident: $typedef:ident = $handler:ident [$($mark:tt)*] ($($argument:ident: $type:ty),*) $(-> $return:ty)?;)* }
-     refused { $($refused:ident: $refused_typedef:ident = $why:literal ($($refused_argument:ident: $refused_type:ty),*) -> $refused_return:ty;)* }) => {
-        [$((stringify!($name), stringify!($typedef)),)* $((stringify!($refused), stringify!($refused_typedef))),*]
+     refused { $($refused:ident: $refused_typedef:ident = $why:literal $(/ $clocked_why:literal)? ($($refused_argument:ident: $refused_type:ty),*) -> $refused_return:ty;)* }
+     clocked { $($clocked:ident: $clocked_typedef:ident = $clocked_handler:ident $unclocked_why:literal [$($clocked_mark:tt)*] ($($clocked_argument:ident: $clocked_type:ty),*) -> $clocked_return:ty;)* }) => {
+        [$((stringify!($name), stringify!($typedef)),)* $((stringify!($refused), stringify!($refused_typedef)),)* $((stringify!($clocked), stringify!($clocked_typedef))),*]
     };
 }
 

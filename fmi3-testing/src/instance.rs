@@ -198,4 +198,61 @@ impl Instance {
             status => Err(status),
         }
     }
+
+    /// `fmi3EnterEventMode`.
+    pub fn enter_event_mode(&self) -> fmi3Status {
+        // SAFETY: the instance is live.
+        unsafe { (self.api.enter_event_mode)(self.instance) }
+    }
+
+    /// `fmi3EnterStepMode`.
+    pub fn enter_step_mode(&self) -> fmi3Status {
+        // SAFETY: the instance is live.
+        unsafe { (self.api.enter_step_mode)(self.instance) }
+    }
+
+    /// `fmi3SetClock`.
+    pub fn set_clock(&self, vr: &[fmi3ValueReference], values: &[fmi3Clock]) -> fmi3Status {
+        assert_eq!(vr.len(), values.len());
+        // SAFETY: the instance is live; both arrays have `vr.len()` elements.
+        unsafe { (self.api.set_clock)(self.instance, vr.as_ptr(), vr.len(), values.as_ptr()) }
+    }
+
+    /// `fmi3UpdateDiscreteStates`: the status, and `terminateSimulation`.
+    pub fn update_discrete_states(&self) -> (fmi3Status, bool) {
+        let (mut update, mut terminate, mut nominals, mut values, mut defined) = (true, false, true, true, true);
+        let mut next = -1.0;
+        // SAFETY: the instance is live; every out-pointer is a local.
+        let status = unsafe {
+            (self.api.update_discrete_states)(
+                self.instance,
+                &mut update,
+                &mut terminate,
+                &mut nominals,
+                &mut values,
+                &mut defined,
+                &mut next,
+            )
+        };
+        if status == FMI3_OK {
+            assert_eq!((update, nominals, values, defined), (false, false, false, false));
+        }
+        (status, terminate)
+    }
+
+    /// `fmi3GetIntervalDecimal` of one clock: status, interval, qualifier.
+    pub fn interval(&self, vr: fmi3ValueReference) -> (fmi3Status, f64, fmi3IntervalQualifier) {
+        let (mut interval, mut qualifier) = (0.0, 0);
+        // SAFETY: the instance is live; the arrays are one-element locals.
+        let status = unsafe { (self.api.get_interval_decimal)(self.instance, &vr, 1, &mut interval, &mut qualifier) };
+        (status, interval, qualifier)
+    }
+
+    /// `fmi3GetShiftDecimal` of one clock: status, shift.
+    pub fn shift(&self, vr: fmi3ValueReference) -> (fmi3Status, f64) {
+        let mut shift = 0.0;
+        // SAFETY: the instance is live; the arrays are one-element locals.
+        let status = unsafe { (self.api.get_shift_decimal)(self.instance, &vr, 1, &mut shift) };
+        (status, shift)
+    }
 }

@@ -17,13 +17,15 @@ use fmi2_testing::{ExportText, Log};
 macro_rules! api {
     ([]
      offered { $($name:ident: $typedef:ident = $handler:ident [$($mark:tt)*] ($($argument:ident: $type:ty),*) $(-> $return:ty)?;)* }
-     refused { $($refused:ident: $refused_typedef:ident = $why:literal ($($refused_argument:ident: $refused_type:ty),*) -> $refused_return:ty;)* }) => {
+     refused { $($refused:ident: $refused_typedef:ident = $why:literal $(/ $clocked_why:literal)? ($($refused_argument:ident: $refused_type:ty),*) -> $refused_return:ty;)* }
+     clocked { $($clocked:ident: $clocked_typedef:ident = $clocked_handler:ident $unclocked_why:literal [$($clocked_mark:tt)*] ($($clocked_argument:ident: $clocked_type:ty),*) -> $clocked_return:ty;)* }) => {
         /// Every function of FMI 3.0, and the model description.
         #[derive(Clone, Copy)]
         #[allow(non_snake_case)]
         pub struct Api {
             $(pub $handler: unsafe extern "C" fn($($type),*) $(-> $return)?,)*
             $(pub $refused: unsafe extern "C" fn($($refused_type),*) -> $refused_return,)*
+            $(pub $clocked_handler: unsafe extern "C" fn($($clocked_type),*) -> $clocked_return,)*
             pub model_description: ExportText,
         }
 
@@ -34,6 +36,7 @@ macro_rules! api {
                 Api {
                     $($handler: functions::$handler::<M>,)*
                     $($refused: functions::refused::$refused::<M>,)*
+                    $($clocked_handler: fmi3_export::clocks::$clocked_handler::<M>,)*
                     model_description: functions::export_model_description::<M>,
                 }
             }
@@ -48,6 +51,7 @@ macro_rules! api {
                     Ok(Api {
                         $($handler: *symbol(library, concat!(stringify!($name), "\0"))?,)*
                         $($refused: *symbol(library, concat!(stringify!($refused), "\0"))?,)*
+                        $($clocked_handler: *symbol(library, concat!(stringify!($clocked), "\0"))?,)*
                         model_description: *symbol(library, "fmi3exportModelDescription\0")?,
                     })
                 }
@@ -55,9 +59,11 @@ macro_rules! api {
         }
 
         /// Every function of `fmi3Functions.h`: a packed FMU must export them all.
-        pub const FUNCTIONS: &[&str] = &[$(stringify!($name),)* $(stringify!($refused)),*];
+        pub const FUNCTIONS: &[&str] = &[$(stringify!($name),)* $(stringify!($refused),)* $(stringify!($clocked)),*];
         /// The functions these FMUs refuse with `fmi3Error`, and why.
         pub const REFUSED: &[(&str, &str)] = &[$((stringify!($refused), $why)),*];
+        /// The functions a clocked FMU refuses, and why.
+        pub const REFUSED_WHEN_CLOCKED: &[(&str, &str)] = &[$((stringify!($refused), fmi3_export::functions::first(&[$($clocked_why,)? $why]))),*];
     };
 }
 
@@ -214,12 +220,32 @@ impl Api {
             .into()
     }
 
-    /// Instantiates a Co-Simulation instance; `None` if the FMU refused (see the log).
+    /// Whether the model description declares Event Mode (`hasEventMode`): a clocked FMU.
+    pub fn has_event_mode(&self) -> bool {
+        let text = self.model_description_text();
+        let document = roxmltree::Document::parse(&text).expect("a readable model description");
+        let co_simulation = document.descendants().find(|node| node.has_tag_name("CoSimulation"));
+        co_simulation.and_then(|node| node.attribute("hasEventMode")) == Some("true")
+    }
+
+    /// Instantiates a Co-Simulation instance, with Event Mode if the FMU has it; `None` if
+    /// the FMU refused (see the log).
     pub fn instantiate_with(
         &self,
         name: Option<&str>,
         token: &str,
         resource_path: Option<&str>,
+    ) -> (Option<Instance>, Vec<LogLine>) {
+        self.instantiate_event_mode(name, token, resource_path, self.has_event_mode())
+    }
+
+    /// Instantiates a Co-Simulation instance with `eventModeUsed` as given.
+    pub fn instantiate_event_mode(
+        &self,
+        name: Option<&str>,
+        token: &str,
+        resource_path: Option<&str>,
+        event_mode_used: bool,
     ) -> (Option<Instance>, Vec<LogLine>) {
         let log: Box<Log> = Box::default();
         let name = name.map(|name| CString::new(name).unwrap());
@@ -237,7 +263,7 @@ impl Api {
                 c(&path),
                 false,
                 false,
-                false,
+                event_mode_used,
                 false,
                 std::ptr::null(),
                 0,

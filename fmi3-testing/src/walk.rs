@@ -125,19 +125,24 @@ impl Walk<'_> {
         unsafe { (self.instance.api.get_string)(self.instance.instance, vr.as_ptr(), 1, value.as_mut_ptr(), 1) }
     }
 
-    /// fmi3Terminate, fmi3Reset, or a function the FMU refuses (Event Mode, Step Mode,
-    /// Configuration Mode), which must change nothing.
+    /// fmi3Terminate, fmi3Reset, the Event Mode functions (offered only by a clocked
+    /// FMU, refused by the others, a refusal changing nothing), or Configuration Mode,
+    /// which every FMU here refuses.
     fn end(&mut self, pick: u64) -> fmi3Status {
         let (api, instance) = (&self.instance.api, self.instance.instance);
-        match pick % 5 {
+        match pick % 7 {
             0 => self.instance.terminate(),
             1 => {
                 self.time = 0.0;
                 self.instance.reset()
             }
+            2 => self
+                .instance
+                .set_clock(&[fmi3_export::CLOCK_VALUE_REFERENCE], &[pick % 2 == 0]),
+            3 => self.instance.update_discrete_states().0,
             // SAFETY (all three): the instance is live.
-            2 => unsafe { (api.fmi3EnterEventMode)(instance) },
-            3 => unsafe { (api.fmi3EnterStepMode)(instance) },
+            4 => unsafe { (api.enter_event_mode)(instance) },
+            5 => unsafe { (api.enter_step_mode)(instance) },
             _ => unsafe { (api.fmi3EnterConfigurationMode)(instance) },
         }
     }

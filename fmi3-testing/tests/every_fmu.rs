@@ -24,7 +24,7 @@ fn problems<M: Model>(shipped: bool) -> Vec<String> {
                 .collect();
             if !moved.is_empty()
                 || vrs.get("time") != Some(&TIME_VALUE_REFERENCE)
-                || vrs.len() != M::variables().len() + 1
+                || vrs.len() != M::variables().len() + 1 + usize::from(M::CLOCK.is_some())
             {
                 problems.push(format!(
                     "{id}: the value references are not the rows' and time's: {moved:?}"
@@ -34,11 +34,12 @@ fn problems<M: Model>(shipped: bool) -> Vec<String> {
         Err(error) => problems.push(format!("{id}: the generated model description does not read: {error}")),
     }
     if shipped {
-        let path = format!("{}/../modelDescription/fmi3/{id}.xml", env!("CARGO_MANIFEST_DIR"));
+        let folder = if M::CLOCK.is_some() { "fmi3/clocked" } else { "fmi3" };
+        let path = format!("{}/../modelDescription/{folder}/{id}.xml", env!("CARGO_MANIFEST_DIR"));
         match std::fs::read_to_string(&path) {
             Ok(checked_in) if checked_in == text => {}
             Ok(_) => problems.push(format!(
-                "modelDescription/fmi3/{id}.xml is out of date with the variable table: run `cargo xtask package` and commit it"
+                "modelDescription/{folder}/{id}.xml is out of date with the variable table: run `cargo xtask package` and commit it"
             )),
             Err(error) => problems.push(format!("{path}: {error} (run `cargo xtask package`)")),
         }
@@ -51,6 +52,7 @@ fn every_table_is_sound_in_fmi_3_and_the_shipped_model_descriptions_are_checked_
     let problems = [
         problems::<balancing_robot::BalancingRobot>(true),
         problems::<pd_controller::PdController>(true),
+        problems::<fmi2_export::Clocked<pd_controller::PdController>>(true),
         problems::<test_gain::Gain>(false),
         problems::<test_integrator::Integrator>(false),
         problems::<test_feedthrough::Feedthrough>(false),
@@ -154,6 +156,11 @@ fn random_fmi3_call_sequences_never_crash_the_plant() {
 #[test]
 fn random_fmi3_call_sequences_never_crash_the_controller() {
     walks_without_a_crash::<pd_controller::PdController>(0xc0ffee);
+}
+
+#[test]
+fn random_fmi3_call_sequences_never_crash_the_clocked_controller() {
+    walks_without_a_crash::<fmi2_export::Clocked<pd_controller::PdController>>(0xc10c);
 }
 
 #[test]

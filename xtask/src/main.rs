@@ -3,7 +3,8 @@
 //! - `package`: builds every FMU crate in release mode and writes `target/fmu/<id>.fmu`
 //!   (test FMUs to `target/fmu/test/`), and the FMI 3.0 twins to `target/fmu/fmi3/<id>.fmu`
 //!   (`target/fmu/fmi3/test/`; the library in `binaries/x86_64-linux/`, the checked-in copy
-//!   in `modelDescription/fmi3/`). The `modelDescription.xml` and
+//!   in `modelDescription/fmi3/`), and the clocked controller (FMI 3.0 with Event Mode) to
+//!   `target/fmu/fmi3/clocked/PDController.fmu`. The `modelDescription.xml` and
 //!   `documentation/index.html` inside are read out of the built library itself, so the
 //!   Rust variable table is their only source; the copy in `modelDescription/` is
 //!   rewritten too, and each FMU crate's tests fail if it drifts from the table. With no
@@ -41,6 +42,8 @@ use std::process::{Command, ExitCode};
 enum Fmi {
     V2,
     V3,
+    /// FMI 3.0 with an input clock and Event Mode: the clocked controller.
+    V3Clocked,
 }
 
 impl Fmi {
@@ -48,15 +51,17 @@ impl Fmi {
     fn prefix(self) -> &'static str {
         match self {
             Fmi::V2 => "fmi2",
-            Fmi::V3 => "fmi3",
+            Fmi::V3 | Fmi::V3Clocked => "fmi3",
         }
     }
 
-    /// Where its packed FMUs go: `target/fmu/` (FMI 2.0, as ever) or `target/fmu/fmi3/`.
+    /// Where its packed FMUs go: `target/fmu/` (FMI 2.0, as ever), `target/fmu/fmi3/`, or
+    /// `target/fmu/fmi3/clocked/`.
     fn out_dir(self) -> PathBuf {
         match self {
             Fmi::V2 => target_dir().join("fmu"),
             Fmi::V3 => target_dir().join("fmu").join("fmi3"),
+            Fmi::V3Clocked => target_dir().join("fmu").join("fmi3").join("clocked"),
         }
     }
 
@@ -64,15 +69,17 @@ impl Fmi {
     fn platform(self) -> &'static str {
         match self {
             Fmi::V2 => "linux64",
-            Fmi::V3 => "x86_64-linux",
+            Fmi::V3 | Fmi::V3Clocked => "x86_64-linux",
         }
     }
 
-    /// The checked-in model descriptions: `modelDescription/` and `modelDescription/fmi3/`.
+    /// The checked-in model descriptions: `modelDescription/`, `modelDescription/fmi3/` and
+    /// `modelDescription/fmi3/clocked/`.
     fn checked_in_dir(self) -> PathBuf {
         match self {
             Fmi::V2 => workspace_root().join("modelDescription"),
             Fmi::V3 => workspace_root().join("modelDescription").join("fmi3"),
+            Fmi::V3Clocked => workspace_root().join("modelDescription").join("fmi3").join("clocked"),
         }
     }
 }
@@ -131,6 +138,12 @@ const FMUS: &[FmuCrate] = &[
         model_identifier: "PDController",
         test_only: false,
         fmi: Fmi::V3,
+    },
+    FmuCrate {
+        package: "pd-controller-fmi3-clocked",
+        model_identifier: "PDController",
+        test_only: false,
+        fmi: Fmi::V3Clocked,
     },
     FmuCrate {
         package: "test-feedthrough-fmi3",
@@ -264,7 +277,8 @@ fn package(only: &[String]) -> Result<()> {
 /// the library writes; a shipped FMU's model description is also checked in.
 fn pack(fmu: &FmuCrate) -> Result<()> {
     let out = fmu.fmi.out_dir();
-    std::fs::create_dir_all(out.join("test")).map_err(|e| e.to_string())?;
+    let folder = if fmu.test_only { out.join("test") } else { out.clone() };
+    std::fs::create_dir_all(folder).map_err(|e| e.to_string())?;
     let library = target_dir()
         .join("release")
         .join(format!("lib{}.so", fmu.package.replace('-', "_")));

@@ -29,9 +29,9 @@ use system_description::connections::Connection;
 use system_description::names::Names;
 
 impl System {
-    /// Copies links and outside inputs into an instance's input ports and sets them.
+    /// Copies links and outside inputs into an instance's input ports.
     #[inline]
-    fn set_inputs(&mut self, instance: usize, time: f64) -> Result<()> {
+    fn copy_inputs(&mut self, instance: usize, time: f64) {
         if self.awaiting_first_outputs {
             self.links_into[instance].copy_stepped(&self.outputs, &mut self.inputs, &self.stepped);
         } else {
@@ -40,15 +40,62 @@ impl System {
         for external in &mut self.externals_into[instance] {
             self.inputs.set(external.port, external.source.at(time));
         }
+    }
+
+    /// Copies links and outside inputs into an instance's input ports and sets them.
+    #[inline]
+    fn set_inputs(&mut self, instance: usize, time: f64) -> Result<()> {
+        self.copy_inputs(instance, time);
         self.inputs.set_into(&mut self.instances[instance], instance, time)
     }
 
-    /// Sets an instance's inputs and steps it from `time` over its multiple of the base step.
+    /// Sets an instance's inputs and steps it from `time` over its multiple of the base
+    /// step. A clocked instance's inputs are only copied: they are set at its next tick.
     #[inline]
     fn step_instance(&mut self, instance: usize, time: f64) -> Result<()> {
-        self.set_inputs(instance, time)?;
+        if self.clocks[instance].is_some() {
+            self.copy_inputs(instance, time);
+        } else {
+            self.set_inputs(instance, time)?;
+        }
         let step = self.multiples[instance] as f64 * self.timing.step_size;
         self.instances[instance].do_step(time, step)
+    }
+
+    /// After an instance's step to base step `tick` at `time`: its outputs read, or for a
+    /// clocked instance its tick run if the clock ticks there (between ticks its outputs
+    /// hold the last tick's values).
+    #[inline]
+    fn after_step(&mut self, instance: usize, tick: u64, time: f64) -> Result<()> {
+        match &self.clocks[instance] {
+            None => self.get_stepped_outputs(instance, time),
+            Some(clock) => {
+                if clock.ticks_at(tick) {
+                    self.run_tick(instance, time)?;
+                }
+                self.mark_stepped(instance);
+                Ok(())
+            }
+        }
+    }
+
+    /// One tick of a clocked instance: Event Mode, then [`System::tick_in_event_mode`], then
+    /// Step Mode.
+    #[cold]
+    fn run_tick(&mut self, instance: usize, time: f64) -> Result<()> {
+        self.instances[instance].enter_event_mode(time)?;
+        self.tick_in_event_mode(instance, time)?;
+        self.instances[instance].enter_step_mode(time)
+    }
+
+    /// In Event Mode: the clock activated, the inputs held over the step that reached the
+    /// tick set, the discrete states updated (the sample runs), the outputs read.
+    fn tick_in_event_mode(&mut self, instance: usize, time: f64) -> Result<()> {
+        let clock = self.clocks[instance].as_ref().map_or(0, |clock| clock.value_reference);
+        self.instances[instance].activate_clock(clock, time)?;
+        self.inputs.set_into(&mut self.instances[instance], instance, time)?;
+        self.instances[instance].update_discrete_states(time)?;
+        self.get_outputs(instance, time)
     }
 
     #[inline]
@@ -61,9 +108,44 @@ impl System {
     #[inline]
     fn get_stepped_outputs(&mut self, instance: usize, time: f64) -> Result<()> {
         self.get_outputs(instance, time)?;
+        self.mark_stepped(instance);
+        Ok(())
+    }
+
+    /// Without the initial exchange: the instance's links now carry values.
+    #[inline]
+    fn mark_stepped(&mut self, instance: usize) {
         if self.awaiting_first_outputs {
             self.stepped[instance] = true;
             self.awaiting_first_outputs = !self.stepped.iter().all(|&stepped| stepped);
+        }
+    }
+
+    /// In Initialization Mode: each clock's ticks (the FMU may give them only now).
+    fn schedule_clocks(&mut self, start: f64) -> Result<()> {
+        for instance in 0..self.instances.len() {
+            if let Some(clock) = &mut self.clocks[instance] {
+                let multiple = self.multiples[instance];
+                let step = multiple as f64 * self.timing.step_size;
+                clock.schedule(&mut self.instances[instance], multiple, step, start)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// After `fmi3ExitInitializationMode` a clocked instance is in Event Mode: the tick at
+    /// the start time if its clock has one, then Step Mode.
+    fn leave_initial_event_mode(&mut self, start: f64) -> Result<()> {
+        for instance in 0..self.instances.len() {
+            let Some(clock) = &self.clocks[instance] else {
+                continue;
+            };
+            if clock.ticks_at(0) {
+                self.tick_in_event_mode(instance, start)?;
+            } else {
+                self.instances[instance].update_discrete_states(start)?;
+            }
+            self.instances[instance].enter_step_mode(start)?;
         }
         Ok(())
     }
@@ -87,11 +169,16 @@ impl System {
                 self.get_outputs(instance, start)?;
             }
         }
+        self.schedule_clocks(start)?;
         for instance in &mut self.instances {
             instance.exit_initialization_mode(start)?;
         }
+        self.leave_initial_event_mode(start)?;
+        // A clocked instance's outputs hold their values until its next tick.
         for instance in 0..self.instances.len() {
-            self.get_outputs(instance, start)?;
+            if self.clocks[instance].is_none() {
+                self.get_outputs(instance, start)?;
+            }
         }
         self.initialized = true;
         Ok(())
@@ -148,7 +235,7 @@ impl System {
                 for position in 0..self.order.len() {
                     let instance = self.order[position];
                     if (tick + 1).is_multiple_of(self.multiples[instance]) {
-                        self.get_stepped_outputs(instance, end)?;
+                        self.after_step(instance, tick + 1, end)?;
                     }
                 }
             }
@@ -159,7 +246,7 @@ impl System {
                     if tick.is_multiple_of(multiple) {
                         self.step_instance(instance, time)?;
                         let end = self.time_at(tick + multiple);
-                        self.get_stepped_outputs(instance, end)?;
+                        self.after_step(instance, tick + multiple, end)?;
                     }
                 }
             }

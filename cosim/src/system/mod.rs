@@ -20,6 +20,7 @@
 
 mod access;
 mod algorithm;
+mod clocks;
 mod layout;
 mod start_values;
 
@@ -32,6 +33,7 @@ use crate::error::Result;
 use crate::fmu::FmuSet;
 use crate::instance::{FmuInstance, NonFinite};
 use access::SavedState;
+use clocks::InstanceClock;
 use layout::{External, Layout, Links};
 use system_description::connections::{self, Connection, InputSources};
 use system_description::initialization::{self, InitialOrder};
@@ -62,6 +64,8 @@ pub struct System {
     initial: InitialOrder,
     /// Each instance's step as a multiple of the base step.
     multiples: Vec<u64>,
+    /// Each instance's periodic input clock, if its FMU has one (FMI 3.0).
+    clocks: Vec<Option<InstanceClock>>,
     timing: Timing,
     /// Base steps done so far: the time is `timing.time_at(tick)`.
     tick: u64,
@@ -123,6 +127,7 @@ impl System {
         let recorded = inputs::recorded(&description.record, &names)?;
         let warnings = inputs::warnings(description, &names, &sources, &externals, &timing);
         let layout = Layout::new(&names, &connections, externals, &recorded);
+        let clocks = clocks::clocks_of(&names, &layout)?;
         let order = match description.algorithm {
             Algorithm::Jacobi => (0..names.count()).collect(),
             Algorithm::GaussSeidel => algorithm::gauss_seidel_order(&names, &description.order, &connections)?,
@@ -139,6 +144,7 @@ impl System {
             order,
             initial: initialization::initial_order(&names, &connections),
             multiples: description.fmus.iter().map(|f| f.step_multiple).collect(),
+            clocks,
             timing,
             tick: 0,
             outputs: layout.outputs,
