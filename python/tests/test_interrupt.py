@@ -25,16 +25,22 @@ def interrupt_after(seconds):
     return sent
 
 
+# Long enough that no machine gets there in 0.3 s, short enough that a missed interrupt
+# fails the test instead of recording rows until the machine runs out of memory (100000 s
+# once did: 10^8 rows).
+LONG_RUN = 3000
+
+
 def test_ctrl_c_stops_a_run_and_keeps_its_rows():
     sent = interrupt_after(0.3)
     with pytest.raises(cosim.Interrupted) as raised:
-        cosim.run(stop_time=100000)
+        cosim.run(stop_time=LONG_RUN)
     latency = time.monotonic() - sent["at"]
     assert latency < 0.2, latency
     assert isinstance(raised.value, KeyboardInterrupt)
     assert str(raised.value).startswith("interrupted at t = ")
     partial = raised.value.partial
-    assert partial.rows > 100 and partial.time[-1] < 100000
+    assert partial.rows > 100 and partial.time[-1] < LONG_RUN
 
 
 def test_ctrl_c_stops_a_study_and_keeps_the_runs_before():
