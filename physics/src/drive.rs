@@ -503,6 +503,29 @@ mod tests {
         assert_eq!(m.curve.command_for(-3.0), -127.0);
     }
 
+    /// A table may start with a dead band (its first duty 0, which `problem` accepts): the
+    /// inverse of duty 0 is then a command inside the band, not 0/0. The flat stretch from
+    /// (0, 0) to (8, 0) has no slope to invert; the command where the duty starts to rise
+    /// is the one that still gives 0, and small duties come back through the forward curve.
+    #[test]
+    fn the_inverse_of_a_table_with_a_dead_band_stays_inside_it() {
+        let m = Motor {
+            curve: CommandCurve {
+                duties: [0.0, 0.126, 0.276, 0.512, 0.669, 0.843, 0.976, 1.0],
+                ..CommandCurve::MC29_MEASURED
+            },
+            ..vex()
+        };
+        assert_eq!(m.curve.problem(), None);
+        let command = m.curve.command_for(0.0);
+        assert!((0.0..=8.0).contains(&command), "{command}");
+        assert_eq!(m.duty(command), 0.0);
+        for duty in [0.001, 0.05, -0.05] {
+            let command = m.curve.command_for(duty);
+            assert!((m.duty(command) - duty).abs() < 1e-12, "{duty}: {command}");
+        }
+    }
+
     #[test]
     fn a_table_that_does_not_rise_is_refused() {
         let mut curve = CommandCurve::MC29_MEASURED;
