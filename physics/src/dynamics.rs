@@ -180,5 +180,44 @@ mod tests {
             + 0.3
             + 0.5 * l * s.theta.cos();
         assert!(r1.abs() < 1e-12 && r2.abs() < 1e-12, "residuals {r1} {r2}");
+        // The state moves at its velocities, which change at these accelerations.
+        let expected = State {
+            p: -0.4,
+            theta: 1.3,
+            p_dot: pdd,
+            theta_dot: tdd,
+        };
+        assert_eq!(pendulum.derivative(&s, &f), expected);
+    }
+
+    /// A Runge–Kutta stage moves every component, the position p too (nothing in the
+    /// dynamics reads p, so only this shows it): (1, 2, 3, 4) + 0.25·(0.5, −1, 2, −3).
+    #[test]
+    fn a_stage_adds_k_times_the_derivative_to_every_component() {
+        let s = State::from_array([1.0, 2.0, 3.0, 4.0]);
+        let d = State::from_array([0.5, -1.0, 2.0, -3.0]);
+        assert_eq!(s.plus(&d, 0.25).as_array(), [1.125, 1.75, 3.5, 3.25]);
+    }
+
+    /// The energy from the geometry: the base at speed ṗ, the body's centre of mass at
+    /// (p − l·sinθ, l·cosθ) moving at (ṗ − l·cosθ·θ̇, −l·sinθ·θ̇) and turning at θ̇, its
+    /// height l·cosθ above the axle.
+    #[test]
+    fn energy_is_the_kinetic_energy_of_base_and_body_plus_the_bodys_height() {
+        let pendulum = Pendulum::TUTORIAL;
+        let (big_m, m, j, l, g) = (0.5, 0.2, 0.006, 0.3, 9.8);
+        for (theta, p_dot, theta_dot) in [(0.7, -0.4, 1.3), (-0.2, 0.9, 0.5), (2.5, 0.3, -2.0)] {
+            let s = State {
+                p: 0.3,
+                theta,
+                p_dot,
+                theta_dot,
+            };
+            let (vx, vz) = (p_dot - l * theta.cos() * theta_dot, -l * theta.sin() * theta_dot);
+            let kinetic = 0.5 * big_m * p_dot * p_dot + 0.5 * m * (vx * vx + vz * vz) + 0.5 * j * theta_dot * theta_dot;
+            let expected = kinetic + m * g * l * theta.cos();
+            let energy = pendulum.energy(&s);
+            assert!((energy - expected).abs() < 1e-12, "{s:?}: {energy} vs {expected}");
+        }
     }
 }
