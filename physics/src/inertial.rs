@@ -249,6 +249,21 @@ mod tests {
         assert_eq!(gyro.counts(100.0 * DPS, 12, 5.0), 1992);
         // The bias walks by bias_walk·√Δt per unit step: 0.01 °/s · √4 = 0.02 °/s.
         assert!((gyro.walked_bias(0.0, 1.0, 4.0) - 0.02 * DPS).abs() < 1e-15);
+        // A step of −0.5 standard deviations from 0.1 rad/s: 0.1 − 0.01 °/s.
+        assert!((gyro.walked_bias(0.1, -0.5, 4.0) - (0.1 - 0.01 * DPS)).abs() < 1e-15);
+    }
+
+    /// The default gyro's figures in the units its doc gives them: 0.5 °/s of offset,
+    /// 0.01 °/s/√s of bias walk, 0.016 °/s/√Hz, ±1000 °/s, 1.662 mV/(°/s) around 2.2665 V.
+    #[test]
+    fn the_default_gyro_has_the_figures_of_its_doc() {
+        let gyro = Gyro::VEX_LY3100ALH;
+        assert!((gyro.initial_bias.to_degrees() - 0.5).abs() < 1e-12);
+        assert!((gyro.bias_walk.to_degrees() - 0.01).abs() < 1e-12);
+        assert!((gyro.noise_density.to_degrees() - 0.016).abs() < 1e-12);
+        assert!((gyro.full_scale.to_degrees() - 1000.0).abs() < 1e-9);
+        assert!((gyro.sensitivity.to_radians() - 1.6621e-3).abs() < 1e-12);
+        assert!((gyro.zero_rate_voltage - 2.2665).abs() < 1e-12);
     }
 
     #[test]
