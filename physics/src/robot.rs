@@ -198,12 +198,9 @@ impl Robot {
             return slip(*s, direction);
         }
         let state = self.settled(s);
-        let drive = Drive {
-            supply: *supply,
-            engaged,
-            ..Drive::default()
-        };
-        let holding = self.holding_torque(&state, &drive, state.theta.sin_cos());
+        // The holding torque reads only a drive's external force and push (the motors'
+        // torque is what it solves for), and `contact` is given neither.
+        let holding = self.holding_torque(&state, &Drive::default(), state.theta.sin_cos());
         // What the friction must supply: the holding torque less the motors' own at rest.
         let needed = holding - MOTORS * motor.torque(supply, 0.0);
         let half = 0.5 * motor.backlash;
@@ -337,6 +334,32 @@ mod tests {
         }
     }
 
+    /// The encoders count the wheel's turn relative to the body: rolling one circumference
+    /// upright is one turn, and a body tipping over a standing axle turns the wheel relative
+    /// to it by the same angle (the sign the speed's θ̇ has). Moving for a while, the angle
+    /// grows at [`Robot::relative_wheel_speed`].
+    #[test]
+    fn the_relative_wheel_angle_is_what_its_speed_integrates_to() {
+        let robot = Robot::DEFAULT;
+        let rolled = State {
+            p: std::f64::consts::TAU * WHEEL_RADIUS,
+            ..State::default()
+        };
+        assert!((robot.relative_wheel_angle(&rolled) - std::f64::consts::TAU).abs() < 1e-12);
+        let tipped = State {
+            theta: 0.3,
+            ..State::default()
+        };
+        assert_eq!(robot.relative_wheel_angle(&tipped), 0.3);
+        let s = State::from_array([0.1, -0.2, 0.4, 1.5]);
+        let later = s.plus(&State::from_array([0.4, 1.5, 0.0, 0.0]), 0.01);
+        let turned = robot.relative_wheel_angle(&later) - robot.relative_wheel_angle(&s);
+        assert!(
+            (turned - 0.01 * robot.relative_wheel_speed(&s)).abs() < 1e-12,
+            "{turned}"
+        );
+    }
+
     #[test]
     fn default_tip_over_angle_is_where_the_default_frame_touches() {
         let geometric = crate::sensors::IrSensors::GP2D120.frame_touch_angle(WHEEL_RADIUS);
@@ -457,6 +480,65 @@ mod tests {
         let free = robot.pendulum.accelerations(&s, &Forces::default());
         let (derivative, _, _) = robot.derivative(&s, &apart);
         assert_eq!((derivative.p_dot, derivative.theta_dot), free);
+    }
+
+    /// Only teeth in contact, with the motors on, can hold the wheels: with the gears apart
+    /// (a gap inside the play) or the motors off, a rolling robot keeps its speed and no
+    /// stick is decided, even just after one; no friction direction is held while the gears
+    /// are apart or the gearbox has no friction (the doc of [`Grip::Slip`]).
+    #[test]
+    fn only_engaged_teeth_of_running_motors_can_stick() {
+        let rolling = State {
+            p_dot: 0.3,
+            ..State::default()
+        };
+        let robot = geared(0.13, 0.0);
+        let brake = robot.motor.supply(0.0);
+        let apart = robot.contact(&rolling, 0.0, &brake, Grip::Stick);
+        let expected = Contact {
+            engaged: false,
+            grip: Grip::Slip(0.0),
+            state: rolling,
+        };
+        assert_eq!(apart, expected);
+        // The wheel runs ahead of the standing motor side: the back wall is in contact.
+        let off = Robot {
+            motor_enabled: false,
+            ..robot
+        };
+        let contact = off.contact(&rolling, -0.025, &brake, Grip::Stick);
+        assert!(contact.engaged && contact.grip != Grip::Stick, "{contact:?}");
+        assert_eq!(contact.state, rolling);
+        let frictionless = rigid(0.0, 0.0);
+        let contact = frictionless.contact(&rolling, 0.0, &brake, Grip::Slip(0.0));
+        assert_eq!(contact.grip, Grip::Slip(0.0));
+    }
+
+    /// A body tipping at rest must be held by a torque against its lean (θ > 0 falls
+    /// towards +θ and drags the base towards +p, so the wheels would speed up forwards
+    /// relative to the body: the holding torque is negative). At the forward wall of the
+    /// play the teeth can only push forwards, so they part instead of sticking; leaning the
+    /// other way, driven backwards to the back wall, likewise.
+    #[test]
+    fn teeth_at_a_wall_part_rather_than_pull() {
+        let robot = geared(0.13, 0.0);
+        for (theta, gap, command) in [(0.1, 0.025, 0.0), (-0.1, -0.025, -20.0)] {
+            let leaning = State {
+                theta,
+                ..State::default()
+            };
+            let supply = robot.motor.supply(command);
+            let holding = robot.holding_torque(&leaning, &Drive::default(), theta.sin_cos());
+            assert!(holding * theta < 0.0, "θ = {theta}: {holding}");
+            assert!(robot.motor.engaged(gap, &supply, 0.0), "θ = {theta}");
+            let contact = robot.contact(&leaning, gap, &supply, Grip::Stick);
+            let expected = Contact {
+                engaged: false,
+                grip: Grip::Slip(0.0),
+                state: leaning,
+            };
+            assert_eq!(contact, expected, "θ = {theta}");
+        }
     }
 
     /// Upright at rest the robot needs no holding torque; a command whose stall torque stays
