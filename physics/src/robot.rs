@@ -517,27 +517,34 @@ mod tests {
     /// A body tipping at rest must be held by a torque against its lean (θ > 0 falls
     /// towards +θ and drags the base towards +p, so the wheels would speed up forwards
     /// relative to the body: the holding torque is negative). At the forward wall of the
-    /// play the teeth can only push forwards, so they part instead of sticking; leaning the
-    /// other way, driven backwards to the back wall, likewise.
+    /// play the teeth can only push forwards, so there they part instead of holding a body
+    /// leaning forwards, and stay in contact for one upright or leaning back; at the back
+    /// wall (driven backwards) the other way round.
     #[test]
     fn teeth_at_a_wall_part_rather_than_pull() {
         let robot = geared(0.13, 0.0);
-        for (theta, gap, command) in [(0.1, 0.025, 0.0), (-0.1, -0.025, -20.0)] {
-            let leaning = State {
-                theta,
-                ..State::default()
-            };
+        for (gap, command, wall) in [(0.025, 0.0, 1.0), (-0.025, -20.0, -1.0)] {
             let supply = robot.motor.supply(command);
-            let holding = robot.holding_torque(&leaning, &Drive::default(), theta.sin_cos());
-            assert!(holding * theta < 0.0, "θ = {theta}: {holding}");
-            assert!(robot.motor.engaged(gap, &supply, 0.0), "θ = {theta}");
-            let contact = robot.contact(&leaning, gap, &supply, Grip::Stick);
-            let expected = Contact {
-                engaged: false,
-                grip: Grip::Slip(0.0),
-                state: leaning,
-            };
-            assert_eq!(contact, expected, "θ = {theta}");
+            assert!(robot.motor.engaged(gap, &supply, 0.0), "gap {gap}");
+            for theta in [0.1, 0.0, -0.1] {
+                let leaning = State {
+                    theta,
+                    ..State::default()
+                };
+                let holding = robot.holding_torque(&leaning, &Drive::default(), theta.sin_cos());
+                assert!(holding * theta <= 0.0, "θ = {theta}: {holding}");
+                let contact = robot.contact(&leaning, gap, &supply, Grip::Stick);
+                if theta * wall > 0.0 {
+                    let parted = Contact {
+                        engaged: false,
+                        grip: Grip::Slip(0.0),
+                        state: leaning,
+                    };
+                    assert_eq!(contact, parted, "gap {gap}, θ = {theta}");
+                } else {
+                    assert!(contact.engaged, "gap {gap}, θ = {theta}: {contact:?}");
+                }
+            }
         }
     }
 
