@@ -188,6 +188,24 @@ mod tests {
         );
     }
 
+    /// Blank lines and `#` comments are skipped, yet every row keeps the line it was read
+    /// from; a time repeated (a step in an input: fmpy's way to write a discontinuity) is
+    /// not a decrease.
+    #[test]
+    fn rows_keep_their_lines_past_comments_blank_lines_and_repeated_times() {
+        let table = Table::parse("x.csv", "# a comment\ntime,u\n0,1\n\n1,2\n# a step at 1 s\n1,3\n").unwrap();
+        assert_eq!(table.column("u"), Some(&[1.0, 2.0, 3.0][..]));
+        assert_eq!(table.lines, [3, 5, 7]);
+        // Columns written out as a file with a header and no blank lines: rows on 2, 3, 4.
+        let columns = Table::from_columns(
+            vec!["time".into(), "u".into()],
+            vec![vec![0.0, 1.0, 1.0], vec![1.0, 2.0, 3.0]],
+        );
+        let written = Table::parse("y.csv", "time,u\n0,1\n1,2\n1,3\n").unwrap();
+        assert_eq!(columns.lines, written.lines);
+        assert_eq!(columns.columns, written.columns);
+    }
+
     #[test]
     fn errors_carry_the_position() {
         let error = Table::parse("x.csv", "time,u\n0,1\n1,oops\n").unwrap_err().to_string();
