@@ -470,6 +470,45 @@ fn merge_instance(fmus: &mut Vec<serde_json::Value>, fmu: serde_json::Value) {
 mod tests {
     use super::*;
 
+    /// A shape's levels are the values it takes (what a Boolean or Integer input may be
+    /// fed): sampled every 10 ms over 5 s, each sample is one of them and each of them is
+    /// met; a ramp that rises takes a new value at every sample and has none.
+    #[test]
+    fn a_shapes_levels_are_the_values_it_takes() {
+        let shapes = [
+            Shape::Constant { value: 2.5 },
+            Shape::Step {
+                time: 1.0,
+                before: -1.0,
+                after: 3.0,
+            },
+            Shape::Pulse {
+                time: 1.0,
+                duration: 0.5,
+                amplitude: 4.0,
+                offset: 1.0,
+            },
+            Shape::Ramp {
+                start: 1.0,
+                slope: 0.0,
+                offset: 0.7,
+            },
+        ];
+        let times: Vec<f64> = (0..500).map(|k| f64::from(k) * 0.01).collect();
+        for shape in shapes {
+            let levels = shape.levels().unwrap_or_else(|| panic!("{shape:?} has levels"));
+            let taken: Vec<f64> = times.iter().map(|&t| shape.at(t)).collect();
+            assert!(taken.iter().all(|v| levels.contains(v)), "{shape:?}: {levels:?}");
+            assert!(levels.iter().all(|l| taken.contains(l)), "{shape:?}: {levels:?}");
+        }
+        let rising = Shape::Ramp {
+            start: 1.0,
+            slope: 0.5,
+            offset: 0.0,
+        };
+        assert_eq!(rising.levels(), None);
+    }
+
     fn write(path: &Path, text: &str) {
         std::fs::create_dir_all(path.parent().unwrap()).unwrap();
         std::fs::write(path, text).unwrap();
