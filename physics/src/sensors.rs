@@ -256,6 +256,24 @@ mod tests {
         assert_eq!(s.ray_length(Side::Front, 1.6, r), f64::INFINITY);
     }
 
+    /// A ray that never meets the floor reads infinitely far, both ways it can miss: past
+    /// 90° every ray points upwards (the back one at 1.6 rad from a mount still above the
+    /// floor, r + z·cosθ − a·sinθ = −0.0006 m over cosθ = −0.029, would give a positive
+    /// length), and on a frame 10 cm wide tipped 1.2 rad the back mount is below the floor
+    /// line, r + z·cosθ − a·sinθ = −0.0246 m, with the ray pointing down and away.
+    #[test]
+    fn a_ray_that_misses_the_floor_reads_infinitely_far() {
+        let r = 0.0508;
+        let s = gp2d120();
+        assert_eq!(s.ray_length(Side::Back, 1.6, r), f64::INFINITY);
+        let wide = IrSensors {
+            distance_from_axle: 0.1,
+            ..s
+        };
+        assert_eq!(wide.ray_length(Side::Back, 1.2, r), f64::INFINITY);
+        assert!(wide.ray_length(Side::Front, 1.2, r).is_finite());
+    }
+
     #[test]
     fn the_frame_corner_touches_the_floor_beyond_ninety_degrees() {
         let s = gp2d120();
