@@ -470,12 +470,10 @@ fn merge_instance(fmus: &mut Vec<serde_json::Value>, fmu: serde_json::Value) {
 mod tests {
     use super::*;
 
-    /// A shape's levels are the values it takes (what a Boolean or Integer input may be
-    /// fed): sampled every 10 ms over 5 s, each sample is one of them and each of them is
-    /// met; a ramp that rises takes a new value at every sample and has none.
-    #[test]
-    fn a_shapes_levels_are_the_values_it_takes() {
-        let shapes = [
+    /// One shape of each kind with a jump or a level to see, a rising ramp, and two shapes
+    /// that stay put (a step to the same value, a pulse of amplitude 0).
+    fn sample_shapes() -> [Shape; 7] {
+        [
             Shape::Constant { value: 2.5 },
             Shape::Step {
                 time: 1.0,
@@ -493,20 +491,64 @@ mod tests {
                 slope: 0.0,
                 offset: 0.7,
             },
-        ];
-        let times: Vec<f64> = (0..500).map(|k| f64::from(k) * 0.01).collect();
-        for shape in shapes {
-            let levels = shape.levels().unwrap_or_else(|| panic!("{shape:?} has levels"));
-            let taken: Vec<f64> = times.iter().map(|&t| shape.at(t)).collect();
+            Shape::Ramp {
+                start: 1.0,
+                slope: 0.5,
+                offset: 0.0,
+            },
+            Shape::Step {
+                time: 2.0,
+                before: 1.0,
+                after: 1.0,
+            },
+            Shape::Pulse {
+                time: 2.0,
+                duration: 1.0,
+                amplitude: 0.0,
+                offset: 0.3,
+            },
+        ]
+    }
+
+    /// Every 10 ms over 5 s.
+    fn sample_times() -> impl Iterator<Item = f64> {
+        (0..500).map(|k| f64::from(k) * 0.01)
+    }
+
+    /// A shape's levels are the values it takes (what a Boolean or Integer input may be
+    /// fed): sampled every 10 ms, each sample is one of them and each of them is met; a ramp
+    /// that rises takes a new value at every sample and has none.
+    #[test]
+    fn a_shapes_levels_are_the_values_it_takes() {
+        for shape in sample_shapes() {
+            let taken: Vec<f64> = sample_times().map(|t| shape.at(t)).collect();
+            let Some(levels) = shape.levels() else {
+                assert!(taken.windows(2).skip(101).all(|w| w[0] != w[1]), "{shape:?}");
+                continue;
+            };
             assert!(taken.iter().all(|v| levels.contains(v)), "{shape:?}: {levels:?}");
             assert!(levels.iter().all(|l| taken.contains(l)), "{shape:?}: {levels:?}");
         }
-        let rising = Shape::Ramp {
-            start: 1.0,
-            slope: 0.5,
-            offset: 0.0,
-        };
-        assert_eq!(rising.levels(), None);
+    }
+
+    /// A shape jumps where its value changes by more than a ramp's 5 mV in 10 ms: each jump
+    /// lies in the 10 ms before the first sample that shows it, and a step to the same value
+    /// or a pulse of amplitude 0 has none.
+    #[test]
+    fn a_shapes_jumps_are_where_its_value_changes() {
+        for shape in sample_shapes() {
+            let samples: Vec<(f64, f64)> = sample_times().map(|t| (t, shape.at(t))).collect();
+            let seen: Vec<f64> = samples
+                .windows(2)
+                .filter(|w| (w[1].1 - w[0].1).abs() > 0.1)
+                .map(|w| w[1].0)
+                .collect();
+            let jumps = shape.jumps();
+            assert_eq!(jumps.len(), seen.len(), "{shape:?}: {jumps:?}, seen {seen:?}");
+            for (jump, t) in jumps.iter().zip(&seen) {
+                assert!(*jump > t - 0.01 && *jump <= *t, "{shape:?}: {jump} seen at {t}");
+            }
+        }
     }
 
     fn write(path: &Path, text: &str) {
