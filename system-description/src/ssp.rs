@@ -371,6 +371,24 @@ mod tests {
         );
     }
 
+    /// `SystemDescription::load` picks the reader by the extension: a bare `.ssd` beside its
+    /// `resources/` is read as SSP (the JSON reader would refuse its XML), its files found
+    /// from its folder.
+    #[test]
+    fn a_bare_ssd_is_loaded_by_its_extension() {
+        let dir = std::env::temp_dir().join(format!("system-description-ssd-{}", std::process::id()));
+        std::fs::create_dir_all(dir.join("resources")).unwrap();
+        std::fs::write(dir.join("s.ssd"), SSD).unwrap();
+        std::fs::write(dir.join("resources/a.ssv"), SSV).unwrap();
+        let loaded = SystemDescription::load(&dir.join("s.ssd"));
+        std::fs::remove_dir_all(&dir).unwrap();
+        let description = loaded.unwrap();
+        let names: Vec<&str> = description.fmus.iter().map(|f| f.name.as_str()).collect();
+        assert_eq!(names, ["a", "b"]);
+        assert_eq!(description.fmus[0].parameters["k"], Value::Number(2.5));
+        assert!(matches!(&description.base, Base::Dir(folder) if *folder == dir));
+    }
+
     #[test]
     fn ssd_errors_point_at_the_element() {
         let error = |ssd: &str| {
