@@ -87,3 +87,16 @@ pub fn number(value: f64) -> String {
     let plain = value.to_string();
     if plain.len() > 24 { format!("{value:e}") } else { plain }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::number;
+
+    /// Up to 24 characters a number is written as Rust prints it; beyond, in exponent form.
+    #[test]
+    fn a_number_longer_than_24_characters_is_written_with_an_exponent() {
+        assert_eq!(number(1e23), "100000000000000000000000", "24 characters stay plain");
+        assert_eq!(number(1e24), "1e24");
+        assert_eq!(number(0.25), "0.25");
+    }
+}

@@ -167,4 +167,24 @@ mod tests {
             }
         );
     }
+
+    /// An output whose declared dependencies are parameters only does not depend on an
+    /// input: a loop through it is no loop.
+    #[test]
+    fn dependencies_on_parameters_alone_are_no_dependency_on_the_inputs() {
+        let xml = r#"<fmiModelDescription fmiVersion="2.0"><ModelVariables>
+            <ScalarVariable name="u" valueReference="0" causality="input"><Real start="0"/></ScalarVariable>
+            <ScalarVariable name="k" valueReference="1" causality="parameter" variability="fixed"><Real start="1"/></ScalarVariable>
+            <ScalarVariable name="y" valueReference="2" causality="output" initial="calculated"><Real/></ScalarVariable>
+            </ModelVariables><ModelStructure><Outputs><Unknown index="3"/></Outputs>
+            <InitialUnknowns><Unknown index="3" dependencies="2"/></InitialUnknowns>
+            </ModelStructure></fmiModelDescription>"#;
+        let model = ModelDescription::parse("m.xml", xml).unwrap();
+        let looped = order_of(&["a", "b"], &model, &["a.y -> b.u", "b.y -> a.u"]);
+        assert_eq!(looped.looped, Vec::<usize>::new(), "y depends on the parameter k only");
+        let with_input = xml.replace(r#"dependencies="2""#, r#"dependencies="2 1""#);
+        let model = ModelDescription::parse("m.xml", &with_input).unwrap();
+        let looped = order_of(&["a", "b"], &model, &["a.y -> b.u", "b.y -> a.u"]);
+        assert_eq!(looped.looped, [0, 1], "with u among its dependencies it loops");
+    }
 }

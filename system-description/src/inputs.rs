@@ -402,4 +402,35 @@ mod tests {
         );
         assert!(warned(r#", "record": ["a.y"]"#).is_empty());
     }
+
+    /// Only a continuous Real input is interpolated between a table's rows.
+    #[test]
+    fn only_continuous_reals_are_interpolated() {
+        let model = gain();
+        let names = names(&["a"], &model).unwrap();
+        let variable = |name: &str| names.get(names.variable(&format!("a.{name}"), "test").unwrap());
+        assert!(interpolated(variable("u")), "a continuous Real");
+        assert!(!interpolated(variable("ni")), "an Integer");
+        assert!(!interpolated(variable("bi")), "a Boolean");
+    }
+
+    /// A CSV value that is no member of an Integer input's type is refused with its row.
+    #[test]
+    fn a_csv_value_that_is_no_integer_is_refused_with_its_row() {
+        let dir = std::env::temp_dir().join(format!("cosim-members-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let csv = dir.join("in.csv");
+        std::fs::write(&csv, "time,a.ni\n0,1\n0.5,1.5\n").unwrap();
+        let error = inputs(&format!(r#", "input_csv": "{}""#, csv.display()))
+            .unwrap_err()
+            .to_string();
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert_eq!(
+            error,
+            format!(
+                "{}: line 3, column a.ni: an Integer variable needs a whole number",
+                csv.display()
+            )
+        );
+    }
 }
