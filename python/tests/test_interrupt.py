@@ -12,6 +12,15 @@ import cosim
 from test_sweep import STUDY
 
 
+@pytest.fixture(autouse=True)
+def python_handles_ctrl_c():
+    """Python's own SIGINT handler for each test: a process started in the background by a
+    non-interactive shell inherits SIGINT ignored, and then no Ctrl-C reaches the library."""
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, before)
+
+
 def interrupt_after(seconds):
     """Sends SIGINT to this process after `seconds`; the moment it was sent."""
     sent = {}
@@ -56,7 +65,7 @@ def test_ctrl_c_stops_a_study_and_keeps_the_runs_before():
 
 
 def test_ctrl_c_stops_a_long_step():
-    system = cosim.System(stop_time=100000)
+    system = cosim.System(stop_time=LONG_RUN)
     sent = interrupt_after(0.3)
     with pytest.raises(KeyboardInterrupt):
         system.step(10**9)
