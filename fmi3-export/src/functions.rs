@@ -504,11 +504,6 @@ pub fn reason<M: Model>(why: &'static str, clocked: &[&'static str]) -> &'static
     }
 }
 
-/// The first of `reasons`: a row's clocked reason if it has one (for the test caller's list).
-pub const fn first(reasons: &[&'static str]) -> &'static str {
-    reasons[0]
-}
-
 /// The handlers of the table's `refused` rows, one per function, named after it.
 pub mod refused {
     use super::*;

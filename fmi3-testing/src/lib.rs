@@ -62,8 +62,6 @@ macro_rules! api {
         pub const FUNCTIONS: &[&str] = &[$(stringify!($name),)* $(stringify!($refused),)* $(stringify!($clocked)),*];
         /// The functions these FMUs refuse with `fmi3Error`, and why.
         pub const REFUSED: &[(&str, &str)] = &[$((stringify!($refused), $why)),*];
-        /// The functions a clocked FMU refuses, and why.
-        pub const REFUSED_WHEN_CLOCKED: &[(&str, &str)] = &[$((stringify!($refused), fmi3_export::functions::first(&[$($clocked_why,)? $why]))),*];
     };
 }
 
