@@ -87,8 +87,17 @@ class Browser:
         return self.script("return window.robotView.state();")
 
     def click(self, selector):
-        found = self.command("POST", "/element", {"using": "css selector", "value": selector})
-        self.command("POST", f"/element/{found[ELEMENT]}/click", {})
+        """Clicks the element. A click the page intercepts (the element not yet where the
+        layout will put it) is tried again, for up to 2 s; any other refusal ends the run."""
+        for attempt in range(20):
+            found = self.command("POST", "/element", {"using": "css selector", "value": selector})
+            try:
+                self.command("POST", f"/element/{found[ELEMENT]}/click", {})
+                return
+            except SystemExit as refused:
+                if "element click intercepted" not in str(refused) or attempt == 19:
+                    raise
+                time.sleep(0.1)
 
     def press(self, key):
         code = KEYS[key]
