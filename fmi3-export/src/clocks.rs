@@ -13,7 +13,7 @@
 //! their clock's activation are not refused: a value set between ticks is read at the next
 //! one, an output read between ticks is the last tick's.
 
-use crate::functions::refuse;
+use crate::functions::{out_argument, refuse};
 use crate::surface::{CALLS, UNCLOCKED_REFUSALS};
 use crate::types::*;
 use crate::xml::CLOCK_VALUE_REFERENCE;
@@ -182,26 +182,15 @@ pub unsafe extern "C" fn update_discrete_states<M: Model>(
     let call = &CALLS.update_discrete_states;
     let body = |instance: &mut Instance<M>| {
         instance.logger.call(|| format!("{}()", call.name));
-        let null = |what: &str| Failure::Refused(format!("NULL {what} pointer"));
         // SAFETY: each non-NULL pointer is writable (this function's contract).
         let updated = unsafe {
             Updated {
-                discrete_states_need_update: discrete_states_need_update
-                    .as_mut()
-                    .ok_or_else(|| null("discreteStatesNeedUpdate"))?,
-                terminate_simulation: terminate_simulation
-                    .as_mut()
-                    .ok_or_else(|| null("terminateSimulation"))?,
-                nominals_changed: nominals_changed
-                    .as_mut()
-                    .ok_or_else(|| null("nominalsOfContinuousStatesChanged"))?,
-                values_changed: values_changed
-                    .as_mut()
-                    .ok_or_else(|| null("valuesOfContinuousStatesChanged"))?,
-                next_event_time_defined: next_event_time_defined
-                    .as_mut()
-                    .ok_or_else(|| null("nextEventTimeDefined"))?,
-                next_event_time: next_event_time.as_mut().ok_or_else(|| null("nextEventTime"))?,
+                discrete_states_need_update: out_argument(discrete_states_need_update, "discreteStatesNeedUpdate")?,
+                terminate_simulation: out_argument(terminate_simulation, "terminateSimulation")?,
+                nominals_changed: out_argument(nominals_changed, "nominalsOfContinuousStatesChanged")?,
+                values_changed: out_argument(values_changed, "valuesOfContinuousStatesChanged")?,
+                next_event_time_defined: out_argument(next_event_time_defined, "nextEventTimeDefined")?,
+                next_event_time: out_argument(next_event_time, "nextEventTime")?,
             }
         };
         updated.write(run_tick(instance)?);

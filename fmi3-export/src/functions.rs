@@ -418,22 +418,25 @@ unsafe fn step_results<'a>(
     early_return: *mut fmi3Boolean,
     last_successful_time: *mut fmi3Float64,
 ) -> Result<StepResults<'a>, Failure> {
-    let null = |what: &str| Failure::Refused(format!("NULL {what} pointer"));
     // SAFETY: each non-NULL pointer is writable (this function's contract).
     unsafe {
         Ok(StepResults {
-            event_handling_needed: event_handling_needed
-                .as_mut()
-                .ok_or_else(|| null("eventHandlingNeeded"))?,
-            terminate_simulation: terminate_simulation
-                .as_mut()
-                .ok_or_else(|| null("terminateSimulation"))?,
-            early_return: early_return.as_mut().ok_or_else(|| null("earlyReturn"))?,
-            last_successful_time: last_successful_time
-                .as_mut()
-                .ok_or_else(|| null("lastSuccessfulTime"))?,
+            event_handling_needed: out_argument(event_handling_needed, "eventHandlingNeeded")?,
+            terminate_simulation: out_argument(terminate_simulation, "terminateSimulation")?,
+            early_return: out_argument(early_return, "earlyReturn")?,
+            last_successful_time: out_argument(last_successful_time, "lastSuccessfulTime")?,
         })
     }
+}
+
+/// An out-argument, or the refusal that names it when it is NULL.
+///
+/// # Safety
+/// `pointer` NULL or valid for a write for `'a`.
+#[inline]
+pub(crate) unsafe fn out_argument<'a, T>(pointer: *mut T, what: &str) -> Result<&'a mut T, Failure> {
+    // SAFETY: a non-NULL pointer is writable (this function's contract).
+    unsafe { pointer.as_mut() }.ok_or_else(|| Failure::Refused(format!("NULL {what} pointer")))
 }
 
 /// `fmi3DoStep`: the FMI 2.0 layer's step. A model's request to stop (FMI 2.0: fmi2Discard
