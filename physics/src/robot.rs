@@ -187,7 +187,8 @@ impl Robot {
         };
         let reached_zero = match previous {
             Grip::Stick => true,
-            Grip::Slip(direction) => omega == 0.0 || direction * omega < 0.0,
+            // The speed has come to zero or through it, against the slip's direction.
+            Grip::Slip(direction) => omega == 0.0 || omega.signum() == -direction,
         };
         if !self.motor_enabled || !engaged || motor.friction_torque == 0.0 || !reached_zero {
             let direction = if engaged && motor.friction_torque > 0.0 {

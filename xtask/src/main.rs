@@ -27,7 +27,8 @@
 //!   check that the docs hold what fresh runs give.
 //! - `mutants`: cargo-mutants (pinned, installed when missing) over the core crates, each
 //!   against the tests of every package that exercises it, then a summary table
-//!   (`mutants.rs`, docs/testing.md); `--in-diff BASE` for what a change touches.
+//!   (`mutants.rs`, docs/testing.md); `--in-diff BASE` for what a change touches;
+//!   `--gate`, the bounded check CI runs (`mutants/gate.rs`).
 
 mod agreement;
 mod mutants;
@@ -492,7 +493,9 @@ const USAGE: &str = "usage: cargo xtask <task>
   docs                package, then rewrite every number, table and picture of the docs that comes from a run
   bench [--quick] [--repeat N]  package, then the benchmark suite: one table (docs/performance.md)
   mutants [--crate NAME]... [--in-diff BASE] [--shard K/N] [--budget-minutes M] [--timeout S] [-- ARGS]
-                      cargo-mutants over the core crates, a summary table (docs/testing.md)";
+                      cargo-mutants over the core crates, a summary table (docs/testing.md)
+  mutants --gate [--base REV] [--most N]
+                      the change's mutants since .ci/mutants-base (a sample of N), each crate's own tests";
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();

@@ -4,6 +4,8 @@
 //! The runs are in place (`--in-place`: the build reuses this workspace's `target/`, one
 //! mutant at a time), in the release profile the tests are built in anyway.
 
+mod gate;
+
 use crate::{Result, cargo, run, target_dir, workspace_root};
 use std::path::Path;
 use std::process::Command;
@@ -16,33 +18,46 @@ pub const CARGO_MUTANTS_VERSION: &str = "27.1.0";
 struct Group {
     package: &'static str,
     test_packages: &'static [&'static str],
+    /// Only these files (globs, cargo-mutants' `-f`); all of the crate when empty.
+    files: &'static [&'static str],
 }
 
 /// The FMU crates test the physics and the export layer through their FMI functions
 /// (`fmi2-testing` also compares every FMU's generated description with the checked-in
-/// one); the master's own tests load the system files and model descriptions.
+/// one); the master's own tests load the system files and model descriptions. Of the
+/// master, the stages that build a system and step it, and the sweep's metrics.
 const GROUPS: &[Group] = &[
+    group("robot-physics", &["robot-physics", "balancing-robot", "pd-controller"]),
+    group(
+        "fmi2-export",
+        &["fmi2-export", "fmi2-testing", "balancing-robot", "pd-controller"],
+    ),
+    group("fmi3-export", &["fmi3-export", "fmi3-testing"]),
+    group(
+        "sample-grid",
+        &["sample-grid", "balancing-robot", "pd-controller", "system-description"],
+    ),
+    group("system-description", &["system-description", "cosim"]),
+    group(
+        "fmi2-model-description",
+        &["fmi2-model-description", "fmi2-export", "system-description"],
+    ),
+    group("balancing-robot", &["balancing-robot"]),
+    group("pd-controller", &["pd-controller"]),
     Group {
-        package: "robot-physics",
-        test_packages: &["robot-physics", "balancing-robot", "pd-controller"],
-    },
-    Group {
-        package: "fmi2-export",
-        test_packages: &["fmi2-export", "fmi2-testing", "balancing-robot", "pd-controller"],
-    },
-    Group {
-        package: "sample-grid",
-        test_packages: &["sample-grid", "balancing-robot", "pd-controller", "system-description"],
-    },
-    Group {
-        package: "system-description",
-        test_packages: &["system-description", "cosim"],
-    },
-    Group {
-        package: "fmi2-model-description",
-        test_packages: &["fmi2-model-description", "fmi2-export", "system-description"],
+        package: "cosim",
+        test_packages: &["cosim"],
+        files: &["cosim/src/system/*.rs", "cosim/src/sweep/metrics.rs"],
     },
 ];
+
+const fn group(package: &'static str, test_packages: &'static [&'static str]) -> Group {
+    Group {
+        package,
+        test_packages,
+        files: &[],
+    }
+}
 
 /// What `cargo xtask mutants` was asked for.
 #[derive(Debug, Default)]
@@ -85,7 +100,7 @@ fn parse(args: &[String]) -> Result<Options> {
             }
             "--timeout" => options.timeout = value("--timeout")?.parse().map_err(|e| format!("--timeout: {e}"))?,
             "--" => options.extra = args.by_ref().cloned().collect(),
-            other => return Err(format!("unknown option {other}\n{USAGE}")),
+            other => return Err(format!("unknown option {other}\n{USAGE}\n{}", gate::USAGE)),
         }
     }
     if let Some(unknown) = options.crates.iter().find(|c| !GROUPS.iter().any(|g| g.package == *c)) {
@@ -107,20 +122,29 @@ fn ensure_cargo_mutants() -> Result<()> {
     run(cargo().args(["install", "--locked", &format!("cargo-mutants@{CARGO_MUTANTS_VERSION}")]))
 }
 
-/// The diff a change makes against `base` (from their merge base), written for `--in-diff`.
+/// The diff a change makes against `base`, from their merge base to the work tree (so that
+/// uncommitted edits count too; in a clean clone that is `HEAD`), written for `--in-diff`.
 fn write_diff(base: &str, path: &Path) -> Result<()> {
+    let merge_base = git(&["merge-base", base, "HEAD"])?;
+    let diff = git(&["diff", merge_base.trim(), "--", "*.rs"])?;
+    std::fs::write(path, diff).map_err(|e| format!("writing {}: {e}", path.display()))
+}
+
+/// A git command's output in the workspace.
+fn git(args: &[&str]) -> Result<String> {
     let out = Command::new("git")
-        .args(["diff", &format!("{base}...HEAD"), "--", "*.rs"])
+        .args(args)
         .current_dir(workspace_root())
         .output()
-        .map_err(|e| format!("cannot run git diff: {e}"))?;
-    if !out.status.success() {
-        return Err(format!(
-            "git diff {base}...HEAD: {}",
+        .map_err(|e| format!("cannot run git: {e}"))?;
+    match out.status.success() {
+        true => Ok(String::from_utf8_lossy(&out.stdout).into_owned()),
+        false => Err(format!(
+            "git {}: {}",
+            args.join(" "),
             String::from_utf8_lossy(&out.stderr)
-        ));
+        )),
     }
-    std::fs::write(path, &out.stdout).map_err(|e| format!("writing {}: {e}", path.display()))
 }
 
 /// One group's cargo-mutants run; its results land in `out/mutants.out`. Surviving mutants
@@ -131,6 +155,7 @@ fn run_group(group: &Group, options: &Options, diff: Option<&Path>, out: &Path) 
         .args(["mutants", "--in-place", "--profile", "release", "--no-shuffle"])
         .args(["-p", group.package, "--test-package", &group.test_packages.join(",")])
         .args(["--timeout", &options.timeout.to_string()])
+        .args(group.files.iter().flat_map(|file| ["-f", file]))
         .arg("--output")
         .arg(out);
     if let Some(diff) = diff {
@@ -185,6 +210,9 @@ fn summary(rows: &[(&str, Option<[usize; 4]>)]) -> String {
 /// With `--in-diff` it fails when a mutant of the change survived or timed out, so that it
 /// can gate a change; a full run reports (its survivors are explained in docs/testing.md).
 pub fn mutants(args: &[String]) -> Result<()> {
+    if args.first().is_some_and(|arg| arg == "--gate") {
+        return gate::gate(&args[1..]);
+    }
     let options = parse(args)?;
     ensure_cargo_mutants()?;
     let root = target_dir().join("mutants");
@@ -255,6 +283,8 @@ mod tests {
             "controller",
             "fmi2-export",
             "fmi2-testing",
+            "fmi3-export",
+            "fmi3-testing",
             "sample-grid",
         ]
         .iter()
