@@ -491,3 +491,181 @@ fn random_call_sequences_report_a_panic_as_fatal() {
         .expect_err("Probe panics somewhere");
     assert!(error.contains("fmi2Fatal"), "{error}");
 }
+
+#[test]
+fn instantiate_refuses_a_wrong_guid_with_its_reason_in_the_log() {
+    let api = Api::in_process::<Probe>();
+    let (none, log) = api.instantiate_with("wrong", "{0}", false);
+    assert!(none.is_none());
+    let last = log.last().unwrap();
+    assert_eq!(last.status, FMI2_ERROR);
+    assert_eq!(
+        last.message,
+        format!(
+            "fmi2Instantiate: GUID {{0}} does not match this FMU's {}: the modelDescription.xml belongs to another build",
+            api.guid()
+        )
+    );
+}
+
+/// A second model, so that a state can be handed to an instance of another model.
+#[derive(Clone, Default, serde::Serialize, serde::Deserialize)]
+struct Counter {
+    steps: i32,
+}
+
+static COUNTER: &[fmi2_export::Variable<Counter>] =
+    &[
+        fmi2_export::Variable::integer_output("steps", |m: &mut Counter| &mut m.steps)
+            .describe("Steps taken")
+            .initial_dependencies(&[]),
+    ];
+
+impl fmi2_export::Model for Counter {
+    const MODEL_IDENTIFIER: &'static str = "Counter";
+    const DESCRIPTION: &'static str = "Counts steps";
+    fn variables() -> &'static [fmi2_export::Variable<Self>] {
+        COUNTER
+    }
+    fn initialize(&mut self, _start_time: f64) {}
+    fn do_step(&mut self, _time: f64, _step: f64, _logger: &fmi2_export::Logger) -> Result<(), fmi2_export::StepError> {
+        self.steps += 1;
+        Ok(())
+    }
+}
+
+/// FMU states are opaque pointers: the layer tags each with its model's GUID, so a state
+/// one model made is refused by another (not read as the wrong type), and stays the
+/// maker's to free.
+#[test]
+fn a_state_of_another_model_is_refused_and_left_to_its_maker() {
+    let probe = probe(-1, 1);
+    let counter = Api::in_process::<Counter>().instantiate("counter");
+    counter.initialize();
+    let state = probe.get_state();
+    assert_eq!(counter.set_state(&state), FMI2_ERROR);
+    assert_eq!(
+        counter.last_message(),
+        "fmi2SetFMUstate: the FMU state was not made by Counter"
+    );
+    assert_eq!(probe.set_state(&state), FMI2_OK);
+    assert_eq!(probe.free_state(state), FMI2_OK);
+    let own = counter.get_state();
+    assert_eq!(counter.set_state(&own), FMI2_OK);
+    assert_eq!(counter.free_state(own), FMI2_OK);
+}
+
+/// Before initialization the rules between parameters are not checked yet (FMI 2.0 lets a
+/// tool set them in any order), so a state saved then may break one; so may a state saved
+/// in Initialization Mode after a set. Both are restored, and initialization refuses them:
+/// entering it, or leaving it.
+#[test]
+fn a_state_saved_before_the_rules_are_checked_is_restored_and_refused_at_initialization() {
+    for in_initialization_mode in [false, true] {
+        let slave = Api::in_process::<Probe>().instantiate("unchecked");
+        assert_eq!(slave.setup(0.0, None), FMI2_OK);
+        if in_initialization_mode {
+            assert_eq!(slave.enter_init(), FMI2_OK);
+        }
+        assert_eq!(slave.set_real("period", 200.0), FMI2_OK);
+        let state = slave.get_state();
+        let copy = slave.deserialize(&slave.serialize(&state)).expect("restored");
+        assert_eq!(slave.set_state(&copy), FMI2_OK, "{:?}", slave.take_log());
+        let (status, call) = match in_initialization_mode {
+            false => (slave.enter_init(), "fmi2EnterInitializationMode"),
+            true => (slave.exit_init(), "fmi2ExitInitializationMode"),
+        };
+        assert_eq!(status, FMI2_ERROR);
+        assert_eq!(
+            slave.last_message(),
+            format!("{call}: period = 200 is longer than 100 s")
+        );
+        for state in [copy, state] {
+            assert_eq!(slave.free_state(state), FMI2_OK);
+        }
+    }
+}
+
+/// `fmi2SetDebugLogging` chooses the categories sent; an unknown one is refused by name.
+/// Errors reach the tool whatever the settings: they explain a status it receives.
+#[test]
+fn debug_logging_sends_the_chosen_categories_only() {
+    let api = Api::in_process::<Probe>();
+    let (slave, _) = api.instantiate_with("logging", &api.guid(), true);
+    let slave = slave.unwrap();
+    let calls = |log: Vec<fmi2_testing::LogLine>| -> Vec<String> {
+        log.into_iter()
+            .inspect(|line| assert_eq!(line.category, "logCalls", "{}", line.message))
+            .map(|line| line.message)
+            .collect()
+    };
+    assert_eq!(slave.setup(0.0, None), FMI2_OK);
+    assert_eq!(
+        calls(slave.take_log()),
+        [
+            "fmi2Instantiate(fmuResourceLocation=\"file:///tmp\")",
+            "fmi2SetupExperiment(startTime=0, stopTimeDefined=0, stopTime=0)"
+        ]
+    );
+    assert_eq!(slave.set_debug_logging(true, &["logEvents"]), FMI2_OK);
+    assert_eq!(slave.enter_init(), FMI2_OK);
+    assert_eq!(calls(slave.take_log()), Vec::<String>::new());
+    assert_eq!(slave.set_debug_logging(true, &["logCalls"]), FMI2_OK);
+    assert_eq!(slave.exit_init(), FMI2_OK);
+    let traced = calls(slave.take_log());
+    assert!(
+        traced.len() == 1 && traced[0].starts_with("fmi2ExitInitializationMode("),
+        "{traced:?}"
+    );
+    assert_eq!(slave.set_debug_logging(false, &[]), FMI2_OK);
+    assert_eq!(slave.step(0.0, 0.1), FMI2_OK);
+    assert_eq!(calls(slave.take_log()), Vec::<String>::new());
+    assert_eq!(slave.set_debug_logging(true, &["logCalls", "nope"]), FMI2_ERROR);
+    let log = slave.take_log();
+    assert_eq!(log.len(), 1, "{log:?}");
+    assert_eq!(
+        (log[0].category.as_str(), log[0].message.as_str()),
+        ("logStatusError", "fmi2SetDebugLogging: unknown log category \"nope\"")
+    );
+}
+
+/// In Initialization Mode an output read reflects the values set so far (FMI 2.0 §4.2.4);
+/// after initialization a set takes effect at the next step and initializes nothing again.
+#[test]
+fn outputs_follow_the_values_set_in_initialization_mode_only() {
+    let slave = Api::in_process::<Probe>().instantiate("refresh");
+    assert_eq!(slave.setup(0.0, None), FMI2_OK);
+    assert_eq!(slave.enter_init(), FMI2_OK);
+    assert_eq!(slave.set_real("u", 2.0), FMI2_OK);
+    assert_eq!(slave.real("y"), 2.0);
+    assert_eq!(slave.set_integer("mode", 2), FMI2_OK);
+    assert_eq!(slave.real("y"), 4.0);
+    assert_eq!(slave.exit_init(), FMI2_OK);
+    assert_eq!(slave.step(0.0, 0.1), FMI2_OK);
+    assert_eq!(slave.set_real("u", 3.0), FMI2_OK);
+    assert_eq!((slave.integer("steps"), slave.real("y")), (1, 4.0));
+    assert_eq!(slave.step(0.1, 0.1), FMI2_OK);
+    assert_eq!((slave.integer("steps"), slave.real("y")), (2, 6.0));
+}
+
+#[test]
+fn setup_experiment_refuses_times_that_are_not_finite_or_out_of_order() {
+    let slave = Api::in_process::<Probe>().instantiate("times");
+    for (start, stop, message) in [
+        (f64::NAN, None, "startTime must be finite, got NaN"),
+        (
+            0.0,
+            Some(f64::INFINITY),
+            "stopTime inf must be finite and not before startTime 0",
+        ),
+        (0.0, Some(-1.0), "stopTime -1 must be finite and not before startTime 0"),
+    ] {
+        assert_eq!(slave.setup(start, stop), FMI2_ERROR);
+        assert_eq!(slave.last_message(), format!("fmi2SetupExperiment: {message}"));
+    }
+    assert_eq!(
+        slave.setup(1.0, Some(1.0)),
+        FMI2_OK,
+        "a stop at the start is a run of no steps"
+    );
+}
