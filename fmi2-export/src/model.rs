@@ -125,3 +125,91 @@ impl<M: Sampled> Model for Clocked<M> {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Samples count ticks; `started` and the rule on `period` show what reaches the model.
+    #[derive(Clone, Default, Serialize, Deserialize)]
+    struct Ticker {
+        period: f64,
+        started: f64,
+        ticks: i32,
+    }
+
+    static PLAIN: &[Variable<Ticker>] = &[Variable::integer_output("ticks", |m: &mut Ticker| &mut m.ticks)];
+    static CLOCKED: &[Variable<Clocked<Ticker>>] = &[Variable::integer_output("ticks", |m: &mut Clocked<Ticker>| {
+        &mut m.0.ticks
+    })];
+
+    impl Model for Ticker {
+        const MODEL_IDENTIFIER: &'static str = "Ticker";
+        const DESCRIPTION: &'static str = "Counts ticks";
+        fn variables() -> &'static [Variable<Self>] {
+            PLAIN
+        }
+        fn validate(&self) -> Result<(), String> {
+            match self.period > 0.0 {
+                true => Ok(()),
+                false => Err(format!("period = {} is not positive", self.period)),
+            }
+        }
+        fn initialize(&mut self, start_time: f64) {
+            self.started = start_time;
+        }
+        fn do_step(&mut self, _time: f64, _step: f64, logger: &Logger) -> Result<(), StepError> {
+            self.sample(logger)
+        }
+    }
+
+    impl Sampled for Ticker {
+        const CLOCK_NAME: &'static str = "tick";
+        const CLOCK_DESCRIPTION: &'static str = "Runs a sample";
+        fn clocked_variables() -> &'static [Variable<Clocked<Self>>] {
+            CLOCKED
+        }
+        fn sample_period(&self) -> f64 {
+            self.period
+        }
+        fn sample(&mut self, _logger: &Logger) -> Result<(), StepError> {
+            self.ticks += 1;
+            Ok(())
+        }
+    }
+
+    /// The clocked variant is the model behind its clock: the same table, rules and start;
+    /// its samples run at ticks only, never in a step.
+    #[test]
+    fn a_clocked_model_is_its_model_sampled_at_the_ticks_only() {
+        let callbacks = crate::types::fmi2CallbackFunctions {
+            logger: None,
+            allocateMemory: None,
+            freeMemory: None,
+            stepFinished: None,
+            componentEnvironment: std::ptr::null_mut(),
+        };
+        let logger = Logger::new(&callbacks, "ticker", false);
+        assert!(Ticker::CLOCK.is_none());
+        let names = |table: &[Variable<Clocked<Ticker>>]| table.iter().map(|v| v.name).collect::<Vec<_>>();
+        assert_eq!(names(Clocked::<Ticker>::variables()), ["ticks"]);
+        // The trait's own methods, not the model's reached through `Deref`.
+        type Variant = Clocked<Ticker>;
+        let mut clocked = Clocked(Ticker::default());
+        assert_eq!(
+            <Variant as Model>::validate(&clocked).unwrap_err(),
+            "period = 0 is not positive"
+        );
+        clocked.period = 0.25;
+        assert_eq!(<Variant as Model>::validate(&clocked), Ok(()));
+        <Variant as Model>::initialize(&mut clocked, 3.0);
+        assert_eq!(clocked.started, 3.0);
+        <Variant as Model>::do_step(&mut clocked, 3.0, 1.0, &logger).unwrap();
+        assert_eq!(clocked.ticks, 0, "a step runs no sample");
+        let clock = Clocked::<Ticker>::CLOCK.unwrap();
+        assert_eq!((clock.name, clock.description), ("tick", "Runs a sample"));
+        assert_eq!((clock.period)(&clocked), 0.25);
+        (clock.tick)(&mut clocked, &logger).unwrap();
+        assert_eq!(clocked.ticks, 1);
+    }
+}

@@ -69,3 +69,33 @@ pub fn status_name(status: fmi2Status) -> &'static str {
         _ => "unknown status",
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn statuses_are_named_as_the_standard_names_them() {
+        let statuses = [
+            FMI2_OK,
+            FMI2_WARNING,
+            FMI2_DISCARD,
+            FMI2_ERROR,
+            FMI2_FATAL,
+            FMI2_PENDING,
+            6,
+        ];
+        assert_eq!(
+            statuses.map(status_name),
+            [
+                "fmi2OK",
+                "fmi2Warning",
+                "fmi2Discard",
+                "fmi2Error",
+                "fmi2Fatal",
+                "fmi2Pending",
+                "unknown status"
+            ]
+        );
+    }
+}

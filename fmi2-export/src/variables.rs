@@ -520,6 +520,12 @@ fn initial_dependency_problems<M>(table: &[Variable<M>], variable: &Variable<M>)
 mod tests {
     use super::*;
 
+    /// An `fmi2Boolean` is a C int: 0 is false, anything else true, as in C.
+    #[test]
+    fn every_nonzero_boolean_is_true() {
+        assert_eq!([0, 1, 2, -1].map(is_true), [false, true, true, true]);
+    }
+
     static MODE: EnumerationType = EnumerationType {
         name: "Mode",
         items: &[("off", "motor off"), ("on", "motor on")],

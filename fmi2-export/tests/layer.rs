@@ -508,7 +508,8 @@ fn instantiate_refuses_a_wrong_guid_with_its_reason_in_the_log() {
     );
 }
 
-/// A second model, so that a state can be handed to an instance of another model.
+/// A second model, so that a state can be handed to an instance of another model; it
+/// logs an event at every step and a warning at its second.
 #[derive(Clone, Default, serde::Serialize, serde::Deserialize)]
 struct Counter {
     steps: i32,
@@ -528,8 +529,12 @@ impl fmi2_export::Model for Counter {
         COUNTER
     }
     fn initialize(&mut self, _start_time: f64) {}
-    fn do_step(&mut self, _time: f64, _step: f64, _logger: &fmi2_export::Logger) -> Result<(), fmi2_export::StepError> {
+    fn do_step(&mut self, _time: f64, _step: f64, logger: &fmi2_export::Logger) -> Result<(), fmi2_export::StepError> {
         self.steps += 1;
+        logger.event(&format!("step {}", self.steps));
+        if self.steps == 2 {
+            logger.status(FMI2_WARNING, "two steps");
+        }
         Ok(())
     }
 }
@@ -667,5 +672,32 @@ fn setup_experiment_refuses_times_that_are_not_finite_or_out_of_order() {
         slave.setup(1.0, Some(1.0)),
         FMI2_OK,
         "a stop at the start is a run of no steps"
+    );
+}
+
+/// A model's events go out under `logEvents` when it is chosen; its warnings always, under
+/// `logStatusWarning`, with the status they explain.
+#[test]
+fn events_follow_their_category_and_warnings_always_reach_the_tool() {
+    let api = Api::in_process::<Counter>();
+    let (slave, _) = api.instantiate_with("events", &api.guid(), true);
+    let slave = slave.unwrap();
+    assert_eq!(slave.set_debug_logging(true, &["logEvents"]), FMI2_OK);
+    slave.initialize();
+    let lines = |slave: &Slave| -> Vec<(fmi2Status, String, String)> {
+        let log = slave.take_log().into_iter();
+        log.map(|line| (line.status, line.category, line.message)).collect()
+    };
+    assert_eq!(
+        lines(&slave)[0].2,
+        "fmi2Instantiate(fmuResourceLocation=\"file:///tmp\")"
+    );
+    assert_eq!(slave.step(0.0, 0.1), FMI2_OK);
+    assert_eq!(lines(&slave), [(FMI2_OK, "logEvents".into(), "step 1".into())]);
+    assert_eq!(slave.set_debug_logging(false, &[]), FMI2_OK);
+    assert_eq!(slave.step(0.1, 0.1), FMI2_OK);
+    assert_eq!(
+        lines(&slave),
+        [(FMI2_WARNING, "logStatusWarning".into(), "two steps".into())]
     );
 }
