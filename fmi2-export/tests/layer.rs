@@ -246,6 +246,26 @@ fn model_description_is_well_formed_and_consistent() {
         (Some("A strictly positive parameter"), Some("1.0"), Some("s"))
     );
     assert_eq!((period.min.as_deref(), period.max.as_deref()), (Some("0.0"), None));
+    // Parameters and inputs are `exact` and carry their start; outputs are `calculated`
+    // and carry none (FMI 2.0 §2.2.7).
+    let starts: Vec<(&str, Option<&str>)> = read
+        .variables
+        .iter()
+        .map(|v| (v.name.as_str(), v.start.as_deref()))
+        .collect();
+    assert_eq!(
+        starts,
+        [
+            ("steps", None),
+            ("fail_at", Some("-1")),
+            ("failure", Some("1")),
+            ("period", Some("1.0")),
+            ("mode", Some("1")),
+            ("flag", Some("true")),
+            ("u", Some("0.0")),
+            ("y", None)
+        ]
+    );
 }
 
 #[test]
@@ -513,14 +533,25 @@ fn instantiate_refuses_a_wrong_guid_with_its_reason_in_the_log() {
 #[derive(Clone, Default, serde::Serialize, serde::Deserialize)]
 struct Counter {
     steps: i32,
+    first: i32,
+    second: i32,
 }
 
-static COUNTER: &[fmi2_export::Variable<Counter>] =
-    &[
-        fmi2_export::Variable::integer_output("steps", |m: &mut Counter| &mut m.steps)
-            .describe("Steps taken")
-            .initial_dependencies(&[]),
-    ];
+static COUNTER_MODE: fmi2_export::EnumerationType = fmi2_export::EnumerationType {
+    name: "CounterMode",
+    items: &[("up", "counts up")],
+};
+
+/// Two rows of one Enumeration type, declared once.
+static COUNTER: &[fmi2_export::Variable<Counter>] = &[
+    fmi2_export::Variable::integer_output("steps", |m: &mut Counter| &mut m.steps)
+        .describe("Steps taken")
+        .initial_dependencies(&[]),
+    fmi2_export::Variable::enumeration_parameter("first", |m: &mut Counter| &mut m.first, &COUNTER_MODE, 1)
+        .describe("A mode"),
+    fmi2_export::Variable::enumeration_parameter("second", |m: &mut Counter| &mut m.second, &COUNTER_MODE, 1)
+        .describe("Another mode of the same type"),
+];
 
 impl fmi2_export::Model for Counter {
     const MODEL_IDENTIFIER: &'static str = "Counter";
@@ -700,4 +731,44 @@ fn events_follow_their_category_and_warnings_always_reach_the_tool() {
         lines(&slave),
         [(FMI2_WARNING, "logStatusWarning".into(), "two steps".into())]
     );
+}
+
+/// `documentation/index.html` is the model's prose and its table, row by row, in the
+/// words of FMI 2.0, signed with the GUID it documents.
+#[test]
+fn the_documentation_is_the_prose_and_every_row_of_the_table() {
+    let html = fmi2_export::documentation::<Probe>("<p>probe prose</p>");
+    assert!(html.starts_with("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>Probe</title>"));
+    assert!(html.contains("<h1>Probe</h1>\n<p>Test model</p>\n<p>probe prose</p>\n"));
+    let rows: Vec<&str> = html.lines().filter(|line| line.starts_with("<tr><td>")).collect();
+    assert_eq!(rows.len(), VARIABLES.len());
+    assert_eq!(
+        rows[4],
+        "<tr><td><code>mode</code></td><td>4</td><td>parameter</td><td>fixed</td><td>Enumeration ProbeMode (1 single, 2 double)</td><td>1</td><td></td><td>[1.0, 2.0]</td><td>The gain, by name</td></tr>"
+    );
+    assert_eq!(
+        rows[7],
+        "<tr><td><code>y</code></td><td>7</td><td>output</td><td>continuous</td><td>Real</td><td></td><td>1</td><td></td><td>u times the mode</td></tr>"
+    );
+    let signed = format!(
+        "GUID <code>{}</code>.</p>\n</body></html>\n",
+        fmi2_export::guid::<Probe>()
+    );
+    assert!(html.ends_with(&signed), "{html}");
+}
+
+/// The model structure names each output's dependencies by 1-based index, and every
+/// Enumeration type is declared once, however many rows use it.
+#[test]
+fn the_description_declares_dependencies_by_index_and_each_type_once() {
+    let xml = fmi2_export::model_description::<Probe>();
+    assert!(xml.contains(r#"<Unknown index="8" dependencies="5 7"/>"#), "{xml}");
+    assert!(xml.contains(r#"<SimpleType name="ProbeMode">"#), "{xml}");
+    assert!(
+        xml.contains(r#"<Item name="double" value="2" description="y = 2 u"/>"#),
+        "{xml}"
+    );
+    let xml = fmi2_export::model_description::<Counter>();
+    assert_eq!(xml.matches("<SimpleType ").count(), 1, "{xml}");
+    assert_eq!(xml.matches(r#"declaredType="CounterMode""#).count(), 2, "{xml}");
 }
