@@ -120,11 +120,13 @@ fn selection<'a>(group: &'a Group, diff: &'a str) -> Vec<&'a str> {
 }
 
 /// One shard (`0/shards`, round-robin: every shards-th mutant) of a group's mutants in the
-/// change, against the crate's own tests; returns the missed ones.
+/// change, against the crate's own tests; returns the missed ones. In the dev profile, not
+/// the tests' release: its incremental builds take a mutant in seconds instead of a minute
+/// (20 s for the description crate in release, 2 s in dev).
 fn run_sample(group: &Group, diff: &str, shards: usize, out: &Path) -> Result<Vec<String>> {
     let _ = std::fs::remove_dir_all(out.join("mutants.out"));
     let status = cargo()
-        .args(["mutants", "--in-place", "--profile", "release", "--no-shuffle"])
+        .args(["mutants", "--in-place", "--no-shuffle"])
         .args(selection(group, diff))
         .args(["--test-package", group.package])
         .args(["--shard", &format!("0/{shards}"), "--sharding", "round-robin"])
