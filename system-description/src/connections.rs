@@ -172,12 +172,18 @@ mod tests {
             ConnectionSpec::Text("tank -> valve".into()),
             ConnectionSpec::Text("valve -> tank".into()),
         ];
-        let wired: Vec<String> = connect(&specs, &names, &mut InputSources::default())
+        let mut sources = InputSources::default();
+        let wired: Vec<String> = connect(&specs, &names, &mut sources)
             .unwrap()
             .iter()
             .map(|c| format!("{} -> {}", names.qualified(c.from), names.qualified(c.to)))
             .collect();
         assert_eq!(wired, ["tank.x -> valve.x", "tank.n -> valve.n", "valve.u -> tank.u"]);
+        // The connected inputs have a source (instance, value reference): tank.u, valve.n
+        // and valve.x; no output does.
+        let every = (0..2).flat_map(|instance| (0..3).map(move |vr| (instance, vr)));
+        let held: Vec<(usize, u32)> = every.filter(|&(instance, vr)| sources.holds(instance, vr)).collect();
+        assert_eq!(held, [(0, 2), (1, 0), (1, 1)]);
     }
 
     #[test]

@@ -210,6 +210,8 @@ mod tests {
     fn errors_carry_the_position() {
         let error = Table::parse("x.csv", "time,u\n0,1\n1,oops\n").unwrap_err().to_string();
         assert_eq!(error, "x.csv: \"oops\" is not a number (line 3, column 2)");
+        let error = Table::parse("x.csv", "time,u\n0,1\n\n1\n").unwrap_err().to_string();
+        assert_eq!(error, "x.csv: 1 fields, the header has 2 (line 4, column 1)");
         let error = Table::parse("x.csv", "t,u\n").unwrap_err().to_string();
         assert!(error.contains("the first column must be \"time\""), "{error}");
         let error = Table::parse("x.csv", "time,u\n0,1\n1,2\n0.5,3\n")

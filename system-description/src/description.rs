@@ -681,6 +681,21 @@ mod tests {
         assert_eq!(description.input_csv.as_deref(), Some("systems/in.csv"));
     }
 
+    /// What a file leaves out: no connections, signals or records, from time 0, every
+    /// step recorded, connections exchanged in initialization (docs/master.md).
+    #[test]
+    fn a_minimal_file_gets_the_documented_defaults() {
+        let minimal = r#"{ "fmus": [{ "path": "a.fmu", "name": "a" }], "stop_time": 1, "step_size": 0.1 }"#;
+        let description: SystemDescription = serde_json::from_str(minimal).unwrap();
+        assert!(description.connections.is_empty() && description.signals.is_empty());
+        assert!(description.record.is_empty() && description.input_csv.is_none());
+        assert_eq!((description.start_time, description.output_interval), (0.0, None));
+        assert!(description.initial_exchange);
+        let without = minimal.replace(r#""step_size": 0.1"#, r#""step_size": 0.1, "initial_exchange": false"#);
+        let description: SystemDescription = serde_json::from_str(&without).unwrap();
+        assert!(!description.initial_exchange);
+    }
+
     #[test]
     fn connections_are_written_two_ways() {
         let text = ConnectionSpec::Text(" a.y ->b.u ".into());
@@ -719,6 +734,10 @@ mod tests {
                 vec!["time", "before", "after"],
             ),
             (r#"{ "kind": "ramp", "slope": 1 }"#, vec!["start", "slope", "offset"]),
+            (
+                r#"{ "kind": "pulse", "time": 1, "duration": 1, "amplitude": 1 }"#,
+                vec!["time", "duration", "amplitude", "offset"],
+            ),
         ] {
             let mut shape: Shape = serde_json::from_str(shape).unwrap();
             for (n, field) in fields.iter().enumerate() {
