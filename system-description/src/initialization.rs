@@ -187,4 +187,21 @@ mod tests {
         let looped = order_of(&["a", "b"], &model, &["a.y -> b.u", "b.y -> a.u"]);
         assert_eq!(looped.looped, [0, 1], "with u among its dependencies it loops");
     }
+
+    /// A model that says nothing about an output's dependencies may make it depend on any
+    /// input it has, and on none if it has none.
+    #[test]
+    fn without_an_entry_an_output_depends_on_the_inputs_if_its_model_has_any() {
+        let output = VariableId { instance: 0, index: 1 };
+        let no_inputs = crate::test_models::model(&[("k", "parameter", "Real"), ("y", "output", "Real")]);
+        assert!(!depends_on_inputs(
+            &crate::test_models::names(&["a"], &no_inputs).unwrap(),
+            output
+        ));
+        let an_input = crate::test_models::model(&[("u", "input", "Real"), ("y", "output", "Real")]);
+        assert!(depends_on_inputs(
+            &crate::test_models::names(&["a"], &an_input).unwrap(),
+            output
+        ));
+    }
 }

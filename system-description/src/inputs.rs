@@ -433,4 +433,113 @@ mod tests {
             )
         );
     }
+
+    /// The communication points around a time strictly between two of them; none for a
+    /// time on the grid, within rounding (relative 1e-9).
+    #[test]
+    fn a_time_between_communication_points_names_both() {
+        assert_eq!(between_points(1.75, 1.0, 0.5), Some((1.5, 2.0)));
+        assert_eq!(between_points(1.25, 1.0, 0.5), Some((1.0, 1.5)));
+        assert_eq!(between_points(2.0, 1.0, 0.5), None);
+        assert_eq!(
+            between_points(0.3, 0.0, 0.1),
+            None,
+            "three steps of 0.1, within rounding"
+        );
+        assert_eq!(
+            between_points(1000.0 + 1e-7, 0.0, 1.0),
+            None,
+            "within rounding at 1000 s"
+        );
+        assert_eq!(between_points(1000.25, 0.0, 1.0), Some((1000.0, 1001.0)));
+    }
+
+    /// A held table jumps at each change of value, an interpolated one only at a repeated
+    /// time with a new value; a shape where it steps.
+    #[test]
+    fn a_source_jumps_where_its_value_changes_at_once() {
+        let table = |interpolate: bool| Source::Table {
+            time: std::sync::Arc::new(vec![0.0, 1.0, 1.0, 2.0, 3.0, 3.0]),
+            values: std::sync::Arc::new(vec![0.0, 1.0, 2.0, 2.0, 5.0, 5.0]),
+            interpolate,
+            cursor: 0,
+        };
+        assert_eq!(jumps(&table(false)), [1.0, 1.0, 3.0]);
+        assert_eq!(jumps(&table(true)), [1.0]);
+        let step: crate::Shape = serde_json::from_str(r#"{ "kind": "step", "time": 0.5, "after": 2 }"#).unwrap();
+        assert_eq!(jumps(&Source::Shape(step)), [0.5]);
+    }
+
+    /// A jump inside the run between the points of the instance it drives (its own step,
+    /// `step_multiple` base steps) is named with both points; one on that grid or after the
+    /// stop is not. Inputs of an instance the file drives but leaves out are named too.
+    #[test]
+    fn warnings_name_late_jumps_and_inputs_the_file_leaves_out() {
+        let model = gain();
+        let names = names(&["a", "b"], &model).unwrap();
+        let dir = std::env::temp_dir().join(format!("cosim-warnings-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("in.csv"), "time,a.u,a.ni\n0,0,1\n0.5,1,1\n0.7,1,2\n").unwrap();
+        let json = format!(
+            r#"{{ "fmus": [{{ "path": "g.fmu", "name": "a", "step_multiple": 2 }}, {{ "path": "g.fmu", "name": "b" }}],
+                  "stop_time": 1, "step_size": 0.1, "record": ["a.y"], "input_csv": "{}",
+                  "signals": [{{ "to": "a.bi", "kind": "step", "time": 0.3, "after": 1 }},
+                              {{ "to": "b.u", "kind": "step", "time": 0.3, "after": 1 }},
+                              {{ "to": "b.ni", "kind": "pulse", "time": 1.05, "duration": 0.1, "amplitude": 1 }}] }}"#,
+            dir.join("in.csv").display()
+        );
+        let warned = |json: &str| {
+            let description = SystemDescription::from_json("t.json", json, Base::CurrentDir).unwrap();
+            let mut sources = InputSources::default();
+            let inputs = external_inputs(&description, &names, &mut sources).unwrap();
+            warnings(
+                &description,
+                &names,
+                &sources,
+                &inputs,
+                &Timing::check(&description).unwrap(),
+            )
+        };
+        let late = |source: String, t: &str, points: (&str, &str)| {
+            format!(
+                "{source}: the value jumps at t = {t}, between the communication points {} and {} of instance 'a': it takes effect at {} (docs/master.md, \"FMUs from other tools\")",
+                points.0, points.1, points.1
+            )
+        };
+        let csv = dir.join("in.csv").display().to_string();
+        assert_eq!(
+            warned(&json),
+            [
+                late("signal into a.bi".into(), "0.3", ("0.2", "0.4")),
+                late(format!("{csv} column a.ni"), "0.7", ("0.6000000000000001", "0.8"))
+            ]
+        );
+        let fewer_columns = json.replace(r#""to": "a.bi""#, r#""to": "b.bi""#);
+        std::fs::write(dir.join("in.csv"), "time,a.u\n0,0\n").unwrap();
+        assert_eq!(
+            warned(&fewer_columns),
+            [format!(
+                "input file {csv}: no column for inputs ni, bi of 'a': they keep their start values"
+            )]
+        );
+        std::fs::write(dir.join("in.csv"), "time,a.u,a.ni\n0,0,1\n").unwrap();
+        assert_eq!(
+            warned(&fewer_columns),
+            [format!(
+                "input file {csv}: no column for input bi of 'a': it keeps its start value"
+            )]
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// A ramp takes every value between its ends: only a Real input follows it.
+    #[test]
+    fn a_ramp_drives_a_real_input_only() {
+        let ramp = |to: &str| format!(r#", "signals": [{{ "to": "{to}", "kind": "ramp", "slope": 1 }}]"#);
+        assert_eq!(inputs(&ramp("a.u")).unwrap(), ["a.u"]);
+        assert_eq!(
+            inputs(&ramp("a.ni")).unwrap_err().to_string(),
+            "signal into a.ni: a ramp takes values between whole numbers: only a Real input can follow it"
+        );
+    }
 }

@@ -323,7 +323,8 @@ mod tests {
                 ("resources/a.fmu", b"not really an FMU"),
             ],
         );
-        let description = load_ssp(&path).unwrap();
+        // `.ssp` is read as an archive by its extension.
+        let description = SystemDescription::load(&path).unwrap();
         // The archive's bytes were read at load: the file is no longer needed.
         std::fs::remove_dir_all(&dir).unwrap();
         let names: Vec<&str> = description.fmus.iter().map(|f| f.name.as_str()).collect();
