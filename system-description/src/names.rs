@@ -144,6 +144,23 @@ mod tests {
         assert_eq!(outputs, ["a.y", "a.no", "a.bo", "a.label"]);
     }
 
+    /// A unit is the variable's own, or else its declared type's (FMI 2.0 §2.2.7).
+    #[test]
+    fn a_unit_comes_from_the_variable_or_its_declared_type() {
+        let xml = r#"<fmiModelDescription fmiVersion="2.0"><TypeDefinitions>
+            <SimpleType name="Angle"><Real unit="rad"/></SimpleType></TypeDefinitions><ModelVariables>
+            <ScalarVariable name="v" valueReference="0" causality="output"><Real unit="m/s"/></ScalarVariable>
+            <ScalarVariable name="theta" valueReference="1" causality="output"><Real declaredType="Angle"/></ScalarVariable>
+            <ScalarVariable name="n" valueReference="2" causality="output"><Integer/></ScalarVariable>
+            </ModelVariables></fmiModelDescription>"#;
+        let model = fmi2_model_description::ModelDescription::parse("m.xml", xml).unwrap();
+        let names = names(&["a"], &model).unwrap();
+        let units: Vec<Option<&str>> = (0..3)
+            .map(|index| names.unit(VariableId { instance: 0, index }))
+            .collect();
+        assert_eq!(units, [Some("m/s"), Some("rad"), None]);
+    }
+
     #[test]
     fn unknown_names_are_named_with_what_exists() {
         let model = gain();
