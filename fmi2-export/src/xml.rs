@@ -287,129 +287,60 @@ mod tests {
         };
     }
 
-    // Test data: each table is Base's with one change, so the duplicate scan pairs them.
-    table_model!(
-        Base,
-        "M",
-        [
-            V::real_parameter("gain", |m| &mut m.0.gain, 1.0)
+    /// Base's first row; with a name, start and description, the same row with those changed.
+    macro_rules! gain {
+        () => {
+            gain!("gain", 1.0, "a gain")
+        };
+        ($name:literal, $start:literal, $description:literal) => {
+            V::real_parameter($name, |m| &mut m.0.gain, $start)
                 .unit("1")
-                .describe("a gain"),
+                .describe($description)
+        };
+    }
+    /// Base's second row; with a description, the same row described otherwise.
+    macro_rules! count {
+        () => {
+            count!("a count")
+        };
+        ($description:literal) => {
             V::integer_output("count", |m| &mut m.0.count)
-                .describe("a count")
-                .initial_dependencies(&[]),
-        ]
-    );
+                .describe($description)
+                .initial_dependencies(&[])
+        };
+    }
+
+    // Test data: each table is Base's with one change.
+    table_model!(Base, "M", [gain!(), count!()]);
     table_model!(
         OtherProse,
         "M",
-        [
-            V::real_parameter("gain", |m| &mut m.0.gain, 1.0)
-                .unit("1")
-                .describe("the gain, reworded"),
-            V::integer_output("count", |m| &mut m.0.count)
-                .describe("how many")
-                .initial_dependencies(&[]),
-        ]
+        [gain!("gain", 1.0, "the gain, reworded"), count!("how many")]
     );
-    table_model!(
-        OtherIdentifier,
-        "N",
-        [
-            V::real_parameter("gain", |m| &mut m.0.gain, 1.0)
-                .unit("1")
-                .describe("a gain"),
-            V::integer_output("count", |m| &mut m.0.count)
-                .describe("a count")
-                .initial_dependencies(&[]),
-        ]
-    );
-    table_model!(
-        OtherName,
-        "M",
-        [
-            V::real_parameter("gain2", |m| &mut m.0.gain, 1.0)
-                .unit("1")
-                .describe("a gain"),
-            V::integer_output("count", |m| &mut m.0.count)
-                .describe("a count")
-                .initial_dependencies(&[]),
-        ]
-    );
-    table_model!(
-        OtherStart,
-        "M",
-        [
-            V::real_parameter("gain", |m| &mut m.0.gain, 2.0)
-                .unit("1")
-                .describe("a gain"),
-            V::integer_output("count", |m| &mut m.0.count)
-                .describe("a count")
-                .initial_dependencies(&[]),
-        ]
-    );
-    table_model!(
-        OtherVariability,
-        "M",
-        [
-            V::real_parameter("gain", |m| &mut m.0.gain, 1.0)
-                .unit("1")
-                .describe("a gain")
-                .tunable(),
-            V::integer_output("count", |m| &mut m.0.count)
-                .describe("a count")
-                .initial_dependencies(&[]),
-        ]
-    );
+    table_model!(OtherIdentifier, "N", [gain!(), count!()]);
+    table_model!(OtherName, "M", [gain!("gain2", 1.0, "a gain"), count!()]);
+    table_model!(OtherStart, "M", [gain!("gain", 2.0, "a gain"), count!()]);
+    table_model!(OtherVariability, "M", [gain!().tunable(), count!()]);
     table_model!(
         OtherCausality,
         "M",
         [
-            V::real_parameter("gain", |m| &mut m.0.gain, 1.0)
-                .unit("1")
-                .describe("a gain"),
-            V::integer_input("count", |m| &mut m.0.count, 0).describe("a count"),
+            gain!(),
+            V::integer_input("count", |m| &mut m.0.count, 0).describe("a count")
         ]
     );
     table_model!(
         OtherType,
         "M",
         [
-            V::real_parameter("gain", |m| &mut m.0.gain, 1.0)
-                .unit("1")
-                .describe("a gain"),
+            gain!(),
             V::boolean_output("count", |m| &mut m.0.on)
                 .describe("a count")
                 .initial_dependencies(&[]),
         ]
     );
-    table_model!(
-        OtherOrder,
-        "M",
-        [
-            V::integer_output("count", |m| &mut m.0.count)
-                .describe("a count")
-                .initial_dependencies(&[]),
-            V::real_parameter("gain", |m| &mut m.0.gain, 1.0)
-                .unit("1")
-                .describe("a gain"),
-        ]
-    );
-    table_model!(
-        OneMoreRow,
-        "M",
-        [
-            V::real_parameter("gain", |m| &mut m.0.gain, 1.0)
-                .unit("1")
-                .describe("a gain"),
-            V::integer_output("count", |m| &mut m.0.count)
-                .describe("a count")
-                .initial_dependencies(&[]),
-            V::real_parameter("offset", |m| &mut m.0.gain, 0.0)
-                .unit("1")
-                .describe("an offset"),
-        ]
-    );
+    table_model!(OtherOrder, "M", [count!(), gain!()]);
+    table_model!(OneMoreRow, "M", [gain!(), count!(), gain!("offset", 0.0, "an offset")]);
 
     static MODES: crate::variables::EnumerationType = crate::variables::EnumerationType {
         name: "Modes",
