@@ -245,6 +245,71 @@ pub static IR_SENSOR_TYPE: EnumerationType = EnumerationType {
     items: robot_physics::sensors::SENSOR_TYPE_ITEMS,
 };
 
+/// The IR output of the sensor `$index` (FL, FR, BL, BR), `ir_$side`.
+macro_rules! ir_output {
+    ($side:literal, $index:literal, $Side:literal) => {
+        Var::integer_output(concat!("ir_", $side), |m| &mut m.outputs.ir[$index])
+            .describe(concat!($Side, " IR rangefinder, ADC counts"))
+            .initial_dependencies(&IR_DEPENDENCIES[$index])
+    };
+}
+
+/// The mounting offset of the IR sensor `$index` (FL, FR, BL, BR), `ir_offset_$side`.
+macro_rules! ir_offset {
+    ($side:literal, $index:literal, $words:literal) => {
+        Var::real_parameter(
+            concat!("ir_offset_", $side),
+            |m| &mut m.parameters.ir_offsets[$index],
+            0.0,
+        )
+        .unit("m")
+        .range(-0.05, 0.05)
+        .describe(concat!("Mounting offset added to the ", $words, " sensor's distance"))
+    };
+}
+
+/// Breakpoint `$number` (at `$index`) of the motor_curve table: its `command` or its `duty`.
+macro_rules! breakpoint {
+    (command $number:literal, $index:literal) => {
+        breakpoint!(
+            commands,
+            "motor_curve_command_",
+            127.0,
+            $number,
+            $index,
+            concat!(
+                "Command of breakpoint ",
+                $number,
+                " of the motor_curve table (default: the MC29 as VEX users measured it)"
+            )
+        )
+    };
+    (duty $number:literal, $index:literal) => {
+        breakpoint!(
+            duties,
+            "motor_curve_duty_",
+            1.0,
+            $number,
+            $index,
+            concat!(
+                "Duty cycle (fraction of the battery) at breakpoint ",
+                $number,
+                " of the motor_curve table"
+            )
+        )
+    };
+    ($field:ident, $name:literal, $max:literal, $number:literal, $index:literal, $description:expr) => {
+        Var::real_parameter(
+            concat!($name, $number),
+            |m| &mut m.parameters.robot.motor.curve.$field[$index],
+            MC29.$field[$index],
+        )
+        .unit("1")
+        .range(0.0, $max)
+        .describe($description)
+    };
+}
+
 static VARIABLES: &[Var] = &[
     // Inputs.
     Var::real_input("motor_command", |m| &mut m.inputs.motor_command, 0.0)
@@ -257,18 +322,10 @@ static VARIABLES: &[Var] = &[
         .unit("N")
         .describe("Horizontal push at the body's centre of mass, positive towards +p"),
     // Sensor outputs.
-    Var::integer_output("ir_front_left", |m| &mut m.outputs.ir[0])
-        .describe("Front left IR rangefinder, ADC counts")
-        .initial_dependencies(&IR_DEPENDENCIES[0]),
-    Var::integer_output("ir_front_right", |m| &mut m.outputs.ir[1])
-        .describe("Front right IR rangefinder, ADC counts")
-        .initial_dependencies(&IR_DEPENDENCIES[1]),
-    Var::integer_output("ir_back_left", |m| &mut m.outputs.ir[2])
-        .describe("Back left IR rangefinder, ADC counts")
-        .initial_dependencies(&IR_DEPENDENCIES[2]),
-    Var::integer_output("ir_back_right", |m| &mut m.outputs.ir[3])
-        .describe("Back right IR rangefinder, ADC counts")
-        .initial_dependencies(&IR_DEPENDENCIES[3]),
+    ir_output!("front_left", 0, "Front left"),
+    ir_output!("front_right", 1, "Front right"),
+    ir_output!("back_left", 2, "Back left"),
+    ir_output!("back_right", 3, "Back right"),
     Var::integer_output("encoder_left", |m| &mut m.outputs.encoder_left)
         .describe("Left wheel encoder ticks since the start, positive driving towards +p")
         .initial_dependencies(&[]),
@@ -461,22 +518,10 @@ static VARIABLES: &[Var] = &[
     .unit("V")
     .positive()
     .describe("ADC full-scale voltage"),
-    Var::real_parameter("ir_offset_front_left", |m| &mut m.parameters.ir_offsets[0], 0.0)
-        .unit("m")
-        .range(-0.05, 0.05)
-        .describe("Mounting offset added to the front left sensor's distance"),
-    Var::real_parameter("ir_offset_front_right", |m| &mut m.parameters.ir_offsets[1], 0.0)
-        .unit("m")
-        .range(-0.05, 0.05)
-        .describe("Mounting offset added to the front right sensor's distance"),
-    Var::real_parameter("ir_offset_back_left", |m| &mut m.parameters.ir_offsets[2], 0.0)
-        .unit("m")
-        .range(-0.05, 0.05)
-        .describe("Mounting offset added to the back left sensor's distance"),
-    Var::real_parameter("ir_offset_back_right", |m| &mut m.parameters.ir_offsets[3], 0.0)
-        .unit("m")
-        .range(-0.05, 0.05)
-        .describe("Mounting offset added to the back right sensor's distance"),
+    ir_offset!("front_left", 0, "front left"),
+    ir_offset!("front_right", 1, "front right"),
+    ir_offset!("back_left", 2, "back left"),
+    ir_offset!("back_right", 3, "back right"),
     // Inertial sensors (docs/plant.md, "Inertial sensors"): outputs, then parameters.
     Var::integer_output("gyro", |m| &mut m.outputs.gyro)
         .describe("Rate gyro about the wheel axis, ADC counts (VEX Yaw Rate Gyro: zero rate near 1856, +1.36 counts per deg/s of theta_dot)")
@@ -588,70 +633,22 @@ static VARIABLES: &[Var] = &[
         .describe("Rotor inertia reflected through the gears to the output shaft, per motor, turning with the wheel while the teeth are in contact (VEX 393: about 6.5e-4, an estimate); 0 leaves it out"),
     Var::enumeration_parameter("motor_curve", |m| &mut m.parameters.robot.motor.curve.kind, &MOTOR_CURVE_TYPE, VEX.curve.kind)
         .describe("Motor controller command to duty cycle: linear (default, flat above motor_command_full_scale) or table (the motor_curve_command_k, motor_curve_duty_k breakpoints; default the MC29 as measured)"),
-    Var::real_parameter("motor_curve_command_1", |m| &mut m.parameters.robot.motor.curve.commands[0], MC29.commands[0])
-        .unit("1")
-        .range(0.0, 127.0)
-        .describe("Command of breakpoint 1 of the motor_curve table (default: the MC29 as VEX users measured it)"),
-    Var::real_parameter("motor_curve_duty_1", |m| &mut m.parameters.robot.motor.curve.duties[0], MC29.duties[0])
-        .unit("1")
-        .range(0.0, 1.0)
-        .describe("Duty cycle (fraction of the battery) at breakpoint 1 of the motor_curve table"),
-    Var::real_parameter("motor_curve_command_2", |m| &mut m.parameters.robot.motor.curve.commands[1], MC29.commands[1])
-        .unit("1")
-        .range(0.0, 127.0)
-        .describe("Command of breakpoint 2 of the motor_curve table (default: the MC29 as VEX users measured it)"),
-    Var::real_parameter("motor_curve_duty_2", |m| &mut m.parameters.robot.motor.curve.duties[1], MC29.duties[1])
-        .unit("1")
-        .range(0.0, 1.0)
-        .describe("Duty cycle (fraction of the battery) at breakpoint 2 of the motor_curve table"),
-    Var::real_parameter("motor_curve_command_3", |m| &mut m.parameters.robot.motor.curve.commands[2], MC29.commands[2])
-        .unit("1")
-        .range(0.0, 127.0)
-        .describe("Command of breakpoint 3 of the motor_curve table (default: the MC29 as VEX users measured it)"),
-    Var::real_parameter("motor_curve_duty_3", |m| &mut m.parameters.robot.motor.curve.duties[2], MC29.duties[2])
-        .unit("1")
-        .range(0.0, 1.0)
-        .describe("Duty cycle (fraction of the battery) at breakpoint 3 of the motor_curve table"),
-    Var::real_parameter("motor_curve_command_4", |m| &mut m.parameters.robot.motor.curve.commands[3], MC29.commands[3])
-        .unit("1")
-        .range(0.0, 127.0)
-        .describe("Command of breakpoint 4 of the motor_curve table (default: the MC29 as VEX users measured it)"),
-    Var::real_parameter("motor_curve_duty_4", |m| &mut m.parameters.robot.motor.curve.duties[3], MC29.duties[3])
-        .unit("1")
-        .range(0.0, 1.0)
-        .describe("Duty cycle (fraction of the battery) at breakpoint 4 of the motor_curve table"),
-    Var::real_parameter("motor_curve_command_5", |m| &mut m.parameters.robot.motor.curve.commands[4], MC29.commands[4])
-        .unit("1")
-        .range(0.0, 127.0)
-        .describe("Command of breakpoint 5 of the motor_curve table (default: the MC29 as VEX users measured it)"),
-    Var::real_parameter("motor_curve_duty_5", |m| &mut m.parameters.robot.motor.curve.duties[4], MC29.duties[4])
-        .unit("1")
-        .range(0.0, 1.0)
-        .describe("Duty cycle (fraction of the battery) at breakpoint 5 of the motor_curve table"),
-    Var::real_parameter("motor_curve_command_6", |m| &mut m.parameters.robot.motor.curve.commands[5], MC29.commands[5])
-        .unit("1")
-        .range(0.0, 127.0)
-        .describe("Command of breakpoint 6 of the motor_curve table (default: the MC29 as VEX users measured it)"),
-    Var::real_parameter("motor_curve_duty_6", |m| &mut m.parameters.robot.motor.curve.duties[5], MC29.duties[5])
-        .unit("1")
-        .range(0.0, 1.0)
-        .describe("Duty cycle (fraction of the battery) at breakpoint 6 of the motor_curve table"),
-    Var::real_parameter("motor_curve_command_7", |m| &mut m.parameters.robot.motor.curve.commands[6], MC29.commands[6])
-        .unit("1")
-        .range(0.0, 127.0)
-        .describe("Command of breakpoint 7 of the motor_curve table (default: the MC29 as VEX users measured it)"),
-    Var::real_parameter("motor_curve_duty_7", |m| &mut m.parameters.robot.motor.curve.duties[6], MC29.duties[6])
-        .unit("1")
-        .range(0.0, 1.0)
-        .describe("Duty cycle (fraction of the battery) at breakpoint 7 of the motor_curve table"),
-    Var::real_parameter("motor_curve_command_8", |m| &mut m.parameters.robot.motor.curve.commands[7], MC29.commands[7])
-        .unit("1")
-        .range(0.0, 127.0)
-        .describe("Command of breakpoint 8 of the motor_curve table (default: the MC29 as VEX users measured it)"),
-    Var::real_parameter("motor_curve_duty_8", |m| &mut m.parameters.robot.motor.curve.duties[7], MC29.duties[7])
-        .unit("1")
-        .range(0.0, 1.0)
-        .describe("Duty cycle (fraction of the battery) at breakpoint 8 of the motor_curve table"),
+    breakpoint!(command 1, 0),
+    breakpoint!(duty 1, 0),
+    breakpoint!(command 2, 1),
+    breakpoint!(duty 2, 1),
+    breakpoint!(command 3, 2),
+    breakpoint!(duty 3, 2),
+    breakpoint!(command 4, 3),
+    breakpoint!(duty 4, 3),
+    breakpoint!(command 5, 4),
+    breakpoint!(duty 5, 4),
+    breakpoint!(command 6, 5),
+    breakpoint!(duty 6, 5),
+    breakpoint!(command 7, 6),
+    breakpoint!(duty 7, 6),
+    breakpoint!(command 8, 7),
+    breakpoint!(duty 8, 7),
     // The GP2D120's own timing (docs/plant.md, "IR timing").
     Var::enumeration_parameter("ir_timing", |m| &mut m.parameters.ir_timing.kind, &IR_TIMING_TYPE, SNAPSHOT_TIMING)
         .describe("How the IR readings are timed: snapshot (the paper's idealisation, the default: one instant for all four, shown ir_latency later) or averaged (each sensor's own window, its mean shown ir_output_delay after it)"),
