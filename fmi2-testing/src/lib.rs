@@ -373,6 +373,12 @@ impl Slave {
         unsafe { (self.api.enter_initialization_mode)(self.component) }
     }
 
+    /// The message of an fmi2EnterInitializationMode that must be refused (fmi2Error).
+    pub fn refused_init(&self) -> String {
+        assert_eq!(self.enter_init(), FMI2_ERROR, "{:?}", self.take_log());
+        self.last_message()
+    }
+
     pub fn exit_init(&self) -> fmi2Status {
         // SAFETY: `self.component` is live until drop; the pointers are to locals of the lengths passed.
         unsafe { (self.api.exit_initialization_mode)(self.component) }

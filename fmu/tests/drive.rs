@@ -143,9 +143,8 @@ fn a_curve_that_does_not_rise_is_refused_with_the_breakpoint() {
     assert_eq!(slave.set_integer("motor_curve", 2), FMI2_OK);
     assert_eq!(slave.set_real("motor_curve_duty_3", 0.1), FMI2_OK);
     assert_eq!(slave.setup(0.0, None), FMI2_OK);
-    assert_eq!(slave.enter_init(), FMI2_ERROR);
     assert_eq!(
-        slave.last_message(),
+        slave.refused_init(),
         "fmi2EnterInitializationMode: motor_curve_duty_3 = 0.1 must lie between the previous breakpoint's duty (0.126) and 1"
     );
     // The linear curve does not read the table.

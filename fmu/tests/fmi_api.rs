@@ -235,9 +235,8 @@ fn invalid_parameters_are_refused_with_a_clear_message() {
     // winding resistance, a disabled one does not.
     assert_eq!(slave.set_real("motor_resistance", 0.0), FMI2_OK);
     assert_eq!(slave.setup(0.0, None), FMI2_OK);
-    assert_eq!(slave.enter_init(), FMI2_ERROR);
     assert_eq!(
-        slave.last_message(),
+        slave.refused_init(),
         "fmi2EnterInitializationMode: parameter motor_resistance must be greater than 0, got 0"
     );
     // Fixing the parameter lets the instance go on.

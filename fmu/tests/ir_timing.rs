@@ -5,7 +5,6 @@
 use fmi2_testing::{Api, Slave};
 
 const FMI2_OK: u32 = 0;
-const FMI2_ERROR: u32 = 3;
 /// The communication step the outputs are watched at: a hundredth of the solver's 1 ms.
 const WATCH: f64 = 1e-5;
 
@@ -148,16 +147,14 @@ fn averaged_timing_needs_room_for_one_reading_in_flight() {
     let slave = falling(2, &[("ir_output_delay", 0.015), ("ir_period_spread", 0.0)]);
     assert_eq!(slave.set_real("ir_update_period", 0.012), FMI2_OK);
     assert_eq!(slave.setup(0.0, None), FMI2_OK);
-    assert_eq!(slave.enter_init(), FMI2_ERROR);
     assert_eq!(
-        slave.last_message(),
+        slave.refused_init(),
         "fmi2EnterInitializationMode: ir_output_delay = 0.015 must be shorter than the shortest measuring period, ir_update_period - ir_period_spread = 0.012"
     );
     let slave = falling(2, &[("ir_update_period", 0.0)]);
     assert_eq!(slave.setup(0.0, None), FMI2_OK);
-    assert_eq!(slave.enter_init(), FMI2_ERROR);
     assert_eq!(
-        slave.last_message(),
+        slave.refused_init(),
         "fmi2EnterInitializationMode: ir_timing = averaged needs measuring periods of at least 1e-6 s: ir_update_period - ir_period_spread = -0.0096"
     );
 }

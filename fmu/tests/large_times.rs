@@ -38,9 +38,8 @@ fn tiny_periods_are_refused_before_the_run() {
     assert!(slave.last_message().contains("solver_step"), "{}", slave.last_message());
     for period in [1e-9, 1e-300] {
         assert_eq!(slave.set_real("ir_update_period", period), FMI2_OK);
-        assert_eq!(slave.enter_init(), FMI2_ERROR);
         assert_eq!(
-            slave.last_message(),
+            slave.refused_init(),
             format!(
                 "fmi2EnterInitializationMode: ir_update_period = {period:?} must be 0 (a reading at every solver step) \
                  or at least 1e-6 s"
@@ -50,18 +49,16 @@ fn tiny_periods_are_refused_before_the_run() {
     // The inertial sensors' period, by the same rule.
     assert_eq!(slave.set_real("ir_update_period", 0.038), FMI2_OK);
     assert_eq!(slave.set_real("inertial_update_period", 1e-9), FMI2_OK);
-    assert_eq!(slave.enter_init(), FMI2_ERROR);
     assert_eq!(
-        slave.last_message(),
+        slave.refused_init(),
         "fmi2EnterInitializationMode: inertial_update_period = 1e-9 must be 0 (a reading at every solver step) \
          or at least 1e-6 s"
     );
     // And the motor controller's refresh.
     assert_eq!(slave.set_real("inertial_update_period", 0.001), FMI2_OK);
     assert_eq!(slave.set_real("motor_update_period", 1e-9), FMI2_OK);
-    assert_eq!(slave.enter_init(), FMI2_ERROR);
     assert_eq!(
-        slave.last_message(),
+        slave.refused_init(),
         "fmi2EnterInitializationMode: motor_update_period = 1e-9 must be 0 (the command acts at once) \
          or at least 1e-6 s"
     );

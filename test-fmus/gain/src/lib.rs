@@ -105,22 +105,20 @@ pub const DOCUMENTATION: &str = "<p>Test FMU: <code>y(t+h) = k*u(t)</code>, Inte
 
 #[cfg(test)]
 mod tests {
-    use fmi2_export::types::{FMI2_ERROR, FMI2_OK};
+    use fmi2_export::types::FMI2_OK;
 
     #[test]
     fn an_output_that_overflows_to_infinity_is_refused() {
         let slave = fmi2_testing::Api::in_process::<super::Gain>().instantiate("overflow");
         assert_eq!(slave.set_real("u", 1e300), FMI2_OK);
         assert_eq!(slave.set_real("k", 1e10), FMI2_OK);
-        assert_eq!(slave.enter_init(), FMI2_ERROR);
         assert_eq!(
-            slave.last_message(),
+            slave.refused_init(),
             "fmi2EnterInitializationMode: y = k*u overflows to inf"
         );
         assert_eq!(slave.set_real("k", 1.0), FMI2_OK);
         slave.initialize();
         assert_eq!(slave.set_real("k", 1e10), FMI2_OK);
-        assert_eq!(slave.step(0.0, 0.1), FMI2_ERROR);
-        assert_eq!(slave.last_message(), "fmi2DoStep: y = k*u overflows to inf");
+        assert_eq!(slave.refused_step(0.0, 0.1), "fmi2DoStep: y = k*u overflows to inf");
     }
 }

@@ -62,7 +62,7 @@ pub const DOCUMENTATION: &str = "<p>Test FMU: forward Euler <code>x(t+h) = x(t) 
 
 #[cfg(test)]
 mod tests {
-    use fmi2_export::types::{FMI2_ERROR, FMI2_OK};
+    use fmi2_export::types::FMI2_OK;
 
     #[test]
     fn a_value_that_overflows_to_infinity_is_refused() {
@@ -70,8 +70,7 @@ mod tests {
         assert_eq!(slave.set_real("x0", 1e308), FMI2_OK);
         slave.initialize();
         assert_eq!(slave.set_real("u", 1e308), FMI2_OK);
-        assert_eq!(slave.step(0.0, 1.0), FMI2_ERROR);
-        assert_eq!(slave.last_message(), "fmi2DoStep: x overflows to inf");
+        assert_eq!(slave.refused_step(0.0, 1.0), "fmi2DoStep: x overflows to inf");
         assert_eq!(slave.real("x"), 1e308, "the value before the step is kept");
     }
 }
