@@ -142,20 +142,16 @@ impl Walker for Walk<'_> {
     /// initialization and steps.
     fn call(&mut self, pick: u64, stats: &mut WalkStats) -> fmi2Status {
         match (pick >> 32) % 24 {
-            0 => self.setup(pick),
+            0 => start_experiment(pick, &mut self.time, |start, stop| self.slave.setup(start, stop)),
             1 | 2 => self.slave.enter_init(),
             3 | 4 => self.slave.exit_init(),
-            5..=11 => self.step(pick, stats),
+            5..=11 => drawn_step(pick, &mut self.time, stats, |from, size| self.slave.step(from, size)),
             12..=16 => self.get_or_set(pick),
             17 => self.end(pick),
             18 | 19 => self.saved.save_or_restore(&self.slave, pick, &mut self.time),
             20 => self.saved.serialize_round_trip(&self.slave, pick, &mut self.time),
             _ => {
-                let categories: &[&str] = match pick % 3 {
-                    0 => &[],
-                    1 => &["logEvents", "logCalls"],
-                    _ => &["noSuchCategory"],
-                };
+                let categories = drawn_categories(pick, &["logEvents", "logCalls"]);
                 self.slave.set_debug_logging(pick % 2 == 0, categories)
             }
         }
@@ -175,39 +171,9 @@ impl Walker for Walk<'_> {
 }
 
 impl Walk<'_> {
-    fn setup(&mut self, pick: u64) -> fmi2Status {
-        let start = START_TIMES[(pick >> 12) as usize % START_TIMES.len()];
-        let status = self.slave.setup(start, (pick % 3 == 0).then_some(start + 2.0));
-        if status == FMI2_OK {
-            self.time = start;
-        }
-        status
-    }
-
-    /// A step of a drawn size, now and then from a wrong (later or earlier) communication
-    /// point.
-    fn step(&mut self, pick: u64, stats: &mut WalkStats) -> fmi2Status {
-        let size = STEP_SIZES[(pick >> 24) as usize % STEP_SIZES.len()];
-        let from = match pick % 11 {
-            0 => self.time + 0.5,
-            1 => self.time - 0.5,
-            _ => self.time,
-        };
-        let status = self.slave.step(from, size);
-        if status == FMI2_OK {
-            self.time = from + size;
-            stats.steps += 1;
-        }
-        status
-    }
-
     /// A get or set of one variable of any type, now and then an unknown one.
     fn get_or_set(&mut self, pick: u64) -> fmi2Status {
-        let vr = if pick % 7 == 0 {
-            9999
-        } else {
-            self.value_references[(pick >> 8) as usize % self.value_references.len()]
-        };
+        let vr = drawn_value_reference(pick, self.value_references);
         let real = REALS[(pick >> 16) as usize % REALS.len()];
         let integer = INTEGERS[(pick >> 20) as usize % INTEGERS.len()];
         let boolean = (pick % 2) as fmi2Boolean;
@@ -236,6 +202,54 @@ impl Walk<'_> {
             // SAFETY: the component is live.
             _ => unsafe { (self.slave.api.cancel_step)(self.slave.component) },
         }
+    }
+}
+
+/// Starts the experiment, `enter(start, stop)`, at a drawn start time and one time in
+/// three with a stop time 2 s later; on OK the walk's `time` is the start. The FMI 2.0 walk
+/// enters with fmi2SetupExperiment, the FMI 3.0 walk with fmi3EnterInitializationMode.
+pub fn start_experiment(pick: u64, time: &mut f64, enter: impl FnOnce(f64, Option<f64>) -> u32) -> u32 {
+    let start = START_TIMES[(pick >> 12) as usize % START_TIMES.len()];
+    let status = enter(start, (pick % 3 == 0).then_some(start + 2.0));
+    if status == FMI2_OK {
+        *time = start;
+    }
+    status
+}
+
+/// Takes `step(from, size)`, a step of a drawn size from the walk's `time`, now and then
+/// from a wrong (later or earlier) communication point; on OK `time` is the step's end.
+pub fn drawn_step(pick: u64, time: &mut f64, stats: &mut WalkStats, step: impl FnOnce(f64, f64) -> u32) -> u32 {
+    let size = STEP_SIZES[(pick >> 24) as usize % STEP_SIZES.len()];
+    let from = match pick % 11 {
+        0 => *time + 0.5,
+        1 => *time - 0.5,
+        _ => *time,
+    };
+    let status = step(from, size);
+    if status == FMI2_OK {
+        *time = from + size;
+        stats.steps += 1;
+    }
+    status
+}
+
+/// One of the FMU's `value_references`, now and then (one draw in seven) an unknown one.
+pub fn drawn_value_reference(pick: u64, value_references: &[u32]) -> u32 {
+    if pick % 7 == 0 {
+        9999
+    } else {
+        value_references[(pick >> 8) as usize % value_references.len()]
+    }
+}
+
+/// The categories of a drawn set-debug-logging call: none (all), two that the FMU
+/// knows (`known`), or one it does not.
+pub fn drawn_categories<'a>(pick: u64, known: &'a [&'a str; 2]) -> &'a [&'a str] {
+    match pick % 3 {
+        0 => &[],
+        1 => known,
+        _ => &["noSuchCategory"],
     }
 }
 

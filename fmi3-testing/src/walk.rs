@@ -3,7 +3,10 @@
 
 use crate::{Api, FmuState, Instance, Values};
 use fmi2_testing::WalkStats;
-use fmi2_testing::walk::{INTEGERS, REALS, START_TIMES, STEP_SIZES, SavedStates, StateCalls, Walker, walk};
+use fmi2_testing::walk::{
+    INTEGERS, REALS, SavedStates, StateCalls, Walker, drawn_categories, drawn_step, drawn_value_reference,
+    start_experiment, walk,
+};
 use fmi3_export::types::*;
 
 /// Random FMI 3.0 call sequences against one FMU: `sequences` instances, `calls` calls
@@ -38,19 +41,17 @@ impl Walker for Walk<'_> {
     /// steps often), with FMI 3.0's start and stop time in fmi3EnterInitializationMode.
     fn call(&mut self, pick: u64, stats: &mut WalkStats) -> fmi3Status {
         match (pick >> 32) % 24 {
-            0..=2 => self.enter_initialization(pick),
+            0..=2 => start_experiment(pick, &mut self.time, |start, stop| {
+                self.instance.enter_init(start, stop)
+            }),
             3 | 4 => self.instance.exit_init(),
-            5..=11 => self.step(pick, stats),
+            5..=11 => drawn_step(pick, &mut self.time, stats, |from, size| self.instance.step(from, size)),
             12..=16 => self.get_or_set(pick),
             17 => self.end(pick),
             18 | 19 => self.saved.save_or_restore(&self.instance, pick, &mut self.time),
             20 => self.saved.serialize_round_trip(&self.instance, pick, &mut self.time),
             _ => {
-                let categories: &[&str] = match pick % 3 {
-                    0 => &[],
-                    1 => &["logEvents", "logStatusError"],
-                    _ => &["noSuchCategory"],
-                };
+                let categories = drawn_categories(pick, &["logEvents", "logStatusError"]);
                 self.instance.set_debug_logging(pick % 2 == 0, categories)
             }
         }
@@ -70,39 +71,9 @@ impl Walker for Walk<'_> {
 }
 
 impl Walk<'_> {
-    fn enter_initialization(&mut self, pick: u64) -> fmi3Status {
-        let start = START_TIMES[(pick >> 12) as usize % START_TIMES.len()];
-        let status = self.instance.enter_init(start, (pick % 3 == 0).then_some(start + 2.0));
-        if status == FMI3_OK {
-            self.time = start;
-        }
-        status
-    }
-
-    /// A step of a drawn size, now and then from a wrong (later or earlier) communication
-    /// point.
-    fn step(&mut self, pick: u64, stats: &mut WalkStats) -> fmi3Status {
-        let size = STEP_SIZES[(pick >> 24) as usize % STEP_SIZES.len()];
-        let from = match pick % 11 {
-            0 => self.time + 0.5,
-            1 => self.time - 0.5,
-            _ => self.time,
-        };
-        let status = self.instance.step(from, size);
-        if status == FMI3_OK {
-            self.time = from + size;
-            stats.steps += 1;
-        }
-        status
-    }
-
     /// A get or set of one variable as any offered type, now and then an unknown one.
     fn get_or_set(&mut self, pick: u64) -> fmi3Status {
-        let vr = [if pick % 7 == 0 {
-            9999
-        } else {
-            self.value_references[(pick >> 8) as usize % self.value_references.len()]
-        }];
+        let vr = [drawn_value_reference(pick, self.value_references)];
         let real = REALS[(pick >> 16) as usize % REALS.len()];
         let integer = INTEGERS[(pick >> 20) as usize % INTEGERS.len()];
         let instance = &self.instance;
