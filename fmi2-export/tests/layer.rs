@@ -34,25 +34,13 @@ fn a_panic_becomes_fatal_and_never_unwinds_into_c() {
     assert_eq!(slave.reset(), FMI2_FATAL);
 }
 
-/// Run by `a_caught_panic_prints_nothing_on_the_hosts_stderr` in a process of its own: one
-/// panic inside an FMI call, then one outside any.
-#[test]
-#[ignore = "run in a child process by a_caught_panic_prints_nothing_on_the_hosts_stderr"]
-fn panics_inside_and_outside_a_call() {
-    let slave = probe(0, 1);
-    assert_eq!(slave.step(0.0, 0.1), FMI2_FATAL);
-    let outside = std::panic::catch_unwind(|| panic!("a panic outside any FMI call"));
-    assert!(outside.is_err());
-}
-
-#[test]
-fn a_caught_panic_prints_nothing_on_the_hosts_stderr() {
-    fmi2_testing::assert_caught_panics_stay_off_stderr(
-        "panics_inside_and_outside_a_call",
-        "100% certainty",
-        "a panic outside any FMI call",
-    );
-}
+fmi2_testing::caught_panic_tests!(
+    {
+        let slave = probe(0, 1);
+        assert_eq!(slave.step(0.0, 0.1), FMI2_FATAL);
+    },
+    "100% certainty"
+);
 
 #[test]
 fn discard_and_error_move_the_state_machine() {

@@ -92,6 +92,35 @@ pub fn assert_caught_panics_stay_off_stderr(child: &str, inside: &str, outside: 
     assert!(stderr.contains(outside), "other panics must still print:\n{stderr}");
 }
 
+/// The two tests of a layer's quiet panics, for each layer's test file: the ignored
+/// `panics_inside_and_outside_a_call` runs `$panic_in_a_call`, which must panic inside an
+/// FMI call with `$inside` in its message, then panics outside any call;
+/// `a_caught_panic_prints_nothing_on_the_hosts_stderr` runs it in a process of its own
+/// through [`assert_caught_panics_stay_off_stderr`].
+#[macro_export]
+macro_rules! caught_panic_tests {
+    ($panic_in_a_call:block, $inside:literal) => {
+        /// Run by `a_caught_panic_prints_nothing_on_the_hosts_stderr` in a process of its own: one
+        /// panic inside an FMI call, then one outside any.
+        #[test]
+        #[ignore = "run in a child process by a_caught_panic_prints_nothing_on_the_hosts_stderr"]
+        fn panics_inside_and_outside_a_call() {
+            $panic_in_a_call
+            let outside = std::panic::catch_unwind(|| panic!("a panic outside any FMI call"));
+            assert!(outside.is_err());
+        }
+
+        #[test]
+        fn a_caught_panic_prints_nothing_on_the_hosts_stderr() {
+            $crate::assert_caught_panics_stay_off_stderr(
+                "panics_inside_and_outside_a_call",
+                $inside,
+                "a panic outside any FMI call",
+            );
+        }
+    };
+}
+
 /// A packed `.fmu`, unzipped into a temporary directory with its library loaded.
 pub struct PackedFmu {
     pub api: Api,

@@ -44,24 +44,13 @@ fn a_panic_becomes_fatal_and_never_unwinds_into_c() {
     );
 }
 
-/// Run by `a_caught_panic_prints_nothing_on_the_hosts_stderr` in a process of its own.
-#[test]
-#[ignore = "run in a child process by a_caught_panic_prints_nothing_on_the_hosts_stderr"]
-fn panics_inside_and_outside_a_call() {
-    let instance = probe(0, 1);
-    assert_eq!(instance.step(0.0, 0.1), FMI3_FATAL);
-    let outside = std::panic::catch_unwind(|| panic!("a panic outside any FMI call"));
-    assert!(outside.is_err());
-}
-
-#[test]
-fn a_caught_panic_prints_nothing_on_the_hosts_stderr() {
-    fmi2_testing::assert_caught_panics_stay_off_stderr(
-        "panics_inside_and_outside_a_call",
-        "100% certainty",
-        "a panic outside any FMI call",
-    );
-}
+fmi2_testing::caught_panic_tests!(
+    {
+        let instance = probe(0, 1);
+        assert_eq!(instance.step(0.0, 0.1), FMI3_FATAL);
+    },
+    "100% certainty"
+);
 
 #[test]
 fn a_discarded_step_leaves_step_mode_for_step_discarded() {
