@@ -10,7 +10,7 @@ the console and the resources loaded; the checks are the caller's (tests/view_br
 usage: compare_browser.py PAGE.html --seek SECONDS --screenshot OUT.png
 """
 
-from view_browser import run_script, save_screenshot
+from view_browser import run_script, save_screenshot, with_page_log
 
 
 def observe(browser, page, seek, screenshot):
@@ -18,9 +18,7 @@ def observe(browser, page, seek, screenshot):
     report = {"afterSeek": browser.script("window.robotView.seek(arguments[0]); return window.robotView.state();", seek)}
     save_screenshot(browser, screenshot)
     report["zoomed"] = browser.script("window.robotView.zoomBy(2); return window.robotView.state();")
-    report["console"] = browser.console()
-    report["resources"] = browser.resources()
-    return report
+    return with_page_log(browser, report)
 
 
 def main():

@@ -14,7 +14,7 @@ usage: hostile_browser.py PAGE.html --wait SECONDS --screenshot OUT.png
 import time
 
 from sweep_browser import move_to
-from view_browser import run_script, save_screenshot
+from view_browser import run_script, save_screenshot, with_page_log
 
 
 def observe(browser, page, wait, screenshot):
@@ -32,9 +32,7 @@ def observe(browser, page, wait, screenshot):
         "return {title: document.title, pwned: window.pwned === undefined ? null : String(window.pwned),"
         " text: document.body.innerText,"
         " elements: Array.from(document.querySelectorAll('img, svg, iframe, object, embed')).length};"))
-    report["console"] = browser.console()
-    report["resources"] = browser.resources()
-    return report
+    return with_page_log(browser, report)
 
 
 def main():

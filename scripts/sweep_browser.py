@@ -16,7 +16,7 @@ usage: sweep_browser.py PAGE.html --hover RUN --screenshot OUT.png
 
 import time
 
-from view_browser import run_script, save_screenshot
+from view_browser import run_script, save_screenshot, with_page_log
 
 
 def state(browser):
@@ -38,7 +38,7 @@ def observe(browser, page, hover, screenshot):
     report = {"start": state(browser)}
     if hover < 0:
         save_screenshot(browser, screenshot)
-        return dict(report, console=browser.console(), resources=browser.resources())
+        return with_page_log(browser, report)
     cell = next(c for c in report["start"]["drawnCells"] if c["run"] == hover)
     move_to(browser, cell["centre"])
     report["hovered"] = state(browser)
@@ -58,8 +58,7 @@ def observe(browser, page, hover, screenshot):
             break
         time.sleep(0.1)
     report["copied"] = state(browser)["copied"]
-    report["console"] = browser.console()
-    report["resources"] = browser.resources()
+    with_page_log(browser, report)
     browser.click("#open")
     report["opened"] = browser.script(
         "return {url: window.location.href, rows: window.robotView ? window.robotView.state().rows : null,"

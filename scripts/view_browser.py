@@ -156,8 +156,14 @@ def observe(browser, page, seek, screenshot):
     report["video"] = export(browser, "#record", ".webm")
     report["ticks"] = [{"range": r, "ticks": browser.script("return window.robotView.ticks(arguments[0], arguments[1]);", *r)}
                        for r in tick_ranges()]
-    report["resources"] = browser.resources()
+    return with_page_log(browser, report)
+
+
+def with_page_log(browser, report):
+    """`report` with what the page wrote to its console and the resources it loaded, which
+    every browser script reports for the caller to check (no errors, nothing from the network)."""
     report["console"] = browser.console()
+    report["resources"] = browser.resources()
     return report
 
 
