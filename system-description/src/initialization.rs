@@ -112,31 +112,27 @@ mod tests {
         initial_order(&names, &connections)
     }
 
+    /// The order `order` with the instances `looped` on a loop.
+    fn ordered(order: &[usize], looped: &[usize]) -> InitialOrder {
+        InitialOrder {
+            order: order.to_vec(),
+            looped: looped.to_vec(),
+        }
+    }
+
     #[test]
     fn producers_go_before_their_consumers_whatever_the_declared_order() {
         // The test gain declares no ModelStructure: each output may depend on every input.
         let gain = gain();
         let chain = order_of(&["c", "b", "a"], &gain, &["a.y -> b.u", "b.y -> c.u"]);
-        assert_eq!(
-            chain,
-            InitialOrder {
-                order: vec![2, 1, 0],
-                looped: vec![]
-            }
-        );
+        assert_eq!(chain, ordered(&[2, 1, 0], &[]));
     }
 
     #[test]
     fn a_loop_through_outputs_that_may_depend_on_inputs_is_iterated() {
         let gain = gain();
         let looped = order_of(&["a", "b", "c"], &gain, &["a.y -> b.u", "b.y -> a.u", "b.y -> c.u"]);
-        assert_eq!(
-            looped,
-            InitialOrder {
-                order: vec![0, 1, 2],
-                looped: vec![0, 1]
-            }
-        );
+        assert_eq!(looped, ordered(&[0, 1, 2], &[0, 1]));
     }
 
     #[test]
@@ -151,21 +147,9 @@ mod tests {
         let model = ModelDescription::parse("m.xml", xml).unwrap();
         // b.y does not depend on b.u: a goes after b, and nothing loops.
         let broken = order_of(&["a", "b"], &model, &["a.z -> b.u", "b.y -> a.u"]);
-        assert_eq!(
-            broken,
-            InitialOrder {
-                order: vec![0, 1],
-                looped: vec![]
-            }
-        );
+        assert_eq!(broken, ordered(&[0, 1], &[]));
         let feedthrough = order_of(&["a", "b"], &model, &["a.y -> b.u", "b.z -> a.u"]);
-        assert_eq!(
-            feedthrough,
-            InitialOrder {
-                order: vec![1, 0],
-                looped: vec![]
-            }
-        );
+        assert_eq!(feedthrough, ordered(&[1, 0], &[]));
     }
 
     /// An output whose declared dependencies are parameters only does not depend on an

@@ -290,6 +290,16 @@ mod tests {
         SystemDescription::from_json("t.json", &json, Base::CurrentDir).unwrap()
     }
 
+    /// A folder of its own, `cosim-<folder>-<pid>` in the temporary folder, holding an
+    /// `in.csv` with `text`: the folder and the file.
+    fn input_csv(folder: &str, text: &str) -> (std::path::PathBuf, std::path::PathBuf) {
+        let dir = std::env::temp_dir().join(format!("cosim-{folder}-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let csv = dir.join("in.csv");
+        std::fs::write(&csv, text).unwrap();
+        (dir, csv)
+    }
+
     fn inputs(fields: &str) -> Result<Vec<String>> {
         let model = gain();
         let names = names(&["a", "b"], &model)?;
@@ -309,10 +319,7 @@ mod tests {
 
     #[test]
     fn signals_and_csv_columns_drive_inputs() {
-        let dir = std::env::temp_dir().join(format!("cosim-inputs-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let csv = dir.join("in.csv");
-        std::fs::write(&csv, "time,a.ni,b.u\n0,1,2\n").unwrap();
+        let (dir, csv) = input_csv("inputs", "time,a.ni,b.u\n0,1,2\n");
         let fields = format!(
             r#", "signals": [{{ "to": "a.u", "kind": "constant", "value": 1 }}], "input_csv": "{}""#,
             csv.display()
@@ -417,10 +424,7 @@ mod tests {
     /// A CSV value that is no member of an Integer input's type is refused with its row.
     #[test]
     fn a_csv_value_that_is_no_integer_is_refused_with_its_row() {
-        let dir = std::env::temp_dir().join(format!("cosim-members-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let csv = dir.join("in.csv");
-        std::fs::write(&csv, "time,a.ni\n0,1\n0.5,1.5\n").unwrap();
+        let (dir, csv) = input_csv("members", "time,a.ni\n0,1\n0.5,1.5\n");
         let error = inputs(&format!(r#", "input_csv": "{}""#, csv.display()))
             .unwrap_err()
             .to_string();
