@@ -56,14 +56,21 @@ impl Fmi {
         }
     }
 
+    /// The folders of its FMUs below `target/fmu/` and its model descriptions below
+    /// `modelDescription/`: none (FMI 2.0, as ever), `fmi3`, or `fmi3/clocked`.
+    fn subfolders(self) -> &'static [&'static str] {
+        match self {
+            Fmi::V2 => &[],
+            Fmi::V3 => &["fmi3"],
+            Fmi::V3Clocked => &["fmi3", "clocked"],
+        }
+    }
+
     /// Where its packed FMUs go: `target/fmu/` (FMI 2.0, as ever), `target/fmu/fmi3/`, or
     /// `target/fmu/fmi3/clocked/`.
     fn out_dir(self) -> PathBuf {
-        match self {
-            Fmi::V2 => target_dir().join("fmu"),
-            Fmi::V3 => target_dir().join("fmu").join("fmi3"),
-            Fmi::V3Clocked => target_dir().join("fmu").join("fmi3").join("clocked"),
-        }
+        let root = target_dir().join("fmu");
+        self.subfolders().iter().fold(root, |dir, folder| dir.join(folder))
     }
 
     /// The platform folder of `binaries/`: FMI 2.0's `linux64`, FMI 3.0's platform tuple.
@@ -77,11 +84,8 @@ impl Fmi {
     /// The checked-in model descriptions: `modelDescription/`, `modelDescription/fmi3/` and
     /// `modelDescription/fmi3/clocked/`.
     fn checked_in_dir(self) -> PathBuf {
-        match self {
-            Fmi::V2 => workspace_root().join("modelDescription"),
-            Fmi::V3 => workspace_root().join("modelDescription").join("fmi3"),
-            Fmi::V3Clocked => workspace_root().join("modelDescription").join("fmi3").join("clocked"),
-        }
+        let root = workspace_root().join("modelDescription");
+        self.subfolders().iter().fold(root, |dir, folder| dir.join(folder))
     }
 }
 
