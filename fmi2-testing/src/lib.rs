@@ -121,6 +121,21 @@ macro_rules! caught_panic_tests {
     };
 }
 
+/// What is wrong with the checked-in `modelDescription/<relative>` of the workspace (the
+/// parent of `manifest_dir`) against the `generated` text of the variable table: nothing,
+/// out of date, or unreadable. The FMI 2.0 and the FMI 3.0 `every_fmu` tests check theirs
+/// through it.
+pub fn checked_in_problem(manifest_dir: &str, relative: &str, generated: &str) -> Option<String> {
+    let path = format!("{manifest_dir}/../modelDescription/{relative}");
+    match std::fs::read_to_string(&path) {
+        Ok(checked_in) if checked_in == generated => None,
+        Ok(_) => Some(format!(
+            "modelDescription/{relative} is out of date with the variable table: run `cargo xtask package` and commit it"
+        )),
+        Err(error) => Some(format!("{path}: {error} (run `cargo xtask package`)")),
+    }
+}
+
 /// A packed `.fmu`, unzipped into a temporary directory with its library loaded.
 pub struct PackedFmu {
     pub api: Api,

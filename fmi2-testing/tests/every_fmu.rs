@@ -18,14 +18,13 @@ fn problems<M: Model>(shipped: bool) -> Vec<String> {
         Err(error) => problems.push(format!("{id}: the generated model description does not read: {error}")),
     }
     if shipped {
-        let path = format!("{}/../modelDescription/{id}.xml", env!("CARGO_MANIFEST_DIR"));
-        match std::fs::read_to_string(&path) {
-            Ok(text) if text == model_description::<M>() => {}
-            Ok(_) => problems.push(format!(
-                "modelDescription/{id}.xml is out of date with the variable table: run `cargo xtask package` and commit it"
-            )),
-            Err(error) => problems.push(format!("{path}: {error} (run `cargo xtask package`)")),
-        }
+        let generated = model_description::<M>();
+        let relative = format!("{id}.xml");
+        problems.extend(fmi2_testing::checked_in_problem(
+            env!("CARGO_MANIFEST_DIR"),
+            &relative,
+            &generated,
+        ));
     }
     problems
 }

@@ -35,14 +35,12 @@ fn problems<M: Model>(shipped: bool) -> Vec<String> {
     }
     if shipped {
         let folder = if M::CLOCK.is_some() { "fmi3/clocked" } else { "fmi3" };
-        let path = format!("{}/../modelDescription/{folder}/{id}.xml", env!("CARGO_MANIFEST_DIR"));
-        match std::fs::read_to_string(&path) {
-            Ok(checked_in) if checked_in == text => {}
-            Ok(_) => problems.push(format!(
-                "modelDescription/{folder}/{id}.xml is out of date with the variable table: run `cargo xtask package` and commit it"
-            )),
-            Err(error) => problems.push(format!("{path}: {error} (run `cargo xtask package`)")),
-        }
+        let relative = format!("{folder}/{id}.xml");
+        problems.extend(fmi2_testing::checked_in_problem(
+            env!("CARGO_MANIFEST_DIR"),
+            &relative,
+            &text,
+        ));
     }
     problems
 }
