@@ -77,6 +77,15 @@ pub(crate) fn number<T: std::str::FromStr>(node: Node, name: &str) -> Option<T> 
     node.attribute(name).and_then(|v| v.parse().ok())
 }
 
+/// The whole numbers of an `<Unknown>`'s `dependencies` (FMI 2.0 indices, FMI 3.0 value
+/// references); `None` where the attribute is left out, an error where one is no number.
+pub(crate) fn dependencies(unknown: Node) -> std::result::Result<Option<Vec<u32>>, std::num::ParseIntError> {
+    unknown
+        .attribute("dependencies")
+        .map(|list| list.split_whitespace().map(str::parse).collect())
+        .transpose()
+}
+
 /// The first child element called `name`.
 pub(crate) fn child<'a, 'input>(node: Node<'a, 'input>, name: &str) -> Option<Node<'a, 'input>> {
     node.children().find(|n| n.has_tag_name(name))
@@ -150,15 +159,7 @@ impl Reader<'_> {
                     )
                 };
                 let index = number(unknown, "index").ok_or_else(bad)?;
-                let dependencies = unknown
-                    .attribute("dependencies")
-                    .map(|list| {
-                        list.split_whitespace()
-                            .map(str::parse)
-                            .collect::<std::result::Result<Vec<u32>, _>>()
-                    })
-                    .transpose()
-                    .map_err(|_| bad())?;
+                let dependencies = dependencies(unknown).map_err(|_| bad())?;
                 Ok(Unknown { index, dependencies })
             })
             .collect()

@@ -11,8 +11,8 @@
 use crate::description::*;
 use crate::enums::{Causality, Initial, VarType, Variability};
 use crate::read::{
-    ParseError, Reader, child, default_experiment, elements, flag, log_categories, number, owned, parse_xml,
-    unit_definitions,
+    ParseError, Reader, child, default_experiment, dependencies, elements, flag, log_categories, number, owned,
+    parse_xml, unit_definitions,
 };
 use roxmltree::Node;
 
@@ -139,16 +139,9 @@ impl Reader<'_> {
                 )
             };
             let vr = number(unknown, "valueReference").ok_or_else(bad)?;
-            let dependencies = unknown
-                .attribute("dependencies")
-                .map(|list| {
-                    list.split_whitespace()
-                        .map(|d| d.parse::<u32>().map(&index_of))
-                        .collect::<std::result::Result<Vec<Option<u32>>, _>>()
-                })
-                .transpose()
+            let dependencies = dependencies(unknown)
                 .map_err(|_| bad())?
-                .map(|indices| indices.into_iter().flatten().collect());
+                .map(|vrs| vrs.into_iter().filter_map(&index_of).collect());
             if let Some(index) = index_of(vr) {
                 unknowns.push(Unknown { index, dependencies });
             }
