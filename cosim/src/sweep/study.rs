@@ -842,6 +842,7 @@ impl Check<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use fmi2_model_description::ModelDescription;
     use system_description::test_models::{gain, names};
 
     /// A system of one instance `a` with a pulse into `a.u`.
@@ -855,14 +856,19 @@ mod tests {
         .unwrap()
     }
 
+    /// The checks of `s.json` over `description`, whose instance `a` is `model`.
+    fn checks_of<'a>(model: &'a ModelDescription, description: &'a SystemDescription) -> Check<'a> {
+        Check {
+            file: "s.json",
+            names: names(&["a"], model).unwrap(),
+            description,
+        }
+    }
+
     #[test]
     fn a_metric_name_is_one_line() {
         let (model, description) = (gain(), description());
-        let check = Check {
-            file: "s.json",
-            names: names(&["a"], &model).unwrap(),
-            description: &description,
-        };
+        let check = checks_of(&model, &description);
         let files: Vec<MetricFile> =
             serde_json::from_str(r#"[{ "name": "max\ny", "kind": "final", "variable": "a.y" }]"#).unwrap();
         assert_eq!(
@@ -874,11 +880,7 @@ mod tests {
     #[test]
     fn metrics_read_numbers_only() {
         let (model, description) = (gain(), description());
-        let check = Check {
-            file: "s.json",
-            names: names(&["a"], &model).unwrap(),
-            description: &description,
-        };
+        let check = checks_of(&model, &description);
         assert!(check.number_variable("a.y", "metric 'm'").is_ok());
         assert_eq!(
             check.number_variable("a.label", "metric 'm'").unwrap_err().to_string(),
@@ -889,11 +891,7 @@ mod tests {
     #[test]
     fn a_design_sets_parameters_and_the_fields_of_signals() {
         let (model, mut base) = (gain(), description());
-        let check = Check {
-            file: "s.json",
-            names: names(&["a"], &model).unwrap(),
-            description: &base,
-        };
+        let check = checks_of(&model, &base);
         let (push, variable) = check.settable("a.u.amplitude", "design").unwrap();
         assert!(variable.is_none(), "a signal's field has no variable");
         let (gain, variable) = check.settable("a.k", "design").unwrap();
