@@ -7,6 +7,7 @@
 use super::output::{Columns, SweepTable};
 use crate::error::{Result, file_error, system};
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
@@ -287,22 +288,20 @@ impl Figure {
             });
         let span = if hi > lo { hi - lo } else { 1.0 };
         let (nx, ny) = (g.xs.len() as f64, g.ys.len() as f64);
-        let mut chart = ChartBuilder::on(&map)
-            .caption(
-                format!(
-                    "{} (mean per cell); X: a run {} ({} of {} cells)",
-                    self.labels.metric,
-                    self.labels.mark.meaning(),
-                    g.marked.iter().filter(|m| **m).count(),
-                    g.marked.len()
-                ),
-                ("sans-serif", 15),
-            )
-            .margin(10)
-            .x_label_area_size(40)
-            .y_label_area_size(70)
-            .build_cartesian_2d(-0.5..nx - 0.5, -0.5..ny - 0.5)
-            .map_err(err)?;
+        let mut chart = captioned_chart(
+            &map,
+            format!(
+                "{} (mean per cell); X: a run {} ({} of {} cells)",
+                self.labels.metric,
+                self.labels.mark.meaning(),
+                g.marked.iter().filter(|m| **m).count(),
+                g.marked.len()
+            ),
+            70,
+            -0.5..nx - 0.5,
+            -0.5..ny - 0.5,
+        )
+        .map_err(err)?;
         chart
             .configure_mesh()
             .disable_mesh()
@@ -360,27 +359,13 @@ impl Figure {
         let pad = if hi > lo { (hi - lo) * 0.05 } else { 1.0 };
         let (x0, x1) = (g.xs[0], g.xs[g.xs.len() - 1]);
         let xpad = if x1 > x0 { 0.0 } else { 1.0 };
-        let mut chart = ChartBuilder::on(root)
-            .caption(
-                format!(
-                    "{}: mean and min to max per value; red: runs {}",
-                    self.labels.metric,
-                    self.labels.mark.meaning()
-                ),
-                ("sans-serif", 15),
-            )
-            .margin(10)
-            .x_label_area_size(40)
-            .y_label_area_size(70)
-            .build_cartesian_2d(x0 - xpad..x1 + xpad, lo - pad..hi + pad)
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc(&self.labels.x)
-            .y_desc(&self.labels.metric)
-            .label_style(("sans-serif", 12))
-            .draw()
-            .map_err(err)?;
+        let caption = format!(
+            "{}: mean and min to max per value; red: runs {}",
+            self.labels.metric,
+            self.labels.mark.meaning()
+        );
+        let (x, y) = (x0 - xpad..x1 + xpad, lo - pad..hi + pad);
+        let mut chart = self.framed(root, caption, &self.labels.metric, 70, x, y).map_err(err)?;
         let band: Vec<(f64, f64)> = spread
             .iter()
             .map(|s| (s.x, s.max))
@@ -405,6 +390,27 @@ impl Figure {
         Ok(())
     }
 
+    /// The frame of the line plot and the histogram: `caption` above, the sweep's x along
+    /// the bottom and `y_desc` up the side (`y_label_width` wide), over `x` and `y`.
+    fn framed<'a, DB: DrawingBackend>(
+        &self,
+        area: &'a DrawingArea<DB, Shift>,
+        caption: String,
+        y_desc: &str,
+        y_label_width: u32,
+        x: std::ops::Range<f64>,
+        y: std::ops::Range<f64>,
+    ) -> std::result::Result<Frame<'a, DB>, DrawingAreaErrorKind<DB::ErrorType>> {
+        let mut chart = captioned_chart(area, caption, y_label_width, x, y)?;
+        chart
+            .configure_mesh()
+            .x_desc(&self.labels.x)
+            .y_desc(y_desc)
+            .label_style(("sans-serif", 12))
+            .draw()?;
+        Ok(chart)
+    }
+
     fn histogram<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, bins: &[Bin]) -> Drawn {
         let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
         let top = bins.iter().map(|b| b.runs).max().unwrap_or(1).max(1) as f64;
@@ -412,26 +418,13 @@ impl Figure {
         let (x0, x1) = (bins[0].lower, last.lower + last.width);
         let runs: usize = bins.iter().map(|b| b.runs).sum();
         let marked: usize = bins.iter().map(|b| b.marked).sum();
-        let mut chart = ChartBuilder::on(root)
-            .caption(
-                format!(
-                    "{} over {runs} runs; red: the {marked} runs {}",
-                    self.labels.x,
-                    self.labels.mark.meaning()
-                ),
-                ("sans-serif", 15),
-            )
-            .margin(10)
-            .x_label_area_size(40)
-            .y_label_area_size(60)
-            .build_cartesian_2d(x0..x1, 0.0..top * 1.05)
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc(&self.labels.x)
-            .y_desc("runs")
-            .label_style(("sans-serif", 12))
-            .draw()
+        let caption = format!(
+            "{} over {runs} runs; red: the {marked} runs {}",
+            self.labels.x,
+            self.labels.mark.meaning()
+        );
+        let mut chart = self
+            .framed(root, caption, "runs", 60, x0..x1, 0.0..top * 1.05)
             .map_err(err)?;
         let bars = bins.iter().flat_map(|b| {
             let (x, w) = (b.lower, b.width);
@@ -443,6 +436,26 @@ impl Figure {
         chart.draw_series(bars).map_err(err)?;
         Ok(())
     }
+}
+
+/// The coordinates of the sweep's figures: numbers on both axes.
+type Frame<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// The frame of the sweep's heat map, line plot and histogram on `area`: `caption` above,
+/// the axes' label areas (the y axis's `y_label_width` wide), over `x` and `y`.
+fn captioned_chart<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    caption: String,
+    y_label_width: u32,
+    x: std::ops::Range<f64>,
+    y: std::ops::Range<f64>,
+) -> std::result::Result<Frame<'_, DB>, DrawingAreaErrorKind<DB::ErrorType>> {
+    ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 15))
+        .margin(10)
+        .x_label_area_size(40)
+        .y_label_area_size(y_label_width)
+        .build_cartesian_2d(x, y)
 }
 
 fn color_bar<DB: DrawingBackend>(
