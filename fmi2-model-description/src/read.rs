@@ -105,6 +105,19 @@ impl Reader<'_> {
         at_node(self.file, self.text, node, message)
     }
 
+    /// The root element of `doc`, the document read, which FMI 2.0 and 3.0 both call
+    /// `<fmiModelDescription>`.
+    pub(crate) fn model_description_root<'a, 'input>(
+        &self,
+        doc: &'a roxmltree::Document<'input>,
+    ) -> Result<Node<'a, 'input>> {
+        let root = doc.root_element();
+        if root.tag_name().name() != "fmiModelDescription" {
+            return Err(self.error(root, "the root element is not <fmiModelDescription>"));
+        }
+        Ok(root)
+    }
+
     /// Attribute `name` of variable `variable`, one word of a fixed list; `None` when missing.
     pub(crate) fn word<T>(
         &self,
@@ -253,11 +266,8 @@ impl ModelDescription {
     /// Reads `text`; `file` names it in errors.
     pub fn parse(file: &str, text: &str) -> Result<ModelDescription> {
         let doc = parse_xml(file, text)?;
-        let root = doc.root_element();
         let reader = Reader { file, text };
-        if root.tag_name().name() != "fmiModelDescription" {
-            return Err(reader.error(root, "the root element is not <fmiModelDescription>"));
-        }
+        let root = reader.model_description_root(&doc)?;
         let attribute = |name: &str| root.attribute(name).unwrap_or("").to_string();
         let structure = child(root, "ModelStructure");
         Ok(ModelDescription {

@@ -235,11 +235,8 @@ impl ModelDescription {
     /// mapping); `file` names it in errors.
     pub fn parse_fmi3(file: &str, text: &str) -> Result<ModelDescription> {
         let doc = parse_xml(file, text)?;
-        let root = doc.root_element();
         let reader = Reader { file, text };
-        if root.tag_name().name() != "fmiModelDescription" {
-            return Err(reader.error(root, "the root element is not <fmiModelDescription>"));
-        }
+        let root = reader.model_description_root(&doc)?;
         let (mut variables, mut unsupported) = (Vec::new(), Vec::new());
         for element in model_variables_of(root) {
             match reader.variable_fmi3(element)? {
