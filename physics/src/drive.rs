@@ -318,10 +318,9 @@ mod tests {
     #[test]
     fn command_to_voltage_flattens_above_full_scale() {
         let m = vex();
-        assert_eq!(m.voltage(42.0), 3.6);
-        assert_eq!(m.voltage(-84.0), -7.2);
-        assert_eq!(m.voltage(127.0), 7.2);
-        assert_eq!(m.voltage(500.0), 7.2);
+        for (command, volts) in [(42.0, 3.6), (-84.0, -7.2), (127.0, 7.2), (500.0, 7.2)] {
+            assert_eq!(m.voltage(command), volts, "command {command}");
+        }
         assert_eq!(m.supply(42.0), source(3.6));
     }
 
@@ -353,10 +352,9 @@ mod tests {
     #[test]
     fn a_gap_beyond_the_play_is_clamped_to_its_edge() {
         let m = vex();
-        assert_eq!(m.clamp_gap(0.05), 0.02);
-        assert_eq!(m.clamp_gap(-0.05), -0.02);
-        assert_eq!(m.clamp_gap(0.015), 0.015);
-        assert_eq!(m.clamp_gap(-0.015), -0.015);
+        for (gap, clamped) in [(0.05, 0.02), (-0.05, -0.02), (0.015, 0.015), (-0.015, -0.015)] {
+            assert_eq!(m.clamp_gap(gap), clamped, "gap {gap}");
+        }
     }
 
     #[test]
