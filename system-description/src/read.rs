@@ -143,9 +143,7 @@ mod tests {
 
     #[test]
     fn files_larger_than_their_cap_are_refused_with_both_sizes() {
-        let dir = tempfile_dir("cap");
-        let path = dir.join("big.json");
-        std::fs::write(&path, "01234567890").unwrap();
+        let path = test_file("cap", "big.json", "01234567890");
         assert_eq!(
             refusal(&path, SMALL),
             format!(
@@ -181,9 +179,7 @@ mod tests {
 
     #[test]
     fn a_byte_order_mark_is_dropped() {
-        let dir = tempfile_dir("bom");
-        let path = dir.join("s.json");
-        std::fs::write(&path, "\u{feff}{}").unwrap();
+        let path = test_file("bom", "s.json", "\u{feff}{}");
         assert_eq!(read_capped(&path, SMALL).unwrap(), "{}");
     }
 
@@ -198,6 +194,13 @@ mod tests {
             read_entry_capped(&mut entry, SMALL).unwrap_err(),
             "11 bytes, more than the 10 bytes allowed for a test file"
         );
+    }
+
+    /// The file `file` with `contents`, in a fresh folder of its own (`name`).
+    fn test_file(name: &str, file: &str, contents: &str) -> std::path::PathBuf {
+        let path = tempfile_dir(name).join(file);
+        std::fs::write(&path, contents).unwrap();
+        path
     }
 
     fn tempfile_dir(name: &str) -> std::path::PathBuf {
