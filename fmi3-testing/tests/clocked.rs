@@ -183,23 +183,22 @@ fn event_mode_calls_are_checked() {
 /// The refused functions give the clocked FMU's own reasons where it has a clock.
 #[test]
 fn the_clocked_controller_refuses_with_its_own_reasons() {
-    let instance = clocked().instantiate("reasons");
-    let mut interval = 0.0;
-    // SAFETY: the instance is live; the array has one element.
-    let status =
-        unsafe { (instance.api.fmi3SetIntervalDecimal)(instance.instance, &CLOCK_VALUE_REFERENCE, 1, &mut interval) };
-    assert_eq!(status, FMI3_ERROR);
+    // The message of an fmi3SetIntervalDecimal of the clock, which must answer fmi3Error.
+    let refused_set_interval = |instance: &Instance| {
+        let mut interval = 0.0;
+        // SAFETY: the instance is live; the array has one element.
+        let status = unsafe {
+            (instance.api.fmi3SetIntervalDecimal)(instance.instance, &CLOCK_VALUE_REFERENCE, 1, &mut interval)
+        };
+        assert_eq!(status, FMI3_ERROR);
+        instance.last_message()
+    };
     assert_eq!(
-        instance.last_message(),
+        refused_set_interval(&clocked().instantiate("reasons")),
         "fmi3SetIntervalDecimal: not supported: the clock's interval is fixed by the FMU's parameters (intervalVariability fixed without intervalDecimal): fmi3GetIntervalDecimal gives it"
     );
-    let plain = Api::in_process::<PdController>().instantiate("plain");
-    // SAFETY: as above.
-    let status =
-        unsafe { (plain.api.fmi3SetIntervalDecimal)(plain.instance, &CLOCK_VALUE_REFERENCE, 1, &mut interval) };
-    assert_eq!(status, FMI3_ERROR);
     assert_eq!(
-        plain.last_message(),
+        refused_set_interval(&Api::in_process::<PdController>().instantiate("plain")),
         "fmi3SetIntervalDecimal: not supported: this FMU has no clocks"
     );
 }
