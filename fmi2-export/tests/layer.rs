@@ -362,35 +362,16 @@ fn table_problems_names_every_kind_of_problem() {
 #[test]
 fn every_do_step_refusal_names_its_reason() {
     let slave = Api::in_process::<Probe>().instantiate("refusals");
+    let illegal_in = |state: &str| format!("fmi2DoStep: illegal call sequence: not allowed in state {state}");
     assert_eq!(slave.setup(0.0, Some(0.75)), FMI2_OK);
-    assert_eq!(
-        slave.refused_step(0.0, 0.25),
-        "fmi2DoStep: illegal call sequence: not allowed in state Instantiated"
-    );
+    assert_eq!(slave.refused_step(0.0, 0.25), illegal_in("Instantiated"));
     assert_eq!(slave.enter_init(), FMI2_OK);
-    assert_eq!(
-        slave.refused_step(0.0, 0.25),
-        "fmi2DoStep: illegal call sequence: not allowed in state InitializationMode"
-    );
+    assert_eq!(slave.refused_step(0.0, 0.25), illegal_in("InitializationMode"));
     assert_eq!(slave.exit_init(), FMI2_OK);
-    for (step, shown) in [(0.0, "0"), (-0.25, "-0.25"), (f64::NAN, "NaN"), (f64::INFINITY, "inf")] {
-        assert_eq!(
-            slave.refused_step(0.0, step),
-            format!("fmi2DoStep: communicationStepSize must be positive and finite, got {shown}")
-        );
-    }
-    assert_eq!(
-        slave.refused_step(0.25, 0.25),
-        "fmi2DoStep: currentCommunicationPoint 0.25 does not match the FMU's time 0.0"
-    );
-    assert_eq!(slave.step(0.0, 0.25), FMI2_OK);
+    fmi2_testing::assert_step_refusals(&slave, "fmi2", "fmi2SetupExperiment");
     assert_eq!(
         slave.refused_step(0.0, 0.25),
         "fmi2DoStep: currentCommunicationPoint 0.0 does not match the FMU's time 0.25"
-    );
-    assert_eq!(
-        slave.refused_step(0.25, 0.75),
-        "fmi2DoStep: a step to 1.0 goes past the stopTime 0.75 given to fmi2SetupExperiment"
     );
     assert_eq!(slave.integer("steps"), 1, "a refused step takes no step");
     assert_eq!((slave.step(0.25, 0.25), slave.step(0.5, 0.25)), (FMI2_OK, FMI2_OK));
@@ -399,10 +380,7 @@ fn every_do_step_refusal_names_its_reason() {
         "fmi2DoStep: a step to 1.0 goes past the stopTime 0.75 given to fmi2SetupExperiment"
     );
     assert_eq!(slave.terminate(), FMI2_OK);
-    assert_eq!(
-        slave.refused_step(0.75, 0.25),
-        "fmi2DoStep: illegal call sequence: not allowed in state Terminated"
-    );
+    assert_eq!(slave.refused_step(0.75, 0.25), illegal_in("Terminated"));
 }
 
 /// Masters add step sizes in floating point: 0.1 + 0.1 + 0.1 is 0.30000000000000004, a
@@ -480,15 +458,7 @@ macro_rules! names_and_typedefs {
 /// Co-Simulation ones of `fmi2FunctionTypes.h`), each with the typedef of its own name.
 #[test]
 fn the_table_holds_every_co_simulation_function_once() {
-    let rows = fmi2_export::fmi2_functions!(names_and_typedefs);
-    assert_eq!(rows.len(), 34);
-    for (position, (name, typedef)) in rows.iter().enumerate() {
-        assert_eq!(format!("{name}TYPE"), *typedef);
-        assert!(
-            !rows[..position].iter().any(|(earlier, _)| earlier == name),
-            "{name} twice"
-        );
-    }
+    fmi2_testing::assert_function_table(&fmi2_export::fmi2_functions!(names_and_typedefs), 34);
 }
 
 /// The random walk of `fmi2_testing` finds a panic: Probe's `fail_at`/`failure` parameters get

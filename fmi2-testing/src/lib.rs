@@ -121,6 +121,60 @@ macro_rules! caught_panic_tests {
     };
 }
 
+/// An instance under test that steps, the FMI 2.0 [`Slave`] or an FMI 3.0 instance, for the
+/// refusals that both layers give alike.
+pub trait Steps {
+    /// The status of a step of `size` from `time`.
+    fn step(&self, time: f64, size: f64) -> u32;
+    /// The message of a step that must be refused.
+    fn refused_step(&self, time: f64, size: f64) -> String;
+}
+
+impl Steps for Slave {
+    fn step(&self, time: f64, size: f64) -> u32 {
+        Slave::step(self, time, size)
+    }
+    fn refused_step(&self, time: f64, size: f64) -> String {
+        Slave::refused_step(self, time, size)
+    }
+}
+
+/// The refusals of a step that both layers give word for word but for the version in the
+/// function names (`fmi`: `fmi2` or `fmi3`), from an instance initialized at time 0 with
+/// the stop time 0.75 (given to `stop_time_from`): a step size that is no positive finite
+/// number, a communication point that is not the FMU's time, and, after a step of 0.25, a
+/// step past the stop time. The instance is left at time 0.25.
+pub fn assert_step_refusals(instance: &impl Steps, fmi: &str, stop_time_from: &str) {
+    for (size, shown) in [(0.0, "0"), (-0.25, "-0.25"), (f64::NAN, "NaN"), (f64::INFINITY, "inf")] {
+        assert_eq!(
+            instance.refused_step(0.0, size),
+            format!("{fmi}DoStep: communicationStepSize must be positive and finite, got {shown}")
+        );
+    }
+    assert_eq!(
+        instance.refused_step(0.25, 0.25),
+        format!("{fmi}DoStep: currentCommunicationPoint 0.25 does not match the FMU's time 0.0")
+    );
+    assert_eq!(instance.step(0.0, 0.25), FMI2_OK);
+    assert_eq!(
+        instance.refused_step(0.25, 0.75),
+        format!("{fmi}DoStep: a step to 1.0 goes past the stopTime 0.75 given to {stop_time_from}")
+    );
+}
+
+/// A layer's table of FMI functions as (name, typedef) rows: `count` of them, each once,
+/// each with the typedef of its own name (`<name>TYPE`), as both layers' tables must be.
+pub fn assert_function_table(rows: &[(&str, &str)], count: usize) {
+    assert_eq!(rows.len(), count);
+    for (position, (name, typedef)) in rows.iter().enumerate() {
+        assert_eq!(format!("{name}TYPE"), *typedef);
+        assert!(
+            !rows[..position].iter().any(|(earlier, _)| earlier == name),
+            "{name} twice"
+        );
+    }
+}
+
 /// What is wrong with the checked-in `modelDescription/<relative>` of the workspace (the
 /// parent of `manifest_dir`) against the `generated` text of the variable table: nothing,
 /// out of date, or unreadable. The FMI 2.0 and the FMI 3.0 `every_fmu` tests check theirs

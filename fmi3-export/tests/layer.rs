@@ -120,21 +120,7 @@ fn every_do_step_refusal_names_its_reason() {
         "fmi3DoStep: illegal call sequence: not allowed in state InitializationMode"
     );
     assert_eq!(instance.exit_init(), FMI3_OK);
-    for (step, shown) in [(0.0, "0"), (-0.25, "-0.25"), (f64::NAN, "NaN"), (f64::INFINITY, "inf")] {
-        assert_eq!(
-            instance.refused_step(0.0, step),
-            format!("fmi3DoStep: communicationStepSize must be positive and finite, got {shown}")
-        );
-    }
-    assert_eq!(
-        instance.refused_step(0.25, 0.25),
-        "fmi3DoStep: currentCommunicationPoint 0.25 does not match the FMU's time 0.0"
-    );
-    assert_eq!(instance.step(0.0, 0.25), FMI3_OK);
-    assert_eq!(
-        instance.refused_step(0.25, 0.75),
-        "fmi3DoStep: a step to 1.0 goes past the stopTime 0.75 given to fmi3EnterInitializationMode"
-    );
+    fmi2_testing::assert_step_refusals(&instance, "fmi3", "fmi3EnterInitializationMode");
     assert_eq!(instance.get::<i32>("steps"), 1, "a refused step takes no step");
     let (mut event, mut terminate, mut early) = (false, false, false);
     // SAFETY: the instance is live; a NULL lastSuccessfulTime is refused before the step.
@@ -575,15 +561,7 @@ macro_rules! names_and_typedefs {
 /// its own name (the signature check above then covers every one).
 #[test]
 fn the_table_holds_every_function_of_the_standard_once() {
-    let rows = fmi3_export::fmi3_functions!(names_and_typedefs);
-    assert_eq!(rows.len(), 75);
-    for (position, (name, typedef)) in rows.iter().enumerate() {
-        assert_eq!(format!("{name}TYPE"), *typedef);
-        assert!(
-            !rows[..position].iter().any(|(earlier, _)| earlier == name),
-            "{name} twice"
-        );
-    }
+    fmi2_testing::assert_function_table(&fmi3_export::fmi3_functions!(names_and_typedefs), 75);
 }
 
 /// The FMI 3.0 model description of the table: the token, one independent `time` whose

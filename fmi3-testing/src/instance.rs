@@ -256,3 +256,12 @@ impl Instance {
         (status, shift)
     }
 }
+
+impl fmi2_testing::Steps for Instance {
+    fn step(&self, time: f64, size: f64) -> u32 {
+        Instance::step(self, time, size)
+    }
+    fn refused_step(&self, time: f64, size: f64) -> String {
+        Instance::refused_step(self, time, size)
+    }
+}
