@@ -34,13 +34,7 @@ fn a_panic_becomes_fatal_and_never_unwinds_into_c() {
     assert_eq!(slave.reset(), FMI2_FATAL);
 }
 
-fmi2_testing::caught_panic_tests!(
-    {
-        let slave = probe(0, 1);
-        assert_eq!(slave.step(0.0, 0.1), FMI2_FATAL);
-    },
-    "100% certainty"
-);
+fmi2_testing::caught_panic_tests!(probe(0, 1).step(0.0, 0.1) => FMI2_FATAL, "100% certainty");
 
 #[test]
 fn discard_and_error_move_the_state_machine() {

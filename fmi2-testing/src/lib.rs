@@ -93,19 +93,19 @@ pub fn assert_caught_panics_stay_off_stderr(child: &str, inside: &str, outside: 
 }
 
 /// The two tests of a layer's quiet panics, for each layer's test file: the ignored
-/// `panics_inside_and_outside_a_call` runs `$panic_in_a_call`, which must panic inside an
-/// FMI call with `$inside` in its message, then panics outside any call;
+/// `panics_inside_and_outside_a_call` makes the call `$panicking_call`, which must panic
+/// with `$inside` in its message and answer `$fatal`, then panics outside any call;
 /// `a_caught_panic_prints_nothing_on_the_hosts_stderr` runs it in a process of its own
 /// through [`assert_caught_panics_stay_off_stderr`].
 #[macro_export]
 macro_rules! caught_panic_tests {
-    ($panic_in_a_call:block, $inside:literal) => {
+    ($panicking_call:expr => $fatal:expr, $inside:literal) => {
         /// Run by `a_caught_panic_prints_nothing_on_the_hosts_stderr` in a process of its own: one
         /// panic inside an FMI call, then one outside any.
         #[test]
         #[ignore = "run in a child process by a_caught_panic_prints_nothing_on_the_hosts_stderr"]
         fn panics_inside_and_outside_a_call() {
-            $panic_in_a_call
+            assert_eq!($panicking_call, $fatal);
             let outside = std::panic::catch_unwind(|| panic!("a panic outside any FMI call"));
             assert!(outside.is_err());
         }

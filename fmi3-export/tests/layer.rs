@@ -44,13 +44,7 @@ fn a_panic_becomes_fatal_and_never_unwinds_into_c() {
     );
 }
 
-fmi2_testing::caught_panic_tests!(
-    {
-        let instance = probe(0, 1);
-        assert_eq!(instance.step(0.0, 0.1), FMI3_FATAL);
-    },
-    "100% certainty"
-);
+fmi2_testing::caught_panic_tests!(probe(0, 1).step(0.0, 0.1) => FMI3_FATAL, "100% certainty");
 
 #[test]
 fn a_discarded_step_leaves_step_mode_for_step_discarded() {
