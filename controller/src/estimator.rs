@@ -512,25 +512,21 @@ mod tests {
             estimator.estimate.angle / 0.1
         };
         let after_one = 1.0 - (-1.0f64).exp();
-        let tau = settings.time_constant;
-        let reached = step(&settings, (tau / T).round() as usize);
-        assert!((reached - after_one).abs() < 0.01, "{reached} after τ");
-        // The accelerometer's angle alone: its own τ_a.
-        let accelerometer = EstimatorSettings {
-            measurement: 2,
-            ..settings
-        };
-        let tau_a = settings.accelerometer_time_constant;
-        let reached = step(&accelerometer, (tau_a / T).round() as usize);
-        assert!((reached - after_one).abs() < 0.01, "accelerometer: {reached} after τ_a");
-        // Both: the pulls add, 1/τ + 1/τ_a.
-        let both = EstimatorSettings {
-            measurement: 3,
-            ..settings
-        };
+        let (tau, tau_a) = (settings.time_constant, settings.accelerometer_time_constant);
+        // The IR angle alone (measurement 1, the default) with τ, the accelerometer's angle
+        // alone with its own τ_a, and both, whose pulls add: 1/τ + 1/τ_a.
         let together = 1.0 / (1.0 / tau + 1.0 / tau_a);
-        let reached = step(&both, (together / T).round() as usize);
-        assert!((reached - after_one).abs() < 0.01, "both: {reached} after {together} s");
+        for (measurement, time_constant) in [(1, tau), (2, tau_a), (3, together)] {
+            let settings = EstimatorSettings {
+                measurement,
+                ..settings
+            };
+            let reached = step(&settings, (time_constant / T).round() as usize);
+            assert!(
+                (reached - after_one).abs() < 0.01,
+                "measurement {measurement}: {reached} after {time_constant} s"
+            );
+        }
     }
 
     #[test]
