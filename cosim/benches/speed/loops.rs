@@ -99,16 +99,19 @@ pub fn chain(settings: &Settings, table: &mut Table) {
 /// The robot's closed loop from the SSP: the loop alone (the FMI 2.0 and the FMI 3.0
 /// pair), then the whole process with a CSV of every step.
 pub fn robot(settings: &Settings, table: &mut Table) {
-    let (description, fmus) = load(SSP, settings);
-    let cosim = settings.best(|| cosim_per_step(&description, &fmus));
+    // The best time of a step of the loop alone, loaded from `ssp`.
+    let loop_cost = |ssp| {
+        let (description, fmus) = load(ssp, settings);
+        settings.best(|| cosim_per_step(&description, &fmus))
+    };
+    let cosim = loop_cost(SSP);
     table.add(
         "robot loop",
         "cosim",
         per(cosim, "step"),
         "loop only, no recording".into(),
     );
-    let (description, fmus) = load(SSP_FMI3, settings);
-    let fmi3 = settings.best(|| cosim_per_step(&description, &fmus));
+    let fmi3 = loop_cost(SSP_FMI3);
     table.add(
         "robot loop",
         "cosim, the FMI 3.0 pair",
