@@ -29,19 +29,21 @@ fn robot_system(dir: &Path, plant: &str, controller: &str) -> String {
     path.display().to_string()
 }
 
-/// The CSV of `cosim run` of the robot with these FMUs and extra arguments.
-fn run_robot(name: &str, plant: &str, controller: &str, extra: &[&str]) -> String {
+/// `cosim run` of the robot with these FMUs and `args` after its output, which must
+/// succeed: the CSV and what it wrote on stderr.
+fn run_robot_output(name: &str, plant: &str, controller: &str, args: &[&str]) -> (String, String) {
     let dir = temp_dir(name);
     let system = robot_system(&dir, plant, controller);
     let csv = dir.join("results.csv");
-    let args = [
-        &["run", &system, "-o", csv.to_str().unwrap(), "--no-plot", "--stop", "3"][..],
-        extra,
-    ]
-    .concat();
+    let args = [&["run", &system, "-o", csv.to_str().unwrap(), "--no-plot"][..], args].concat();
     let (ok, _, stderr) = run_cosim(&args, &root());
     assert!(ok, "{plant} + {controller}: {stderr}");
-    std::fs::read_to_string(&csv).unwrap()
+    (std::fs::read_to_string(&csv).unwrap(), stderr)
+}
+
+/// The CSV of `cosim run` of the robot with these FMUs for 3 s and extra arguments.
+fn run_robot(name: &str, plant: &str, controller: &str, extra: &[&str]) -> String {
+    run_robot_output(name, plant, controller, &[&["--stop", "3"][..], extra].concat()).0
 }
 
 #[test]
@@ -82,23 +84,14 @@ fn enumeration_and_boolean_parameters_cross_as_fmi3_types() {
 
 #[test]
 fn the_call_log_names_the_fmi3_functions_and_their_arguments() {
-    let dir = temp_dir("fmi3-calls");
-    let system = robot_system(&dir, FMI3_PLANT, FMI2_CONTROLLER);
-    let csv = dir.join("calls.csv");
     let args = [
-        "run",
-        &system,
         "--stop",
         "0.002",
-        "--no-plot",
-        "-o",
-        csv.to_str().unwrap(),
         "--log-fmi-calls",
         "--param",
         "plant.motor_curve=table",
     ];
-    let (ok, _, stderr) = run_cosim(&args, &root());
-    assert!(ok, "{stderr}");
+    let (_, stderr) = run_robot_output("fmi3-calls", FMI3_PLANT, FMI2_CONTROLLER, &args);
     for expected in [
         "[plant] fmi3InstantiateCoSimulation(instanceName=\"plant\", loggingOn=false) -> OK",
         "[plant] fmi3EnterInitializationMode(toleranceDefined=false, startTime=0.0, stopTimeDefined=true, stopTime=0.002) -> OK",
@@ -384,23 +377,14 @@ fn a_clock_that_ticks_between_communication_points_is_refused() {
 /// Initialization Mode, no input set between ticks, and at a tick the standard's sequence.
 #[test]
 fn the_call_log_shows_the_clocked_controllers_ticks() {
-    let dir = temp_dir("clocked-calls");
-    let system = robot_system(&dir, FMI3_PLANT, FMI3_CLOCKED_CONTROLLER);
-    let csv = dir.join("calls.csv");
     let args = [
-        "run",
-        &system,
         "--stop",
         "0.003",
-        "--no-plot",
-        "-o",
-        csv.to_str().unwrap(),
         "--log-fmi-calls",
         "--param",
         "controller.sample_period=0.002",
     ];
-    let (ok, _, stderr) = run_cosim(&args, &root());
-    assert!(ok, "{stderr}");
+    let (_, stderr) = run_robot_output("clocked-calls", FMI3_PLANT, FMI3_CLOCKED_CONTROLLER, &args);
     let calls: Vec<&str> = stderr
         .lines()
         .filter(|line| line.starts_with("[controller]"))
