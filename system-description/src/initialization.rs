@@ -188,4 +188,13 @@ mod tests {
             output
         ));
     }
+
+    /// An instance fed by one that no loop reaches, and feeding one with no way back, lies
+    /// on no loop: a chain is ordered, not looped.
+    #[test]
+    fn a_chain_is_ordered_and_looped_nowhere() {
+        let model = gain();
+        let chain = order_of(&["a", "b", "c"], &model, &["c.y -> a.u", "a.y -> b.u"]);
+        assert_eq!(chain, ordered(&[2, 0, 1], &[]));
+    }
 }

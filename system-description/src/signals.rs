@@ -74,6 +74,15 @@ mod tests {
         let mut discrete = table(false);
         let got: Vec<f64> = [0.5, 1.0, 1.5, 3.0].iter().map(|t| discrete.at(*t)).collect();
         assert_eq!(got, [0.0, 20.0, 20.0, 30.0]);
+        // Between rows 2 s apart, from a value that is not 0: the straight line.
+        let mut wide = Source::Table {
+            time: Arc::new(vec![1.0, 3.0]),
+            values: Arc::new(vec![2.0, 12.0]),
+            interpolate: true,
+            cursor: 0,
+        };
+        let got: Vec<f64> = [1.5, 2.0, 2.5].iter().map(|t| wide.at(*t)).collect();
+        assert_eq!(got, [4.5, 7.0, 9.5]);
     }
 
     #[test]

@@ -107,10 +107,7 @@ pub fn parse_ssd(file: &str, text: &str, base: Base) -> Result<SystemDescription
     }
     let system = root
         .children()
-        .find(|n| {
-            n.has_tag_name(("http://ssp-standard.org/SSP1/SystemStructureDescription", "System"))
-                || n.tag_name().name() == "System"
-        })
+        .find(|n| n.tag_name().name() == "System")
         .ok_or_else(|| ssd.error(root, "no <ssd:System> element"))?;
     let child = |name: &str| system.children().find(|n| n.tag_name().name() == name);
     let fmus = match child("Elements") {
@@ -362,6 +359,11 @@ mod tests {
         );
         let missing = archive.file("resources/b.fmu", 1 << 20).unwrap_err().to_string();
         assert_eq!(missing, format!("{}: no resources/b.fmu inside", path.display()));
+        let exact = b"not really an FMU".len() as u64;
+        assert!(
+            archive.file("resources/a.fmu", exact).is_ok(),
+            "an entry of the limit's size"
+        );
         let too_big = archive.file("resources/a.fmu", 4).unwrap_err().to_string();
         assert_eq!(
             too_big,
@@ -409,6 +411,25 @@ mod tests {
         assert_eq!(
             error(&unbound.replace(r#"stopTime="2""#, r#"stopTime="soon""#)),
             "s.ssd: stopTime \"soon\" is not a number (line 13, column 3)"
+        );
+        // A component is an FMU when its type says so or says nothing (SSP 1.0 §5.3.2).
+        let typed = |kind: &str| {
+            unbound.replace(
+                r#"<ssd:Component name="b""#,
+                &format!(r#"<ssd:Component type="{kind}" name="b""#),
+            )
+        };
+        assert!(
+            parse_ssd(
+                "s.ssd",
+                &typed("application/x-fmu-sharedlibrary"),
+                Base::Dir("/nonexistent".into())
+            )
+            .is_ok()
+        );
+        assert_eq!(
+            error(&typed("application/x-ssp-package")),
+            "s.ssd: component b: type application/x-ssp-package is not an FMU (line 7, column 7)"
         );
     }
 }

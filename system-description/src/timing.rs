@@ -130,6 +130,10 @@ mod tests {
         assert_eq!((clock.steps, clock.decimation), (100, 10));
         assert_eq!(clock.time_at(100), 0.3 + 100.0 * 0.01);
         assert_eq!(timing(r#""stop_time": 1, "step_size": 0.5"#).unwrap().decimation, 1);
+        // The shortest run and interval: one step.
+        let json = r#"{ "fmus": [], "stop_time": 1, "step_size": 1, "output_interval": 1 }"#;
+        let one = Timing::check(&SystemDescription::from_json("t.json", json, Base::CurrentDir).unwrap()).unwrap();
+        assert_eq!((one.steps, one.decimation), (1, 1));
     }
 
     #[test]
@@ -144,9 +148,17 @@ mod tests {
             (r#""stop_time": 1e19, "step_size": 1"#, "stop_time - start_time = 10000000000000000000 is 10000000000000000000 steps of step_size 1: more than a run can count"),
             (r#""stop_time": 1, "step_size": 0.1, "output_interval": 0.15"#, "output_interval 0.15 is not a positive multiple of step_size 0.1"),
             (r#""stop_time": 0.5, "step_size": 0.1"#, "instance 'g': step_multiple 2 must be at least 1 and divide the 5 base steps"),
+            (r#""start_time": 1, "stop_time": 1, "step_size": 0.1"#, "stop_time 1 must be finite and after start_time 1"),
+            (r#""stop_time": 1e-9, "step_size": 1"#, "stop_time - start_time = 0.000000001 is not a whole multiple of step_size 1"),
+            (r#""stop_time": 1, "step_size": 0.5, "output_interval": 1e-9"#, "output_interval 0.000000001 is not a positive multiple of step_size 0.5"),
         ];
         for (fields, message) in refused {
             assert_eq!(error(fields), message, "{fields}");
         }
+        // JSON has no NaN, but a study or the command line can give one.
+        assert_eq!(
+            decimation(Some(f64::NAN), 0.5).unwrap_err().to_string(),
+            "output_interval NaN is not a positive multiple of step_size 0.5"
+        );
     }
 }

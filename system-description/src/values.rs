@@ -168,5 +168,15 @@ mod tests {
             number(Value::Number(1.5)),
             Err("e: an Integer variable needs a whole number".into())
         );
+        // A type that lists no items takes any whole number an Integer can hold.
+        let open = xml.replace(r#"<Item name="one" value="1"/><Item name="two" value="2"/>"#, "");
+        let model = ModelDescription::parse("m.xml", &open).unwrap();
+        let number =
+            |value: Value| number_for(&model, model.variable("e").unwrap(), &value, "e").map_err(|e| e.to_string());
+        assert_eq!(number(Value::Number(-7.0)), Ok(-7.0));
+        assert_eq!(
+            number(Value::Number(3e9)),
+            Err("e: 3000000000 is outside the range of an Integer variable".into())
+        );
     }
 }
