@@ -43,10 +43,9 @@ impl Source {
                 if last + 1 >= samples || !*interpolate {
                     return values[last];
                 }
+                // t0 <= now < t1: the cursor stops at the last row at or before `now`, so a
+                // repeated time (a jump) is passed over and t1 - t0 is never 0.
                 let (t0, t1) = (time[last], time[last + 1]);
-                if t1 == t0 {
-                    return values[last + 1];
-                }
                 values[last] + (values[last + 1] - values[last]) * (now - t0) / (t1 - t0)
             }
         }
