@@ -20,7 +20,34 @@ struct Group {
     test_packages: &'static [&'static str],
     /// Only these files (globs, cargo-mutants' `-f`); all of the crate when empty.
     files: &'static [&'static str],
+    /// How the gate runs this crate's mutants.
+    gate: GateRun,
 }
+
+/// How `--gate` runs a crate's mutants against its own tests. Most crates' tests take a
+/// second or two, and the dev profile builds a mutant in seconds. The FMU model crates'
+/// tests simulate the robot: in dev they take minutes, in release 1 s (the plant) to 36 s
+/// (the controller, whose design tests solve Riccati equations), and their random call
+/// walk alone 17 s; so they run in release, without the walk (CI runs it anyway), and at
+/// most `most` of their mutants, so that a change to them costs CI minutes, not an hour.
+#[derive(Clone, Copy)]
+struct GateRun {
+    release: bool,
+    most: usize,
+    skip: Option<&'static str>,
+}
+
+const QUICK: GateRun = GateRun {
+    release: false,
+    most: usize::MAX,
+    skip: None,
+};
+
+const SIMULATED: GateRun = GateRun {
+    release: true,
+    most: 8,
+    skip: Some("random_call_sequences"),
+};
 
 /// The FMU crates test the physics and the export layer through their FMI functions
 /// (`fmi2-testing` also compares every FMU's generated description with the checked-in
@@ -42,12 +69,17 @@ const GROUPS: &[Group] = &[
         "fmi2-model-description",
         &["fmi2-model-description", "fmi2-export", "system-description"],
     ),
-    group("balancing-robot", &["balancing-robot"]),
-    group("pd-controller", &["pd-controller"]),
     Group {
-        package: "cosim",
-        test_packages: &["cosim"],
+        gate: SIMULATED,
+        ..group("balancing-robot", &["balancing-robot"])
+    },
+    Group {
+        gate: SIMULATED,
+        ..group("pd-controller", &["pd-controller"])
+    },
+    Group {
         files: &["cosim/src/system/*.rs", "cosim/src/sweep/metrics.rs"],
+        ..group("cosim", &["cosim"])
     },
 ];
 
@@ -56,6 +88,7 @@ const fn group(package: &'static str, test_packages: &'static [&'static str]) ->
         package,
         test_packages,
         files: &[],
+        gate: QUICK,
     }
 }
 

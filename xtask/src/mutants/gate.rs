@@ -120,18 +120,27 @@ fn selection<'a>(group: &'a Group, diff: &'a str) -> Vec<&'a str> {
 }
 
 /// One shard (`0/shards`, round-robin: every shards-th mutant) of a group's mutants in the
-/// change, against the crate's own tests; returns the missed ones. In the dev profile, not
-/// the tests' release: its incremental builds take a mutant in seconds instead of a minute
-/// (20 s for the description crate in release, 2 s in dev).
+/// change, against the crate's own tests; returns the missed ones. In the dev profile
+/// unless the group's tests need release ([`GateRun`]): its incremental builds take a
+/// mutant in seconds instead of a minute (20 s for the description crate in release, 2 s
+/// in dev).
 fn run_sample(group: &Group, diff: &str, shards: usize, out: &Path) -> Result<Vec<String>> {
     let _ = std::fs::remove_dir_all(out.join("mutants.out"));
-    let status = cargo()
+    let mut command = cargo();
+    command
         .args(["mutants", "--in-place", "--no-shuffle"])
         .args(selection(group, diff))
         .args(["--test-package", group.package])
         .args(["--shard", &format!("0/{shards}"), "--sharding", "round-robin"])
         .arg("--output")
-        .arg(out)
+        .arg(out);
+    if group.gate.release {
+        command.args(["--profile", "release"]);
+    }
+    if let Some(test) = group.gate.skip {
+        command.args(["--", "--", "--skip", test]);
+    }
+    let status = command
         .status()
         .map_err(|e| format!("cannot start cargo mutants: {e}"))?;
     // 0: all caught; 2: some missed; 3: some timed out (the tests noticed: they hang).
@@ -176,7 +185,12 @@ pub fn gate(args: &[String]) -> Result<()> {
         _ => println!("mutation gate: {total} mutants in the change since {base}; testing one in {shards}"),
     }
     let mut missed = Vec::new();
-    for (group, _) in counts.iter().filter(|(_, n)| *n > 0) {
+    for (group, count) in counts.iter().filter(|(_, n)| *n > 0) {
+        let shards = shards.max(self::shards(*count, group.gate.most));
+        println!(
+            "mutation gate: {}: {count} mutants, testing one in {shards}",
+            group.package
+        );
         missed.extend(run_sample(group, &diff, shards, &root.join(group.package))?);
     }
     match missed.is_empty() {
@@ -203,6 +217,9 @@ mod tests {
         for total in 0..500_usize {
             assert!(total.div_ceil(shards(total, 40)) <= 40, "{total}");
         }
+        assert_eq!(shards(7, usize::MAX), 1, "no bound of its own");
+        let simulated = GROUPS.iter().filter(|g| g.gate.release).map(|g| g.package);
+        assert_eq!(simulated.collect::<Vec<_>>(), ["balancing-robot", "pd-controller"]);
     }
 
     #[test]
