@@ -1148,11 +1148,6 @@ impl BalancingRobot {
         self.update_outputs();
         Ok(())
     }
-
-    /// Energy of the mechanical state, for tests and diagnostics.
-    pub fn energy(&self) -> f64 {
-        self.parameters.robot.pendulum.energy(&self.internal.state)
-    }
 }
 
 impl Model for BalancingRobot {

@@ -402,3 +402,31 @@ fn random_call_sequences_never_crash_or_panic() {
         "the random walk should make progress: {walk:?}"
     );
 }
+
+/// The description the FMU hands out is the checked-in `modelDescription/BalancingRobot.xml`
+/// byte for byte: every row of the table, its dependencies included, as published.
+#[test]
+fn the_generated_description_is_the_checked_in_one() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../modelDescription/BalancingRobot.xml");
+    let checked_in = std::fs::read_to_string(path).unwrap();
+    assert!(
+        api().model_description_text() == checked_in,
+        "run cargo xtask package to see the difference"
+    );
+}
+
+/// The encoders count from where the wheels stand at the start: a robot started tilted
+/// reads 0 until its wheels turn.
+#[test]
+fn the_encoders_start_at_zero_whatever_the_initial_tilt() {
+    for theta0 in [0.0, 0.1, -0.2] {
+        let slave = plant();
+        assert_eq!(slave.set_real("theta0", theta0), FMI2_OK);
+        slave.initialize();
+        assert_eq!(
+            (slave.integer("encoder_left"), slave.integer("encoder_right")),
+            (0, 0),
+            "theta0 = {theta0}"
+        );
+    }
+}
