@@ -124,4 +124,21 @@ mod tests {
         // No spread: the mean period.
         assert_eq!(MeasuringWindow::drawn(0.038, 0.0, &mut draws).period, 0.038);
     }
+
+    /// A window that ends at the start (phase 0) has seen nothing when the first sample
+    /// comes: it hands no reading on, and the output keeps its start value until the next
+    /// window, which averages that sample.
+    #[test]
+    fn a_window_without_samples_hands_no_reading_on() {
+        let mut window = MeasuringWindow {
+            period: 0.04,
+            phase: 0.0,
+            ..MeasuringWindow::default()
+        };
+        window.sample(0.0, 0.1, 1e-9, 0.005, |_| panic!("an empty window was read"));
+        assert_eq!(window.pending, None);
+        window.sample(0.04, 0.3, 1e-9, 0.005, |mean| (mean * 10.0).round() as i32);
+        let (at, counts) = window.pending.unwrap();
+        assert!((at - 0.045).abs() < 1e-12 && counts == 1, "{at} {counts}");
+    }
 }
