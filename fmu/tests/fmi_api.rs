@@ -430,3 +430,20 @@ fn the_encoders_start_at_zero_whatever_the_initial_tilt() {
         );
     }
 }
+
+/// The shortest event period the plant schedules is 1 µs: a period of exactly that is
+/// taken, and for the averaged IR timing it is then the output delay that no longer fits.
+#[test]
+fn event_periods_of_exactly_the_shortest_are_taken() {
+    let slave = plant();
+    assert_eq!(slave.set_real("motor_update_period", 1e-6), FMI2_OK);
+    assert_eq!(slave.enter_init(), FMI2_OK, "{}", slave.last_message());
+    let slave = plant();
+    assert_eq!(slave.set_integer("ir_timing", 2), FMI2_OK);
+    assert_eq!(slave.set_real("ir_period_spread", 0.0), FMI2_OK);
+    assert_eq!(slave.set_real("ir_update_period", 1e-6), FMI2_OK);
+    assert_eq!(
+        slave.refused_init(),
+        "fmi2EnterInitializationMode: ir_output_delay = 0.005 must be shorter than the shortest measuring period, ir_update_period - ir_period_spread = 1e-6"
+    );
+}
