@@ -79,15 +79,20 @@ impl MeasuringWindow {
 mod tests {
     use super::*;
 
+    /// A sensor with this period and phase that has sampled nothing yet.
+    fn fresh(period: f64, phase: f64) -> MeasuringWindow {
+        MeasuringWindow {
+            period,
+            phase,
+            ..MeasuringWindow::default()
+        }
+    }
+
     /// A 10 ms window on a 1 ms grid ending at 4 ms: the first reading is the mean of the
     /// samples at 0–3 ms, the next of 4–13 ms, each out 2 ms after its window's end.
     #[test]
     fn a_window_averages_its_samples_and_delivers_after_its_end() {
-        let mut window = MeasuringWindow {
-            period: 0.010,
-            phase: 0.004,
-            ..MeasuringWindow::default()
-        };
+        let mut window = fresh(0.010, 0.004);
         let mut means = Vec::new();
         for step in 0..=14 {
             let time = f64::from(step) * 0.001;
@@ -130,11 +135,7 @@ mod tests {
     /// window, which averages that sample.
     #[test]
     fn a_window_without_samples_hands_no_reading_on() {
-        let mut window = MeasuringWindow {
-            period: 0.04,
-            phase: 0.0,
-            ..MeasuringWindow::default()
-        };
+        let mut window = fresh(0.04, 0.0);
         window.sample(0.0, 0.1, 1e-9, 0.005, |_| panic!("an empty window was read"));
         assert_eq!(window.pending, None);
         window.sample(0.04, 0.3, 1e-9, 0.005, |mean| (mean * 10.0).round() as i32);
