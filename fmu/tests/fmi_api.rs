@@ -447,3 +447,23 @@ fn event_periods_of_exactly_the_shortest_are_taken() {
         "fmi2EnterInitializationMode: ir_output_delay = 0.005 must be shorter than the shortest measuring period, ir_update_period - ir_period_spread = 1e-6"
     );
 }
+
+/// A GP2D120 looks down at the floor from above the axle; a Line Tracker from a few mm,
+/// below it: the height rule is the GP2D120's alone.
+#[test]
+fn only_a_gp2d120_must_be_mounted_above_the_axle() {
+    let slave = plant();
+    assert_eq!(slave.set_real("wheel_radius", 0.04), FMI2_OK);
+    assert_eq!(slave.set_real("ir_sensor_height", 0.005), FMI2_OK);
+    assert_eq!(
+        slave.refused_init(),
+        "fmi2EnterInitializationMode: ir_sensor_height = 0.005 must be above the axle (wheel_radius = 0.04)"
+    );
+    let slave = plant();
+    assert_eq!(
+        slave.set_integer("ir_sensor_type", robot_physics::sensors::LINE_TRACKER_TYPE),
+        FMI2_OK
+    );
+    assert_eq!(slave.set_real("ir_sensor_height", 0.005), FMI2_OK);
+    assert_eq!(slave.enter_init(), FMI2_OK, "{}", slave.last_message());
+}
