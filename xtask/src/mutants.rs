@@ -210,11 +210,16 @@ fn run_group(group: &Group, options: &Options, diff: Option<&Path>, out: &Path) 
 
 /// Caught, missed, timeout, unviable: the lines of cargo-mutants' outcome lists.
 fn counts(out: &Path) -> [usize; 4] {
-    ["caught", "missed", "timeout", "unviable"].map(|name| {
-        std::fs::read_to_string(out.join("mutants.out").join(format!("{name}.txt")))
-            .map(|text| text.lines().filter(|l| !l.trim().is_empty()).count())
-            .unwrap_or(0)
-    })
+    ["caught", "missed", "timeout", "unviable"].map(|name| outcome(out, name).len())
+}
+
+/// The mutants of one outcome (`caught`, `missed`, …) of the run written to `out`.
+fn outcome(out: &Path, name: &str) -> Vec<String> {
+    let text = std::fs::read_to_string(out.join("mutants.out").join(format!("{name}.txt"))).unwrap_or_default();
+    text.lines()
+        .filter(|l| !l.trim().is_empty())
+        .map(str::to_string)
+        .collect()
 }
 
 /// The summary table: per crate the outcomes and the score, caught of caught + missed +

@@ -5,7 +5,7 @@
 //! when one survives that `.cargo/mutants.toml` does not explain, and when an explanation
 //! there no longer names exactly one mutant.
 
-use super::{GROUPS, Group, ensure_cargo_mutants, write_diff};
+use super::{GROUPS, Group, ensure_cargo_mutants, outcome, write_diff};
 use crate::{Result, cargo, target_dir, workspace_root};
 use std::path::Path;
 
@@ -147,17 +147,20 @@ fn run_sample(group: &Group, diff: &str, shards: usize, out: &Path) -> Result<Ve
     if !matches!(status.code(), Some(0 | 2 | 3)) {
         return Err(format!("cargo mutants for {} failed with {status}", group.package));
     }
-    let missed = std::fs::read_to_string(out.join("mutants.out").join("missed.txt")).unwrap_or_default();
-    Ok(missed
-        .lines()
-        .filter(|l| !l.trim().is_empty())
-        .map(str::to_string)
-        .collect())
+    Ok(outcome(out, "missed"))
 }
 
 /// The sample's size: the fewest shards that bring `total` mutants to `most` or fewer.
 fn shards(total: usize, most: usize) -> usize {
     total.div_ceil(most).max(1)
+}
+
+/// What a sample of one in `shards` tests, as the gate says it.
+fn sample(shards: usize) -> String {
+    match shards {
+        1 => "testing all".into(),
+        _ => format!("testing one in {shards}"),
+    }
 }
 
 /// `cargo xtask mutants --gate`.
@@ -180,17 +183,14 @@ pub fn gate(args: &[String]) -> Result<()> {
     }
     let total: usize = counts.iter().map(|(_, n)| n).sum();
     let shards = shards(total, options.most);
-    match shards {
-        1 => println!("mutation gate: {total} mutants in the change since {base}; testing all"),
-        _ => println!("mutation gate: {total} mutants in the change since {base}; testing one in {shards}"),
-    }
+    println!(
+        "mutation gate: {total} mutants in the change since {base}; {}",
+        sample(shards)
+    );
     let mut missed = Vec::new();
     for (group, count) in counts.iter().filter(|(_, n)| *n > 0) {
         let shards = shards.max(self::shards(*count, group.gate.most));
-        println!(
-            "mutation gate: {}: {count} mutants, testing one in {shards}",
-            group.package
-        );
+        println!("mutation gate: {}: {count} mutants, {}", group.package, sample(shards));
         missed.extend(run_sample(group, &diff, shards, &root.join(group.package))?);
     }
     match missed.is_empty() {
@@ -227,13 +227,24 @@ mod tests {
         let config = "# a\nexclude_re = [\n    # why\n    '^a\\.rs:\\d+: replace',\n    'b',\n]\nother = ['c',]\n";
         assert_eq!(explanations(config), ["^a\\.rs:\\d+: replace", "b"]);
         let checked_in = std::fs::read_to_string(workspace_root().join(EXPLAINED_FILE)).unwrap();
-        let entries = explanations(&checked_in);
-        assert!(!entries.is_empty());
-        let commented = checked_in.matches("# equivalent:").count() + checked_in.matches("# accepted:").count();
-        assert!(
-            commented > 0 && commented <= entries.len(),
-            "every entry follows its verdict"
-        );
+        assert!(!explanations(&checked_in).is_empty());
+        // Each run of entries stands under a comment that opens with its verdict.
+        let (mut verdict, mut after_entry) = (false, true);
+        for line in checked_in
+            .lines()
+            .skip_while(|l| !l.starts_with("exclude_re"))
+            .map(str::trim)
+        {
+            if line.starts_with('#') {
+                if after_entry {
+                    verdict = line.starts_with("# equivalent") || line.starts_with("# accepted");
+                }
+                after_entry = false;
+            } else if line.starts_with('\'') {
+                assert!(verdict, "{line} has no verdict above it");
+                after_entry = true;
+            }
+        }
     }
 
     #[test]
