@@ -790,7 +790,7 @@ const ACCELEROMETER: Accelerometer = Accelerometer::VEX_LIS344ALH;
 /// The gyro and accelerometer are read with the controller's 1 ms loop.
 const INERTIAL_UPDATE_PERIOD: f64 = 0.001;
 
-/// The most solver steps and IR readings one `fmi2DoStep` may take: more would keep the
+/// The most solver steps, or readings or refreshes of one kind, one `fmi2DoStep` may take: more would keep the
 /// caller waiting for minutes (tiny periods, or a huge communication step).
 const MAX_SUBSTEPS_PER_DO_STEP: u32 = 1_000_000;
 
@@ -1126,14 +1126,18 @@ impl BalancingRobot {
         self.outputs.state = state;
     }
 
+    /// Names every period, since the finest of them sets the limit.
     fn too_many_substeps(&self, time: f64, step: f64) -> StepError {
         StepError::Error(format!(
-            "a step of {} s from t = {} needs more than {MAX_SUBSTEPS_PER_DO_STEP} solver steps and IR readings \
-             (solver_step = {}, ir_update_period = {}): take shorter communication steps",
+            "a step of {} s from t = {} needs more than {MAX_SUBSTEPS_PER_DO_STEP} solver steps, sensor readings \
+             or motor refreshes of one kind (solver_step = {}, ir_update_period = {}, inertial_update_period = {}, \
+             motor_update_period = {}): take shorter communication steps",
             format_real(step),
             format_real(time),
             format_real(self.parameters.solver_step),
-            format_real(self.parameters.ir_update_period)
+            format_real(self.parameters.ir_update_period),
+            format_real(self.parameters.inertial.update_period),
+            format_real(self.parameters.command_link.update_period)
         ))
     }
 

@@ -71,9 +71,48 @@ fn a_step_of_too_many_solver_steps_is_refused_with_the_reason() {
     slave.initialize();
     assert_eq!(
         slave.refused_step(0.0, 10.0),
-        "fmi2DoStep: a step of 10.0 s from t = 0.0 needs more than 1000000 solver steps and IR readings \
-         (solver_step = 1e-6, ir_update_period = 0.038): take shorter communication steps"
+        "fmi2DoStep: a step of 10.0 s from t = 0.0 needs more than 1000000 solver steps, sensor readings or motor \
+         refreshes of one kind (solver_step = 1e-6, ir_update_period = 0.038, inertial_update_period = 0.001, \
+         motor_update_period = 0.02): take shorter communication steps"
     );
+}
+
+/// 2⁻¹⁹ s: the shortest period whose million-fold is exact, 1.9073486328125 s.
+const FINE_PERIOD: f64 = 1.0 / 524_288.0;
+
+#[test]
+fn the_finest_period_sets_the_limit_whichever_it_is() {
+    // The motor controller's refresh finer than the solver step: a million refreshes are
+    // the limit, not the 191 solver steps.
+    let slave = plant();
+    assert_eq!(slave.set_real("solver_step", 0.01), FMI2_OK);
+    assert_eq!(slave.set_real("motor_update_period", FINE_PERIOD), FMI2_OK);
+    slave.initialize();
+    assert_eq!(
+        slave.refused_step(0.0, 2.0),
+        "fmi2DoStep: a step of 2.0 s from t = 0.0 needs more than 1000000 solver steps, sensor readings or motor \
+         refreshes of one kind (solver_step = 0.01, ir_update_period = 0.038, inertial_update_period = 0.001, \
+         motor_update_period = 1.9073486328125e-6): take shorter communication steps"
+    );
+}
+
+#[test]
+fn a_step_of_exactly_the_most_events_is_taken() {
+    // A million refreshes, and the step's solver steps and readings besides: all taken.
+    let slave = plant();
+    assert_eq!(slave.set_real("solver_step", 0.01), FMI2_OK);
+    assert_eq!(slave.set_real("motor_update_period", FINE_PERIOD), FMI2_OK);
+    slave.initialize();
+    let step = 1e6 * FINE_PERIOD;
+    assert_eq!(slave.step(0.0, step), FMI2_OK, "{:?}", slave.take_log());
+    // The same state as the step taken in two halves.
+    let halves = plant();
+    assert_eq!(halves.set_real("solver_step", 0.01), FMI2_OK);
+    assert_eq!(halves.set_real("motor_update_period", FINE_PERIOD), FMI2_OK);
+    halves.initialize();
+    assert_eq!(halves.step(0.0, step / 2.0), FMI2_OK);
+    assert_eq!(halves.step(step / 2.0, step / 2.0), FMI2_OK);
+    assert_eq!(slave.real("theta").to_bits(), halves.real("theta").to_bits());
 }
 
 #[test]

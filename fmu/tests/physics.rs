@@ -241,7 +241,12 @@ fn the_robot_falls_and_stays_down() {
     slave.set_real("theta0", 0.1);
     assert_eq!(slave.set_debug_logging(true, &[]), 0);
     slave.initialize();
-    run(&slave, 0.01, 300, |_| {});
+    let mut fell_by = None;
+    run(&slave, 0.01, 300, |time| {
+        if slave.boolean("fallen") && fell_by.is_none() {
+            fell_by = Some(time)
+        }
+    });
     assert!(slave.boolean("fallen"));
     // The default frame's bottom corner touches the floor past 90°: 1.5872 rad.
     assert_eq!(slave.real("theta").abs(), slave.real("tip_over_angle"));
@@ -252,7 +257,31 @@ fn the_robot_falls_and_stays_down() {
         .filter(|l| l.category == "logEvents")
         .collect();
     assert_eq!(events.len(), 1, "{events:?}");
-    assert!(events[0].message.contains("fell over"), "{}", events[0].message);
+    // It names the solver step's end at which it fell, inside the step that reported it.
+    let fell_by = fell_by.unwrap();
+    let logged: f64 = events[0]
+        .message
+        .strip_prefix("the robot fell over at t = ")
+        .and_then(|rest| rest.split(' ').next())
+        .and_then(|time| time.parse().ok())
+        .unwrap_or_else(|| panic!("{}", events[0].message));
+    assert!(
+        logged > fell_by - 0.01 && logged <= fell_by,
+        "logged {logged}, fallen by {fell_by}"
+    );
+}
+
+#[test]
+fn a_force_that_overflows_the_state_stops_the_step_with_its_time() {
+    let slave = plant();
+    slave.initialize();
+    assert_eq!(slave.step(0.0, 0.01), 0);
+    assert_eq!(slave.set_real("external_force", 1e300), 0);
+    let message = slave.refused_step(0.01, 0.01);
+    assert!(
+        message.starts_with("fmi2DoStep: the state became non-finite at t = 0.02: State {"),
+        "{message}"
+    );
 }
 
 #[test]
@@ -314,8 +343,10 @@ fn the_accelerometer_sees_the_falling_bodys_angular_acceleration() {
 
 #[test]
 fn the_gyro_bias_walks_with_the_set_density() {
-    let slave = ideal_free(&[("g", 0.0), ("gyro_bias_walk", 0.01)]);
+    let slave = ideal_free(&[("g", 0.0), ("gyro_bias_walk", 0.01), ("gyro_bias0", 0.002)]);
     slave.initialize();
+    // The walk starts after the first reading: at the start the bias is gyro_bias0.
+    assert_eq!(slave.real("gyro_bias"), 0.002);
     let mut previous = slave.real("gyro_bias");
     let mut steps = Vec::new();
     run(&slave, 0.001, 20_000, |_| {
