@@ -385,4 +385,86 @@ mod tests {
             "no row in the window: no value"
         );
     }
+
+    /// Recorded columns `a.y` and `b.no` of two gains, filled row by row.
+    struct Rows {
+        layout: crate::system::Layout,
+    }
+
+    impl Rows {
+        fn new() -> Rows {
+            let model = system_description::test_models::gain();
+            let names = system_description::test_models::names(&["a", "b"], &model).unwrap();
+            let recorded = ["a.y", "b.no"].map(|name| names.variable(name, "test").unwrap());
+            Rows {
+                layout: crate::system::Layout::new(&names, &[], Vec::new(), &recorded),
+            }
+        }
+
+        /// Feeds `(time, a.y, b.no)` rows until the recorder asks to stop.
+        fn feed(&mut self, recorder: &mut MetricsRecorder, rows: &[(f64, f64, f64)]) {
+            recorder.start(&self.layout.columns).unwrap();
+            for &(time, y, no) in rows {
+                let [column_y, column_no] = [0, 1].map(|i| self.layout.columns[i].port);
+                self.layout.outputs.set(column_y, y);
+                self.layout.outputs.set(column_no, no);
+                let columns = &self.layout.columns;
+                recorder.record(time, columns, Row::new(&self.layout.outputs)).unwrap();
+                if recorder.stop_requested() {
+                    break;
+                }
+            }
+        }
+    }
+
+    fn on(variable: &str, kind: Kind, from: f64, to: f64) -> Metric {
+        Metric {
+            name: format!("{variable} {kind:?}"),
+            kind,
+            variable: variable.into(),
+            from,
+            to,
+        }
+    }
+
+    #[test]
+    fn a_window_takes_its_bounds_to_a_millionth_of_a_step() {
+        // Steps of 0.1 s: a millionth is 1e-7 s. Rows just inside the slack count, rows
+        // just beyond it do not.
+        let metrics = [on("a.y", Kind::Mean, 1.0, 2.0), on("b.no", Kind::Max, 1.0, 2.0)];
+        let mut recorder = MetricsRecorder::new(&metrics, None, 0.1);
+        let rows = [
+            (1.0 - 2e-7, 100.0, 100.0),
+            (1.0 - 5e-8, 1.0, 1.0),
+            (1.5, 2.0, 2.0),
+            (2.0 + 5e-8, 6.0, 6.0),
+            (2.0 + 2e-7, -100.0, 100.0),
+        ];
+        Rows::new().feed(&mut recorder, &rows);
+        assert_eq!(recorder.values(), [Some(3.0), Some(6.0)]);
+        assert_eq!(recorder.stopped_at(), None);
+    }
+
+    #[test]
+    fn the_stop_condition_ends_the_run_at_its_first_row_on_its_own_column() {
+        // The metrics read a.y; the stop reads b.no, which they do not.
+        let metrics = [on("a.y", Kind::Final, 0.0, 10.0), on("a.y", Kind::Max, 0.0, 10.0)];
+        let stop = condition("b.no >= 2");
+        let mut recorder = MetricsRecorder::new(&metrics, Some(&stop), 0.1);
+        let rows = [(0.0, 5.0, 0.0), (0.1, 7.0, 1.0), (0.2, 4.0, 2.0), (0.3, 9.0, 3.0)];
+        Rows::new().feed(&mut recorder, &rows);
+        assert_eq!(recorder.stopped_at(), Some(0.2));
+        assert_eq!(recorder.values(), [Some(4.0), Some(7.0)], "no row after the stop");
+    }
+
+    #[test]
+    fn a_metric_or_stop_on_a_variable_not_recorded_is_refused_by_name() {
+        let columns = Rows::new().layout.columns;
+        let metrics = [on("a.no", Kind::Max, 0.0, 1.0)];
+        let refused = MetricsRecorder::new(&metrics, None, 0.1).start(&columns).unwrap_err();
+        assert_eq!(refused.to_string(), "sweep: 'a.no' is not recorded");
+        let stop = condition("b.y > 1");
+        let refused = MetricsRecorder::new(&[], Some(&stop), 0.1).start(&columns).unwrap_err();
+        assert_eq!(refused.to_string(), "sweep: 'b.y' is not recorded");
+    }
 }
