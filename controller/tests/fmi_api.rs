@@ -292,6 +292,31 @@ fn a_step_of_too_many_samples_is_refused_with_the_reason() {
 }
 
 #[test]
+fn a_step_of_exactly_the_most_samples_is_taken() {
+    // 10 s of 10 µs samples: a million, the limit itself.
+    let controller = api().instantiate("longest step");
+    assert_eq!(controller.set_real("sample_period", 1e-5), FMI2_OK);
+    controller.initialize();
+    lean(&controller);
+    assert_eq!(controller.step(0.0, 10.0), FMI2_OK, "{:?}", controller.take_log());
+    assert_ne!(controller.real("motor_command"), 0.0);
+}
+
+#[test]
+fn a_step_is_refused_where_its_end_cannot_be_resolved_though_its_start_can() {
+    // Floats are 1.2e-7 s apart below 2³⁰ s and 2.4e-7 s from there on: 8 spacings no
+    // longer fit the 1 µs tolerance of a 1 ms grid. The step starts half a period before
+    // 2³⁰ and ends half a period after.
+    let start = 2f64.powi(30) - 0.0005;
+    let controller = api().instantiate("coarse end");
+    assert_eq!(
+        controller.run_from(start, 0.001, 1, |_| ()).unwrap_err(),
+        "fmi2DoStep: time 1.0737418240005e9 s cannot be resolved on a grid of 1e-3 s: floating-point numbers there \
+         are 2.384185791015625e-7 s apart; start nearer to 0 or use a longer period"
+    );
+}
+
+#[test]
 fn the_mode_is_an_enumeration_set_as_an_integer_and_every_mode_leans_the_same_way() {
     let description = fmi2_export::xml::description::<pd_controller::PdController>();
     let mode = description.variable("mode").expect("mode");
