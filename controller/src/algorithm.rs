@@ -337,6 +337,50 @@ mod tests {
         plant.counts(plant.voltage(distance))
     }
 
+    fn linearization(kind: i32, full_scale: f64, friction_duty: f64) -> Linearization {
+        Linearization {
+            kind,
+            full_scale,
+            friction_duty,
+        }
+    }
+
+    #[test]
+    fn a_linear_drive_gets_the_command_plus_the_friction_duty_within_full_scale() {
+        let untouched = linearization(NO_LINEARIZATION, 100.0, 0.0);
+        assert_eq!(untouched.command(37.25), 37.25);
+        assert_eq!(untouched.command(-250.0), -250.0, "saturation is the law's");
+        // 5 % of full scale in the command's direction, none without a command.
+        let compensated = linearization(NO_LINEARIZATION, 100.0, 0.05);
+        for (u, sent) in [
+            (50.0, 55.0),
+            (-50.0, -55.0),
+            (0.0, 0.0),
+            (150.0, 100.0),
+            (-150.0, -100.0),
+        ] {
+            assert!(
+                (compensated.command(u) - sent).abs() < 1e-12,
+                "{u}: {}",
+                compensated.command(u)
+            );
+        }
+    }
+
+    #[test]
+    fn the_mc29_gets_the_command_its_measured_curve_turns_into_the_wanted_duty() {
+        // Duty 0.5 lies between the curve's (16, 0.276) and (24, 0.512).
+        let mc29 = linearization(MC29_LINEARIZATION, 127.0, 0.0);
+        let half = 16.0 + 8.0 * (0.5 - 0.276) / (0.512 - 0.276);
+        assert!((mc29.command(63.5) - half).abs() < 1e-12, "{}", mc29.command(63.5));
+        assert!((mc29.command(-63.5) + half).abs() < 1e-12);
+        assert_eq!(mc29.command(0.0), 0.0);
+        // With 0.1 of friction duty: 0.6, between (24, 0.512) and (32, 0.669).
+        let compensated = linearization(MC29_LINEARIZATION, 127.0, 0.1);
+        let sent = 24.0 + 8.0 * (0.6 - 0.512) / (0.669 - 0.512);
+        assert!((compensated.command(63.5) - sent).abs() < 1e-12);
+    }
+
     #[test]
     fn inverse_sensor_curve_recovers_the_distance_within_a_count() {
         let sensors = SensorModel::default();

@@ -292,6 +292,30 @@ fn a_step_of_too_many_samples_is_refused_with_the_reason() {
 }
 
 #[test]
+fn initialization_mode_shows_the_readings_observed_as_the_first_sample_sees_them() {
+    // A fixed tilt offset, a lean and encoder counts: tilt, tilt angle and position are out
+    // before any sample (the command is not: no sample has run).
+    let controller = api().instantiate("observing");
+    assert_eq!(controller.set_boolean("auto_calibrate", false), FMI2_OK);
+    assert_eq!(controller.set_real("tilt_offset", 0.004), FMI2_OK);
+    lean(&controller);
+    assert_eq!(controller.set_integer("encoder_left", 90), FMI2_OK);
+    assert_eq!(controller.set_integer("encoder_right", 30), FMI2_OK);
+    assert_eq!(controller.setup(0.0, None), FMI2_OK);
+    assert_eq!(controller.enter_init(), FMI2_OK);
+    assert_eq!(controller.exit_init(), FMI2_OK);
+    let observed = ["tilt", "tilt_angle", "position"].map(|name| controller.real(name));
+    assert_eq!(controller.real("motor_command"), 0.0);
+    assert!(observed.iter().all(|x| *x != 0.0), "{observed:?}");
+    assert_eq!(controller.step(0.0, 0.001), FMI2_OK);
+    assert_eq!(
+        observed,
+        ["tilt", "tilt_angle", "position"].map(|name| controller.real(name))
+    );
+    assert_ne!(controller.real("motor_command"), 0.0);
+}
+
+#[test]
 fn a_step_of_exactly_the_most_samples_is_taken() {
     // 10 s of 10 µs samples: a million, the limit itself.
     let controller = api().instantiate("longest step");
