@@ -513,6 +513,54 @@ mod tests {
     }
 
     #[test]
+    fn each_sample_differentiates_the_raw_tilt_and_the_position_and_calibrates_the_tilt() {
+        // Calibrating over 3 samples, then 2 more: while calibrating the tilt is the raw
+        // tilt less the mean of the raw tilts so far; then less their mean over 3.
+        let calibration = CalibrationSettings {
+            automatic: true,
+            samples: 3,
+            tilt_offset: 0.0,
+        };
+        let settings = settings(calibration);
+        let sensors = &settings.sensors;
+        let (alpha, t_d) = (settings.alpha, settings.sample_period);
+        let mut controller = Controller::new(&calibration);
+        let (mut raws, mut rate, mut speed) = (Vec::new(), 0.0, 0.0);
+        let mut previous: Option<(f64, f64)> = None;
+        for k in 0..5 {
+            let readings = Readings {
+                ir: [900 + 7 * k, 910 + 3 * k, 880 - 5 * k, 870 - k],
+                encoders: [12 * k, 10 * k + 1],
+                ..Readings::default()
+            };
+            controller.sample(&settings, &readings, 0.0);
+            let (raw, position) = (sensors.raw_tilt(readings.ir), sensors.position(readings.encoders));
+            let (raw0, position0) = previous.unwrap_or((raw, position));
+            rate = alpha * rate + (1.0 - alpha) * (raw - raw0) / t_d;
+            speed = alpha * speed + (1.0 - alpha) * (position - position0) / t_d;
+            previous = Some((raw, position));
+            raws.push(raw);
+            let calibrated = &raws[..raws.len().min(3)];
+            let tilt = raw - calibrated.iter().sum::<f64>() / calibrated.len() as f64;
+            let out = &controller.out;
+            let expected = [
+                tilt,
+                rate,
+                (tilt / (2.0 * sensors.ir_sensor_distance)).atan(),
+                position,
+                speed,
+            ];
+            let got = [out.tilt, out.tilt_rate, out.tilt_angle, out.position, out.speed];
+            for (got, expected) in got.iter().zip(expected) {
+                assert!(
+                    (got - expected).abs() <= 1e-12 * expected.abs().max(1.0),
+                    "sample {k}: {got} vs {expected}"
+                );
+            }
+        }
+    }
+
+    #[test]
     fn differentiator_on_a_ramp_settles_to_the_slope_with_a_time_constant_of_about_100_ms() {
         let (alpha, t_d, slope) = (0.99, 1e-3, 0.25);
         let mut filter = Differentiator::default();
