@@ -628,6 +628,15 @@ mod tests {
             }
             estimator.sample(&settings, &inputs(false));
             assert!((estimator.bias - two_counts).abs() < 1e-12, "{kind}: {estimator:?}");
+            // Known to the variance of a mean of 500 readings, uncorrelated with θ.
+            let one = settings
+                .model
+                .measurements(&sensors, [900; 4], None, &inputs(false).inertial, T);
+            assert_eq!(estimator.covariance[0][1], 0.0);
+            assert!(
+                close(estimator.covariance[1][1], one.rate_variance / 500.0),
+                "{kind}: {estimator:?}"
+            );
             assert_eq!(estimator.calibration, (0.0, 0), "adopted once");
         }
     }
@@ -659,5 +668,130 @@ mod tests {
         let expected =
             (0.016f64.to_radians() * 500f64.sqrt()).powi(2) + (5.0 / 4095.0 / gyro.sensitivity).powi(2) / 12.0;
         assert!((converted.rate_variance / expected - 1.0).abs() < 1e-12);
+    }
+
+    /// Relative agreement to 1e-12 (absolute below 1).
+    fn close(got: f64, expected: f64) -> bool {
+        (got - expected).abs() <= 1e-12 * expected.abs().max(1.0)
+    }
+
+    #[test]
+    fn each_variance_is_white_noise_at_the_sample_rate_plus_a_count_squared_over_12() {
+        let (model, sensors) = (InertialModel::DEFAULT, SensorModel::default());
+        let ir = [950, 940, 850, 860];
+        let readings = InertialReadings {
+            gyro: 2000,
+            accelerometer: [2300, 2900],
+        };
+        let converted = model.measurements(&sensors, ir, Some(0.07), &readings, T);
+        let q = sensors.adc_reference_voltage / 4095.0;
+        // White noise of density N read every T has σ² = N²·(1/2T), the Nyquist band.
+        let white = |density: f64| density * density * 0.5 / T;
+        let force = readings.accelerometer.map(|counts| {
+            (f64::from(counts) * q - model.accelerometer_zero_g_voltage) / model.accelerometer_sensitivity
+        });
+        let magnitude_squared = force[0] * force[0] + force[1] * force[1];
+        let force_variance = white(model.accelerometer_noise_density)
+            + q * q / 12.0 / (model.accelerometer_sensitivity * model.accelerometer_sensitivity);
+        assert!(
+            close(converted.force_magnitude_squared, magnitude_squared),
+            "{converted:?}"
+        );
+        assert!(close(converted.accelerometer.angle, force[0].atan2(force[1])));
+        assert!(close(
+            converted.accelerometer.variance,
+            force_variance / magnitude_squared
+        ));
+        // The IR angle d/2a: one sensor's voltage noise through the slope d²/k of
+        // V = k/d + v0 at the mean distance, over (2a)².
+        let mean = ir.iter().map(|&counts| sensors.ir_distance(counts)).sum::<f64>() / 4.0;
+        let slope = mean * mean / sensors.ir_curve_k;
+        let two_a = 2.0 * sensors.ir_sensor_distance;
+        let ir_variance = (model.ir_noise_std.powi(2) + q * q / 12.0) * slope * slope / (two_a * two_a);
+        let measured = converted.ir.unwrap();
+        assert_eq!(measured.angle, 0.07);
+        assert!(
+            close(measured.variance, ir_variance),
+            "{} vs {ir_variance}",
+            measured.variance
+        );
+    }
+
+    #[test]
+    fn kalman_corrects_on_the_accelerometer_with_the_loops_motion_as_noise() {
+        // Accelerometer only (measurement 2): started on its angle with the bias's prior,
+        // then one predict and one scalar update worked out here.
+        let settings = EstimatorSettings {
+            measurement: 2,
+            ..settings(3)
+        };
+        let reading = |angle: f64, rate: f64| Measurements {
+            rate,
+            rate_variance: 1e-5,
+            ir: None,
+            accelerometer: AngleMeasurement { angle, variance: 4e-4 },
+            force_magnitude_squared: 90.0,
+        };
+        let mut estimator = Estimator::default();
+        estimator.update(&settings, 0.3, &reading(0.02, 0.0), T);
+        let prior = settings.model.gyro_bias_prior_std.powi(2);
+        assert_eq!(estimator.estimate.angle, 0.02, "the accelerometer's, not the IR angle");
+        assert_eq!(estimator.covariance, [[4e-4, 0.0], [0.0, prior]]);
+        let estimate = estimator.update(&settings, 0.3, &reading(0.05, 0.4), T);
+        // Predict: θ = 0.02 + T·0.4, P = [[p00 + T²·(p11 + σ²), −T·p11], [−T·p11, p11 + w²·T]].
+        let walk = settings.model.gyro_bias_walk;
+        let (angle, p00, p01, p11) = (
+            0.02 + T * 0.4,
+            4e-4 + T * T * (prior + 1e-5),
+            -T * prior,
+            prior + walk * walk * T,
+        );
+        // Update with R = 4e-4 + σ_motion²/|f|².
+        let r = 4e-4 + settings.motion_std.powi(2) / 90.0;
+        let gain = [p00 / (p00 + r), p01 / (p00 + r)];
+        let innovation = 0.05 - angle;
+        let (angle, bias) = (angle + gain[0] * innovation, gain[1] * innovation);
+        assert!(close(estimate.angle, angle), "{estimate:?} vs {angle}");
+        assert!(close(estimator.bias, bias), "{} vs {bias}", estimator.bias);
+        assert!(close(estimate.rate, 0.4 - bias));
+        assert!(close(estimator.covariance[0][0], (1.0 - gain[0]) * p00));
+        assert!(close(estimator.covariance[1][1], p11 - gain[1] * p01));
+    }
+
+    #[test]
+    fn complementary_learns_the_bias_from_each_correction_by_the_error_over_tau_tau_b() {
+        let settings = settings(2);
+        let mut estimator = Estimator::default();
+        estimator.update(&settings, 0.0, &still(0.0, 0.0, 0, 1), T);
+        estimator.update(&settings, 0.1, &still(0.1, 0.0, 1, 1), T);
+        let (tau, tau_b) = (settings.time_constant, settings.bias_time_constant);
+        assert!(close(estimator.estimate.angle, 0.1 * T / (tau + T)));
+        assert!(close(estimator.bias, -T * 0.1 / (tau * tau_b)), "{}", estimator.bias);
+    }
+
+    #[test]
+    fn the_filtered_rate_is_the_estimated_rate_through_the_differentiators_low_pass() {
+        let sensors = SensorModel::default();
+        let settings = settings(2);
+        let mut estimator = Estimator::default();
+        let mut filtered = 0.0;
+        for k in 0..6 {
+            let inputs = SampleInputs {
+                sensors: &sensors,
+                ir: [900 + k; 4],
+                inertial: InertialReadings {
+                    gyro: 1850 + 9 * k,
+                    accelerometer: [2048, 2867],
+                },
+                ir_estimate: TiltEstimate::default(),
+                period: T,
+                alpha: 0.9,
+                calibrating: false,
+            };
+            let estimate = estimator.sample(&settings, &inputs);
+            filtered = 0.9 * filtered + 0.1 * estimate.rate;
+            assert!(close(estimator.filtered_rate, filtered), "sample {k}");
+        }
+        assert!(filtered.abs() > 1e-3, "the rates are not all zero: {filtered}");
     }
 }
