@@ -794,4 +794,56 @@ mod tests {
         }
         assert!(filtered.abs() > 1e-3, "the rates are not all zero: {filtered}");
     }
+
+    fn product(a: [[f64; 2]; 2], b: [[f64; 2]; 2]) -> [[f64; 2]; 2] {
+        [0, 1].map(|i| [0, 1].map(|j| a[i][0] * b[0][j] + a[i][1] * b[1][j]))
+    }
+
+    /// A covariance with every entry in use (a filter some samples in).
+    const P: [[f64; 2]; 2] = [[3e-4, -2e-5], [-2e-5, 5e-5]];
+
+    #[test]
+    fn kalman_predicts_f_p_f_transposed_plus_q() {
+        // x = (θ, b), θ ← θ + T·(ω − b): F = [[1, −T], [0, 1]], Q = diag(T²·σ_ω², σ_walk²·T).
+        let settings = settings(3);
+        let mut estimator = Estimator {
+            covariance: P,
+            bias: 0.01,
+            estimate: TiltEstimate { angle: 0.2, rate: 0.0 },
+            ..Estimator::default()
+        };
+        estimator.kalman_predict(&settings, 1e-5, 0.5, T);
+        let f = [[1.0, -T], [0.0, 1.0]];
+        let transposed = [[1.0, 0.0], [-T, 1.0]];
+        let mut expected = product(product(f, P), transposed);
+        expected[0][0] += T * T * 1e-5;
+        expected[1][1] += settings.model.gyro_bias_walk.powi(2) * T;
+        for (i, j) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
+            assert!(
+                close(estimator.covariance[i][j], expected[i][j]),
+                "{i}{j}: {estimator:?}"
+            );
+        }
+        assert!(close(estimator.estimate.angle, 0.2 + T * (0.5 - 0.01)));
+    }
+
+    #[test]
+    fn kalman_corrects_with_the_gain_p_h_over_h_p_h_plus_r() {
+        // H = [1, 0]: K = P·Hᵀ/(p00 + R), P ← (I − K·H)·P.
+        let mut estimator = Estimator {
+            covariance: P,
+            ..Estimator::default()
+        };
+        estimator.kalman_correct(0.01, 1e-4);
+        let gain = [P[0][0] / (P[0][0] + 1e-4), P[1][0] / (P[0][0] + 1e-4)];
+        let expected = product([[1.0 - gain[0], 0.0], [-gain[1], 1.0]], P);
+        for (i, j) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
+            assert!(
+                close(estimator.covariance[i][j], expected[i][j]),
+                "{i}{j}: {estimator:?}"
+            );
+        }
+        assert!(close(estimator.estimate.angle, gain[0] * 0.01));
+        assert!(close(estimator.bias, gain[1] * 0.01));
+    }
 }
