@@ -329,6 +329,7 @@ impl Controller {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::modes::estimated_state;
     use robot_physics::sensors::IrSensors;
 
     /// Counts that the plant's own sensor model gives for distance d (no noise).
@@ -556,6 +557,53 @@ mod tests {
                     (got - expected).abs() <= 1e-12 * expected.abs().max(1.0),
                     "sample {k}: {got} vs {expected}"
                 );
+            }
+        }
+    }
+
+    /// Readings that change every sample: a lean that grows, wheels that turn, a gyro
+    /// that reads a rate.
+    fn moving(k: i32) -> Readings {
+        Readings {
+            ir: [880 + 6 * k, 884 + 6 * k, 900 - 5 * k, 902 - 5 * k],
+            encoders: [4 * k, 4 * k + 1],
+            inertial: InertialReadings {
+                gyro: 1900 + 3 * k,
+                accelerometer: [2048 + k, 2867],
+            },
+        }
+    }
+
+    #[test]
+    fn pd_with_the_ir_estimator_reads_d_and_d_prime_as_measured() {
+        let settings = settings(CalibrationSettings::default());
+        let mut controller = Controller::new(&settings.calibration);
+        for k in 0..8 {
+            controller.sample(&settings, &moving(k), 0.1);
+            let out = controller.out;
+            let law = control_law(&settings.gains, 0.1, out.position, out.tilt, out.tilt_rate, out.speed);
+            assert_eq!(out.command.to_bits(), law.to_bits(), "sample {k}");
+        }
+    }
+
+    #[test]
+    fn state_feedback_with_a_fused_estimate_takes_the_wheels_filtered_roll_out_of_v() {
+        // lqr on the complementary estimate: ṗ̂ = v − r·(θ̂̇ through the differentiators'
+        // low-pass), p̂ and θ̂ as estimated_state has them.
+        let mut settings = settings(CalibrationSettings::default());
+        settings.mode = 3;
+        settings.estimator.kind = 2;
+        let r = settings.sensors.wheel_radius;
+        let mut controller = Controller::new(&settings.calibration);
+        for k in 0..8 {
+            controller.sample(&settings, &moving(k), 0.1);
+            let out = controller.out;
+            let mut state = estimated_state(out.position, out.speed, &out.tilt_estimate, r);
+            state[2] = out.speed - r * controller.estimator.filtered_rate;
+            let law = saturate(settings.lqr.command(&state, 0.1), settings.gains.command_limit);
+            assert_eq!(out.command.to_bits(), law.to_bits(), "sample {k}");
+            if k > 1 {
+                assert_ne!(controller.estimator.filtered_rate, out.tilt_estimate.rate, "sample {k}");
             }
         }
     }
