@@ -425,59 +425,30 @@ pub unsafe extern "C" fn set_string<M: Model>(
     unsafe { no_strings::<M>(component, &CALLS.set_string, nvr) }
 }
 
-/// A function this FMU does not provide (its capability flag says so): `fmi2Error`.
-///
-/// # Safety
-/// `component` from `instantiate::<M>`.
-unsafe fn unsupported<M: Model>(component: fmi2Component, call: &Call, why: &str) -> fmi2Status {
-    let body = |_: &mut Instance<M>| Err(Failure::Refused(format!("not supported: {why}")));
-    // SAFETY: `component` comes from `instantiate::<M>` (this function's contract).
-    unsafe { with_instance::<M>(component, call, body) }
+/// A function this FMU does not provide, `$why` the capability flag that says so: it
+/// answers `fmi2Error` with that reason.
+macro_rules! unsupported {
+    ($handler:ident, $why:literal, ($($argument:ident: $type:ty),*)) => {
+        /// # Safety
+        /// `component` from `instantiate::<M>`.
+        pub unsafe extern "C" fn $handler<M: Model>(component: fmi2Component, $($argument: $type),*) -> fmi2Status {
+            let body = |_: &mut Instance<M>| Err(Failure::Refused(format!("not supported: {}", $why)));
+            // SAFETY: `component` comes from `instantiate::<M>` (this function's contract).
+            unsafe { with_instance::<M>(component, &CALLS.$handler, body) }
+        }
+    };
 }
 
-/// # Safety
-/// `component` from `instantiate::<M>`.
-pub unsafe extern "C" fn get_directional_derivative<M: Model>(
-    component: fmi2Component,
-    _unknowns: *const fmi2ValueReference,
-    _nunknowns: usize,
-    _knowns: *const fmi2ValueReference,
-    _nknowns: usize,
-    _known_deltas: *const fmi2Real,
-    _unknown_deltas: *mut fmi2Real,
-) -> fmi2Status {
-    let why = "providesDirectionalDerivative is false";
-    // SAFETY: `component` comes from `instantiate::<M>` (this function's contract).
-    unsafe { unsupported::<M>(component, &CALLS.get_directional_derivative, why) }
-}
-
-/// # Safety
-/// `component` from `instantiate::<M>`.
-pub unsafe extern "C" fn set_real_input_derivatives<M: Model>(
-    component: fmi2Component,
-    _vr: *const fmi2ValueReference,
-    _nvr: usize,
-    _orders: *const fmi2Integer,
-    _values: *const fmi2Real,
-) -> fmi2Status {
-    let why = "canInterpolateInputs is false";
-    // SAFETY: `component` comes from `instantiate::<M>` (this function's contract).
-    unsafe { unsupported::<M>(component, &CALLS.set_real_input_derivatives, why) }
-}
-
-/// # Safety
-/// `component` from `instantiate::<M>`.
-pub unsafe extern "C" fn get_real_output_derivatives<M: Model>(
-    component: fmi2Component,
-    _vr: *const fmi2ValueReference,
-    _nvr: usize,
-    _orders: *const fmi2Integer,
-    _values: *mut fmi2Real,
-) -> fmi2Status {
-    let why = "maxOutputDerivativeOrder is 0";
-    // SAFETY: `component` comes from `instantiate::<M>` (this function's contract).
-    unsafe { unsupported::<M>(component, &CALLS.get_real_output_derivatives, why) }
-}
+unsupported!(get_directional_derivative, "providesDirectionalDerivative is false", (
+    _unknowns: *const fmi2ValueReference, _nunknowns: usize, _knowns: *const fmi2ValueReference, _nknowns: usize,
+    _known_deltas: *const fmi2Real, _unknown_deltas: *mut fmi2Real
+));
+unsupported!(set_real_input_derivatives, "canInterpolateInputs is false", (
+    _vr: *const fmi2ValueReference, _nvr: usize, _orders: *const fmi2Integer, _values: *const fmi2Real
+));
+unsupported!(get_real_output_derivatives, "maxOutputDerivativeOrder is 0", (
+    _vr: *const fmi2ValueReference, _nvr: usize, _orders: *const fmi2Integer, _values: *mut fmi2Real
+));
 
 /// `fmi2CancelStep`: only legal while an asynchronous step runs, which never happens here.
 ///
