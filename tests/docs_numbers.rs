@@ -5,15 +5,12 @@
 //! limits and the wobble table: tests/parameter_sets.rs); `scripts/drive_effects.py --check`
 //! the drive's tables of docs/plant.md. `cargo xtask docs` rewrites them.
 
-use packed_fmu_tests::cosim_binary;
-use packed_fmu_tests::cross_tool::{run_or_report, script};
+use packed_fmu_tests::cross_tool::check_script;
 
 fn check(name: &str) {
     packed_fmu_tests::packed_path("BalancingRobot.fmu");
-    let mut command = script(name);
-    command.arg("--check").env("COSIM", cosim_binary());
-    run_or_report(
-        &mut command,
+    check_script(
+        name,
         &format!(
             "the docs are not what a fresh run gives: run `cargo xtask docs` (scripts/{name} --write) and review the diff"
         ),

@@ -3,8 +3,8 @@
 //! its loops; the tutorial set restates the FMUs' defaults; the docs' wobble and push
 //! tables are what `scripts/fidelity_tables.py` measures with the studies of examples/.
 
-use packed_fmu_tests::cross_tool::{run_or_report, scratch, script};
-use packed_fmu_tests::{cosim_binary, cosim_command, root};
+use packed_fmu_tests::cross_tool::{check_script, scratch};
+use packed_fmu_tests::{cosim_command, root};
 use pd_controller::algorithm::DEFAULT_ALPHA;
 use pd_controller::algorithm::Gains;
 use pd_controller::design::{Law, LinearPlant, default_design, design_loops, ideal_push_limit, worst_decay};
@@ -179,10 +179,8 @@ fn the_vex_like_gains_are_the_design_for_the_vex_like_plant() {
 /// are what `scripts/fidelity_tables.py` measures now with the studies of examples/.
 #[test]
 fn fidelity_tables_in_the_docs_are_the_scripts() {
-    let mut check = script("fidelity_tables.py");
-    check.arg("--check").env("COSIM", cosim_binary());
-    run_or_report(
-        &mut check,
+    check_script(
+        "fidelity_tables.py",
         "the wobble or push tables are out of date: run `cargo xtask docs` (scripts/fidelity_tables.py --write) and review the diff",
     );
 }

@@ -80,6 +80,15 @@ pub fn run_or_report(command: &mut Command, failure: &str) -> String {
     text
 }
 
+/// Runs `scripts/<name> --check` with this build's `cosim`: the doc tables that script
+/// writes are what a fresh run gives, or the test fails with `stale`, which says how to
+/// rewrite them.
+pub fn check_script(name: &str, stale: &str) {
+    let mut command = script(name);
+    command.arg("--check").env("COSIM", crate::cosim_binary());
+    run_or_report(&mut command, stale);
+}
+
 /// `python scripts/<name>`.
 pub fn script(name: &str) -> Command {
     let mut command = Command::new(python());
