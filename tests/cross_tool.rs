@@ -24,6 +24,28 @@ fn assert_agree(what: &str, reference: &Path, result: &Path, args: &[&str]) {
     );
 }
 
+/// `scripts/closed_loop.py` (fmpy's loop) and `cosim run` on `system` with the same
+/// `args`, into `dir/fmpy.csv` and `dir/cosim.csv`; panics unless they agree within 1e-9.
+/// Returns fmpy's result.
+fn fmpy_loop_and_cosim_agree(what: &str, dir: &Path, system: &Path, args: &[&str]) -> PathBuf {
+    let fmpy = dir.join("fmpy.csv");
+    run(script("closed_loop.py")
+        .arg(system)
+        .args(args)
+        .arg("--output")
+        .arg(&fmpy));
+    let ours = dir.join("cosim.csv");
+    run(cosim()
+        .arg("run")
+        .arg(system)
+        .arg("--no-plot")
+        .args(args)
+        .arg("--output")
+        .arg(&ours));
+    assert_agree(what, &fmpy, &ours, &["--atol", "1e-9"]);
+    fmpy
+}
+
 /// The default closed loop of `cosim run` as a system file with absolute FMU paths.
 fn robot_system(dir: &Path, extra_plant_parameters: &str) -> PathBuf {
     robot_system_of(dir, &fmu_dir(), extra_plant_parameters)
@@ -140,22 +162,11 @@ fn plant_alone_fmpy_and_cosim_simulate_agree() {
 fn closed_loop_agrees(algorithm: &str) {
     let dir = scratch(&format!("closed_loop_{algorithm}"));
     let system = robot_system(&dir, "");
-    let fmpy = dir.join("fmpy.csv");
-    run(script("closed_loop.py")
-        .arg(&system)
-        .args(["--algorithm", algorithm, "--output"])
-        .arg(&fmpy));
-    let ours = dir.join("cosim.csv");
-    run(cosim()
-        .arg("run")
-        .arg(&system)
-        .args(["--no-plot", "--algorithm", algorithm, "--output"])
-        .arg(&ours));
-    assert_agree(
+    fmpy_loop_and_cosim_agree(
         &format!("closed loop, {algorithm}: fmpy FMU2Slave loop vs cosim run"),
-        &fmpy,
-        &ours,
-        &["--atol", "1e-9"],
+        &dir,
+        &system,
+        &["--algorithm", algorithm],
     );
 }
 
@@ -191,16 +202,11 @@ fn the_fmi3_pair_under_the_fmpy_loop_is_the_fmi2_pair_bit_for_bit() {
         "fmpy's FMI 3.0 loop differs from its FMI 2.0 loop (see {})",
         dir.display()
     );
-    let ssp = fmu_dir().join("fmi3/BalancingRobotSystem.ssp");
-    let fmpy = dir.join("fmpy-ssp.csv");
-    run(script("closed_loop.py").arg(&ssp).arg("--output").arg(&fmpy));
-    let ours = dir.join("cosim-ssp.csv");
-    run(cosim().arg("run").arg(&ssp).args(["--no-plot", "--output"]).arg(&ours));
-    assert_agree(
+    fmpy_loop_and_cosim_agree(
         "fmi3/BalancingRobotSystem.ssp, gauss-seidel: fmpy FMU3Slave loop vs cosim run",
-        &fmpy,
-        &ours,
-        &["--atol", "1e-9"],
+        &dir,
+        &fmu_dir().join("fmi3/BalancingRobotSystem.ssp"),
+        &[],
     );
 }
 
@@ -218,55 +224,33 @@ fn the_clocked_controller_under_the_fmpy_loop_is_the_plain_one_bit_for_bit() {
     assert!(text.contains(&plain_controller), "{text}");
     let clocked_system = dir.join("clocked.json");
     std::fs::write(&clocked_system, text.replace(&plain_controller, &clocked_controller)).unwrap();
-    let fmpy_loop = |system: &Path, name: &str| {
-        let csv = dir.join(format!("{name}.csv"));
-        run(script("closed_loop.py")
-            .arg(system)
-            .args(["--param", "controller.sample_period=0.004", "--stop", "4", "--output"])
-            .arg(&csv));
-        csv
-    };
-    let plain = fmpy_loop(&plain_system, "plain");
-    let clocked = fmpy_loop(&clocked_system, "clocked");
+    let args = ["--param", "controller.sample_period=0.004", "--stop", "4"];
+    let plain = dir.join("plain.csv");
+    run(script("closed_loop.py")
+        .arg(&plain_system)
+        .args(args)
+        .arg("--output")
+        .arg(&plain));
+    let clocked = fmpy_loop_and_cosim_agree(
+        "clocked controller, gauss-seidel: fmpy FMU3Slave loop with Event Mode vs cosim run",
+        &dir,
+        &clocked_system,
+        &args,
+    );
     assert!(
         std::fs::read(&plain).unwrap() == std::fs::read(&clocked).unwrap(),
         "fmpy's loop: the clocked controller differs from the plain one (see {})",
         dir.display()
     );
-    let ours = dir.join("cosim.csv");
-    run(cosim()
-        .arg("run")
-        .arg(&clocked_system)
-        .args([
-            "--no-plot",
-            "--param",
-            "controller.sample_period=0.004",
-            "--stop",
-            "4",
-            "--output",
-        ])
-        .arg(&ours));
-    assert_agree(
-        "clocked controller, gauss-seidel: fmpy FMU3Slave loop with Event Mode vs cosim run",
-        &clocked,
-        &ours,
-        &["--atol", "1e-9"],
-    );
 }
 
 #[test]
 fn the_ssp_under_the_fmpy_loop_and_cosim_agree() {
-    let dir = scratch("ssp_loop");
-    let ssp = fmu_dir().join("BalancingRobotSystem.ssp");
-    let fmpy = dir.join("fmpy.csv");
-    run(script("closed_loop.py").arg(&ssp).arg("--output").arg(&fmpy));
-    let ours = dir.join("cosim.csv");
-    run(cosim().arg("run").arg(&ssp).args(["--no-plot", "--output"]).arg(&ours));
-    assert_agree(
+    fmpy_loop_and_cosim_agree(
         "BalancingRobotSystem.ssp, gauss-seidel: fmpy FMU2Slave loop vs cosim run",
-        &fmpy,
-        &ours,
-        &["--atol", "1e-9"],
+        &scratch("ssp_loop"),
+        &fmu_dir().join("BalancingRobotSystem.ssp"),
+        &[],
     );
 }
 
