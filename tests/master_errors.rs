@@ -71,59 +71,39 @@ fn corrupt_fmu_is_named() {
 fn wrong_fmi_version_model_exchange_and_missing_binary_are_refused() {
     let dir = temp_dir("kinds");
     let xml = gain_model_description();
-    let path = dir.join("v4.fmu");
-    write_zip(
-        &path,
-        &[(
-            "modelDescription.xml",
-            xml.replace("fmiVersion=\"2.0\"", "fmiVersion=\"4.0\"").as_bytes(),
-        )],
-    );
-    let error = open_error(&path);
+    // The error of opening `name`, holding `description` and, if `platform` is given, an
+    // empty library under `binaries/<platform>/`.
+    let error = |name: &str, description: &str, platform: Option<&str>| {
+        let path = dir.join(name);
+        let library = platform.map(|platform| format!("binaries/{platform}/Gain.so"));
+        let mut entries: Vec<(&str, &[u8])> = vec![("modelDescription.xml", description.as_bytes())];
+        entries.extend(library.as_deref().map(|library| (library, &b""[..])));
+        write_zip(&path, &entries);
+        open_error(&path)
+    };
+    let version = |v: &str| xml.replace("fmiVersion=\"2.0\"", &format!("fmiVersion=\"{v}\""));
+    let v4 = error("v4.fmu", &version("4.0"), None);
     assert_mentions(
-        &error,
+        &v4,
         &["v4.fmu: FMI version 4.0 is not supported (only FMI 2.0 and 3.0)"],
     );
     // An FMI 3.0 FMU's library is looked for under the platform tuple of FMI 3.0.
-    let path = dir.join("v3.fmu");
-    write_zip(
-        &path,
-        &[
-            (
-                "modelDescription.xml",
-                xml.replace("fmiVersion=\"2.0\"", "fmiVersion=\"3.0\"").as_bytes(),
-            ),
-            ("binaries/linux64/Gain.so", b""),
-        ],
-    );
-    let error = open_error(&path);
+    let v3 = error("v3.fmu", &version("3.0"), Some("linux64"));
     assert_mentions(
-        &error,
+        &v3,
         &["v3.fmu: the FMU has no binary for this platform: binaries/x86_64-linux/Gain.so is missing"],
     );
-
-    let path = dir.join("me.fmu");
     let me = xml
         .replace("<CoSimulation", "<ModelExchange")
         .replace("</CoSimulation>", "</ModelExchange>");
-    write_zip(&path, &[("modelDescription.xml", me.as_bytes())]);
-    let error = open_error(&path);
+    let me = error("me.fmu", &me, None);
     assert_mentions(
-        &error,
+        &me,
         &["me.fmu: the FMU offers no Co-Simulation interface (Model Exchange only)"],
     );
-
-    let path = dir.join("nobinary.fmu");
-    write_zip(
-        &path,
-        &[
-            ("modelDescription.xml", xml.as_bytes()),
-            ("binaries/x86_64-linux/Gain.so", b""),
-        ],
-    );
-    let error = open_error(&path);
+    let no_binary = error("nobinary.fmu", &xml, Some("x86_64-linux"));
     assert_mentions(
-        &error,
+        &no_binary,
         &["nobinary.fmu: the FMU has no binary for this platform: binaries/linux64/Gain.so is missing"],
     );
 }
