@@ -15,52 +15,35 @@ fn packed(relative: &str, model_identifier: &str) -> PackedFmu {
 /// platform tuple.
 #[test]
 fn each_archive_holds_its_librarys_model_description_and_documentation() {
-    let fmus: [(&str, &str, Api); 6] = [
-        (
-            "BalancingRobot.fmu",
-            "BalancingRobot",
-            Api::in_process::<balancing_robot::BalancingRobot>(),
-        ),
-        (
-            "PDController.fmu",
-            "PDController",
-            Api::in_process::<pd_controller::PdController>(),
-        ),
-        (
-            "clocked/PDController.fmu",
-            "PDController",
-            Api::in_process::<fmi2_export::Clocked<pd_controller::PdController>>(),
-        ),
-        ("test/Gain.fmu", "Gain", Api::in_process::<test_gain::Gain>()),
-        (
-            "test/Integrator.fmu",
-            "Integrator",
-            Api::in_process::<test_integrator::Integrator>(),
-        ),
-        (
-            "test/Feedthrough.fmu",
-            "Feedthrough",
-            Api::in_process::<test_feedthrough::Feedthrough>(),
-        ),
-    ];
-    for (relative, id, in_process) in fmus {
-        let fmu = packed(relative, id);
-        let in_archive = std::fs::read_to_string(fmu.dir.join("modelDescription.xml")).unwrap();
-        assert!(
-            in_archive == fmu.api.model_description_text(),
-            "{relative}: stale archive, repack"
-        );
-        assert!(
-            in_archive == in_process.model_description_text(),
-            "{relative} is older than this source: run `cargo xtask package`"
-        );
-        let doc = std::fs::read_to_string(fmu.dir.join("documentation/index.html")).unwrap();
-        assert!(doc.contains("instantiationToken <code>{"), "{relative}: {doc}");
-        assert!(
-            !fmu.dir.join("binaries/linux64").exists(),
-            "{relative}: an FMI 2.0 platform folder"
-        );
-    }
+    archive_is_this_sources::<balancing_robot::BalancingRobot>("");
+    archive_is_this_sources::<pd_controller::PdController>("");
+    archive_is_this_sources::<fmi2_export::Clocked<pd_controller::PdController>>("clocked/");
+    archive_is_this_sources::<test_gain::Gain>("test/");
+    archive_is_this_sources::<test_integrator::Integrator>("test/");
+    archive_is_this_sources::<test_feedthrough::Feedthrough>("test/");
+}
+
+/// The archive `<folder><model identifier>.fmu` of `M` holds what its library and the
+/// in-process layer write.
+fn archive_is_this_sources<M: fmi2_export::Model>(folder: &str) {
+    let id = M::MODEL_IDENTIFIER;
+    let relative = format!("{folder}{id}.fmu");
+    let fmu = packed(&relative, id);
+    let in_archive = std::fs::read_to_string(fmu.dir.join("modelDescription.xml")).unwrap();
+    assert!(
+        in_archive == fmu.api.model_description_text(),
+        "{relative}: stale archive, repack"
+    );
+    assert!(
+        in_archive == Api::in_process::<M>().model_description_text(),
+        "{relative} is older than this source: run `cargo xtask package`"
+    );
+    let doc = std::fs::read_to_string(fmu.dir.join("documentation/index.html")).unwrap();
+    assert!(doc.contains("instantiationToken <code>{"), "{relative}: {doc}");
+    assert!(
+        !fmu.dir.join("binaries/linux64").exists(),
+        "{relative}: an FMI 2.0 platform folder"
+    );
 }
 
 /// One closed-loop step of plant and controller, FMI 3.0: the controller reads the
