@@ -4,7 +4,7 @@
 //! FMI 2.0 pair gives bit for bit, and each library loads and unloads a thousand times.
 
 use fmi3_export::types::*;
-use fmi3_testing::{Api, Instance, PackedFmu};
+use fmi3_testing::{Api, Instance, PackedFmu, Values};
 
 fn packed(relative: &str, model_identifier: &str) -> PackedFmu {
     PackedFmu::open_packed(relative, model_identifier).unwrap_or_else(|e| panic!("{e}"))
@@ -103,33 +103,35 @@ fn the_fmi3_closed_loop_is_the_fmi2_closed_loop_bit_for_bit() {
     assert!(plant.get::<f64>("theta").abs() < 0.05, "the robot balances");
 }
 
-#[test]
-fn loads_runs_and_unloads_a_thousand_times() {
-    let fmu = packed("BalancingRobot.fmu", "BalancingRobot");
+/// Loads the packed `<id>.fmu`, sets `name` = `value`, initializes, steps 10 ms, lets
+/// `check` look at the instance and unloads the library, a thousand times.
+fn loads_runs_and_unloads<V: Values>(id: &str, (name, value): (&str, V), check: impl Fn(&Instance)) {
     let run = |instance: &Instance| {
-        assert_eq!(instance.set("theta0", 0.1), FMI3_OK);
+        assert_eq!(instance.set(name, value), FMI3_OK);
         instance.initialize();
         assert_eq!(instance.step(0.0, 0.01), FMI3_OK);
-        assert!(instance.get::<f64>("theta") > 0.1);
+        check(instance);
     };
-    fmu.load_run_unload("BalancingRobot", fmi2_testing::load_cycles(), run)
+    packed(&format!("{id}.fmu"), id)
+        .load_run_unload(id, fmi2_testing::load_cycles(), run)
         .unwrap_or_else(|e| panic!("{e}"));
 }
 
 #[test]
+fn loads_runs_and_unloads_a_thousand_times() {
+    loads_runs_and_unloads("BalancingRobot", ("theta0", 0.1), |instance| {
+        assert!(instance.get::<f64>("theta") > 0.1);
+    });
+}
+
+#[test]
 fn the_controller_loads_runs_and_unloads_a_thousand_times() {
-    let fmu = packed("PDController.fmu", "PDController");
-    let run = |instance: &Instance| {
-        assert_eq!(instance.set("ir_front_left", 900), FMI3_OK);
-        instance.initialize();
-        assert_eq!(instance.step(0.0, 0.01), FMI3_OK);
+    loads_runs_and_unloads("PDController", ("ir_front_left", 900), |instance| {
         assert!(
             instance.get::<f64>("tilt") < 0.0,
             "front nearer than back: leaning forward"
         );
-    };
-    fmu.load_run_unload("PDController", fmi2_testing::load_cycles(), run)
-        .unwrap_or_else(|e| panic!("{e}"));
+    });
 }
 
 /// The test FMUs run as their FMI 2.0 twins: Gain's typed copies, Integrator's Euler step,
