@@ -112,22 +112,30 @@ fn plant_alone_fmpy_simulates_the_fmi3_plant_as_the_fmi2_one_bit_for_bit() {
     run(script("input_profile.py").args(["--stop", "5", "--output"]).arg(&input));
     let simulate = |fmu: PathBuf, name: &str| {
         let csv = dir.join(name);
-        run(script("fmu_alone.py")
-            .arg(&fmu)
-            .arg("--input")
-            .arg(&input)
-            .args(["--stop", "5", "--step", "0.001", "--output"])
-            .arg(&csv));
+        run(plant_alone(script("fmu_alone.py").arg(&fmu), &input, &csv));
         std::fs::read_to_string(&csv).unwrap()
     };
     let fmi2 = simulate(fmu_dir().join("BalancingRobot.fmu"), "fmi2.csv");
     let fmi3 = simulate(fmu_dir().join("fmi3/BalancingRobot.fmu"), "fmi3.csv");
-    assert_eq!(fmi2.lines().count(), 5002, "{}", &fmi2[..200.min(fmi2.len())]);
-    assert!(
-        fmi3 == fmi2,
-        "the FMI 3.0 plant's results differ from the FMI 2.0 plant's (see {})",
-        dir.display()
-    );
+    let differ = "the FMI 3.0 plant's results differ from the FMI 2.0 plant's";
+    assert_same_result(&fmi2, &fmi3, 5002, differ, &dir);
+}
+
+/// The FMI 3.0 run's result file is the FMI 2.0 run's byte for byte, which has `lines`
+/// lines (the header and the rows); else panics with `differ` and the folder `dir`.
+fn assert_same_result(fmi2: &str, fmi3: &str, lines: usize, differ: &str, dir: &Path) {
+    assert_eq!(fmi2.lines().count(), lines, "{}", &fmi2[..200.min(fmi2.len())]);
+    assert!(fmi3 == fmi2, "{differ} (see {})", dir.display());
+}
+
+/// `command` (fmpy's `fmu_alone.py` or `cosim simulate`, with the FMU) as a plant-alone
+/// run, the same for both tools: the input profile `input`, 5 s in 1 ms steps, into `output`.
+fn plant_alone<'a>(command: &'a mut Command, input: &Path, output: &Path) -> &'a mut Command {
+    command
+        .arg("--input")
+        .arg(input)
+        .args(["--stop", "5", "--step", "0.001", "--output"])
+        .arg(output)
 }
 
 #[test]
@@ -137,20 +145,9 @@ fn plant_alone_fmpy_and_cosim_simulate_agree() {
     let input = dir.join("plant_in.csv");
     run(script("input_profile.py").args(["--stop", "5", "--output"]).arg(&input));
     let fmpy = dir.join("fmpy.csv");
-    run(script("fmu_alone.py")
-        .arg(&plant)
-        .arg("--input")
-        .arg(&input)
-        .args(["--stop", "5", "--step", "0.001", "--output"])
-        .arg(&fmpy));
+    run(plant_alone(script("fmu_alone.py").arg(&plant), &input, &fmpy));
     let ours = dir.join("cosim.csv");
-    run(cosim()
-        .arg("simulate")
-        .arg(&plant)
-        .arg("--input")
-        .arg(&input)
-        .args(["--stop", "5", "--step", "0.001", "--output"])
-        .arg(&ours));
+    run(plant_alone(cosim().arg("simulate").arg(&plant), &input, &ours));
     assert_agree(
         "plant alone, fmpy.simulate_fmu vs cosim simulate",
         &fmpy,
@@ -196,12 +193,8 @@ fn the_fmi3_pair_under_the_fmpy_loop_is_the_fmi2_pair_bit_for_bit() {
     std::fs::create_dir_all(dir.join("fmi3")).unwrap();
     let fmi2 = loop_csv(fmu_dir(), "fmi2");
     let fmi3 = loop_csv(fmu_dir().join("fmi3"), "fmi3");
-    assert_eq!(fmi2.lines().count(), 10002, "{}", &fmi2[..200.min(fmi2.len())]);
-    assert!(
-        fmi3 == fmi2,
-        "fmpy's FMI 3.0 loop differs from its FMI 2.0 loop (see {})",
-        dir.display()
-    );
+    let differ = "fmpy's FMI 3.0 loop differs from its FMI 2.0 loop";
+    assert_same_result(&fmi2, &fmi3, 10002, differ, &dir);
     fmpy_loop_and_cosim_agree(
         "fmi3/BalancingRobotSystem.ssp, gauss-seidel: fmpy FMU3Slave loop vs cosim run",
         &dir,
