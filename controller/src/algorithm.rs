@@ -466,15 +466,20 @@ mod tests {
         assert!(!controller.out.calibrating);
     }
 
-    #[test]
-    fn automatic_calibration_averages_the_first_samples_with_the_motor_off() {
+    /// A controller that calibrates automatically over `samples` (an explicit offset of
+    /// 0.01 m set too, which it must not use).
+    fn calibrating(samples: i32) -> (Settings, Controller) {
         let calibration = CalibrationSettings {
             automatic: true,
-            samples: 4,
+            samples,
             tilt_offset: 0.01,
         };
-        let settings = settings(calibration);
-        let mut controller = Controller::new(&calibration);
+        (settings(calibration), Controller::new(&calibration))
+    }
+
+    #[test]
+    fn automatic_calibration_averages_the_first_samples_with_the_motor_off() {
+        let (settings, mut controller) = calibrating(4);
         let readings = [
             [900, 910, 880, 870],
             [901, 911, 881, 871],
@@ -517,15 +522,9 @@ mod tests {
     fn each_sample_differentiates_the_raw_tilt_and_the_position_and_calibrates_the_tilt() {
         // Calibrating over 3 samples, then 2 more: while calibrating the tilt is the raw
         // tilt less the mean of the raw tilts so far; then less their mean over 3.
-        let calibration = CalibrationSettings {
-            automatic: true,
-            samples: 3,
-            tilt_offset: 0.0,
-        };
-        let settings = settings(calibration);
+        let (settings, mut controller) = calibrating(3);
         let sensors = &settings.sensors;
         let (alpha, t_d) = (settings.alpha, settings.sample_period);
-        let mut controller = Controller::new(&calibration);
         let (mut raws, mut rate, mut speed) = (Vec::new(), 0.0, 0.0);
         let mut previous: Option<(f64, f64)> = None;
         for k in 0..5 {

@@ -80,14 +80,21 @@ fn a_step_of_too_many_solver_steps_is_refused_with_the_reason() {
 /// 2⁻¹⁹ s: the shortest period whose million-fold is exact, 1.9073486328125 s.
 const FINE_PERIOD: f64 = 1.0 / 524_288.0;
 
-#[test]
-fn the_finest_period_sets_the_limit_whichever_it_is() {
-    // The motor controller's refresh finer than the solver step: a million refreshes are
-    // the limit, not the 191 solver steps.
+/// An initialized plant whose motor controller refreshes every [`FINE_PERIOD`], far finer
+/// than its 10 ms solver step.
+fn finely_refreshed() -> Slave {
     let slave = plant();
     assert_eq!(slave.set_real("solver_step", 0.01), FMI2_OK);
     assert_eq!(slave.set_real("motor_update_period", FINE_PERIOD), FMI2_OK);
     slave.initialize();
+    slave
+}
+
+#[test]
+fn the_finest_period_sets_the_limit_whichever_it_is() {
+    // The motor controller's refresh finer than the solver step: a million refreshes are
+    // the limit, not the 191 solver steps.
+    let slave = finely_refreshed();
     assert_eq!(
         slave.refused_step(0.0, 2.0),
         "fmi2DoStep: a step of 2.0 s from t = 0.0 needs more than 1000000 solver steps, sensor readings or motor \
@@ -99,17 +106,11 @@ fn the_finest_period_sets_the_limit_whichever_it_is() {
 #[test]
 fn a_step_of_exactly_the_most_events_is_taken() {
     // A million refreshes, and the step's solver steps and readings besides: all taken.
-    let slave = plant();
-    assert_eq!(slave.set_real("solver_step", 0.01), FMI2_OK);
-    assert_eq!(slave.set_real("motor_update_period", FINE_PERIOD), FMI2_OK);
-    slave.initialize();
+    let slave = finely_refreshed();
     let step = 1e6 * FINE_PERIOD;
     assert_eq!(slave.step(0.0, step), FMI2_OK, "{:?}", slave.take_log());
     // The same state as the step taken in two halves.
-    let halves = plant();
-    assert_eq!(halves.set_real("solver_step", 0.01), FMI2_OK);
-    assert_eq!(halves.set_real("motor_update_period", FINE_PERIOD), FMI2_OK);
-    halves.initialize();
+    let halves = finely_refreshed();
     assert_eq!(halves.step(0.0, step / 2.0), FMI2_OK);
     assert_eq!(halves.step(step / 2.0, step / 2.0), FMI2_OK);
     assert_eq!(slave.real("theta").to_bits(), halves.real("theta").to_bits());
