@@ -236,4 +236,71 @@ mod tests {
         assert_eq!([1, 2, 3].map(Mode::from_value), [Mode::Pd, Mode::Pid, Mode::Lqr]);
         assert_eq!(saturate(f64::NAN, 127.0), 0.0);
     }
+
+    /// Six different gains, so that every term shows.
+    const FULL: PidGains = PidGains {
+        kp_position: -40.0,
+        ki_position: -7.0,
+        kd_position: -150.0,
+        kp_tilt: 300.0,
+        ki_tilt: 90.0,
+        kd_tilt: 20.0,
+    };
+
+    #[test]
+    fn every_pid_term_has_its_gain_and_sign() {
+        // e_p = 0.05 − 0.01, e_θ = −0.02; the integrals grow by e·T from where they were.
+        let state = [0.01, 0.02, -0.3, 0.4];
+        let mut integrals = Integrals {
+            position: 0.002,
+            tilt: -0.001,
+        };
+        let command = FULL.sample(&state, 0.05, &mut integrals, 0.01, 127.0);
+        let (position, tilt) = (0.002 + 0.04 * 0.01, -0.001 - 0.02 * 0.01);
+        assert!((integrals.position - position).abs() < 1e-15 && (integrals.tilt - tilt).abs() < 1e-15);
+        let expected = -40.0 * 0.04 - 7.0 * position + 150.0 * -0.3 - 300.0 * 0.02 + 90.0 * tilt - 20.0 * 0.4;
+        assert!((command - expected).abs() < 1e-12, "{command} vs {expected}");
+    }
+
+    #[test]
+    fn the_tilt_integral_winds_up_only_away_from_the_limit() {
+        // Saturated by a large lean (u ≈ −300·0.5 < −127): the tilt error −0.5 pushes
+        // ki_θ·e_θ = −45 the same way, so its integral holds; the position error 0.1
+        // pushes −0.7 the same way too, and holds.
+        let mut held = Integrals::default();
+        assert_eq!(FULL.sample(&[-0.1, 0.5, 0.0, 0.0], 0.0, &mut held, 1e-3, 127.0), -127.0);
+        assert_eq!(held, Integrals::default());
+        // Leaning the other way with the same position error: +127, the tilt integral
+        // (pushing +45) holds, the position's (pushing −0.7) pulls back and grows.
+        let mut pulled = Integrals::default();
+        assert_eq!(
+            FULL.sample(&[-0.1, -0.5, 0.0, 0.0], 0.0, &mut pulled, 1e-3, 127.0),
+            127.0
+        );
+        assert_eq!(pulled.tilt, 0.0);
+        assert!((pulled.position - 0.1e-3).abs() < 1e-18, "{pulled:?}");
+        // An integral without gain pushes nothing: it still integrates while saturated.
+        let mut unused = Integrals::default();
+        assert_eq!(PID.sample(&[0.0, 0.5, 0.0, 0.0], 0.0, &mut unused, 1e-3, 127.0), -127.0);
+        assert!((unused.tilt + 0.5e-3).abs() < 1e-18, "{unused:?}");
+    }
+
+    #[test]
+    fn a_command_exactly_at_the_limit_is_not_yet_saturated() {
+        // kp·e + ki·e·T = 126 + 1 = 127: the integral still grows.
+        let gains = PidGains {
+            kp_position: 126.0,
+            ki_position: 1000.0,
+            kd_position: 0.0,
+            kp_tilt: 0.0,
+            ki_tilt: 0.0,
+            kd_tilt: 0.0,
+        };
+        let mut integrals = Integrals::default();
+        assert_eq!(
+            gains.sample(&[-1.0, 0.0, 0.0, 0.0], 0.0, &mut integrals, 1e-3, 127.0),
+            127.0
+        );
+        assert_eq!(integrals.position, 1e-3);
+    }
 }

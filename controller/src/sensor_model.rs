@@ -88,3 +88,50 @@ impl SensorModel {
         ticks * std::f64::consts::TAU * self.wheel_radius / f64::from(self.encoder_counts_per_rev)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_full_scale_count_is_the_reference_voltage_on_the_curve() {
+        // 4095 of 12 bits reads 5 V: d = k/(5 − v0). Below v0 + k/d_max, d_max.
+        let sensors = SensorModel {
+            ir_max_distance: 0.5,
+            ..SensorModel::default()
+        };
+        let expected = sensors.ir_curve_k / (sensors.adc_reference_voltage - sensors.ir_curve_v0);
+        assert!((sensors.ir_distance(4095) - expected).abs() < 1e-15);
+        assert_eq!(sensors.ir_distance(0), 0.5);
+    }
+
+    #[test]
+    fn a_line_tracker_reading_inverts_the_plants_curve_for_its_floor_and_peak() {
+        // The plant's Line Tracker over a grey floor, peak at 4 mm: its counts of a far
+        // floor come back as that distance, to the ADC's step.
+        let plant = IrSensors {
+            sensor_type: LINE_TRACKER_TYPE,
+            peak_distance: 0.004,
+            floor_reflectivity: 0.5,
+            ..IrSensors::GP2D120
+        };
+        let sensors = SensorModel {
+            ir_sensor_type: LINE_TRACKER_TYPE,
+            ir_peak_distance: 0.004,
+            floor_reflectivity: 0.5,
+            ..SensorModel::default()
+        };
+        for distance in [0.005, 0.008, 0.012] {
+            let back = sensors.ir_distance(plant.counts(plant.voltage(distance)));
+            assert!((back / distance - 1.0).abs() < 0.01, "{distance} → {back}");
+        }
+    }
+
+    #[test]
+    fn the_tilt_angle_is_atan_of_d_over_the_sensors_span() {
+        let sensors = SensorModel::default();
+        let two_a = 2.0 * sensors.ir_sensor_distance;
+        assert!((sensors.tilt_angle(two_a) - std::f64::consts::FRAC_PI_4).abs() < 1e-15);
+        assert!((sensors.tilt_angle(-0.3 * two_a) + 0.3f64.atan()).abs() < 1e-15);
+    }
+}
