@@ -508,3 +508,42 @@ the gyro's mean rate over the calibration phase as its bias. Connect the plant's
 <code>accelerometer_x</code> and <code>accelerometer_z</code>; plot <code>tilt_estimate</code> against the
 plant's <code>theta</code>. With <code>pd</code> and a fused estimator the law reads d = 2a tan(theta_hat) and
 d' = 2a theta_hat'/cos^2(theta_hat).</p>"#;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fmi2_export::instance::Saved;
+
+    /// A controller as the layer makes it (every row at its start), leaning with wheels
+    /// that turn, initialized at t = 0.
+    fn leaning() -> PdController {
+        let mut controller = Saved::<PdController>::fresh().model;
+        controller.readings.ir = [850, 850, 1000, 1000];
+        controller.readings.encoders = [30, 31];
+        controller.initialize(0.0);
+        controller
+    }
+
+    #[test]
+    fn a_tick_of_the_clocked_variant_runs_the_sample_a_step_of_one_period_runs() {
+        let logger = Logger::discarding("controller");
+        let (mut stepped, mut ticked) = (leaning(), leaning());
+        for k in 0..3 {
+            let period = stepped.settings.sample_period;
+            stepped.do_step(f64::from(k) * period, period, &logger).unwrap();
+            Sampled::sample(&mut ticked, &logger).unwrap();
+            assert_eq!(stepped.controller, ticked.controller, "sample {k}");
+        }
+        assert_ne!(ticked.controller.out.command, 0.0);
+    }
+
+    #[test]
+    fn the_clocked_variant_ticks_at_the_sample_period_on_the_same_table() {
+        let mut controller = leaning();
+        controller.settings.sample_period = 0.004;
+        assert_eq!(Sampled::sample_period(&controller), 0.004);
+        let names = |table: &[Variable<Clocked<PdController>>]| table.iter().map(|row| row.name).collect::<Vec<_>>();
+        let own: Vec<_> = VARIABLES.iter().map(|row| row.name).collect();
+        assert_eq!(names(PdController::clocked_variables()), own);
+    }
+}

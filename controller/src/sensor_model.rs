@@ -58,8 +58,8 @@ impl SensorModel {
         let full = ((1i64 << self.adc_bits) - 1) as f64;
         let voltage = f64::from(counts) / full * self.adc_reference_voltage;
         if self.ir_sensor_type == LINE_TRACKER_TYPE {
+            // The far branch's inverse reads only the peak and the floor.
             let sensor = IrSensors {
-                sensor_type: LINE_TRACKER_TYPE,
                 peak_distance: self.ir_peak_distance,
                 floor_reflectivity: self.floor_reflectivity,
                 ..IrSensors::GP2D120

@@ -53,6 +53,19 @@ impl Logger {
         }
     }
 
+    /// A logger without a callback, whose messages go nowhere: for a model run outside a
+    /// tool (unit tests of a model, an instance driven in process).
+    pub fn discarding(instance_name: &str) -> Self {
+        let callbacks = fmi2CallbackFunctions {
+            logger: None,
+            allocateMemory: None,
+            freeMemory: None,
+            stepFinished: None,
+            componentEnvironment: std::ptr::null_mut(),
+        };
+        Logger::new(&callbacks, instance_name, false)
+    }
+
     /// The logger of an FMI 3.0 instance: `logMessage` with `instanceEnvironment`.
     pub fn fmi3(
         log_message: LogMessageCallback,

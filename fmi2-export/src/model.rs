@@ -182,14 +182,7 @@ mod tests {
     /// its samples run at ticks only, never in a step.
     #[test]
     fn a_clocked_model_is_its_model_sampled_at_the_ticks_only() {
-        let callbacks = crate::types::fmi2CallbackFunctions {
-            logger: None,
-            allocateMemory: None,
-            freeMemory: None,
-            stepFinished: None,
-            componentEnvironment: std::ptr::null_mut(),
-        };
-        let logger = Logger::new(&callbacks, "ticker", false);
+        let logger = Logger::discarding("ticker");
         assert!(Ticker::CLOCK.is_none());
         let names = |table: &[Variable<Clocked<Ticker>>]| table.iter().map(|v| v.name).collect::<Vec<_>>();
         assert_eq!(names(Clocked::<Ticker>::variables()), ["ticks"]);

@@ -91,14 +91,7 @@ mod fmi2_testing_free {
     pub struct Plain<M: Model>(std::cell::RefCell<Instance<M>>);
 
     pub fn instance<M: Model>() -> Plain<M> {
-        let callbacks = fmi2_export::types::fmi2CallbackFunctions {
-            logger: None,
-            allocateMemory: None,
-            freeMemory: None,
-            stepFinished: None,
-            componentEnvironment: std::ptr::null_mut(),
-        };
-        let mut instance = Instance::<M>::new(fmi2_export::Logger::new(&callbacks, "fmi2", false));
+        let mut instance = Instance::<M>::new(fmi2_export::Logger::discarding("fmi2"));
         instance.setup_experiment(0.0, None).unwrap();
         instance.enter_initialization_mode().unwrap();
         instance.exit_initialization_mode().unwrap();

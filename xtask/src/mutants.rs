@@ -73,9 +73,10 @@ const GROUPS: &[Group] = &[
         gate: SIMULATED,
         ..group("balancing-robot", &["balancing-robot"])
     },
+    // The clocked controller's tests (fmi3-testing) are the ones that run its `Sampled` side.
     Group {
         gate: SIMULATED,
-        ..group("pd-controller", &["pd-controller"])
+        ..group("pd-controller", &["pd-controller", "fmi3-testing"])
     },
     Group {
         files: &["cosim/src/system/*.rs", "cosim/src/sweep/metrics.rs"],
