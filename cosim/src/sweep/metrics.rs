@@ -328,6 +328,28 @@ mod tests {
     }
 
     #[test]
+    fn each_comparison_holds_below_at_and_above_its_threshold_as_its_sign_says() {
+        for (text, expected) in [
+            ("a.x > 1", [false, false, true]),
+            ("a.x >= 1", [false, true, true]),
+            ("a.x < 1", [true, false, false]),
+            ("a.x <= 1", [true, true, false]),
+            ("a.x == 1", [false, true, false]),
+            ("a.x != 1", [true, false, true]),
+            ("abs(a.x) > 1", [true, false, true]),
+        ] {
+            let condition = condition(text);
+            let at = |x: f64| condition.holds(x);
+            let got = if condition.abs {
+                [at(-3.0), at(1.0), at(2.0)]
+            } else {
+                [at(0.5), at(1.0), at(2.0)]
+            };
+            assert_eq!(got, expected, "{text}");
+        }
+    }
+
+    #[test]
     fn a_condition_that_does_not_read_says_what_is_expected() {
         let tail = "expected instance.variable or abs(instance.variable), alone or followed by >, >=, <, <=, == or != and a number";
         for text in ["plant.theta > x", "plant.theta >", "", "plant theta", "a.x >> 1"] {
