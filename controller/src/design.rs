@@ -747,6 +747,25 @@ mod tests {
     }
 
     #[test]
+    fn the_shipped_lqr_and_pid_defaults_balance_the_realistic_loop() {
+        // The table's defaults of each mode, on the loop with every effect (the gains
+        // `cargo robot design --defaults` wrote into mode_defaults.rs).
+        for mode in [2, 3] {
+            let mut settings = fmi2_export::instance::Saved::<crate::PdController>::fresh()
+                .model
+                .settings;
+            settings.mode = mode;
+            let closed_loop = ClosedLoop::realistic(LinearPlant::default(), Law::of(&settings), DEFAULT_ALPHA);
+            let rho = closed_loop.spectral_radius();
+            println!(
+                "mode {mode}: spectral radius {rho:.6}, decay rate {:.3} 1/s",
+                closed_loop.decay_rate()
+            );
+            assert!(rho < 1.0, "mode {mode}: spectral radius {rho}");
+        }
+    }
+
+    #[test]
     fn unstable_gains_are_detected() {
         // Positive tilt gain (driving away from the lean) must come out unstable.
         let wrong = Gains {
