@@ -408,6 +408,34 @@ mod tests {
         );
     }
 
+    #[test]
+    fn settling_is_within_the_band_about_the_target_edges_included() {
+        // Target 1, band 0.25 (exact in binary): 1.25 is on the edge and counts as settled.
+        let settling = Kind::SettlingTime {
+            target: 1.0,
+            band: 0.25,
+        };
+        let rows = [(0.0, 3.0), (1.0, 1.25), (2.0, 0.8), (3.0, 1.1)];
+        assert_eq!(metric(settling.clone(), 0.0, 3.0, &rows), Some(1.0));
+        let left = [(0.0, 1.0), (1.0, 0.7), (2.0, 0.9), (3.0, 1.0)];
+        assert_eq!(
+            metric(settling, 0.0, 3.0, &left),
+            Some(2.0),
+            "0.7 is outside: settled from 2 s"
+        );
+    }
+
+    #[test]
+    fn every_kind_is_read_by_its_name_and_an_unknown_one_lists_them() {
+        for (name, kind) in KindName::ALL {
+            assert_eq!(KindName::parse(name), Ok(kind));
+        }
+        assert_eq!(
+            KindName::parse("rsm"),
+            Err("max_abs, rms, mean, min, max, final, any, first_time, fraction, settling_time".into())
+        );
+    }
+
     /// Recorded columns `a.y` and `b.no` of two gains, filled row by row.
     struct Rows {
         layout: crate::system::Layout,
