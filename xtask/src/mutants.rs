@@ -52,7 +52,9 @@ const SIMULATED: GateRun = GateRun {
 /// The FMU crates test the physics and the export layer through their FMI functions
 /// (`fmi2-testing` also compares every FMU's generated description with the checked-in
 /// one); the master's own tests load the system files and model descriptions. Of the
-/// master, the stages that build a system and step it, and the sweep's metrics.
+/// master, the sweep's metrics: the stages that build and step a system (`cosim/src/system/`)
+/// are tested only with packed FMUs (`tests/`, which `cosim`'s own tests cannot load), so
+/// against `cosim`'s tests every one of their mutants survives (docs/testing.md).
 const GROUPS: &[Group] = &[
     group("robot-physics", &["robot-physics", "balancing-robot", "pd-controller"]),
     group(
@@ -79,7 +81,7 @@ const GROUPS: &[Group] = &[
         ..group("pd-controller", &["pd-controller", "fmi3-testing"])
     },
     Group {
-        files: &["cosim/src/system/*.rs", "cosim/src/sweep/metrics.rs"],
+        files: &["cosim/src/sweep/metrics.rs"],
         ..group("cosim", &["cosim"])
     },
 ];
