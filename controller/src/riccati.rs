@@ -261,4 +261,60 @@ mod tests {
         let ad = DMatrix::from_row_slice(2, 2, &[1.5, 0.0, 0.0, 0.5]);
         assert!(dare(&ad, &b, &q, &r).is_err());
     }
+
+    fn close(got: f64, expected: f64) -> bool {
+        (got - expected).abs() <= 1e-12 * expected.abs().max(1.0)
+    }
+
+    #[test]
+    fn the_residuals_are_the_equations_errors_over_the_sum_of_their_terms_sizes() {
+        // Scalars a = 1, b = 2, q = 3, r = 4 at x = 0.5 (no solution of either).
+        let m = |v: f64| DMatrix::from_element(1, 1, v);
+        let (a, b, q, r, x) = (1.0, 2.0, 3.0, 4.0, 0.5);
+        // Continuous: 2ax − x²b²/r + q over 2|ax| + x²b²/r + |q|.
+        let (linear, quadratic) = (a * x, x * x * b * b / r);
+        let continuous = (2.0 * linear - quadratic + q) / (2.0 * linear + quadratic + q);
+        assert!(close(care_residual(&m(a), &m(b), &m(q), &m(r), &m(x)), continuous));
+        // Discrete: a²x − a²x²b²/(r + b²x) + q − x over the sum of the four terms' sizes.
+        let (propagated, correction) = (a * a * x, a * a * x * x * b * b / (r + b * b * x));
+        let discrete = (propagated - correction + q - x) / (propagated + correction + q + x);
+        assert!(close(dare_residual(&m(a), &m(b), &m(q), &m(r), &m(x)), discrete));
+        // A singular R (or R + BᵀXB) has no residual to speak of.
+        assert_eq!(care_residual(&m(a), &m(b), &m(q), &m(0.0), &m(x)), f64::INFINITY);
+        assert_eq!(dare_residual(&m(a), &m(0.0), &m(q), &m(0.0), &m(x)), f64::INFINITY);
+    }
+
+    #[test]
+    fn the_sign_function_maps_each_eigenvalue_to_its_sign() {
+        // M² = I, so sign(M) = M; a diagonal matrix goes to the signs of its entries.
+        let involution = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 0.0, -1.0]);
+        let diagonal = DMatrix::from_row_slice(3, 3, &[4.0, 0.0, 0.0, 0.0, -0.25, 0.0, 0.0, 0.0, 9.0]);
+        let signs = DMatrix::from_row_slice(3, 3, &[1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0]);
+        for (matrix, expected) in [(involution.clone(), involution), (diagonal, signs)] {
+            let sign = sign(&matrix).unwrap();
+            assert!((&sign - &expected).norm() < 1e-12, "{sign}");
+        }
+    }
+
+    #[test]
+    fn the_lyapunov_and_stein_solutions_satisfy_their_equations() {
+        let a = DMatrix::from_row_slice(2, 2, &[-1.0, 0.5, -0.3, -2.0]);
+        let m = DMatrix::from_row_slice(2, 2, &[2.0, 0.4, 0.4, 1.0]);
+        let x = lyapunov(&a, &m).unwrap();
+        assert!((a.transpose() * &x + &x * &a + &m).norm() < 1e-12, "AᵀX + XA = −M: {x}");
+        let discrete = &a * 0.3;
+        let x = stein(&discrete, &m).unwrap();
+        assert!(
+            (discrete.transpose() * &x * &discrete + &m - &x).norm() < 1e-12,
+            "X = AᵀXA + M: {x}"
+        );
+    }
+
+    #[test]
+    fn a_refusal_reads_as_its_reason() {
+        let refusal = NoSolution("R is singular".into());
+        assert_eq!(refusal.to_string(), "R is singular");
+        let m = |v: f64| DMatrix::from_element(1, 1, v);
+        assert_eq!(care(&m(1.0), &m(1.0), &m(1.0), &m(0.0)).unwrap_err(), refusal);
+    }
 }
