@@ -284,6 +284,18 @@ mod tests {
         assert_eq!(dare_residual(&m(a), &m(0.0), &m(q), &m(0.0), &m(x)), f64::INFINITY);
     }
 
+    /// A scalar continuous system: 2ax − x²b²/r + q = 0 has the stabilising root
+    /// x = r·(a + √(a² + b²q/r))/b², and K = b·x/r.
+    #[test]
+    fn continuous_scalar_matches_the_quadratic() {
+        let (a, b, q, r) = (0.7, 1.5, 2.0, 0.4);
+        let m = |v: f64| DMatrix::from_element(1, 1, v);
+        let solution = care(&m(a), &m(b), &m(q), &m(r)).unwrap();
+        let x = r * (a + (a * a + b * b * q / r).sqrt()) / (b * b);
+        assert!(close(solution.cost[0], x), "{} vs {x}", solution.cost[0]);
+        assert!(close(solution.gain[0], b * x / r));
+    }
+
     #[test]
     fn the_sign_function_maps_each_eigenvalue_to_its_sign() {
         // M² = I, so sign(M) = M; a diagonal matrix goes to the signs of its entries.
@@ -298,8 +310,9 @@ mod tests {
 
     #[test]
     fn the_lyapunov_and_stein_solutions_satisfy_their_equations() {
-        let a = DMatrix::from_row_slice(2, 2, &[-1.0, 0.5, -0.3, -2.0]);
-        let m = DMatrix::from_row_slice(2, 2, &[2.0, 0.4, 0.4, 1.0]);
+        // Three states: n² = 9 unknowns (a 2 × 2 case has n·n = n + n).
+        let a = DMatrix::from_row_slice(3, 3, &[-1.0, 0.5, 0.0, -0.3, -2.0, 0.2, 0.1, 0.0, -0.5]);
+        let m = DMatrix::from_row_slice(3, 3, &[2.0, 0.4, 0.0, 0.4, 1.0, -0.1, 0.0, -0.1, 3.0]);
         let x = lyapunov(&a, &m).unwrap();
         assert!((a.transpose() * &x + &x * &a + &m).norm() < 1e-12, "AᵀX + XA = −M: {x}");
         let discrete = &a * 0.3;
