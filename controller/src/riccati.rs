@@ -330,4 +330,25 @@ mod tests {
         let m = |v: f64| DMatrix::from_element(1, 1, v);
         assert_eq!(care(&m(1.0), &m(1.0), &m(1.0), &m(0.0)).unwrap_err(), refusal);
     }
+
+    /// The robot's own LQR (docs/controller.md: Q = diag(20000, 100, 0, 0), R = 1), whose X
+    /// is ill-conditioned: the refinements bring both equations to the residual goal.
+    #[test]
+    fn the_robots_lqr_is_refined_to_the_residual_goal() {
+        let plant = crate::design::LinearPlant::default();
+        let dynamic = |m: &nalgebra::Matrix4<f64>| DMatrix::from_column_slice(4, 4, m.as_slice());
+        let column = |v: &nalgebra::Vector4<f64>| DMatrix::from_column_slice(4, 1, v.as_slice());
+        let q = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![20000.0, 100.0, 0.0, 0.0]));
+        let r = DMatrix::identity(1, 1);
+        let (a, b) = plant.continuous();
+        let continuous = care(&dynamic(&a), &column(&b), &q, &r).unwrap();
+        let (ad, bd) = plant.discrete(1e-3);
+        let discrete = dare(&dynamic(&ad), &column(&bd), &q, &r).unwrap();
+        println!(
+            "residuals: continuous {:e}, discrete {:e}",
+            continuous.residual, discrete.residual
+        );
+        assert!(continuous.residual <= RESIDUAL_GOAL, "{}", continuous.residual);
+        assert!(discrete.residual <= RESIDUAL_GOAL, "{}", discrete.residual);
+    }
 }
