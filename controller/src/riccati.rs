@@ -95,8 +95,12 @@ fn kronecker_solution(operator: DMatrix<f64>, right: &DMatrix<f64>, what: &str) 
         .lu()
         .solve(&DMatrix::from_column_slice(n * n, 1, right.as_slice()))
         .ok_or_else(|| NoSolution(format!("{what} is singular")))?;
-    let x = DMatrix::from_column_slice(n, n, solution.as_slice());
-    Ok((&x + x.transpose()) * 0.5)
+    Ok(symmetric(&DMatrix::from_column_slice(n, n, solution.as_slice())))
+}
+
+/// (X + Xᵀ)/2: the solutions are symmetric, their computed values only nearly.
+fn symmetric(x: &DMatrix<f64>) -> DMatrix<f64> {
+    (x + x.transpose()) * 0.5
 }
 
 /// The stabilising solution of the continuous-time algebraic Riccati equation.
@@ -125,7 +129,7 @@ pub fn care(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f6
         .svd(true, true)
         .solve(&right, 1e-14)
         .map_err(|e| NoSolution(format!("no stable subspace: {e}")))?;
-    let mut x = (&x + x.transpose()) * 0.5;
+    let mut x = symmetric(&x);
     let mut residual = care_residual(a, b, q, r, &x);
     // Newton–Kleinman: each step solves (A − BK)ᵀX + X(A − BK) = −(Q + KᵀRK).
     for _ in 0..20 {
@@ -190,7 +194,7 @@ pub fn dare(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f6
             "the doubling did not converge (is (A, B) stabilisable?)".into(),
         ));
     }
-    let mut x = (&h_k + h_k.transpose()) * 0.5;
+    let mut x = symmetric(&h_k);
     let gain_of = |x: &DMatrix<f64>| -> Result<DMatrix<f64>, NoSolution> {
         Ok(invert(r + b.transpose() * x * b, "R + BᵀXB")? * b.transpose() * x * a)
     };
