@@ -330,6 +330,7 @@ impl Controller {
 mod tests {
     use super::*;
     use crate::modes::estimated_state;
+    use crate::testing::close;
     use robot_physics::sensors::IrSensors;
 
     /// Counts that the plant's own sensor model gives for distance d (no noise).
@@ -552,10 +553,7 @@ mod tests {
             ];
             let got = [out.tilt, out.tilt_rate, out.tilt_angle, out.position, out.speed];
             for (got, expected) in got.iter().zip(expected) {
-                assert!(
-                    (got - expected).abs() <= 1e-12 * expected.abs().max(1.0),
-                    "sample {k}: {got} vs {expected}"
-                );
+                assert!(close(*got, expected), "sample {k}: {got} vs {expected}");
             }
         }
     }

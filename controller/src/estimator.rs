@@ -447,6 +447,7 @@ impl Estimator {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::testing::close;
 
     const T: f64 = 1e-3;
 
@@ -668,11 +669,6 @@ mod tests {
         let expected =
             (0.016f64.to_radians() * 500f64.sqrt()).powi(2) + (5.0 / 4095.0 / gyro.sensitivity).powi(2) / 12.0;
         assert!((converted.rate_variance / expected - 1.0).abs() < 1e-12);
-    }
-
-    /// Relative agreement to 1e-12 (absolute below 1).
-    fn close(got: f64, expected: f64) -> bool {
-        (got - expected).abs() <= 1e-12 * expected.abs().max(1.0)
     }
 
     #[test]

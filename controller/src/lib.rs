@@ -12,6 +12,16 @@ pub mod modes;
 pub mod riccati;
 pub mod sensor_model;
 
+/// What the crate's unit tests share.
+#[cfg(test)]
+mod testing {
+    /// Agreement to 1e-12 relative (absolute below 1): a value against one worked out by
+    /// hand, in another order of operations.
+    pub fn close(got: f64, expected: f64) -> bool {
+        (got - expected).abs() <= 1e-12 * expected.abs().max(1.0)
+    }
+}
+
 use algorithm::{Controller, Readings, Settings};
 use estimator::InertialModel;
 use fmi2_export::variables::format_real;

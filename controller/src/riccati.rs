@@ -230,6 +230,7 @@ pub fn dare(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f6
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::testing::close;
 
     /// A double integrator: the continuous LQR with Q = I, R = 1 is known in closed form,
     /// K = (1, √3).
@@ -264,10 +265,6 @@ mod tests {
         assert!(care(&a, &b, &q, &r).is_err());
         let ad = DMatrix::from_row_slice(2, 2, &[1.5, 0.0, 0.0, 0.5]);
         assert!(dare(&ad, &b, &q, &r).is_err());
-    }
-
-    fn close(got: f64, expected: f64) -> bool {
-        (got - expected).abs() <= 1e-12 * expected.abs().max(1.0)
     }
 
     #[test]

@@ -790,8 +790,9 @@ const ACCELEROMETER: Accelerometer = Accelerometer::VEX_LIS344ALH;
 /// The gyro and accelerometer are read with the controller's 1 ms loop.
 const INERTIAL_UPDATE_PERIOD: f64 = 0.001;
 
-/// The most solver steps, or readings or refreshes of one kind, one `fmi2DoStep` may take: more would keep the
-/// caller waiting for minutes (tiny periods, or a huge communication step).
+/// The most solver steps, or readings or refreshes of one kind, one `fmi2DoStep` may take:
+/// more would keep the caller waiting for minutes (tiny periods, or a huge communication
+/// step).
 const MAX_SUBSTEPS_PER_DO_STEP: u32 = 1_000_000;
 
 /// The shortest IR update, inertial update or motor refresh period other than 0 (which

@@ -77,7 +77,8 @@ fn a_step_of_too_many_solver_steps_is_refused_with_the_reason() {
     );
 }
 
-/// 2⁻¹⁹ s: the shortest period whose million-fold is exact, 1.9073486328125 s.
+/// 2⁻¹⁹ s: the shortest power of two the plant takes as a period (at least 1 µs); its
+/// million-fold is exact, 1.9073486328125 s.
 const FINE_PERIOD: f64 = 1.0 / 524_288.0;
 
 /// An initialized plant whose motor controller refreshes every [`FINE_PERIOD`], far finer
