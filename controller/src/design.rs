@@ -607,6 +607,7 @@ pub fn ideal_push_limit(plant: &LinearPlant, duration: f64) -> f64 {
 mod tests {
     use super::*;
     use crate::algorithm::{DEFAULT_ALPHA, DEFAULT_GAINS};
+    use crate::testing::close;
 
     fn realistic(gains: Gains) -> ClosedLoop {
         ClosedLoop::realistic(LinearPlant::default(), Law::Fig5(gains), DEFAULT_ALPHA)
@@ -762,6 +763,138 @@ mod tests {
                 closed_loop.decay_rate()
             );
             assert!(rho < 1.0, "mode {mode}: spectral radius {rho}");
+        }
+    }
+
+    /// Fig. 5's law on the sensor signals of a state, as its doc writes it:
+    /// −k_position·(p + rθ) + k_tilt·2aθ + k_tilt_rate·2aθ̇ + k_speed·(ṗ + rθ̇).
+    fn fig5_command(gains: &Gains, plant: &LinearPlant, x: &Vector4<f64>) -> f64 {
+        let (r, two_a) = (plant.wheel_radius(), 2.0 * plant.ir_sensor_distance);
+        -gains.k_position * (x[0] + r * x[1])
+            + gains.k_tilt * two_a * x[1]
+            + gains.k_tilt_rate * two_a * x[3]
+            + gains.k_speed * (x[2] + r * x[3])
+    }
+
+    #[test]
+    fn fig5_gains_realise_the_state_feedback_on_every_state() {
+        let plant = LinearPlant::default();
+        let k = Vector4::new(-3.0, -70.0, -11.0, -5.0);
+        let gains = fig5_gains(&k, &plant);
+        for x in [
+            Vector4::new(1.0, 0.0, 0.0, 0.0),
+            Vector4::new(0.0, 1.0, 0.0, 0.0),
+            Vector4::new(0.0, 0.0, 1.0, 0.0),
+            Vector4::new(0.0, 0.0, 0.0, 1.0),
+            Vector4::new(0.2, -0.05, 0.3, 0.7),
+        ] {
+            let (fig5, state_feedback) = (fig5_command(&gains, &plant, &x), -k.dot(&x));
+            assert!(close(fig5, state_feedback), "x = {x:?}: {fig5} vs {state_feedback}");
+        }
+        assert_eq!(gains.command_limit, 127.0);
+    }
+
+    #[test]
+    fn the_input_gain_scales_the_battery_and_with_it_only_the_command_column() {
+        let nominal = realistic(DEFAULT_GAINS);
+        let (a, b) = nominal.plant.continuous();
+        let halved = nominal.with_input_gain(0.5);
+        assert_eq!(halved.plant.robot.motor.battery_voltage, 3.6);
+        let (a_half, b_half) = halved.plant.continuous();
+        assert!(
+            (a_half - a).abs().max() < 1e-12,
+            "the back-EMF damping does not depend on the battery"
+        );
+        assert!(
+            (b_half - b * 0.5).abs().max() < 1e-12 * b.abs().max(),
+            "{b_half} vs {b}"
+        );
+        // The corners are the battery range's voltages, from any nominal voltage.
+        let mut charged = nominal;
+        charged.plant.robot.motor.battery_voltage = 8.0;
+        for closed_loop in [nominal, charged] {
+            let volts = closed_loop
+                .battery_corners()
+                .map(|c| c.plant.robot.motor.battery_voltage);
+            assert!(
+                close(volts[0], BATTERY_RANGE[0]) && close(volts[1], BATTERY_RANGE[1]),
+                "{volts:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_ideal_loop_reads_and_commands_every_sample_without_latency() {
+        let ideal = realistic(DEFAULT_GAINS).ideal();
+        assert_eq!((ideal.ir_hold, ideal.ir_latency, ideal.motor_refresh), (1, 0, 1));
+        assert_eq!(
+            (ideal.samples_per_period(), ideal.monodromy().nrows()),
+            (1, CLOSED_LOOP_STATES - 2)
+        );
+    }
+
+    /// One sample of the loop worked from the doc comments, on any prior `state`
+    /// (IR reading arriving, no latency): the sensor signals d = 2aθ and x = p + rθ, the
+    /// paper's filters y = α·y + (1 − α)/T·(input − previous input), then each law's
+    /// command on them (for `lqr`/`pid`: θ̂ = d/2a, θ̂̇ = y_d/2a, p̂ = x − rθ̂,
+    /// ṗ̂ = y_v − rθ̂̇, integrals of −p̂ and −θ̂ over T). Returns the command and the
+    /// two integrals after the sample.
+    fn one_sample_by_hand(closed_loop: &ClosedLoop, state: &DVector<f64>) -> [f64; 3] {
+        let plant = closed_loop.plant;
+        let (r, two_a, alpha, period) = (
+            plant.wheel_radius(),
+            2.0 * plant.ir_sensor_distance,
+            closed_loop.alpha,
+            closed_loop.period,
+        );
+        let (d, x) = (two_a * state[1], state[0] + r * state[1]);
+        let y_d = alpha * state[TILT_FILTER] + (1.0 - alpha) / period * (d - state[TILT_BEFORE]);
+        let y_v = alpha * state[SPEED_FILTER] + (1.0 - alpha) / period * (x - state[POSITION_BEFORE]);
+        match closed_loop.law {
+            Law::Fig5(g) => [
+                -g.k_position * x + g.k_tilt * d + g.k_tilt_rate * y_d + g.k_speed * y_v,
+                0.0,
+                0.0,
+            ],
+            Law::State(law) => {
+                let (angle, rate) = (d / two_a, y_d / two_a);
+                let estimate = [x - r * angle, angle, y_v - r * rate, rate];
+                let position_integral = state[POSITION_INTEGRAL] - estimate[0] * period;
+                let tilt_integral = state[TILT_INTEGRAL] - angle * period;
+                let feedback: f64 = law.k.iter().zip(estimate).map(|(k, e)| k * e).sum();
+                let command = -feedback + law.ki_position * position_integral + law.ki_tilt * tilt_integral;
+                [command, position_integral, tilt_integral]
+            }
+        }
+    }
+
+    #[test]
+    fn one_sample_of_the_loop_is_the_controller_worked_by_hand() {
+        let pid = Law::State(StateLaw {
+            k: [-2.0, -60.0, -3.0, -4.0],
+            ki_position: -1.5,
+            ki_tilt: 7.0,
+        });
+        for law in [Law::Fig5(DEFAULT_GAINS), pid] {
+            let closed_loop = ClosedLoop::realistic(LinearPlant::default(), law, DEFAULT_ALPHA).ideal();
+            let state = DVector::from_fn(CLOSED_LOOP_STATES, |i, _| {
+                0.1 * (i as f64 + 1.0) * (-1.0_f64).powi(i as i32)
+            });
+            let [command, position_integral, tilt_integral] = one_sample_by_hand(&closed_loop, &state);
+            for motor_takes in [true, false] {
+                let next = closed_loop.step_matrix(true, motor_takes) * &state;
+                assert!(close(next[COMMAND], command), "{law:?}: {} vs {command}", next[COMMAND]);
+                if let Law::State(_) = law {
+                    assert!(close(next[POSITION_INTEGRAL], position_integral));
+                    assert!(close(next[TILT_INTEGRAL], tilt_integral));
+                }
+                // The plant moves under the command the motor controller holds or takes.
+                let applied = state[if motor_takes { COMMAND } else { MOTOR_HELD }];
+                let (ad, bd) = closed_loop.plant.discrete(closed_loop.period);
+                let plant_next = ad * state.fixed_rows::<4>(0) + bd * applied;
+                assert!((next.fixed_rows::<4>(0) - plant_next).abs().max() < 1e-12);
+                assert_eq!(next[MOTOR_HELD], applied);
+            }
         }
     }
 

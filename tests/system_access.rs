@@ -1,0 +1,232 @@
+//! What a caller stepping a `System` itself uses (the Python package's `System` is built on
+//! it): values read and set by `instance.variable`, the refusals word for word, states
+//! saved, restored and freed, and the counts and names a system reports. The Python tests
+//! check the same through the package; these check the Rust API under it, on the test FMUs.
+
+use cosim::{Options, Recording, System};
+use packed_fmu_tests::master::*;
+
+/// g (k = 2) fed by the integrator i (whose input nothing drives), g.y recorded with the
+/// Integer and Boolean pair; 10 steps of 0.1 s, a row every 0.2 s.
+const CHAIN: &str = r#"{
+    "fmus": [
+        { "path": "{integrator}", "name": "i", "parameters": { "x0": 0.5 } },
+        { "path": "{gain}", "name": "g", "parameters": { "k": 2.0 } }
+    ],
+    "connections": ["i.x -> g.u"],
+    "record": ["g.y", "g.no", "g.bo"],
+    "stop_time": 1.0, "step_size": 0.1, "output_interval": 0.2, "algorithm": "gauss-seidel"
+}"#;
+
+fn chain(options: Options) -> System {
+    cosim::build(&description(CHAIN), options).expect("the chain builds")
+}
+
+#[test]
+fn a_system_reports_its_counts_names_and_current_values() {
+    let mut system = chain(Options::default());
+    assert_eq!(
+        (system.steps(), system.rows(), system.tick(), system.time()),
+        (10, 6, 0, 0.0)
+    );
+    assert_eq!(system.stepping_order(), ["i", "g"]);
+    assert_eq!(system.connections(), [("i.x".to_string(), "g.u".to_string())]);
+    let columns: Vec<&str> = system.columns().iter().map(|c| c.name.as_str()).collect();
+    assert_eq!(columns, ["g.y", "g.no", "g.bo"]);
+    // One fmi2DoStep per instance, a Real get of each (i.x; g.y), a Real set into g, and
+    // g's Integer and Boolean gets.
+    assert_eq!(system.fmi_calls_per_step(), 2 + 4 + 1);
+    let mut memory = Recording::default();
+    system.run(&mut [&mut memory]).unwrap();
+    assert_eq!(memory.time.len() as u64, system.rows());
+    assert_eq!((system.tick(), system.time()), (10, 0.0 + 10.0 * 0.1));
+    assert_eq!(system.value("g.y"), memory.series("g.y").unwrap().last().copied());
+    assert_eq!(system.value("i.x"), None, "not recorded");
+}
+
+#[test]
+fn values_of_every_type_are_read_and_set_between_steps() {
+    let mut system = chain(Options::default());
+    system.set("i.u", 3.0).unwrap();
+    system.set("g.ni", 7.0).unwrap();
+    system.set("g.bi", 1.0).unwrap();
+    system.initialize().unwrap();
+    assert_eq!(system.get("i.x").unwrap(), 0.5);
+    assert_eq!(system.get("g.y").unwrap(), 2.0 * 0.5);
+    assert_eq!((system.get("g.no").unwrap(), system.get("g.bo").unwrap()), (7.0, 1.0));
+    system.advance(1, &mut []).unwrap();
+    assert_eq!(system.get("i.x").unwrap(), 0.5 + 0.1 * 3.0);
+    let rate = system.setter("i.u").unwrap();
+    system.set_with(&rate, -1.0).unwrap();
+    system.set("g.k", 4.0).unwrap(); // tunable: allowed after initialization
+    system.advance(1, &mut []).unwrap();
+    assert_eq!(system.get("i.x").unwrap(), 0.5 + 0.1 * 3.0 - 0.1);
+    assert_eq!(system.get("g.y").unwrap(), 4.0 * (0.5 + 0.1 * 3.0 - 0.1));
+    assert_eq!(system.get("i.steps").unwrap(), 2.0);
+}
+
+fn refusal(result: cosim::Result<impl std::fmt::Debug>) -> String {
+    result.expect_err("refused").to_string()
+}
+
+#[test]
+fn refused_reads_and_sets_say_why() {
+    let mut system = chain(Options::default());
+    let integrator = packed_fmu_tests::packed_path("test/Integrator.fmu");
+    let cases = [
+        (
+            refusal(system.get("ix")),
+            r#"get ix: "ix" is not of the form instance.variable"#.to_string(),
+        ),
+        (
+            refusal(system.get("j.x")),
+            "get j.x: no instance named 'j' (instances: i, g)".into(),
+        ),
+        (
+            refusal(system.get("i.y")),
+            format!("get i.y: instance 'i' ({}) has no variable 'y'", integrator.display()),
+        ),
+        (
+            refusal(system.set("g.u", 1.0)),
+            "set g.u: the system sets this input at every step (a connection or a signal drives it)".into(),
+        ),
+        (
+            refusal(system.set("g.y", 1.0)),
+            "set g.y: only inputs and parameters can be set (causality output)".into(),
+        ),
+        (
+            refusal(system.set("i.u", f64::NAN)),
+            "set i.u: NaN is not a finite number".into(),
+        ),
+        (
+            refusal(system.set("i.u", f64::INFINITY)),
+            "set i.u: inf is not a finite number".into(),
+        ),
+    ];
+    for (got, expected) in cases {
+        assert_eq!(got, expected);
+    }
+    system.set("i.x0", 1.0).unwrap(); // any parameter before initialization
+    system.initialize().unwrap();
+    assert_eq!(
+        refusal(system.set("i.x0", 2.0)),
+        "set i.x0: a fixed parameter cannot change after initialization (only tunable ones can)"
+    );
+    assert_eq!(system.get("i.x").unwrap(), 1.0, "the refused set changed nothing");
+}
+
+/// The rows `steps` more steps record, from where the system is.
+fn rows_of(system: &mut System, steps: u64) -> Vec<(f64, Vec<f64>)> {
+    let mut memory = Recording::default();
+    system.start(&mut [&mut memory]).unwrap();
+    system.advance(steps, &mut [&mut memory]).unwrap();
+    let columns = memory.values.clone();
+    memory
+        .time
+        .iter()
+        .enumerate()
+        .map(|(row, &t)| (t, columns.iter().map(|c| c[row]).collect()))
+        .collect()
+}
+
+#[test]
+fn a_restored_state_repeats_the_same_future() {
+    let mut system = chain(Options::default());
+    system.set("i.u", 1.0).unwrap();
+    system.initialize().unwrap();
+    system.advance(3, &mut []).unwrap();
+    let saved = system.save_state().unwrap();
+    system.set("i.u", -2.0).unwrap();
+    let first = rows_of(&mut system, 4);
+    let at_end = (
+        system.tick(),
+        system.get("i.x").unwrap(),
+        system.get("i.steps").unwrap(),
+    );
+    system.set("i.u", 5.0).unwrap();
+    system.advance(2, &mut []).unwrap();
+    system.restore_state(saved).unwrap();
+    assert_eq!((system.tick(), system.time()), (3, 0.0 + 3.0 * 0.1));
+    let euler = (0..3).fold(0.5, |x, _| x + 0.1 * 1.0);
+    assert_eq!(system.get("i.x").unwrap(), euler, "the FMU's own state is back");
+    system.set("i.u", -2.0).unwrap();
+    assert_eq!(rows_of(&mut system, 4), first);
+    assert_eq!(
+        (
+            system.tick(),
+            system.get("i.x").unwrap(),
+            system.get("i.steps").unwrap()
+        ),
+        at_end
+    );
+    // The state stays saved until freed.
+    system.restore_state(saved).unwrap();
+    assert_eq!(system.tick(), 3);
+    system.free_state(saved).unwrap();
+    let freed = "restore_state: that state was freed or belongs to another system";
+    assert_eq!(refusal(system.restore_state(saved)), freed);
+    assert_eq!(refusal(system.free_state(saved)), freed);
+    assert_eq!(system.tick(), 3, "the refused restore changed nothing");
+}
+
+#[test]
+fn a_state_is_refused_by_a_system_that_did_not_save_it() {
+    let mut saver = chain(Options::default());
+    saver.initialize().unwrap();
+    let saved = saver.save_state().unwrap();
+    let mut other = chain(Options::default());
+    other.initialize().unwrap();
+    assert_eq!(
+        refusal(other.restore_state(saved)),
+        "restore_state: that state was freed or belongs to another system"
+    );
+}
+
+/// Set in the child process of [`a_dropped_system_frees_its_saved_states_before_its_instances`].
+const CHILD: &str = "COSIM_TEST_DROP_CHILD";
+
+#[test]
+fn a_dropped_system_frees_its_saved_states_before_its_instances() {
+    if std::env::var_os(CHILD).is_some() {
+        // The child: the FMI call trace goes to stderr, which the parent reads.
+        let mut system = chain(Options {
+            log_calls: true,
+            ..Options::default()
+        });
+        system.initialize().unwrap();
+        let kept = system.save_state().unwrap();
+        let freed = system.save_state().unwrap();
+        system.free_state(freed).unwrap();
+        let _ = kept;
+        eprintln!("--- dropping the system");
+        drop(system);
+        return;
+    }
+    let out = std::process::Command::new(std::env::current_exe().unwrap())
+        .args([
+            "--exact",
+            "a_dropped_system_frees_its_saved_states_before_its_instances",
+            "--nocapture",
+        ])
+        .env(CHILD, "1")
+        .output()
+        .expect("the test binary runs itself");
+    let trace = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{trace}");
+    let after_drop: Vec<&str> = trace
+        .lines()
+        .skip_while(|line| *line != "--- dropping the system")
+        .skip(1)
+        .filter(|line| line.starts_with('['))
+        .collect();
+    assert_eq!(
+        after_drop,
+        [
+            "[i] fmi2FreeFMUstate() -> OK",
+            "[g] fmi2FreeFMUstate() -> OK",
+            "[i] fmi2FreeInstance()",
+            "[g] fmi2FreeInstance()",
+        ],
+        "{trace}"
+    );
+}
