@@ -2,7 +2,9 @@
 //! (docs/testing.md). Each crate's mutants run against the tests of every package that
 //! exercises it, not its own tests alone: cargo-mutants' `--test-package` takes that list.
 //! The runs are in place (`--in-place`: the build reuses this workspace's `target/`, one
-//! mutant at a time), in the release profile the tests are built in anyway.
+//! mutant at a time), in the release profile the tests are built in anyway; `cosim`'s
+//! stages, whose tests are the packed-FMU tests of `tests/`, in an incremental release
+//! profile after `cargo xtask package`.
 
 mod gate;
 
@@ -14,14 +16,20 @@ use std::time::{Duration, Instant};
 /// The cargo-mutants release the scores in docs/testing.md were measured with.
 pub const CARGO_MUTANTS_VERSION: &str = "27.1.0";
 
-/// A crate whose mutants are tested, and the packages whose tests can catch them.
+/// A crate (or some of its files) whose mutants are tested, and the packages whose tests
+/// can catch them.
 struct Group {
+    /// For `--crate` and the output folder: the package's name, or the part's.
+    name: &'static str,
     package: &'static str,
     test_packages: &'static [&'static str],
     /// Only these files (globs, cargo-mutants' `-f`); all of the crate when empty.
     files: &'static [&'static str],
     /// How the gate runs this crate's mutants.
     gate: GateRun,
+    /// Its tests are the packed-FMU tests of `tests/` ([`PACKED_TESTS`]), which need
+    /// `cargo xtask package` first and run in the group whatever the run.
+    packed: bool,
 }
 
 /// How `--gate` runs a crate's mutants against its own tests. Most crates' tests take a
@@ -48,6 +56,54 @@ const SIMULATED: GateRun = GateRun {
     most: 8,
     skip: Some("random_call_sequences"),
 };
+
+/// `cosim`'s stages: 5 s of packed-FMU tests a mutant, after an incremental build of the
+/// master (a packed group always builds in [`INCREMENTAL_PROFILE`]: [`packed_arguments`]).
+const PACKED: GateRun = GateRun {
+    release: false,
+    most: 8,
+    skip: None,
+};
+
+/// The release profile with incremental builds (Cargo.toml): a mutant of `cosim` rebuilds
+/// in 4 s instead of a minute, and the tests run at release speed.
+const INCREMENTAL_PROFILE: &str = "release-incremental";
+
+/// The packed-FMU tests that build and step a `System` (the stages' tests), as cargo test
+/// arguments: the master's test systems, its errors and misbehaving FMUs, FMI 3.0 import,
+/// foreign FMUs, the state and value API, and `cosim`'s own tests (its integration test
+/// makes cargo build the `cosim` binary that several of them spawn). The fmpy comparisons
+/// are left out: CI runs them anyway, and they need the venv.
+const PACKED_TESTS: &[&str] = &[
+    "--features",
+    "packed-fmu-tests/packed",
+    "--lib",
+    "--test",
+    "emergency_once",
+    "--test",
+    "master_errors",
+    "--test",
+    "master_algorithms",
+    "--test",
+    "master_hostile",
+    "--test",
+    "master_misbehaving",
+    "--test",
+    "master_hot_loop",
+    "--test",
+    "master_robot",
+    "--test",
+    "fmi3_import",
+    "--test",
+    "foreign_fmus",
+    "--test",
+    "hostile_files",
+    "--test",
+    "system_access",
+    "--",
+    "--skip",
+    "as_in_fmpy",
+];
 
 /// The FMU crates test the physics and the export layer through their FMI functions
 /// (`fmi2-testing` also compares every FMU's generated description with the checked-in
@@ -84,15 +140,43 @@ const GROUPS: &[Group] = &[
         files: &["cosim/src/sweep/metrics.rs"],
         ..group("cosim", &["cosim"])
     },
+    Group {
+        name: "cosim-stages",
+        files: &["cosim/src/system/*.rs"],
+        gate: PACKED,
+        packed: true,
+        ..group("cosim", &["cosim", "packed-fmu-tests"])
+    },
 ];
 
 const fn group(package: &'static str, test_packages: &'static [&'static str]) -> Group {
     Group {
+        name: package,
         package,
         test_packages,
         files: &[],
         gate: QUICK,
+        packed: false,
     }
+}
+
+/// cargo-mutants' arguments for a packed group, and its tests run once unmutated first.
+/// cargo-mutants 27.1 runs its baseline with the mutated package's tests only, which the
+/// packed tests' arguments do not fit, so the baseline is this run instead: an unmutated
+/// failure (FMUs not packed) would otherwise count every mutant caught. It also pays the
+/// first build of the profile outside the mutants' build timeout.
+fn packed_arguments(group: &Group, timeout: u64) -> Result<Vec<String>> {
+    println!("mutation group {}: its packed-FMU tests, unmutated", group.name);
+    run(cargo()
+        .args(["test", "--profile", INCREMENTAL_PROFILE])
+        .args(group.test_packages.iter().flat_map(|p| ["-p", p]))
+        .args(PACKED_TESTS))?;
+    let mut args: Vec<String> = ["--profile", INCREMENTAL_PROFILE, "--baseline", "skip", "--timeout"]
+        .map(String::from)
+        .into();
+    args.extend([timeout.to_string(), "--".into()]);
+    args.extend(PACKED_TESTS.iter().map(|a| a.to_string()));
+    Ok(args)
 }
 
 /// What `cargo xtask mutants` was asked for.
@@ -139,8 +223,8 @@ fn parse(args: &[String]) -> Result<Options> {
             other => return Err(format!("unknown option {other}\n{USAGE}\n{}", gate::USAGE)),
         }
     }
-    if let Some(unknown) = options.crates.iter().find(|c| !GROUPS.iter().any(|g| g.package == *c)) {
-        let known: Vec<&str> = GROUPS.iter().map(|g| g.package).collect();
+    if let Some(unknown) = options.crates.iter().find(|c| !GROUPS.iter().any(|g| g.name == *c)) {
+        let known: Vec<&str> = GROUPS.iter().map(|g| g.name).collect();
         return Err(format!("no mutation group for {unknown}; known: {known:?}"));
     }
     Ok(options)
@@ -188,9 +272,8 @@ fn git(args: &[&str]) -> Result<String> {
 fn run_group(group: &Group, options: &Options, diff: Option<&Path>, out: &Path) -> Result<()> {
     let mut command = cargo();
     command
-        .args(["mutants", "--in-place", "--profile", "release", "--no-shuffle"])
+        .args(["mutants", "--in-place", "--no-shuffle"])
         .args(["-p", group.package, "--test-package", &group.test_packages.join(",")])
-        .args(["--timeout", &options.timeout.to_string()])
         .args(group.files.iter().flat_map(|file| ["-f", file]))
         .arg("--output")
         .arg(out);
@@ -200,14 +283,19 @@ fn run_group(group: &Group, options: &Options, diff: Option<&Path>, out: &Path) 
     if let Some(shard) = &options.shard {
         command.args(["--shard", shard]);
     }
+    // cargo-mutants' own options come before the packed group's `--` and its test arguments.
     command.args(&options.extra);
+    match group.packed {
+        true => command.args(packed_arguments(group, options.timeout)?),
+        false => command.args(["--profile", "release", "--timeout", &options.timeout.to_string()]),
+    };
     let status = command
         .status()
         .map_err(|e| format!("cannot start cargo mutants: {e}"))?;
     // cargo-mutants exits 2 for missed mutants, 3 for timeouts: outcomes, not errors.
     match status.code() {
         Some(0 | 2 | 3) => Ok(()),
-        _ => Err(format!("cargo mutants for {} failed with {status}", group.package)),
+        _ => Err(format!("cargo mutants for {} failed with {status}", group.name)),
     }
 }
 
@@ -270,16 +358,16 @@ pub fn mutants(args: &[String]) -> Result<()> {
     let mut rows = Vec::new();
     for group in GROUPS
         .iter()
-        .filter(|g| options.crates.is_empty() || options.crates.iter().any(|c| c == g.package))
+        .filter(|g| options.crates.is_empty() || options.crates.iter().any(|c| c == g.name))
     {
         if started.elapsed() > options.budget {
-            rows.push((group.package, None));
+            rows.push((group.name, None));
             continue;
         }
-        let out = root.join(group.package);
+        let out = root.join(group.name);
         let _ = std::fs::remove_dir_all(out.join("mutants.out"));
         run_group(group, &options, diff.as_deref(), &out)?;
-        rows.push((group.package, Some(counts(&out))));
+        rows.push((group.name, Some(counts(&out))));
     }
     let table = summary(&rows);
     println!("{table}");
@@ -329,9 +417,13 @@ mod tests {
             "sample-grid",
         ]
         .iter()
-        .chain(&["system-description", "cosim", "fmi2-model-description"])
+        .chain(&["system-description", "cosim", "fmi2-model-description", "tests"])
         .map(|dir| std::fs::read_to_string(workspace_root().join(dir).join("Cargo.toml")).unwrap())
         .collect();
+        let mut names: Vec<&str> = GROUPS.iter().map(|g| g.name).collect();
+        names.sort_unstable();
+        names.dedup();
+        assert_eq!(names.len(), GROUPS.len(), "one name a group: {names:?}");
         for group in GROUPS {
             assert!(group.test_packages.contains(&group.package), "{}", group.package);
             for package in group.test_packages {
@@ -347,5 +439,28 @@ mod tests {
         );
         let error = parse(&["--crate".into(), "nope".into()]).unwrap_err();
         assert!(error.starts_with("no mutation group for nope"), "{error}");
+    }
+
+    /// The packed tests the stages run against exist: each a `[[test]]` of `tests/` or
+    /// `cosim`'s own, so that a renamed test file fails here, not in a three-hour run.
+    #[test]
+    fn the_packed_tests_of_the_stages_exist() {
+        let manifest = std::fs::read_to_string(workspace_root().join("tests/Cargo.toml")).unwrap();
+        let targets = PACKED_TESTS
+            .windows(2)
+            .filter(|pair| pair[0] == "--test")
+            .map(|pair| pair[1]);
+        for target in targets {
+            let own = workspace_root().join("cosim/tests").join(format!("{target}.rs"));
+            assert!(
+                manifest.contains(&format!("name = \"{target}\"")) || own.is_file(),
+                "{target}"
+            );
+        }
+        assert!(
+            GROUPS
+                .iter()
+                .any(|g| g.packed && g.test_packages.contains(&"packed-fmu-tests"))
+        );
     }
 }

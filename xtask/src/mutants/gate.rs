@@ -5,7 +5,7 @@
 //! when one survives that `.cargo/mutants.toml` does not explain, and when an explanation
 //! there no longer names exactly one mutant.
 
-use super::{GROUPS, Group, ensure_cargo_mutants, outcome, write_diff};
+use super::{GROUPS, Group, ensure_cargo_mutants, outcome, packed_arguments, write_diff};
 use crate::{Result, cargo, target_dir, workspace_root};
 use std::path::Path;
 
@@ -13,6 +13,9 @@ use std::path::Path;
 const BASE_FILE: &str = ".ci/mutants-base";
 /// The explained mutants, cargo-mutants' own configuration.
 const EXPLAINED_FILE: &str = ".cargo/mutants.toml";
+/// Seconds a packed group's mutant may test (its baseline is skipped: [`packed_arguments`]);
+/// its tests take 5 s on a quiet machine.
+const PACKED_TIMEOUT: u64 = 120;
 
 struct Options {
     base: Option<String>,
@@ -130,10 +133,16 @@ fn run_sample(group: &Group, diff: &str, shards: usize, out: &Path) -> Result<Ve
     command
         .args(["mutants", "--in-place", "--no-shuffle"])
         .args(selection(group, diff))
-        .args(["--test-package", group.package])
         .args(["--shard", &format!("0/{shards}"), "--sharding", "round-robin"])
         .arg("--output")
         .arg(out);
+    if group.packed {
+        // Its own tests are the packed ones: the group's, whatever the run.
+        command.args(["--test-package", &group.test_packages.join(",")]);
+        command.args(packed_arguments(group, PACKED_TIMEOUT)?);
+    } else {
+        command.args(["--test-package", group.package]);
+    }
     if group.gate.release {
         command.args(["--profile", "release"]);
     }
@@ -145,7 +154,7 @@ fn run_sample(group: &Group, diff: &str, shards: usize, out: &Path) -> Result<Ve
         .map_err(|e| format!("cannot start cargo mutants: {e}"))?;
     // 0: all caught; 2: some missed; 3: some timed out (the tests noticed: they hang).
     if !matches!(status.code(), Some(0 | 2 | 3)) {
-        return Err(format!("cargo mutants for {} failed with {status}", group.package));
+        return Err(format!("cargo mutants for {} failed with {status}", group.name));
     }
     Ok(outcome(out, "missed"))
 }
@@ -190,8 +199,8 @@ pub fn gate(args: &[String]) -> Result<()> {
     let mut missed = Vec::new();
     for (group, count) in counts.iter().filter(|(_, n)| *n > 0) {
         let shards = shards.max(self::shards(*count, group.gate.most));
-        println!("mutation gate: {}: {count} mutants, {}", group.package, sample(shards));
-        missed.extend(run_sample(group, &diff, shards, &root.join(group.package))?);
+        println!("mutation gate: {}: {count} mutants, {}", group.name, sample(shards));
+        missed.extend(run_sample(group, &diff, shards, &root.join(group.name))?);
     }
     match missed.is_empty() {
         true => Ok(()),
