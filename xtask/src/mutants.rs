@@ -108,9 +108,10 @@ const PACKED_TESTS: &[&str] = &[
 /// The FMU crates test the physics and the export layer through their FMI functions
 /// (`fmi2-testing` also compares every FMU's generated description with the checked-in
 /// one); the master's own tests load the system files and model descriptions. Of the
-/// master, the sweep's metrics: the stages that build and step a system (`cosim/src/system/`)
-/// are tested only with packed FMUs (`tests/`, which `cosim`'s own tests cannot load), so
-/// against `cosim`'s tests every one of their mutants survives (docs/testing.md).
+/// master, the sweep's metrics against `cosim`'s tests, and the stages that build and step
+/// a system (`cosim/src/system/`) against the packed-FMU tests (`tests/`): `cosim`'s own
+/// tests cannot load an FMU, so against them every mutant of the stages survives
+/// (docs/testing.md).
 const GROUPS: &[Group] = &[
     group("robot-physics", &["robot-physics", "balancing-robot", "pd-controller"]),
     group(
