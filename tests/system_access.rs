@@ -129,9 +129,31 @@ fn rows_of(system: &mut System, steps: u64) -> Vec<(f64, Vec<f64>)> {
         .collect()
 }
 
+/// The chain with a third instance, h (k = 1), whose input follows a table of the input
+/// file (a zigzag, so that no segment extends another): a restored state must bring the
+/// table's place back too.
+fn chain_with_a_table() -> System {
+    let dir = temp_dir("system-access-table");
+    let csv = dir.join("in.csv");
+    std::fs::write(&csv, "time,h.u\n0,0\n0.25,1\n0.5,0\n0.75,1\n1,0\n").unwrap();
+    let json = CHAIN
+        .replace(
+            r#"{ "path": "{gain}", "name": "g", "parameters": { "k": 2.0 } }"#,
+            r#"{ "path": "{gain}", "name": "g", "parameters": { "k": 2.0 } },
+               { "path": "{gain}", "name": "h" }"#,
+        )
+        .replace(r#""record": ["#, r#""record": ["h.y", "#)
+        .replace(
+            r#""stop_time""#,
+            &format!(r#""input_csv": "{}", "stop_time""#, csv.display()),
+        );
+    cosim::build(&description(&json), Options::default()).expect("the chain with a table builds")
+}
+
 #[test]
 fn a_restored_state_repeats_the_same_future() {
-    let mut system = chain(Options::default());
+    let mut system = chain_with_a_table();
+    assert_eq!(system.columns()[0].name, "h.y");
     system.set("i.u", 1.0).unwrap();
     system.initialize().unwrap();
     system.advance(3, &mut []).unwrap();
@@ -182,37 +204,43 @@ fn a_state_is_refused_by_a_system_that_did_not_save_it() {
     );
 }
 
-/// Set in the child process of [`a_dropped_system_frees_its_saved_states_before_its_instances`].
-const CHILD: &str = "COSIM_TEST_DROP_CHILD";
+/// Set in the child process of a test that reads its own stderr ([`stderr_of`]).
+const CHILD: &str = "COSIM_TEST_STDERR_CHILD";
+
+/// Runs `body` in a child process (this test binary, running only the test `name`) and
+/// returns what it wrote to stderr (the FMI call trace, the log's warnings); in the child
+/// itself, runs `body` and returns `None`.
+fn stderr_of(name: &str, body: impl FnOnce()) -> Option<String> {
+    if std::env::var_os(CHILD).is_some() {
+        body();
+        return None;
+    }
+    let out = std::process::Command::new(std::env::current_exe().unwrap())
+        .args(["--exact", name, "--nocapture"])
+        .env(CHILD, "1")
+        .output()
+        .expect("the test binary runs itself");
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "{stderr}");
+    Some(stderr)
+}
 
 #[test]
 fn a_dropped_system_frees_its_saved_states_before_its_instances() {
-    if std::env::var_os(CHILD).is_some() {
-        // The child: the FMI call trace goes to stderr, which the parent reads.
+    let Some(trace) = stderr_of("a_dropped_system_frees_its_saved_states_before_its_instances", || {
         let mut system = chain(Options {
             log_calls: true,
             ..Options::default()
         });
         system.initialize().unwrap();
-        let kept = system.save_state().unwrap();
+        let _kept = system.save_state().unwrap();
         let freed = system.save_state().unwrap();
         system.free_state(freed).unwrap();
-        let _ = kept;
         eprintln!("--- dropping the system");
         drop(system);
+    }) else {
         return;
-    }
-    let out = std::process::Command::new(std::env::current_exe().unwrap())
-        .args([
-            "--exact",
-            "a_dropped_system_frees_its_saved_states_before_its_instances",
-            "--nocapture",
-        ])
-        .env(CHILD, "1")
-        .output()
-        .expect("the test binary runs itself");
-    let trace = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "{trace}");
+    };
     let after_drop: Vec<&str> = trace
         .lines()
         .skip_while(|line| *line != "--- dropping the system")
@@ -228,5 +256,35 @@ fn a_dropped_system_frees_its_saved_states_before_its_instances() {
             "[g] fmi2FreeInstance()",
         ],
         "{trace}"
+    );
+}
+
+/// A billion base steps get no warning; one more does (`LONG_RUN_STEPS` in cosim).
+#[test]
+fn the_long_run_warning_starts_beyond_a_billion_steps() {
+    let Some(stderr) = stderr_of("the_long_run_warning_starts_beyond_a_billion_steps", || {
+        for stop in ["1e9", "1000000001"] {
+            eprintln!("--- {stop} steps");
+            let json = format!(
+                r#"{{ "fmus": [{{ "path": "{{gain}}", "name": "g" }}], "stop_time": {stop}, "step_size": 1 }}"#
+            );
+            let system = cosim::build(&description(&json), Options::default()).unwrap();
+            eprintln!("built {} steps", system.steps());
+        }
+    }) else {
+        return;
+    };
+    let warnings: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.starts_with("---") || l.contains("WARN"))
+        .collect();
+    assert_eq!(
+        warnings,
+        [
+            "--- 1e9 steps",
+            "--- 1000000001 steps",
+            "WARN: 1000000001 base steps of 1 s from t = 0 to 1000000001: this run will take very long (Ctrl-C ends it and keeps the rows)",
+        ],
+        "{stderr}"
     );
 }

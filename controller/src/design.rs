@@ -690,6 +690,35 @@ mod tests {
         assert!((0.1..0.2).contains(&impulsive), "{impulsive}");
     }
 
+    /// The impulsive limit |w·B|·u_max/(λ·|w·B_d|) with the left eigenvector w found
+    /// apart from the SVD: inverse iteration on Aᵀ just beside the unstable pole.
+    #[test]
+    fn the_impulsive_push_limit_follows_the_unstable_modes_left_eigenvector() {
+        let plant = LinearPlant::default();
+        let (a, b) = plant.continuous();
+        let (_, push) = plant.robot.linearize(Input::Push);
+        let pole = a
+            .complex_eigenvalues()
+            .iter()
+            .map(|z| z.re)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let near = (a.transpose() - Matrix4::identity() * (pole + 1e-6))
+            .try_inverse()
+            .unwrap();
+        let mut w = Vector4::new(1.0, 1.0, 1.0, 1.0);
+        for _ in 0..20 {
+            w = (near * w).normalize();
+        }
+        assert!(
+            (a.transpose() * w - w * pole).norm() < 1e-9,
+            "w is the left eigenvector"
+        );
+        let expected =
+            w.dot(&b).abs() * plant.robot.motor.command_full_scale / (pole * w.dot(&Vector4::from(push)).abs());
+        let limit = ideal_push_limit(&plant, 0.0);
+        assert!((limit - expected).abs() < 1e-9 * expected, "{limit} vs {expected}");
+    }
+
     #[test]
     fn lqr_gains_lose_stability_with_the_ir_latency() {
         let (_, _, lqr_gains) = documented_design();
@@ -740,6 +769,7 @@ mod tests {
     #[test]
     fn docs_show_the_latency_margin_of_the_default_gains() {
         let table = latency_margin_table(&realistic(DEFAULT_GAINS), &MARGIN_TABLE_EXTRAS);
+        assert_eq!(table.lines().count(), 2 + MARGIN_TABLE_EXTRAS.len(), "{table}");
         let docs = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/controller.md")).unwrap();
         assert!(
             docs.contains(&table),
@@ -896,6 +926,116 @@ mod tests {
                 assert_eq!(next[MOTOR_HELD], applied);
             }
         }
+    }
+
+    /// The monodromy matrix is the period's steps in order, a reading arriving at every
+    /// sample k·ir_hold + ir_latency (its doc), here with a latency that is no multiple of
+    /// the hold and a motor refresh that divides neither.
+    #[test]
+    fn the_monodromy_takes_each_reading_where_its_latency_brings_it() {
+        let closed_loop = ClosedLoop {
+            ir_hold: 10,
+            ir_latency: 23,
+            motor_refresh: 4,
+            ..realistic(DEFAULT_GAINS)
+        };
+        assert_eq!(closed_loop.samples_per_period(), 20);
+        let arrives = |sample: usize| (sample as i64 - 23).rem_euclid(10) == 0;
+        assert_eq!((0..20).filter(|&s| arrives(s)).collect::<Vec<_>>(), [3, 13]);
+        let n = CLOSED_LOOP_STATES + 23;
+        let by_hand = (0..20).fold(DMatrix::identity(n, n), |phi, sample| {
+            closed_loop.step_matrix(arrives(sample), sample % 4 == 0) * phi
+        });
+        let by_hand = closed_loop
+            .law
+            .without_unused_integrals(by_hand, [POSITION_INTEGRAL, TILT_INTEGRAL]);
+        assert_eq!(closed_loop.monodromy(), by_hand);
+    }
+
+    #[test]
+    fn the_first_simplex_scales_each_coordinate_by_1_2_or_sets_a_zero_to_1() {
+        // No iteration: the best of `first` and the vertices one coordinate off it.
+        assert_eq!(minimise(|x: &[f64; 2]| -x[1], [0.0, 2.0], 0), [0.0, 2.0 * 1.2]);
+        assert_eq!(minimise(|x: &[f64; 2]| -x[0], [0.0, 2.0], 0), [1.0, 2.0]);
+        assert_eq!(minimise(|x: &[f64; 2]| x[0] + x[1], [0.0, 2.0], 0), [0.0, 2.0]);
+    }
+
+    #[test]
+    fn nelder_mead_finds_the_minimum_of_a_bowl() {
+        let bowl = |x: &[f64; 3]| (x[0] - 1.0).powi(2) + 10.0 * (x[1] + 2.0).powi(2) + (x[2] - 3.0).powi(2) * 0.5;
+        let found = minimise(bowl, [0.3, 0.4, 0.5], SEARCH_ITERATIONS);
+        for (got, expected) in found.iter().zip([1.0, -2.0, 3.0]) {
+            assert!((got - expected).abs() < 1e-6, "{found:?}");
+        }
+        let few = minimise(bowl, [0.3, 0.4, 0.5], 10);
+        assert!(
+            bowl(&few) < bowl(&[0.3, 0.4, 0.5]) && bowl(&few) > bowl(&found),
+            "{few:?}"
+        );
+    }
+
+    #[test]
+    fn the_worst_decay_is_that_of_the_law_asked_for_on_the_slowest_loop() {
+        let wrong = Gains {
+            k_tilt: -DEFAULT_GAINS.k_tilt,
+            ..DEFAULT_GAINS
+        };
+        let loops = [realistic(DEFAULT_GAINS), realistic(DEFAULT_GAINS).ideal()];
+        let decays = loops.map(|l| {
+            ClosedLoop {
+                law: Law::Fig5(wrong),
+                ..l
+            }
+            .decay_rate()
+        });
+        assert_eq!(worst_decay(&loops, |_| Law::Fig5(wrong)), decays[0].max(decays[1]));
+        assert!(worst_decay(&loops, |_| Law::Fig5(wrong)) > 0.0);
+    }
+
+    #[test]
+    fn the_design_loops_are_the_realistic_one_its_ideal_twin_the_reserve_and_the_battery_ends() {
+        let base = realistic(DEFAULT_GAINS);
+        let loops = design_loops(base);
+        let fields = |l: &ClosedLoop| {
+            (
+                l.ir_hold,
+                l.ir_latency,
+                l.motor_refresh,
+                l.plant.robot.motor.battery_voltage,
+            )
+        };
+        let nominal = base.plant.robot.motor.battery_voltage;
+        assert_eq!(
+            loops.each_ref().map(fields),
+            [
+                (38, 38, 20, nominal),
+                (1, 0, 1, nominal),
+                (38, 38 + LATENCY_RESERVE, 20, nominal),
+                (38, 38, 20, nominal * (BATTERY_RANGE[0] / nominal)),
+                (38, 38, 20, nominal * (BATTERY_RANGE[1] / nominal)),
+            ]
+        );
+    }
+
+    /// Restarts end at the first that gains less than 1e-9: on a bowl the first run reaches
+    /// the bottom, so the second gains nothing and is the last (two runs' evaluations, where
+    /// eight restarts would take four times as many).
+    #[test]
+    fn converge_restarts_until_a_restart_gains_nothing() {
+        let evaluations = std::cell::Cell::new(0);
+        let bowl = |x: &[f64; 2]| {
+            evaluations.set(evaluations.get() + 1);
+            (x[0] - 1.0).powi(2) + 4.0 * (x[1] + 0.5).powi(2) - 1.0
+        };
+        let found = converge(bowl, [3.0, 2.0]);
+        assert!(
+            (found[0] - 1.0).abs() < 1e-6 && (found[1] + 0.5).abs() < 1e-6,
+            "{found:?}"
+        );
+        let converged = evaluations.replace(0);
+        minimise(bowl, [3.0, 2.0], SEARCH_ITERATIONS);
+        let one_run = evaluations.get();
+        assert!(converged < 4 * one_run, "{converged} evaluations, {one_run} in one run");
     }
 
     #[test]
