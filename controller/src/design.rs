@@ -934,14 +934,14 @@ mod tests {
     #[test]
     fn the_monodromy_takes_each_reading_where_its_latency_brings_it() {
         let closed_loop = ClosedLoop {
-            ir_hold: 10,
+            ir_hold: 5,
             ir_latency: 23,
             motor_refresh: 4,
             ..realistic(DEFAULT_GAINS)
         };
         assert_eq!(closed_loop.samples_per_period(), 20);
-        let arrives = |sample: usize| (sample as i64 - 23).rem_euclid(10) == 0;
-        assert_eq!((0..20).filter(|&s| arrives(s)).collect::<Vec<_>>(), [3, 13]);
+        let arrives = |sample: usize| (sample as i64 - 23).rem_euclid(5) == 0;
+        assert_eq!((0..20).filter(|&s| arrives(s)).collect::<Vec<_>>(), [3, 8, 13, 18]);
         let n = CLOSED_LOOP_STATES + 23;
         let by_hand = (0..20).fold(DMatrix::identity(n, n), |phi, sample| {
             closed_loop.step_matrix(arrives(sample), sample % 4 == 0) * phi
