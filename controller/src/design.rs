@@ -974,6 +974,15 @@ mod tests {
         );
     }
 
+    /// Far from the minimum a reflection better than the best vertex is expanded, so the
+    /// simplex doubles its stride: 20 steps travel from 1 past 100 (reflections alone, of
+    /// the first simplex's 0.2, would reach about 5).
+    #[test]
+    fn nelder_mead_expands_towards_a_far_minimum() {
+        let found = minimise(|x: &[f64; 1]| (x[0] - 1000.0).powi(2), [1.0], 20);
+        assert!(found[0] > 100.0, "{found:?}");
+    }
+
     #[test]
     fn the_worst_decay_is_that_of_the_law_asked_for_on_the_slowest_loop() {
         let wrong = Gains {
