@@ -1034,7 +1034,7 @@ mod tests {
         let evaluations = std::cell::Cell::new(0);
         let bowl = |x: &[f64; 2]| {
             evaluations.set(evaluations.get() + 1);
-            (x[0] - 1.0).powi(2) + 4.0 * (x[1] + 0.5).powi(2) - 1.0
+            (x[0] - 1.0).powi(2) + 4.0 * (x[1] + 0.5).powi(2) + 1.0
         };
         let found = converge(bowl, [3.0, 2.0]);
         assert!(
