@@ -643,6 +643,8 @@ mod tests {
         let (_, k, lqr_gains) = documented_design();
         let (realistic, g) = default_design(LinearPlant::default(), DEFAULT_ALPHA).unwrap();
         println!("K = {:?}, LQR gains = {lqr_gains:?}, searched = {g:?}", k.as_slice());
+        assert_eq!(realistic.law, Law::Fig5(g), "the loop returned runs the gains returned");
+        assert_eq!((realistic.ir_hold, realistic.ir_latency), (38, 38));
         let loops = design_loops(realistic);
         let shipped_searched = worst_decay(&loops[..3], |_| Law::Fig5(DEFAULT_GAINS));
         assert!(
@@ -974,6 +976,43 @@ mod tests {
         );
     }
 
+    /// One step on the simplex a = (0, 0), b = (1, 0), w = (0, 1) (costs 0, 1, 3), whose
+    /// trial points are exact: the reflection r = (1, −1), the expansion e = (1.5, −2), the
+    /// contraction k = (0.25, 0.5), and the shrunk b, w = (0.5, 0), (0, 0.5). `trials` are
+    /// the costs of the points the step may ask for; any other point asked for fails.
+    fn one_step(trials: &[([f64; 2], f64)]) -> Vec<[f64; 2]> {
+        let known = [([0.0, 0.0], 0.0), ([1.0, 0.0], 1.0), ([0.0, 1.0], 3.0)];
+        let cost = |p: &[f64; 2]| {
+            let found = known.iter().chain(trials).find(|(q, _)| q == p);
+            found.unwrap_or_else(|| panic!("the step asked for {p:?}")).1
+        };
+        // Unsorted: the step sorts by cost first.
+        let mut simplex = [[0.0, 1.0], [1.0, 0.0], [0.0, 0.0]].map(|v| (v, cost(&v)));
+        nelder_mead_iteration(&mut simplex, &cost);
+        simplex.iter().map(|(vertex, _)| *vertex).collect()
+    }
+
+    #[test]
+    fn a_nelder_mead_step_reflects_expands_contracts_or_shrinks_by_the_rules() {
+        let (a, b) = ([0.0, 0.0], [1.0, 0.0]);
+        let (r, e, k) = ([1.0, -1.0], [1.5, -2.0], [0.25, 0.5]);
+        // r better than the best: expanded, e kept when better still, else r.
+        assert_eq!(one_step(&[(r, -1.0), (e, -2.0)]), [a, b, e]);
+        assert_eq!(one_step(&[(r, -1.0), (e, -1.0)]), [a, b, r]);
+        // r no better than the best but better than the second worst: r, without expanding.
+        assert_eq!(one_step(&[(r, 0.5)]), [a, b, r]);
+        assert_eq!(one_step(&[(r, 0.0)]), [a, b, r], "a tie with the best is not expanded");
+        // r no better than the second worst: contracted, k kept when better than w.
+        assert_eq!(one_step(&[(r, 1.0), (k, 2.5)]), [a, b, k], "a tie with b is contracted");
+        assert_eq!(one_step(&[(r, 2.0), (k, 2.5)]), [a, b, k]);
+        // k no better than w: every vertex halfway to the best.
+        let shrunk = [([0.5, 0.0], 0.7), ([0.0, 0.5], 0.8)];
+        assert_eq!(
+            one_step(&[&[(r, 2.0), (k, 3.0)], &shrunk[..]].concat()),
+            [a, [0.5, 0.0], [0.0, 0.5]]
+        );
+    }
+
     /// Far from the minimum a reflection better than the best vertex is expanded, so the
     /// simplex doubles its stride: 20 steps travel from 1 past 100 (reflections alone, of
     /// the first simplex's 0.2, would reach about 5).
@@ -1023,6 +1062,43 @@ mod tests {
                 (38, 38, 20, nominal * (BATTERY_RANGE[0] / nominal)),
                 (38, 38, 20, nominal * (BATTERY_RANGE[1] / nominal)),
             ]
+        );
+    }
+
+    /// retune is its doc's two searches: first the loop and its ideal twin, then from there
+    /// with the reserve loop, [`LATENCY_RESERVE`] samples more IR latency, as well. On a
+    /// loop of one sample a period (a reading and a command every sample, 2 samples of
+    /// latency) so that it takes a second, on the two tilt gains.
+    #[test]
+    fn retune_searches_the_loop_and_its_ideal_twin_then_adds_the_reserve() {
+        let quick = ClosedLoop {
+            ir_hold: 1,
+            ir_latency: 2,
+            motor_refresh: 1,
+            ..realistic(DEFAULT_GAINS)
+        };
+        let law = |v: &[f64; 2]| {
+            Law::Fig5(Gains {
+                k_tilt: v[0],
+                k_tilt_rate: v[1],
+                ..DEFAULT_GAINS
+            })
+        };
+        let start = [DEFAULT_GAINS.k_tilt, DEFAULT_GAINS.k_tilt_rate];
+        let reserve = ClosedLoop {
+            ir_latency: 2 + LATENCY_RESERVE,
+            ..quick
+        };
+        let two = |v: &[f64; 2]| worst_decay(&[quick, quick.ideal()], |_| law(v));
+        let three = |v: &[f64; 2]| worst_decay(&[quick, quick.ideal(), reserve], |_| law(v));
+        let expected = minimise(three, minimise(two, start, SEARCH_ITERATIONS), SEARCH_ITERATIONS);
+        let retuned = retune(&quick, start, law);
+        assert_eq!(retuned, expected);
+        assert!(
+            three(&retuned) < three(&start),
+            "{} vs {}",
+            three(&retuned),
+            three(&start)
         );
     }
 
