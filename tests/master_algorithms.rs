@@ -257,3 +257,98 @@ fn without_the_initial_exchange_an_input_waits_for_its_slow_source_to_step() {
     assert_eq!(g2[..3], [15.0, 15.0, 15.0]);
     assert_eq!((g2[3], g1[2]), (3.0 * g1[2], 2.0 * ramp_at(0)));
 }
+
+#[test]
+fn multi_rate_jacobi_publishes_every_third_step_when_the_multiple_is_three() {
+    let (_, memory) = run(&chain("jacobi", r#", "step_multiple": 3"#).replace("0.8", "0.9"));
+    let (g1, g2) = (memory.series("g1.y").unwrap(), memory.series("g2.y").unwrap());
+    assert_eq!(memory.time.len(), 10);
+    for step in 0..10 {
+        // g2 steps from ticks 3(j - 1) on g1.y there and publishes at 3j.
+        let expected = if step < 3 {
+            3.0 * (2.0 * ramp_at(0))
+        } else {
+            3.0 * g1[3 * (step / 3 - 1)]
+        };
+        assert_eq!(g2[step], expected, "g2.y at step {step}");
+    }
+}
+
+/// A NaN output is reported at the time it was read, the end of the step that made it,
+/// under either algorithm.
+#[test]
+fn a_non_finite_output_is_refused_at_the_end_of_its_step_under_both_algorithms() {
+    for algorithm in ["jacobi", "gauss-seidel"] {
+        let json = format!(
+            r#"{{ "fmus": [{{ "path": "{}", "name": "m", "parameters": {{ "mode": 9, "at": 0.5 }} }}],
+                 "stop_time": 1, "step_size": 0.1, "algorithm": "{algorithm}" }}"#,
+            misbehaving()
+        );
+        let options = cosim::Options {
+            non_finite: cosim::instance::NonFinite::Error,
+            ..cosim::Options::default()
+        };
+        let mut system = cosim::build(&description(&json), options).unwrap();
+        let error = system.run(&mut []).unwrap_err().to_string();
+        assert_eq!(
+            error, "instance 'm': fmi2GetReal returned NaN for 'y' at t = 0.6000000000000001 (--non-finite error)",
+            "{algorithm}"
+        );
+    }
+}
+
+/// a and b in a loop at initialization (`y(t0) = k·u(t0)`), from the start values a.u = 8,
+/// b.u = 3 (the outputs first read from them).
+fn initial_loop(k_a: f64) -> String {
+    format!(
+        r#"{{
+        "fmus": [
+            {{ "path": "{{gain}}", "name": "a", "parameters": {{ "k": {k_a} }}, "start": {{ "u": 8.0 }} }},
+            {{ "path": "{{gain}}", "name": "b", "parameters": {{ "k": 0.5 }}, "start": {{ "u": 3.0 }} }}
+        ],
+        "connections": ["a.y -> b.u", "b.y -> a.u"],
+        "record": ["a.y", "b.y"],
+        "stop_time": 0.2, "step_size": 0.1
+    }}"#
+    )
+}
+
+/// With a loop gain of 1 the first pass brings the outputs to a pair that holds (a.y =
+/// 2·b.y), and the second pass finds them unchanged: two passes, each setting a's input
+/// once, where a pass that stopped at the first change or never compared would take one
+/// or a hundred.
+#[test]
+fn the_initial_exchange_passes_through_a_loop_until_its_outputs_settle() {
+    let name = "the_initial_exchange_passes_through_a_loop_until_its_outputs_settle";
+    let Some(trace) = stderr_of(name, || {
+        let options = cosim::Options {
+            log_calls: true,
+            ..cosim::Options::default()
+        };
+        let mut system = cosim::build(&description(&initial_loop(2.0)), options).unwrap();
+        let mut memory = cosim::Recording::default();
+        system.run(&mut [&mut memory]).unwrap();
+        let (a, b) = (memory.series("a.y").unwrap()[0], memory.series("b.y").unwrap()[0]);
+        assert_eq!(a, 2.0 * b, "a consistent pair at t0");
+        assert!(a != 16.0, "the loop was passed through, not left at the start values");
+    }) else {
+        return;
+    };
+    let initialization: Vec<&str> = trace
+        .lines()
+        .skip_while(|line| !line.starts_with("[a] fmi2EnterInitializationMode"))
+        .take_while(|line| !line.starts_with("[a] fmi2ExitInitializationMode"))
+        .filter(|line| line.starts_with("[a] fmi2SetReal"))
+        .collect();
+    assert_eq!(initialization.len(), 2, "{trace}");
+}
+
+#[test]
+fn an_initial_loop_that_does_not_settle_is_refused_by_name() {
+    // A loop gain of −1: the outputs change sign with every pass.
+    let error = error_of(&initial_loop(-2.0));
+    assert_eq!(
+        error,
+        "initialization: the algebraic loop through 'a', 'b' does not settle in 100 passes (its connected outputs still change); break it with a delay, or set \"initial_exchange\": false"
+    );
+}

@@ -204,27 +204,6 @@ fn a_state_is_refused_by_a_system_that_did_not_save_it() {
     );
 }
 
-/// Set in the child process of a test that reads its own stderr ([`stderr_of`]).
-const CHILD: &str = "COSIM_TEST_STDERR_CHILD";
-
-/// Runs `body` in a child process (this test binary, running only the test `name`) and
-/// returns what it wrote to stderr (the FMI call trace, the log's warnings); in the child
-/// itself, runs `body` and returns `None`.
-fn stderr_of(name: &str, body: impl FnOnce()) -> Option<String> {
-    if std::env::var_os(CHILD).is_some() {
-        body();
-        return None;
-    }
-    let out = std::process::Command::new(std::env::current_exe().unwrap())
-        .args(["--exact", name, "--nocapture"])
-        .env(CHILD, "1")
-        .output()
-        .expect("the test binary runs itself");
-    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert!(out.status.success(), "{stderr}");
-    Some(stderr)
-}
-
 #[test]
 fn a_dropped_system_frees_its_saved_states_before_its_instances() {
     let Some(trace) = stderr_of("a_dropped_system_frees_its_saved_states_before_its_instances", || {

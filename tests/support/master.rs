@@ -140,3 +140,24 @@ pub fn limit_file_size(command: &mut std::process::Command, bytes: u64) {
         });
     }
 }
+
+/// Set in the child process of a test that reads its own stderr ([`stderr_of`]).
+const CHILD: &str = "COSIM_TEST_STDERR_CHILD";
+
+/// Runs `body` in a child process (this test binary, running only the test `name`) and
+/// returns what it wrote to stderr (the FMI call trace, the log's warnings); in the child
+/// itself, runs `body` and returns `None`.
+pub fn stderr_of(name: &str, body: impl FnOnce()) -> Option<String> {
+    if std::env::var_os(CHILD).is_some() {
+        body();
+        return None;
+    }
+    let out = std::process::Command::new(std::env::current_exe().unwrap())
+        .args(["--exact", name, "--nocapture"])
+        .env(CHILD, "1")
+        .output()
+        .expect("the test binary runs itself");
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "{stderr}");
+    Some(stderr)
+}
