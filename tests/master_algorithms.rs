@@ -122,17 +122,23 @@ fn multi_rate_gauss_seidel_steps_the_slow_instance_every_second_step() {
     assert_eq!(g1[3], 2.0 * ramp_at(2));
 }
 
+/// g2 steps every `multiple` ticks, from ticks m(j − 1) on g1.y there, and publishes at
+/// mj (12 steps: a whole number of slow steps for both multiples).
 #[test]
 fn multi_rate_jacobi_publishes_outputs_when_the_slow_step_ends() {
-    let (_, memory) = run(&chain("jacobi", r#", "step_multiple": 2"#));
-    let (g1, g2) = (memory.series("g1.y").unwrap(), memory.series("g2.y").unwrap());
-    for step in 0..9 {
-        let expected = if step < 2 {
-            3.0 * (2.0 * ramp_at(0))
-        } else {
-            3.0 * g1[2 * (step / 2 - 1)]
-        };
-        assert_eq!(g2[step], expected, "g2.y at step {step}");
+    for multiple in [2, 3] {
+        let json = chain("jacobi", &format!(r#", "step_multiple": {multiple}"#)).replace("0.8", "1.2");
+        let (_, memory) = run(&json);
+        let (g1, g2) = (memory.series("g1.y").unwrap(), memory.series("g2.y").unwrap());
+        assert_eq!(memory.time.len(), 13);
+        for step in 0..13 {
+            let expected = if step < multiple {
+                3.0 * (2.0 * ramp_at(0))
+            } else {
+                3.0 * g1[multiple * (step / multiple - 1)]
+            };
+            assert_eq!(g2[step], expected, "multiple {multiple}: g2.y at step {step}");
+        }
     }
 }
 
@@ -256,22 +262,6 @@ fn without_the_initial_exchange_an_input_waits_for_its_slow_source_to_step() {
     // g1's first step (0 -> 0.2) is read at tick 2: until then g2.u is 5, not g1's initial 2.
     assert_eq!(g2[..3], [15.0, 15.0, 15.0]);
     assert_eq!((g2[3], g1[2]), (3.0 * g1[2], 2.0 * ramp_at(0)));
-}
-
-#[test]
-fn multi_rate_jacobi_publishes_every_third_step_when_the_multiple_is_three() {
-    let (_, memory) = run(&chain("jacobi", r#", "step_multiple": 3"#).replace("0.8", "0.9"));
-    let (g1, g2) = (memory.series("g1.y").unwrap(), memory.series("g2.y").unwrap());
-    assert_eq!(memory.time.len(), 10);
-    for step in 0..10 {
-        // g2 steps from ticks 3(j - 1) on g1.y there and publishes at 3j.
-        let expected = if step < 3 {
-            3.0 * (2.0 * ramp_at(0))
-        } else {
-            3.0 * g1[3 * (step / 3 - 1)]
-        };
-        assert_eq!(g2[step], expected, "g2.y at step {step}");
-    }
 }
 
 /// A NaN output is reported at the time it was read, the end of the step that made it,
