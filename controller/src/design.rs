@@ -976,26 +976,26 @@ mod tests {
         );
     }
 
-    /// One step on the simplex a = (0, 0), b = (1, 0), w = (0, 1) (costs 0, 1, 3), whose
-    /// trial points are exact: the reflection r = (1, −1), the expansion e = (1.5, −2), the
-    /// contraction k = (0.25, 0.5), and the shrunk b, w = (0.5, 0), (0, 0.5). `trials` are
+    /// One step on the simplex a = (1, 1), b = (2, 1), w = (1, 2) (costs 0, 1, 3), whose
+    /// trial points are exact: the reflection r = (2, 0), the expansion e = (2.5, −1), the
+    /// contraction k = (1.25, 1.5), and the shrunk b, w = (1.5, 1), (1, 1.5). `trials` are
     /// the costs of the points the step may ask for; any other point asked for fails.
     fn one_step(trials: &[([f64; 2], f64)]) -> Vec<[f64; 2]> {
-        let known = [([0.0, 0.0], 0.0), ([1.0, 0.0], 1.0), ([0.0, 1.0], 3.0)];
+        let known = [([1.0, 1.0], 0.0), ([2.0, 1.0], 1.0), ([1.0, 2.0], 3.0)];
         let cost = |p: &[f64; 2]| {
             let found = known.iter().chain(trials).find(|(q, _)| q == p);
             found.unwrap_or_else(|| panic!("the step asked for {p:?}")).1
         };
         // Unsorted: the step sorts by cost first.
-        let mut simplex = [[0.0, 1.0], [1.0, 0.0], [0.0, 0.0]].map(|v| (v, cost(&v)));
+        let mut simplex = [[1.0, 2.0], [2.0, 1.0], [1.0, 1.0]].map(|v| (v, cost(&v)));
         nelder_mead_iteration(&mut simplex, &cost);
         simplex.iter().map(|(vertex, _)| *vertex).collect()
     }
 
     #[test]
     fn a_nelder_mead_step_reflects_expands_contracts_or_shrinks_by_the_rules() {
-        let (a, b) = ([0.0, 0.0], [1.0, 0.0]);
-        let (r, e, k) = ([1.0, -1.0], [1.5, -2.0], [0.25, 0.5]);
+        let (a, b) = ([1.0, 1.0], [2.0, 1.0]);
+        let (r, e, k) = ([2.0, 0.0], [2.5, -1.0], [1.25, 1.5]);
         // r better than the best: expanded, e kept when better still, else r.
         assert_eq!(one_step(&[(r, -1.0), (e, -2.0)]), [a, b, e]);
         assert_eq!(one_step(&[(r, -1.0), (e, -1.0)]), [a, b, r]);
@@ -1006,11 +1006,9 @@ mod tests {
         assert_eq!(one_step(&[(r, 1.0), (k, 2.5)]), [a, b, k], "a tie with b is contracted");
         assert_eq!(one_step(&[(r, 2.0), (k, 2.5)]), [a, b, k]);
         // k no better than w: every vertex halfway to the best.
-        let shrunk = [([0.5, 0.0], 0.7), ([0.0, 0.5], 0.8)];
-        assert_eq!(
-            one_step(&[&[(r, 2.0), (k, 3.0)], &shrunk[..]].concat()),
-            [a, [0.5, 0.0], [0.0, 0.5]]
-        );
+        let (b_shrunk, w_shrunk) = ([1.5, 1.0], [1.0, 1.5]);
+        let trials = [(r, 2.0), (k, 3.0), (b_shrunk, 0.7), (w_shrunk, 0.8)];
+        assert_eq!(one_step(&trials), [a, b_shrunk, w_shrunk]);
     }
 
     /// Far from the minimum a reflection better than the best vertex is expanded, so the
