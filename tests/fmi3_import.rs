@@ -354,23 +354,97 @@ fn the_clocked_controller_runs_bit_for_bit_as_the_plain_one() {
 fn a_clock_that_ticks_between_communication_points_is_refused() {
     let dir = temp_dir("clock-off-grid");
     let system = robot_system(&dir, FMI3_PLANT, FMI3_CLOCKED_CONTROLLER);
-    let args = [
-        "run",
-        &system,
-        "--no-plot",
-        "--stop",
-        "0.1",
-        "--param",
-        "controller.sample_period=0.0015",
-    ];
-    let (ok, _, stderr) = run_cosim(&args, &root());
-    assert!(!ok);
+    // Half a step off, and a ten-thousandth of one (beyond the 1e-9 relative of rounding).
+    for period in ["0.0015", "0.0020001"] {
+        let parameter = format!("controller.sample_period={period}");
+        let args = ["run", &system, "--no-plot", "--stop", "0.1", "--param", &parameter];
+        let (ok, _, stderr) = run_cosim(&args, &root());
+        assert!(!ok);
+        let refusal = format!(
+            "instance 'controller': clock 'sample' ticks every {period} s from {period} s after the start, not on the instance's communication points (every 0.001 s): choose a step that divides its interval and shift"
+        );
+        assert!(stderr.contains(&refusal), "{stderr}");
+    }
+}
+
+/// An instance that steps every second base step ticks on its own communication points:
+/// its clock's interval of two of its steps is four base steps, as the plain controller's
+/// sample at the same step multiple.
+#[test]
+fn a_clocked_instance_with_a_step_multiple_runs_as_the_plain_one() {
+    let mut runs = Vec::new();
+    for controller in [FMI3_CONTROLLER, FMI3_CLOCKED_CONTROLLER] {
+        let dir = temp_dir("clock-multiple");
+        let system = robot_system(&dir, FMI3_PLANT, controller);
+        let text = std::fs::read_to_string(&system).unwrap();
+        let slower = text.replace(
+            r#""name": "controller" }"#,
+            r#""name": "controller", "step_multiple": 2 }"#,
+        );
+        assert_ne!(text, slower);
+        std::fs::write(&system, slower).unwrap();
+        let csv = dir.join("results.csv");
+        let args = ["run", &system, "-o", csv.to_str().unwrap(), "--no-plot", "--stop", "1"];
+        let extra = ["--param", "controller.sample_period=0.004"];
+        let (ok, _, stderr) = run_cosim(&[&args[..], &extra[..]].concat(), &root());
+        assert!(ok, "{controller}: {stderr}");
+        runs.push(std::fs::read_to_string(&csv).unwrap());
+    }
     assert!(
-        stderr.contains(
-            "instance 'controller': clock 'sample' ticks every 0.0015 s from 0.0015 s after the start, not on the instance's communication points (every 0.001 s): choose a step that divides its interval and shift"
-        ),
-        "{stderr}"
+        runs[0] == runs[1],
+        "at step_multiple 2 the clocked controller differs from the plain one"
     );
+}
+
+/// The clocked controller with the `clocks` attribute taken off the variable `name` in its
+/// model description (the binary as packed).
+fn clocked_controller_with_unclocked(dir: &Path, name: &str) -> String {
+    let packed = packed_fmu_tests::packed_path(FMI3_CLOCKED_CONTROLLER);
+    let mut archive = zip::ZipArchive::new(std::fs::File::open(packed).unwrap()).unwrap();
+    let mut entries = Vec::new();
+    for index in 0..archive.len() {
+        let mut entry = archive.by_index(index).unwrap();
+        let mut data = Vec::new();
+        std::io::Read::read_to_end(&mut entry, &mut data).unwrap();
+        if entry.name() == "modelDescription.xml" {
+            let text = String::from_utf8(data).unwrap();
+            let line = text.lines().find(|l| l.contains(&format!(r#"name="{name}""#))).unwrap();
+            let edited = text.replace(line, &line.replace(r#" clocks="1000001""#, ""));
+            assert_ne!(edited, text, "{name} was clocked");
+            data = edited.into_bytes();
+        }
+        entries.push((entry.name().to_string(), data));
+    }
+    let path = dir.join(format!("unclocked-{name}.fmu"));
+    let entries: Vec<(&str, &[u8])> = entries.iter().map(|(n, d)| (n.as_str(), d.as_slice())).collect();
+    system_description::test_models::write_zip(&path, &entries);
+    path.display().to_string()
+}
+
+/// Every input and output of a clocked instance that the system exchanges must be clocked;
+/// one it neither connects nor records may be left unclocked.
+#[test]
+fn an_exchanged_variable_the_clock_does_not_clock_is_refused_by_name() {
+    let dir = temp_dir("unclocked");
+    let build = |unclocked: &str| {
+        let json = format!(
+            r#"{{ "fmus": [
+                {{ "path": "{}", "name": "plant" }},
+                {{ "path": "{}", "name": "controller" }}
+            ],
+            "connections": ["plant -> controller", "controller.motor_command -> plant.motor_command"],
+            "record": ["controller.tilt"], "stop_time": 0.01, "step_size": 0.001 }}"#,
+            fmu(FMI3_PLANT),
+            clocked_controller_with_unclocked(&dir, unclocked)
+        );
+        cosim::build(&description(&json), cosim::Options::default()).map(|_| ())
+    };
+    build("tilt_rate").expect("an output that nothing reads may be unclocked");
+    let tail = "is not clocked by clock 'sample': cosim exchanges a clocked FMU's inputs and outputs at its clock's ticks only";
+    for (unclocked, what) in [("tilt", "output"), ("ir_front_left", "input")] {
+        let error = build(unclocked).unwrap_err().to_string();
+        assert_eq!(error, format!("instance 'controller': {what} '{unclocked}' {tail}"));
+    }
 }
 
 /// The calls of a clocked instance: Event Mode only for it, the clock's timing asked in

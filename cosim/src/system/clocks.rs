@@ -198,8 +198,9 @@ mod tests {
     fn ticks_fall_every_interval_from_the_shift_in_base_steps() {
         let mut clock = runnable("c", &clock(Causality::Input, "fixed", None)).unwrap();
         assert!(!clock.ticks_at(0), "no ticks before the schedule is known");
-        clock.schedule = Some(Schedule { first: 6, every: 4 });
+        // A first tick that is no multiple of the interval (nor half of one).
+        clock.schedule = Some(Schedule { first: 5, every: 4 });
         let ticks: Vec<u64> = (0..20).filter(|&tick| clock.ticks_at(tick)).collect();
-        assert_eq!(ticks, [6, 10, 14, 18]);
+        assert_eq!(ticks, [5, 9, 13, 17]);
     }
 }
