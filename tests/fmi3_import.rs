@@ -396,9 +396,9 @@ fn a_clocked_instance_with_a_step_multiple_runs_as_the_plain_one() {
     );
 }
 
-/// The clocked controller with the `clocks` attribute taken off the variable `name` in its
-/// model description (the binary as packed).
-fn clocked_controller_with_unclocked(dir: &Path, name: &str) -> String {
+/// The clocked controller (the binary as packed) with its model description edited, as
+/// `dir/<file>`.
+fn edited_clocked_controller(dir: &Path, file: &str, edit: impl Fn(&str) -> String) -> String {
     let packed = packed_fmu_tests::packed_path(FMI3_CLOCKED_CONTROLLER);
     let mut archive = zip::ZipArchive::new(std::fs::File::open(packed).unwrap()).unwrap();
     let mut entries = Vec::new();
@@ -408,17 +408,44 @@ fn clocked_controller_with_unclocked(dir: &Path, name: &str) -> String {
         std::io::Read::read_to_end(&mut entry, &mut data).unwrap();
         if entry.name() == "modelDescription.xml" {
             let text = String::from_utf8(data).unwrap();
-            let line = text.lines().find(|l| l.contains(&format!(r#"name="{name}""#))).unwrap();
-            let edited = text.replace(line, &line.replace(r#" clocks="1000001""#, ""));
-            assert_ne!(edited, text, "{name} was clocked");
+            let edited = edit(&text);
+            assert_ne!(edited, text, "{file}: the edit changed nothing");
             data = edited.into_bytes();
         }
         entries.push((entry.name().to_string(), data));
     }
-    let path = dir.join(format!("unclocked-{name}.fmu"));
+    let path = dir.join(file);
     let entries: Vec<(&str, &[u8])> = entries.iter().map(|(n, d)| (n.as_str(), d.as_slice())).collect();
     system_description::test_models::write_zip(&path, &entries);
     path.display().to_string()
+}
+
+/// The clocked controller with the `clocks` attribute taken off the variable `name`.
+fn clocked_controller_with_unclocked(dir: &Path, name: &str) -> String {
+    edited_clocked_controller(dir, &format!("unclocked-{name}.fmu"), |text| {
+        let line = text.lines().find(|l| l.contains(&format!(r#"name="{name}""#))).unwrap();
+        text.replace(line, &line.replace(r#" clocks="1000001""#, ""))
+    })
+}
+
+/// A clock whose interval rounds to no step at all (here one the description declares,
+/// 1e-13 s) would tick once and never again: refused as off the grid.
+#[test]
+fn a_clock_of_less_than_one_step_is_refused() {
+    let dir = temp_dir("tiny-clock");
+    let controller = edited_clocked_controller(&dir, "tiny.fmu", |text| {
+        text.replace(
+            r#"intervalVariability="fixed"/>"#,
+            r#"intervalVariability="constant" intervalDecimal="1e-13"/>"#,
+        )
+    });
+    let system = robot_system(&dir, FMI3_PLANT, FMI3_CLOCKED_CONTROLLER);
+    let text = std::fs::read_to_string(&system).unwrap();
+    std::fs::write(&system, text.replace(&fmu(FMI3_CLOCKED_CONTROLLER), &controller)).unwrap();
+    let (ok, _, stderr) = run_cosim(&["run", &system, "--no-plot", "--stop", "0.01"], &root());
+    assert!(!ok);
+    let refusal = "instance 'controller': clock 'sample' ticks every 0.0000000000001 s from 0 s after the start, not on the instance's communication points (every 0.001 s)";
+    assert!(stderr.contains(refusal), "{stderr}");
 }
 
 /// Every input and output of a clocked instance that the system exchanges must be clocked;
