@@ -29,6 +29,7 @@ fn a_system_reports_its_counts_names_and_current_values() {
         (system.steps(), system.rows(), system.tick(), system.time()),
         (10, 6, 0, 0.0)
     );
+    assert!(!system.at_stop_time());
     assert_eq!(system.stepping_order(), ["i", "g"]);
     assert_eq!(system.connections(), [("i.x".to_string(), "g.u".to_string())]);
     let columns: Vec<&str> = system.columns().iter().map(|c| c.name.as_str()).collect();
@@ -40,6 +41,7 @@ fn a_system_reports_its_counts_names_and_current_values() {
     system.run(&mut [&mut memory]).unwrap();
     assert_eq!(memory.time.len() as u64, system.rows());
     assert_eq!((system.tick(), system.time()), (10, 0.0 + 10.0 * 0.1));
+    assert!(system.at_stop_time());
     assert_eq!(system.value("g.y"), memory.series("g.y").unwrap().last().copied());
     assert_eq!(system.value("i.x"), None, "not recorded");
 }
@@ -265,5 +267,48 @@ fn the_long_run_warning_starts_beyond_a_billion_steps() {
             "WARN: 1000000001 base steps of 1 s from t = 0 to 1000000001: this run will take very long (Ctrl-C ends it and keeps the rows)",
         ],
         "{stderr}"
+    );
+}
+
+/// FMU logging is on for every instance with the global option (`--fmu-logging`), and for
+/// an instance whose description entry asks for it without.
+#[test]
+fn fmu_logging_is_on_for_every_instance_or_for_the_one_that_asks() {
+    let Some(trace) = stderr_of("fmu_logging_is_on_for_every_instance_or_for_the_one_that_asks", || {
+        let every = Options {
+            log_calls: true,
+            fmu_logging: true,
+            ..Options::default()
+        };
+        eprintln!("--- every instance");
+        chain(every);
+        eprintln!("--- g asks");
+        let asking = CHAIN.replace(r#""name": "g","#, r#""name": "g", "logging": true,"#);
+        let options = Options {
+            log_calls: true,
+            ..Options::default()
+        };
+        cosim::build(&description(&asking), options).unwrap();
+    }) else {
+        return;
+    };
+    let instantiations: Vec<&str> = trace
+        .lines()
+        .filter(|l| l.starts_with("---") || l.contains("fmi2Instantiate"))
+        .collect();
+    let call = |name: &str, on: bool| {
+        format!("[{name}] fmi2Instantiate(instanceName=\"{name}\", fmuType=fmi2CoSimulation, loggingOn={on}) -> OK")
+    };
+    assert_eq!(
+        instantiations,
+        [
+            "--- every instance".to_string(),
+            call("i", true),
+            call("g", true),
+            "--- g asks".to_string(),
+            call("i", false),
+            call("g", true),
+        ],
+        "{trace}"
     );
 }

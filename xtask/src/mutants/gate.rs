@@ -123,10 +123,10 @@ fn selection<'a>(group: &'a Group, diff: &'a str) -> Vec<&'a str> {
 }
 
 /// One shard (`0/shards`, round-robin: every shards-th mutant) of a group's mutants in the
-/// change, against the crate's own tests; returns the missed ones. In the dev profile
-/// unless the group's tests need release ([`GateRun`]): its incremental builds take a
-/// mutant in seconds instead of a minute (20 s for the description crate in release, 2 s
-/// in dev).
+/// change, against the crate's own tests (a packed group's: the packed-FMU tests); returns
+/// the missed ones. In the dev profile unless the group's tests need release ([`GateRun`]):
+/// its incremental builds take a mutant in seconds instead of a minute (20 s for the
+/// description crate in release, 2 s in dev).
 fn run_sample(group: &Group, diff: &str, shards: usize, out: &Path) -> Result<Vec<String>> {
     let _ = std::fs::remove_dir_all(out.join("mutants.out"));
     let mut command = cargo();
