@@ -29,6 +29,14 @@ fn robot_system(dir: &Path, plant: &str, controller: &str) -> String {
     path.display().to_string()
 }
 
+/// The file at `path` with `from` replaced by `to`, which must change it.
+fn rewrite(path: &str, from: &str, to: &str) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let rewritten = text.replace(from, to);
+    assert_ne!(rewritten, text, "{path} holds no {from}");
+    std::fs::write(path, rewritten).unwrap();
+}
+
 /// `cosim run` of the robot with these FMUs and `args` after its output, which must
 /// succeed: the CSV and what it wrote on stderr.
 fn run_robot_output(name: &str, plant: &str, controller: &str, args: &[&str]) -> (String, String) {
@@ -376,13 +384,11 @@ fn a_clocked_instance_with_a_step_multiple_runs_as_the_plain_one() {
     for controller in [FMI3_CONTROLLER, FMI3_CLOCKED_CONTROLLER] {
         let dir = temp_dir("clock-multiple");
         let system = robot_system(&dir, FMI3_PLANT, controller);
-        let text = std::fs::read_to_string(&system).unwrap();
-        let slower = text.replace(
+        rewrite(
+            &system,
             r#""name": "controller" }"#,
             r#""name": "controller", "step_multiple": 2 }"#,
         );
-        assert_ne!(text, slower);
-        std::fs::write(&system, slower).unwrap();
         let csv = dir.join("results.csv");
         let args = ["run", &system, "-o", csv.to_str().unwrap(), "--no-plot", "--stop", "1"];
         let extra = ["--param", "controller.sample_period=0.004"];
@@ -440,8 +446,7 @@ fn a_clock_of_less_than_one_step_is_refused() {
         )
     });
     let system = robot_system(&dir, FMI3_PLANT, FMI3_CLOCKED_CONTROLLER);
-    let text = std::fs::read_to_string(&system).unwrap();
-    std::fs::write(&system, text.replace(&fmu(FMI3_CLOCKED_CONTROLLER), &controller)).unwrap();
+    rewrite(&system, &fmu(FMI3_CLOCKED_CONTROLLER), &controller);
     let (ok, _, stderr) = run_cosim(&["run", &system, "--no-plot", "--stop", "0.01"], &root());
     assert!(!ok);
     let refusal = "instance 'controller': clock 'sample' ticks every 0.0000000000001 s from 0 s after the start, not on the instance's communication points (every 0.001 s)";

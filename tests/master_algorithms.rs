@@ -311,11 +311,7 @@ fn initial_loop(k_a: f64) -> String {
 fn the_initial_exchange_passes_through_a_loop_until_its_outputs_settle() {
     let name = "the_initial_exchange_passes_through_a_loop_until_its_outputs_settle";
     let Some(trace) = stderr_of(name, || {
-        let options = cosim::Options {
-            log_calls: true,
-            ..cosim::Options::default()
-        };
-        let mut system = cosim::build(&description(&initial_loop(2.0)), options).unwrap();
+        let mut system = cosim::build(&description(&initial_loop(2.0)), tracing_calls()).unwrap();
         let mut memory = cosim::Recording::default();
         system.run(&mut [&mut memory]).unwrap();
         let (a, b) = (memory.series("a.y").unwrap()[0], memory.series("b.y").unwrap()[0]);

@@ -209,10 +209,7 @@ fn a_state_is_refused_by_a_system_that_did_not_save_it() {
 #[test]
 fn a_dropped_system_frees_its_saved_states_before_its_instances() {
     let Some(trace) = stderr_of("a_dropped_system_frees_its_saved_states_before_its_instances", || {
-        let mut system = chain(Options {
-            log_calls: true,
-            ..Options::default()
-        });
+        let mut system = chain(tracing_calls());
         system.initialize().unwrap();
         let _kept = system.save_state().unwrap();
         let freed = system.save_state().unwrap();
@@ -249,8 +246,7 @@ fn the_long_run_warning_starts_beyond_a_billion_steps() {
             let json = format!(
                 r#"{{ "fmus": [{{ "path": "{{gain}}", "name": "g" }}], "stop_time": {stop}, "step_size": 1 }}"#
             );
-            let system = cosim::build(&description(&json), Options::default()).unwrap();
-            eprintln!("built {} steps", system.steps());
+            cosim::build(&description(&json), Options::default()).unwrap();
         }
     }) else {
         return;
@@ -275,20 +271,14 @@ fn the_long_run_warning_starts_beyond_a_billion_steps() {
 #[test]
 fn fmu_logging_is_on_for_every_instance_or_for_the_one_that_asks() {
     let Some(trace) = stderr_of("fmu_logging_is_on_for_every_instance_or_for_the_one_that_asks", || {
-        let every = Options {
-            log_calls: true,
-            fmu_logging: true,
-            ..Options::default()
-        };
         eprintln!("--- every instance");
-        chain(every);
+        chain(Options {
+            fmu_logging: true,
+            ..tracing_calls()
+        });
         eprintln!("--- g asks");
         let asking = CHAIN.replace(r#""name": "g","#, r#""name": "g", "logging": true,"#);
-        let options = Options {
-            log_calls: true,
-            ..Options::default()
-        };
-        cosim::build(&description(&asking), options).unwrap();
+        cosim::build(&description(&asking), tracing_calls()).unwrap();
     }) else {
         return;
     };

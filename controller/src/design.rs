@@ -579,11 +579,7 @@ pub fn latency_margin_table(closed_loop: &ClosedLoop, extra_latencies: &[usize])
 pub fn ideal_push_limit(plant: &LinearPlant, duration: f64) -> f64 {
     let (state_matrix, command_input) = plant.continuous();
     let (_, push_input) = plant.robot.linearize(Input::Push);
-    let pole = state_matrix
-        .complex_eigenvalues()
-        .iter()
-        .map(|z| z.re)
-        .fold(f64::NEG_INFINITY, f64::max);
+    let pole = unstable_pole(&state_matrix);
     // The left eigenvector: the null direction of Aᵀ − λI, its last right singular vector.
     let shifted = state_matrix.transpose() - Matrix4::identity() * pole;
     let svd = shifted.svd(false, true);
@@ -601,6 +597,15 @@ pub fn ideal_push_limit(plant: &LinearPlant, duration: f64) -> f64 {
     } else {
         catch_up / pole
     }
+}
+
+/// The largest real part of the eigenvalues of A: the upright robot's falling mode.
+fn unstable_pole(state_matrix: &Matrix4<f64>) -> f64 {
+    state_matrix
+        .complex_eigenvalues()
+        .iter()
+        .map(|z| z.re)
+        .fold(f64::NEG_INFINITY, f64::max)
 }
 
 #[cfg(test)]
@@ -699,11 +704,7 @@ mod tests {
         let plant = LinearPlant::default();
         let (a, b) = plant.continuous();
         let (_, push) = plant.robot.linearize(Input::Push);
-        let pole = a
-            .complex_eigenvalues()
-            .iter()
-            .map(|z| z.re)
-            .fold(f64::NEG_INFINITY, f64::max);
+        let pole = unstable_pole(&a);
         let near = (a.transpose() - Matrix4::identity() * (pole + 1e-6))
             .try_inverse()
             .unwrap();

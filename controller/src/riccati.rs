@@ -232,6 +232,11 @@ mod tests {
     use super::*;
     use crate::testing::close;
 
+    /// A 1 × 1 matrix.
+    fn scalar(value: f64) -> DMatrix<f64> {
+        DMatrix::from_element(1, 1, value)
+    }
+
     /// A double integrator: the continuous LQR with Q = I, R = 1 is known in closed form,
     /// K = (1, √3).
     #[test]
@@ -247,8 +252,7 @@ mod tests {
     #[test]
     fn discrete_scalar_matches_the_quadratic() {
         let (a, b, q, r) = (1.2, 0.5, 2.0, 0.3);
-        let m = |v: f64| DMatrix::from_element(1, 1, v);
-        let solution = dare(&m(a), &m(b), &m(q), &m(r)).unwrap();
+        let solution = dare(&scalar(a), &scalar(b), &scalar(q), &scalar(r)).unwrap();
         let (qa, qb, qc) = (b * b, r * (1.0 - a * a) - q * b * b, -q * r);
         let x = (-qb + (qb * qb - 4.0 * qa * qc).sqrt()) / (2.0 * qa);
         assert!((solution.cost[0] - x).abs() < 1e-12 * x, "{} vs {x}", solution.cost[0]);
@@ -270,19 +274,30 @@ mod tests {
     #[test]
     fn the_residuals_are_the_equations_errors_over_the_sum_of_their_terms_sizes() {
         // Scalars a = 1, b = 2, q = 3, r = 4 at x = 0.5 (no solution of either).
-        let m = |v: f64| DMatrix::from_element(1, 1, v);
         let (a, b, q, r, x) = (1.0, 2.0, 3.0, 4.0, 0.5);
         // Continuous: 2ax − x²b²/r + q over 2|ax| + x²b²/r + |q|.
         let (linear, quadratic) = (a * x, x * x * b * b / r);
         let continuous = (2.0 * linear - quadratic + q) / (2.0 * linear + quadratic + q);
-        assert!(close(care_residual(&m(a), &m(b), &m(q), &m(r), &m(x)), continuous));
+        assert!(close(
+            care_residual(&scalar(a), &scalar(b), &scalar(q), &scalar(r), &scalar(x)),
+            continuous
+        ));
         // Discrete: a²x − a²x²b²/(r + b²x) + q − x over the sum of the four terms' sizes.
         let (propagated, correction) = (a * a * x, a * a * x * x * b * b / (r + b * b * x));
         let discrete = (propagated - correction + q - x) / (propagated + correction + q + x);
-        assert!(close(dare_residual(&m(a), &m(b), &m(q), &m(r), &m(x)), discrete));
+        assert!(close(
+            dare_residual(&scalar(a), &scalar(b), &scalar(q), &scalar(r), &scalar(x)),
+            discrete
+        ));
         // A singular R (or R + BᵀXB) has no residual to speak of.
-        assert_eq!(care_residual(&m(a), &m(b), &m(q), &m(0.0), &m(x)), f64::INFINITY);
-        assert_eq!(dare_residual(&m(a), &m(0.0), &m(q), &m(0.0), &m(x)), f64::INFINITY);
+        assert_eq!(
+            care_residual(&scalar(a), &scalar(b), &scalar(q), &scalar(0.0), &scalar(x)),
+            f64::INFINITY
+        );
+        assert_eq!(
+            dare_residual(&scalar(a), &scalar(0.0), &scalar(q), &scalar(0.0), &scalar(x)),
+            f64::INFINITY
+        );
     }
 
     /// A scalar continuous system: 2ax − x²b²/r + q = 0 has the stabilising root
@@ -290,8 +305,7 @@ mod tests {
     #[test]
     fn continuous_scalar_matches_the_quadratic() {
         let (a, b, q, r) = (0.7, 1.5, 2.0, 0.4);
-        let m = |v: f64| DMatrix::from_element(1, 1, v);
-        let solution = care(&m(a), &m(b), &m(q), &m(r)).unwrap();
+        let solution = care(&scalar(a), &scalar(b), &scalar(q), &scalar(r)).unwrap();
         let x = r * (a + (a * a + b * b * q / r).sqrt()) / (b * b);
         assert!(close(solution.cost[0], x), "{} vs {x}", solution.cost[0]);
         assert!(close(solution.gain[0], b * x / r));
@@ -328,8 +342,10 @@ mod tests {
     fn a_refusal_reads_as_its_reason() {
         let refusal = NoSolution("R is singular".into());
         assert_eq!(refusal.to_string(), "R is singular");
-        let m = |v: f64| DMatrix::from_element(1, 1, v);
-        assert_eq!(care(&m(1.0), &m(1.0), &m(1.0), &m(0.0)).unwrap_err(), refusal);
+        assert_eq!(
+            care(&scalar(1.0), &scalar(1.0), &scalar(1.0), &scalar(0.0)).unwrap_err(),
+            refusal
+        );
     }
 
     /// The robot's own LQR (docs/controller.md: Q = diag(20000, 100, 0, 0), R = 1), whose X

@@ -141,6 +141,15 @@ pub fn limit_file_size(command: &mut std::process::Command, bytes: u64) {
     }
 }
 
+/// The options of `--log-fmi-calls`: every FMI call traced on stderr (read it with
+/// [`stderr_of`]).
+pub fn tracing_calls() -> Options {
+    Options {
+        log_calls: true,
+        ..Options::default()
+    }
+}
+
 /// Set in the child process of a test that reads its own stderr ([`stderr_of`]).
 const CHILD: &str = "COSIM_TEST_STDERR_CHILD";
 

@@ -58,7 +58,8 @@ const SIMULATED: GateRun = GateRun {
 };
 
 /// `cosim`'s stages: 5 s of packed-FMU tests a mutant, after an incremental build of the
-/// master (a packed group always builds in [`INCREMENTAL_PROFILE`]: [`packed_arguments`]).
+/// master (a packed group always builds in [`INCREMENTAL_PROFILE`]: [`packed_arguments`];
+/// of this only `most` applies).
 const PACKED: GateRun = GateRun {
     release: false,
     most: 8,
@@ -66,7 +67,7 @@ const PACKED: GateRun = GateRun {
 };
 
 /// The release profile with incremental builds (Cargo.toml): a mutant of `cosim` rebuilds
-/// in 4 s instead of a minute, and the tests run at release speed.
+/// in 4 to 9 s (measured on the stages' run), and the tests run at release speed.
 const INCREMENTAL_PROFILE: &str = "release-incremental";
 
 /// The packed-FMU tests that build and step a `System` (the stages' tests), as cargo test
@@ -161,23 +162,28 @@ const fn group(package: &'static str, test_packages: &'static [&'static str]) ->
     }
 }
 
-/// cargo-mutants' arguments for a packed group, and its tests run once unmutated first.
-/// cargo-mutants 27.1 runs its baseline with the mutated package's tests only, which the
-/// packed tests' arguments do not fit, so the baseline is this run instead: an unmutated
-/// failure (FMUs not packed) would otherwise count every mutant caught. It also pays the
-/// first build of the profile outside the mutants' build timeout.
-fn packed_arguments(group: &Group, timeout: u64) -> Result<Vec<String>> {
+/// A packed group's tests, run once unmutated before its mutants. cargo-mutants 27.1 runs
+/// its baseline with the mutated package's tests only, which the packed tests' arguments
+/// do not fit, so this run is the baseline instead ([`packed_arguments`] skips cargo-mutants'
+/// own): an unmutated failure (FMUs not packed) would otherwise count every mutant caught.
+/// It also pays the first build of the profile outside the mutants' build timeout.
+fn packed_baseline(group: &Group) -> Result<()> {
     println!("mutation group {}: its packed-FMU tests, unmutated", group.name);
     run(cargo()
         .args(["test", "--profile", INCREMENTAL_PROFILE])
         .args(group.test_packages.iter().flat_map(|p| ["-p", p]))
-        .args(PACKED_TESTS))?;
+        .args(PACKED_TESTS))
+}
+
+/// cargo-mutants' arguments for a packed group, after [`packed_baseline`] has passed: its
+/// profile, no baseline of its own, `timeout` seconds a mutant, and the packed tests.
+fn packed_arguments(timeout: u64) -> Vec<String> {
     let mut args: Vec<String> = ["--profile", INCREMENTAL_PROFILE, "--baseline", "skip", "--timeout"]
         .map(String::from)
         .into();
     args.extend([timeout.to_string(), "--".into()]);
     args.extend(PACKED_TESTS.iter().map(|a| a.to_string()));
-    Ok(args)
+    args
 }
 
 /// What `cargo xtask mutants` was asked for.
@@ -286,10 +292,12 @@ fn run_group(group: &Group, options: &Options, diff: Option<&Path>, out: &Path) 
     }
     // cargo-mutants' own options come before the packed group's `--` and its test arguments.
     command.args(&options.extra);
-    match group.packed {
-        true => command.args(packed_arguments(group, options.timeout)?),
-        false => command.args(["--profile", "release", "--timeout", &options.timeout.to_string()]),
-    };
+    if group.packed {
+        packed_baseline(group)?;
+        command.args(packed_arguments(options.timeout));
+    } else {
+        command.args(["--profile", "release", "--timeout", &options.timeout.to_string()]);
+    }
     let status = command
         .status()
         .map_err(|e| format!("cannot start cargo mutants: {e}"))?;

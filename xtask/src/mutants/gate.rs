@@ -5,7 +5,7 @@
 //! when one survives that `.cargo/mutants.toml` does not explain, and when an explanation
 //! there no longer names exactly one mutant.
 
-use super::{GROUPS, Group, ensure_cargo_mutants, outcome, packed_arguments, write_diff};
+use super::{GROUPS, Group, ensure_cargo_mutants, outcome, packed_arguments, packed_baseline, write_diff};
 use crate::{Result, cargo, target_dir, workspace_root};
 use std::path::Path;
 
@@ -13,8 +13,8 @@ use std::path::Path;
 const BASE_FILE: &str = ".ci/mutants-base";
 /// The explained mutants, cargo-mutants' own configuration.
 const EXPLAINED_FILE: &str = ".cargo/mutants.toml";
-/// Seconds a packed group's mutant may test (its baseline is skipped: [`packed_arguments`]);
-/// its tests take 5 s on a quiet machine.
+/// Seconds a packed group's mutant may test (cargo-mutants' baseline, which would set the
+/// timeout, is skipped: [`packed_baseline`]); its tests take 5 s on a quiet machine.
 const PACKED_TIMEOUT: u64 = 120;
 
 struct Options {
@@ -138,8 +138,9 @@ fn run_sample(group: &Group, diff: &str, shards: usize, out: &Path) -> Result<Ve
         .arg(out);
     if group.packed {
         // Its own tests are the packed ones: the group's, whatever the run.
+        packed_baseline(group)?;
         command.args(["--test-package", &group.test_packages.join(",")]);
-        command.args(packed_arguments(group, PACKED_TIMEOUT)?);
+        command.args(packed_arguments(PACKED_TIMEOUT));
     } else {
         command.args(["--test-package", group.package]);
     }
