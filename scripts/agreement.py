@@ -317,12 +317,20 @@ def main():
     parser.add_argument("--fmu-dir", required=True, help="the packed FMUs and BalancingRobotSystem.ssp")
     parser.add_argument("--case", action="append", choices=[c.name for c in CASES], help="run only these (repeatable)")
     parser.add_argument("--markdown", help="write the table here (docs/agreement.md)")
-    parser.add_argument("--work", help="folder for the result files (default: a temporary one)")
+    parser.add_argument("--work", help="folder to keep the result files in (default: a temporary one, removed after)")
     parser.add_argument("--stop", type=float, default=10.0)
     parser.add_argument("--step", type=float, default=1e-3)
     args = parser.parse_args()
-    work = args.work or tempfile.mkdtemp(prefix="agreement_")
-    os.makedirs(work, exist_ok=True)
+    if args.work:
+        os.makedirs(args.work, exist_ok=True)
+        return run_cases(args, args.work)
+    # About 90 MB of result files per run: gone after it, so that runs do not fill the disk.
+    with tempfile.TemporaryDirectory(prefix="agreement_") as work:
+        return run_cases(args, work)
+
+
+def run_cases(args, work):
+    """Every case of every installed tool, results in `work`; the exit status."""
     places = prepare(work, os.path.abspath(args.fmu_dir), args.stop, args.step)
     rows, not_run = [], []
     for tool in dict.fromkeys(c.tool for c in CASES):

@@ -62,7 +62,7 @@ fn pid_removes_the_position_offset_of_a_constant_load_that_pd_leaves() {
 fn the_mode_table_in_the_docs_is_the_scripts_output() {
     use packed_fmu_tests::{cosim_binary, cross_tool::python, root};
     packed_fmu_tests::packed_path("PDController.fmu");
-    let folder = packed_fmu_tests::cross_tool::scratch("mode-comparison");
+    let folder = packed_fmu_tests::scratch("mode-comparison");
     let out = std::process::Command::new(python())
         .arg(root().join("scripts/mode_comparison.py"))
         .arg("--cosim")

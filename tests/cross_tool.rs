@@ -6,8 +6,9 @@
 //! (worst deviation per variable, where, and by how much it left its band) is the panic
 //! message.
 
-use packed_fmu_tests::cross_tool::{fmu_dir, python, run, run_or_report, scratch, script};
+use packed_fmu_tests::cross_tool::{fmu_dir, python, run, run_or_report, script};
 use packed_fmu_tests::root;
+use packed_fmu_tests::scratch;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 

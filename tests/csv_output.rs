@@ -4,8 +4,9 @@
 
 use cosim::system_description::SystemDescription;
 use cosim::{CsvRecorder, FmuSet, Observer, Options, Recording, System};
-use packed_fmu_tests::cross_tool::{python, run, scratch};
+use packed_fmu_tests::cross_tool::{python, run};
 use packed_fmu_tests::root;
+use packed_fmu_tests::scratch;
 
 /// Runs the realistic golden system (noise, IR hold, backlash: Reals, Integers and a
 /// Boolean of every size) into memory and into `csv` in the same run.
@@ -20,7 +21,8 @@ fn run_into(csv: &std::path::Path) -> Recording {
 
 #[test]
 fn every_value_reads_back_bit_for_bit() {
-    let csv = scratch("csv_bits").join("run.csv");
+    let dir = scratch("csv_bits");
+    let csv = dir.join("run.csv");
     let memory = run_into(&csv);
     let table = cosim::csv::Table::read(&csv).unwrap();
     let names: Vec<&str> = memory.columns.iter().map(|c| c.name.as_str()).collect();
@@ -39,7 +41,8 @@ fn every_value_reads_back_bit_for_bit() {
 
 #[test]
 fn a_recording_writes_the_bytes_of_the_csv_recorder() {
-    let csv = scratch("csv_recording").join("run.csv");
+    let dir = scratch("csv_recording");
+    let csv = dir.join("run.csv");
     let memory = run_into(&csv);
     let mut written = Vec::new();
     memory.write_csv(&mut written, false).unwrap();

@@ -6,6 +6,7 @@
 //! and Booleans (C `bool` in FMI 3.0).
 
 use packed_fmu_tests::master::*;
+use packed_fmu_tests::scratch;
 use std::path::Path;
 
 const FMI2_PLANT: &str = "BalancingRobot.fmu";
@@ -40,7 +41,7 @@ fn rewrite(path: &str, from: &str, to: &str) {
 /// `cosim run` of the robot with these FMUs and `args` after its output, which must
 /// succeed: the CSV and what it wrote on stderr.
 fn run_robot_output(name: &str, plant: &str, controller: &str, args: &[&str]) -> (String, String) {
-    let dir = temp_dir(name);
+    let dir = scratch(name);
     let system = robot_system(&dir, plant, controller);
     let csv = dir.join("results.csv");
     let args = [&["run", &system, "-o", csv.to_str().unwrap(), "--no-plot"][..], args].concat();
@@ -149,7 +150,7 @@ fn info_names_the_version_and_the_platform() {
 
 #[test]
 fn the_ssp_of_the_fmi3_pair_runs_as_the_fmi2_ssp() {
-    let dir = temp_dir("fmi3-ssp");
+    let dir = scratch("fmi3-ssp");
     let run = |ssp: &str, name: &str| {
         let csv = dir.join(name);
         let args = ["run", ssp, "-o", csv.to_str().unwrap(), "--no-plot", "--stop", "2"];
@@ -242,7 +243,7 @@ fn every_wire_type_crosses_between_fmi3_instances_as_between_fmi2_ones() {
 /// are the FMI 2.0 build's.
 #[test]
 fn a_connected_enumeration_crosses_between_fmi3_instances_through_int64() {
-    let dir = temp_dir("fmi3-enumeration");
+    let dir = scratch("fmi3-enumeration");
     let run = |feedthrough: &str| {
         let json = format!(
             r#"{{ "fmus": [
@@ -285,7 +286,7 @@ fn a_connected_enumeration_crosses_between_fmi3_instances_through_int64() {
 /// system refers to it: here a Float32 output added to the FMI 3.0 Gain's description.
 #[test]
 fn an_fmi3_variable_of_another_type_is_refused_by_name() {
-    let dir = temp_dir("fmi3-float32");
+    let dir = scratch("fmi3-float32");
     let original = std::fs::read(fmu("fmi3/test/Gain.fmu")).unwrap();
     let mut archive = zip::ZipArchive::new(std::io::Cursor::new(original)).unwrap();
     let mut entries: Vec<(String, Vec<u8>)> = Vec::new();
@@ -360,7 +361,7 @@ fn the_clocked_controller_runs_bit_for_bit_as_the_plain_one() {
 /// name before the first step, with the times.
 #[test]
 fn a_clock_that_ticks_between_communication_points_is_refused() {
-    let dir = temp_dir("clock-off-grid");
+    let dir = scratch("clock-off-grid");
     let system = robot_system(&dir, FMI3_PLANT, FMI3_CLOCKED_CONTROLLER);
     // Half a step off, and a ten-thousandth of one (beyond the 1e-9 relative of rounding).
     for period in ["0.0015", "0.0020001"] {
@@ -382,7 +383,7 @@ fn a_clock_that_ticks_between_communication_points_is_refused() {
 fn a_clocked_instance_with_a_step_multiple_runs_as_the_plain_one() {
     let mut runs = Vec::new();
     for controller in [FMI3_CONTROLLER, FMI3_CLOCKED_CONTROLLER] {
-        let dir = temp_dir("clock-multiple");
+        let dir = scratch("clock-multiple");
         let system = robot_system(&dir, FMI3_PLANT, controller);
         rewrite(
             &system,
@@ -438,7 +439,7 @@ fn clocked_controller_with_unclocked(dir: &Path, name: &str) -> String {
 /// 1e-13 s) would tick once and never again: refused as off the grid.
 #[test]
 fn a_clock_of_less_than_one_step_is_refused() {
-    let dir = temp_dir("tiny-clock");
+    let dir = scratch("tiny-clock");
     let controller = edited_clocked_controller(&dir, "tiny.fmu", |text| {
         text.replace(
             r#"intervalVariability="fixed"/>"#,
@@ -457,7 +458,7 @@ fn a_clock_of_less_than_one_step_is_refused() {
 /// one it neither connects nor records may be left unclocked.
 #[test]
 fn an_exchanged_variable_the_clock_does_not_clock_is_refused_by_name() {
-    let dir = temp_dir("unclocked");
+    let dir = scratch("unclocked");
     let build = |unclocked: &str| {
         let json = format!(
             r#"{{ "fmus": [

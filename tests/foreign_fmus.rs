@@ -5,6 +5,7 @@
 
 use packed_fmu_tests::cross_tool::{run as run_command, script};
 use packed_fmu_tests::master::*;
+use packed_fmu_tests::{Scratch, scratch};
 use std::path::Path;
 
 fn feedthrough() -> String {
@@ -12,8 +13,8 @@ fn feedthrough() -> String {
 }
 
 /// `cosim simulate Feedthrough.fmu ARGS` in a fresh folder with `input` as in.csv.
-fn simulate(name: &str, input: Option<&str>, args: &[&str]) -> (Outcome, std::path::PathBuf) {
-    let dir = temp_dir(&format!("{name}-input"));
+fn simulate(name: &str, input: Option<&str>, args: &[&str]) -> (Outcome, Scratch) {
+    let dir = scratch(&format!("{name}-input"));
     let csv = dir.join("in.csv");
     let mut all = vec!["simulate".to_string(), feedthrough()];
     if let Some(text) = input {
@@ -200,7 +201,7 @@ fn an_input_file_that_leaves_inputs_out_or_jumps_between_points_is_warned_about(
 
 #[test]
 fn an_fmi_1_0_fmu_is_refused_as_such() {
-    let dir = temp_dir("fmi1");
+    let dir = scratch("fmi1");
     let fmu = dir.join("old.fmu");
     let xml = r#"<?xml version="1.0"?><fmiModelDescription fmiVersion="1.0" modelName="old" modelIdentifier="old" guid="g">
         <ModelVariables><ScalarVariable name="time" valueReference="0" causality="internal"><Real/></ScalarVariable></ModelVariables>

@@ -4,7 +4,7 @@
 //! once, and a file above its cap is refused with its size and the cap. The files are made
 //! here, in fresh folders.
 
-use packed_fmu_tests::master::temp_dir;
+use packed_fmu_tests::scratch;
 use std::path::{Path, PathBuf};
 use std::process::Output;
 use std::time::{Duration, Instant};
@@ -60,7 +60,7 @@ const STUDY: &str = r#"{ "system": "SYSTEM", "stop_time": 0.01,
 
 #[test]
 fn devices_fifos_and_folders_are_refused_before_they_are_read() {
-    let dir = temp_dir("files-kinds");
+    let dir = scratch("files-kinds");
     let fifo = fifo(&dir.join("fifo.json"));
     let fifo = fifo.to_str().unwrap();
     let device = "/dev/zero: is a character device, not a regular file";
@@ -97,7 +97,7 @@ fn devices_fifos_and_folders_are_refused_before_they_are_read() {
 
 #[test]
 fn files_above_their_cap_are_refused_with_their_size() {
-    let dir = temp_dir("files-caps");
+    let dir = scratch("files-caps");
     let padding = " ".repeat(16 << 20);
     let big = |name: &str, text: &str| {
         std::fs::write(dir.join(name), format!("{padding}{text}")).unwrap();
@@ -132,7 +132,7 @@ fn files_above_their_cap_are_refused_with_their_size() {
 
 #[test]
 fn a_byte_order_mark_does_not_stop_a_json_file() {
-    let dir = temp_dir("files-bom");
+    let dir = scratch("files-bom");
     let system = format!("\u{feff}{{ \"extends\": \"{}\", \"stop_time\": 0.01 }}", robot());
     std::fs::write(dir.join("s.json"), system).unwrap();
     std::fs::write(

@@ -3,7 +3,8 @@
 //! and its exact gain margins of the sampled loop against closed-loop `cosim` runs of the
 //! FMUs with the battery voltage (the plant-input gain) 10 % inside and outside each margin.
 
-use packed_fmu_tests::cross_tool::{run_or_report, scratch, script};
+use packed_fmu_tests::cross_tool::{run_or_report, script};
+use packed_fmu_tests::scratch;
 use packed_fmu_tests::{cosim_command, root, tool_binary};
 use std::path::Path;
 use std::process::Command;

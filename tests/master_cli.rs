@@ -1,6 +1,7 @@
 //! The `cosim` binary: info, simulate (checked against fmpy), run (JSON, SSP, SSD), plot.
 
 use packed_fmu_tests::master::*;
+use packed_fmu_tests::{Scratch, scratch};
 use std::process::Command;
 use system_description::test_models::write_zip;
 
@@ -36,7 +37,7 @@ fn info_lists_variables_with_causality_type_unit_start() {
 
 #[test]
 fn simulate_matches_fmpy_and_writes_a_csv_fmpy_reads() {
-    let dir = temp_dir("simulate");
+    let dir = scratch("simulate");
     std::fs::write(dir.join("in.csv"), "time,u\n0.0,0.5\n0.5,0.5\n0.5,-1.0\n1.0,-1.0\n").unwrap();
     let (ok, _, err) = run_cosim(
         &[
@@ -89,8 +90,8 @@ print('fmpy agrees')
 }
 
 /// A fresh folder with `sys.json`: the gain FMU (k = 0.5) driven by u = 3, steps of 0.1 s.
-fn gain_system(name: &str, stop_time: f64) -> std::path::PathBuf {
-    let dir = temp_dir(name);
+fn gain_system(name: &str, stop_time: f64) -> Scratch {
+    let dir = scratch(name);
     let json = format!(
         r#"{{ "fmus": [{{ "path": "{}", "name": "g", "parameters": {{ "k": 0.5 }} }}],
              "signals": [{{ "to": "g.u", "kind": "constant", "value": 3 }}], "stop_time": {stop_time}, "step_size": 0.1 }}"#,
@@ -188,7 +189,7 @@ const SSD: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
 
 #[test]
 fn run_ssp_archive_and_bare_ssd() {
-    let dir = temp_dir("ssp");
+    let dir = scratch("ssp");
     let (gain_fmu, integrator_fmu) = (std::fs::read(gain()).unwrap(), std::fs::read(integrator()).unwrap());
     write_zip(
         &dir.join("chain.ssp"),
@@ -232,7 +233,7 @@ fn run_ssp_archive_and_bare_ssd() {
 
 #[test]
 fn plot_draws_chosen_columns_and_names_unknown_ones() {
-    let dir = temp_dir("plot");
+    let dir = scratch("plot");
     std::fs::write(dir.join("r.csv"), "time,a.x,a.y\n0,0,1\n1,1,0\n2,4,1\n").unwrap();
     let (ok, _, err) = run_cosim(&["plot", "r.csv", "--group", "a.x,a.y"], &dir);
     assert!(ok, "{err}");
@@ -243,7 +244,7 @@ fn plot_draws_chosen_columns_and_names_unknown_ones() {
 
 #[test]
 fn ctrl_c_stops_cleanly_and_keeps_every_row() {
-    let dir = temp_dir("interrupt");
+    let dir = scratch("interrupt");
     let json = format!(
         r#"{{ "fmus": [{{ "path": "{}", "name": "i" }}],
              "signals": [{{ "to": "i.u", "kind": "constant", "value": 1 }}],
@@ -276,7 +277,7 @@ fn ctrl_c_stops_cleanly_and_keeps_every_row() {
 
 #[test]
 fn ssd_parameter_values_from_an_ssv_file() {
-    let dir = temp_dir("ssv");
+    let dir = scratch("ssv");
     let ssd = SSD.replace(
         r#"<ssd:Component name="integrator" type="application/x-fmu-sharedlibrary" source="resources/Integrator.fmu"/>"#,
         r#"<ssd:Component name="integrator" type="application/x-fmu-sharedlibrary" source="resources/Integrator.fmu">
@@ -311,7 +312,7 @@ fn ssd_parameter_values_from_an_ssv_file() {
 
 #[test]
 fn the_example_chain_runs_from_the_workspace_root() {
-    let dir = temp_dir("chain");
+    let dir = scratch("chain");
     let csv = dir.join("chain.csv");
     let (ok, _, err) = run_cosim(
         &[
@@ -331,7 +332,7 @@ fn the_example_chain_runs_from_the_workspace_root() {
 
 #[test]
 fn no_initial_exchange_keeps_a_connected_input_at_its_start_value() {
-    let dir = temp_dir("no_initial_exchange");
+    let dir = scratch("no_initial_exchange");
     let json = format!(
         r#"{{ "fmus": [{{ "path": "{gain}", "name": "g1", "parameters": {{ "k": 2.0 }} }},
                       {{ "path": "{gain}", "name": "g2", "parameters": {{ "k": 3.0 }}, "start": {{ "u": 5.0 }} }}],
@@ -358,7 +359,7 @@ fn no_initial_exchange_keeps_a_connected_input_at_its_start_value() {
 
 #[test]
 fn enumeration_items_are_taken_by_name_and_a_wrong_one_lists_the_items() {
-    let dir = temp_dir("enumeration-names");
+    let dir = scratch("enumeration-names");
     let run = |param: &str, csv: &str| {
         cosim_command()
             .args(["run", "--stop", "1", "--no-plot", "--param", param, "-o"])

@@ -3,6 +3,7 @@
 use cosim::system_description::{Base, SystemDescription};
 use cosim::{CsvRecorder, Observer, Options};
 use packed_fmu_tests::master::*;
+use packed_fmu_tests::scratch;
 use std::path::Path;
 use system_description::test_models::write_zip;
 
@@ -32,7 +33,7 @@ fn missing_fmu_is_named_and_the_command_line_says_how_to_make_it() {
     let system =
         r#"{ "fmus": [{ "path": "target/fmu/BalancingRobotX.fmu", "name": "p" }], "stop_time": 1, "step_size": 0.1 }"#;
     assert_eq!(error_of(system), "target/fmu/BalancingRobotX.fmu: not found");
-    let dir = temp_dir("missing_fmu");
+    let dir = scratch("missing_fmu");
     std::fs::write(dir.join("system.json"), system).unwrap();
     let out = cosim_command()
         .args(["run", "system.json", "--no-plot"])
@@ -49,7 +50,7 @@ fn missing_fmu_is_named_and_the_command_line_says_how_to_make_it() {
 
 #[test]
 fn corrupt_fmu_is_named() {
-    let dir = temp_dir("corrupt");
+    let dir = scratch("corrupt");
     let path = dir.join("broken.fmu");
     std::fs::write(&path, b"this is no zip").unwrap();
     let error = open_error(&path);
@@ -69,7 +70,7 @@ fn corrupt_fmu_is_named() {
 
 #[test]
 fn wrong_fmi_version_model_exchange_and_missing_binary_are_refused() {
-    let dir = temp_dir("kinds");
+    let dir = scratch("kinds");
     let xml = gain_model_description();
     // The error of opening `name`, holding `description` and, if `platform` is given, an
     // empty library under `binaries/<platform>/`.
@@ -184,7 +185,7 @@ fn bad_json_gives_line_and_column() {
 
 #[test]
 fn bad_ssd_gives_line_and_column() {
-    let dir = temp_dir("badssd");
+    let dir = scratch("badssd");
     let path = dir.join("SystemStructure.ssd");
     std::fs::write(&path, "<?xml version=\"1.0\"?>\n<ssd:SystemStructureDescription xmlns:ssd=\"x\">\n  <ssd:System name=\"s\">\n  </ssd:Sys>\n").unwrap();
     let error = SystemDescription::load(&path).err().unwrap().to_string();
@@ -212,7 +213,7 @@ fn step_size_and_times_are_checked() {
 /// A failing step stops the run cleanly, names instance, status and time, and every row
 /// computed before stays in the CSV; returns the message.
 fn failing_run(parameter: &str, status: &str) -> String {
-    let dir = temp_dir(parameter);
+    let dir = scratch(parameter);
     let csv = dir.join("out.csv");
     let json = format!(
         r#"{{ "fmus": [{{ "path": "{{gain}}", "name": "ok" }}, {{ "path": "{{gain}}", "name": "bad", "parameters": {{ "{parameter}": 0.25 }} }}],
@@ -252,7 +253,7 @@ fn fmi_discard_stops_the_run_too() {
 fn unknown_record_and_csv_columns_are_named() {
     let error = error_of(&one_gain("", r#", "record": ["g.zz"]"#));
     assert_mentions(&error, &["record: instance 'g'", "has no variable 'zz'"]);
-    let dir = temp_dir("csvcols");
+    let dir = scratch("csvcols");
     let csv = dir.join("in.csv");
     std::fs::write(&csv, "time,g.u,g.y\n0,1,2\n1,2,3\n").unwrap();
     let error = error_of(&one_gain("", &format!(r#", "input_csv": "{}""#, csv.display())));

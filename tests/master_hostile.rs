@@ -2,6 +2,7 @@
 //! entry or the file, exit status 1, no panic, nothing unpacked left behind.
 
 use packed_fmu_tests::master::*;
+use packed_fmu_tests::{Scratch, scratch};
 use std::io::Read;
 use std::path::{Path, PathBuf};
 use system_description::test_models::write_zip;
@@ -19,17 +20,19 @@ fn misbehaving_entries() -> Vec<(String, Vec<u8>)> {
         .collect()
 }
 
-/// A variant of the Misbehaving FMU: `change` edits its entries.
-fn variant(name: &str, change: impl FnOnce(&mut Vec<(String, Vec<u8>)>)) -> PathBuf {
+/// A variant of the Misbehaving FMU: `change` edits its entries. Its folder, which holds
+/// the file as long as it lives, and the file.
+fn variant(name: &str, change: impl FnOnce(&mut Vec<(String, Vec<u8>)>)) -> (Scratch, PathBuf) {
     let mut entries = misbehaving_entries();
     change(&mut entries);
-    let path = temp_dir(&format!("{name}-fmu")).join("variant.fmu");
+    let dir = scratch(&format!("{name}-fmu"));
+    let path = dir.join("variant.fmu");
     let entries: Vec<(&str, &[u8])> = entries
         .iter()
         .map(|(entry, bytes)| (entry.as_str(), &bytes[..]))
         .collect();
     write_zip(&path, &entries);
-    path
+    (dir, path)
 }
 
 fn set_binary(entries: &mut [(String, Vec<u8>)], bytes: Vec<u8>) {
@@ -55,7 +58,7 @@ fn assert_refused(outcome: &Outcome, message: &str) {
 
 #[test]
 fn a_binary_without_the_fmi_functions_is_refused_naming_them() {
-    let fmu = variant("no-symbols", |entries| {
+    let (_dir, fmu) = variant("no-symbols", |entries| {
         set_binary(entries, std::fs::read("/lib/x86_64-linux-gnu/libm.so.6").unwrap())
     });
     let outcome = simulate("no-symbols", &fmu, &[]);
@@ -68,7 +71,7 @@ fn a_binary_without_the_fmi_functions_is_refused_naming_them() {
 
 #[test]
 fn a_binary_that_does_not_load_is_no_log_message() {
-    let fmu = variant("not-elf", |entries| {
+    let (_dir, fmu) = variant("not-elf", |entries| {
         set_binary(entries, b"not a shared library".to_vec())
     });
     let outcome = simulate("not-elf", &fmu, &[]);
@@ -79,7 +82,7 @@ fn a_binary_that_does_not_load_is_no_log_message() {
 #[test]
 fn a_model_identifier_that_is_a_path_is_refused() {
     for identifier in ["/elsewhere/Misbehaving", "../Misbehaving"] {
-        let fmu = variant("identifier", |entries| {
+        let (_dir, fmu) = variant("identifier", |entries| {
             let text = String::from_utf8(entries[0].1.clone()).unwrap();
             assert!(entries[0].0 == "modelDescription.xml");
             let changed = text.replace(
@@ -99,7 +102,7 @@ fn a_model_identifier_that_is_a_path_is_refused() {
 
 #[test]
 fn symlink_and_escaping_entries_are_refused() {
-    let fmu = variant("symlink", |_| {});
+    let (_dir, fmu) = variant("symlink", |_| {});
     let mut zip =
         zip::ZipWriter::new_append(std::fs::OpenOptions::new().read(true).write(true).open(&fmu).unwrap()).unwrap();
     zip.add_symlink(
@@ -114,7 +117,7 @@ fn symlink_and_escaping_entries_are_refused() {
         "entry 'resources/passwd' is a symbolic link (refused)",
     );
 
-    let fmu = variant("escape", |entries| {
+    let (_dir, fmu) = variant("escape", |entries| {
         entries.push(("../../escaped.txt".into(), b"x".to_vec()))
     });
     assert_refused(
@@ -125,7 +128,7 @@ fn symlink_and_escaping_entries_are_refused() {
 
 #[test]
 fn unpacked_sizes_are_capped_per_entry_and_in_total() {
-    let fmu = variant("bomb", |entries| {
+    let (_dir, fmu) = variant("bomb", |entries| {
         entries.push(("resources/a.bin".into(), vec![0; 3 << 20]));
         entries.push(("resources/b.bin".into(), vec![0; 3 << 20]));
     });
@@ -145,7 +148,7 @@ fn unpacked_sizes_are_capped_per_entry_and_in_total() {
 
 #[test]
 fn a_folder_given_as_an_fmu_is_said_to_be_one() {
-    let dir = temp_dir("folder-fmu");
+    let dir = scratch("folder-fmu");
     let outcome = simulate("folder-fmu", &dir, &[]);
     assert_refused(&outcome, "is a folder, not an FMU file (an FMU is a zip archive)");
 }
@@ -169,7 +172,7 @@ const FILE_SIZE_LIMIT: u64 = 2_000_000;
 
 #[test]
 fn a_file_size_limit_keeps_only_complete_rows() {
-    let dir = temp_dir("fsize");
+    let dir = scratch("fsize");
     let csv = dir.join("out.csv");
     let mut command = cosim_command();
     command
@@ -203,7 +206,7 @@ const XML_CAP: usize = 64 << 20;
 #[test]
 fn a_model_description_above_its_cap_is_refused_before_it_is_inflated() {
     let mut size = 0;
-    let fmu = variant("big-description", |entries| {
+    let (_dir, fmu) = variant("big-description", |entries| {
         assert_eq!(entries[0].0, "modelDescription.xml");
         entries[0].1.resize(XML_CAP + 1, b' ');
         size = entries[0].1.len();
@@ -218,7 +221,7 @@ fn a_model_description_above_its_cap_is_refused_before_it_is_inflated() {
 
 #[test]
 fn an_ssd_above_its_cap_is_refused_before_it_is_inflated() {
-    let dir = temp_dir("big-ssd-file");
+    let dir = scratch("big-ssd-file");
     let ssp = dir.join("big.ssp");
     write_zip(&ssp, &[("SystemStructure.ssd", &vec![b' '; XML_CAP + 1])]);
     let outcome = cosim_in_fresh_tmpdir("big-ssd", &["run", ssp.to_str().unwrap()]);
@@ -234,7 +237,7 @@ fn an_ssd_above_its_cap_is_refused_before_it_is_inflated() {
 
 #[test]
 fn an_absolute_entry_is_refused_not_moved_inside() {
-    let fmu = variant("absolute", |entries| entries.push(("/x".into(), b"x".to_vec())));
+    let (_dir, fmu) = variant("absolute", |entries| entries.push(("/x".into(), b"x".to_vec())));
     assert_refused(
         &simulate("absolute", &fmu, &[]),
         "entry '/x' would be written outside the FMU's folder",
@@ -243,7 +246,7 @@ fn an_absolute_entry_is_refused_not_moved_inside() {
 
 #[test]
 fn a_disk_that_refuses_the_unpacked_fmu_is_not_blamed_on_the_fmu() {
-    let dir = temp_dir("unpack-disk");
+    let dir = scratch("unpack-disk");
     let mut command = cosim_command();
     command
         .args(["simulate", &misbehaving(), "-o"])
@@ -266,7 +269,7 @@ fn a_disk_that_refuses_the_unpacked_fmu_is_not_blamed_on_the_fmu() {
 
 #[test]
 fn an_output_that_would_overwrite_an_input_is_refused() {
-    let dir = temp_dir("overwrite");
+    let dir = scratch("overwrite");
     let system = dir.join("s.json");
     std::fs::write(
         &system,

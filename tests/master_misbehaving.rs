@@ -4,6 +4,7 @@
 //! unpacked folder left behind.
 
 use packed_fmu_tests::master::*;
+use packed_fmu_tests::scratch;
 use std::io::BufRead;
 
 /// `cosim simulate Misbehaving.fmu --param mode=<mode>` (misbehaving in the step ending
@@ -64,7 +65,7 @@ fn a_hanging_step_is_ended_by_the_watchdog() {
 
 #[test]
 fn a_second_ctrl_c_ends_a_hanging_run_at_once() {
-    let dir = temp_dir("misbehaving-ctrl-c");
+    let dir = scratch("misbehaving-ctrl-c");
     let tmp = dir.join("tmp");
     std::fs::create_dir_all(&tmp).unwrap();
     let csv = dir.join("out.csv");
@@ -171,7 +172,7 @@ fn a_failure_in_initialization_mode_frees_without_terminating() {
 
 #[test]
 fn a_run_of_more_than_a_billion_steps_is_warned_of() {
-    let dir = temp_dir("misbehaving-long-run");
+    let dir = scratch("misbehaving-long-run");
     let mut child = cosim_command()
         .args(["simulate", &misbehaving(), "--stop", "10000", "--step", "1e-6", "-o"])
         .arg(dir.join("out.csv"))

@@ -3,6 +3,7 @@
 
 use packed_fmu_tests::closed_loop::INTEGER_CONNECTIONS as SENSORS;
 use packed_fmu_tests::master::*;
+use packed_fmu_tests::scratch;
 use std::path::Path;
 
 fn robot_fmus() -> (String, String) {
@@ -54,7 +55,7 @@ fn default_system_connects_every_sensor_and_the_motor_command() {
 #[test]
 fn cosim_run_without_a_file_runs_the_closed_loop_for_ten_seconds() {
     robot_fmus();
-    let dir = temp_dir("robot");
+    let dir = scratch("robot");
     let csv = dir.join("results.csv");
     let (ok, _, stderr) = run_cosim(&["run", "-o", csv.to_str().unwrap()], &root());
     assert!(ok, "{stderr}");
@@ -117,7 +118,7 @@ fn simulate_a_tenth_of_a_second(fmu: &str, args: &[&str], dir: &Path) -> String 
 #[test]
 fn simulate_the_plant_alone() {
     let (plant, _) = robot_fmus();
-    let text = simulate_a_tenth_of_a_second(&plant, &[], &temp_dir("plant"));
+    let text = simulate_a_tenth_of_a_second(&plant, &[], &scratch("plant"));
     assert!(
         text.starts_with("time,ir_front_left,"),
         "{}",
@@ -128,7 +129,7 @@ fn simulate_the_plant_alone() {
 #[test]
 fn simulate_the_controller_alone_with_recorded_sensor_inputs() {
     let (_, controller) = robot_fmus();
-    let dir = temp_dir("controller");
+    let dir = scratch("controller");
     std::fs::write(
         dir.join("sensors.csv"),
         "time,ir_front_left,ir_front_right,ir_back_left,ir_back_right,encoder_left,encoder_right\n\
@@ -143,7 +144,7 @@ fn simulate_the_controller_alone_with_recorded_sensor_inputs() {
 #[test]
 fn run_param_overrides_an_instance_parameter_and_names_bad_ones() {
     robot_fmus();
-    let dir = temp_dir("robot_param");
+    let dir = scratch("robot_param");
     let csv = dir.join("tilted.csv");
     let run = |params: &[&str]| {
         let args = [
@@ -174,7 +175,7 @@ fn run_param_overrides_an_instance_parameter_and_names_bad_ones() {
 #[test]
 fn the_default_system_also_runs_from_another_directory() {
     robot_fmus();
-    let dir = temp_dir("robot_elsewhere");
+    let dir = scratch("robot_elsewhere");
     let (ok, _, err) = run_cosim(&["run", "--no-plot", "--stop", "0.01"], &dir);
     assert!(ok, "{err}");
     assert!(dir.join("results.csv").is_file());
@@ -226,7 +227,7 @@ fn the_gain_change_scenario_halves_the_rate_gain_from_5_to_8_seconds() {
 #[test]
 fn a_signal_on_a_fixed_parameter_is_refused_with_the_reason() {
     robot_fmus();
-    let dir = temp_dir("fixed-signal");
+    let dir = scratch("fixed-signal");
     let system = dir.join("s.json");
     let robot = serde_json::to_string(&root().join("systems/robot.json")).unwrap();
     std::fs::write(
@@ -260,7 +261,7 @@ fn panels_of(svg: &Path) -> usize {
 
 #[test]
 fn the_default_plot_has_the_panels_a_reader_looks_at_and_a_small_png() {
-    let dir = temp_dir("plot-panels");
+    let dir = scratch("plot-panels");
     let (ok, _, stderr) = run_cosim(&["run", "-o", "results.csv"], &dir);
     assert!(ok, "{stderr}");
     let png = std::fs::read(dir.join("results.png")).unwrap();

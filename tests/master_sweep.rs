@@ -6,7 +6,8 @@
 use cosim::sweep::Study;
 use cosim::sweep::output::SweepTable;
 use cosim::unpack::Limits;
-use packed_fmu_tests::cross_tool::{python, run, scratch};
+use packed_fmu_tests::cross_tool::{python, run};
+use packed_fmu_tests::scratch;
 use packed_fmu_tests::{cosim_command, root};
 use std::path::{Path, PathBuf};
 

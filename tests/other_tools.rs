@@ -10,7 +10,8 @@
 //! (every variable out of band, with where and by how much) is the panic message. A tool
 //! that is missing from the venv fails the test: run scripts/setup-venv.sh.
 
-use packed_fmu_tests::cross_tool::{fmu_dir, python, run_or_report, scratch, script};
+use packed_fmu_tests::cross_tool::{fmu_dir, python, run_or_report, script};
+use packed_fmu_tests::scratch;
 use std::process::Command;
 
 /// Runs one case of scripts/agreement.py; panics with its report unless the tool agrees.

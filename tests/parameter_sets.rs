@@ -3,7 +3,8 @@
 //! its loops; the tutorial set restates the FMUs' defaults; the docs' wobble and push
 //! tables are what `scripts/fidelity_tables.py` measures with the studies of examples/.
 
-use packed_fmu_tests::cross_tool::{check_script, scratch};
+use packed_fmu_tests::cross_tool::check_script;
+use packed_fmu_tests::scratch;
 use packed_fmu_tests::{cosim_command, root};
 use pd_controller::algorithm::DEFAULT_ALPHA;
 use pd_controller::algorithm::Gains;

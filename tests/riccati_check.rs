@@ -3,7 +3,8 @@
 //! zero-order hold and both Riccati solutions and gains against scipy
 //! (scripts/riccati_check.py), each to a relative 1e-9.
 
-use packed_fmu_tests::cross_tool::{run_or_report, scratch, script};
+use packed_fmu_tests::cross_tool::{run_or_report, script};
+use packed_fmu_tests::scratch;
 use packed_fmu_tests::{root, tool_binary};
 use std::process::Command;
 

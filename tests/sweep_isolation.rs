@@ -4,7 +4,8 @@
 //! complete rows whatever ends the study (a full disk, SIGKILL); --jobs is bounded.
 
 use packed_fmu_tests::cosim_command;
-use packed_fmu_tests::master::{limit_file_size, misbehaving, temp_dir};
+use packed_fmu_tests::master::{limit_file_size, misbehaving};
+use packed_fmu_tests::scratch;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -67,7 +68,7 @@ fn assert_others_are_clean(csv: &str, clean: &str, failed: &[(usize, &str)]) {
 
 #[test]
 fn a_crash_exit_or_hang_costs_its_run_and_every_other_row_is_the_clean_studys() {
-    let dir = temp_dir("sweep-isolation");
+    let dir = scratch("sweep-isolation");
     let (out, clean) = sweep(&dir, &study(&dir, "clean.json", |_| 0), &[]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let segfault = study(&dir, "segfault.json", |run| if run == 200 { 5 } else { 0 });
@@ -97,7 +98,7 @@ fn a_crash_exit_or_hang_costs_its_run_and_every_other_row_is_the_clean_studys() 
 
 #[test]
 fn without_isolation_a_crash_ends_the_study_keeping_complete_rows() {
-    let dir = temp_dir("sweep-no-isolation");
+    let dir = scratch("sweep-no-isolation");
     let (out, csv) = sweep(
         &dir,
         &study(&dir, "crash.json", |run| if run == 200 { 5 } else { 0 }),
@@ -111,7 +112,7 @@ fn without_isolation_a_crash_ends_the_study_keeping_complete_rows() {
 
 #[test]
 fn jobs_are_bounded() {
-    let dir = temp_dir("sweep-jobs");
+    let dir = scratch("sweep-jobs");
     let out = cosim_command()
         .arg("sweep")
         .arg(study(&dir, "s.json", |_| 0))
@@ -128,7 +129,7 @@ fn jobs_are_bounded() {
 
 #[test]
 fn a_file_size_limit_cuts_the_sweep_back_to_complete_rows_and_says_how_many() {
-    let dir = temp_dir("sweep-fsize");
+    let dir = scratch("sweep-fsize");
     let path = study(&dir, "s.json", |_| 0);
     let csv = path.with_extension("csv");
     let mut command = cosim_command();
@@ -167,7 +168,7 @@ fn kill_when(mut command: Command, file: &Path, lines: usize) -> String {
 
 #[test]
 fn rows_computed_before_a_hang_are_on_disk_when_the_process_is_killed() {
-    let dir = temp_dir("run-hang-kill");
+    let dir = scratch("run-hang-kill");
     let csv = dir.join("hang.csv");
     let mut command = cosim_command();
     command
@@ -194,7 +195,7 @@ fn rows_computed_before_a_hang_are_on_disk_when_the_process_is_killed() {
 
 #[test]
 fn a_killed_sweep_leaves_only_complete_rows() {
-    let dir = temp_dir("sweep-kill");
+    let dir = scratch("sweep-kill");
     let path = study(&dir, "s.json", |run| if run == 120 { 8 } else { 0 });
     let csv = path.with_extension("csv");
     let mut command = cosim_command();
@@ -212,7 +213,7 @@ fn a_killed_sweep_leaves_only_complete_rows() {
 
 #[test]
 fn cosim_dying_outside_an_fmu_call_is_not_blamed_on_an_fmu() {
-    let dir = temp_dir("sweep-own-abort");
+    let dir = scratch("sweep-own-abort");
     let study = dir.join("long.json");
     let system = packed_fmu_tests::root().join("systems/robot.json");
     std::fs::write(

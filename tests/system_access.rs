@@ -5,6 +5,7 @@
 
 use cosim::{Options, Recording, System};
 use packed_fmu_tests::master::*;
+use packed_fmu_tests::scratch;
 
 /// g (k = 2) fed by the integrator i (whose input nothing drives), g.y recorded with the
 /// Integer and Boolean pair; 10 steps of 0.1 s, a row every 0.2 s.
@@ -135,7 +136,7 @@ fn rows_of(system: &mut System, steps: u64) -> Vec<(f64, Vec<f64>)> {
 /// file (a zigzag, so that no segment extends another): a restored state must bring the
 /// table's place back too.
 fn chain_with_a_table() -> System {
-    let dir = temp_dir("system-access-table");
+    let dir = scratch("system-access-table");
     let csv = dir.join("in.csv");
     std::fs::write(&csv, "time,h.u\n0,0\n0.25,1\n0.5,0\n0.75,1\n1,0\n").unwrap();
     let json = CHAIN

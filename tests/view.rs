@@ -2,7 +2,8 @@
 //! run's parameters, its reference and its peaks (docs/view.md). The browser side is in
 //! view_browser.rs.
 
-use packed_fmu_tests::master::{run_cosim, temp_dir};
+use packed_fmu_tests::master::run_cosim;
+use packed_fmu_tests::scratch;
 use packed_fmu_tests::view::{numbers, page_data, robot_run};
 
 #[test]
@@ -26,7 +27,8 @@ fn run_with_view_writes_a_self_contained_page_beside_the_csv_and_says_where() {
 
 #[test]
 fn view_of_a_csv_is_the_page_its_run_wrote() {
-    let file = temp_dir("view-again-params").join("long-body.json");
+    let dir = scratch("view-again-params");
+    let file = dir.join("long-body.json");
     std::fs::write(&file, r#"{ "parameters": { "plant": { "l": 0.4 } } }"#).unwrap();
     let file = file.to_str().unwrap();
     let given = ["--params", file, "--param", "plant.theta0=0.01"];
@@ -63,7 +65,7 @@ fn a_reference_not_recorded_is_the_systems_signal() {
     let whole = robot_run("view-scenario-whole", &[scenario.to_str().unwrap(), "--stop", "1"]);
     assert_eq!(page_data(&whole.html)["missingColumns"], serde_json::json!([]));
     // Recording the plant, the command, tilt and position only: not the estimate.
-    let dir = packed_fmu_tests::cross_tool::scratch("view-scenario-system");
+    let dir = scratch("view-scenario-system");
     let system = dir.join("scenario.json");
     let record = [
         "plant",
@@ -128,7 +130,7 @@ fn a_long_run_is_drawn_decimated_with_its_peaks() {
 
 #[test]
 fn view_refuses_a_csv_without_plant_columns_or_rows_and_a_missing_file() {
-    let dir = temp_dir("view-refused");
+    let dir = scratch("view-refused");
     std::fs::write(dir.join("controller.csv"), "time,controller.motor_command\n0.0,1.0\n").unwrap();
     let (ok, _, err) = run_cosim(&["view", "controller.csv"], &dir);
     assert!(!ok);

@@ -732,7 +732,7 @@ fn assert_inert(page: &std::path::Path, view: &str, name: &str) -> Value {
 
 #[test]
 fn hostile_names_are_shown_as_text_and_never_run() {
-    let dir = packed_fmu_tests::master::temp_dir("browser-hostile");
+    let dir = packed_fmu_tests::scratch("browser-hostile");
     let system = hostile_system(&dir);
     let csv = format!("{COMMENT}run.csv");
     let (ok, _, stderr) = packed_fmu_tests::master::run_cosim(

@@ -78,6 +78,7 @@ fn bad_options_and_files_are_refused_with_the_culprit() {
         &["design", "--q=0,0,0,0"],
         "continuous LQR: the Hamiltonian has an eigenvalue on the imaginary axis (is every unstable or marginal mode weighted in Q?)",
     );
+    std::fs::remove_file(negative).unwrap();
 }
 
 /// `robot analyze ARGS -o DIR/analysis`: (status, stdout, stderr).

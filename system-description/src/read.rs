@@ -143,7 +143,7 @@ mod tests {
 
     #[test]
     fn files_larger_than_their_cap_are_refused_with_both_sizes() {
-        let path = test_file("cap", "big.json", "01234567890");
+        let (_dir, path) = test_file("big.json", "01234567890");
         assert_eq!(
             refusal(&path, SMALL),
             format!(
@@ -157,7 +157,8 @@ mod tests {
 
     #[test]
     fn devices_fifos_and_folders_are_refused_before_reading() {
-        let dir = tempfile_dir("kinds");
+        let dir = tempfile::tempdir().unwrap();
+        let dir = dir.path();
         let fifo = dir.join("fifo");
         let name = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
         // SAFETY: a valid NUL-terminated path; mkfifo only creates the node.
@@ -167,7 +168,7 @@ mod tests {
         for (path, kind) in [
             (Path::new("/dev/zero"), "a character device"),
             (fifo.as_path(), "a FIFO"),
-            (dir.as_path(), "a folder"),
+            (dir, "a folder"),
             (socket.as_path(), "a socket"),
         ] {
             assert_eq!(
@@ -182,14 +183,14 @@ mod tests {
 
     #[test]
     fn a_byte_order_mark_is_dropped() {
-        let path = test_file("bom", "s.json", "\u{feff}{}");
+        let (_dir, path) = test_file("s.json", "\u{feff}{}");
         assert_eq!(read_capped(&path, SMALL).unwrap(), "{}");
     }
 
     #[test]
     fn a_zip_entry_is_capped_by_its_declared_and_its_inflated_size() {
-        let dir = tempfile_dir("entry");
-        let path = dir.join("a.zip");
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("a.zip");
         crate::test_models::write_zip(&path, &[("x.xml", b"01234567890")]);
         let mut archive = zip::ZipArchive::new(std::fs::File::open(&path).unwrap()).unwrap();
         let mut entry = archive.by_name("x.xml").unwrap();
@@ -199,17 +200,11 @@ mod tests {
         );
     }
 
-    /// The file `file` with `contents`, in a fresh folder of its own (`name`).
-    fn test_file(name: &str, file: &str, contents: &str) -> std::path::PathBuf {
-        let path = tempfile_dir(name).join(file);
+    /// The file `file` with `contents` in a fresh folder, which lives as long as the guard.
+    fn test_file(file: &str, contents: &str) -> (tempfile::TempDir, std::path::PathBuf) {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join(file);
         std::fs::write(&path, contents).unwrap();
-        path
-    }
-
-    fn tempfile_dir(name: &str) -> std::path::PathBuf {
-        let dir = std::env::temp_dir().join(format!("system-description-read-{name}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
-        dir
+        (dir, path)
     }
 }

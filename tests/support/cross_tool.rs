@@ -1,5 +1,5 @@
 //! What the tests that run the FMUs in other tools share (`cross_tool.rs`,
-//! `other_tools.rs`): the packed files, the venv's Python and its scripts, scratch folders.
+//! `other_tools.rs`): the packed files, the venv's Python and its scripts.
 
 use crate::root;
 use std::path::PathBuf;
@@ -49,14 +49,6 @@ pub fn python() -> PathBuf {
         })
         .clone()
         .unwrap_or_else(|message| panic!("{message}"))
-}
-
-/// A fresh scratch directory for one test.
-pub fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("cross_tool-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
 
 /// Runs a command; panics with its output unless it succeeds. Returns the output.

@@ -3,7 +3,7 @@
 pub use crate::{cosim_command, root};
 use cosim::system_description::{Base, SystemDescription};
 use cosim::{Options, Recording, Result, System};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// A packed FMU under target/fmu/ as a path string for system files.
 pub fn fmu(relative: &str) -> String {
@@ -56,13 +56,6 @@ pub fn run_cosim(args: &[&str], dir: &Path) -> (bool, String, String) {
     )
 }
 
-pub fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("cosim-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
 pub fn misbehaving() -> String {
     fmu("test/Misbehaving.fmu")
 }
@@ -94,7 +87,7 @@ pub fn assert_mentions(text: &str, parts: &[&str]) {
 
 /// Runs `cosim` with `args` and `-o <dir>/out.csv`, TMPDIR set to a fresh folder.
 pub fn cosim_in_fresh_tmpdir(name: &str, args: &[&str]) -> Outcome {
-    let dir = temp_dir(name);
+    let dir = crate::scratch(name);
     let tmp = dir.join("tmp");
     std::fs::create_dir_all(&tmp).unwrap();
     let csv = dir.join("out.csv");

@@ -1,7 +1,8 @@
 //! What the view's tests share (`view.rs`, `view_browser.rs`): a robot run with its page,
 //! the page's data and the CSV's columns.
 
-use crate::master::{run_cosim, temp_dir};
+use crate::master::run_cosim;
+use crate::{Scratch, scratch};
 use cosim::csv::Table;
 use serde_json::Value;
 use std::path::PathBuf;
@@ -9,7 +10,7 @@ use std::path::PathBuf;
 /// A `cosim run --view` of the robot in a fresh folder: the folder, the CSV's table and
 /// the page's text.
 pub struct ViewedRun {
-    pub dir: PathBuf,
+    pub dir: Scratch,
     pub stderr: String,
     pub table: Table,
     pub html: String,
@@ -17,7 +18,7 @@ pub struct ViewedRun {
 
 /// `cosim run --view --no-plot -o run.csv ARGS` in a fresh folder named `name`.
 pub fn robot_run(name: &str, args: &[&str]) -> ViewedRun {
-    let dir = temp_dir(name);
+    let dir = scratch(name);
     let mut all = vec!["run", "--view", "--no-plot", "-o", "run.csv"];
     all.extend_from_slice(args);
     let (ok, _, stderr) = run_cosim(&all, &dir);
@@ -102,7 +103,7 @@ const SWEEP_STUDY: &str = r#"{
 
 /// A small sweep (`study.json` → `s.csv`) and its view (`s.html`, run views in `s-runs/`).
 pub struct SweptStudy {
-    pub dir: PathBuf,
+    pub dir: Scratch,
     /// The robot system the study varies (absolute).
     pub system: PathBuf,
     pub rows: cosim::sweep::output::SweepTable,
@@ -118,7 +119,7 @@ pub fn swept_study(name: &str, args: &[&str]) -> SweptStudy {
 
 /// [`swept_study`] of another study: its JSON with `SYSTEM` for the robot system's path.
 pub fn swept_study_of(name: &str, study: &str, args: &[&str]) -> SweptStudy {
-    let dir = temp_dir(name);
+    let dir = scratch(name);
     let system = crate::root().join("systems/robot.json");
     let study = study.replace("SYSTEM", &system.display().to_string());
     std::fs::write(dir.join("study.json"), study).unwrap();

@@ -25,6 +25,8 @@
 //! - `docs`: `package`, `cosim`, then every script that writes numbers or pictures of the
 //!   docs from runs, with `--write` (docs/testing.md, "Numbers in the docs"); the tests
 //!   check that the docs hold what fresh runs give.
+//! - Every task runs its children with TMPDIR set to `target/tmp/<task>`, emptied as the
+//!   task starts, and a 2 GiB limit on the size of a file (`contain_files`).
 //! - `mutants`: cargo-mutants (pinned, installed when missing) over the core crates, each
 //!   against the tests of every package that exercises it, then a summary table
 //!   (`mutants.rs`, docs/testing.md); `--in-diff BASE` for what a change touches;
@@ -501,23 +503,52 @@ const USAGE: &str = "usage: cargo xtask <task>
   mutants --gate [--base REV] [--most N]
                       the change's mutants since .ci/mutants-base (a sample of N), each crate's own tests";
 
+/// The largest file a task's children may write: far above any result, FMU or build
+/// artefact (the largest is about 100 MB), far below the disk. A mutant that stops time
+/// once wrote rows until its timeout, 14 GB; past the limit the write fails (`cosim` names
+/// the error; other processes die of SIGXFSZ), which fails the test.
+const FILE_SIZE_LIMIT: u64 = 2 << 30;
+
+/// Gives this task's children a private TMPDIR, `target/tmp/<task>`, emptied as the task
+/// starts, and the [`FILE_SIZE_LIMIT`]. What tests, tools and killed mutants leave behind
+/// then lasts one run in the target folder instead of piling up in /tmp across runs.
+fn contain_files(task: &str) -> Result<()> {
+    let dir = target_dir().join("tmp").join(task);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    // SAFETY: called first in main, before any thread is started.
+    unsafe { std::env::set_var("TMPDIR", &dir) };
+    let mut limit = libc::rlimit {
+        rlim_cur: 0,
+        rlim_max: 0,
+    };
+    // SAFETY: getrlimit and setrlimit read and write the one struct given.
+    unsafe {
+        if libc::getrlimit(libc::RLIMIT_FSIZE, &mut limit) == 0 {
+            limit.rlim_cur = limit.rlim_cur.min(FILE_SIZE_LIMIT).min(limit.rlim_max);
+            libc::setrlimit(libc::RLIMIT_FSIZE, &limit);
+        }
+    }
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let result = match args.first().map(String::as_str) {
-        Some("package") => package(&args[1..]),
-        Some("run") => demo(&args[1..]),
-        Some("test") => test(&args[1..]),
-        Some("golden") => golden(),
-        Some("agreement") => agreement::agreement(&args[1..]),
-        Some("docs") => docs(),
-        Some("bench") => bench(&args[1..]),
-        Some("mutants") => mutants::mutants(&args[1..]),
+    let task: fn(&[String]) -> Result<()> = match args.first().map(String::as_str) {
+        Some("package") => package,
+        Some("run") => demo,
+        Some("test") => test,
+        Some("golden") => |_| golden(),
+        Some("agreement") => agreement::agreement,
+        Some("docs") => |_| docs(),
+        Some("bench") => bench,
+        Some("mutants") => mutants::mutants,
         _ => {
             eprintln!("{USAGE}");
             return ExitCode::from(2);
         }
     };
-    match result {
+    match contain_files(&args[0]).and_then(|()| task(&args[1..])) {
         Ok(()) => ExitCode::SUCCESS,
         Err(message) => {
             eprintln!("xtask: {message}");
