@@ -548,3 +548,32 @@ fn info_lists_the_clock() {
         "{text}"
     );
 }
+
+/// An FMI 3.0 FMU's Integer outputs (the plant's IR counts and encoder ticks) are read in
+/// one fmi3GetInt32 call, as FMI 2.0's are: only a call that holds an Enumeration goes
+/// value by value, through fmi3GetInt64.
+#[test]
+fn integer_outputs_without_enumerations_are_read_in_one_call() {
+    let plant = fmu("fmi3/BalancingRobot.fmu");
+    let outcome = cosim_in_fresh_tmpdir(
+        "fmi3-integers",
+        &[
+            "--log-fmi-calls",
+            "simulate",
+            &plant,
+            "--stop",
+            "0.002",
+            "--step",
+            "0.001",
+        ],
+    );
+    assert_eq!(outcome.code, Some(0), "{}", outcome.stderr);
+    let references: Vec<&str> = (outcome.stderr.lines())
+        .filter_map(|line| line.split_once("fmi3GetInt32(vr=[")?.1.split_once(']'))
+        .map(|(references, _)| references)
+        .collect();
+    // Read in the initial exchange's two passes (the second finds nothing changed), after
+    // leaving Initialization Mode, and after each of the two steps.
+    assert_eq!(references.len(), 5, "{}", outcome.stderr);
+    assert!(references.iter().all(|r| r.split(", ").count() == 9), "{references:?}");
+}

@@ -3,36 +3,13 @@
 
 use packed_fmu_tests::master::*;
 use packed_fmu_tests::{Scratch, scratch};
-use std::io::Read;
 use std::path::{Path, PathBuf};
 use system_description::test_models::write_zip;
-
-/// The packed Misbehaving FMU's entries, to build variants of it.
-fn misbehaving_entries() -> Vec<(String, Vec<u8>)> {
-    let mut archive = zip::ZipArchive::new(std::fs::File::open(misbehaving()).unwrap()).unwrap();
-    (0..archive.len())
-        .map(|i| {
-            let mut entry = archive.by_index(i).unwrap();
-            let mut bytes = Vec::new();
-            entry.read_to_end(&mut bytes).unwrap();
-            (entry.name().to_string(), bytes)
-        })
-        .collect()
-}
 
 /// A variant of the Misbehaving FMU: `change` edits its entries. Its folder, which holds
 /// the file as long as it lives, and the file.
 fn variant(name: &str, change: impl FnOnce(&mut Vec<(String, Vec<u8>)>)) -> (Scratch, PathBuf) {
-    let mut entries = misbehaving_entries();
-    change(&mut entries);
-    let dir = scratch(&format!("{name}-fmu"));
-    let path = dir.join("variant.fmu");
-    let entries: Vec<(&str, &[u8])> = entries
-        .iter()
-        .map(|(entry, bytes)| (entry.as_str(), &bytes[..]))
-        .collect();
-    write_zip(&path, &entries);
-    (dir, path)
+    variant_of(&misbehaving(), name, change)
 }
 
 fn set_binary(entries: &mut [(String, Vec<u8>)], bytes: Vec<u8>) {
@@ -41,6 +18,46 @@ fn set_binary(entries: &mut [(String, Vec<u8>)], bytes: Vec<u8>) {
         .find(|(name, _)| name.starts_with("binaries/"))
         .unwrap();
     binary.1 = bytes;
+}
+
+/// Every `from` in the binary's constant data (`.rodata`, where the strings the FMI
+/// functions return live; not the symbol versions' `GCC_4.2.0`) replaced by `to`, as long.
+fn replace_in_binary(entries: &mut [(String, Vec<u8>)], from: &std::ffi::CStr, to: &std::ffi::CStr) {
+    let (from, to) = (from.to_bytes_with_nul(), to.to_bytes_with_nul());
+    assert_eq!(from.len(), to.len());
+    let binary = &mut entries
+        .iter_mut()
+        .find(|(name, _)| name.starts_with("binaries/"))
+        .unwrap()
+        .1;
+    let data = elf_section(binary, b".rodata");
+    let starts: Vec<usize> = data
+        .clone()
+        .filter(|&i| binary[i..data.end].starts_with(from))
+        .collect();
+    assert!(!starts.is_empty(), "{from:?} is not in .rodata");
+    for start in starts {
+        binary[start..start + to.len()].copy_from_slice(to);
+    }
+}
+
+/// The bytes of a 64-bit little-endian ELF file's section `name` (its section headers
+/// and their names, as the ELF format lays them out).
+fn elf_section(elf: &[u8], name: &[u8]) -> std::ops::Range<usize> {
+    let number = |at: usize, size: usize| {
+        let mut bytes = [0; 8];
+        bytes[..size].copy_from_slice(&elf[at..at + size]);
+        u64::from_le_bytes(bytes) as usize
+    };
+    assert_eq!(&elf[..5], b"\x7fELF\x02", "a 64-bit ELF file");
+    let (headers, header_size, count, names) = (number(0x28, 8), number(0x3a, 2), number(0x3c, 2), number(0x3e, 2));
+    let header = |index: usize| headers + index * header_size;
+    let names_at = number(header(names) + 24, 8);
+    (0..count)
+        .map(header)
+        .find(|&at| elf[names_at + number(at, 4)..].starts_with(&[name, b"\0"].concat()))
+        .map(|at| number(at + 24, 8)..number(at + 24, 8) + number(at + 32, 8))
+        .unwrap_or_else(|| panic!("no section {}", String::from_utf8_lossy(name)))
 }
 
 fn simulate(name: &str, fmu: &Path, extra: &[&str]) -> Outcome {
@@ -328,4 +345,38 @@ fn a_message_quoting_a_hostile_name_stays_one_line() {
     assert_eq!(outcome.stderr.lines().count(), 1, "{}", outcome.stderr);
     assert!(!outcome.stderr.contains('\u{1b}'), "{}", outcome.stderr);
     assert_refused(&outcome, "'mode\\ncosim: error: forged \\u{1b}[31mred'");
+}
+
+/// A binary whose version or types platform is not its model description's (FMI 2.0: 2.x
+/// and "default"; FMI 3.0: 3.x) is not the FMU described: refused right after
+/// instantiation, naming what it reports.
+#[test]
+fn a_binary_that_reports_another_version_or_platform_is_refused_naming_it() {
+    for (name, fmu, from, to, reported) in [
+        (
+            "version-2",
+            misbehaving(),
+            c"2.0",
+            c"1.0",
+            r#"fmi2GetVersion "1.0" and fmi2GetTypesPlatform "default" (expected 2.x and default)"#,
+        ),
+        (
+            "platform",
+            misbehaving(),
+            c"default",
+            c"typical",
+            r#"fmi2GetVersion "2.0" and fmi2GetTypesPlatform "typical" (expected 2.x and default)"#,
+        ),
+        (
+            "version-3",
+            fmu("fmi3/test/Gain.fmu"),
+            c"3.0",
+            c"9.0",
+            r#"fmi3GetVersion "9.0" (expected 3.x)"#,
+        ),
+    ] {
+        let (_dir, variant) = variant_of(&fmu, name, |entries| replace_in_binary(entries, from, to));
+        let outcome = simulate(name, &variant, &["--stop", "0.1"]);
+        assert_refused(&outcome, &format!(": the binary reports {reported}"));
+    }
 }

@@ -66,17 +66,16 @@ fn stepping_does_not_allocate() {
         looped.initial_exchange = initial_exchange;
         let mut system = cosim::build(&looped, cosim::Options::default()).unwrap();
         system.initialize().unwrap();
-        system.step().unwrap();
         ALLOCATIONS.store(0, Ordering::Relaxed);
         COUNTING.with(|c| c.set(true));
-        for _ in 0..998 {
+        for _ in 0..999 {
             system.step().unwrap();
         }
         COUNTING.with(|c| c.set(false));
         assert_eq!(
             ALLOCATIONS.load(Ordering::Relaxed),
             0,
-            "{algorithm}, initial exchange {initial_exchange}: allocations in 998 steps"
+            "{algorithm}, initial exchange {initial_exchange}: allocations in 999 steps"
         );
         assert_eq!(system.tick(), 999);
     }

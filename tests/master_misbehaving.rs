@@ -116,6 +116,31 @@ fn non_finite_outputs_warn_once_per_variable_or_fail_on_request() {
     }
 }
 
+/// The warning names the output, not another variable of its value reference: here a
+/// local alias of `y` (same Real value reference), listed before it.
+#[test]
+fn a_non_finite_output_is_named_by_the_output_not_its_alias() {
+    let (_dir, aliased) = variant_of(&misbehaving(), "alias", |entries| {
+        let (_, xml) = entries
+            .iter_mut()
+            .find(|(name, _)| name == "modelDescription.xml")
+            .unwrap();
+        let text = String::from_utf8(xml.clone()).unwrap();
+        let alias = r#"<ScalarVariable name="y_alias" valueReference="0" causality="local" variability="continuous"><Real/></ScalarVariable>
+    <ScalarVariable name="y" "#;
+        *xml = (text.replacen(r#"<ScalarVariable name="y" "#, alias, 1))
+            .replace(r#"<Unknown index="1"/>"#, r#"<Unknown index="2"/>"#)
+            .into_bytes();
+    });
+    let aliased = aliased.display().to_string();
+    let outcome = cosim_in_fresh_tmpdir("misbehaving-alias", &["simulate", &aliased, "--param", "mode=9"]);
+    assert_eq!(outcome.code, Some(0), "{}", outcome.stderr);
+    assert_mentions(
+        &outcome.stderr,
+        &["instance 'Misbehaving': fmi2GetReal returned NaN for 'y' at t = 0.6000000000000001"],
+    );
+}
+
 #[test]
 fn any_log_call_becomes_a_message() {
     for (mode, message) in [
@@ -149,25 +174,60 @@ fn a_huge_log_message_is_cut() {
     );
 }
 
+/// FMI 2.0 allows fmi2Terminate neither after a failed call nor before Initialization
+/// Mode has been left: a failed instance is freed without it, in Initialization Mode and
+/// after it.
 #[test]
-fn a_failure_in_initialization_mode_frees_without_terminating() {
+fn a_failed_instance_is_freed_without_terminating() {
     let fmu = misbehaving();
-    let outcome = cosim_in_fresh_tmpdir(
-        "misbehaving-init",
+    for (at, failed) in [
+        ("at=-1", "fmi2ExitInitializationMode failed with Error at t = 0.0"),
+        ("at=0.5", "fmi2DoStep failed with Error at t = 0.5"),
+    ] {
+        let outcome = cosim_in_fresh_tmpdir(
+            &format!("misbehaving-freed-{at}"),
+            &["--log-fmi-calls", "simulate", &fmu, "--param", "mode=1", "--param", at],
+        );
+        outcome.assert_failed_cleanly_with(&format!("instance 'Misbehaving': {failed}"));
+        assert!(!outcome.stderr.contains("fmi2Terminate"), "{}", outcome.stderr);
+        assert!(outcome.stderr.contains("fmi2FreeInstance()"), "{}", outcome.stderr);
+    }
+}
+
+/// FMI 2.0 §4.2.3: a discard with fmi2Terminated ends the run where the FMU got to, its
+/// fmi2LastSuccessfulTime; a NaN there, though answered fmi2OK, is no time, so the step's
+/// start is taken instead. That start has its row already when rows are recorded every
+/// step (no second row at 0.5); with a row every 0.2 s, the row at 0.5 is the stop's.
+#[test]
+fn a_request_to_stop_with_no_last_successful_time_ends_the_run_at_the_step_start() {
+    for (interval, rows) in [("0.1", &ROWS_BEFORE[..]), ("0.2", &["0.0", "0.2", "0.4", "0.5"][..])] {
+        let outcome = simulate(20, &["--stop", "1", "--output-interval", interval]);
+        assert_eq!(outcome.code, Some(0), "{}", outcome.stderr);
+        assert_mentions(
+            &outcome.stderr,
+            &[
+                "WARN: instance 'Misbehaving' asked to stop at t = 0.5 (fmi2Discard with fmi2Terminated): the run ends there",
+            ],
+        );
+        assert_eq!(row_times(&outcome.csv), rows, "{}", outcome.csv);
+    }
+}
+
+/// fmi2Warning is no failure: the step is done, the run goes on to its end, and the call
+/// trace shows the status.
+#[test]
+fn a_step_that_warns_is_done_and_traced_as_a_warning() {
+    let outcome = simulate(21, &["--stop", "0.7", "--log-fmi-calls"]);
+    assert_eq!(outcome.code, Some(0), "{}", outcome.stderr);
+    assert_mentions(
+        &outcome.stderr,
         &[
-            "--log-fmi-calls",
-            "simulate",
-            &fmu,
-            "--param",
-            "mode=1",
-            "--param",
-            "at=-1",
+            "[Misbehaving] WARN: fmi2DoStep: misbehaving warns on purpose (mode 21)",
+            "[Misbehaving] fmi2DoStep(currentCommunicationPoint=0.5, communicationStepSize=0.1, noSetFMUStatePriorToCurrentPoint=true) -> Warning",
         ],
     );
-    outcome
-        .assert_failed_cleanly_with("instance 'Misbehaving': fmi2ExitInitializationMode failed with Error at t = 0.0");
-    assert!(!outcome.stderr.contains("fmi2Terminate"), "{}", outcome.stderr);
-    assert!(outcome.stderr.contains("fmi2FreeInstance()"), "{}", outcome.stderr);
+    assert_eq!(outcome.stderr.matches(") -> Warning").count(), 2, "{}", outcome.stderr);
+    assert_eq!(row_times(&outcome.csv).len(), 8, "0.0 to 0.7: {}", outcome.csv);
 }
 
 #[test]

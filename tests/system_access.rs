@@ -194,6 +194,25 @@ fn a_restored_state_repeats_the_same_future() {
     assert_eq!(system.tick(), 3, "the refused restore changed nothing");
 }
 
+/// An FMU without `canGetAndSetFMUstate` is never asked for its state: the save is refused
+/// before any call, saying which capability is missing.
+#[test]
+fn a_state_is_not_saved_of_an_fmu_that_cannot_save_it() {
+    let json = format!(
+        r#"{{ "fmus": [{{ "path": "{}", "name": "m" }}], "stop_time": 1.0, "step_size": 0.1 }}"#,
+        misbehaving()
+    );
+    let mut system = cosim::build(&description(&json), Options::default()).unwrap();
+    system.initialize().unwrap();
+    assert_eq!(
+        refusal(system.save_state()),
+        format!(
+            "{}: instance 'm': the FMU cannot save its state (canGetAndSetFMUstate is not true)",
+            misbehaving()
+        )
+    );
+}
+
 #[test]
 fn a_state_is_refused_by_a_system_that_did_not_save_it() {
     let mut saver = chain(Options::default());
@@ -268,7 +287,8 @@ fn the_long_run_warning_starts_beyond_a_billion_steps() {
 }
 
 /// FMU logging is on for every instance with the global option (`--fmu-logging`), and for
-/// an instance whose description entry asks for it without.
+/// an instance whose description entry asks for it without: instantiated with `loggingOn`,
+/// then every category switched on (`fmi2SetDebugLogging` with none named).
 #[test]
 fn fmu_logging_is_on_for_every_instance_or_for_the_one_that_asks() {
     let Some(trace) = stderr_of("fmu_logging_is_on_for_every_instance_or_for_the_one_that_asks", || {
@@ -285,20 +305,24 @@ fn fmu_logging_is_on_for_every_instance_or_for_the_one_that_asks() {
     };
     let instantiations: Vec<&str> = trace
         .lines()
-        .filter(|l| l.starts_with("---") || l.contains("fmi2Instantiate"))
+        .filter(|l| l.starts_with("---") || l.contains("fmi2Instantiate") || l.contains("fmi2SetDebugLogging"))
         .collect();
     let call = |name: &str, on: bool| {
         format!("[{name}] fmi2Instantiate(instanceName=\"{name}\", fmuType=fmi2CoSimulation, loggingOn={on}) -> OK")
     };
+    let every_category = |name: &str| format!("[{name}] fmi2SetDebugLogging(loggingOn=true, categories=[]) -> OK");
     assert_eq!(
         instantiations,
         [
             "--- every instance".to_string(),
             call("i", true),
+            every_category("i"),
             call("g", true),
+            every_category("g"),
             "--- g asks".to_string(),
             call("i", false),
             call("g", true),
+            every_category("g"),
         ],
         "{trace}"
     );

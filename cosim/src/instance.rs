@@ -1022,7 +1022,17 @@ impl Drop for FmuInstance {
 
 #[cfg(test)]
 mod tests {
-    use super::EnumerationReferences;
+    use super::{EnumerationReferences, resource_uri};
+
+    /// RFC 3986: the unreserved characters as they are, every other byte of the path
+    /// (here a space, `%`, `#` and the two UTF-8 bytes of `ü`) percent-encoded.
+    #[test]
+    fn the_resource_uri_encodes_every_byte_outside_the_unreserved_set() {
+        assert_eq!(
+            resource_uri(std::path::Path::new("/tmp/a b%#ü/Az09-._~")),
+            "file:///tmp/a%20b%25%23%C3%BC/Az09-._~/resources"
+        );
+    }
 
     /// Small value references as bits, large ones sorted: both find exactly the
     /// Enumerations among a call's value references.

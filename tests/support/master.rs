@@ -56,6 +56,35 @@ pub fn run_cosim(args: &[&str], dir: &Path) -> (bool, String, String) {
     )
 }
 
+/// A variant of a packed FMU, `fmu`: `change` edits its entries (name and bytes), and the
+/// archive is written to a fresh folder named after `name`. The folder, which holds the
+/// file as long as it lives, and the file.
+pub fn variant_of(
+    fmu: &str,
+    name: &str,
+    change: impl FnOnce(&mut Vec<(String, Vec<u8>)>),
+) -> (crate::Scratch, std::path::PathBuf) {
+    use std::io::Read;
+    let mut archive = zip::ZipArchive::new(std::fs::File::open(fmu).unwrap()).unwrap();
+    let mut entries: Vec<(String, Vec<u8>)> = (0..archive.len())
+        .map(|i| {
+            let mut entry = archive.by_index(i).unwrap();
+            let mut bytes = Vec::new();
+            entry.read_to_end(&mut bytes).unwrap();
+            (entry.name().to_string(), bytes)
+        })
+        .collect();
+    change(&mut entries);
+    let dir = crate::scratch(&format!("{name}-fmu"));
+    let path = dir.join("variant.fmu");
+    let entries: Vec<(&str, &[u8])> = entries
+        .iter()
+        .map(|(entry, bytes)| (entry.as_str(), &bytes[..]))
+        .collect();
+    system_description::test_models::write_zip(&path, &entries);
+    (dir, path)
+}
+
 pub fn misbehaving() -> String {
     fmu("test/Misbehaving.fmu")
 }

@@ -110,9 +110,9 @@ const PACKED_TESTS: &[&str] = &[
 /// (`fmi2-testing` also compares every FMU's generated description with the checked-in
 /// one); the master's own tests load the system files and model descriptions. Of the
 /// master, the sweep's metrics against `cosim`'s tests, and the stages that build and step
-/// a system (`cosim/src/system/`) against the packed-FMU tests (`tests/`): `cosim`'s own
-/// tests cannot load an FMU, so against them every mutant of the stages survives
-/// (docs/testing.md).
+/// a system (`cosim/src/system/`) and the FMU instance under them (`cosim/src/instance*`)
+/// against the packed-FMU tests (`tests/`): `cosim`'s own tests cannot load an FMU, so
+/// against them every mutant of the stages survives (docs/testing.md).
 const GROUPS: &[Group] = &[
     group("robot-physics", &["robot-physics", "balancing-robot", "pd-controller"]),
     group(
@@ -145,6 +145,15 @@ const GROUPS: &[Group] = &[
     Group {
         name: "cosim-stages",
         files: &["cosim/src/system/*.rs"],
+        gate: PACKED,
+        packed: true,
+        ..group("cosim", &["cosim", "packed-fmu-tests"])
+    },
+    // The FMU instance under the stages (both FMI versions' calls, their checks and
+    // traces): what reaches it is a loaded FMU, so the same packed tests.
+    Group {
+        name: "cosim-instance",
+        files: &["cosim/src/instance.rs", "cosim/src/instance/*.rs"],
         gate: PACKED,
         packed: true,
         ..group("cosim", &["cosim", "packed-fmu-tests"])

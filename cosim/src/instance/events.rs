@@ -17,11 +17,6 @@ fn fmi3(binding: &Binding) -> &Fmi3Binding {
 }
 
 impl FmuInstance {
-    /// Whether the FMU was instantiated with `eventModeUsed`: it has a clock.
-    pub fn event_mode_used(&self) -> bool {
-        !self.fmu.description.clocks.is_empty()
-    }
-
     pub fn enter_event_mode(&mut self, time: f64) -> Result<()> {
         self.checked_call(
             Call::EnterEventMode,

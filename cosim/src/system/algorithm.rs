@@ -321,6 +321,8 @@ impl System {
     /// An instance asked to end the simulation at `time`: its outputs are read there, the
     /// row at `time` is recorded (the other instances' values as last read) and the run
     /// ends normally, as fmpy and fmusim end it (docs/master.md, "FMUs from other tools").
+    /// A stop at the start of the step that asked, where a row was recorded already, adds
+    /// no second row at the same time.
     #[cold]
     fn end_early(&mut self, instance: &str, time: f64, observers: &mut [&mut dyn Observer]) -> Result<bool> {
         let index = self
@@ -336,7 +338,10 @@ impl System {
             crate::fmu::FmiVersion::Fmi3 => "fmi3DoStep's terminateSimulation",
         };
         log::warn!("instance '{instance}' asked to stop at t = {time:?} ({how}): the run ends there");
-        self.record(observers)?;
+        let recorded_there = time == self.time_at(self.tick) && self.tick.is_multiple_of(self.timing.decimation);
+        if !recorded_there {
+            self.record(observers)?;
+        }
         Ok(true)
     }
 

@@ -21,6 +21,8 @@
 //! | 17 | logs a 1 MB message, then fails |
 //! | 18 | logs a printf format with arguments (`%d`, `%s`), then fails |
 //! | 19 | panics (which cannot unwind out of an `extern "C"` function: the process aborts) |
+//! | 20 | discards and asks to stop (`fmi2Terminated` true), but answers `fmi2LastSuccessfulTime` with fmi2OK and NaN |
+//! | 21 | returns fmi2Warning (logging why first): the step is done |
 
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
 
@@ -101,6 +103,8 @@ impl Instance {
             }
             11..=18 => self.bad_log_call(),
             19 => panic!("misbehaving panics on purpose in {where_}"),
+            20 => self.fail(DISCARD, where_, "discards and asks to stop"),
+            21 => self.fail(WARNING, where_, "warns on purpose"),
             _ => OK,
         }
     }
@@ -402,10 +406,45 @@ answer! { ERROR =>
     fmi2GetRealOutputDerivatives(Component, *const u32, usize, *const c_int, *mut f64);
     fmi2CancelStep(Component);
     fmi2GetStatus(Component, c_int, *mut c_int);
-    fmi2GetRealStatus(Component, c_int, *mut f64);
     fmi2GetIntegerStatus(Component, c_int, *mut c_int);
-    fmi2GetBooleanStatus(Component, c_int, *mut c_int);
     fmi2GetStringStatus(Component, c_int, *mut *const c_char);
+}
+
+/// `fmi2StatusKind`'s values for the two queries mode 20 answers.
+const LAST_SUCCESSFUL_TIME: c_int = 2;
+const TERMINATED: c_int = 3;
+
+/// Mode 20, after its discard: fmi2Terminated is true. Every other query or mode: fmi2Error.
+///
+/// # Safety
+/// `c` from `fmi2Instantiate`; `value` writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetBooleanStatus(c: Component, kind: c_int, value: *mut c_int) -> Status {
+    // SAFETY: as the caller guarantees.
+    let instance = unsafe { instance(c) };
+    if instance.mode != 20 || kind != TERMINATED {
+        return ERROR;
+    }
+    // SAFETY: as the caller guarantees.
+    unsafe { *value = 1 };
+    OK
+}
+
+/// Mode 20, after its discard: fmi2LastSuccessfulTime answered fmi2OK, with NaN. Every
+/// other query or mode: fmi2Error.
+///
+/// # Safety
+/// `c` from `fmi2Instantiate`; `value` writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetRealStatus(c: Component, kind: c_int, value: *mut f64) -> Status {
+    // SAFETY: as the caller guarantees.
+    let instance = unsafe { instance(c) };
+    if instance.mode != 20 || kind != LAST_SUCCESSFUL_TIME {
+        return ERROR;
+    }
+    // SAFETY: as the caller guarantees.
+    unsafe { *value = f64::NAN };
+    OK
 }
 
 const MODEL_DESCRIPTION: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
