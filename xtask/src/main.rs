@@ -504,9 +504,9 @@ const USAGE: &str = "usage: cargo xtask <task>
                       the change's mutants since .ci/mutants-base (a sample of N), each crate's own tests";
 
 /// The largest file a task's children may write: far above any result, FMU or build
-/// artefact (the largest is about 100 MB), far below the disk. A mutant that stops time
-/// once wrote rows until its timeout, 14 GB; past the limit the write fails (`cosim` names
-/// the error; other processes die of SIGXFSZ), which fails the test.
+/// artefact (the largest is about 100 MB), far below the disk. A mutant of the stages once
+/// wrote rows without end until its timeout, 14 GB; past the limit the write fails
+/// (`cosim` names the error; other processes die of SIGXFSZ), which fails the test.
 const FILE_SIZE_LIMIT: u64 = 2 << 30;
 
 /// Gives this task's children a private TMPDIR, `target/tmp/<task>`, emptied as the task
@@ -522,10 +522,11 @@ fn contain_files(task: &str) -> Result<()> {
         rlim_cur: 0,
         rlim_max: 0,
     };
-    // SAFETY: getrlimit and setrlimit read and write the one struct given.
+    // SAFETY: getrlimit and setrlimit read and write the one struct given. Only the soft
+    // limit is lowered (never raised), so a child can still lower it further.
     unsafe {
         if libc::getrlimit(libc::RLIMIT_FSIZE, &mut limit) == 0 {
-            limit.rlim_cur = limit.rlim_cur.min(FILE_SIZE_LIMIT).min(limit.rlim_max);
+            limit.rlim_cur = limit.rlim_cur.min(FILE_SIZE_LIMIT);
             libc::setrlimit(libc::RLIMIT_FSIZE, &limit);
         }
     }
