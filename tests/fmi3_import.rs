@@ -287,28 +287,14 @@ fn a_connected_enumeration_crosses_between_fmi3_instances_through_int64() {
 #[test]
 fn an_fmi3_variable_of_another_type_is_refused_by_name() {
     let dir = scratch("fmi3-float32");
-    let original = std::fs::read(fmu("fmi3/test/Gain.fmu")).unwrap();
-    let mut archive = zip::ZipArchive::new(std::io::Cursor::new(original)).unwrap();
-    let mut entries: Vec<(String, Vec<u8>)> = Vec::new();
-    for index in 0..archive.len() {
-        let mut entry = archive.by_index(index).unwrap();
-        let mut bytes = Vec::new();
-        std::io::Read::read_to_end(&mut entry, &mut bytes).unwrap();
-        entries.push((entry.name().to_string(), bytes));
-    }
-    for (name, bytes) in &mut entries {
-        if name == "modelDescription.xml" {
-            let xml = String::from_utf8(bytes.clone()).unwrap().replace(
-                "  </ModelVariables>",
-                r#"    <Float32 name="f32" valueReference="99" causality="output" variability="continuous"/>
-  </ModelVariables>"#,
-            );
-            *bytes = xml.into_bytes();
-        }
-    }
     let path = dir.join("Gain32.fmu");
-    let borrowed: Vec<(&str, &[u8])> = entries.iter().map(|(n, b)| (n.as_str(), b.as_slice())).collect();
-    system_description::test_models::write_zip(&path, &borrowed);
+    write_edited_description(Path::new(&fmu("fmi3/test/Gain.fmu")), &path, |xml| {
+        xml.replace(
+            "  </ModelVariables>",
+            r#"    <Float32 name="f32" valueReference="99" causality="output" variability="continuous"/>
+  </ModelVariables>"#,
+        )
+    });
     let json = format!(
         r#"{{ "fmus": [{{ "path": "{0}", "name": "a" }}, {{ "path": "{0}", "name": "b" }}],
             "connections": ["a.f32 -> b.u"], "stop_time": 0.1, "step_size": 0.1 }}"#,
@@ -405,25 +391,9 @@ fn a_clocked_instance_with_a_step_multiple_runs_as_the_plain_one() {
 
 /// The clocked controller (the binary as packed) with its model description edited, as
 /// `dir/<file>`.
-fn edited_clocked_controller(dir: &Path, file: &str, edit: impl Fn(&str) -> String) -> String {
-    let packed = packed_fmu_tests::packed_path(FMI3_CLOCKED_CONTROLLER);
-    let mut archive = zip::ZipArchive::new(std::fs::File::open(packed).unwrap()).unwrap();
-    let mut entries = Vec::new();
-    for index in 0..archive.len() {
-        let mut entry = archive.by_index(index).unwrap();
-        let mut data = Vec::new();
-        std::io::Read::read_to_end(&mut entry, &mut data).unwrap();
-        if entry.name() == "modelDescription.xml" {
-            let text = String::from_utf8(data).unwrap();
-            let edited = edit(&text);
-            assert_ne!(edited, text, "{file}: the edit changed nothing");
-            data = edited.into_bytes();
-        }
-        entries.push((entry.name().to_string(), data));
-    }
+fn edited_clocked_controller(dir: &Path, file: &str, edit: impl FnOnce(&str) -> String) -> String {
     let path = dir.join(file);
-    let entries: Vec<(&str, &[u8])> = entries.iter().map(|(n, d)| (n.as_str(), d.as_slice())).collect();
-    system_description::test_models::write_zip(&path, &entries);
+    write_edited_description(&packed_fmu_tests::packed_path(FMI3_CLOCKED_CONTROLLER), &path, edit);
     path.display().to_string()
 }
 

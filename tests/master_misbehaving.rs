@@ -6,6 +6,7 @@
 use packed_fmu_tests::master::*;
 use packed_fmu_tests::scratch;
 use std::io::BufRead;
+use std::path::Path;
 
 /// `cosim simulate Misbehaving.fmu --param mode=<mode>` (misbehaving in the step ending
 /// after 0.5 s, so the rows 0.0 to 0.5 are computed first) and extra arguments.
@@ -120,17 +121,13 @@ fn non_finite_outputs_warn_once_per_variable_or_fail_on_request() {
 /// local alias of `y` (same Real value reference), listed before it.
 #[test]
 fn a_non_finite_output_is_named_by_the_output_not_its_alias() {
-    let (_dir, aliased) = variant_of(&misbehaving(), "alias", |entries| {
-        let (_, xml) = entries
-            .iter_mut()
-            .find(|(name, _)| name == "modelDescription.xml")
-            .unwrap();
-        let text = String::from_utf8(xml.clone()).unwrap();
+    let dir = scratch("alias-fmu");
+    let aliased = dir.join("aliased.fmu");
+    write_edited_description(Path::new(&misbehaving()), &aliased, |text| {
         let alias = r#"<ScalarVariable name="y_alias" valueReference="0" causality="local" variability="continuous"><Real/></ScalarVariable>
     <ScalarVariable name="y" "#;
-        *xml = (text.replacen(r#"<ScalarVariable name="y" "#, alias, 1))
+        (text.replacen(r#"<ScalarVariable name="y" "#, alias, 1))
             .replace(r#"<Unknown index="1"/>"#, r#"<Unknown index="2"/>"#)
-            .into_bytes();
     });
     let aliased = aliased.display().to_string();
     let outcome = cosim_in_fresh_tmpdir("misbehaving-alias", &["simulate", &aliased, "--param", "mode=9"]);

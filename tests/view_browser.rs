@@ -666,29 +666,13 @@ const COMMENT: &str = "<!--<script>";
 /// The plant FMU with its parameter `noise_seed` renamed to [`VARIABLE`] (the FMU checks
 /// only the GUID, so it runs as before).
 fn plant_with_a_hostile_parameter(dir: &std::path::Path) -> PathBuf {
-    use std::io::Read;
-    let packed = packed_fmu_tests::packed_path("BalancingRobot.fmu");
-    let mut archive = zip::ZipArchive::new(std::fs::File::open(packed).unwrap()).unwrap();
-    let mut entries = Vec::new();
-    for index in 0..archive.len() {
-        let mut entry = archive.by_index(index).unwrap();
-        let mut bytes = Vec::new();
-        entry.read_to_end(&mut bytes).unwrap();
-        entries.push((entry.name().to_string(), bytes));
-    }
-    let xml = &mut entries
-        .iter_mut()
-        .find(|(name, _)| name == "modelDescription.xml")
-        .unwrap()
-        .1;
-    let text = String::from_utf8(xml.clone()).unwrap();
-    let escaped = VARIABLE.replace('<', "&lt;").replace('>', "&gt;");
-    *xml = text
-        .replace("name=\"noise_seed\"", &format!("name=\"{escaped}\""))
-        .into_bytes();
     let path = dir.join("hostile.fmu");
-    let entries: Vec<(&str, &[u8])> = entries.iter().map(|(n, b)| (n.as_str(), &b[..])).collect();
-    system_description::test_models::write_zip(&path, &entries);
+    let escaped = VARIABLE.replace('<', "&lt;").replace('>', "&gt;");
+    packed_fmu_tests::master::write_edited_description(
+        &packed_fmu_tests::packed_path("BalancingRobot.fmu"),
+        &path,
+        |text| text.replace("name=\"noise_seed\"", &format!("name=\"{escaped}\"")),
+    );
     path
 }
 

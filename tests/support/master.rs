@@ -64,6 +64,15 @@ pub fn variant_of(
     name: &str,
     change: impl FnOnce(&mut Vec<(String, Vec<u8>)>),
 ) -> (crate::Scratch, std::path::PathBuf) {
+    let dir = crate::scratch(&format!("{name}-fmu"));
+    let path = dir.join("variant.fmu");
+    write_variant(fmu.as_ref(), &path, change);
+    (dir, path)
+}
+
+/// The packed FMU `fmu` written to `path` with its entries (name and bytes) changed by
+/// `change`.
+pub fn write_variant(fmu: &Path, path: &Path, change: impl FnOnce(&mut Vec<(String, Vec<u8>)>)) {
     use std::io::Read;
     let mut archive = zip::ZipArchive::new(std::fs::File::open(fmu).unwrap()).unwrap();
     let mut entries: Vec<(String, Vec<u8>)> = (0..archive.len())
@@ -75,14 +84,25 @@ pub fn variant_of(
         })
         .collect();
     change(&mut entries);
-    let dir = crate::scratch(&format!("{name}-fmu"));
-    let path = dir.join("variant.fmu");
     let entries: Vec<(&str, &[u8])> = entries
         .iter()
         .map(|(entry, bytes)| (entry.as_str(), &bytes[..]))
         .collect();
-    system_description::test_models::write_zip(&path, &entries);
-    (dir, path)
+    system_description::test_models::write_zip(path, &entries);
+}
+
+/// The packed FMU `fmu` written to `path` with its `modelDescription.xml` rewritten by
+/// `edit`, which must change it (the binary as packed).
+pub fn write_edited_description(fmu: &Path, path: &Path, edit: impl FnOnce(&str) -> String) {
+    write_variant(fmu, path, |entries| {
+        let (_, xml) = (entries.iter_mut())
+            .find(|(name, _)| name == "modelDescription.xml")
+            .expect("an FMU has a modelDescription.xml");
+        let text = String::from_utf8(xml.clone()).unwrap();
+        let edited = edit(&text);
+        assert_ne!(edited, text, "{}: the edit changed nothing", path.display());
+        *xml = edited.into_bytes();
+    });
 }
 
 pub fn misbehaving() -> String {
